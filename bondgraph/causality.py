@@ -1,0 +1,385 @@
+"""Causality assignment by SCAP, in time linear in the number of bonds.
+
+SCAP (Karnopp & Rosenberg) gives causality in this order, propagating the
+junction, transformer and gyrator rules after every choice:
+
+1. sources (fixed causality), in element order;
+2. elements whose law can only be evaluated one way (fixed causality of the
+   second kind);
+3. storages, integral causality preferred, in element order (or in the order
+   the caller prefers); storages that propagation forced the other way are
+   *dependent* (derivative causality);
+4. resistors still free: resistance causality, each one an algebraic loop;
+5. bonds still free (junction to junction): an arbitrary choice each.
+
+On every bond one end sets the effort and the other end (the *stroke* end)
+sets the flow.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from types import MappingProxyType
+
+from .elements import Causality as Rule
+from .errors import CausalConflictError, ModelError
+from .model import Bond, BondGraph
+
+__all__ = ["Causality", "assign_causality", "EFFORT", "FLOW"]
+
+EFFORT = "e"  # the element sets the effort on the bond
+FLOW = "f"  # the element sets the flow (receives the effort: the stroke is at it)
+
+_FIXED = {Rule.EFFORT_SOURCE: EFFORT, Rule.FLOW_SOURCE: FLOW}
+_INTEGRAL = {"C": EFFORT, "I": FLOW}
+
+
+def _opposite(role: str) -> str:
+    return FLOW if role == EFFORT else EFFORT
+
+
+@dataclass(frozen=True)
+class Causality:
+    """The causal bond graph: which end of every bond sets the effort.
+
+    Attributes
+    ----------
+    model : BondGraph
+        The graph this causality belongs to.
+    effort_setter : mapping of int to str
+        Bond number -> the element that sets the bond's effort.
+    stroke : mapping of int to str
+        Bond number -> the element at the stroke end (it receives the
+        effort and sets the flow).
+    integral : tuple of str
+        Storages in integral causality, in element order: the states.
+    dependent : tuple of str
+        Storages in derivative causality.
+    arbitrary : tuple of str
+        Resistors (or ``"bond N"``) given an arbitrary causality, one for each
+        algebraic loop.
+    paths : mapping of str to tuple of str
+        For each dependent storage and each arbitrary choice, the causal path
+        that decided it (element names, from the origin to the element).
+    """
+
+    model: BondGraph
+    effort_setter: Mapping[int, str]
+    stroke: Mapping[int, str]
+    integral: tuple[str, ...]
+    dependent: tuple[str, ...]
+    arbitrary: tuple[str, ...]
+    paths: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+
+    def role(self, bond: Bond | int, element: str) -> str:
+        """``"e"`` if ``element`` sets the effort on ``bond``, else ``"f"``."""
+        number = bond if isinstance(bond, int) else bond.number
+        return EFFORT if self.effort_setter[number] == element else FLOW
+
+    @property
+    def order(self) -> int:
+        """Number of independent storage states."""
+        return len(self.integral)
+
+    @property
+    def outcome(self) -> str:
+        """``"integral"``, ``"dependent"``, ``"loops"`` or ``"dependent+loops"``."""
+        parts = [name for name, on in (("dependent", self.dependent), ("loops", self.arbitrary)) if on]
+        return "+".join(parts) or "integral"
+
+    def summary(self) -> str:
+        """A few lines: states, dependent storages, algebraic loops."""
+        lines = [f"order {self.order}: integral storages {', '.join(self.integral) or '(none)'}"]
+        for name in self.dependent:
+            via = " -> ".join(self.paths.get(name, ()))
+            lines.append(f"dependent storage {name} (derivative causality, set by {via})")
+        for name in self.arbitrary:
+            lines.append(f"algebraic loop broken at {name}")
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        return (
+            f"Causality({self.model.name!r}, outcome={self.outcome!r}, "
+            f"integral={list(self.integral)}, dependent={list(self.dependent)}, "
+            f"arbitrary={list(self.arbitrary)})"
+        )
+
+
+class _Conflict(Exception):
+    def __init__(self, at: str, bonds: Sequence[int], reason: str) -> None:
+        super().__init__(reason)
+        self.at = at
+        self.bonds = tuple(bonds)
+        self.reason = reason
+
+
+class _Solver:
+    """Bond roles with per-element counters and an undo trail."""
+
+    def __init__(self, bg: BondGraph) -> None:
+        self.bg = bg
+        self.bonds = bg.bonds
+        self.elements = {e.name: e for e in bg.elements}
+        self.at: dict[str, list[int]] = {name: [] for name in self.elements}
+        for i, bond in enumerate(self.bonds):
+            self.at[bond.tail].append(i)
+            self.at[bond.head].append(i)
+        self.setter: list[str | None] = [None] * len(self.bonds)
+        self.cause: list[tuple[str, int | None]] = [("", None)] * len(self.bonds)
+        self.count: dict[str, list[int]] = {name: [0, 0] for name in self.elements}  # [#E, #F]
+        self.fixed: dict[str, str] = {}
+        self.trail: list[int] = []
+
+    def role(self, i: int, name: str) -> str | None:
+        setter = self.setter[i]
+        if setter is None:
+            return None
+        return EFFORT if setter == name else FLOW
+
+    def assign(self, i: int, name: str, role: str, cause: tuple[str, int | None]) -> None:
+        """Give bond ``i`` the causality in which ``name`` has ``role``; propagate."""
+        queue: deque[tuple[int, str, str, tuple[str, int | None]]] = deque([(i, name, role, cause)])
+        while queue:
+            j, who, what, why = queue.popleft()
+            current = self.role(j, who)
+            if current is not None:
+                if current != what:
+                    raise _Conflict(who, (j,), "its bond is already given the other causality")
+                continue
+            bond = self.bonds[j]
+            self.setter[j] = who if what == EFFORT else bond.other(who)
+            self.cause[j] = why
+            self.trail.append(j)
+            for end in (bond.tail, bond.head):
+                self.count[end][0 if self.role(j, end) == EFFORT else 1] += 1
+            for end in (bond.tail, bond.head):
+                queue.extend(self._implied(end, j))
+
+    def _implied(self, name: str, trigger: int) -> list[tuple[int, str, str, tuple[str, int | None]]]:
+        element = self.elements[name]
+        rule = element.spec.causality
+        n_e, n_f = self.count[name]
+        bonds = self.at[name]
+        free = len(bonds) - n_e - n_f
+        why = (name, trigger)
+        if rule in (Rule.ZERO_JUNCTION, Rule.ONE_JUNCTION):
+            single = FLOW if rule is Rule.ZERO_JUNCTION else EFFORT
+            n_single = n_f if single == FLOW else n_e
+            if n_single > 1:
+                clash = [j for j in bonds if self.role(j, name) == single]
+                raise _Conflict(name, clash, f"more than one bond sets the {_common(rule)}")
+            if free == 0 and n_single == 0:
+                raise _Conflict(name, bonds, f"no bond sets the {_common(rule)}")
+            if free and n_single == 1:
+                return [(j, name, _opposite(single), why) for j in bonds if self.setter[j] is None]
+            if free == 1 and n_single == 0:
+                return [(j, name, single, why) for j in bonds if self.setter[j] is None]
+            return []
+        if rule in (Rule.TRANSFORMER, Rule.GYRATOR) and free == 1:
+            known = self.role(trigger, name)
+            assert known is not None
+            wanted = _opposite(known) if rule is Rule.TRANSFORMER else known
+            return [(j, name, wanted, why) for j in bonds if self.setter[j] is None]
+        if element.spec.ports == 1 and name in self.fixed:
+            if self.role(trigger, name) != self.fixed[name]:
+                raise _Conflict(name, (trigger,), "its bond is forced into the opposite of its fixed causality")
+        return []
+
+    def undo(self, mark: int) -> None:
+        while len(self.trail) > mark:
+            j = self.trail.pop()
+            bond = self.bonds[j]
+            for end in (bond.tail, bond.head):
+                self.count[end][0 if self.role(j, end) == EFFORT else 1] -= 1
+            self.setter[j] = None
+
+    def trial(self, i: int, name: str, role: str, cause: tuple[str, int | None]) -> bool:
+        mark = len(self.trail)
+        try:
+            self.assign(i, name, role, cause)
+        except _Conflict:
+            self.undo(mark)
+            return False
+        return True
+
+    def origin(self, i: int | None) -> list[str]:
+        """The chain of elements whose choices forced bond ``i``, origin first."""
+        chain: list[str] = []
+        seen: set[int] = set()
+        while i is not None and i not in seen:
+            seen.add(i)
+            who, i = self.cause[i]
+            if who and (not chain or chain[-1] != who):
+                chain.append(who)
+        return chain[::-1]
+
+
+def _common(rule: Rule) -> str:
+    return "common effort" if rule is Rule.ZERO_JUNCTION else "common flow"
+
+
+def assign_causality(
+    bg: BondGraph,
+    *,
+    prefer: Sequence[str] = (),
+    fixed: Mapping[str, str] | None = None,
+) -> Causality:
+    """Assign causality to every bond of ``bg`` with SCAP.
+
+    Parameters
+    ----------
+    bg : BondGraph
+        The model; it is validated first.
+    prefer : sequence of str, optional
+        Storages to offer integral causality first, before the others in
+        element order. Use it to choose which storage becomes dependent.
+    fixed : mapping of str to str, optional
+        Resistors whose law can only be evaluated one way: name ->
+        ``"e"`` (resistance form, e = law(f)) or ``"f"`` (conductance form).
+
+    Returns
+    -------
+    Causality
+
+    Raises
+    ------
+    ModelError
+        If the graph is not valid.
+    CausalConflictError
+        If fixed causalities contradict each other; the message names the
+        junction, the elements and the causal path.
+
+    Examples
+    --------
+    Two inertias on one shaft: the second is dependent.
+
+    >>> from bondgraph import BondGraph, assign_causality
+    >>> bg = BondGraph().add("T", "Se").add("w", "1")
+    >>> _ = bg.add("J1", "I", value=1.0).add("J2", "I", value=3.0)
+    >>> for a, b in [("T", "w"), ("w", "J1"), ("w", "J2")]:
+    ...     _ = bg.connect(a, b)
+    >>> c = assign_causality(bg)
+    >>> c.integral, c.dependent, c.outcome
+    (('J1',), ('J2',), 'dependent')
+    """
+    bg.validate()
+    solver = _Solver(bg)
+    fixed = dict(fixed or {})
+    unknown = sorted(set(fixed) - set(solver.elements))
+    if unknown:
+        raise ModelError(f"fixed causality given for unknown element(s) {', '.join(unknown)}")
+    for element in bg.elements:
+        rule = element.spec.causality
+        if rule in _FIXED:
+            solver.fixed[element.name] = _FIXED[rule]
+    solver.fixed.update(fixed)
+
+    for element in bg.elements:  # steps 1 and 2: sources, then fixed laws
+        if element.name in solver.fixed and element.spec.causality in _FIXED:
+            _fix(solver, element.name)
+    for name in fixed:
+        _fix(solver, name)
+
+    storages = [e.name for e in bg.elements if e.kind in _INTEGRAL]
+    ranked = [n for n in prefer if n in _INTEGRAL_NAMES(solver)] + [n for n in storages if n not in prefer]
+    integral, dependent = [], []
+    paths: dict[str, tuple[str, ...]] = {}
+    for name in ranked:  # step 3
+        (i,) = solver.at[name]
+        preferred = _INTEGRAL[solver.elements[name].kind]
+        if solver.setter[i] is None and not solver.trial(i, name, preferred, (name, None)):
+            solver.assign(i, name, _opposite(preferred), (name, None))
+    for name in storages:
+        (i,) = solver.at[name]
+        if solver.role(i, name) == _INTEGRAL[solver.elements[name].kind]:
+            integral.append(name)
+        else:
+            dependent.append(name)
+            paths[name] = tuple(solver.origin(i)) + (name,)
+
+    arbitrary = []
+    for element in bg.elements:  # step 4
+        if element.kind == "R" and solver.setter[solver.at[element.name][0]] is None:
+            (i,) = solver.at[element.name]
+            if not solver.trial(i, element.name, EFFORT, (element.name, None)):
+                solver.assign(i, element.name, FLOW, (element.name, None))
+            arbitrary.append(element.name)
+            paths[element.name] = (element.name,)
+    for i, bond in enumerate(solver.bonds):  # step 5
+        if solver.setter[i] is None:
+            if not solver.trial(i, bond.tail, EFFORT, (bond.tail, None)):
+                solver.assign(i, bond.tail, FLOW, (bond.tail, None))
+            arbitrary.append(f"bond {bond.number}")
+
+    setter = {b.number: solver.setter[i] for i, b in enumerate(solver.bonds)}
+    return Causality(
+        model=bg,
+        effort_setter=MappingProxyType(dict(setter)),  # type: ignore[arg-type]
+        stroke=MappingProxyType({n: solver.bonds[n - 1].other(s) for n, s in setter.items()}),  # type: ignore[arg-type]
+        integral=tuple(integral),
+        dependent=tuple(dependent),
+        arbitrary=tuple(arbitrary),
+        paths=MappingProxyType(paths),
+    )
+
+
+def _INTEGRAL_NAMES(solver: _Solver) -> set[str]:  # noqa: N802
+    return {n for n, e in solver.elements.items() if e.kind in _INTEGRAL}
+
+
+def _fix(solver: _Solver, name: str) -> None:
+    (i,) = solver.at[name]
+    role = solver.fixed[name]
+    try:
+        solver.assign(i, name, role, (name, None))
+    except _Conflict as conflict:
+        raise _conflict_error(solver, conflict, name) from None
+
+
+def _conflict_error(solver: _Solver, conflict: _Conflict, newcomer: str) -> CausalConflictError:
+    at = conflict.at
+    if solver.elements[at].spec.ports == 1:  # a fixed element forced the wrong way
+        chain = solver.origin(conflict.bonds[0])
+        left, junction, right = chain, (chain[-1] if chain else at), [at]
+    else:
+        chains = [[n for n in solver.origin(j) if n != at] for j in conflict.bonds]
+        chains = [c for c in chains if c]
+        left = chains[0] if chains else []
+        right = chains[-1] if len(chains) > 1 else [newcomer]
+        left, junction, right = left + [at], at, right
+    path = " -> ".join(left) + " <- " + " <- ".join(reversed(right))
+    origins = list(dict.fromkeys([left[0], right[0]]))
+    hint = _hint({solver.elements[n].kind for n in origins}, set(left + right), solver)
+    return CausalConflictError(
+        f"causal conflict at {junction!r}: {conflict.reason} (causal path {path}); "
+        f"the fixed causalities of {' and '.join(repr(o) for o in origins)} contradict each other. {hint}",
+        junction=junction,
+        elements=origins,
+        path=path,
+    )
+
+
+def _hint(kinds: set[str], on_path: set[str], solver: _Solver) -> str:
+    through_gyrator = any(solver.elements[n].spec.causality is Rule.GYRATOR for n in on_path)
+    note = " (an effort source behind a gyrator acts as a flow source, and back)" if through_gyrator else ""
+    return _advice(kinds) + note
+
+
+def _advice(kinds: set[str]) -> str:
+    efforts = kinds & {"Se", "MSe", "Df"}
+    flows = kinds & {"Sf", "MSf", "De"}
+    if efforts and not flows:
+        return (
+            "Two ideal effort sources fix the same effort: add an internal resistance "
+            "(or a compliance) between them, or remove one."
+        )
+    if flows and not efforts:
+        return (
+            "Two ideal flow sources fix the same flow: add a parallel resistance "
+            "(or an inertia) between them, or remove one."
+        )
+    if "R" in kinds:
+        return "A resistor whose law works one way only is forced the other way: rewrite its law or the model."
+    return "Remove one of the sources, or put a storage or resistance between them."

@@ -1,0 +1,134 @@
+"""The exceptions raised by bondgraph, in one tree.
+
+::
+
+    BondGraphError (ValueError)      anything bondgraph refuses
+    ├── ModelError                   bad structure: unknown kind, duplicate name,
+    │                                wrong port count, dangling or parallel bond
+    ├── ModelFileError               file, YAML or expression problems (with line)
+    ├── CausalConflictError          sources or fixed laws that contradict each other
+    ├── AlgebraicLoopError           an algebraic loop that cannot be solved
+    └── ParameterError               missing or non-finite numeric values
+
+Every message says what was expected, what was found, and where.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+__all__ = [
+    "BondGraphError",
+    "ModelError",
+    "ModelFileError",
+    "CausalConflictError",
+    "AlgebraicLoopError",
+    "ParameterError",
+]
+
+
+class BondGraphError(ValueError):
+    """Base class of every error bondgraph raises on purpose.
+
+    Parameters
+    ----------
+    message : str
+        One line saying what was expected, what was found and where.
+    problems : sequence of str, optional
+        When several problems were collected before raising, each of them.
+    """
+
+    def __init__(self, message: str, problems: Sequence[str] = ()) -> None:
+        super().__init__(message)
+        self.message = message
+        self.problems: tuple[str, ...] = tuple(problems) or (message,)
+
+    @classmethod
+    def collected(cls, problems: Iterable[str], what: str = "model") -> BondGraphError:
+        """Build one error out of several collected problems."""
+        items = list(problems)
+        if len(items) == 1:
+            return cls(items[0], items)
+        text = f"{len(items)} problems in the {what}:\n" + "\n".join(f"  - {p}" for p in items)
+        return cls(text, items)
+
+
+class ModelError(BondGraphError):
+    """The bond graph's structure is not valid."""
+
+
+class ModelFileError(BondGraphError):
+    """A model file, its YAML or one of its expressions is not valid.
+
+    Attributes
+    ----------
+    path : str or None
+        The file, when the text came from one.
+    line : int or None
+        The 1-based line of the first problem, when known.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        problems: Sequence[str] = (),
+        path: str | None = None,
+        line: int | None = None,
+    ) -> None:
+        super().__init__(message, problems)
+        self.path = path
+        self.line = line
+
+
+class CausalConflictError(BondGraphError):
+    """Causality cannot be assigned: two fixed causalities contradict each other.
+
+    Attributes
+    ----------
+    junction : str
+        The element where the contradiction shows.
+    elements : tuple of str
+        The sources (or fixed-causality elements) that contradict each other.
+    path : str
+        The causal path, e.g. ``"E1 -> TF1 -> J <- E2"``.
+    """
+
+    def __init__(
+        self,
+        message: str,
+        junction: str = "",
+        elements: Sequence[str] = (),
+        path: str = "",
+    ) -> None:
+        super().__init__(message)
+        self.junction = junction
+        self.elements = tuple(elements)
+        self.path = path
+
+
+class AlgebraicLoopError(BondGraphError):
+    """An algebraic loop is singular, or a numeric loop solve did not converge.
+
+    Attributes
+    ----------
+    variables : tuple of str
+        The loop variables.
+    """
+
+    def __init__(self, message: str, variables: Sequence[str] = ()) -> None:
+        super().__init__(message)
+        self.variables = tuple(variables)
+
+
+class ParameterError(BondGraphError):
+    """A numeric value is missing or not finite.
+
+    Attributes
+    ----------
+    names : tuple of str
+        The parameters, inputs or states that are missing or bad.
+    """
+
+    def __init__(self, message: str, names: Sequence[str] = ()) -> None:
+        super().__init__(message)
+        self.names = tuple(names)

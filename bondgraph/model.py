@@ -1,0 +1,430 @@
+"""The bond graph itself: elements and bonds on a networkx directed graph."""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import dataclass, replace
+from types import MappingProxyType
+
+import networkx as nx
+
+from .elements import KINDS, Element, kind_of
+from .errors import ModelError
+
+__all__ = ["Bond", "AuxState", "BondGraph"]
+
+_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
+_RESERVED = frozenset({"t", "pi", "s"})
+
+
+@dataclass(frozen=True)
+class Bond:
+    """A bond, numbered from 1 in the order it was connected.
+
+    The half-arrow points from ``tail`` to ``head``: positive power flows
+    that way.
+    """
+
+    number: int
+    tail: str
+    head: str
+
+    def other(self, name: str) -> str:
+        """The element at the other end from ``name``."""
+        return self.head if name == self.tail else self.tail
+
+    def points_at(self, name: str) -> bool:
+        """True when the half-arrow points at ``name``."""
+        return self.head == name
+
+    def __str__(self) -> str:
+        return f"bond {self.number} ({self.tail} -> {self.head})"
+
+
+@dataclass(frozen=True)
+class AuxState:
+    """A state that is not a storage variable: ``d(name)/dt`` = a bond's flow or effort.
+
+    Attributes
+    ----------
+    name : str
+        The state's name (``theta``).
+    bond : tuple of str
+        The bond as ``(tail, head)``.
+    var : str
+        ``"f"`` (the usual case: an angle from an angular velocity) or ``"e"``.
+    """
+
+    name: str
+    bond: tuple[str, str]
+    var: str = "f"
+
+
+def _check_number(value: object, where: str) -> list[str]:
+    if isinstance(value, bool):
+        return [f"{where}: expected a number or a name, found a boolean {value!r}"]
+    if isinstance(value, (int, float)) and not math.isfinite(value):
+        return [f"{where}: expected a finite number, found {value!r}"]
+    if value is not None and not isinstance(value, (int, float, str)):
+        return [f"{where}: expected a number or a name, found {type(value).__name__} {value!r}"]
+    if isinstance(value, str) and not value.strip():
+        return [f"{where}: expected a number or a name, found an empty string"]
+    return []
+
+
+class BondGraph:
+    """A bond graph: named elements joined by bonds with half-arrows.
+
+    Build it with :meth:`add` and :meth:`connect`, or read it from a model
+    file with :func:`bondgraph.load`. Elements and bonds keep the order in
+    which they were added; bonds are numbered from 1 in that order.
+
+    Parameters
+    ----------
+    name : str
+        The model's name.
+    description : str
+        Free text.
+    parameters : mapping, optional
+        Parameters shared by all elements: name -> number, or None to keep
+        it symbolic.
+
+    Examples
+    --------
+    A series RLC circuit, every element on one 1-junction:
+
+    >>> from bondgraph import BondGraph
+    >>> bg = BondGraph("rlc")
+    >>> bg.add("V", "Se", input="u_V").add("J", "1")
+    BondGraph('rlc', 2 elements, 0 bonds)
+    >>> _ = bg.add("R1", "R", value=2.0).add("L1", "I", value=0.5).add("C1", "C", value=0.1)
+    >>> for other in ("R1", "L1", "C1"):
+    ...     _ = bg.connect("J", other)
+    >>> _ = bg.connect("V", "J")
+    >>> [str(b) for b in bg.bonds][:2]
+    ['bond 1 (J -> R1)', 'bond 2 (J -> L1)']
+    """
+
+    def __init__(
+        self,
+        name: str = "model",
+        *,
+        description: str = "",
+        parameters: Mapping[str, float | str | None] | None = None,
+    ) -> None:
+        self.name = name
+        self.description = description
+        self._graph = nx.DiGraph()
+        self._bonds: list[Bond] = []
+        self._parameters: dict[str, float | str | None] = {}
+        self._aux: list[AuxState] = []
+        self._outputs: list[str] = []
+        for key, value in (parameters or {}).items():
+            self.set_parameter(key, value)
+
+    # -- building -----------------------------------------------------------
+    def set_parameter(self, name: str, value: float | str | None) -> BondGraph:
+        """Set a shared parameter (a number, an expression text, or None: symbolic)."""
+        problems = _check_name(name, "parameter") + _check_number(value, f"parameter {name!r}")
+        if problems:
+            raise ModelError.collected(problems)
+        self._parameters[name] = value
+        return self
+
+    def add(
+        self,
+        name: str,
+        kind: str | int,
+        *,
+        value: float | str | None = None,
+        input: str | None = None,
+        law: str | None = None,
+        conductance_law: str | None = None,
+        modulus: str | float | None = None,
+        params: Mapping[str, float | str] | None = None,
+    ) -> BondGraph:
+        """Add an element and return the graph (so calls can be chained).
+
+        Parameters
+        ----------
+        name : str
+            Unique name: a letter, then letters, digits or ``_``.
+        kind : str
+            One of ``Se Sf MSe MSf C I R TF GY MTF MGY 0 1 De Df``.
+        value : float or str, optional
+            The element's parameter (C, I, R, TF, GY) or a source's constant
+            value or signal expression; a string names a parameter or gives an
+            expression.
+        input : str, optional
+            For a source: the input symbol that drives it. A source with
+            neither value nor input is driven by an input named after it.
+        law, conductance_law : str, optional
+            A nonlinear constitutive law (see :class:`~bondgraph.elements.Element`).
+        modulus : str or float, optional
+            For MTF/MGY: the modulus expression.
+        params : mapping, optional
+            Parameters local to this element's expressions.
+
+        Raises
+        ------
+        ModelError
+            For an unknown kind, a bad or duplicate name, or a bad value.
+        """
+        element = self._make_element(name, kind, value, input, law, conductance_law, modulus, params)
+        self._graph.add_node(element.name, element=element)
+        return self
+
+    def _make_element(
+        self,
+        name: str,
+        kind: str | int,
+        value: float | str | None,
+        input: str | None,
+        law: str | None,
+        conductance_law: str | None,
+        modulus: str | float | None,
+        params: Mapping[str, float | str] | None,
+    ) -> Element:
+        problems = _check_name(name, "element")
+        spec = kind_of(kind)
+        where = f"element {name!r}"
+        if spec is None:
+            problems.append(
+                f"{where}: unknown kind {kind!r}; expected one of {', '.join(KINDS)}"
+            )
+        if isinstance(name, str) and name in self._graph:
+            problems.append(f"{where}: the name is already used by another element")
+        problems += _check_number(value, f"{where} value")
+        problems += _check_number(modulus, f"{where} modulus")
+        for key, item in (params or {}).items():
+            problems += _check_name(key, f"{where} parameter")
+            problems += _check_number(item, f"{where} parameter {key!r}")
+        for label, text in (("input", input), ("law", law), ("conductance_law", conductance_law)):
+            if text is not None and (not isinstance(text, str) or not text.strip()):
+                problems.append(f"{where}: {label} must be a non-empty string, found {text!r}")
+        if input is not None and isinstance(input, str):
+            problems += _check_name(input, f"{where} input")
+        if spec is not None:
+            problems += _check_fields(where, spec.name, value, input, law, conductance_law, modulus)
+        if problems:
+            raise ModelError.collected(problems)
+        assert spec is not None
+        if spec.is_source and value is None and input is None and modulus is None:
+            input = name if spec.name in ("Se", "Sf", "MSe", "MSf") else None
+        if spec.name in ("MTF", "MGY") and modulus is None:
+            modulus, value = value, None
+        return Element(
+            name=name,
+            kind=spec.name,
+            value=value,
+            input=input,
+            law=law,
+            conductance_law=conductance_law,
+            modulus=None if modulus is None else modulus,  # type: ignore[arg-type]
+            params=MappingProxyType(dict(params or {})),
+        )
+
+    def connect(self, tail: str, head: str) -> Bond:
+        """Join two elements by a bond whose half-arrow points at ``head``.
+
+        Returns
+        -------
+        Bond
+            The new bond, numbered after the ones before it.
+
+        Raises
+        ------
+        ModelError
+            For an unknown element, a bond from an element to itself, or a
+            second bond between the same two elements.
+        """
+        problems = []
+        for end in (tail, head):
+            if end not in self._graph:
+                problems.append(f"bond {tail!r} -> {head!r}: unknown element {end!r}")
+        if tail == head:
+            problems.append(f"bond {tail!r} -> {head!r}: a bond must join two different elements")
+        elif self._graph.has_edge(tail, head) or self._graph.has_edge(head, tail):
+            problems.append(
+                f"bond {tail!r} -> {head!r}: {tail!r} and {head!r} are already bonded; "
+                "to join them twice, insert a 0- or 1-junction"
+            )
+        if problems:
+            raise ModelError.collected(problems)
+        bond = Bond(len(self._bonds) + 1, tail, head)
+        self._bonds.append(bond)
+        self._graph.add_edge(tail, head, bond=bond)
+        return bond
+
+    def add_aux_state(self, name: str, bond: tuple[str, str], var: str = "f") -> BondGraph:
+        """Add a state ``name`` whose rate is the flow (or effort) on ``bond``.
+
+        Examples
+        --------
+        The load angle of a shaft as the integral of its speed:
+
+        >>> bg = BondGraph().add("T", "Se").add("J", "1").add("Jl", "I", value=2.0)
+        >>> _ = bg.connect("T", "J"); _ = bg.connect("J", "Jl")
+        >>> bg.add_aux_state("theta", ("J", "Jl")).aux_states[0].name
+        'theta'
+        """
+        problems = _check_name(name, "auxiliary state")
+        if var not in ("e", "f"):
+            problems.append(f"auxiliary state {name!r}: var must be 'e' or 'f', found {var!r}")
+        if not self._graph.has_edge(*bond):
+            problems.append(
+                f"auxiliary state {name!r}: expected an existing bond [tail, head], found {list(bond)!r}"
+            )
+        if name in self._graph or any(a.name == name for a in self._aux):
+            problems.append(f"auxiliary state {name!r}: the name is already used")
+        if problems:
+            raise ModelError.collected(problems)
+        self._aux.append(AuxState(name, (bond[0], bond[1]), var))
+        return self
+
+    def set_outputs(self, outputs: Iterable[str]) -> BondGraph:
+        """Set the default outputs (``X.e``, ``X.f``, state or auxiliary names)."""
+        self._outputs = [str(o) for o in outputs]
+        return self
+
+    # -- reading ------------------------------------------------------------
+    @property
+    def elements(self) -> tuple[Element, ...]:
+        """The elements, in insertion order."""
+        return tuple(data["element"] for _, data in self._graph.nodes(data=True))
+
+    @property
+    def bonds(self) -> tuple[Bond, ...]:
+        """The bonds, in number order."""
+        return tuple(self._bonds)
+
+    @property
+    def parameters(self) -> Mapping[str, float | str | None]:
+        """The shared parameters."""
+        return MappingProxyType(dict(self._parameters))
+
+    @property
+    def aux_states(self) -> tuple[AuxState, ...]:
+        return tuple(self._aux)
+
+    @property
+    def outputs(self) -> tuple[str, ...]:
+        return tuple(self._outputs)
+
+    @property
+    def graph(self) -> nx.DiGraph:
+        """A frozen copy of the underlying networkx graph."""
+        return nx.freeze(self._graph.copy())
+
+    def element(self, name: str) -> Element:
+        """The element called ``name``."""
+        try:
+            return self._graph.nodes[name]["element"]  # type: ignore[no-any-return]
+        except KeyError:
+            raise ModelError(f"expected an element named {name!r}; there is none") from None
+
+    def bond(self, tail: str, head: str) -> Bond:
+        """The bond from ``tail`` to ``head``."""
+        data = self._graph.get_edge_data(tail, head)
+        if data is None:
+            raise ModelError(f"expected a bond {tail!r} -> {head!r}; there is none")
+        return data["bond"]  # type: ignore[no-any-return]
+
+    def bonds_of(self, name: str) -> tuple[Bond, ...]:
+        """The bonds at element ``name``, in number order."""
+        found = [d["bond"] for *_, d in self._graph.in_edges(name, data=True)]
+        found += [d["bond"] for *_, d in self._graph.out_edges(name, data=True)]
+        return tuple(sorted(found, key=lambda b: b.number))
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._graph
+
+    def __iter__(self) -> Iterator[Element]:
+        return iter(self.elements)
+
+    def __len__(self) -> int:
+        return self._graph.number_of_nodes()
+
+    def __repr__(self) -> str:
+        return f"BondGraph({self.name!r}, {len(self)} elements, {len(self._bonds)} bonds)"
+
+    def with_element(self, name: str, **changes: object) -> BondGraph:
+        """A copy with element ``name`` changed (``value=...``, ``law=...``)."""
+        clone = self.copy()
+        old = clone.element(name)
+        clone._graph.nodes[name]["element"] = replace(old, **changes)  # type: ignore[arg-type]
+        return clone
+
+    def copy(self) -> BondGraph:
+        clone = BondGraph(self.name, description=self.description)
+        clone._graph = self._graph.copy()
+        clone._bonds = list(self._bonds)
+        clone._parameters = dict(self._parameters)
+        clone._aux = list(self._aux)
+        clone._outputs = list(self._outputs)
+        return clone
+
+    # -- validation ---------------------------------------------------------
+    def problems(self) -> list[str]:
+        """Every structural problem of the graph, as messages (empty if none)."""
+        found: list[str] = []
+        for element in self.elements:
+            spec = element.spec
+            incoming = self._graph.in_degree(element.name)
+            outgoing = self._graph.out_degree(element.name)
+            total = incoming + outgoing
+            where = f"element {element.name!r} ({element.kind})"
+            if spec.is_junction and total < 2:
+                found.append(f"{where}: a junction needs at least 2 bonds, found {total}")
+            elif spec.ports == 1 and total != 1:
+                found.append(f"{where}: a 1-port needs exactly 1 bond, found {total}")
+            elif spec.ports == 2 and (incoming, outgoing) != (1, 1):
+                found.append(
+                    f"{where}: a two-port needs exactly one bond in and one bond out "
+                    f"(power through it), found {incoming} in and {outgoing} out"
+                )
+        return found
+
+    def validate(self) -> BondGraph:
+        """Raise :class:`ModelError` listing every structural problem; return self if none."""
+        found = self.problems()
+        if found:
+            raise ModelError.collected(found)
+        return self
+
+
+def _check_name(name: object, what: str) -> list[str]:
+    if not isinstance(name, str) or not _NAME.match(name):
+        return [
+            f"{what} name {name!r}: expected a letter followed by letters, digits or '_'"
+        ]
+    if name in _RESERVED:
+        return [f"{what} name {name!r}: reserved (t is time, pi the constant, s the Laplace variable)"]
+    return []
+
+
+_FIELDS = {
+    "value": {"Se", "Sf", "MSe", "MSf", "C", "I", "R", "TF", "GY", "MTF", "MGY"},
+    "input": {"Se", "Sf", "MSe", "MSf"},
+    "law": {"C", "I", "R"},
+    "conductance_law": {"R"},
+    "modulus": {"MTF", "MGY", "TF", "GY"},
+}
+
+
+def _check_fields(where: str, kind: str, *given: object) -> list[str]:
+    problems = []
+    for (field_name, allowed), item in zip(_FIELDS.items(), given):
+        if item is not None and kind not in allowed:
+            problems.append(
+                f"{where}: a {kind} takes no {field_name!r}; {field_name!r} is for "
+                + ", ".join(sorted(allowed))
+            )
+    value, _, law, conductance_law, _ = given
+    if kind in ("C", "I", "R") and value is not None and (law or conductance_law):
+        problems.append(f"{where}: give either a value or a law, not both")
+    if law is not None and conductance_law is not None:
+        problems.append(f"{where}: give either law or conductance_law, not both")
+    return problems

@@ -1,0 +1,247 @@
+"""Numbers out of symbolic state equations: linear systems and lambdified models."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import sympy
+
+from .errors import ParameterError
+from .expr import TIME
+
+if TYPE_CHECKING:
+    import control
+
+    from .equations import StateEquations
+
+__all__ = ["LinearSystem", "NumericModel", "linearize", "numeric_model", "parameter_values"]
+
+
+@dataclass(frozen=True, eq=False)
+class LinearSystem:
+    """``dx/dt = A x + B u``, ``y = C x + D u`` with named states, inputs and outputs.
+
+    For a nonlinear model, the matrices are the Jacobians at ``operating_point``
+    and ``x``, ``u``, ``y`` are deviations from it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from bondgraph.numeric import LinearSystem
+    >>> sys = LinearSystem(np.array([[-1.0]]), np.array([[1.0]]), np.eye(1), np.zeros((1, 1)),
+    ...                    ("x",), ("u",), ("x",))
+    >>> sys.eigenvalues()
+    array([-1.+0.j])
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    states: tuple[str, ...]
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    operating_point: Mapping[str, float] | None = None
+
+    def eigenvalues(self) -> np.ndarray:
+        """Eigenvalues of A, sorted by real part then imaginary part."""
+        values = np.linalg.eigvals(self.A) if self.A.size else np.zeros(0, complex)
+        return np.array(sorted(values.astype(complex), key=lambda z: (z.real, z.imag)))
+
+    def to_control(self) -> control.StateSpace:
+        """The python-control ``StateSpace`` with the same names."""
+        import control
+
+        return control.ss(
+            self.A, self.B, self.C, self.D,
+            states=list(self.states), inputs=list(self.inputs), outputs=list(self.outputs),
+        )
+
+    def transfer_function(self, input: str, output: str) -> control.TransferFunction:
+        """The transfer function from one input to one output."""
+        import control
+
+        sub = self.to_control()[self.outputs.index(output), self.inputs.index(input)]
+        return control.ss2tf(sub)
+
+    def __repr__(self) -> str:
+        return (
+            f"LinearSystem(states={list(self.states)}, inputs={list(self.inputs)}, "
+            f"outputs={list(self.outputs)})"
+        )
+
+
+def parameter_values(
+    eqs: StateEquations, overrides: Mapping[str, float] | None = None
+) -> dict[sympy.Symbol, float]:
+    """Numeric values of every parameter of ``eqs``; raises if any is missing."""
+    overrides = dict(overrides or {})
+    values: dict[sympy.Symbol, float] = {}
+    missing, bad = [], []
+    for symbol, value in eqs.parameters.items():
+        chosen = overrides.pop(symbol.name, value)
+        if chosen is None:
+            missing.append(symbol.name)
+        elif not isinstance(chosen, (int, float)) or not math.isfinite(chosen):
+            bad.append(f"{symbol.name}={chosen!r}")
+        else:
+            values[symbol] = float(chosen)
+    if overrides:
+        bad.extend(f"{name} (not a parameter of this model)" for name in overrides)
+    if missing or bad:
+        parts = []
+        if missing:
+            parts.append(f"no value for parameter(s) {', '.join(missing)}")
+        if bad:
+            parts.append(f"expected finite numbers, found {', '.join(bad)}")
+        raise ParameterError(f"model {eqs.model.name!r}: " + "; ".join(parts), missing or bad)
+    return values
+
+
+def _operating_point(
+    eqs: StateEquations, at: Mapping[str, float] | None, extra_inputs: Sequence[sympy.Symbol]
+) -> dict[sympy.Symbol, float]:
+    at = dict(at or {})
+    point: dict[sympy.Symbol, float] = {}
+    by_name = {s.name: s for s in (*eqs.state_symbols, *eqs.input_symbols, *extra_inputs)}
+    unknown = [k for k in at if k not in by_name and k != "t"]
+    if unknown:
+        raise ParameterError(
+            f"operating point: {', '.join(unknown)} are not states or inputs; "
+            f"expected some of {', '.join(by_name)}",
+            unknown,
+        )
+    for name, symbol in by_name.items():
+        value = float(at.get(name, 0.0))
+        if not math.isfinite(value):
+            raise ParameterError(f"operating point: {name} must be finite, found {value}", [name])
+        point[symbol] = value
+    point[TIME] = float(at.get("t", 0.0))
+    return point
+
+
+def _jacobian(rows: Sequence[sympy.Expr], columns: Sequence[sympy.Symbol], at: dict[sympy.Basic, float]) -> np.ndarray:
+    matrix = np.zeros((len(rows), len(columns)))
+    index = {c: j for j, c in enumerate(columns)}
+    for i, row in enumerate(rows):
+        for symbol in row.free_symbols & set(index):
+            entry = sympy.diff(row, symbol).xreplace(at)
+            matrix[i, index[symbol]] = _to_float(entry, f"d(row {i})/d({symbol})")
+    return matrix
+
+
+def _to_float(value: sympy.Basic, where: str) -> float:
+    try:
+        number = float(value)  # type: ignore[arg-type]
+    except TypeError:
+        names = sorted(str(s) for s in value.free_symbols)
+        raise ParameterError(f"{where}: no numeric value for {', '.join(names)}", names) from None
+    if not math.isfinite(number):
+        raise ParameterError(f"{where}: the value is {number}, expected a finite number")
+    return number
+
+
+def linearize(
+    eqs: StateEquations,
+    at: Mapping[str, float] | None = None,
+    parameters: Mapping[str, float] | None = None,
+) -> LinearSystem:
+    """The linear system of ``eqs``: exact if linear, else the Jacobian at ``at``.
+
+    Parameters
+    ----------
+    eqs : StateEquations
+    at : mapping of str to float, optional
+        State and input values (and ``t``); missing ones are 0.
+    parameters : mapping of str to float, optional
+        Values that replace the model's own.
+
+    Raises
+    ------
+    ParameterError
+        If a parameter has no value, or a value is not finite.
+    """
+    values: dict[sympy.Basic, float] = dict(parameter_values(eqs, parameters))
+    extra = list(eqs.derivative_symbols)
+    values.update(_operating_point(eqs, at, extra))
+    states = list(eqs.state_symbols)
+    inputs = list(eqs.input_symbols) + extra
+    rhs = list(eqs.rhs)
+    ys = list(eqs.output_rhs)
+    return LinearSystem(
+        A=_jacobian(rhs, states, values),
+        B=_jacobian(rhs, inputs, values),
+        C=_jacobian(ys, states, values),
+        D=_jacobian(ys, inputs, values),
+        states=eqs.states,
+        inputs=eqs.inputs + tuple(s.name for s in extra),
+        outputs=eqs.outputs,
+        operating_point={str(k): v for k, v in values.items() if k in set(states) | set(inputs)},
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class NumericModel:
+    """Lambdified state equations.
+
+    Attributes
+    ----------
+    states, inputs, outputs : tuple of str
+    rhs : callable
+        ``rhs(t, x, u) -> dx/dt`` (numpy arrays).
+    output : callable
+        ``output(t, x, u) -> y``.
+    jacobian : callable
+        ``jacobian(t, x, u) -> d(dx/dt)/dx``, for implicit solvers.
+    """
+
+    states: tuple[str, ...]
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    rhs: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+    output: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+    jacobian: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+
+    def __repr__(self) -> str:
+        return f"NumericModel(states={list(self.states)}, inputs={list(self.inputs)})"
+
+
+def _lambdify(exprs: Sequence[sympy.Expr], t: sympy.Symbol, xs: Sequence[sympy.Symbol],
+              us: Sequence[sympy.Symbol], shape: tuple[int, ...]) -> Callable[..., np.ndarray]:
+    x = sympy.MatrixSymbol("x", len(xs), 1)
+    u = sympy.MatrixSymbol("u", max(len(us), 1), 1)
+    mapping: dict[sympy.Basic, sympy.Basic] = {s: x[i, 0] for i, s in enumerate(xs)}
+    mapping.update({s: u[i, 0] for i, s in enumerate(us)})
+    body = [sympy.sympify(e).xreplace(mapping) for e in exprs]
+    function: Any = sympy.lambdify((t, x, u), body, modules="numpy", cse=True)
+
+    def call(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
+        xv = np.asarray(state, dtype=float).reshape(-1, 1)
+        uv = np.zeros((max(len(us), 1), 1)) if inputs is None or len(us) == 0 else np.asarray(inputs, float).reshape(-1, 1)
+        result = function(time, xv, uv)
+        return np.array(result, dtype=float).reshape(shape)
+
+    return call
+
+
+def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = None) -> NumericModel:
+    """Lambdify the state equations of ``eqs`` with numeric parameter values."""
+    values = parameter_values(eqs, parameters)
+    xs = list(eqs.state_symbols)
+    us = list(eqs.input_symbols) + list(eqs.derivative_symbols)
+    rhs = [e.xreplace(values) for e in eqs.rhs]
+    ys = [e.xreplace(values) for e in eqs.output_rhs]
+    jac = [sympy.diff(r, s) for r in rhs for s in xs]
+    n = len(xs)
+    return NumericModel(
+        states=eqs.states,
+        inputs=eqs.inputs + tuple(s.name for s in eqs.derivative_symbols),
+        outputs=eqs.outputs,
+        rhs=_lambdify(rhs, TIME, xs, us, (n,)),
+        output=_lambdify(ys, TIME, xs, us, (len(ys),)),
+        jacobian=_lambdify(jac, TIME, xs, us, (n, n)),
+    )

@@ -1,0 +1,157 @@
+"""The symbols of a model: parameters, states, inputs, and element expressions."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import sympy
+
+from .elements import Element
+from .errors import ModelError
+from .expr import TIME, parse_expression
+from .model import BondGraph
+
+__all__ = ["SymbolTable", "state_name", "coenergy_name"]
+
+_ENERGY = {"C": "q", "I": "p"}
+_COENERGY = {"C": "e", "I": "f"}
+_LAW_VARIABLE = {"C": "q", "I": "p", "R": "f"}
+
+
+def state_name(element: Element) -> str:
+    """``X.q`` for a C, ``X.p`` for an I."""
+    return f"{element.name}.{_ENERGY[element.kind]}"
+
+
+def coenergy_name(element: Element) -> str:
+    """``X.e`` for a C, ``X.f`` for an I."""
+    return f"{element.name}.{_COENERGY[element.kind]}"
+
+
+@dataclass
+class SymbolTable:
+    """Maps the names of a model to sympy symbols and records parameter values."""
+
+    bg: BondGraph
+    states: dict[str, sympy.Symbol]
+    inputs: dict[str, sympy.Symbol]
+    values: dict[sympy.Symbol, float | None]
+
+    @classmethod
+    def of(cls, bg: BondGraph, state_names: list[str]) -> SymbolTable:
+        states = {name: sympy.Symbol(name, real=True) for name in state_names}
+        inputs: dict[str, sympy.Symbol] = {}
+        for element in bg.elements:
+            if element.input is not None:
+                inputs.setdefault(element.input, sympy.Symbol(element.input, real=True))
+        table = cls(bg, states, inputs, {})
+        table._check_clashes()
+        return table
+
+    def _check_clashes(self) -> None:
+        taken: dict[str, str] = {}
+        problems = []
+        for name in self.inputs:
+            taken[name] = "input"
+        for element in self.bg.elements:
+            if isinstance(element.value, (int, float)) and element.name in taken:
+                problems.append(
+                    f"element {element.name!r}: its name is its parameter's symbol, "
+                    f"but {element.name!r} is also an {taken[element.name]}"
+                )
+        for name in self.bg.parameters:
+            if name in self.inputs:
+                problems.append(f"parameter {name!r} has the same name as an input")
+            elif any(e.name == name and isinstance(e.value, (int, float)) for e in self.bg.elements):
+                problems.append(
+                    f"parameter {name!r} has the same name as element {name!r}, whose value "
+                    "is a number: rename one of them"
+                )
+        if problems:
+            raise ModelError.collected(problems)
+
+    @property
+    def names(self) -> dict[str, sympy.Basic]:
+        """Names an expression may use: states, inputs, shared parameters."""
+        found: dict[str, sympy.Basic] = {}
+        found.update(self.states)
+        found.update(self.inputs)
+        return found
+
+    def parameter(self, name: str) -> sympy.Symbol:
+        """The symbol of a shared parameter, recording its value (resolving expressions)."""
+        symbol = sympy.Symbol(name, real=True)
+        if symbol not in self.values:
+            raw = self.bg.parameters.get(name)
+            self.values[symbol] = None
+            if isinstance(raw, (int, float)):
+                self.values[symbol] = float(raw)
+            elif isinstance(raw, str):
+                expression = self.expression(raw, f"parameter {name!r}")
+                self.values[symbol] = _number_or_none(expression, self.values)
+        return symbol
+
+    def expression(
+        self,
+        text: str,
+        where: str,
+        local: Mapping[str, sympy.Basic] | None = None,
+        params: Mapping[str, float | str] | None = None,
+    ) -> sympy.Expr:
+        """Parse ``text``; unknown names become (symbolic) parameters."""
+        names = dict(self.names)
+        for key, raw in (params or {}).items():
+            names[key] = self._local_parameter(key, raw, where)
+        names.update(local or {})
+        expression = parse_expression(text, names=names, where=where)
+        replacements = {
+            s: self.parameter(s.name)
+            for s in expression.free_symbols
+            if isinstance(s, sympy.Symbol) and s.name not in names and s != TIME
+        }
+        return expression.xreplace(replacements) if replacements else expression
+
+    def _local_parameter(self, key: str, raw: float | str, where: str) -> sympy.Basic:
+        if isinstance(raw, (int, float)):
+            symbol = sympy.Symbol(key, real=True)
+            known = self.values.get(symbol)
+            if symbol in self.values and known is not None and known != float(raw):
+                raise ModelError(
+                    f"{where}: local parameter {key!r} = {raw} clashes with another value "
+                    f"{known} of the same name; rename one of them"
+                )
+            self.values[symbol] = float(raw)
+            return symbol
+        return self.expression(raw, f"{where} parameter {key!r}")
+
+    def value_of(self, element: Element) -> sympy.Expr | None:
+        """The element's parameter as an expression (its own name if a number)."""
+        value = element.value if element.kind not in ("MTF", "MGY") else element.modulus
+        if value is None and element.kind in ("TF", "GY"):
+            value = element.modulus
+        if value is None:
+            return None
+        where = f"element {element.name!r} value"
+        if isinstance(value, (int, float)):
+            symbol = sympy.Symbol(element.name, real=True)
+            self.values[symbol] = float(value)
+            return symbol
+        return self.expression(value, where, params=element.params)
+
+    def law(self, element: Element, variable: str, text: str) -> tuple[sympy.Expr, sympy.Symbol]:
+        """Parse a constitutive law in ``variable``; return it with the variable's symbol."""
+        symbol = sympy.Dummy(variable, real=True)
+        expression = self.expression(
+            text, f"element {element.name!r} law", local={variable: symbol}, params=element.params
+        )
+        return expression, symbol
+
+    def law_variable(self, element: Element) -> str:
+        return _LAW_VARIABLE[element.kind] if element.law is not None else "e"
+
+
+def _number_or_none(expression: sympy.Expr, values: Mapping[sympy.Symbol, float | None]) -> float | None:
+    known = {s: v for s, v in values.items() if v is not None}
+    result = expression.xreplace(known)
+    return float(result) if result.is_number else None

@@ -163,17 +163,25 @@ class StateEquations:
 
         return equations_latex(self, **options)  # type: ignore[arg-type]
 
-    def linearize(self, at: Mapping[str, float] | None = None) -> LinearSystem:
-        """Numeric ``A, B, C, D``: exact for a linear model, else the Jacobian at ``at``."""
+    def linearize(
+        self, at: Mapping[str, float] | None = None, parameters: Mapping[str, float] | None = None
+    ) -> LinearSystem:
+        """Numeric ``A, B, C, D``: exact for a linear model, else the Jacobian at ``at``.
+
+        See :func:`bondgraph.numeric.linearize`.
+        """
         from .numeric import linearize
 
-        return linearize(self, at)
+        return linearize(self, at, parameters)
 
-    def numeric(self) -> NumericModel:
-        """A lambdified right-hand side for scipy and python-control."""
+    def numeric(self, parameters: Mapping[str, float] | None = None) -> NumericModel:
+        """A lambdified right-hand side for scipy and python-control.
+
+        See :func:`bondgraph.numeric.numeric_model`.
+        """
         from .numeric import numeric_model
 
-        return numeric_model(self)
+        return numeric_model(self, parameters)
 
     def __repr__(self) -> str:
         return (

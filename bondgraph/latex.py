@@ -19,6 +19,39 @@ def _subscripted(name: str) -> str:
     return f"{var}_{{{sympy.latex(sympy.Symbol(base))}}}"
 
 
+def _dotted(name: str) -> str:
+    base, _, var = name.rpartition(".")
+    if not base:
+        return r"\dot{" + sympy.latex(sympy.Symbol(name)) + "}"
+    return rf"\dot{{{var}}}_{{{sympy.latex(sympy.Symbol(base))}}}"
+
+
+def _collected(expression: sympy.Expr, variables: list[sympy.Symbol], names: dict[sympy.Symbol, str]) -> str:
+    """``a x + b u`` with each coefficient factored, in the order of ``variables``."""
+    expanded = sympy.expand(expression)
+    if not variables or not expanded.is_Add and not expanded.is_Mul and not expanded.is_Symbol:
+        return sympy.latex(expression, symbol_names=names)
+    parts = sympy.collect(expanded, variables, evaluate=False)
+    if any(key != 1 and key not in variables for key in parts):
+        return sympy.latex(expression, symbol_names=names)
+    text = ""
+    for key in [v for v in variables if v in parts] + ([sympy.Integer(1)] if 1 in parts else []):
+        coefficient = sympy.factor(parts[key])
+        negative = coefficient.could_extract_minus_sign()
+        magnitude = -coefficient if negative else coefficient
+        if key == 1:
+            term = sympy.latex(magnitude, symbol_names=names)
+        elif magnitude == 1:
+            term = names.get(key, sympy.latex(key))
+        else:
+            factor = sympy.latex(magnitude, symbol_names=names)
+            if magnitude.is_Add:
+                factor = rf"\left({factor}\right)"
+            term = f"{factor} {names.get(key, sympy.latex(key))}"
+        text += (" - " if negative else " + ") + term if text else ("- " if negative else "") + term
+    return text or "0"
+
+
 def symbol_names(eqs: StateEquations) -> dict[sympy.Symbol, str]:
     """LaTeX for every state, input and input-derivative symbol of ``eqs``."""
     names = {s: _subscripted(s.name) for s in eqs.state_symbols}
@@ -37,14 +70,14 @@ def _jacobians(eqs: StateEquations) -> dict[str, sympy.Matrix]:
     us = sympy.Matrix(list(eqs.input_symbols) + list(eqs.derivative_symbols))
     out: dict[str, sympy.Matrix] = {}
     if eqs.order:
-        out["A"] = eqs.rhs.jacobian(xs)
+        out["A"] = eqs.rhs.jacobian(xs).applyfunc(sympy.factor)
         if len(us):
-            out["B"] = eqs.rhs.jacobian(us)
+            out["B"] = eqs.rhs.jacobian(us).applyfunc(sympy.factor)
     if len(eqs.output_rhs):
         if eqs.order:
-            out["C"] = eqs.output_rhs.jacobian(xs)
+            out["C"] = eqs.output_rhs.jacobian(xs).applyfunc(sympy.factor)
         if len(us):
-            out["D"] = eqs.output_rhs.jacobian(us)
+            out["D"] = eqs.output_rhs.jacobian(us).applyfunc(sympy.factor)
     return out
 
 
@@ -68,16 +101,17 @@ def equations_latex(eqs: StateEquations, *, matrices: bool = True, standalone: b
     ...     _ = bg.connect(a, b)
     >>> print(derive_equations(bg).latex(matrices=False))
     \\begin{aligned}
-    \\dot{p}_{L} &= - \\frac{R p_{L}}{L} + u
+    \\dot{p}_{L} &= - \\frac{R}{L} p_{L} + u
     \\end{aligned}
     """
     names = symbol_names(eqs)
+    variables = [*eqs.state_symbols, *eqs.input_symbols, *eqs.derivative_symbols]
     rows = [
-        rf"\dot{{{_subscripted(s.name)}}} &= {sympy.latex(rhs, symbol_names=names)}"
+        rf"{_dotted(s.name)} &= {_collected(rhs, variables, names)}"
         for s, rhs in zip(eqs.state_symbols, eqs.rhs)
     ]
     for name, expression in zip(eqs.outputs, eqs.output_rhs):
-        rows.append(f"{_subscripted(name)} &= {sympy.latex(expression, symbol_names=names)}")
+        rows.append(f"{_subscripted(name)} &= {_collected(expression, variables, names)}")
     aligned = "\\begin{aligned}\n" + " \\\\\n".join(rows) + "\n\\end{aligned}"
     blocks = [f"{key} = {_matrix(value, names)}" for key, value in _jacobians(eqs).items()] if matrices else []
     shown = "\\[\n" + ",\\quad\n".join(blocks) + "\n\\]" if blocks else ""
@@ -85,6 +119,12 @@ def equations_latex(eqs: StateEquations, *, matrices: bool = True, standalone: b
         return aligned + ("\n" + shown if shown else "")
     return (
         "\\documentclass{article}\n\\usepackage{amsmath}\n\\begin{document}\n"
-        f"\\section*{{{sympy.latex(sympy.Symbol(eqs.model.name))}}}\n"
+        f"\\section*{{{_escaped(eqs.model.name)}}}\n"
         f"\\[\n{aligned}\n\\]\n{shown}\n\\end{{document}}\n"
     )
+
+
+def _escaped(text: str) -> str:
+    for char in "\\{}$&#^_%~":
+        text = text.replace(char, "\\" + char if char not in "\\^~" else " ")
+    return text

@@ -18,7 +18,7 @@ if TYPE_CHECKING:
 
     from .equations import StateEquations
 
-__all__ = ["LinearSystem", "NumericModel", "linearize", "numeric_model", "parameter_values"]
+__all__ = ["LinearSystem", "NumericModel", "control_names", "linearize", "numeric_model", "parameter_values"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -53,12 +53,18 @@ class LinearSystem:
         return np.array(sorted(values.astype(complex), key=lambda z: (z.real, z.imag)))
 
     def to_control(self) -> control.StateSpace:
-        """The python-control ``StateSpace`` with the same names."""
+        """The python-control ``StateSpace``, with the same names.
+
+        python-control does not allow ``.`` in signal names, so ``I8.p``
+        becomes ``I8_p`` there (and ``u'`` becomes ``u_dot``).
+        """
         import control
 
         return control.ss(
             self.A, self.B, self.C, self.D,
-            states=list(self.states), inputs=list(self.inputs), outputs=list(self.outputs),
+            states=control_names(self.states),
+            inputs=control_names(self.inputs),
+            outputs=control_names(self.outputs),
         )
 
     def transfer_function(self, input: str, output: str) -> control.TransferFunction:
@@ -73,6 +79,11 @@ class LinearSystem:
             f"LinearSystem(states={list(self.states)}, inputs={list(self.inputs)}, "
             f"outputs={list(self.outputs)})"
         )
+
+
+def control_names(names: Sequence[str]) -> list[str]:
+    """Signal names python-control accepts: ``X.p`` -> ``X_p``, ``u'`` -> ``u_dot``."""
+    return [name.replace(".", "_").replace("'", "_dot") for name in names]
 
 
 def parameter_values(

@@ -1,0 +1,248 @@
+"""Bond graphs of any size for benchmarks: a ladder chain and a 2-D mesh.
+
+Both are built with the public Python API (:meth:`BondGraph.add` and
+:meth:`BondGraph.connect`) and give every element its own numeric value, so
+that each model can be derived symbolically, linearized and simulated.
+
+Examples
+--------
+>>> from benchmarks.models import chain, mesh
+>>> chain(4)
+BondGraph('chain4', 12 elements, 11 bonds)
+>>> [e.name for e in chain(4).elements if e.kind in ("I", "C")]
+['I1', 'C2', 'I3', 'C4']
+>>> mesh(2, 2)
+BondGraph('mesh2x2', 27 elements, 27 bonds)
+"""
+
+from __future__ import annotations
+
+from bondgraph import BondGraph
+
+__all__ = [
+    "chain",
+    "chain_storage_names",
+    "chain_values",
+    "mesh",
+    "mesh_counts",
+    "inertia_value",
+    "compliance_value",
+    "resistance_value",
+    "LOAD_RESISTANCE",
+]
+
+LOAD_RESISTANCE = 1.0
+"""Value of the load resistor ``RL`` at the end of every chain."""
+
+
+def inertia_value(k: int) -> float:
+    """The value of inertia ``I{k}``: ``1.0 + 0.01 k``."""
+    return 1.0 + 0.01 * k
+
+
+def compliance_value(k: int) -> float:
+    """The value of compliance ``C{k}``: ``0.5 + 0.01 k``."""
+    return 0.5 + 0.01 * k
+
+
+def resistance_value(k: int) -> float:
+    """The value of resistor ``R{k}``: ``0.3 + 0.001 k``."""
+    return 0.3 + 0.001 * k
+
+
+def chain_storage_names(n: int) -> list[str]:
+    """The storages of ``chain(n)`` in element order: ``I1, C2, I3, C4, ...``.
+
+    Examples
+    --------
+    >>> chain_storage_names(3)
+    ['I1', 'C2', 'I3']
+    """
+    return [f"I{k}" if k % 2 else f"C{k}" for k in range(1, n + 1)]
+
+
+def chain_values(n: int) -> dict[str, float]:
+    """Element name -> value for every storage and resistor of ``chain(n)``.
+
+    Examples
+    --------
+    >>> chain_values(2)
+    {'I1': 1.01, 'R1': 0.301, 'C2': 0.52, 'RL': 1.0}
+    """
+    values: dict[str, float] = {}
+    for k in range(1, n + 1):
+        if k % 2:
+            values[f"I{k}"] = inertia_value(k)
+            values[f"R{k}"] = resistance_value(k)
+        else:
+            values[f"C{k}"] = compliance_value(k)
+    values["RL"] = LOAD_RESISTANCE
+    return values
+
+
+def chain(n: int, *, symbolic: bool = True) -> BondGraph:
+    """A ladder of ``n`` storages: ``E -> 1[I1, R1] -> 0[C2] -> 1[I3, R3] -> 0[C4] -> ...``.
+
+    The effort source ``E`` (input ``u``) drives a 1-junction ``s1`` that
+    carries inertia ``I1`` and resistor ``R1``; it feeds a 0-junction ``s2``
+    with compliance ``C2``, which feeds the 1-junction ``s3`` with ``I3`` and
+    ``R3``, and so on: storage ``k`` sits on junction ``s{k}``, an inertia
+    with a series resistor on a 1-junction for odd ``k``, a compliance on a
+    0-junction for even ``k``. A load resistor ``RL`` closes the last
+    junction. Every bond points along the chain (from the source towards
+    the load) and from each junction to its elements, so every storage is in
+    integral causality and the order is ``n``.
+
+    Values: ``I_k = 1.0 + 0.01 k``, ``C_k = 0.5 + 0.01 k``,
+    ``R_k = 0.3 + 0.001 k``, ``RL = 1.0``.
+
+    Parameters
+    ----------
+    n : int
+        Number of storages (at least 1).
+    symbolic : bool
+        True (the default): every element's value is a number, so it becomes
+        its own parameter symbol (``I1``, ``C2`` ...) in the equations, with
+        the number attached. False: every value is given as the text of the
+        number (``"1.01"``), so the equations carry plain numbers and no
+        parameter symbols; the structure and the values are the same.
+
+    Returns
+    -------
+    BondGraph
+        Named ``chain{n}``, with ``2 n + ceil(n / 2) + 2`` elements (the
+        source, ``n`` junctions, ``n`` storages, a resistor per inertia and
+        ``RL``) and one bond fewer than elements (it is a tree).
+
+    Examples
+    --------
+    >>> bg = chain(3)
+    >>> [str(b) for b in bg.bonds[:4]]
+    ['bond 1 (E -> s1)', 'bond 2 (s1 -> I1)', 'bond 3 (s1 -> R1)', 'bond 4 (s1 -> s2)']
+    >>> bg.element("C2").value
+    0.52
+    """
+    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+        raise ValueError(f"chain(n): expected a whole number n >= 1, found {n!r}")
+    values = chain_values(n)
+    bg = BondGraph(f"chain{n}", description=f"ladder of {n} alternating I and C storages")
+
+    def value_of(name: str) -> float | str:
+        return values[name] if symbolic else repr(values[name])
+
+    bg.add("E", "Se", input="u")
+    previous = "E"
+    for k in range(1, n + 1):
+        junction = f"s{k}"
+        bg.add(junction, "1" if k % 2 else "0")
+        bg.connect(previous, junction)
+        if k % 2:
+            bg.add(f"I{k}", "I", value=value_of(f"I{k}"))
+            bg.add(f"R{k}", "R", value=value_of(f"R{k}"))
+            bg.connect(junction, f"I{k}")
+            bg.connect(junction, f"R{k}")
+        else:
+            bg.add(f"C{k}", "C", value=value_of(f"C{k}"))
+            bg.connect(junction, f"C{k}")
+        previous = junction
+    bg.add("RL", "R", value=value_of("RL"))
+    bg.connect(previous, "RL")
+    return bg
+
+
+def mesh_counts(rows: int, cols: int) -> dict[str, int]:
+    """How many nodes, edges, storages and resistors ``mesh(rows, cols)`` has.
+
+    Examples
+    --------
+    >>> mesh_counts(2, 3)
+    {'nodes': 6, 'edges': 7, 'C': 6, 'I': 7, 'R': 14, 'states': 13}
+    """
+    nodes = rows * cols
+    edges = rows * (cols - 1) + cols * (rows - 1)
+    return {"nodes": nodes, "edges": edges, "C": nodes, "I": edges, "R": nodes + edges + 1,
+            "states": nodes + edges}
+
+
+def mesh(rows: int, cols: int) -> BondGraph:
+    """A ``rows x cols`` grid network with loops in its junction structure.
+
+    Every grid node ``(i, j)`` is a 0-junction ``n_i_j`` (common effort: a
+    node potential) with a compliance ``C_i_j`` and a resistor ``G_i_j`` to
+    ground. Every edge between two neighbouring nodes is a 1-junction
+    (common flow: the edge current) with an inertia and a resistor in series:
+    ``h_i_j`` (``Lh_i_j``, ``Rh_i_j``) joins ``(i, j)`` to ``(i, j+1)`` and
+    ``v_i_j`` (``Lv_i_j``, ``Rv_i_j``) joins ``(i, j)`` to ``(i+1, j)``.
+    An effort source ``E`` (input ``u``) drives the corner node ``(0, 0)``
+    through a 1-junction ``src`` with a source resistance ``Rs``, so the
+    source does not fix a node potential (which would put ``C_0_0`` in
+    derivative causality).
+
+    Every node has a compliance (integral causality sets its effort) and every
+    edge an inertia (integral causality sets its flow), so the loops of the
+    grid close through storages only: the causality is all integral, with no
+    algebraic loop and no dependent storage. The order is
+    ``#C + #I = rows*cols + edges`` (see :func:`mesh_counts`). Bond arrows point
+    from lower to higher node index through each edge, and from each
+    junction to its elements; the network is passive, so every eigenvalue of
+    its A matrix has a negative real part.
+
+    Values: compliances ``0.5 + 0.01 k``, inertias ``1.0 + 0.01 k``,
+    resistors ``0.3 + 0.001 k`` (node resistors to ground ``2.0 + 0.01 k``),
+    with ``k`` counting the elements of each kind in the order they are added.
+
+    Parameters
+    ----------
+    rows, cols : int
+        Grid size, each at least 1 (and at least 2 nodes in all).
+
+    Examples
+    --------
+    >>> bg = mesh(2, 2)
+    >>> sum(e.kind in ("C", "I") for e in bg.elements)
+    8
+    """
+    for label, size in (("rows", rows), ("cols", cols)):
+        if not isinstance(size, int) or isinstance(size, bool) or size < 1:
+            raise ValueError(f"mesh: expected {label} to be a whole number >= 1, found {size!r}")
+    if rows * cols < 2:
+        raise ValueError(f"mesh: expected at least 2 nodes, found {rows} x {cols}")
+    bg = BondGraph(f"mesh{rows}x{cols}", description=f"{rows} x {cols} grid of RC nodes and RL edges")
+    counter = {"C": 0, "I": 0, "R": 0, "G": 0}
+
+    def next_value(kind: str) -> float:
+        counter[kind] += 1
+        k = counter[kind]
+        return {"C": compliance_value, "I": inertia_value, "R": resistance_value}.get(
+            kind, lambda k: 2.0 + 0.01 * k
+        )(k)
+
+    for i in range(rows):
+        for j in range(cols):
+            node = f"n_{i}_{j}"
+            bg.add(node, "0")
+            bg.add(f"C_{i}_{j}", "C", value=next_value("C"))
+            bg.add(f"G_{i}_{j}", "R", value=next_value("G"))
+            bg.connect(node, f"C_{i}_{j}")
+            bg.connect(node, f"G_{i}_{j}")
+
+    def edge(name: str, inductor: str, resistor: str, tail: str, head: str) -> None:
+        bg.add(name, "1")
+        bg.add(inductor, "I", value=next_value("I"))
+        bg.add(resistor, "R", value=next_value("R"))
+        bg.connect(tail, name)
+        bg.connect(name, inductor)
+        bg.connect(name, resistor)
+        bg.connect(name, head)
+
+    bg.add("E", "Se", input="u").add("src", "1").add("Rs", "R", value=next_value("R"))
+    bg.connect("E", "src")
+    bg.connect("src", "Rs")
+    bg.connect("src", "n_0_0")
+    for i in range(rows):
+        for j in range(cols):
+            if j + 1 < cols:
+                edge(f"h_{i}_{j}", f"Lh_{i}_{j}", f"Rh_{i}_{j}", f"n_{i}_{j}", f"n_{i}_{j + 1}")
+            if i + 1 < rows:
+                edge(f"v_{i}_{j}", f"Lv_{i}_{j}", f"Rv_{i}_{j}", f"n_{i}_{j}", f"n_{i + 1}_{j}")
+    return bg

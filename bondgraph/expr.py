@@ -1,0 +1,697 @@
+"""Safe parsing of the formulas written in model files.
+
+Constitutive laws, transformer moduli, source signals and parameter values
+arrive as text. This module turns that text into sympy expressions with its
+own tokenizer and precedence-climbing parser: the text is never handed to
+``eval``, ``exec``, ``compile``, ``ast``, ``sympify`` or ``parse_expr``.
+
+Grammar (loosest binding first)::
+
+    expression := term (("+" | "-") term)*
+    term       := unary (("*" | "/") unary)*
+    unary      := ("+" | "-") unary | power
+    power      := primary (("**" | "^") unary)?
+    primary    := number | name | name "(" arguments ")" | "(" expression ")"
+
+``**`` is right-associative and binds tighter than a unary sign on its left,
+as in Python. Names may contain dots (``I8.p``). ``t`` is :data:`TIME`,
+``pi`` is :data:`sympy.pi`; every other name is a plain symbol (``E`` and
+``I`` are element names in bond graphs, not constants).
+
+The parser is bounded: the text may hold at most :data:`MAX_LENGTH`
+characters, nest at most :data:`MAX_DEPTH` levels, and no power, literal or
+function argument may become so large that sympy would spend long
+evaluating it.
+"""
+
+from __future__ import annotations
+
+import keyword
+import math
+import re
+from collections.abc import Callable, Collection, Mapping
+from types import MappingProxyType
+from typing import NamedTuple, NoReturn
+
+import sympy
+
+from .errors import ModelFileError
+
+__all__ = [
+    "FUNCTIONS",
+    "MAX_DEPTH",
+    "MAX_EXPONENT",
+    "MAX_LENGTH",
+    "TIME",
+    "expression_names",
+    "parse_expression",
+]
+
+TIME = sympy.Symbol("t")
+MAX_LENGTH = 2000
+MAX_DEPTH = 50
+MAX_EXPONENT = 1000
+
+_MAX_POWER_LOG10 = 300.0
+_MAX_VALUE_LOG10 = 308.0
+_MAX_LISTED = 20
+_QUOTE_LIMIT = 60
+_NONFINITE = (sympy.nan, sympy.zoo, sympy.oo, -sympy.oo)
+
+
+def _heaviside(x: sympy.Expr) -> sympy.Expr:
+    """Unit step that is already 1 at zero, so a step starts at its time."""
+    return sympy.Heaviside(x, 1)
+
+
+FUNCTIONS: Mapping[str, Callable[..., sympy.Expr]] = MappingProxyType(
+    {
+        "sin": sympy.sin,
+        "cos": sympy.cos,
+        "tan": sympy.tan,
+        "asin": sympy.asin,
+        "acos": sympy.acos,
+        "atan": sympy.atan,
+        "atan2": sympy.atan2,
+        "sinh": sympy.sinh,
+        "cosh": sympy.cosh,
+        "tanh": sympy.tanh,
+        "exp": sympy.exp,
+        "log": sympy.log,
+        "sqrt": sympy.sqrt,
+        "abs": sympy.Abs,
+        "sign": sympy.sign,
+        "min": sympy.Min,
+        "max": sympy.Max,
+        "heaviside": _heaviside,
+    }
+)
+
+_ARITY: Mapping[str, tuple[int, int | None]] = MappingProxyType(
+    {name: (1, 1) for name in FUNCTIONS} | {"atan2": (2, 2), "min": (2, None), "max": (2, None)}
+)
+_UNEVALUATED_WITH_SYMBOLS = frozenset({"min", "max"})
+_GROWING = frozenset({"exp", "sinh", "cosh"})
+_MAX_GROWING_ARGUMENT = 709.0
+_FORBIDDEN_CALLS = frozenset(
+    {"eval", "exec", "compile", "open", "input", "getattr", "setattr", "delattr",
+     "globals", "locals", "vars", "breakpoint", "help", "type", "print"}
+)
+_RESERVED = frozenset(keyword.kwlist) | {"exec", "eval"}
+
+_NUMBER = re.compile(r"(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_.]*")
+_WORD_TAIL = re.compile(r"[A-Za-z0-9_.]*")
+_SPACE = frozenset(" \t\r\n")
+_OPERATORS = {"+": "+", "-": "-", "/": "/", "^": "**", "(": "(", ")": ")", ",": ","}
+_HINTS = {
+    "[": "subscripts are not allowed",
+    "]": "subscripts are not allowed",
+    "=": "assignments and comparisons are not allowed",
+    "<": "comparisons are not allowed",
+    ">": "comparisons are not allowed",
+    "'": "strings are not allowed",
+    '"': "strings are not allowed",
+    "#": "comments are not allowed",
+    ";": "only one expression is allowed",
+    ":": "lambdas, slices and annotations are not allowed",
+}
+_ALLOWED_TEXT = "numbers, names, + - * / ** ^, parentheses and function calls"
+_OPERAND = "expected a number, a name, a function call or '('"
+
+
+class _Token(NamedTuple):
+    kind: str
+    text: str
+    start: int
+    problem: str = ""
+    advice: str = ""
+
+
+class _Value(NamedTuple):
+    expr: sympy.Expr
+    const: bool
+    start: int
+    end: int
+
+
+def _quote(piece: str, limit: int = _QUOTE_LIMIT) -> str:
+    """Quote a piece of text for a message, shortened if it is long."""
+    if len(piece) > limit:
+        piece = piece[: limit - 3] + "..."
+    return repr(piece)
+
+
+def _listing(items: Collection[str]) -> str:
+    """Sorted, comma-separated, truncated list of names."""
+    ordered = sorted(items)
+    shown = ", ".join(ordered[:_MAX_LISTED])
+    hidden = len(ordered) - _MAX_LISTED
+    return f"{shown} (and {hidden} more)" if hidden > 0 else shown
+
+
+def _prefix(where: str) -> str:
+    return f"{where}: " if where else ""
+
+
+def _error_token(text: str, start: int) -> _Token:
+    """Describe the character at ``start`` that no token can begin with."""
+    char = text[start]
+    if char == ".":
+        tail = _WORD_TAIL.match(text, start + 1)
+        piece = text[start : tail.end() if tail else start + 1]
+        problem = f"attribute access {_quote(piece)}" if len(piece) > 1 else "stray '.'"
+        advice = "'.' may only appear inside a number or a name such as 'I8.p'"
+        return _Token("error", piece, start, problem, advice)
+    if not char.isascii():
+        return _Token("error", char, start, f"non-ASCII character {_quote(char)} (U+{ord(char):04X})",
+                      f"expected only ASCII: {_ALLOWED_TEXT}")
+    hint = _HINTS.get(char, "")
+    advice = f"{hint}; expected {_ALLOWED_TEXT}" if hint else f"expected {_ALLOWED_TEXT}"
+    return _Token("error", char, start, f"character {_quote(char)} is not allowed", advice)
+
+
+def _number_token(text: str, start: int) -> _Token | None:
+    """Read a number at ``start``, or an error token if it runs into letters."""
+    match = _NUMBER.match(text, start)
+    if match is None:
+        return None
+    tail = _WORD_TAIL.match(text, match.end())
+    if tail is not None and tail.end() > match.end():
+        piece = text[start : tail.end()]
+        return _Token("error", piece, start, f"malformed number {_quote(piece)}",
+                      "expected digits with an optional '.' and exponent such as '1.5e-3'"
+                      " (write '2*x' for a product)")
+    return _Token("number", match.group(), start)
+
+
+def _tokenize(text: str) -> list[_Token]:
+    """Split ``text`` into tokens; the first bad piece ends the list as an error token."""
+    tokens: list[_Token] = []
+    i, size = 0, len(text)
+    while i < size:
+        char = text[i]
+        if char in _SPACE:
+            i += 1
+            continue
+        token: _Token | None
+        if char.isascii() and (char.isdigit() or (char == "." and text[i + 1 : i + 2].isdigit())):
+            token = _number_token(text, i)
+        elif char.isascii() and (char.isalpha() or char == "_"):
+            match = _NAME.match(text, i)
+            token = _Token("name", match.group(), i) if match else None
+        elif text.startswith("**", i):
+            token = _Token("**", "**", i)
+        elif char == "*":
+            token = _Token("*", "*", i)
+        elif char in _OPERATORS:
+            token = _Token(_OPERATORS[char], char, i)
+        else:
+            token = None
+        if token is None:
+            token = _error_token(text, i)
+        tokens.append(token)
+        if token.kind == "error":
+            return tokens
+        i += len(token.text)
+    tokens.append(_Token("end", "", size))
+    return tokens
+
+
+def _log10_abs(number: sympy.Expr) -> float:
+    """``log10(|number|)`` of a sympy number; ``inf`` when it is not finite."""
+    if any(number is bad for bad in _NONFINITE):
+        return math.inf
+    if number.is_zero:
+        return -math.inf
+    if isinstance(number, sympy.Rational):
+        return math.log10(abs(int(number.p))) - math.log10(int(number.q))
+    value = abs(float(number))
+    if value == 0.0 or math.isinf(value):
+        _, _, exponent, bits = number._mpf_
+        return float((exponent + bits) * math.log10(2.0))
+    return math.log10(value)
+
+
+def _approximate(expr: sympy.Expr) -> sympy.Expr | None:
+    """A numeric approximation of a constant expression, or None."""
+    if expr.is_Number:
+        return expr
+    try:
+        approx = expr.evalf(15)
+    except (ArithmeticError, TypeError, ValueError):
+        return None
+    return approx if approx.is_number else None
+
+
+def _log10_magnitude(approx: sympy.Expr) -> float | None:
+    """``log10`` of the larger of the real and imaginary parts, or None."""
+    if approx.is_Number:
+        return _log10_abs(approx)
+    real, imag = approx.as_real_imag()
+    if not (real.is_Number and imag.is_Number):
+        return None
+    return max(_log10_abs(real), _log10_abs(imag))
+
+
+def _as_sympy(value: object) -> sympy.Expr:
+    """A ``names`` entry as a sympy object (plain ints and floats are converted)."""
+    if isinstance(value, sympy.Basic):
+        return value
+    if isinstance(value, int) and not isinstance(value, bool):
+        return sympy.Integer(value)
+    if isinstance(value, float):
+        return sympy.Float(value)
+    raise TypeError(f"names must map to sympy objects, got {type(value).__name__}")
+
+
+class _Parser:
+    """Recursive-descent parser over the token list of one expression."""
+
+    def __init__(
+        self,
+        text: str,
+        names: Mapping[str, sympy.Basic] | None,
+        allowed: Collection[str] | None,
+        where: str,
+    ) -> None:
+        self.text = text
+        self.names = names or {}
+        self.allowed = allowed
+        self.where = where
+        self.tokens = _tokenize(text)
+        self.pos = 0
+        self.depth = 0
+        self.used: dict[str, None] = {}
+
+    def fail(self, problem: str, start: int, advice: str) -> NoReturn:
+        """Raise a ModelFileError that quotes the text and gives the column."""
+        message = f"{_prefix(self.where)}{problem} at column {start + 1} of {_quote(self.text)}; {advice}"
+        raise ModelFileError(message)
+
+    def piece(self, value: _Value) -> str:
+        return _quote(self.text[value.start : value.end], 40)
+
+    def peek(self) -> _Token:
+        token = self.tokens[self.pos]
+        if token.kind == "error":
+            self.fail(token.problem, token.start, token.advice)
+        return token
+
+    def advance(self) -> _Token:
+        token = self.peek()
+        self.pos += 1
+        return token
+
+    def enter(self, start: int) -> None:
+        self.depth += 1
+        if self.depth > MAX_DEPTH:
+            self.fail(f"nesting deeper than {MAX_DEPTH} levels", start,
+                      f"expected at most {MAX_DEPTH} nested parentheses, signs, powers and calls")
+
+    def leave(self) -> None:
+        self.depth -= 1
+
+    def parse(self) -> _Value:
+        value = self.expression()
+        token = self.peek()
+        if token.kind == ")":
+            self.fail("unmatched ')'", token.start, "expected an operator or the end of the expression")
+        if token.kind == ",":
+            self.fail("',' outside a function call", token.start,
+                      "expected an operator or the end of the expression")
+        if token.kind != "end":
+            self.fail(f"unexpected {_quote(token.text)}", token.start,
+                      "expected an operator or the end of the expression")
+        return value
+
+    def checked(self, expr: sympy.Expr, const: bool, start: int, end: int) -> _Value:
+        """Wrap a result, refusing values that are not finite or too large."""
+        value = _Value(expr, const, start, end)
+        if any(expr is bad for bad in _NONFINITE):
+            self.fail(f"{self.piece(value)} is not finite", start,
+                      "expected an expression with a finite value")
+        if expr.is_Number and _log10_abs(expr) > _MAX_VALUE_LOG10:
+            self.fail(f"the value of {self.piece(value)} is too large", start,
+                      f"expected numbers below 1e{int(_MAX_VALUE_LOG10)}")
+        return value
+
+    def expression(self) -> _Value:
+        first = self.term()
+        terms, const = [first.expr], first.const
+        last = first
+        while (token := self.peek()).kind in ("+", "-"):
+            self.advance()
+            last = self.term()
+            terms.append(last.expr if token.kind == "+" else -last.expr)
+            const = const and last.const
+        if len(terms) == 1:
+            return first
+        return self.checked(sympy.Add(*terms), const, first.start, last.end)
+
+    def term(self) -> _Value:
+        first = self.unary()
+        factors, const = [first.expr], first.const
+        last = first
+        while (token := self.peek()).kind in ("*", "/"):
+            self.advance()
+            last = self.unary()
+            if token.kind == "*":
+                factors.append(last.expr)
+            else:
+                factors.append(self.reciprocal(last, token))
+            const = const and last.const
+        if len(factors) == 1:
+            return first
+        return self.checked(sympy.Mul(*factors), const, first.start, last.end)
+
+    def reciprocal(self, divisor: _Value, slash: _Token) -> sympy.Expr:
+        if divisor.expr.is_Number and divisor.expr.is_zero:
+            self.fail(f"division by zero ({self.piece(divisor)})", slash.start,
+                      "expected a divisor that is not zero")
+        return sympy.Pow(divisor.expr, -1)
+
+    def unary(self) -> _Value:
+        token = self.peek()
+        if token.kind not in ("+", "-"):
+            return self.power()
+        self.advance()
+        self.enter(token.start)
+        operand = self.unary()
+        self.leave()
+        expr = operand.expr if token.kind == "+" else -operand.expr
+        return _Value(expr, operand.const, token.start, operand.end)
+
+    def power(self) -> _Value:
+        base = self.primary()
+        token = self.peek()
+        if token.kind != "**":
+            return base
+        self.advance()
+        self.enter(token.start)
+        exponent = self.unary()
+        self.leave()
+        return self.raise_power(base, exponent)
+
+    def raise_power(self, base: _Value, exponent: _Value) -> _Value:
+        whole = _Value(base.expr, False, base.start, exponent.end)
+        if exponent.const:
+            power = self.small_exponent(exponent)
+            if base.const:
+                self.check_constant_power(base, power, whole)
+        result = sympy.Pow(base.expr, exponent.expr)
+        if result.is_Pow and result.exp.is_Number and abs(result.exp) > MAX_EXPONENT:
+            self.fail(f"the power {self.piece(whole)} has exponent {result.exp}", base.start,
+                      f"expected exponents of at most {MAX_EXPONENT} in absolute value")
+        return self.checked(result, base.const and exponent.const, base.start, exponent.end)
+
+    def small_exponent(self, exponent: _Value) -> complex:
+        """The value of a constant exponent, refused beyond MAX_EXPONENT."""
+        approx = _approximate(exponent.expr)
+        magnitude = None if approx is None else _log10_magnitude(approx)
+        if approx is None or magnitude is None:
+            self.fail(f"the exponent {self.piece(exponent)} cannot be evaluated", exponent.start,
+                      "expected a numeric or symbolic exponent")
+        if magnitude > math.log10(MAX_EXPONENT) + 1.0 or abs(complex(approx)) > MAX_EXPONENT:
+            self.fail(f"the exponent {self.piece(exponent)} is too large", exponent.start,
+                      f"expected an exponent of at most {MAX_EXPONENT} in absolute value")
+        return complex(approx)
+
+    def check_constant_power(self, base: _Value, power: complex, whole: _Value) -> None:
+        """Refuse ``a ** b`` of two constants whose result would be huge or tiny."""
+        approx = _approximate(base.expr)
+        magnitude = None if approx is None else _log10_magnitude(approx)
+        if magnitude is None:
+            self.fail(f"the base {self.piece(base)} cannot be evaluated", base.start,
+                      "expected a numeric base")
+        if magnitude == -math.inf:
+            if power.real < 0:
+                self.fail(f"division by zero in {self.piece(whole)}", whole.start,
+                          "expected a non-negative power of zero")
+            return
+        size = power.real * magnitude
+        if abs(size) > _MAX_POWER_LOG10:
+            self.fail(f"the power {self.piece(whole)} would be about 1e{size:.0f}", whole.start,
+                      f"expected a result between 1e-{int(_MAX_POWER_LOG10)} and 1e{int(_MAX_POWER_LOG10)}")
+
+    def primary(self) -> _Value:
+        token = self.peek()
+        if token.kind == "name":
+            self.advance()
+            if self.peek().kind == "(":
+                return self.refuse_call(self.call(token))
+            return self.name(token)
+        if token.kind == "number":
+            self.advance()
+            return self.refuse_call(self.number(token))
+        if token.kind == "(":
+            return self.refuse_call(self.group())
+        if token.kind == "end":
+            self.fail("missing operand", token.start, _OPERAND)
+        if token.kind == ")" and self.pos > 0 and self.tokens[self.pos - 1].kind == "(":
+            self.fail("empty parentheses '()'", token.start - 1, _OPERAND)
+        self.fail(f"unexpected {_quote(token.text)}", token.start, _OPERAND)
+
+    def refuse_call(self, value: _Value) -> _Value:
+        token = self.peek()
+        if token.kind == "(":
+            self.fail(f"{self.piece(value)} is not a function name and cannot be called", token.start,
+                      "expected an operator before '(' (write '2*(x)' for a product)")
+        return value
+
+    def group(self) -> _Value:
+        opening = self.advance()
+        self.enter(opening.start)
+        inner = self.expression()
+        closing = self.peek()
+        if closing.kind != ")":
+            self.unclosed(opening, closing, "expected an operator or ')'")
+        self.advance()
+        self.leave()
+        return _Value(inner.expr, inner.const, opening.start, closing.start + 1)
+
+    def unclosed(self, opening: _Token, found: _Token, advice: str) -> NoReturn:
+        if found.kind == "end":
+            self.fail("unclosed '('", opening.start, "expected a matching ')'")
+        self.fail(f"unexpected {_quote(found.text)}", found.start, advice)
+
+    def number(self, token: _Token) -> _Value:
+        value = float(token.text)
+        if not math.isfinite(value):
+            self.fail(f"number {_quote(token.text)} is not finite", token.start,
+                      "expected a number below about 1.8e308")
+        end = token.start + len(token.text)
+        if any(mark in token.text for mark in ".eE"):
+            return _Value(sympy.Float(value), True, token.start, end)
+        return _Value(sympy.Integer(int(token.text)), True, token.start, end)
+
+    def check_name(self, token: _Token) -> None:
+        name = token.text
+        if "__" in name:
+            self.fail(f"name {_quote(name)} contains '__'", token.start,
+                      "expected a name without double underscores (attribute access is not allowed)")
+        if name.endswith(".") or ".." in name:
+            self.fail(f"name {_quote(name)} has an empty part after a '.'", token.start,
+                      "expected a name such as 'I8.p'")
+        reserved = [part for part in name.split(".") if part in _RESERVED]
+        if reserved:
+            inside = f" in {_quote(name)}" if reserved[0] != name else ""
+            self.fail(f"{_quote(reserved[0])}{inside} is a Python keyword, not a name", token.start,
+                      "expected a name that is not a Python keyword")
+        if name in FUNCTIONS:
+            self.fail(f"function {_quote(name)} used without arguments", token.start,
+                      f"expected '(' after it, as in '{name}(x)'")
+
+    def name(self, token: _Token) -> _Value:
+        self.check_name(token)
+        name = token.text
+        end = token.start + len(name)
+        if name == "t":
+            return _Value(TIME, False, token.start, end)
+        if name == "pi":
+            return _Value(sympy.pi, True, token.start, end)
+        self.used.setdefault(name, None)
+        if name in self.names:
+            found = _as_sympy(self.names[name])
+            return _Value(found, not found.free_symbols, token.start, end)
+        if self.allowed is not None and name not in self.allowed:
+            known = set(self.allowed) | set(self.names) | {"t", "pi"}
+            self.fail(f"unknown name {_quote(name)}", token.start, f"allowed: {_listing(known)}")
+        return _Value(sympy.Symbol(name), False, token.start, end)
+
+    def function(self, token: _Token) -> Callable[..., sympy.Expr]:
+        name = token.text
+        if name in FUNCTIONS:
+            return FUNCTIONS[name]
+        if name in _FORBIDDEN_CALLS or name in _RESERVED or "__" in name:
+            self.fail(f"{_quote(name)} is not an allowed function", token.start,
+                      f"allowed: {_listing(FUNCTIONS)}")
+        self.fail(f"unknown function {_quote(name)}", token.start, f"allowed: {_listing(FUNCTIONS)}")
+
+    def arguments(self) -> tuple[list[_Value], _Token]:
+        opening = self.advance()
+        self.enter(opening.start)
+        args: list[_Value] = []
+        if self.peek().kind != ")":
+            args.append(self.expression())
+            while self.peek().kind == ",":
+                self.advance()
+                args.append(self.expression())
+        closing = self.peek()
+        if closing.kind != ")":
+            self.unclosed(opening, closing, "expected an operator, ',' or ')'")
+        self.advance()
+        self.leave()
+        return args, closing
+
+    def call(self, token: _Token) -> _Value:
+        function = self.function(token)
+        args, closing = self.arguments()
+        whole = _Value(sympy.S.Zero, False, token.start, closing.start + 1)
+        self.check_arity(token, len(args))
+        for arg in args:
+            if arg.const:
+                self.check_argument(token.text, arg)
+        exprs = [arg.expr for arg in args]
+        const = all(arg.const for arg in args)
+        try:
+            if token.text in _UNEVALUATED_WITH_SYMBOLS and not const:
+                result = function(*exprs, evaluate=False)
+            else:
+                result = function(*exprs)
+        except (ArithmeticError, TypeError, ValueError) as exc:
+            self.fail(f"{self.piece(whole)} cannot be evaluated ({exc})", token.start,
+                      "expected arguments for which the function is defined")
+        return self.checked(result, const, whole.start, whole.end)
+
+    def check_arity(self, token: _Token, count: int) -> None:
+        low, high = _ARITY[token.text]
+        if low <= count and (high is None or count <= high):
+            return
+        if high is None:
+            wanted = f"at least {low} arguments"
+        elif low == high:
+            wanted = f"exactly {low} argument{'s' if low != 1 else ''}"
+        else:
+            wanted = f"{low} to {high} arguments"
+        self.fail(f"{token.text}() called with {count} argument{'s' if count != 1 else ''}", token.start,
+                  f"expected {wanted}")
+
+    def check_argument(self, function: str, arg: _Value) -> None:
+        """Refuse a constant argument so large that evaluating the function would be slow."""
+        approx = _approximate(arg.expr)
+        magnitude = None if approx is None else _log10_magnitude(approx)
+        if approx is None or magnitude is None or magnitude > _MAX_VALUE_LOG10:
+            self.fail(f"the argument {self.piece(arg)} of {function}() is too large or not finite", arg.start,
+                      f"expected a finite argument below 1e{int(_MAX_VALUE_LOG10)}")
+        if function in _GROWING and abs(complex(approx).real) > _MAX_GROWING_ARGUMENT:
+            self.fail(f"{function}({self.text[arg.start : arg.end]}) would overflow", arg.start,
+                      f"expected an argument of {function}() between -709 and 709")
+
+
+def _parser(
+    text: str,
+    names: Mapping[str, sympy.Basic] | None,
+    allowed: Collection[str] | None,
+    where: str,
+) -> _Parser:
+    """Check the text's type and length, then build a parser for it."""
+    if not isinstance(text, str):
+        raise ModelFileError(f"{_prefix(where)}expected an expression as text, got {type(text).__name__}")
+    if len(text) > MAX_LENGTH:
+        raise ModelFileError(
+            f"{_prefix(where)}expression is {len(text)} characters long;"
+            f" expected at most {MAX_LENGTH} characters"
+        )
+    if not text.strip():
+        raise ModelFileError(
+            f"{_prefix(where)}empty expression; expected a number, a name or a formula such as 'k*q'"
+        )
+    return _Parser(text, names, allowed, where)
+
+
+def parse_expression(
+    text: str,
+    *,
+    names: Mapping[str, sympy.Basic] | None = None,
+    allowed: Collection[str] | None = None,
+    where: str = "",
+) -> sympy.Expr:
+    """Parse a formula from a model file into a sympy expression.
+
+    Parameters
+    ----------
+    text : str
+        The formula, e.g. ``"k*q + k3*q**3"``. At most :data:`MAX_LENGTH`
+        characters.
+    names : mapping of str to sympy.Basic, optional
+        Objects to use for names; other names become ``sympy.Symbol(name)``.
+    allowed : collection of str, optional
+        When given, every name must be in ``names``, in ``allowed``, or be
+        ``t`` or ``pi``.
+    where : str, optional
+        Where the text comes from, e.g. ``"element 'K' law"``; put in front
+        of every error message.
+
+    Returns
+    -------
+    sympy.Expr
+        The expression. ``t`` is :data:`TIME` and ``pi`` is ``sympy.pi``.
+
+    Raises
+    ------
+    ModelFileError
+        If the text is empty, too long, nested too deeply, not well formed,
+        uses a character, name or function outside the whitelist, or holds a
+        number or power that is not finite or too large. The message quotes
+        the offending piece and gives its 1-based column.
+
+    Examples
+    --------
+    >>> parse_expression("k*q + k3*q**3")
+    k*q + k3*q**3
+    >>> parse_expression("-x^2 + I8.p/I8")
+    -x**2 + I8.p/I8
+    >>> parse_expression("2*heaviside(t - 1)").subs(TIME, 1)
+    2
+    >>> parse_expression("m*g", names={"g": sympy.Float(9.81)})
+    9.81*m
+    >>> parse_expression("2**100000")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    bondgraph.errors.ModelFileError: the exponent '100000' is too large at column 4 of '2**100000'; ...
+    """
+    return _parser(text, names, allowed, where).parse().expr
+
+
+def expression_names(text: str, *, where: str = "") -> tuple[str, ...]:
+    """List the free names a formula uses, in order of first use.
+
+    ``t``, ``pi`` and function names are left out. The text is fully
+    checked, exactly as by :func:`parse_expression`.
+
+    Parameters
+    ----------
+    text : str
+        The formula.
+    where : str, optional
+        Where the text comes from, for error messages.
+
+    Returns
+    -------
+    tuple of str
+        Each name once.
+
+    Raises
+    ------
+    ModelFileError
+        If the text is not a valid expression.
+
+    Examples
+    --------
+    >>> expression_names("I8.p/I8 + A*sin(w*t + pi) + w")
+    ('I8.p', 'I8', 'A', 'w')
+    """
+    parser = _parser(text, None, None, where)
+    parser.parse()
+    return tuple(parser.used)

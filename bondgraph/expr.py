@@ -47,9 +47,14 @@ __all__ = [
     "parse_expression",
 ]
 
+#: The time symbol; ``t`` in an expression always means this.
 TIME = sympy.Symbol("t")
+#: Longest expression text accepted, in characters.
 MAX_LENGTH = 2000
+#: Deepest nesting of parentheses, unary signs, powers and calls.
 MAX_DEPTH = 50
+#: Largest absolute numeric exponent (a larger constant power is refused too
+#: when its result would lie outside 1e-300 .. 1e300).
 MAX_EXPONENT = 1000
 
 _MAX_POWER_LOG10 = 300.0
@@ -64,6 +69,7 @@ def _heaviside(x: sympy.Expr) -> sympy.Expr:
     return sympy.Heaviside(x, 1)
 
 
+#: The functions an expression may call, by name, and the sympy callables they map to.
 FUNCTIONS: Mapping[str, Callable[..., sympy.Expr]] = MappingProxyType(
     {
         "sin": sympy.sin,
@@ -90,12 +96,35 @@ FUNCTIONS: Mapping[str, Callable[..., sympy.Expr]] = MappingProxyType(
 _ARITY: Mapping[str, tuple[int, int | None]] = MappingProxyType(
     {name: (1, 1) for name in FUNCTIONS} | {"atan2": (2, 2), "min": (2, None), "max": (2, None)}
 )
-_UNEVALUATED_WITH_SYMBOLS = frozenset({"min", "max"})
-_GROWING = frozenset({"exp", "sinh", "cosh"})
+_EXTREMA = frozenset({"min", "max"})
 _MAX_GROWING_ARGUMENT = 709.0
+_GROWING: Mapping[str, tuple[str, bool]] = MappingProxyType(
+    {
+        "exp": ("real", False),
+        "sinh": ("real", True),
+        "cosh": ("real", True),
+        "sin": ("imaginary", True),
+        "cos": ("imaginary", True),
+    }
+)
 _FORBIDDEN_CALLS = frozenset(
-    {"eval", "exec", "compile", "open", "input", "getattr", "setattr", "delattr",
-     "globals", "locals", "vars", "breakpoint", "help", "type", "print"}
+    {
+        "eval",
+        "exec",
+        "compile",
+        "open",
+        "input",
+        "getattr",
+        "setattr",
+        "delattr",
+        "globals",
+        "locals",
+        "vars",
+        "breakpoint",
+        "help",
+        "type",
+        "print",
+    }
 )
 _RESERVED = frozenset(keyword.kwlist) | {"exec", "eval"}
 
@@ -164,8 +193,13 @@ def _error_token(text: str, start: int) -> _Token:
         advice = "'.' may only appear inside a number or a name such as 'I8.p'"
         return _Token("error", piece, start, problem, advice)
     if not char.isascii():
-        return _Token("error", char, start, f"non-ASCII character {_quote(char)} (U+{ord(char):04X})",
-                      f"expected only ASCII: {_ALLOWED_TEXT}")
+        return _Token(
+            "error",
+            char,
+            start,
+            f"non-ASCII character {_quote(char)} (U+{ord(char):04X})",
+            f"expected only ASCII: {_ALLOWED_TEXT}",
+        )
     hint = _HINTS.get(char, "")
     advice = f"{hint}; expected {_ALLOWED_TEXT}" if hint else f"expected {_ALLOWED_TEXT}"
     return _Token("error", char, start, f"character {_quote(char)} is not allowed", advice)
@@ -179,9 +213,13 @@ def _number_token(text: str, start: int) -> _Token | None:
     tail = _WORD_TAIL.match(text, match.end())
     if tail is not None and tail.end() > match.end():
         piece = text[start : tail.end()]
-        return _Token("error", piece, start, f"malformed number {_quote(piece)}",
-                      "expected digits with an optional '.' and exponent such as '1.5e-3'"
-                      " (write '2*x' for a product)")
+        return _Token(
+            "error",
+            piece,
+            start,
+            f"malformed number {_quote(piece)}",
+            "expected digits with an optional '.' and exponent such as '1.5e-3' (write '2*x' for a product)",
+        )
     return _Token("number", match.group(), start)
 
 
@@ -254,6 +292,24 @@ def _log10_magnitude(approx: sympy.Expr) -> float | None:
     return max(_log10_abs(real), _log10_abs(imag))
 
 
+def _extremum(function: Callable[..., sympy.Expr], exprs: list[sympy.Expr]) -> sympy.Expr:
+    """``Min`` or ``Max`` of symbolic arguments, canonicalised cheaply.
+
+    sympy's own evaluation compares every pair of symbolic arguments, which
+    takes seconds for a few dozen; here nested calls are flattened, constant
+    arguments folded into one and duplicates dropped, and the rest is left
+    unevaluated.
+    """
+    flat: list[sympy.Expr] = []
+    for expr in exprs:
+        flat.extend(expr.args if expr.func is function else (expr,))
+    constants = [expr for expr in flat if expr.is_number]
+    symbolic = [expr for expr in flat if not expr.is_number]
+    folded = [function(*constants)] if len(constants) > 1 else constants
+    unique = list(dict.fromkeys(folded + symbolic))
+    return unique[0] if len(unique) == 1 else function(*unique, evaluate=False)
+
+
 def _as_sympy(value: object) -> sympy.Expr:
     """A ``names`` entry as a sympy object (plain ints and floats are converted)."""
     if isinstance(value, sympy.Basic):
@@ -306,8 +362,11 @@ class _Parser:
     def enter(self, start: int) -> None:
         self.depth += 1
         if self.depth > MAX_DEPTH:
-            self.fail(f"nesting deeper than {MAX_DEPTH} levels", start,
-                      f"expected at most {MAX_DEPTH} nested parentheses, signs, powers and calls")
+            self.fail(
+                f"nesting deeper than {MAX_DEPTH} levels",
+                start,
+                f"expected at most {MAX_DEPTH} nested parentheses, signs, powers and calls",
+            )
 
     def leave(self) -> None:
         self.depth -= 1
@@ -318,22 +377,36 @@ class _Parser:
         if token.kind == ")":
             self.fail("unmatched ')'", token.start, "expected an operator or the end of the expression")
         if token.kind == ",":
-            self.fail("',' outside a function call", token.start,
-                      "expected an operator or the end of the expression")
+            self.fail(
+                "',' outside a function call",
+                token.start,
+                "expected an operator or the end of the expression",
+            )
         if token.kind != "end":
-            self.fail(f"unexpected {_quote(token.text)}", token.start,
-                      "expected an operator or the end of the expression")
+            self.unexpected(token, "expected an operator or the end of the expression")
         return value
+
+    def unexpected(self, token: _Token, advice: str) -> NoReturn:
+        """Refuse a token that cannot stand where it is, naming Python keywords as such."""
+        if token.kind == "name" and token.text in _RESERVED:
+            self.fail(
+                f"{_quote(token.text)} is a Python keyword, not an operator or a name", token.start, advice
+            )
+        self.fail(f"unexpected {_quote(token.text)}", token.start, advice)
 
     def checked(self, expr: sympy.Expr, const: bool, start: int, end: int) -> _Value:
         """Wrap a result, refusing values that are not finite or too large."""
         value = _Value(expr, const, start, end)
         if any(expr is bad for bad in _NONFINITE):
-            self.fail(f"{self.piece(value)} is not finite", start,
-                      "expected an expression with a finite value")
+            self.fail(
+                f"{self.piece(value)} is not finite", start, "expected an expression with a finite value"
+            )
         if expr.is_Number and _log10_abs(expr) > _MAX_VALUE_LOG10:
-            self.fail(f"the value of {self.piece(value)} is too large", start,
-                      f"expected numbers below 1e{int(_MAX_VALUE_LOG10)}")
+            self.fail(
+                f"the value of {self.piece(value)} is too large",
+                start,
+                f"expected numbers below 1e{int(_MAX_VALUE_LOG10)}",
+            )
         return value
 
     def expression(self) -> _Value:
@@ -367,8 +440,11 @@ class _Parser:
 
     def reciprocal(self, divisor: _Value, slash: _Token) -> sympy.Expr:
         if divisor.expr.is_Number and divisor.expr.is_zero:
-            self.fail(f"division by zero ({self.piece(divisor)})", slash.start,
-                      "expected a divisor that is not zero")
+            self.fail(
+                f"division by zero ({self.piece(divisor)})",
+                slash.start,
+                "expected a divisor that is not zero",
+            )
         return sympy.Pow(divisor.expr, -1)
 
     def unary(self) -> _Value:
@@ -401,8 +477,11 @@ class _Parser:
                 self.check_constant_power(base, power, whole)
         result = sympy.Pow(base.expr, exponent.expr)
         if result.is_Pow and result.exp.is_Number and abs(result.exp) > MAX_EXPONENT:
-            self.fail(f"the power {self.piece(whole)} has exponent {result.exp}", base.start,
-                      f"expected exponents of at most {MAX_EXPONENT} in absolute value")
+            self.fail(
+                f"the power {self.piece(whole)} has exponent {result.exp}",
+                base.start,
+                f"expected exponents of at most {MAX_EXPONENT} in absolute value",
+            )
         return self.checked(result, base.const and exponent.const, base.start, exponent.end)
 
     def small_exponent(self, exponent: _Value) -> complex:
@@ -410,11 +489,17 @@ class _Parser:
         approx = _approximate(exponent.expr)
         magnitude = None if approx is None else _log10_magnitude(approx)
         if approx is None or magnitude is None:
-            self.fail(f"the exponent {self.piece(exponent)} cannot be evaluated", exponent.start,
-                      "expected a numeric or symbolic exponent")
+            self.fail(
+                f"the exponent {self.piece(exponent)} cannot be evaluated",
+                exponent.start,
+                "expected a numeric or symbolic exponent",
+            )
         if magnitude > math.log10(MAX_EXPONENT) + 1.0 or abs(complex(approx)) > MAX_EXPONENT:
-            self.fail(f"the exponent {self.piece(exponent)} is too large", exponent.start,
-                      f"expected an exponent of at most {MAX_EXPONENT} in absolute value")
+            self.fail(
+                f"the exponent {self.piece(exponent)} is too large",
+                exponent.start,
+                f"expected an exponent of at most {MAX_EXPONENT} in absolute value",
+            )
         return complex(approx)
 
     def check_constant_power(self, base: _Value, power: complex, whole: _Value) -> None:
@@ -422,17 +507,27 @@ class _Parser:
         approx = _approximate(base.expr)
         magnitude = None if approx is None else _log10_magnitude(approx)
         if magnitude is None:
-            self.fail(f"the base {self.piece(base)} cannot be evaluated", base.start,
-                      "expected a numeric base")
+            self.fail(
+                f"the base {self.piece(base)} cannot be evaluated", base.start, "expected a numeric base"
+            )
         if magnitude == -math.inf:
             if power.real < 0:
-                self.fail(f"division by zero in {self.piece(whole)}", whole.start,
-                          "expected a non-negative power of zero")
+                self.fail(
+                    f"division by zero in {self.piece(whole)}",
+                    whole.start,
+                    "expected a non-negative power of zero",
+                )
             return
         size = power.real * magnitude
+        if power.imag and approx is not None:
+            base_value = complex(approx)
+            size -= power.imag * math.atan2(base_value.imag, base_value.real) / math.log(10.0)
         if abs(size) > _MAX_POWER_LOG10:
-            self.fail(f"the power {self.piece(whole)} would be about 1e{size:.0f}", whole.start,
-                      f"expected a result between 1e-{int(_MAX_POWER_LOG10)} and 1e{int(_MAX_POWER_LOG10)}")
+            self.fail(
+                f"the power {self.piece(whole)} would be about 1e{size:.0f}",
+                whole.start,
+                f"expected a result between 1e-{int(_MAX_POWER_LOG10)} and 1e{int(_MAX_POWER_LOG10)}",
+            )
 
     def primary(self) -> _Value:
         token = self.peek()
@@ -450,13 +545,16 @@ class _Parser:
             self.fail("missing operand", token.start, _OPERAND)
         if token.kind == ")" and self.pos > 0 and self.tokens[self.pos - 1].kind == "(":
             self.fail("empty parentheses '()'", token.start - 1, _OPERAND)
-        self.fail(f"unexpected {_quote(token.text)}", token.start, _OPERAND)
+        self.unexpected(token, _OPERAND)
 
     def refuse_call(self, value: _Value) -> _Value:
         token = self.peek()
         if token.kind == "(":
-            self.fail(f"{self.piece(value)} is not a function name and cannot be called", token.start,
-                      "expected an operator before '(' (write '2*(x)' for a product)")
+            self.fail(
+                f"{self.piece(value)} is not a function name and cannot be called",
+                token.start,
+                "expected an operator before '(' (write '2*(x)' for a product)",
+            )
         return value
 
     def group(self) -> _Value:
@@ -473,13 +571,16 @@ class _Parser:
     def unclosed(self, opening: _Token, found: _Token, advice: str) -> NoReturn:
         if found.kind == "end":
             self.fail("unclosed '('", opening.start, "expected a matching ')'")
-        self.fail(f"unexpected {_quote(found.text)}", found.start, advice)
+        self.unexpected(found, advice)
 
     def number(self, token: _Token) -> _Value:
         value = float(token.text)
         if not math.isfinite(value):
-            self.fail(f"number {_quote(token.text)} is not finite", token.start,
-                      "expected a number below about 1.8e308")
+            self.fail(
+                f"number {_quote(token.text)} is not finite",
+                token.start,
+                "expected a number below about 1.8e308",
+            )
         end = token.start + len(token.text)
         if any(mark in token.text for mark in ".eE"):
             return _Value(sympy.Float(value), True, token.start, end)
@@ -488,19 +589,31 @@ class _Parser:
     def check_name(self, token: _Token) -> None:
         name = token.text
         if "__" in name:
-            self.fail(f"name {_quote(name)} contains '__'", token.start,
-                      "expected a name without double underscores (attribute access is not allowed)")
+            self.fail(
+                f"name {_quote(name)} contains '__'",
+                token.start,
+                "expected a name without double underscores (attribute access is not allowed)",
+            )
         if name.endswith(".") or ".." in name:
-            self.fail(f"name {_quote(name)} has an empty part after a '.'", token.start,
-                      "expected a name such as 'I8.p'")
+            self.fail(
+                f"name {_quote(name)} has an empty part after a '.'",
+                token.start,
+                "expected a name such as 'I8.p'",
+            )
         reserved = [part for part in name.split(".") if part in _RESERVED]
         if reserved:
             inside = f" in {_quote(name)}" if reserved[0] != name else ""
-            self.fail(f"{_quote(reserved[0])}{inside} is a Python keyword, not a name", token.start,
-                      "expected a name that is not a Python keyword")
+            self.fail(
+                f"{_quote(reserved[0])}{inside} is a Python keyword, not a name",
+                token.start,
+                "expected a name that is not a Python keyword",
+            )
         if name in FUNCTIONS:
-            self.fail(f"function {_quote(name)} used without arguments", token.start,
-                      f"expected '(' after it, as in '{name}(x)'")
+            self.fail(
+                f"function {_quote(name)} used without arguments",
+                token.start,
+                f"expected '(' after it, as in '{name}(x)'",
+            )
 
     def name(self, token: _Token) -> _Value:
         self.check_name(token)
@@ -524,8 +637,9 @@ class _Parser:
         if name in FUNCTIONS:
             return FUNCTIONS[name]
         if name in _FORBIDDEN_CALLS or name in _RESERVED or "__" in name:
-            self.fail(f"{_quote(name)} is not an allowed function", token.start,
-                      f"allowed: {_listing(FUNCTIONS)}")
+            self.fail(
+                f"{_quote(name)} is not an allowed function", token.start, f"allowed: {_listing(FUNCTIONS)}"
+            )
         self.fail(f"unknown function {_quote(name)}", token.start, f"allowed: {_listing(FUNCTIONS)}")
 
     def arguments(self) -> tuple[list[_Value], _Token]:
@@ -555,13 +669,14 @@ class _Parser:
         exprs = [arg.expr for arg in args]
         const = all(arg.const for arg in args)
         try:
-            if token.text in _UNEVALUATED_WITH_SYMBOLS and not const:
-                result = function(*exprs, evaluate=False)
-            else:
-                result = function(*exprs)
+            symbolic_extremum = token.text in _EXTREMA and not const
+            result = _extremum(function, exprs) if symbolic_extremum else function(*exprs)
         except (ArithmeticError, TypeError, ValueError) as exc:
-            self.fail(f"{self.piece(whole)} cannot be evaluated ({exc})", token.start,
-                      "expected arguments for which the function is defined")
+            self.fail(
+                f"{self.piece(whole)} cannot be evaluated ({exc})",
+                token.start,
+                "expected arguments for which the function is defined",
+            )
         return self.checked(result, const, whole.start, whole.end)
 
     def check_arity(self, token: _Token, count: int) -> None:
@@ -574,19 +689,37 @@ class _Parser:
             wanted = f"exactly {low} argument{'s' if low != 1 else ''}"
         else:
             wanted = f"{low} to {high} arguments"
-        self.fail(f"{token.text}() called with {count} argument{'s' if count != 1 else ''}", token.start,
-                  f"expected {wanted}")
+        self.fail(
+            f"{token.text}() called with {count} argument{'s' if count != 1 else ''}",
+            token.start,
+            f"expected {wanted}",
+        )
+
+    def check_growth(self, function: str, arg: _Value, value: complex) -> None:
+        """Refuse an argument for which exp, sinh, cosh, sin or cos would overflow a double."""
+        part, symmetric = _GROWING[function]
+        size = value.real if part == "real" else value.imag
+        if size > _MAX_GROWING_ARGUMENT or (symmetric and -size > _MAX_GROWING_ARGUMENT):
+            limit = f"{_MAX_GROWING_ARGUMENT:.0f}"
+            bounds = f"between -{limit} and {limit}" if symmetric else f"at most {limit}"
+            self.fail(
+                f"{function}({self.text[arg.start : arg.end]}) would overflow",
+                arg.start,
+                f"expected the {part} part of the argument of {function}() to be {bounds}",
+            )
 
     def check_argument(self, function: str, arg: _Value) -> None:
         """Refuse a constant argument so large that evaluating the function would be slow."""
         approx = _approximate(arg.expr)
         magnitude = None if approx is None else _log10_magnitude(approx)
         if approx is None or magnitude is None or magnitude > _MAX_VALUE_LOG10:
-            self.fail(f"the argument {self.piece(arg)} of {function}() is too large or not finite", arg.start,
-                      f"expected a finite argument below 1e{int(_MAX_VALUE_LOG10)}")
-        if function in _GROWING and abs(complex(approx).real) > _MAX_GROWING_ARGUMENT:
-            self.fail(f"{function}({self.text[arg.start : arg.end]}) would overflow", arg.start,
-                      f"expected an argument of {function}() between -709 and 709")
+            self.fail(
+                f"the argument {self.piece(arg)} of {function}() is too large or not finite",
+                arg.start,
+                f"expected a finite argument below 1e{int(_MAX_VALUE_LOG10)}",
+            )
+        if function in _GROWING:
+            self.check_growth(function, arg, complex(approx))
 
 
 def _parser(
@@ -628,7 +761,8 @@ def parse_expression(
         Objects to use for names; other names become ``sympy.Symbol(name)``.
     allowed : collection of str, optional
         When given, every name must be in ``names``, in ``allowed``, or be
-        ``t`` or ``pi``.
+        ``t`` or ``pi``. ``t`` and ``pi`` always mean :data:`TIME` and
+        ``sympy.pi``, whatever ``names`` holds.
     where : str, optional
         Where the text comes from, e.g. ``"element 'K' law"``; put in front
         of every error message.

@@ -41,7 +41,22 @@ from .errors import (
 )
 from .model import AuxState, Bond, BondGraph
 from .modelfile import dump, load, loads
+from .analysis import (
+    closed_loop,
+    frequency_response,
+    gain,
+    gain_for_damping,
+    pd,
+    pole_zero,
+    stability,
+    step_metrics,
+    symbolic_transfer_function,
+    transfer_function,
+)
+from .library import load_model, model_names, model_path
 from .numeric import LinearSystem, NumericModel
+from .simulate import SimulationResult, find_equilibrium, simulate, step_response
+from .sparse import sparse_linearize
 
 __version__ = "0.1.0"
 
@@ -62,6 +77,24 @@ __all__ = [
     "derive_equations",
     "LinearSystem",
     "NumericModel",
+    "sparse_linearize",
+    "simulate",
+    "step_response",
+    "SimulationResult",
+    "find_equilibrium",
+    "transfer_function",
+    "symbolic_transfer_function",
+    "step_metrics",
+    "stability",
+    "closed_loop",
+    "gain",
+    "pd",
+    "gain_for_damping",
+    "frequency_response",
+    "pole_zero",
+    "load_model",
+    "model_names",
+    "model_path",
     "BondGraphError",
     "ModelError",
     "ModelFileError",

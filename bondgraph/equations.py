@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from types import MappingProxyType
 from typing import TYPE_CHECKING
 
@@ -183,6 +184,9 @@ class StateEquations:
 
         return numeric_model(self, parameters)
 
+    def _repr_latex_(self) -> str:
+        return "$$" + self.latex() + "$$"
+
     def __repr__(self) -> str:
         return (
             f"StateEquations({self.model.name!r}, states={list(self.states)}, "
@@ -228,8 +232,10 @@ def derive_equations(
     >>> for a, b in [("V", "J"), ("J", "R1"), ("J", "L1")]:
     ...     _ = bg.connect(a, b)
     >>> eqs = derive_equations(bg, outputs=["L1.f"])
-    >>> eqs.states, eqs.rhs[0]
-    (('L1.p',), -L1.p*R1/L1 + u)
+    >>> eqs.states, eqs.outputs
+    (('L1.p',), ('L1.f',))
+    >>> eqs.linearize().A.tolist()
+    [[-4.0]]
     """
     if coordinates not in ("energy", "coenergy"):
         raise ModelError(f"coordinates: expected 'energy' or 'coenergy', found {coordinates!r}")
@@ -279,17 +285,31 @@ class _Deriver:
         self.causality = causality
         self.table = table
         self.bonds = {b.number: b for b in bg.bonds}
-        self.at: dict[str, list[Bond]] = {e.name: list(bg.bonds_of(e.name)) for e in bg.elements}
         self.elements = {e.name: e for e in bg.elements}
+        self.at: dict[str, list[Bond]] = {name: [] for name in self.elements}
+        for bond in bg.bonds:
+            self.at[bond.tail].append(bond)
+            self.at[bond.head].append(bond)
         self.values: dict[Node, sympy.Expr] = {}
-        self.xdot = {name: sympy.Symbol(f"{name}'", real=True) for name in table.states}
+        self.state_names = list(table.states)
         self.udot: dict[str, sympy.Symbol] = {}
         self.dependent: list[DependentStorage] = []
         self.loops: list[AlgebraicLoop] = []
         self._params: dict[str, sympy.Expr | None] = {}
         self._single: dict[str, Bond] = {}
 
+    @cached_property
+    def xdot(self) -> dict[str, sympy.Symbol]:
+        """The unknown state derivatives, for eliminating dependent storages."""
+        return {name: sympy.Symbol(f"{name}'", real=True) for name in self.table.states}
+
     # -- per-element rules ------------------------------------------------------
+    def zero(self) -> sympy.Expr:
+        return sympy.Integer(0)
+
+    def total(self, terms: list[sympy.Expr]) -> sympy.Expr:
+        return sympy.Add(*terms)
+
     def param(self, element: Element) -> sympy.Expr:
         if element.name not in self._params:
             self._params[element.name] = self.table.value_of(element)
@@ -308,7 +328,7 @@ class _Deriver:
         if kind in ("Se", "Sf", "MSe", "MSf"):
             return [], lambda _: self.source(element)
         if kind in ("De", "Df"):
-            return [], lambda _: sympy.Integer(0)
+            return [], lambda _: self.zero()
         if kind in ("C", "I", "R"):
             return self.one_port(element, var, bond, sign)
         if kind in ("0", "1"):
@@ -404,8 +424,8 @@ class _Deriver:
         others = [b for b in bonds if b.number != bond.number]
         signs = [1 if b.head == element.name else -1 for b in others]
         own = 1 if bond.head == element.name else -1
-        return [(var, b.number) for b in others], lambda v: -own * sympy.Add(
-            *[s * x for s, x in zip(signs, v)]
+        return [(var, b.number) for b in others], lambda v: -own * self.total(
+            [s * x for s, x in zip(signs, v)]
         )
 
     def single_bond(self, name: str, role: str) -> Bond:
@@ -430,35 +450,75 @@ class _Deriver:
 
     # -- evaluation in dependency order ---------------------------------------
     def evaluate(self, wanted: Iterable[Node]) -> None:
-        graph = nx.DiGraph()
+        """Compute ``wanted`` and what they depend on, strongly connected components first.
+
+        An iterative Tarjan search over the bond-variable dependencies: each
+        component comes out after everything it depends on, so it is
+        evaluated on the spot; a component of more than one variable (or a
+        variable that depends on itself) is an algebraic loop.
+        """
         rules: dict[Node, _Rule] = {}
-        stack = [n for n in wanted if n not in self.values]
-        while stack:
-            node = stack.pop()
-            if node in rules:
+        index: dict[Node, int] = {}
+        low: dict[Node, int] = {}
+        on_stack: set[Node] = set()
+        stack: list[Node] = []
+        for root in wanted:
+            if root in self.values or root in index:
                 continue
-            rules[node] = self.rule(node)
-            graph.add_node(node)
-            for dep in rules[node][0]:
-                graph.add_edge(dep, node)
-                if dep not in rules and dep not in self.values:
-                    stack.append(dep)
-        condensed = nx.condensation(graph)
-        for component in nx.topological_sort(condensed):
-            members = condensed.nodes[component]["members"]
-            if len(members) == 1:
-                (node,) = members
-                if node in self.values:
+            work: list[tuple[Node, int]] = [(root, 0)]
+            while work:
+                node, position = work.pop()
+                if position == 0:
+                    index[node] = low[node] = len(index)
+                    stack.append(node)
+                    on_stack.add(node)
+                    rules[node] = self.rule(node)
+                deps = rules[node][0]
+                descended = False
+                while position < len(deps):
+                    dep = deps[position]
+                    position += 1
+                    if dep not in index:
+                        if dep in self.values:
+                            continue
+                        work.append((node, position))
+                        work.append((dep, 0))
+                        descended = True
+                        break
+                    if dep in on_stack:
+                        low[node] = min(low[node], index[dep])
+                if descended:
                     continue
-                if not graph.has_edge(node, node):
-                    deps, build = rules[node]
-                    self.values[node] = build([self.values[d] for d in deps])
-                    continue
-            self.solve_loop(graph.subgraph(members).copy(), rules)
+                if low[node] == index[node]:
+                    component = []
+                    while True:
+                        member = stack.pop()
+                        on_stack.discard(member)
+                        component.append(member)
+                        if member == node:
+                            break
+                    self.finish(component, rules)
+                if work:
+                    parent = work[-1][0]
+                    low[parent] = min(low[parent], low[node])
+
+    def finish(self, component: list[Node], rules: Mapping[Node, _Rule]) -> None:
+        if len(component) == 1:
+            (node,) = component
+            deps, build = rules[node]
+            if node not in deps:
+                self.values[node] = build([self.values[d] for d in deps])
+                return
+        members = set(component)
+        loop = nx.DiGraph()
+        loop.add_nodes_from(sorted(component, key=lambda n: (n[1], n[0])))
+        for node in component:
+            loop.add_edges_from((dep, node) for dep in rules[node][0] if dep in members)
+        self.solve_loop(loop, rules)
 
     def solve_loop(self, loop: nx.DiGraph, rules: Mapping[Node, _Rule]) -> None:
         cuts = self.loop_cuts(loop)
-        unknowns = {node: sympy.Dummy(f"{node[0]}{node[1]}") for node in cuts}
+        unknowns = {node: self.unknown(node) for node in cuts}
         self.values.update(unknowns)
         cut_free = loop.copy()
         cut_free.remove_edges_from([(u, v) for u, v in loop.edges if v in cuts])
@@ -470,28 +530,33 @@ class _Deriver:
         for node in cuts:
             deps, build = rules[node]
             residuals.append(unknowns[node] - build([self.values[d] for d in deps]))
-        symbols = list(unknowns.values())
         names = [f"{n[0]}{n[1]}" for n in cuts]
-        try:
-            matrix, vector = sympy.linear_eq_to_matrix(residuals, symbols)
-        except sympy.solvers.solveset.NonlinearError:
-            raise AlgebraicLoopError(
-                f"nonlinear algebraic loop in {', '.join(names)}: a symbolic solution is not available",
-                names,
-            ) from None
-        determinant = sympy.simplify(matrix.det())
-        if determinant == 0:
-            raise AlgebraicLoopError(
-                f"singular algebraic loop in {', '.join(names)}: the loop gain is exactly 1, "
-                "so the loop equations have no unique solution; check for negative or ideal elements",
-                names,
-            )
-        solution = [sympy.cancel(x) for x in matrix.LUsolve(vector)]
-        mapping = dict(zip(symbols, solution))
+        solution, _ = self.solve_linear(residuals, list(unknowns.values()), names, "algebraic loop")
+        mapping = dict(zip(unknowns.values(), solution))
         for node in loop.nodes:
-            self.values[node] = self.values[node].xreplace(mapping)
+            self.values[node] = self.substitute(self.values[node], mapping)
         chosen = tuple(self.arbitrary_at(loop)) or tuple(names)
         self.loops.append(AlgebraicLoop(chosen, tuple(names), tuple(solution)))
+
+    def unknown(self, node: Node) -> sympy.Expr:
+        return sympy.Dummy(f"{node[0]}{node[1]}")
+
+    def substitute(self, value: sympy.Expr, mapping: Mapping[sympy.Expr, sympy.Expr]) -> sympy.Expr:
+        return value.xreplace(mapping)
+
+    def solve_linear(
+        self, residuals: list[sympy.Expr], unknowns: list[sympy.Expr], names: list[str], what: str
+    ) -> tuple[list[sympy.Expr], sympy.Matrix]:
+        """Solve ``residuals = 0`` for ``unknowns``; return the solution and the matrix."""
+        try:
+            matrix, vector = sympy.linear_eq_to_matrix(residuals, unknowns)
+        except sympy.solvers.solveset.NonlinearError:
+            raise AlgebraicLoopError(
+                f"nonlinear {what} in {', '.join(names)}: no symbolic solution is available", names
+            ) from None
+        if sympy.simplify(matrix.det()) == 0:
+            raise singular(what, names)
+        return [sympy.cancel(x) for x in matrix.LUsolve(vector)], matrix
 
     def arbitrary_at(self, loop: nx.DiGraph) -> list[str]:
         numbers = {n for _, n in loop.nodes}
@@ -594,19 +659,8 @@ class _Deriver:
         rows = sorted(set(involved) | {xdots.index(s) for s in unknown})
         symbols = [xdots[i] for i in rows]
         equations = [symbols[k] - raw[i] for k, i in enumerate(rows)]
-        try:
-            matrix, vector = sympy.linear_eq_to_matrix(equations, symbols)
-        except sympy.solvers.solveset.NonlinearError:
-            raise ModelError(
-                "the storages in derivative causality couple the state derivatives nonlinearly; "
-                "add a compliance or resistance to restore integral causality"
-            ) from None
-        if sympy.simplify(matrix.det()) == 0:
-            raise AlgebraicLoopError(
-                "the storages in derivative causality give a singular mass matrix",
-                [str(s) for s in symbols],
-            )
-        solution = [sympy.cancel(x) for x in matrix.LUsolve(vector)]
+        names = [f"d({self.state_names[i]})/dt" for i in rows]
+        solution, matrix = self.solve_linear(equations, symbols, names, "mass-matrix system of the dependent storages")
         out = list(raw)
         for k, i in enumerate(rows):
             out[i] = solution[k]
@@ -682,6 +736,15 @@ class _Deriver:
             used |= {s for s in expression.free_symbols if isinstance(s, sympy.Symbol)}
         order = list(self.table.values)
         return {s: self.table.values[s] for s in order if s in used}
+
+
+def singular(what: str, names: Sequence[str]) -> AlgebraicLoopError:
+    """The error for a loop whose equations have no unique solution."""
+    return AlgebraicLoopError(
+        f"singular {what} in {', '.join(names)}: the loop gain is exactly 1, so its equations "
+        "have no unique solution; check for negative or ideal elements",
+        names,
+    )
 
 
 def _role_of(common: str) -> str:

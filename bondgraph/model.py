@@ -350,6 +350,12 @@ class BondGraph:
     def __repr__(self) -> str:
         return f"BondGraph({self.name!r}, {len(self)} elements, {len(self._bonds)} bonds)"
 
+    def _repr_svg_(self) -> str:
+        """The causal bond-graph drawing, for notebooks."""
+        from .plots import svg  # matplotlib only when a drawing is asked for
+
+        return svg(self)
+
     def with_element(self, name: str, **changes: object) -> BondGraph:
         """A copy with element ``name`` changed (``value=...``, ``law=...``)."""
         clone = self.copy()

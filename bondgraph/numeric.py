@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import sympy
 
-from .errors import ParameterError
+from .errors import AlgebraicLoopError, ParameterError
 from .expr import TIME
 
 if TYPE_CHECKING:
@@ -49,7 +49,13 @@ class LinearSystem:
 
     def eigenvalues(self) -> np.ndarray:
         """Eigenvalues of A, sorted by real part then imaginary part."""
-        values = np.linalg.eigvals(self.A) if self.A.size else np.zeros(0, complex)
+        a = self.A.toarray() if hasattr(self.A, "toarray") else self.A
+        if a.shape[0] > 5000:
+            raise ParameterError(
+                f"A is {a.shape[0]} x {a.shape[0]}: too large for all eigenvalues at once; "
+                "use scipy.sparse.linalg.eigs on A for a few of them"
+            )
+        values = np.linalg.eigvals(a) if a.size else np.zeros(0, complex)
         return np.array(sorted(values.astype(complex), key=lambda z: (z.real, z.imag)))
 
     def to_control(self) -> control.StateSpace:
@@ -73,6 +79,14 @@ class LinearSystem:
 
         sub = self.to_control()[self.outputs.index(output), self.inputs.index(input)]
         return control.ss2tf(sub)
+
+    def _repr_latex_(self) -> str:
+        def matrix(name: str, value: np.ndarray) -> str:
+            dense = value.toarray() if hasattr(value, "toarray") else value
+            return f"{name} = " + sympy.latex(sympy.Matrix(dense).evalf(6), mat_delim="[")
+
+        blocks = [matrix(k, getattr(self, k)) for k in ("A", "B", "C", "D")]
+        return "$$" + ",\\quad ".join(blocks) + "$$"
 
     def __repr__(self) -> str:
         return (
@@ -146,6 +160,11 @@ def _jacobian(rows: Sequence[sympy.Expr], columns: Sequence[sympy.Symbol], at: d
 
 
 def _to_float(value: sympy.Basic, where: str) -> float:
+    if value.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo):
+        raise AlgebraicLoopError(
+            f"{where}: a denominator vanishes at these parameter values; an algebraic loop or "
+            "a dependent-storage system is singular there (a loop gain of exactly 1)"
+        )
     try:
         number = float(value)  # type: ignore[arg-type]
     except TypeError:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import sympy
 
@@ -39,8 +40,13 @@ class SymbolTable:
     values: dict[sympy.Symbol, float | None]
 
     @classmethod
-    def of(cls, bg: BondGraph, state_names: list[str]) -> SymbolTable:
-        states = {name: sympy.Symbol(name, real=True) for name in state_names}
+    def of(cls, bg: BondGraph, state_names: list[str], *, symbolic: bool = True) -> SymbolTable:
+        """The table of ``bg`` with these states (``symbolic=False``: names only, for numeric work)."""
+        states: dict[str, Any] = (
+            {name: sympy.Symbol(name, real=True) for name in state_names}
+            if symbolic
+            else dict.fromkeys(state_names)
+        )
         inputs: dict[str, sympy.Symbol] = {}
         for element in bg.elements:
             if element.input is not None:

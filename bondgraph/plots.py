@@ -65,6 +65,10 @@ __all__ = [
     "drawing_geometry",
     "label_box",
     "layout",
+    "plot_bode",
+    "plot_step",
+    "plot_time_series",
+    "release",
     "svg",
 ]
 
@@ -884,3 +888,66 @@ def svg(bg: BondGraph, causality: Causality | None = None, *, show_numbers: bool
         out = io.StringIO()
         figure.savefig(out, format="svg", **_save_options("svg"))
     return out.getvalue()
+
+
+def _canvas_figure(width: float = 7.0, height: float = 4.0) -> Any:
+    """A matplotlib Figure on an Agg canvas, outside pyplot's global state."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    figure = Figure(figsize=(width, height))
+    FigureCanvasAgg(figure)
+    return figure
+
+
+def _save(figure: Any, path: Path) -> Path:
+    _format(path)
+    figure.tight_layout()
+    figure.savefig(path)
+    return path
+
+
+def plot_time_series(result: Any, path: Path, names: Sequence[str] | None = None) -> Path:
+    """Plot the states and outputs of a :class:`~bondgraph.simulate.SimulationResult` against time."""
+    figure = _canvas_figure()
+    ax = figure.add_subplot()
+    for name in names or list(dict.fromkeys([*result.states, *result.outputs])):
+        ax.plot(result.t, result[name], label=name)
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel("value (SI units of each variable)")
+    ax.set_title("simulation")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    return _save(figure, Path(path))
+
+
+def plot_step(t: Any, y: Any, path: Path, *, title: str = "step response", ylabel: str = "output") -> Path:
+    """Plot a step response ``y(t)``."""
+    figure = _canvas_figure()
+    ax = figure.add_subplot()
+    ax.plot(t, y)
+    ax.set_xlabel("time t (s)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    return _save(figure, Path(path))
+
+
+def plot_bode(response: Any, path: Path, *, title: str = "frequency response") -> Path:
+    """Bode plot of an :class:`~bondgraph.analysis.FrequencyResponse`."""
+    figure = _canvas_figure(7.0, 5.5)
+    magnitude, phase = figure.subplots(2, 1, sharex=True)
+    magnitude.semilogx(response.omega, response.magnitude_db)
+    magnitude.set_ylabel("magnitude (dB)")
+    magnitude.set_title(title)
+    phase.semilogx(response.omega, response.phase_deg)
+    phase.set_ylabel("phase (deg)")
+    phase.set_xlabel("angular frequency ω (rad/s)")
+    for ax in (magnitude, phase):
+        ax.grid(True, which="both", alpha=0.3)
+    return _save(figure, Path(path))
+
+
+def release(figure: Any) -> None:
+    """Close a figure made by :func:`draw` (it lives in pyplot's figure list)."""
+    _pyplot().close(figure)

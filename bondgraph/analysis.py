@@ -561,6 +561,10 @@ def _unstable_poles(sub: LTI) -> list[complex]:
     return [complex(p) for p in poles if p.real >= -1e-9 * scale]
 
 
+DEFAULT_STEP_POINTS = 20001
+"""Points of the time grid of :func:`step_metrics` when only the end time (or nothing) is given."""
+
+
 def step_metrics(
     system: System,
     *,
@@ -588,7 +592,8 @@ def step_metrics(
         The time grid (or the final time). The metrics are read off this grid,
         so a fine grid gives accurate times; default: python-control's choice.
     T_num : int, optional
-        The number of time points when ``T`` is not an array.
+        The number of time points when ``T`` is not an array (default
+        :data:`DEFAULT_STEP_POINTS`).
     rise : (float, float)
         The rise-time limits, as fractions of the steady-state value.
 
@@ -624,6 +629,8 @@ def step_metrics(
             f"step metrics need a stable channel with a steady state; found pole(s) {listed} "
             "with non-negative real part"
         )
+    if T_num is None and (T is None or np.ndim(T) == 0):
+        T_num = DEFAULT_STEP_POINTS
     try:
         info = control.step_info(
             sub, T=T, T_num=T_num, SettlingTimeThreshold=settling, RiseTimeLimits=(low, high)

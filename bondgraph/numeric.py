@@ -160,6 +160,7 @@ def _jacobian(rows: Sequence[sympy.Expr], columns: Sequence[sympy.Symbol], at: d
 
 
 def _to_float(value: sympy.Basic, where: str) -> float:
+    value = sympy.sympify(value)
     if value.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo):
         raise AlgebraicLoopError(
             f"{where}: a denominator vanishes at these parameter values; an algebraic loop or "

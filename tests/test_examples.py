@@ -1,0 +1,35 @@
+"""The example scripts run and give the values worked out by hand."""
+
+import importlib.util
+import math
+from pathlib import Path
+
+import numpy as np
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
+
+
+def run(name):
+    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.main()
+
+
+def test_rlc_example(capsys):
+    found = run("rlc_circuit")
+    zeta = 2 / math.sqrt(20)  # s^2 + 4 s + 20
+    assert found["overshoot"] == __import__("pytest").approx(100 * math.exp(-zeta * math.pi / math.sqrt(1 - zeta**2)), rel=2e-3)
+    assert abs(found["final"] - (1 - math.exp(-10) * (math.cos(20) + 0.5 * math.sin(20)))) < 1e-5
+
+
+def test_quarter_car_example(capsys):
+    found = run("quarter_car")
+    assert abs(found["wheel_hop_hz"] - 62.280640035316 / (2 * math.pi)) < 1e-6
+
+
+def test_tilt_example(capsys):
+    found = run("tilt_mechanism")
+    eig = found["tilt_mechanism_paper"]
+    assert np.round(eig[2].real, 4) == -70.1949
+    assert len(found["tilt_mechanism_rigid"]) == 2

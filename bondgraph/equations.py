@@ -17,6 +17,8 @@ from typing import TYPE_CHECKING
 
 import networkx as nx
 import sympy
+from sympy.polys.solvers import PolyNonlinearError
+from sympy.solvers.solveset import NonlinearError
 
 from .causality import EFFORT, Causality, assign_causality
 from .elements import Element
@@ -73,12 +75,18 @@ class AlgebraicLoop:
     variables : tuple of str
         The loop variables solved for (bond variables such as ``f5``).
     solution : tuple of sympy.Expr
-        Their values in terms of states and inputs.
+        Their values in terms of states and inputs; for an implicit loop the
+        unknowns ``z_...`` themselves, found numerically (see
+        :attr:`StateEquations.residuals`).
+    implicit : bool
+        True when the loop is nonlinear and solved by Newton iteration
+        inside the right-hand side.
     """
 
     elements: tuple[str, ...]
     variables: tuple[str, ...]
     solution: tuple[sympy.Expr, ...]
+    implicit: bool = False
 
 
 @dataclass(frozen=True)
@@ -108,6 +116,12 @@ class StateEquations:
     mass_matrix : sympy.ImmutableMatrix or None
         The matrix M of ``M dx/dt = phi`` solved to eliminate dependent
         storages (the reflected inertias), when there were any.
+    algebraic : tuple of sympy.Symbol
+        Unknowns of nonlinear algebraic loops that have no closed form; they
+        appear in ``rhs`` and are fixed by ``residuals = 0``, solved by Newton
+        iteration at each evaluation of the numeric model.
+    residuals : sympy.ImmutableMatrix
+        The loop equations ``g(t, x, u, z) = 0`` for ``algebraic``.
     """
 
     model: BondGraph
@@ -126,6 +140,8 @@ class StateEquations:
     input_derivatives: tuple[str, ...] = ()
     mass_matrix: sympy.ImmutableMatrix | None = None
     derivative_symbols: tuple[sympy.Symbol, ...] = field(default=(), repr=False)
+    algebraic: tuple[sympy.Symbol, ...] = ()
+    residuals: sympy.ImmutableMatrix = field(default_factory=lambda: sympy.ImmutableMatrix(0, 1, []))
 
     @property
     def order(self) -> int:
@@ -147,10 +163,8 @@ class StateEquations:
         if self.mass_matrix is not None:
             lines.append(f"eliminated by solving M dx/dt = phi with M = {sympy.sstr(self.mass_matrix)}")
         for loop in self.loops:
-            lines.append(
-                f"algebraic loop at {', '.join(loop.elements)}: solved exactly for "
-                f"{', '.join(loop.variables)}"
-            )
+            how = "nonlinear, solved by Newton iteration for" if loop.implicit else "solved exactly for"
+            lines.append(f"algebraic loop at {', '.join(loop.elements)}: {how} {', '.join(loop.variables)}")
         if self.input_derivatives:
             lines.append(
                 f"needs the time derivative of {', '.join(self.input_derivatives)}: "
@@ -297,6 +311,7 @@ class _Deriver:
         self.loops: list[AlgebraicLoop] = []
         self._params: dict[str, sympy.Expr | None] = {}
         self._single: dict[str, Bond] = {}
+        self.implicit: list[tuple[tuple[sympy.Symbol, ...], tuple[sympy.Expr, ...]]] = []
 
     @cached_property
     def xdot(self) -> dict[str, sympy.Symbol]:
@@ -531,12 +546,32 @@ class _Deriver:
             deps, build = rules[node]
             residuals.append(unknowns[node] - build([self.values[d] for d in deps]))
         names = [f"{n[0]}{n[1]}" for n in cuts]
-        solution, _ = self.solve_linear(residuals, list(unknowns.values()), names, "algebraic loop")
+        implicit = False
+        try:
+            solution, _ = self.solve_linear(residuals, list(unknowns.values()), names, "algebraic loop")
+        except _NonlinearSystem:
+            solution, implicit = self.solve_nonlinear(residuals, list(unknowns.values()), names)
         mapping = dict(zip(unknowns.values(), solution))
         for node in loop.nodes:
             self.values[node] = self.substitute(self.values[node], mapping)
         chosen = tuple(self.arbitrary_at(loop)) or tuple(names)
-        self.loops.append(AlgebraicLoop(chosen, tuple(names), tuple(solution)))
+        self.loops.append(AlgebraicLoop(chosen, tuple(names), tuple(solution), implicit))
+
+    def solve_nonlinear(
+        self, residuals: list[sympy.Expr], unknowns: list[sympy.Expr], names: list[str]
+    ) -> tuple[list[sympy.Expr], bool]:
+        """A closed form when sympy finds one cheaply, else named unknowns solved numerically."""
+        if len(unknowns) == 1 and sympy.count_ops(residuals[0]) <= _CHEAP_SOLVE_OPS:
+            try:
+                roots = sympy.solve(residuals[0], unknowns[0])
+            except (NotImplementedError, ValueError):
+                roots = []
+            if len(roots) == 1:
+                return [roots[0]], False
+        symbols = [sympy.Symbol(f"z_{name}", real=True) for name in names]
+        named = dict(zip(unknowns, symbols))
+        self.implicit.append((tuple(symbols), tuple(r.xreplace(named) for r in residuals)))
+        return symbols, True
 
     def unknown(self, node: Node) -> sympy.Expr:
         return sympy.Dummy(f"{node[0]}{node[1]}")
@@ -550,8 +585,8 @@ class _Deriver:
         """Solve ``residuals = 0`` for ``unknowns``; return the solution and the matrix."""
         try:
             matrix, vector = sympy.linear_eq_to_matrix(residuals, unknowns)
-        except sympy.solvers.solveset.NonlinearError:
-            raise AlgebraicLoopError(
+        except _NONLINEAR:
+            raise _NonlinearSystem(
                 f"nonlinear {what} in {', '.join(names)}: no symbolic solution is available", names
             ) from None
         if sympy.simplify(matrix.det()) == 0:
@@ -609,7 +644,7 @@ class _Deriver:
         if coordinates == "coenergy":
             states, symbols, rhs, ys = self.to_coenergy(states, symbols, rhs, ys)
         inputs = list(self.table.inputs)
-        parameters = self.collect_parameters(rhs + ys)
+        parameters = self.collect_parameters(rhs + ys + [g for _, gs in self.implicit for g in gs])
         return StateEquations(
             model=self.bg,
             causality=self.causality,
@@ -627,6 +662,10 @@ class _Deriver:
             input_derivatives=tuple(self.udot),
             mass_matrix=None if mass is None else sympy.ImmutableMatrix(mass),
             derivative_symbols=tuple(self.udot.values()),
+            algebraic=tuple(z for symbols, _ in self.implicit for z in symbols),
+            residuals=sympy.ImmutableMatrix([g for _, eqs in self.implicit for g in eqs])
+            if self.implicit
+            else sympy.ImmutableMatrix(0, 1, []),
         )
 
     def state_nodes(self) -> dict[str, Node]:
@@ -724,6 +763,7 @@ class _Deriver:
             new_symbols.append(cosymbol)
             scale[symbol] = (self.param(element), cosymbol)
         mapping = {s: k * z for s, (k, z) in scale.items()}
+        self.implicit = [(zs, tuple(g.xreplace(mapping) for g in gs)) for zs, gs in self.implicit]
         out = []
         for symbol, expression in zip(symbols, rhs):
             converted = expression.xreplace(mapping)
@@ -736,6 +776,14 @@ class _Deriver:
             used |= {s for s in expression.free_symbols if isinstance(s, sympy.Symbol)}
         order = list(self.table.values)
         return {s: self.table.values[s] for s in order if s in used}
+
+
+_NONLINEAR = (NonlinearError, PolyNonlinearError)
+_CHEAP_SOLVE_OPS = 80  # residuals larger than this are not given to sympy.solve
+
+
+class _NonlinearSystem(AlgebraicLoopError):
+    """A loop whose equations are not linear in its unknowns."""
 
 
 def singular(what: str, names: Sequence[str]) -> AlgebraicLoopError:

@@ -112,6 +112,7 @@ def equations_latex(eqs: StateEquations, *, matrices: bool = True, standalone: b
     ]
     for name, expression in zip(eqs.outputs, eqs.output_rhs):
         rows.append(f"{_subscripted(name)} &= {_collected(expression, variables, names)}")
+    rows.extend(f"0 &= {sympy.latex(g, symbol_names=names)}" for g in eqs.residuals)
     aligned = "\\begin{aligned}\n" + " \\\\\n".join(rows) + "\n\\end{aligned}"
     blocks = [f"{key} = {_matrix(value, names)}" for key, value in _jacobians(eqs).items()] if matrices else []
     shown = "\\[\n" + ",\\quad\n".join(blocks) + "\n\\]" if blocks else ""

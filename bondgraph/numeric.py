@@ -203,16 +203,44 @@ def linearize(
     inputs = list(eqs.input_symbols) + extra
     rhs = list(eqs.rhs)
     ys = list(eqs.output_rhs)
+    a, b = _jacobian(rhs, states, values), _jacobian(rhs, inputs, values)
+    c, d = _jacobian(ys, states, values), _jacobian(ys, inputs, values)
+    if eqs.algebraic:
+        zs = list(eqs.algebraic)
+        values.update(zip(zs, _loop_values(eqs, values, states, inputs)))
+        a, b = _jacobian(rhs, states, values), _jacobian(rhs, inputs, values)
+        c, d = _jacobian(ys, states, values), _jacobian(ys, inputs, values)
+        gs = list(eqs.residuals)
+        gz = _jacobian(gs, zs, values)
+        dz_dx = -np.linalg.solve(gz, _jacobian(gs, states, values))
+        dz_du = -np.linalg.solve(gz, _jacobian(gs, inputs, values))
+        fz, hz = _jacobian(rhs, zs, values), _jacobian(ys, zs, values)
+        a, b, c, d = a + fz @ dz_dx, b + fz @ dz_du, c + hz @ dz_dx, d + hz @ dz_du
     return LinearSystem(
-        A=_jacobian(rhs, states, values),
-        B=_jacobian(rhs, inputs, values),
-        C=_jacobian(ys, states, values),
-        D=_jacobian(ys, inputs, values),
+        A=a, B=b, C=c, D=d,
         states=eqs.states,
         inputs=eqs.inputs + tuple(s.name for s in extra),
         outputs=eqs.outputs,
         operating_point={str(k): v for k, v in values.items() if k in set(states) | set(inputs)},
     )
+
+
+def _loop_values(
+    eqs: StateEquations, values: Mapping[sympy.Basic, float], states: list[sympy.Symbol], inputs: list[sympy.Symbol]
+) -> np.ndarray:
+    """The unknowns of the implicit loops at the operating point, by Newton iteration."""
+    zs = list(eqs.algebraic)
+    known = {k: v for k, v in values.items() if k not in set(states) | set(inputs) and k != TIME}
+    gs = [g.xreplace(known) for g in eqs.residuals]
+    uz = inputs + zs
+    solver = _LoopSolver(
+        _lambdify(gs, TIME, states, uz, (len(zs),)),
+        _lambdify([sympy.diff(g, z) for g in gs for z in zs], TIME, states, uz, (len(zs), len(zs))),
+        len(inputs), len(zs), [z.name for z in zs],
+    )
+    x = np.array([values[s] for s in states])
+    u = np.array([values[s] for s in inputs])
+    return solver.joined(float(values[TIME]), x, u)[len(inputs):]
 
 
 @dataclass(frozen=True, eq=False)
@@ -260,19 +288,88 @@ def _lambdify(exprs: Sequence[sympy.Expr], t: sympy.Symbol, xs: Sequence[sympy.S
 
 
 def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = None) -> NumericModel:
-    """Lambdify the state equations of ``eqs`` with numeric parameter values."""
+    """Lambdify the state equations of ``eqs`` with numeric parameter values.
+
+    Nonlinear algebraic loops without a closed form (``eqs.algebraic``) are
+    solved by Newton iteration inside every call, started from the previous
+    solution; the Jacobian is the total one, ``f_x - f_z g_z^{-1} g_x``.
+    """
     values = parameter_values(eqs, parameters)
     xs = list(eqs.state_symbols)
     us = list(eqs.input_symbols) + list(eqs.derivative_symbols)
+    zs = list(eqs.algebraic)
     rhs = [e.xreplace(values) for e in eqs.rhs]
     ys = [e.xreplace(values) for e in eqs.output_rhs]
-    jac = [sympy.diff(r, s) for r in rhs for s in xs]
-    n = len(xs)
-    return NumericModel(
-        states=eqs.states,
-        inputs=eqs.inputs + tuple(s.name for s in eqs.derivative_symbols),
-        outputs=eqs.outputs,
-        rhs=_lambdify(rhs, TIME, xs, us, (n,)),
-        output=_lambdify(ys, TIME, xs, us, (len(ys),)),
-        jacobian=_lambdify(jac, TIME, xs, us, (n, n)),
+    n, k = len(xs), len(zs)
+    names = eqs.inputs + tuple(s.name for s in eqs.derivative_symbols)
+    if not zs:
+        return NumericModel(
+            states=eqs.states, inputs=names, outputs=eqs.outputs,
+            rhs=_lambdify(rhs, TIME, xs, us, (n,)),
+            output=_lambdify(ys, TIME, xs, us, (len(ys),)),
+            jacobian=_lambdify([sympy.diff(r, x) for r in rhs for x in xs], TIME, xs, us, (n, n)),
+        )
+    gs = [g.xreplace(values) for g in eqs.residuals]
+    uz = us + zs
+
+    def block(rows: Sequence[sympy.Expr], cols: Sequence[sympy.Symbol]) -> Callable[..., np.ndarray]:
+        return _lambdify([sympy.diff(r, c) for r in rows for c in cols], TIME, xs, uz, (len(rows), len(cols)))
+
+    solver = _LoopSolver(
+        _lambdify(gs, TIME, xs, uz, (k,)), block(gs, zs), len(us), k, [z.name for z in zs]
     )
+    f, h = _lambdify(rhs, TIME, xs, uz, (n,)), _lambdify(ys, TIME, xs, uz, (len(ys),))
+    fx, fz, gx, gz = block(rhs, xs), block(rhs, zs), block(gs, xs), block(gs, zs)
+
+    def with_loops(function: Callable[..., np.ndarray]) -> Callable[..., np.ndarray]:
+        def call(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
+            return function(time, state, solver.joined(time, state, inputs))
+
+        return call
+
+    def jacobian(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
+        joined = solver.joined(time, state, inputs)
+        correction = np.linalg.solve(gz(time, state, joined), gx(time, state, joined))
+        return fx(time, state, joined) - fz(time, state, joined) @ correction
+
+    return NumericModel(
+        states=eqs.states, inputs=names, outputs=eqs.outputs,
+        rhs=with_loops(f), output=with_loops(h), jacobian=jacobian,
+    )
+
+
+class _LoopSolver:
+    """Newton iteration for the unknowns of nonlinear algebraic loops, warm-started."""
+
+    def __init__(
+        self,
+        residual: Callable[..., np.ndarray],
+        jacobian: Callable[..., np.ndarray],
+        m: int,
+        k: int,
+        names: Sequence[str],
+        max_iterations: int = 50,
+    ) -> None:
+        self.residual, self.jacobian, self.m = residual, jacobian, m
+        self.names = list(names)
+        self.max_iterations = max_iterations
+        self.last = np.zeros(k)
+
+    def joined(self, time: float, state: np.ndarray, inputs: np.ndarray | None) -> np.ndarray:
+        u = np.zeros(self.m) if inputs is None or self.m == 0 else np.asarray(inputs, float).reshape(-1)[: self.m]
+        z = self.last.copy()
+        for _ in range(self.max_iterations):
+            joined = np.concatenate([u, z])
+            r = self.residual(time, state, joined)
+            if not np.all(np.isfinite(r)):
+                break
+            step = np.linalg.lstsq(self.jacobian(time, state, joined), -r, rcond=None)[0]
+            z = z + step
+            if np.linalg.norm(step) <= 1e-12 * (1.0 + np.linalg.norm(z)):
+                self.last = z
+                return np.concatenate([u, z])
+        raise AlgebraicLoopError(
+            f"the Newton iteration for the nonlinear algebraic loop in {', '.join(self.names)} "
+            f"did not converge at t = {time:.6g} (state {np.asarray(state).reshape(-1).tolist()})",
+            self.names,
+        )

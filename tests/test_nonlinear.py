@@ -109,3 +109,40 @@ def test_modulated_source_with_a_time_function():
     t = result.t
     want = np.where(t > 0.1, 2 * (1 - np.exp(-(t - 0.1))), 0.0)
     np.testing.assert_allclose(result["C1.e"], want, atol=2e-4)
+
+
+def nonlinear_loop():
+    """A capacitor discharging through a linear resistor R1 in series with a cubic resistor.
+
+    Between the capacitor's 0-junction and ground the two resistors carry one
+    current i with q/C = R1 i + a i^3: no storage fixes i, so it is an
+    algebraic loop, and a cubic has no single real closed form for sympy.
+    """
+    bg = BondGraph("loop").add("J0", "0").add("C1", "C", value=1.0).add("J1", "1")
+    bg.add("R1", "R", value=1.0).add("Rn", "R", law="a*f**3", params={"a": 1.0})
+    for a, b in [("J0", "C1"), ("J0", "J1"), ("J1", "R1"), ("J1", "Rn")]:
+        bg.connect(a, b)
+    return bg
+
+
+def test_nonlinear_loop_is_solved_by_newton_inside_the_right_hand_side():
+    eqs = derive_equations(nonlinear_loop(), outputs=["R1.f"])
+    assert eqs.loops and eqs.loops[0].implicit and len(eqs.algebraic) == 1
+    assert "Newton" in eqs.report()
+    model = eqs.numeric()
+    for q in (0.5, 2.0, -3.0):
+        roots = np.roots([1.0, 0.0, 1.0, -q])  # i^3 + i = q
+        i = float(roots[np.argmin(abs(roots.imag))].real)
+        assert model.rhs(0.0, np.array([q]))[0] == pytest.approx(-i, rel=1e-10)
+        assert model.output(0.0, np.array([q]))[0] == pytest.approx(i, rel=1e-10)
+    # linearization by the implicit-function theorem: di/dq = 1/(1 + 3 a i^2)
+    q0 = 2.0  # i = 1
+    assert eqs.linearize(at={"C1.q": q0}).A[0, 0] == pytest.approx(-1.0 / (1.0 + 3.0))
+    assert model.jacobian(0.0, np.array([q0]))[0, 0] == pytest.approx(-0.25, rel=1e-9)
+
+
+def test_nonlinear_loop_simulates():
+    eqs = derive_equations(nonlinear_loop())
+    result = simulate(eqs, 2.0, x0={"C1.q": 2.0}, rtol=1e-10, atol=1e-12)
+    q = result["C1.q"]
+    assert q[-1] < q[0] and np.all(np.diff(q) <= 1e-12)

@@ -28,19 +28,6 @@ Examples
 [[-4.0, -10.0], [2.0, 0.0]]
 """
 
-from .causality import Causality, assign_causality
-from .elements import KINDS, Element
-from .equations import AlgebraicLoop, DependentStorage, StateEquations, derive_equations
-from .errors import (
-    AlgebraicLoopError,
-    BondGraphError,
-    CausalConflictError,
-    ModelError,
-    ModelFileError,
-    ParameterError,
-)
-from .model import AuxState, Bond, BondGraph
-from .modelfile import dump, load, loads
 from .analysis import (
     closed_loop,
     frequency_response,
@@ -53,7 +40,20 @@ from .analysis import (
     symbolic_transfer_function,
     transfer_function,
 )
+from .causality import Causality, assign_causality
+from .elements import KINDS, Element
+from .equations import AlgebraicLoop, DependentStorage, StateEquations, derive_equations
+from .errors import (
+    AlgebraicLoopError,
+    BondGraphError,
+    CausalConflictError,
+    ModelError,
+    ModelFileError,
+    ParameterError,
+)
 from .library import load_model, model_names, model_path
+from .model import AuxState, Bond, BondGraph
+from .modelfile import dump, load, loads
 from .numeric import LinearSystem, NumericModel
 from .simulate import SimulationResult, find_equilibrium, simulate, step_response
 from .sparse import sparse_linearize

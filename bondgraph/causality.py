@@ -107,7 +107,7 @@ class Causality:
         )
 
 
-class _Conflict(Exception):
+class _ConflictError(Exception):
     def __init__(self, at: str, bonds: Sequence[int], reason: str) -> None:
         super().__init__(reason)
         self.at = at
@@ -146,7 +146,7 @@ class _Solver:
             current = self.role(j, who)
             if current is not None:
                 if current != what:
-                    raise _Conflict(who, (j,), "its bond is already given the other causality")
+                    raise _ConflictError(who, (j,), "its bond is already given the other causality")
                 continue
             bond = self.bonds[j]
             self.setter[j] = who if what == EFFORT else bond.other(who)
@@ -169,9 +169,9 @@ class _Solver:
             n_single = n_f if single == FLOW else n_e
             if n_single > 1:
                 clash = [j for j in bonds if self.role(j, name) == single]
-                raise _Conflict(name, clash, f"more than one bond sets the {_common(rule)}")
+                raise _ConflictError(name, clash, f"more than one bond sets the {_common(rule)}")
             if free == 0 and n_single == 0:
-                raise _Conflict(name, bonds, f"no bond sets the {_common(rule)}")
+                raise _ConflictError(name, bonds, f"no bond sets the {_common(rule)}")
             if free and n_single == 1:
                 return [(j, name, _opposite(single), why) for j in bonds if self.setter[j] is None]
             if free == 1 and n_single == 0:
@@ -182,9 +182,8 @@ class _Solver:
             assert known is not None
             wanted = _opposite(known) if rule is Rule.TRANSFORMER else known
             return [(j, name, wanted, why) for j in bonds if self.setter[j] is None]
-        if element.spec.ports == 1 and name in self.fixed:
-            if self.role(trigger, name) != self.fixed[name]:
-                raise _Conflict(name, (trigger,), "its bond is forced into the opposite of its fixed causality")
+        if element.spec.ports == 1 and name in self.fixed and self.role(trigger, name) != self.fixed[name]:
+            raise _ConflictError(name, (trigger,), "its bond is forced into the opposite of its fixed causality")
         return []
 
     def undo(self, mark: int) -> None:
@@ -199,7 +198,7 @@ class _Solver:
         mark = len(self.trail)
         try:
             self.assign(i, name, role, cause)
-        except _Conflict:
+        except _ConflictError:
             self.undo(mark)
             return False
         return True
@@ -283,7 +282,8 @@ def assign_causality(
         _fix(solver, name)
 
     storages = [e.name for e in bg.elements if e.kind in _INTEGRAL]
-    ranked = [n for n in prefer if n in _INTEGRAL_NAMES(solver)] + [n for n in storages if n not in prefer]
+    storage_set = set(storages)
+    ranked = [n for n in prefer if n in storage_set] + [n for n in storages if n not in set(prefer)]
     integral, dependent = [], []
     paths: dict[str, tuple[str, ...]] = {}
     for name in ranked:  # step 3
@@ -297,7 +297,7 @@ def assign_causality(
             integral.append(name)
         else:
             dependent.append(name)
-            paths[name] = tuple(solver.origin(i)) + (name,)
+            paths[name] = (*solver.origin(i), name)
 
     arbitrary = []
     for element in bg.elements:  # step 4
@@ -325,20 +325,16 @@ def assign_causality(
     )
 
 
-def _INTEGRAL_NAMES(solver: _Solver) -> set[str]:  # noqa: N802
-    return {n for n, e in solver.elements.items() if e.kind in _INTEGRAL}
-
-
 def _fix(solver: _Solver, name: str) -> None:
     (i,) = solver.at[name]
     role = solver.fixed[name]
     try:
         solver.assign(i, name, role, (name, None))
-    except _Conflict as conflict:
+    except _ConflictError as conflict:
         raise _conflict_error(solver, conflict, name) from None
 
 
-def _conflict_error(solver: _Solver, conflict: _Conflict, newcomer: str) -> CausalConflictError:
+def _conflict_error(solver: _Solver, conflict: _ConflictError, newcomer: str) -> CausalConflictError:
     at = conflict.at
     if solver.elements[at].spec.ports == 1:  # a fixed element forced the wrong way
         chain = solver.origin(conflict.bonds[0])
@@ -348,7 +344,7 @@ def _conflict_error(solver: _Solver, conflict: _Conflict, newcomer: str) -> Caus
         chains = [c for c in chains if c]
         left = chains[0] if chains else []
         right = chains[-1] if len(chains) > 1 else [newcomer]
-        left, junction, right = left + [at], at, right
+        left, junction, right = [*left, at], at, right
     path = " -> ".join(left) + " <- " + " <- ".join(reversed(right))
     origins = list(dict.fromkeys([left[0], right[0]]))
     hint = _hint({solver.elements[n].kind for n in origins}, set(left + right), solver)

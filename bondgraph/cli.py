@@ -12,7 +12,7 @@ import json
 import math
 import sys
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -144,7 +144,7 @@ def cmd_check(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     return 1 if mismatches else 0
 
 
-def _compare_expected(eqs: StateEquations, expected: dict[str, Any]) -> list[str]:
+def _compare_expected(eqs: StateEquations, expected: Mapping[str, Any]) -> list[str]:
     found: list[str] = []
     if expected.get("error") == "causal_conflict":
         return ["expected a causal conflict, found none"]
@@ -162,12 +162,13 @@ def _compare_expected(eqs: StateEquations, expected: dict[str, Any]) -> list[str
         if key in expected and not np.allclose(matrix, np.array(expected[key], float), rtol=1e-8, atol=1e-10):
             found.append(f"{key}: expected {expected[key]}, found {matrix.tolist()}")
     if "eigenvalues" in expected:
-        want = sorted((complex(a, b) for a, b in expected["eigenvalues"]), key=lambda z: (z.real, z.imag))
-        if not np.allclose(lin.eigenvalues(), want, rtol=1e-8, atol=1e-10):
-            found.append(f"eigenvalues: expected {want}, found {lin.eigenvalues().tolist()}")
+        wanted = sorted((complex(a, b) for a, b in expected["eigenvalues"]), key=lambda z: (z.real, z.imag))
+        if not np.allclose(lin.eigenvalues(), wanted, rtol=1e-8, atol=1e-10):
+            found.append(f"eigenvalues: expected {wanted}, found {lin.eigenvalues().tolist()}")
     causality = expected.get("causality") or {}
-    if "dependent_storage" in causality and list(causality["dependent_storage"]) != list(eqs.causality.dependent):
-        found.append(f"dependent storage: expected {causality['dependent_storage']}, found {list(eqs.causality.dependent)}")
+    dependent = list(eqs.causality.dependent)
+    if "dependent_storage" in causality and list(causality["dependent_storage"]) != dependent:
+        found.append(f"dependent storage: expected {causality['dependent_storage']}, found {dependent}")
     if "arbitrary_R" in causality and causality["arbitrary_R"] != len(eqs.causality.arbitrary):
         found.append(f"arbitrary R: expected {causality['arbitrary_R']}, found {len(eqs.causality.arbitrary)}")
     for case in expected.get("transfer_functions") or ():

@@ -88,7 +88,7 @@ _ALIASES = {"0": "0", "1": "1", 0: "0", 1: "1"}
 
 def kind_of(kind: object) -> ElementKind | None:
     """Return the table row for ``kind`` (``0``/``1`` may be ints), or None."""
-    key = _ALIASES.get(kind, kind) if isinstance(kind, (str, int)) else None  # type: ignore[call-overload]
+    key = _ALIASES.get(kind, kind) if isinstance(kind, (str, int)) else None
     return KINDS.get(key) if isinstance(key, str) else None
 
 

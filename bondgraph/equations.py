@@ -149,11 +149,11 @@ class StateEquations:
 
     def equation(self, state: str) -> sympy.Expr:
         """The right-hand side of ``d(state)/dt``."""
-        return self.rhs[self.states.index(state)]  # type: ignore[no-any-return]
+        return self.rhs[self.states.index(state)]
 
     def output(self, name: str) -> sympy.Expr:
         """The expression of output ``name``."""
-        return self.output_rhs[self.outputs.index(name)]  # type: ignore[no-any-return]
+        return self.output_rhs[self.outputs.index(name)]
 
     def report(self) -> str:
         """What the derivation did: order, dependent storages, loops."""
@@ -549,7 +549,7 @@ class _Deriver:
         implicit = False
         try:
             solution, _ = self.solve_linear(residuals, list(unknowns.values()), names, "algebraic loop")
-        except _NonlinearSystem:
+        except _NonlinearSystemError:
             solution, implicit = self.solve_nonlinear(residuals, list(unknowns.values()), names)
         mapping = dict(zip(unknowns.values(), solution))
         for node in loop.nodes:
@@ -586,7 +586,7 @@ class _Deriver:
         try:
             matrix, vector = sympy.linear_eq_to_matrix(residuals, unknowns)
         except _NONLINEAR:
-            raise _NonlinearSystem(
+            raise _NonlinearSystemError(
                 f"nonlinear {what} in {', '.join(names)}: no symbolic solution is available", names
             ) from None
         if sympy.simplify(matrix.det()) == 0:
@@ -717,7 +717,7 @@ class _Deriver:
             bonds = self.at[base]
             if element.spec.ports == 1:
                 return (var, bonds[0].number)
-            if element.kind == "0" and var == "e" or element.kind == "1" and var == "f":
+            if (element.kind == "0" and var == "e") or (element.kind == "1" and var == "f"):
                 return (var, bonds[0].number)
         if name[:1] in ("e", "f") and name[1:].isdigit() and int(name[1:]) in self.bonds:
             return (name[0], int(name[1:]))
@@ -782,7 +782,7 @@ _NONLINEAR = (NonlinearError, PolyNonlinearError)
 _CHEAP_SOLVE_OPS = 80  # residuals larger than this are not given to sympy.solve
 
 
-class _NonlinearSystem(AlgebraicLoopError):
+class _NonlinearSystemError(AlgebraicLoopError):
     """A loop whose equations are not linear in its unknowns."""
 
 

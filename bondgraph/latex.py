@@ -29,7 +29,7 @@ def _dotted(name: str) -> str:
 def _collected(expression: sympy.Expr, variables: list[sympy.Symbol], names: dict[sympy.Symbol, str]) -> str:
     """``a x + b u`` with each coefficient factored, in the order of ``variables``."""
     expanded = sympy.expand(expression)
-    if not variables or not expanded.is_Add and not expanded.is_Mul and not expanded.is_Symbol:
+    if not variables or (not expanded.is_Add and not expanded.is_Mul and not expanded.is_Symbol):
         return sympy.latex(expression, symbol_names=names)
     parts = sympy.collect(expanded, variables, evaluate=False)
     if any(key != 1 and key not in variables for key in parts):

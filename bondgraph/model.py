@@ -321,7 +321,7 @@ class BondGraph:
     def element(self, name: str) -> Element:
         """The element called ``name``."""
         try:
-            return self._graph.nodes[name]["element"]  # type: ignore[no-any-return]
+            return self._graph.nodes[name]["element"]
         except KeyError:
             raise ModelError(f"expected an element named {name!r}; there is none") from None
 
@@ -330,7 +330,7 @@ class BondGraph:
         data = self._graph.get_edge_data(tail, head)
         if data is None:
             raise ModelError(f"expected a bond {tail!r} -> {head!r}; there is none")
-        return data["bond"]  # type: ignore[no-any-return]
+        return data["bond"]
 
     def bonds_of(self, name: str) -> tuple[Bond, ...]:
         """The bonds at element ``name``, in number order."""

@@ -167,7 +167,7 @@ def _to_float(value: sympy.Basic, where: str) -> float:
             "a dependent-storage system is singular there (a loop gain of exactly 1)"
         )
     try:
-        number = float(value)  # type: ignore[arg-type]
+        number = float(value)
     except TypeError:
         names = sorted(str(s) for s in value.free_symbols)
         raise ParameterError(f"{where}: no numeric value for {', '.join(names)}", names) from None
@@ -280,7 +280,10 @@ def _lambdify(exprs: Sequence[sympy.Expr], t: sympy.Symbol, xs: Sequence[sympy.S
 
     def call(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
         xv = np.asarray(state, dtype=float).reshape(-1, 1)
-        uv = np.zeros((max(len(us), 1), 1)) if inputs is None or len(us) == 0 else np.asarray(inputs, float).reshape(-1, 1)
+        if inputs is None or len(us) == 0:
+            uv = np.zeros((max(len(us), 1), 1))
+        else:
+            uv = np.asarray(inputs, float).reshape(-1, 1)
         result = function(time, xv, uv)
         return np.array(result, dtype=float).reshape(shape)
 

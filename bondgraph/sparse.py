@@ -10,17 +10,15 @@ loops and dependent storages are solved over their own variables only.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
-import sympy
 
 from .causality import Causality
 from .elements import Element
 from .equations import DependentStorage, Node, _Deriver, singular
-from .expr import TIME
 from .errors import ModelError, ParameterError
+from .expr import TIME
 from .model import BondGraph
 from .numeric import LinearSystem
 from .symbols import SymbolTable, coenergy_name, state_name
@@ -33,7 +31,7 @@ __all__ = ["sparse_linearize", "LinearForm"]
 CONSTANT = -1
 
 
-class LinearForm(dict):  # type: ignore[type-arg]
+class LinearForm(dict):
     """``sum(coefficient * variable)``: variable index -> coefficient."""
 
     __slots__ = ()
@@ -68,7 +66,7 @@ class LinearForm(dict):  # type: ignore[type-arg]
 def _scalar(value: object) -> float:
     if isinstance(value, (int, float, np.floating)):
         return float(value)
-    raise _NotLinear(f"expected a numeric factor, found {value!r}")
+    raise _NotLinearError(f"expected a numeric factor, found {value!r}")
 
 
 def _form(value: object) -> LinearForm:
@@ -77,7 +75,7 @@ def _form(value: object) -> LinearForm:
     return LinearForm({CONSTANT: _scalar(value)}) if _scalar(value) else LinearForm()
 
 
-class _NotLinear(Exception):
+class _NotLinearError(Exception):
     pass
 
 
@@ -93,17 +91,17 @@ class _SparseDeriver(_Deriver):
         self._numbers: dict[str, float] = {}
         self._indices = {name: i for i, name in enumerate(self.state_names)}
 
-    def zero(self) -> LinearForm:  # type: ignore[override]
+    def zero(self) -> LinearForm:
         return LinearForm()
 
-    def total(self, terms: list) -> LinearForm:  # type: ignore[override, type-arg]
+    def total(self, terms: list) -> LinearForm:
         out: LinearForm = LinearForm()
         for term in terms:
             for key, value in term.items():
                 out[key] = out.get(key, 0.0) + value
         return out
 
-    def param(self, element: Element) -> float:  # type: ignore[override]
+    def param(self, element: Element) -> float:
         if element.name in self._numbers:
             return self._numbers[element.name]
         raw = element.modulus if element.kind in ("MTF", "MGY") else element.value
@@ -114,22 +112,22 @@ class _SparseDeriver(_Deriver):
         if value.has(TIME) or any(
             s.name in self._indices or s.name in self.input_index for s in value.free_symbols
         ):
-            raise _NotLinear(f"element {element.name!r} has a value that changes with time, states or inputs")
+            raise _NotLinearError(f"element {element.name!r} has a value that changes with time, states or inputs")
         known = {s: self.table.values.get(s) for s in value.free_symbols}
         missing = sorted(str(s) for s, v in known.items() if v is None)
         if missing:
             raise ParameterError(f"element {element.name!r}: no numeric value for {', '.join(missing)}", missing)
-        self._numbers[element.name] = float(value.xreplace(known))  # type: ignore[arg-type]
+        self._numbers[element.name] = float(value.xreplace(known))
         return self._numbers[element.name]
 
-    def source(self, element: Element) -> LinearForm:  # type: ignore[override]
+    def source(self, element: Element) -> LinearForm:
         if element.input is not None:
             return LinearForm({self.input_index[element.input]: 1.0})
         return _form(self.param(element))
 
-    def one_port(self, element: Element, var: str, bond, sign: int):  # type: ignore[no-untyped-def]
+    def one_port(self, element: Element, var: str, bond, sign: int):
         if element.law is not None or element.conductance_law is not None:
-            raise _NotLinear(f"element {element.name!r} has a nonlinear law")
+            raise _NotLinearError(f"element {element.name!r} has a nonlinear law")
         integral = (element.kind, var) in (("C", "e"), ("I", "f"))
         if integral:
             index = self._indices[state_name(element)]
@@ -137,7 +135,7 @@ class _SparseDeriver(_Deriver):
             return [], lambda _: out if element.kind == "C" else out * sign
         return super().one_port(element, var, bond, sign)
 
-    def dependent_storage(self, element: Element, sign: int, given: LinearForm) -> LinearForm:  # type: ignore[override]
+    def dependent_storage(self, element: Element, sign: int, given: LinearForm) -> LinearForm:
         coenergy = given if element.kind == "C" else given * sign
         energy = coenergy * self.param(element)
         if any(k >= self.n + self.m for k in energy):
@@ -146,9 +144,9 @@ class _SparseDeriver(_Deriver):
                 "causality needs second derivatives; add a compliance or resistance"
             )
         needed = tuple(name for name, k in self.input_index.items() if k in energy)
-        self.dependent.append(DependentStorage(element.name, state_name(element), energy, needed))  # type: ignore[arg-type]
+        self.dependent.append(DependentStorage(element.name, state_name(element), energy, needed))
         for name in needed:
-            self.udot.setdefault(name, None)  # type: ignore[arg-type]
+            self.udot.setdefault(name, None)
         rate = LinearForm({self.derivative_of(k): v for k, v in energy.items() if k != CONSTANT})
         return rate if element.kind == "I" else rate * sign
 
@@ -156,11 +154,11 @@ class _SparseDeriver(_Deriver):
         """The variable index of d/dt of state or input ``key``."""
         return key + 4 * (self.n + self.m) + 4
 
-    def unknown(self, node: Node) -> LinearForm:  # type: ignore[override]
+    def unknown(self, node: Node) -> LinearForm:
         self.next_unknown += 1
         return LinearForm({self.next_unknown: 1.0})
 
-    def substitute(self, value: LinearForm, mapping: Mapping) -> LinearForm:  # type: ignore[override, type-arg]
+    def substitute(self, value: LinearForm, mapping: Mapping) -> LinearForm:
         out = LinearForm(value)
         for unknown, solution in mapping.items():
             (key,) = unknown
@@ -169,7 +167,7 @@ class _SparseDeriver(_Deriver):
                 out = out + solution * coefficient
         return out
 
-    def solve_linear(  # type: ignore[override]
+    def solve_linear(
         self, residuals: list[LinearForm], unknowns: list[LinearForm], names: list[str], what: str
     ) -> tuple[list[LinearForm], np.ndarray]:
         keys = [next(iter(u)) for u in unknowns]
@@ -194,10 +192,7 @@ class _SparseDeriver(_Deriver):
         rhs = self.eliminate(raw)
         ys = []
         for target in targets:
-            if isinstance(target, tuple):
-                value = self.values[target]
-            else:
-                value = target  # type: ignore[assignment]
+            value = self.values[target] if isinstance(target, tuple) else target
             ys.append(self.substitute_rates(value, rhs))
         states = list(self.state_names)
         scale = np.ones(self.n)
@@ -330,14 +325,15 @@ def sparse_linearize(
     deriver = _SparseDeriver(bg, causality, table)
     try:
         system = deriver.run_sparse(list(outputs) if outputs is not None else list(bg.outputs), coordinates)
-    except _NotLinear as error:
+    except _NotLinearError as error:
         raise ModelError(
             f"model {bg.name!r}: the sparse numeric path is for linear models ({error}); "
             "use derive_equations(...).linearize(at=...)"
         ) from None
     if dense:
+        a, b, c, d = (m.toarray() for m in (system.A, system.B, system.C, system.D))  # type: ignore[attr-defined]
         return LinearSystem(
-            system.A.toarray(), system.B.toarray(), system.C.toarray(), system.D.toarray(),
+            a, b, c, d,
             system.states, system.inputs, system.outputs,
         )
     return system

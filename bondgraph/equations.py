@@ -551,7 +551,7 @@ class _Deriver:
             solution, _ = self.solve_linear(residuals, list(unknowns.values()), names, "algebraic loop")
         except _NonlinearSystemError:
             solution, implicit = self.solve_nonlinear(residuals, list(unknowns.values()), names)
-        mapping = dict(zip(unknowns.values(), solution))
+        mapping = self.loop_mapping(list(unknowns.values()), solution)
         for node in loop.nodes:
             self.values[node] = self.substitute(self.values[node], mapping)
         chosen = tuple(self.arbitrary_at(loop)) or tuple(names)
@@ -572,6 +572,9 @@ class _Deriver:
         named = dict(zip(unknowns, symbols))
         self.implicit.append((tuple(symbols), tuple(r.xreplace(named) for r in residuals)))
         return symbols, True
+
+    def loop_mapping(self, unknowns: list[sympy.Expr], solution: list[sympy.Expr]) -> dict[sympy.Expr, sympy.Expr]:
+        return dict(zip(unknowns, solution))
 
     def unknown(self, node: Node) -> sympy.Expr:
         return sympy.Dummy(f"{node[0]}{node[1]}")

@@ -517,6 +517,12 @@ def simulate(
     if isinstance(eqs, LinearSystem):
         if parameters:
             raise BondGraphError("parameters: a LinearSystem has numeric matrices; give StateEquations")
+        if hasattr(eqs.A, "tocsr"):  # scipy.sparse, from sparse_linearize
+            return _simulate_ivp(
+                _linear_numeric(eqs), "linear system", t, x0, u, method or "BDF",
+                rtol, 1e-9 if atol is None else atol, t_eval, max_step,
+                reason=None if method else "a large sparse linear system: BDF with the sparse A as Jacobian",
+            )
         if method in (None, "control"):
             reason = "a LinearSystem is simulated exactly" if method is None else "given by the caller"
             return _simulate_linear(eqs, t, x0, u, t_eval, reason, "linear system")
@@ -536,7 +542,7 @@ def simulate(
 
 def _simulate_ivp(
     model: NumericModel, name: str, t: object, x0: object, u: InputSpec, method: str | None,
-    rtol: float, atol: object, t_eval: object, max_step: float,
+    rtol: float, atol: object, t_eval: object, max_step: float, reason: str | None = None,
 ) -> SimulationResult:
     from scipy.integrate import solve_ivp
 
@@ -549,7 +555,7 @@ def _simulate_ivp(
     jacobian0 = model.jacobian(start, state, u0) if state.size else np.zeros((0, 0))
     if method is None:
         method, reason = _choose_method(jacobian0, end - start)
-    else:
+    elif reason is None:
         reason = "given by the caller"
     if not state.size:  # outputs of the inputs alone
         grid = times if times is not None else np.linspace(start, end, _CONTROL_POINTS)
@@ -608,7 +614,7 @@ def _result(
 
 
 def _linear_numeric(system: LinearSystem) -> NumericModel:
-    a, b, c, d = (np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
+    a, b, c, d = (m if hasattr(m, "tocsr") else np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
     return NumericModel(
         states=system.states, inputs=system.inputs, outputs=system.outputs,
         rhs=lambda t, x, u: a @ np.asarray(x, float) + b @ np.asarray(u, float).reshape(-1),

@@ -158,10 +158,12 @@ class _SparseDeriver(_Deriver):
         self.next_unknown += 1
         return LinearForm({self.next_unknown: 1.0})
 
-    def substitute(self, value: LinearForm, mapping: Mapping) -> LinearForm:
+    def loop_mapping(self, unknowns: list, solution: list) -> dict:  # type: ignore[override, type-arg]
+        return {next(iter(u)): s for u, s in zip(unknowns, solution)}
+
+    def substitute(self, value: LinearForm, mapping: Mapping) -> LinearForm:  # type: ignore[override, type-arg]
         out = LinearForm(value)
-        for unknown, solution in mapping.items():
-            (key,) = unknown
+        for key, solution in mapping.items():
             coefficient = out.pop(key, 0.0)
             if coefficient:
                 out = out + solution * coefficient
@@ -233,8 +235,7 @@ class _SparseDeriver(_Deriver):
         low = 4 * (self.n + self.m) + 4
         if not any(low <= k < low + self.n for k in form):
             return form
-        mapping = {(low + i,): rhs[i] for i in range(self.n) if low + i in form}
-        return self.substitute(form, {tuple(k): v for k, v in mapping.items()})
+        return self.substitute(form, {low + i: rhs[i] for i in range(self.n) if low + i in form})
 
     def coenergy_scale(self, states: list[str]) -> tuple[list[str], np.ndarray]:
         scale = np.ones(self.n)

@@ -51,10 +51,12 @@ from .errors import (
     ModelFileError,
     ParameterError,
 )
+from .figures import paper_figures
 from .library import load_model, model_names, model_path
 from .model import AuxState, Bond, BondGraph
 from .modelfile import dump, load, loads
 from .numeric import LinearSystem, NumericModel
+from .report import Reproduction, Row, reproduce
 from .simulate import SimulationResult, find_equilibrium, simulate, step_response
 from .sparse import sparse_linearize
 
@@ -92,6 +94,10 @@ __all__ = [
     "gain_for_damping",
     "frequency_response",
     "pole_zero",
+    "reproduce",
+    "Reproduction",
+    "Row",
+    "paper_figures",
     "load_model",
     "model_names",
     "model_path",

@@ -346,7 +346,7 @@ def cmd_reproduce(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     from .report import reproduce
 
     _progress("reproducing the tilt-mechanism paper ...")
-    reproduction = reproduce()
+    reproduction = reproduce(k_theta=args.k_theta, settling=args.settling)
     if args.format == "json":
         out(reproduction.to_json())
     else:
@@ -356,12 +356,12 @@ def cmd_reproduce(args: argparse.Namespace, out: Callable[[str], None]) -> int:
             out(f"  d({name})/dt = {sympy.sstr(rhs)}")
         out("  eigenvalues: " + ", ".join(f"{z:.6f}" for z in eqs.linearize().eigenvalues()))
         out("")
-        out(reproduction.table())
+        out(reproduction.table(notes=not args.no_notes))
     if args.plots:
         from .figures import paper_figures
 
         for written in paper_figures(Path(args.plots), reproduction):
-            _progress(f"wrote {written}")
+            out(f"wrote {written}")
     return 0
 
 
@@ -429,6 +429,9 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce = command("reproduce", "reproduce the numbers of the tilt-mechanism paper from its bond graphs")
     reproduce.add_argument("--format", choices=("text", "json"), default="text")
     reproduce.add_argument("--plots", metavar="DIR", help="write the paper's figures as PNG files")
+    reproduce.add_argument("--k-theta", type=_positive, default=10.0, help="reference and sensor scaling K_theta")
+    reproduce.add_argument("--settling", type=float, default=0.02, help="settling band (0.02 or 0.05)")
+    reproduce.add_argument("--no-notes", action="store_true", help="leave the notes out of the table")
 
     command("models", "list the bundled models")
     return parser

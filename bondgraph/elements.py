@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from enum import Enum
 from types import MappingProxyType
 
-__all__ = ["Causality", "ElementKind", "Element", "KINDS", "kind_of"]
+__all__ = ["Causality", "ElementKind", "Element", "FrozenMap", "KINDS", "kind_of"]
 
 
 class Causality(Enum):
@@ -92,6 +92,27 @@ def kind_of(kind: object) -> ElementKind | None:
     return KINDS.get(key) if isinstance(key, str) else None
 
 
+class FrozenMap(dict):  # type: ignore[type-arg]
+    """A read-only dict: hashable, picklable and copyable, unlike ``MappingProxyType``."""
+
+    def _refuse(self, *args: object, **kwargs: object) -> None:
+        raise TypeError("element parameters are read-only; use BondGraph.with_element to change them")
+
+    __setitem__ = __delitem__ = clear = pop = popitem = setdefault = update = _refuse  # type: ignore[assignment]
+
+    def __hash__(self) -> int:  # type: ignore[override]
+        return hash(tuple(sorted(self.items(), key=repr)))
+
+    def __reduce__(self) -> tuple[type, tuple[dict]]:  # type: ignore[override, type-arg]
+        return FrozenMap, (dict(self),)
+
+    def __copy__(self) -> FrozenMap:
+        return self
+
+    def __deepcopy__(self, memo: dict) -> FrozenMap:  # type: ignore[type-arg]
+        return self
+
+
 @dataclass(frozen=True)
 class Element:
     """One element of a bond graph.
@@ -125,7 +146,7 @@ class Element:
     law: str | None = None
     conductance_law: str | None = None
     modulus: str | None = None
-    params: Mapping[str, float | str] = field(default_factory=lambda: MappingProxyType({}))
+    params: Mapping[str, float | str] = field(default_factory=lambda: FrozenMap())
 
     @property
     def spec(self) -> ElementKind:

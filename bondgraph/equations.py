@@ -691,13 +691,16 @@ class _Deriver:
     def eliminate_derivatives(
         self, raw: list[sympy.Expr]
     ) -> tuple[list[sympy.Expr], sympy.Matrix | None]:
+        if not self.dependent:
+            return raw, None
         xdots = list(self.xdot.values())
-        involved = [i for i, expr in enumerate(raw) if expr.has(*xdots)] if xdots else []
+        wanted = set(xdots)
+        involved = [i for i, expr in enumerate(raw) if expr.free_symbols & wanted]
         if not involved:
             return raw, None
         unknown = set()
         for i in involved:
-            unknown |= {s for s in xdots if raw[i].has(s)}
+            unknown |= raw[i].free_symbols & wanted
         rows = sorted(set(involved) | {xdots.index(s) for s in unknown})
         symbols = [xdots[i] for i in rows]
         equations = [symbols[k] - raw[i] for k, i in enumerate(rows)]

@@ -65,19 +65,29 @@ def _matrix(matrix: sympy.Matrix, names: dict[sympy.Symbol, str]) -> str:
     return sympy.latex(matrix, symbol_names=names, mat_delim="[")
 
 
+def _jacobian(rows: sympy.Matrix, columns: list[sympy.Symbol]) -> sympy.Matrix:
+    """d(rows)/d(columns), differentiating each row only by the symbols it has."""
+    index = {c: j for j, c in enumerate(columns)}
+    out = sympy.zeros(len(rows), len(columns))
+    for i, row in enumerate(rows):
+        for symbol in row.free_symbols & set(index):
+            out[i, index[symbol]] = sympy.factor(sympy.diff(row, symbol))
+    return out
+
+
 def _jacobians(eqs: StateEquations) -> dict[str, sympy.Matrix]:
-    xs = sympy.Matrix(eqs.state_symbols)
-    us = sympy.Matrix(list(eqs.input_symbols) + list(eqs.derivative_symbols))
+    xs = list(eqs.state_symbols)
+    us = [*eqs.input_symbols, *eqs.derivative_symbols]
     out: dict[str, sympy.Matrix] = {}
     if eqs.order:
-        out["A"] = eqs.rhs.jacobian(xs).applyfunc(sympy.factor)
-        if len(us):
-            out["B"] = eqs.rhs.jacobian(us).applyfunc(sympy.factor)
+        out["A"] = _jacobian(eqs.rhs, xs)
+        if us:
+            out["B"] = _jacobian(eqs.rhs, us)
     if len(eqs.output_rhs):
         if eqs.order:
-            out["C"] = eqs.output_rhs.jacobian(xs).applyfunc(sympy.factor)
-        if len(us):
-            out["D"] = eqs.output_rhs.jacobian(us).applyfunc(sympy.factor)
+            out["C"] = _jacobian(eqs.output_rhs, xs)
+        if us:
+            out["D"] = _jacobian(eqs.output_rhs, us)
     return out
 
 

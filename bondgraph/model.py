@@ -10,7 +10,7 @@ from types import MappingProxyType
 
 import networkx as nx
 
-from .elements import KINDS, Element, kind_of
+from .elements import KINDS, Element, FrozenMap, kind_of
 from .errors import ModelError
 
 __all__ = ["Bond", "AuxState", "BondGraph"]
@@ -223,7 +223,7 @@ class BondGraph:
             law=law,
             conductance_law=conductance_law,
             modulus=None if modulus is None else modulus,  # type: ignore[arg-type]
-            params=MappingProxyType(dict(params or {})),
+            params=FrozenMap(params or {}),
         )
 
     def connect(self, tail: str, head: str) -> Bond:

@@ -221,7 +221,7 @@ def linearize(
         states=eqs.states,
         inputs=eqs.inputs + tuple(s.name for s in extra),
         outputs=eqs.outputs,
-        operating_point={str(k): v for k, v in values.items() if k in set(states) | set(inputs)},
+        operating_point={str(k): values[k] for k in (*states, *inputs)},
     )
 
 
@@ -310,7 +310,7 @@ def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = 
             states=eqs.states, inputs=names, outputs=eqs.outputs,
             rhs=_lambdify(rhs, TIME, xs, us, (n,)),
             output=_lambdify(ys, TIME, xs, us, (len(ys),)),
-            jacobian=_lambdify([sympy.diff(r, x) for r in rhs for x in xs], TIME, xs, us, (n, n)),
+            jacobian=_sparse_jacobian(rhs, xs, us),
         )
     gs = [g.xreplace(values) for g in eqs.residuals]
     uz = us + zs
@@ -339,6 +339,30 @@ def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = 
         states=eqs.states, inputs=names, outputs=eqs.outputs,
         rhs=with_loops(f), output=with_loops(h), jacobian=jacobian,
     )
+
+
+def _sparse_jacobian(
+    rhs: Sequence[sympy.Expr], xs: Sequence[sympy.Symbol], us: Sequence[sympy.Symbol]
+) -> Callable[..., np.ndarray]:
+    """d(rhs)/dx as a dense array, differentiating each row only by the states it has."""
+    index = {x: j for j, x in enumerate(xs)}
+    places, entries = [], []
+    for i, row in enumerate(rhs):
+        for symbol in sorted(row.free_symbols & set(index), key=lambda s: index[s]):
+            places.append((i, index[symbol]))
+            entries.append(sympy.diff(row, symbol))
+    values = _lambdify(entries, TIME, xs, us, (len(entries),))
+    rows = np.array([p[0] for p in places], dtype=int)
+    cols = np.array([p[1] for p in places], dtype=int)
+    n = len(xs)
+
+    def jacobian(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
+        out = np.zeros((n, n))
+        if entries:
+            out[rows, cols] = values(time, state, inputs)
+        return out
+
+    return jacobian
 
 
 class _LoopSolver:

@@ -20,15 +20,15 @@ from __future__ import annotations
 from bondgraph import BondGraph
 
 __all__ = [
+    "LOAD_RESISTANCE",
     "chain",
     "chain_storage_names",
     "chain_values",
+    "compliance_value",
+    "inertia_value",
     "mesh",
     "mesh_counts",
-    "inertia_value",
-    "compliance_value",
     "resistance_value",
-    "LOAD_RESISTANCE",
 ]
 
 LOAD_RESISTANCE = 1.0
@@ -168,7 +168,7 @@ def mesh(rows: int, cols: int) -> BondGraph:
     """A ``rows x cols`` grid network with loops in its junction structure.
 
     Every grid node ``(i, j)`` is a 0-junction ``n_i_j`` (common effort: a
-    node potential) with a compliance ``C_i_j`` and a resistor ``G_i_j`` to
+    node potential) with a compliance ``C_i_j`` and a resistor ``Rg_i_j`` to
     ground. Every edge between two neighbouring nodes is a 1-junction
     (common flow: the edge current) with an inertia and a resistor in series:
     ``h_i_j`` (``Lh_i_j``, ``Rh_i_j``) joins ``(i, j)`` to ``(i, j+1)`` and
@@ -222,9 +222,9 @@ def mesh(rows: int, cols: int) -> BondGraph:
             node = f"n_{i}_{j}"
             bg.add(node, "0")
             bg.add(f"C_{i}_{j}", "C", value=next_value("C"))
-            bg.add(f"G_{i}_{j}", "R", value=next_value("G"))
+            bg.add(f"Rg_{i}_{j}", "R", value=next_value("G"))
             bg.connect(node, f"C_{i}_{j}")
-            bg.connect(node, f"G_{i}_{j}")
+            bg.connect(node, f"Rg_{i}_{j}")
 
     def edge(name: str, inductor: str, resistor: str, tail: str, head: str) -> None:
         bg.add(name, "1")

@@ -1,0 +1,1 @@
+"""Benchmarks of the bond-graph engine: model generators and timing scripts."""

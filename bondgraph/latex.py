@@ -29,6 +29,8 @@ def _dotted(name: str) -> str:
 def _collected(expression: sympy.Expr, variables: list[sympy.Symbol], names: dict[sympy.Symbol, str]) -> str:
     """``a x + b u`` with each coefficient factored, in the order of ``variables``."""
     expanded = sympy.expand(expression)
+    present = expanded.free_symbols
+    variables = [v for v in variables if v in present]
     if not variables or (not expanded.is_Add and not expanded.is_Mul and not expanded.is_Symbol):
         return sympy.latex(expression, symbol_names=names)
     parts = sympy.collect(expanded, variables, evaluate=False)
@@ -61,18 +63,31 @@ def symbol_names(eqs: StateEquations) -> dict[sympy.Symbol, str]:
     return names
 
 
-def _matrix(matrix: sympy.Matrix, names: dict[sympy.Symbol, str]) -> str:
-    return sympy.latex(matrix, symbol_names=names, mat_delim="[")
+DENSE_LIMIT = 12
+"""Matrices with more rows or columns than this are written as their nonzero entries."""
+
+
+def _matrix(name: str, matrix: sympy.Matrix, names: dict[sympy.Symbol, str]) -> str:
+    if max(matrix.shape) <= DENSE_LIMIT:
+        return f"{name} = " + sympy.latex(matrix, symbol_names=names, mat_delim="[")
+    entries = [
+        f"{name}_{{{i + 1},{j + 1}}} = {sympy.latex(matrix[i, j], symbol_names=names)}"
+        for i in range(matrix.rows)
+        for j in range(matrix.cols)
+        if matrix[i, j] != 0
+    ]
+    shape = f"{name} \\in \\mathbb{{R}}^{{{matrix.rows} \\times {matrix.cols}}}"
+    return shape + " \\text{ with nonzero entries } " + ",\\ ".join(entries)
 
 
 def _jacobian(rows: sympy.Matrix, columns: list[sympy.Symbol]) -> sympy.Matrix:
     """d(rows)/d(columns), differentiating each row only by the symbols it has."""
     index = {c: j for j, c in enumerate(columns)}
-    out = sympy.zeros(len(rows), len(columns))
+    entries = {}
     for i, row in enumerate(rows):
         for symbol in row.free_symbols & set(index):
-            out[i, index[symbol]] = sympy.factor(sympy.diff(row, symbol))
-    return out
+            entries[i, index[symbol]] = sympy.factor(sympy.diff(row, symbol))
+    return sympy.SparseMatrix(len(rows), len(columns), entries)
 
 
 def _jacobians(eqs: StateEquations) -> dict[str, sympy.Matrix]:
@@ -124,7 +139,7 @@ def equations_latex(eqs: StateEquations, *, matrices: bool = True, standalone: b
         rows.append(f"{_subscripted(name)} &= {_collected(expression, variables, names)}")
     rows.extend(f"0 &= {sympy.latex(g, symbol_names=names)}" for g in eqs.residuals)
     aligned = "\\begin{aligned}\n" + " \\\\\n".join(rows) + "\n\\end{aligned}"
-    blocks = [f"{key} = {_matrix(value, names)}" for key, value in _jacobians(eqs).items()] if matrices else []
+    blocks = [_matrix(key, value, names) for key, value in _jacobians(eqs).items()] if matrices else []
     shown = "\\[\n" + ",\\quad\n".join(blocks) + "\n\\]" if blocks else ""
     if not standalone:
         return aligned + ("\n" + shown if shown else "")

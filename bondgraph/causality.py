@@ -284,13 +284,13 @@ def assign_causality(
     storages = [e.name for e in bg.elements if e.kind in _INTEGRAL]
     storage_set = set(storages)
     ranked = [n for n in prefer if n in storage_set] + [n for n in storages if n not in set(prefer)]
+    decisions = [(solver.at[n][0], n, _INTEGRAL[solver.elements[n].kind], False) for n in ranked]  # step 3
+    decisions += [(solver.at[e.name][0], e.name, EFFORT, True) for e in bg.elements if e.kind == "R"]  # step 4
+    decisions += [(i, b.tail, EFFORT, True) for i, b in enumerate(solver.bonds)]  # step 5
+    chosen = _choose(solver, decisions)
+
     integral, dependent = [], []
     paths: dict[str, tuple[str, ...]] = {}
-    for name in ranked:  # step 3
-        (i,) = solver.at[name]
-        preferred = _INTEGRAL[solver.elements[name].kind]
-        if solver.setter[i] is None and not solver.trial(i, name, preferred, (name, None)):
-            solver.assign(i, name, _opposite(preferred), (name, None))
     for name in storages:
         (i,) = solver.at[name]
         if solver.role(i, name) == _INTEGRAL[solver.elements[name].kind]:
@@ -298,20 +298,13 @@ def assign_causality(
         else:
             dependent.append(name)
             paths[name] = (*solver.origin(i), name)
-
     arbitrary = []
-    for element in bg.elements:  # step 4
-        if element.kind == "R" and solver.setter[solver.at[element.name][0]] is None:
-            (i,) = solver.at[element.name]
-            if not solver.trial(i, element.name, EFFORT, (element.name, None)):
-                solver.assign(i, element.name, FLOW, (element.name, None))
-            arbitrary.append(element.name)
-            paths[element.name] = (element.name,)
-    for i, bond in enumerate(solver.bonds):  # step 5
-        if solver.setter[i] is None:
-            if not solver.trial(i, bond.tail, EFFORT, (bond.tail, None)):
-                solver.assign(i, bond.tail, FLOW, (bond.tail, None))
-            arbitrary.append(f"bond {bond.number}")
+    for position in chosen:
+        i, name, _, counts = decisions[position]
+        if counts:
+            label = name if solver.elements[name].kind == "R" and solver.at[name] == [i] else f"bond {i + 1}"
+            arbitrary.append(label)
+            paths[label] = (name,)
 
     setter = {b.number: solver.setter[i] for i, b in enumerate(solver.bonds)}
     return Causality(
@@ -322,6 +315,56 @@ def assign_causality(
         dependent=tuple(dependent),
         arbitrary=tuple(arbitrary),
         paths=MappingProxyType(paths),
+    )
+
+
+MAX_BACKTRACKS = 10_000
+
+
+def _choose(solver: _Solver, decisions: list[tuple[int, str, str, bool]]) -> list[int]:
+    """Make the free choices of SCAP in order, backtracking when one leads to a dead end.
+
+    Each decision offers its preferred role first. Propagation almost always
+    settles a choice for good; only when a later bond can take neither role
+    (possible around loops of junctions) are earlier choices revisited.
+    Returns the positions of the decisions that were free choices.
+    """
+    stack: list[tuple[int, int, int]] = []  # (position, option taken, trail mark)
+    position, first_option, backtracks = 0, 0, 0
+    while position < len(decisions):
+        i, name, preferred, _ = decisions[position]
+        if solver.setter[i] is not None and first_option == 0:
+            position += 1
+            continue
+        for option in range(first_option, 2):
+            mark = len(solver.trail)
+            if solver.trial(i, name, preferred if option == 0 else _opposite(preferred), (name, None)):
+                stack.append((position, option, mark))
+                position, first_option = position + 1, 0
+                break
+        else:
+            backtracks += 1
+            while stack:
+                previous, option, mark = stack.pop()
+                solver.undo(mark)
+                if option == 0:
+                    position, first_option = previous, 1
+                    break
+            else:
+                raise _dead_end(solver, name, "no assignment of the free choices satisfies every junction")
+            if backtracks > MAX_BACKTRACKS:
+                raise _dead_end(solver, name, f"no causality found after {MAX_BACKTRACKS} backtracks")
+    return [p for p, _, _ in stack]
+
+
+def _dead_end(solver: _Solver, name: str, reason: str) -> CausalConflictError:
+    return CausalConflictError(
+        f"causal conflict near {name!r}: {reason}; the junction structure over-constrains the bonds "
+        "(a loop of junctions with no storage or resistor to take the remaining causality); "
+        "add a storage or a resistor to the loop",
+        junction=name,
+        elements=(name,),
+        path=name,
     )
 
 

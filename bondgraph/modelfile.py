@@ -11,8 +11,8 @@ come from anyone:
   is refused, so a few lines cannot expand into billions of nodes.
 * A file may hold at most :data:`MAX_FILE_BYTES` bytes (no more than that is
   ever read), :data:`MAX_NODES` YAML nodes, nesting :data:`MAX_DEPTH` deep,
-  and no single scalar longer than :data:`MAX_TEXT_CHARS` characters; names
-  are at most :data:`MAX_NAME_CHARS` characters.
+  and no line or single scalar longer than :data:`MAX_TEXT_CHARS` characters;
+  names are at most :data:`MAX_NAME_CHARS` characters.
 * The document is built from the parser's event stream without recursion, so
   deep nesting is refused with a message instead of exhausting the stack. A
   quick scan of the raw text refuses deep ``[[[[...`` or ``{{{{...`` nesting
@@ -80,12 +80,7 @@ _SEQ, _MAP = _YAML + "seq", _YAML + "map"
 _SCALAR_TAGS = {_STR, _INT, _FLOAT, _BOOL, _NULL}
 _EXPONENT_FLOAT = re.compile(r"[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9][0-9_]*)[eE][-+]?[0-9]+\Z")
 _NON_PRINTABLE = re.compile("[^\x09\x0a\x0d\x20-\x7e\x85\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
-_FLOW_LEXEME = re.compile(
-    r"""(?P<quoted>(?:(?<=[\s\[{,:?-])|^)(?:"(?:[^"\\]|\\.)*"?|'(?:[^']|'')*'?))"""
-    r"""|(?P<comment>(?:(?<=\s)|^)\#[^\n]*)"""
-    r"""|(?P<open>[\[{])|(?P<close>[\]}])""",
-    re.MULTILINE,
-)
+_FLOW_MARK = re.compile(r"[\[\]{}\"'#]")
 _CONSTRUCTOR = yaml.constructor.SafeConstructor()
 _CONSTRUCT: dict[str, Callable[[yaml.ScalarNode], Any]] = {
     _INT: _CONSTRUCTOR.construct_yaml_int,
@@ -245,8 +240,8 @@ class _Composer:
             self.check_tag(tag, _SCALAR_TAGS, line)
         if tag == _STR:
             return text
-        if tag == _INT and _PLAIN_INT.match(text):
-            return int(text) if len(text) < 400 else self.too_large(line, text)
+        if tag == _INT and len(text) < 300 and _PLAIN_INT.match(text):  # below 1e300: a float holds it
+            return int(text)
         if tag == _FLOAT and _PLAIN_FLOAT.match(text):
             return float(text)
         return self.construct(tag, text, event, line)
@@ -305,7 +300,7 @@ class _Composer:
 
 
 def _check_text(text: str, where: str) -> None:
-    """Refuse, before parsing, characters YAML forbids and deep flow nesting."""
+    """Refuse, before parsing, oversized text, characters YAML forbids, deep flow nesting, long lines."""
     if len(text) > MAX_FILE_BYTES:
         raise ModelFileError(
             f"{where} line 1: expected at most {MAX_FILE_BYTES} characters, found {len(text)}",
@@ -320,19 +315,71 @@ def _check_text(text: str, where: str) -> None:
             path=where,
             line=line,
         )
-    depth = 0
-    for match in _FLOW_LEXEME.finditer(text):
-        if match.lastgroup == "open":
+    deep = _too_deep(text)
+    if deep is not None:
+        line = _line_at(text, deep)
+        raise ModelFileError(
+            f"{where} line {line}: expected brackets nested at most {MAX_DEPTH} deep; found deeper",
+            path=where,
+            line=line,
+        )
+    lengths = [len(row) for row in text.splitlines()] or [0]
+    if max(lengths) > MAX_TEXT_CHARS:
+        line = next(i for i, size in enumerate(lengths, 1) if size > MAX_TEXT_CHARS)
+        raise ModelFileError(
+            f"{where} line {line}: expected lines of at most {MAX_TEXT_CHARS} characters, found a longer one",
+            path=where,
+            line=line,
+        )
+
+
+def _too_deep(text: str) -> int | None:
+    """Where ``[`` / ``{`` nesting first exceeds MAX_DEPTH, skipping quoted text and comments.
+
+    A quick look at the raw text, not a parser: it visits only brackets,
+    quotes and ``#``. Nesting it cannot see is still counted exactly when
+    the document is built.
+    """
+    if text.count("[") + text.count("{") <= MAX_DEPTH:
+        return None
+    depth, position, size = 0, 0, len(text)
+    for match in _FLOW_MARK.finditer(text):
+        i = match.start()
+        if i < position:  # inside a quoted scalar or a comment
+            continue
+        char, before = match.group(), text[i - 1] if i else "\n"
+        if char == "]" or char == "}":
+            depth = max(0, depth - 1)
+        elif char == "[" or char == "{":
             depth += 1
             if depth > MAX_DEPTH:
-                line = _line_at(text, match.start())
-                raise ModelFileError(
-                    f"{where} line {line}: expected brackets nested at most {MAX_DEPTH} deep; found deeper",
-                    path=where,
-                    line=line,
-                )
-        elif match.lastgroup == "close":
-            depth = max(0, depth - 1)
+                return i
+        elif char == "#" and before in " \t\n":
+            end = text.find("\n", i)
+            position = size if end < 0 else end
+        elif char in "\"'" and before in " \t\n[{,:?-":
+            position = _quote_end(text, i)
+    return None
+
+
+def _quote_end(text: str, start: int) -> int:
+    """The position after the quoted scalar that opens at ``start`` (the end if it never closes)."""
+    quote, j = text[start], start + 1
+    while True:
+        j = text.find(quote, j)
+        if j < 0:
+            return len(text)
+        if quote == "'":
+            if text.startswith("''", j):
+                j += 2
+                continue
+            return j + 1
+        k = j - 1
+        while k > start and text[k] == "\\":
+            k -= 1
+        if (j - 1 - k) % 2 == 0:  # an even number of backslashes: the quote is not escaped
+            return j + 1
+        j += 1
 
 
 def _yaml_error(error: yaml.YAMLError, text: str, where: str) -> ModelFileError:
@@ -351,6 +398,10 @@ def _yaml_error(error: yaml.YAMLError, text: str, where: str) -> ModelFileError:
 def _document(text: object, where: str, lines: _Lines) -> dict[str, Any]:
     """Parse ``text`` into the top-level mapping of a model file."""
     if isinstance(text, (bytes, bytearray)):
+        if len(text) > MAX_FILE_BYTES:
+            raise ModelFileError(
+                f"{where} line 1: expected at most {MAX_FILE_BYTES} bytes, found {len(text)}", path=where, line=1
+            )
         text = _decode(bytes(text), where)
     if not isinstance(text, str):
         raise ModelFileError(f"{where}: expected the model as text, found {type(text).__name__}", path=where)
@@ -621,8 +672,11 @@ class _Builder:
     def name_ok(self, name: object, what: str, line: int | None) -> bool:
         """Names must be short text; the graph checks the rest."""
         if not isinstance(name, str):
+            hint = " (YAML reads a bare on, off, yes, no, true, false or null as such: quote it)"
             self.problem(
-                line, f"{what} name {_short(name)}: expected text (a letter, then letters, digits or '_')"
+                line,
+                f"{what} name {_short(name)}: expected text (a letter, then letters, digits or '_')"
+                + (hint if isinstance(name, bool) or name is None else ""),
             )
             return False
         if len(name) > MAX_NAME_CHARS:
@@ -778,28 +832,33 @@ def dump(bg: BondGraph) -> str:
         lines.append(f"description: {_quote(bg.description)}")
     lines.append(f"convention_version: {CONVENTION_VERSION}")
     if bg.parameters:
-        lines.append("parameters: {" + ", ".join(f"{k}: {_quote(v)}" for k, v in bg.parameters.items()) + "}")
+        lines.append("parameters: {" + ", ".join(f"{_name(k)}: {_quote(v)}" for k, v in bg.parameters.items()) + "}")
     lines.append("elements:")
     for element in bg.elements:
-        fields = [f"name: {element.name}", f"type: {_quote(element.kind)}"]
+        fields = [f"name: {_name(element.name)}", f"type: {_quote(element.kind)}"]
         for key in ("value", "input", "law", "conductance_law", "modulus"):
             item = getattr(element, key)
             if item is not None:
                 fields.append(f"{key}: {_quote(item)}")
         if element.params:
-            params = ", ".join(f"{k}: {_quote(v)}" for k, v in element.params.items())
+            params = ", ".join(f"{_name(k)}: {_quote(v)}" for k, v in element.params.items())
             fields.append("params: {" + params + "}")
         lines.append("  - {" + ", ".join(fields) + "}")
     lines.append("bonds:")
-    lines.extend(f"  - [{b.tail}, {b.head}]" for b in bg.bonds)
+    lines.extend(f"  - [{_name(b.tail)}, {_name(b.head)}]" for b in bg.bonds)
     if bg.aux_states:
         lines.append("aux_states:")
         for aux in bg.aux_states:
-            tail, head = aux.bond
-            lines.append(f"  - {{name: {aux.name}, rate: {{bond: [{tail}, {head}], var: {aux.var}}}}}")
+            tail, head = (_name(end) for end in aux.bond)
+            lines.append(f"  - {{name: {_name(aux.name)}, rate: {{bond: [{tail}, {head}], var: {aux.var}}}}}")
     if bg.outputs:
         lines.append("outputs: [" + ", ".join(_quote(o) for o in bg.outputs) + "]")
     return "\n".join(lines) + "\n"
+
+
+def _name(name: str) -> str:
+    """A name as written in a file: bare, unless YAML would read it as something else (``on``, ``null``)."""
+    return name if _resolve(name) == _STR else _quote(name)
 
 
 def _quote(value: object) -> str:

@@ -1,0 +1,314 @@
+"""Hypothesis strategies for random valid bond graphs.
+
+A graph is drawn as a :class:`GraphSpec` (plain rows of elements and bonds)
+and built with :func:`build`, so a test can reorder, print or dump it. The
+shapes covered:
+
+* a tree of 0- and 1-junctions, plus up to a few extra junction-to-junction
+  connections that close loops;
+* each junction-to-junction connection either a bond with a random half-arrow
+  or a TF / GY with one bond in and one bond out;
+* 1-ports of the chosen kinds on the junctions, with random half-arrows
+  (sources pointing either way), at least two bonds on every junction;
+* now and then no junction at all: two 1-ports bonded directly or through a
+  chain of two-ports;
+* networks (:func:`network_specs`): nodes and branches as in an electric
+  circuit, with loops.
+
+Values of R, C and I are positive; TF and GY moduli may have either sign.
+Sources have no value, so each is driven by an input named after itself.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from hypothesis import Phase, settings
+from hypothesis import strategies as st
+
+from bondgraph import BondGraph
+
+
+def fixed(max_examples: int, shrink: bool = True) -> settings:
+    """Settings for a reproducible property test: derandomized, no deadline, bounded.
+
+    ``shrink=False`` skips shrinking, for a test whose failure is known.
+    """
+    phases = tuple(Phase) if shrink else (Phase.explicit, Phase.generate)
+    return settings(derandomize=True, deadline=None, max_examples=max_examples, database=None, phases=phases)
+
+
+SOURCES = ("Se", "Sf", "MSe", "MSf")
+DETECTORS = ("De", "Df")
+STORAGES = ("C", "I")
+PASSIVE = ("C", "I", "R")
+ONE_PORTS = SOURCES + DETECTORS + PASSIVE
+
+EFFORT_FIXED = ("Se", "MSe", "Df")  # set the effort on their bond
+FLOW_FIXED = ("Sf", "MSf", "De")  # set the flow on their bond
+
+_VALUES = st.sampled_from([0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0])
+_MODULI = st.sampled_from([0.5, 2.0, 3.0, -0.5, -2.0, 1.5])
+_LOOP_MODULI = (1.7, -2.3, 0.6, 3.1, -0.45, 1.3, 2.9, -0.7)
+
+
+@dataclass(frozen=True)
+class GraphSpec:
+    """Rows of a bond graph: ``elements`` as (name, kind, value), ``bonds`` as (tail, head)."""
+
+    elements: tuple[tuple[str, str, float | None], ...]
+    bonds: tuple[tuple[str, str], ...]
+
+    def kinds(self) -> dict[str, str]:
+        return {name: kind for name, kind, _ in self.elements}
+
+    def reordered(self, order: Sequence[int]) -> GraphSpec:
+        """The same graph with the elements in another order (bonds unchanged)."""
+        return GraphSpec(tuple(self.elements[i] for i in order), self.bonds)
+
+    def __str__(self) -> str:
+        rows = ", ".join(f"{n}:{k}" + (f"={v}" if v is not None else "") for n, k, v in self.elements)
+        return f"GraphSpec([{rows}], bonds={list(self.bonds)})"
+
+
+def build(spec: GraphSpec, name: str = "random") -> BondGraph:
+    """The BondGraph of ``spec``."""
+    bg = BondGraph(name)
+    for element, kind, value in spec.elements:
+        bg.add(element, kind, value=value)
+    for tail, head in spec.bonds:
+        bg.connect(tail, head)
+    return bg
+
+
+class _Names:
+    def __init__(self) -> None:
+        self.count: dict[str, int] = {}
+
+    def __call__(self, kind: str) -> str:
+        prefix = {"0": "Z", "1": "O"}.get(kind, kind)
+        self.count[prefix] = self.count.get(prefix, 0) + 1
+        return f"{prefix}{self.count[prefix]}"
+
+
+def _value(draw: st.DrawFn, kind: str) -> float | None:
+    if kind in PASSIVE:
+        return draw(_VALUES)
+    if kind in ("TF", "GY"):
+        return draw(_MODULI)
+    return None
+
+
+@st.composite
+def graph_specs(
+    draw: st.DrawFn,
+    kinds: Sequence[str] = ONE_PORTS,
+    max_junctions: int = 4,
+    max_loops: int = 2,
+    max_ports: int = 3,
+    two_ports: bool = True,
+    min_ports: int = 0,
+) -> GraphSpec:
+    """Random valid bond graphs whose 1-ports are of ``kinds``.
+
+    Every junction gets at least ``min_ports`` 1-ports (and at least two
+    bonds); ``max_loops`` extra junction-to-junction connections close loops.
+    """
+    if draw(st.integers(0, 9)) == 0:
+        return draw(_bare_pair(kinds, two_ports))
+    names = _Names()
+    elements: list[tuple[str, str, float | None]] = []
+    bonds: list[tuple[str, str]] = []
+    junctions = [names(draw(st.sampled_from("01"))) for _ in range(draw(st.integers(1, max_junctions)))]
+    kind_of = {j: ("0" if j.startswith("Z") else "1") for j in junctions}
+    elements += [(j, kind_of[j], None) for j in junctions]
+    pairs = [(j, draw(st.sampled_from(junctions[:i]))) for i, j in enumerate(junctions) if i]
+    candidates = [(a, b) for i, a in enumerate(junctions) for b in junctions[i + 1 :]]
+    extra = draw(st.lists(st.sampled_from(candidates), max_size=max_loops, unique=True)) if candidates else []
+    linked = {frozenset(p) for p in pairs}
+    for a, b in extra:
+        if frozenset((a, b)) not in linked:
+            pairs.append((a, b))
+            linked.add(frozenset((a, b)))
+    degree = dict.fromkeys(junctions, 0)
+    for a, b in pairs:
+        tail, head = (a, b) if draw(st.booleans()) else (b, a)
+        degree[a] += 1
+        degree[b] += 1
+        middle = draw(st.sampled_from(["", "TF", "GY"])) if two_ports else ""
+        if middle:
+            two = names(middle)
+            elements.append((two, middle, _value(draw, middle)))
+            bonds += [(tail, two), (two, head)]
+        else:
+            bonds.append((tail, head))
+    for j in junctions:
+        wanted = max(draw(st.integers(min_ports, max(min_ports, max_ports))), 2 - degree[j])
+        for _ in range(wanted):
+            kind = draw(st.sampled_from(list(kinds)))
+            port = names(kind)
+            elements.append((port, kind, _value(draw, kind)))
+            bonds.append((j, port) if draw(st.booleans()) else (port, j))
+    order = draw(st.permutations(range(len(elements))))
+    bond_order = draw(st.permutations(range(len(bonds))))
+    return GraphSpec(tuple(elements[i] for i in order), tuple(bonds[i] for i in bond_order))
+
+
+@st.composite
+def _bare_pair(draw: st.DrawFn, kinds: Sequence[str], two_ports: bool) -> GraphSpec:
+    """Two 1-ports bonded directly, or through a chain of TF / GY."""
+    names = _Names()
+    first, second = (draw(st.sampled_from(list(kinds))) for _ in range(2))
+    a, b = names(first), names(second)
+    elements = [(a, first, _value(draw, first)), (b, second, _value(draw, second))]
+    chain = [a]
+    for _ in range(draw(st.integers(0, 2 if two_ports else 0))):
+        kind = draw(st.sampled_from(["TF", "GY"]))
+        two = names(kind)
+        elements.append((two, kind, _value(draw, kind)))
+        chain.append(two)
+    chain.append(b)
+    bonds = list(itertools.pairwise(chain))
+    if draw(st.booleans()):  # the whole chain the other way round
+        bonds = [(h, t) for t, h in reversed(bonds)]
+    return GraphSpec(tuple(elements), tuple(bonds))
+
+
+@st.composite
+def network_specs(
+    draw: st.DrawFn,
+    kinds: Sequence[str] = PASSIVE,
+    max_nodes: int = 3,
+    max_branches: int = 4,
+    max_shunts: int = 2,
+) -> GraphSpec:
+    """Networks with loops: 0-junctions as nodes, 1-junctions as branches.
+
+    Every branch is a 1-junction holding one or two 1-ports in series, bonded
+    to two nodes (directly or through a TF), so any two nodes are joined only
+    through elements, as in an electric circuit; each node may hold shunt
+    1-ports too (one node at least, so the circuit does not float: a circuit
+    that touches no element to ground leaves the level of every node effort
+    undetermined). Branches close loops once there are more of them than a
+    tree needs; two branches may join the same two nodes.
+    """
+    names = _Names()
+    nodes = [names("0") for _ in range(draw(st.integers(2, max_nodes)))]
+    elements: list[tuple[str, str, float | None]] = [(n, "0", None) for n in nodes]
+    bonds: list[tuple[str, str]] = []
+    ends = [(n, draw(st.sampled_from(nodes[:i]))) for i, n in enumerate(nodes) if i]
+    extra = draw(st.integers(0, max(0, max_branches - len(ends))))
+    ends += [tuple(draw(st.permutations(nodes))[:2]) for _ in range(extra)]  # type: ignore[misc]
+    degree = dict.fromkeys(nodes, 0)
+    # distinct moduli with no product of them or their inverses equal to 1: a loop of
+    # transformers of total ratio exactly 1 would be singular at that one value
+    moduli = list(draw(st.permutations(_LOOP_MODULI)))
+
+    def join(a: str, b: str) -> None:
+        bonds.append((a, b) if draw(st.booleans()) else (b, a))
+
+    for a, b in ends:
+        branch = names("1")
+        elements.append((branch, "1", None))
+        join(a, branch)
+        if draw(st.integers(0, 3)) == 0:  # through a transformer
+            tf = names("TF")
+            elements.append((tf, "TF", moduli.pop()))
+            bonds += [(branch, tf), (tf, b)] if draw(st.booleans()) else [(b, tf), (tf, branch)]
+        else:
+            join(branch, b)
+        degree[a] += 1
+        degree[b] += 1
+        for _ in range(draw(st.integers(1, 2))):
+            kind = draw(st.sampled_from(list(kinds)))
+            port = names(kind)
+            elements.append((port, kind, _value(draw, kind)))
+            join(branch, port)
+    grounded = draw(st.sampled_from(nodes))  # one node at least has a shunt: no floating circuit
+    for node in nodes:
+        least = max(2 - degree[node], 1 if node == grounded else 0)
+        for _ in range(max(draw(st.integers(0, max_shunts)), least)):
+            kind = draw(st.sampled_from(list(kinds)))
+            port = names(kind)
+            elements.append((port, kind, _value(draw, kind)))
+            join(node, port)
+    order = draw(st.permutations(range(len(elements))))
+    bond_order = draw(st.permutations(range(len(bonds))))
+    return GraphSpec(tuple(elements[i] for i in order), tuple(bonds[i] for i in bond_order))
+
+
+def passive_specs(with_sources: bool = False, shape: str = "any") -> st.SearchStrategy[GraphSpec]:
+    """Well-posed graphs of C, I and R (and Se, Sf when ``with_sources``), kept small.
+
+    ``shape`` is ``"tree"`` (a junction tree with TF / GY two-ports),
+    ``"network"`` (:func:`network_specs`, with loops) or ``"any"``. Neither
+    holds a ring of bonds between junctions with no element on it, whose
+    bond variables no model could determine.
+    """
+    kinds = PASSIVE + (("Se", "Sf") if with_sources else ())
+    tree = graph_specs(kinds=kinds, max_junctions=3, max_loops=0, max_ports=2)
+    network = network_specs(kinds=kinds, max_nodes=2, max_branches=3, max_shunts=1)
+    return {"tree": tree, "network": network}.get(shape, st.one_of(tree, network))
+
+
+def bond_graphs(**options: object) -> st.SearchStrategy[BondGraph]:
+    """Random valid BondGraph objects (see :func:`graph_specs`)."""
+    return graph_specs(**options).map(build)  # type: ignore[arg-type]
+
+
+def causality_exists(spec: GraphSpec) -> bool:
+    """Whether any causal assignment meets every junction, two-port and source rule.
+
+    A depth-first search over the bonds, independent of SCAP: a junction is
+    pruned as soon as two of its bonds bring in its common variable, every
+    other element once all its bonds are assigned. Meant for small graphs.
+    """
+    kinds = spec.kinds()
+    bonds = spec.bonds
+    at: dict[str, list[int]] = {name: [] for name in kinds}
+    for i, (tail, head) in enumerate(bonds):
+        at[tail].append(i)
+        at[head].append(i)
+    closing: dict[int, list[str]] = {}
+    for name, indices in at.items():
+        closing.setdefault(max(indices), []).append(name)
+    single = {"0": "f", "1": "e"}  # the role a junction has on the bond that brings its common variable
+    count = dict.fromkeys(kinds, 0)
+    setter: list[str] = []
+
+    def role(i: int, name: str) -> str:
+        return "e" if setter[i] == name else "f"
+
+    def fine(name: str) -> bool:
+        roles = [role(i, name) for i in at[name]]
+        kind = kinds[name]
+        if kind in single:
+            return roles.count(single[kind]) == 1
+        if kind in ("TF", "MTF"):
+            return roles[0] != roles[1]
+        if kind in ("GY", "MGY"):
+            return roles[0] == roles[1]
+        if kind in EFFORT_FIXED:
+            return roles == ["e"]
+        if kind in FLOW_FIXED:
+            return roles == ["f"]
+        return True
+
+    def search(i: int) -> bool:
+        if i == len(bonds):
+            return True
+        for end in bonds[i]:
+            setter.append(end)
+            bumped = [n for n in bonds[i] if kinds[n] in single and role(i, n) == single[kinds[n]]]
+            for n in bumped:
+                count[n] += 1
+            if all(count[n] <= 1 for n in bumped) and all(fine(n) for n in closing.get(i, ())) and search(i + 1):
+                return True
+            for n in bumped:
+                count[n] -= 1
+            setter.pop()
+        return False
+
+    return search(0)

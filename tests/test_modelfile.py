@@ -1,0 +1,318 @@
+"""The YAML model-file format: round trips, and a clear error for every bad input.
+
+Every bad input must raise ModelFileError whose message names the file and
+the line where the problem is, and the element or bond concerned.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+import sympy
+
+from bondgraph import BondGraph, ModelFileError, derive_equations, dump, load, loads
+from bondgraph.modelfile import load_expected
+
+MODELS = sorted((Path(__file__).resolve().parent.parent / "models").glob("*.yaml"))
+WHERE = "bad.yaml"
+
+GOOD = """\
+name: rc
+elements:
+  - {name: V, type: Se, input: u}
+  - {name: J, type: "0"}
+  - {name: C1, type: C, value: 1.0e-3}
+  - {name: R1, type: R, value: 100}
+bonds:
+  - [V, J]
+  - [J, C1]
+  - [J, R1]
+"""
+
+
+def failure(text: str, where: str = WHERE) -> ModelFileError:
+    with pytest.raises(ModelFileError) as caught:
+        loads(text, path=where)
+    return caught.value
+
+
+def assert_names_line(error: ModelFileError, line: int, *words: str) -> None:
+    """One problem, at ``line`` of the file, mentioning each of ``words``."""
+    assert len(error.problems) == 1, error.problems
+    assert error.path == WHERE
+    assert error.line == line, (error.line, str(error))
+    assert str(error).startswith(f"{WHERE} line {line}: "), str(error)
+    for word in words:
+        assert word in str(error), (word, str(error))
+
+
+# -- round trips --------------------------------------------------------------------
+@pytest.mark.parametrize("path", MODELS, ids=[p.stem for p in MODELS])
+def test_every_model_survives_dump_and_loads(path: Path) -> None:
+    bg = load(path)
+    text = dump(bg)
+    again = loads(text)
+    assert again.name == bg.name and again.description == bg.description
+    assert again.elements == bg.elements
+    assert again.bonds == bg.bonds
+    assert dict(again.parameters) == dict(bg.parameters)
+    assert again.aux_states == bg.aux_states and again.outputs == bg.outputs
+    assert dump(again) == text
+
+
+@pytest.mark.parametrize("path", MODELS, ids=[p.stem for p in MODELS])
+def test_round_trip_keeps_the_equations(path: Path) -> None:
+    bg = load(path)
+    try:
+        eqs = derive_equations(bg)
+    except Exception as error:  # a model the engine cannot derive says nothing about the file
+        pytest.skip(f"not derivable: {error}")
+    again = derive_equations(loads(dump(bg)))
+    assert again.states == eqs.states
+    assert sympy.srepr(again.rhs) == sympy.srepr(eqs.rhs)
+    assert sympy.srepr(again.output_rhs) == sympy.srepr(eqs.output_rhs)
+
+
+def test_names_that_yaml_would_read_as_booleans_or_null_survive_a_round_trip() -> None:
+    bg = BondGraph("m", parameters={"yes": 2.0}).add("on", "C", value=1.0).add("null", "0")
+    bg.add("Off", "R", value="yes", params={"true": 1.0})
+    bg.connect("null", "on")
+    bg.connect("null", "Off")
+    again = loads(dump(bg))
+    assert again.elements == bg.elements and again.bonds == bg.bonds
+    assert dict(again.parameters) == {"yes": 2.0}
+
+
+def test_a_bare_boolean_name_gets_a_hint() -> None:
+    error = failure(GOOD.replace("{name: R1,", "{name: on,").replace("[J, R1]", "[J, 'on']"))
+    assert "element name True" in str(error) and "quote it" in str(error)
+
+
+def test_the_example_loads_with_its_values() -> None:
+    bg = loads(GOOD)
+    assert [(e.name, e.kind, e.value) for e in bg.elements] == [
+        ("V", "Se", None), ("J", "0", None), ("C1", "C", 1e-3), ("R1", "R", 100),
+    ]
+    assert [(b.number, b.tail, b.head) for b in bg.bonds] == [(1, "V", "J"), (2, "J", "C1"), (3, "J", "R1")]
+    assert bg.element("V").input == "u"
+
+
+def test_numbers_in_exponent_form_without_a_dot_are_numbers() -> None:
+    bg = loads(GOOD.replace("1.0e-3", "1e-3").replace("value: 100", "value: 1E2"))
+    assert bg.element("C1").value == 1e-3 and bg.element("R1").value == 100.0
+
+
+def test_quoted_numbers_stay_text() -> None:
+    bg = loads(GOOD.replace("value: 100", 'value: "100"'))
+    assert bg.element("R1").value == "100"
+
+
+def test_bonds_as_mappings_and_junction_kinds_as_integers() -> None:
+    bg = loads(GOOD.replace('type: "0"', "type: 0").replace("  - [J, R1]", "  - {from: J, to: R1}"))
+    assert bg.element("J").kind == "0"
+    assert bg.bonds[2].head == "R1"
+
+
+def test_load_reads_a_file_and_its_expected_block(tmp_path: Path) -> None:
+    target = tmp_path / "rc.yaml"
+    target.write_text(GOOD + "expected: {order: 1, states: [C1.q]}\n", encoding="utf-8")
+    assert load(target).name == "rc"
+    assert load_expected(target) == {"order": 1, "states": ["C1.q"]}
+    plain = tmp_path / "plain.yaml"
+    plain.write_text(GOOD, encoding="utf-8")
+    assert load_expected(plain) is None
+
+
+def test_a_byte_order_mark_is_accepted(tmp_path: Path) -> None:
+    target = tmp_path / "bom.yaml"
+    target.write_bytes(b"\xef\xbb\xbf" + GOOD.encode())
+    assert len(load(target)) == 4
+
+
+# -- every bad input ------------------------------------------------------------------
+def test_unknown_kind() -> None:
+    error = failure(GOOD.replace("type: C,", "type: Q,"))
+    assert_names_line(error, 5, "'C1'", "unknown kind 'Q'")
+
+
+def test_duplicate_name() -> None:
+    error = failure(GOOD.replace("{name: R1,", "{name: C1,").replace("[J, R1]", "[V, C1]"))
+    messages = "\n".join(error.problems)
+    assert f"{WHERE} line 6: element 'C1'" in messages and "already used" in messages
+
+
+def test_bond_to_an_unknown_element() -> None:
+    error = failure(GOOD.replace("[J, R1]", "[J, R2]"))
+    assert len(error.problems) == 2  # the missing bond leaves R1 unconnected, too
+    assert error.problems[0].startswith(f"{WHERE} line 6: element 'R1'")
+    assert error.problems[1] == f"{WHERE} line 10: bond 'J' -> 'R2': unknown element 'R2'"
+
+
+def test_one_port_with_two_bonds() -> None:
+    text = GOOD.replace("bonds:", "  - {name: J2, type: '1'}\n  - {name: R2, type: R, value: 1}\nbonds:")
+    error = failure(text + "  - [C1, J2]\n  - [J2, R2]\n")
+    assert_names_line(error, 5, "'C1'", "1-port needs exactly 1 bond, found 2")
+
+
+def test_two_port_without_one_bond_in_and_one_out() -> None:
+    text = """\
+elements:
+  - {name: V, type: Se}
+  - {name: T, type: TF, value: 2.0}
+  - {name: R1, type: R, value: 1.0}
+bonds:
+  - [V, T]
+  - [R1, T]
+"""
+    error = failure(text)
+    assert_names_line(error, 3, "'T'", "one bond in and one bond out", "found 2 in and 0 out")
+
+
+def test_junction_with_fewer_than_two_bonds() -> None:
+    error = failure(GOOD.replace("  - [J, C1]\n  - [J, R1]\n", "").replace("[V, J]", "[V, C1]")
+                    .replace("  - {name: R1, type: R, value: 100}\n", ""))
+    assert_names_line(error, 4, "'J'", "junction needs at least 2 bonds, found 0")
+
+
+def test_parallel_bonds() -> None:
+    error = failure(GOOD + "  - [C1, J]\n")
+    messages = "\n".join(error.problems)
+    assert f"{WHERE} line 11: bond 'C1' -> 'J'" in messages and "insert a 0- or 1-junction" in messages
+
+
+def test_a_value_that_is_a_list() -> None:
+    error = failure(GOOD.replace("value: 100", "value: [1, 2]"))
+    assert_names_line(error, 6, "'R1'", "expected a number or a name")
+
+
+@pytest.mark.parametrize("written", [".nan", ".inf", "-.inf", ".NaN", "1e999"])
+def test_values_that_are_not_finite(written: str) -> None:
+    error = failure(GOOD.replace("value: 100", f"value: {written}"))
+    assert_names_line(error, 6, "'R1'", "finite")
+
+
+def test_a_parameter_that_is_not_finite() -> None:
+    error = failure("parameters:\n  k: .inf\n" + GOOD)
+    assert_names_line(error, 2, "parameter 'k'", "finite")
+
+
+def test_an_empty_file() -> None:
+    for text in ("", "\n\n", "# only a comment\n"):
+        assert_names_line(failure(text), 1, "empty")
+
+
+@pytest.mark.parametrize("text", ["[1, 2]\n", "just text\n", "42\n", "~\n"])
+def test_a_file_that_is_not_a_mapping(text: str) -> None:
+    assert_names_line(failure(text), 1, "expected a mapping")
+
+
+@pytest.mark.parametrize("version", ["2", "0", "'1'", "true", "[1]"])
+def test_a_wrong_convention_version(version: str) -> None:
+    error = failure(f"convention_version: {version}\n" + GOOD)
+    assert_names_line(error, 1, "convention_version", "expected 1")
+
+
+def test_the_right_convention_version() -> None:
+    assert len(loads("convention_version: 1\n" + GOOD)) == 4
+
+
+def test_unknown_top_level_and_element_keys() -> None:
+    error = failure(GOOD.replace("{name: R1,", "{colour: red, name: R1,") + "extra: 1\n")
+    assert [p.split(":")[0] for p in error.problems] == [f"{WHERE} line 6", f"{WHERE} line 11"]
+    assert "unknown key 'colour'" in error.problems[0] and "'R1'" in error.problems[0]
+    assert "unknown key 'extra'" in error.problems[1]
+
+
+def test_missing_sections() -> None:
+    error = failure("name: nothing\n")
+    assert len(error.problems) == 2
+    assert all("expected a list" in p and p.startswith(f"{WHERE} line 1:") for p in error.problems)
+
+
+def test_invalid_yaml_gives_the_line() -> None:
+    error = failure(GOOD.replace("  - [J, C1]", "  - [J, C1"))
+    assert error.line in (9, 10) and str(error).startswith(f"{WHERE} line {error.line}: not valid YAML")
+
+
+def test_a_duplicated_key_gives_its_line() -> None:
+    error = failure(GOOD.replace("{name: R1, type: R,", "{name: R1, type: R, type: R,"))
+    assert_names_line(error, 6, "'type'", "twice")
+
+
+def test_a_bad_expression_names_the_element_and_the_line() -> None:
+    error = failure(GOOD.replace("value: 100", 'law: "2*f +* 3"'))
+    assert_names_line(error, 6, "element 'R1' law", "column")
+
+
+def test_an_element_that_is_not_a_mapping() -> None:
+    error = failure(GOOD.replace("  - {name: R1, type: R, value: 100}", "  - R1").replace("  - [J, R1]\n", ""))
+    assert_names_line(error, 6, "element 4", "expected a mapping")
+
+
+def test_an_output_that_is_not_a_name() -> None:
+    error = failure(GOOD + "outputs: [C1.e, [1]]\n")
+    assert_names_line(error, 11, "outputs")
+
+
+def test_a_bad_aux_state() -> None:
+    error = failure(GOOD + "aux_states:\n  - {name: x, rate: {bond: [J, V], var: f}}\n")
+    assert_names_line(error, 12, "auxiliary state 'x'", "existing bond")
+
+
+# -- several problems, one error -------------------------------------------------------
+def test_several_problems_are_reported_together() -> None:
+    text = """\
+name: broken
+elements:
+  - {name: V, type: Se, input: u}
+  - {name: J, type: "1"}
+  - {name: R1, type: R, value: .nan}
+  - {name: L1, type: Q, value: 0.5}
+  - {name: C1, type: C, value: 0.1}
+  - {name: C1, type: C, value: 0.2}
+  - {name: K, type: C, law: "__import__('os')"}
+bonds:
+  - [V, J]
+  - [J, R1]
+  - [J, L1]
+  - [J, C1]
+  - [J, Nowhere]
+  - [J, K]
+"""
+    error = failure(text)
+    assert len(error.problems) == 5, error.problems
+    lines = [int(re.match(rf"{WHERE} line (\d+): ", p).group(1)) for p in error.problems]  # type: ignore[union-attr]
+    assert lines == [5, 6, 8, 9, 15]
+    assert str(error).startswith(f"5 problems in the model file {WHERE}:")
+    assert error.line == 5
+    for word in ("'R1'", "'L1'", "'C1'", "'K'", "'Nowhere'"):
+        assert word in str(error)
+
+
+def test_a_failed_load_returns_no_model(tmp_path: Path) -> None:
+    target = tmp_path / "bad.yaml"
+    target.write_text(GOOD.replace("type: C,", "type: Q,"), encoding="utf-8")
+    result: BondGraph | None = None
+    with pytest.raises(ModelFileError) as caught:
+        result = load(target)
+    assert result is None
+    assert caught.value.path == str(target) and str(caught.value).startswith(f"{target} line 5: ")
+
+
+def test_reading_problems_name_the_file(tmp_path: Path) -> None:
+    with pytest.raises(ModelFileError, match="cannot read the file"):
+        load(tmp_path / "missing.yaml")
+    with pytest.raises(ModelFileError, match="found a directory"):
+        load(tmp_path)
+    bad = tmp_path / "latin1.yaml"
+    bad.write_bytes(b"name: caf\xe9\nelements: []\nbonds: []\n")
+    with pytest.raises(ModelFileError, match=r"latin1\.yaml line 1: expected UTF-8"):
+        load(bad)
+
+
+def test_loads_accepts_bytes_and_refuses_other_types() -> None:
+    assert len(loads(GOOD.encode())) == 4  # type: ignore[arg-type]
+    with pytest.raises(ModelFileError, match="expected the model as text"):
+        loads(42)  # type: ignore[arg-type]

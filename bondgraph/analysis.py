@@ -1,4 +1,3 @@
-# ruff: noqa: N803, N806
 # (A, B, C, D, G, K, T: the names control theory gives them.)
 """Analysis of linear(ized) bond-graph models: transfer functions, step metrics, stability, loops.
 
@@ -529,10 +528,7 @@ def _monomial_content(expr: sympy.Expr) -> tuple[sympy.Expr, sympy.Expr]:
             for base, exponent in monomial.as_powers_dict().items()
             if base.is_Symbol and base != s and exponent.is_Integer and exponent > 0
         }
-        if common is None:
-            common = powers
-        else:
-            common = {b: min(e, powers[b]) for b, e in common.items() if b in powers}
+        common = powers if common is None else {b: min(e, powers[b]) for b, e in common.items() if b in powers}
         if not common:
             return sympy.Integer(1), expr
     content = sympy.Mul(*(b**e for b, e in (common or {}).items()))

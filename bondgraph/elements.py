@@ -92,7 +92,7 @@ def kind_of(kind: object) -> ElementKind | None:
     return KINDS.get(key) if isinstance(key, str) else None
 
 
-class FrozenMap(dict):  # type: ignore[type-arg]
+class FrozenMap(dict):
     """A read-only dict: hashable, picklable and copyable, unlike ``MappingProxyType``."""
 
     def _refuse(self, *args: object, **kwargs: object) -> None:
@@ -103,13 +103,13 @@ class FrozenMap(dict):  # type: ignore[type-arg]
     def __hash__(self) -> int:  # type: ignore[override]
         return hash(tuple(sorted(self.items(), key=repr)))
 
-    def __reduce__(self) -> tuple[type, tuple[dict]]:  # type: ignore[override, type-arg]
+    def __reduce__(self) -> tuple[type, tuple[dict]]:
         return FrozenMap, (dict(self),)
 
     def __copy__(self) -> FrozenMap:
         return self
 
-    def __deepcopy__(self, memo: dict) -> FrozenMap:  # type: ignore[type-arg]
+    def __deepcopy__(self, memo: dict) -> FrozenMap:
         return self
 
 

@@ -614,7 +614,9 @@ def _result(
 
 
 def _linear_numeric(system: LinearSystem) -> NumericModel:
-    a, b, c, d = (m if hasattr(m, "tocsr") else np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D))
+    a, b, c, d = (
+        m if hasattr(m, "tocsr") else np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D)
+    )
     return NumericModel(
         states=system.states, inputs=system.inputs, outputs=system.outputs,
         rhs=lambda t, x, u: a @ np.asarray(x, float) + b @ np.asarray(u, float).reshape(-1),

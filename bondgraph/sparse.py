@@ -158,10 +158,10 @@ class _SparseDeriver(_Deriver):
         self.next_unknown += 1
         return LinearForm({self.next_unknown: 1.0})
 
-    def loop_mapping(self, unknowns: list, solution: list) -> dict:  # type: ignore[override, type-arg]
+    def loop_mapping(self, unknowns: list, solution: list) -> dict:
         return {next(iter(u)): s for u, s in zip(unknowns, solution)}
 
-    def substitute(self, value: LinearForm, mapping: Mapping) -> LinearForm:  # type: ignore[override, type-arg]
+    def substitute(self, value: LinearForm, mapping: Mapping) -> LinearForm:
         out = LinearForm(value)
         for key, solution in mapping.items():
             coefficient = out.pop(key, 0.0)

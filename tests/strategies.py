@@ -183,6 +183,7 @@ def network_specs(
     max_nodes: int = 3,
     max_branches: int = 4,
     max_shunts: int = 2,
+    max_transformers: int = 4,
 ) -> GraphSpec:
     """Networks with loops: 0-junctions as nodes, 1-junctions as branches.
 
@@ -213,7 +214,7 @@ def network_specs(
         branch = names("1")
         elements.append((branch, "1", None))
         join(a, branch)
-        if draw(st.integers(0, 3)) == 0:  # through a transformer
+        if len(moduli) > len(_LOOP_MODULI) - max_transformers and draw(st.integers(0, 3)) == 0:  # a TF
             tf = names("TF")
             elements.append((tf, "TF", moduli.pop()))
             bonds += [(branch, tf), (tf, b)] if draw(st.booleans()) else [(b, tf), (tf, branch)]
@@ -249,7 +250,7 @@ def passive_specs(with_sources: bool = False, shape: str = "any") -> st.SearchSt
     """
     kinds = PASSIVE + (("Se", "Sf") if with_sources else ())
     tree = graph_specs(kinds=kinds, max_junctions=3, max_loops=0, max_ports=2)
-    network = network_specs(kinds=kinds, max_nodes=2, max_branches=3, max_shunts=1)
+    network = network_specs(kinds=kinds, max_nodes=2, max_branches=3, max_shunts=1, max_transformers=1)
     return {"tree": tree, "network": network}.get(shape, st.one_of(tree, network))
 
 

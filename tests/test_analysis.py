@@ -1,4 +1,3 @@
-# ruff: noqa: N803, N806
 # (A, G, K, T, L, R, ...: the names the formulas give them.)
 """Tests of bondgraph.analysis against values derived by hand or from closed-form formulas."""
 

@@ -109,7 +109,7 @@ def test_conflicts_name_junction_elements_and_path(elements, bonds, junction, pa
 
 
 def test_effort_source_on_effort_source_is_a_conflict():
-    with pytest.raises(CausalConflictError, match="E1.*E2|E2.*E1"):
+    with pytest.raises(CausalConflictError, match=r"E1.*E2|E2.*E1"):
         assign_causality(graph([("E1", "Se", "a"), ("E2", "Se", "b")], [("E1", "E2")]))
 
 

@@ -58,7 +58,7 @@ def test_text_equations_show_eigenvalues_and_class(capsys):
 
 def test_simulate_writes_csv_with_the_analytic_capacitor_voltage(capsys, tmp_path):
     csv = tmp_path / "out.csv"
-    code, out, _ = run(["simulate", "rlc_series", "--t", "3", "--input", "u_V=1", "--csv", str(csv)], capsys)
+    code, _, _ = run(["simulate", "rlc_series", "--t", "3", "--input", "u_V=1", "--csv", str(csv)], capsys)
     assert code == 0
     data = np.genfromtxt(csv, delimiter=",", names=True)
     t = data["t"]
@@ -69,7 +69,8 @@ def test_simulate_writes_csv_with_the_analytic_capacitor_voltage(capsys, tmp_pat
 
 def test_analyze_prints_eigenvalues_and_step_metrics(capsys, tmp_path):
     step = tmp_path / "step.png"
-    code, out, _ = run(["analyze", "tilt_conventional", "--input", "E", "--output", "wo.f", "--step", str(step)], capsys)
+    argv = ["analyze", "tilt_conventional", "--input", "E", "--output", "wo.f", "--step", str(step)]
+    code, out, _ = run(argv, capsys)
     assert code == 0 and "stable node" in out and "-1818.0676" in out
     assert step.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
@@ -98,7 +99,7 @@ def test_draw_png_and_dot(capsys, tmp_path):
 )
 def test_bad_input_is_one_line_on_stderr_and_exit_2(argv, message, capsys, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    code, out, err = run(argv, capsys)
+    code, _, err = run(argv, capsys)
     assert code == 2
     assert message in err and len(err.strip().splitlines()) == 1
     assert "Traceback" not in err
@@ -116,6 +117,7 @@ def test_installed_console_script_runs():
     exe = shutil.which("bondgraph", path=str(__import__("pathlib").Path(sys.executable).parent))
     if exe is None:
         pytest.skip("the console script is not installed in this environment")
-    done = subprocess.run([exe, "equations", "rlc_series", "--format", "json"], capture_output=True, text=True, timeout=120)
+    command = [exe, "equations", "rlc_series", "--format", "json"]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0
     assert json.loads(done.stdout)["A"] == [[-4.0, -10.0], [2.0, 0.0]]

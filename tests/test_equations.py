@@ -42,7 +42,9 @@ def test_example_transfer_functions(models_dir, name):
 
 
 def rlc(reverse_r=False, reverse_c=False):
-    bonds = [("V", "J"), ("R1", "J") if reverse_r else ("J", "R1"), ("J", "L1"), ("C1", "J") if reverse_c else ("J", "C1")]
+    resistor = ("R1", "J") if reverse_r else ("J", "R1")
+    capacitor = ("C1", "J") if reverse_c else ("J", "C1")
+    bonds = [("V", "J"), resistor, ("J", "L1"), capacitor]
     return graph([("V", "Se", "u_V"), ("J", "1"), ("R1", "R", 2.0), ("L1", "I", 0.5), ("C1", "C", 0.1)], bonds)
 
 
@@ -83,7 +85,7 @@ def test_outputs_by_element_junction_and_bond_number():
 
 
 def test_unknown_output_is_an_error_listing_what_is_allowed():
-    with pytest.raises(ModelError, match="output 'nope'.*X.e or X.f"):
+    with pytest.raises(ModelError, match=r"output 'nope'.*X\.e or X\.f"):
         derive_equations(rlc(), outputs=["nope"])
 
 

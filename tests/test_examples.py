@@ -5,6 +5,7 @@ import math
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
@@ -19,7 +20,8 @@ def run(name):
 def test_rlc_example(capsys):
     found = run("rlc_circuit")
     zeta = 2 / math.sqrt(20)  # s^2 + 4 s + 20
-    assert found["overshoot"] == __import__("pytest").approx(100 * math.exp(-zeta * math.pi / math.sqrt(1 - zeta**2)), rel=2e-3)
+    want = 100 * math.exp(-zeta * math.pi / math.sqrt(1 - zeta**2))
+    assert found["overshoot"] == pytest.approx(want, rel=2e-3)
     assert abs(found["final"] - (1 - math.exp(-10) * (math.cos(20) + 0.5 * math.sin(20)))) < 1e-5
 
 

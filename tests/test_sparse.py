@@ -40,7 +40,8 @@ def test_sparse_path_solves_loops_and_dependent_storages_like_the_symbolic_one()
 
 
 def test_source_imposed_dependency_in_the_sparse_path():
-    bg = graph([("V", "Se", "u"), ("J", "0"), ("C1", "C", 0.5), ("R1", "R", 2.0)], [("V", "J"), ("J", "C1"), ("J", "R1")])
+    elements = [("V", "Se", "u"), ("J", "0"), ("C1", "C", 0.5), ("R1", "R", 2.0)]
+    bg = graph(elements, [("V", "J"), ("J", "C1"), ("J", "R1")])
     fast = sparse_linearize(bg, outputs=["V.f"], dense=True)
     assert fast.inputs == ("u", "u'")
     np.testing.assert_allclose(fast.D, [[0.5, 0.5]])  # i = C du/dt + u/R

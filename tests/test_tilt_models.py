@@ -77,7 +77,8 @@ def test_paper_model_in_energy_variables_has_b_equal_to_one_volt_per_volt(models
 def test_single_gyrator_model_entrywise(models_dir):
     lin = derive_equations(load(models_dir / "tilt_mechanism.yaml")).linearize()
     p = dict(TABLE_II, K=0.0436)
-    I2, R3, K, I8, R9, m1, m2, R12, I15, R16 = (p[n] for n in ("I2", "R3", "K", "I8", "R9", "m1", "m2", "R12", "I15", "R16"))
+    names = ("I2", "R3", "K", "I8", "R9", "m1", "m2", "R12", "I15", "R16")
+    I2, R3, K, I8, R9, m1, m2, R12, I15, R16 = (p[n] for n in names)
     # energy variables [p2, p8, p15], by hand: one gyrator K couples current and speed
     want = [
         [-R3 / I2, -K / I8, 0.0],

@@ -27,7 +27,7 @@ from .elements import Causality as Rule
 from .errors import CausalConflictError, ModelError
 from .model import Bond, BondGraph
 
-__all__ = ["Causality", "assign_causality", "EFFORT", "FLOW"]
+__all__ = ["Causality", "assign_causality", "causality_or_reason", "EFFORT", "FLOW"]
 
 EFFORT = "e"  # the element sets the effort on the bond
 FLOW = "f"  # the element sets the flow (receives the effort: the stroke is at it)
@@ -422,3 +422,33 @@ def _advice(kinds: set[str]) -> str:
     if "R" in kinds:
         return "A resistor whose law works one way only is forced the other way: rewrite its law or the model."
     return "Remove one of the sources, or put a storage or resistance between them."
+
+
+def _check_causality(bg: BondGraph, causality: Causality) -> None:
+    problems = []
+    for bond in bg.bonds:
+        end = causality.stroke.get(bond.number)
+        if end not in (bond.tail, bond.head):
+            problems.append(
+                f"bond {bond.number} ({bond.tail} -> {bond.head}): expected the stroke at "
+                f"{bond.tail!r} or {bond.head!r}, found {end!r}"
+            )
+    if problems:
+        raise ModelError.collected(
+            [f"the causality given does not belong to model {bg.name!r}: {p}" for p in problems]
+        )
+
+
+def causality_or_reason(
+    bg: BondGraph, causality: Causality | None = None
+) -> tuple[Causality | None, str | None]:
+    """``causality`` checked against ``bg`` (or assigned), or None and why not, for drawings."""
+    if causality is not None:
+        _check_causality(bg, causality)
+        return causality, None
+    try:
+        return assign_causality(bg), None
+    except CausalConflictError as error:
+        return None, str(error)
+    except ModelError as error:
+        return None, f"causality not assigned: {error}"

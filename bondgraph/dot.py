@@ -32,8 +32,7 @@ digraph "rl" {
 
 from __future__ import annotations
 
-from .causality import Causality, assign_causality
-from .errors import CausalConflictError, ModelError
+from .causality import Causality, causality_or_reason
 from .model import BondGraph
 
 __all__ = ["quote", "to_dot"]
@@ -52,23 +51,6 @@ def quote(text: str) -> str:
     escaped = text.replace("\\", "\\\\").replace('"', '\\"')
     escaped = escaped.replace("\r\n", "\\n").replace("\n", "\\n").replace("\r", "\\n")
     return f'"{escaped}"'
-
-
-def _causality(bg: BondGraph, causality: Causality | None) -> tuple[Causality | None, str | None]:
-    if causality is not None:
-        for bond in bg.bonds:
-            end = causality.stroke.get(bond.number)
-            if end not in (bond.tail, bond.head):
-                raise ModelError(
-                    f"bond {bond.number} ({bond.tail} -> {bond.head}) of model {bg.name!r}: expected the "
-                    f"causal stroke at {bond.tail!r} or {bond.head!r}, found {end!r}; "
-                    "is the causality of another model?"
-                )
-        return causality, None
-    try:
-        return assign_causality(bg), None
-    except (CausalConflictError, ModelError) as error:
-        return None, str(error)
 
 
 def to_dot(bg: BondGraph, causality: Causality | None = None) -> str:
@@ -105,7 +87,7 @@ def to_dot(bg: BondGraph, causality: Causality | None = None) -> str:
     >>> [line for line in to_dot(bg).splitlines() if "->" in line][1]
     '  "J" -> "R" [label="2", dir=both, arrowhead="teelnormal", arrowtail="none"];'
     """
-    causality, problem = _causality(bg, causality)
+    causality, problem = causality_or_reason(bg, causality)
     marked = set() if causality is None else set(causality.dependent) | set(causality.arbitrary)
     lines = [f"digraph {quote(bg.name)} {{"]
     if problem is not None:

@@ -48,8 +48,8 @@ from typing import TYPE_CHECKING, Any
 
 import networkx as nx
 
-from .causality import Causality, assign_causality
-from .errors import CausalConflictError, ModelError
+from .causality import Causality, causality_or_reason
+from .errors import ModelError
 from .model import BondGraph
 
 if TYPE_CHECKING:
@@ -530,33 +530,6 @@ def _exit(box: Box, centre: Point, direction: Point) -> float:
     return max(0.0, min(distances)) if distances else 0.0
 
 
-def _check_causality(bg: BondGraph, causality: Causality) -> None:
-    problems = []
-    for bond in bg.bonds:
-        end = causality.stroke.get(bond.number)
-        if end not in (bond.tail, bond.head):
-            problems.append(
-                f"bond {bond.number} ({bond.tail} -> {bond.head}): expected the stroke at "
-                f"{bond.tail!r} or {bond.head!r}, found {end!r}"
-            )
-    if problems:
-        raise ModelError.collected(
-            [f"the causality given does not belong to model {bg.name!r}: {p}" for p in problems]
-        )
-
-
-def _causality(bg: BondGraph, causality: Causality | None) -> tuple[Causality | None, str | None]:
-    if causality is not None:
-        _check_causality(bg, causality)
-        return causality, None
-    try:
-        return assign_causality(bg), None
-    except CausalConflictError as error:
-        return None, str(error)
-    except ModelError as error:
-        return None, f"causality not assigned: {error}"
-
-
 def _bond_geometry(
     bond_number: int,
     tail: ElementGeometry,
@@ -638,7 +611,7 @@ def drawing_geometry(bg: BondGraph, causality: Causality | None = None) -> Drawi
     >>> g.highlighted, g.conflict
     ((), None)
     """
-    causality, conflict = _causality(bg, causality)
+    causality, conflict = causality_or_reason(bg, causality)
     positions = layout(bg)
     marked: set[str] = set()
     if causality is not None:

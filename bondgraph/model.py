@@ -222,7 +222,7 @@ class BondGraph:
             input=input,
             law=law,
             conductance_law=conductance_law,
-            modulus=None if modulus is None else modulus,  # type: ignore[arg-type]
+            modulus=modulus,  # type: ignore[arg-type]
             params=FrozenMap(params or {}),
         )
 

@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 import traceback
 from collections.abc import Callable, Mapping, Sequence
@@ -471,6 +472,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         text = first[0] if len(first) == 1 else f"{first[0]} {'; '.join(line.strip() for line in first[1:])}"
         print(f"bondgraph {args.command}: {text}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # the reader went away (`bondgraph ... | head`): stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 0
     except OSError as error:
         if args.debug:
             traceback.print_exc()

@@ -283,7 +283,8 @@ def assign_causality(
 
     storages = [e.name for e in bg.elements if e.kind in _INTEGRAL]
     storage_set = set(storages)
-    ranked = [n for n in prefer if n in storage_set] + [n for n in storages if n not in set(prefer)]
+    preferred_set = set(prefer)
+    ranked = [n for n in prefer if n in storage_set] + [n for n in storages if n not in preferred_set]
     decisions = [(solver.at[n][0], n, _INTEGRAL[solver.elements[n].kind], False) for n in ranked]  # step 3
     decisions += [(solver.at[e.name][0], e.name, EFFORT, True) for e in bg.elements if e.kind == "R"]  # step 4
     decisions += [(i, b.tail, EFFORT, True) for i, b in enumerate(solver.bonds)]  # step 5

@@ -253,11 +253,12 @@ def derive_equations(
     """
     if coordinates not in ("energy", "coenergy"):
         raise ModelError(f"coordinates: expected 'energy' or 'coenergy', found {coordinates!r}")
-    bg.validate()
-    if causality is None:
+    if causality is None:  # assign_causality validates the graph
         causality = assign_causality(bg, prefer=prefer, fixed=_one_way_resistors(bg))
     elif causality.model is not bg:
         raise ModelError("the causality given belongs to another bond graph")
+    else:
+        bg.validate()
     storage = {name: bg.element(name) for name in causality.integral}
     state_names = [state_name(e) for e in storage.values()] + [a.name for a in bg.aux_states]
     table = SymbolTable.of(bg, state_names)

@@ -312,7 +312,6 @@ def sparse_linearize(
     """
     from .causality import assign_causality
 
-    bg.validate()
     for element in bg.elements:
         if element.kind in ("MTF", "MGY"):
             raise ModelError(
@@ -320,7 +319,9 @@ def sparse_linearize(
                 "for linear models; use derive_equations(...).linearize(at=...)"
             )
     if causality is None:
-        causality = assign_causality(bg)
+        causality = assign_causality(bg)  # validates the graph
+    else:
+        bg.validate()
     state_names = [state_name(bg.element(n)) for n in causality.integral] + [a.name for a in bg.aux_states]
     table = SymbolTable.of(bg, state_names, symbolic=False)
     deriver = _SparseDeriver(bg, causality, table)

@@ -52,9 +52,8 @@ from .errors import (
     ParameterError,
 )
 from .figures import paper_figures
-from .library import load_model, model_names, model_path
+from .io import dump, load, load_model, loads, model_names, model_path
 from .model import AuxState, Bond, BondGraph
-from .modelfile import dump, load, loads
 from .numeric import LinearSystem, NumericModel
 from .report import Reproduction, Row, reproduce
 from .simulate import SimulationResult, find_equilibrium, simulate, step_response

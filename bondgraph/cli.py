@@ -13,7 +13,7 @@ import math
 import os
 import sys
 import traceback
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -24,9 +24,8 @@ from .causality import assign_causality
 from .equations import StateEquations, derive_equations
 from .errors import BondGraphError, CausalConflictError, ModelFileError, ParameterError
 from .expr import parse_expression
-from .library import model_names, model_path
+from .io import compare_expected, load, load_expected, model_names, model_path
 from .model import BondGraph
-from .modelfile import load, load_expected
 
 __all__ = ["main"]
 
@@ -138,54 +137,11 @@ def cmd_check(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     out(eqs.report())
     if not expected:
         return 0
-    mismatches = _compare_expected(eqs, expected)
+    mismatches = compare_expected(eqs, expected)
     for line in mismatches:
         out(f"MISMATCH {line}")
     out("matches the expected block" if not mismatches else f"{len(mismatches)} mismatch(es)")
     return 1 if mismatches else 0
-
-
-def _compare_expected(eqs: StateEquations, expected: Mapping[str, Any]) -> list[str]:
-    found: list[str] = []
-    if expected.get("error") == "causal_conflict":
-        return ["expected a causal conflict, found none"]
-    if "order" in expected and expected["order"] != eqs.order:
-        found.append(f"order: expected {expected['order']}, found {eqs.order}")
-    states = expected.get("states")
-    if states is not None and sorted(states) != sorted(eqs.states):
-        found.append(f"states: expected {states}, found {list(eqs.states)}")
-        return found
-    if "inputs" in expected and list(expected["inputs"]) != list(eqs.inputs):
-        found.append(f"inputs: expected {expected['inputs']}, found {list(eqs.inputs)}")
-    lin = eqs.linearize(at=expected.get("at"))
-    order = [eqs.states.index(s) for s in states] if states else list(range(eqs.order))
-    for key, matrix in (("A", lin.A[np.ix_(order, order)]), ("B", lin.B[order, :])):
-        if key in expected and not np.allclose(matrix, np.array(expected[key], float), rtol=1e-8, atol=1e-10):
-            found.append(f"{key}: expected {expected[key]}, found {matrix.tolist()}")
-    if "eigenvalues" in expected:
-        wanted = sorted((complex(a, b) for a, b in expected["eigenvalues"]), key=lambda z: (z.real, z.imag))
-        if not np.allclose(lin.eigenvalues(), wanted, rtol=1e-8, atol=1e-10):
-            found.append(f"eigenvalues: expected {wanted}, found {lin.eigenvalues().tolist()}")
-    causality = expected.get("causality") or {}
-    dependent = list(eqs.causality.dependent)
-    if "dependent_storage" in causality and list(causality["dependent_storage"]) != dependent:
-        found.append(f"dependent storage: expected {causality['dependent_storage']}, found {dependent}")
-    if "arbitrary_R" in causality and causality["arbitrary_R"] != len(eqs.causality.arbitrary):
-        found.append(f"arbitrary R: expected {causality['arbitrary_R']}, found {len(eqs.causality.arbitrary)}")
-    for case in expected.get("transfer_functions") or ():
-        outputs = list(eqs.outputs)
-        if case["output"] not in outputs:
-            eqs_tf = derive_equations(eqs.model, outputs=[case["output"]])
-            system = eqs_tf.linearize()
-        else:
-            system = lin
-        tf = system.transfer_function(case["input"], case["output"])
-        for s in (0.7 + 1.3j, -0.2 + 3j):
-            want = np.polyval(case["num"], s) / np.polyval(case["den"], s)
-            if not np.isclose(complex(tf(s)), want, rtol=1e-8):
-                found.append(f"transfer function {case['input']} -> {case['output']} differs at s = {s}")
-                break
-    return found
 
 
 def cmd_equations(args: argparse.Namespace, out: Callable[[str], None]) -> int:

@@ -53,7 +53,7 @@ import sympy
 from . import analysis
 from .equations import StateEquations, derive_equations
 from .errors import BondGraphError
-from .library import load_model
+from .io import load_model
 from .numeric import LinearSystem
 
 __all__ = [

@@ -6,7 +6,7 @@ import sympy
 from helpers import graph
 
 from bondgraph import BondGraph, ModelError, ParameterError, derive_equations, load
-from bondgraph.modelfile import load_expected
+from bondgraph.io import load_expected
 
 MODELS = ["rlc_series", "dc_motor", "quarter_car"]
 

@@ -20,7 +20,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from bondgraph import ModelFileError, load, loads, modelfile
+from bondgraph import ModelFileError, load, loads
+from bondgraph.io import yamlsafe
 
 ROOT = Path(__file__).resolve().parent.parent
 SENTINEL = "bg_hostile_sentinel"
@@ -82,8 +83,8 @@ BOMBS: dict[str, Callable[[], str]] = {
     "nested block lists": lambda: "- " * 100_000 + "x\n",
     "nested block mappings": lambda: "".join(" " * i + "a:\n" for i in range(1_500)),
     "nested lists in a value": lambda: "elements: " + "[" * 100_000 + "]" * 100_000 + "\nbonds: []\n",
-    "many nodes": lambda: "bonds:\n" + "  - 1\n" * (modelfile.MAX_NODES + 10),
-    "many nodes in flow style": lambda: "bonds: [\n" + "1, 1, 1, 1, 1,\n" * (modelfile.MAX_NODES // 5 + 10) + "]\n",
+    "many nodes": lambda: "bonds:\n" + "  - 1\n" * (yamlsafe.MAX_NODES + 10),
+    "many nodes in flow style": lambda: "bonds: [\n" + "1, 1, 1, 1, 1,\n" * (yamlsafe.MAX_NODES // 5 + 10) + "]\n",
     "one long line": lambda: "bonds: [" + ",".join(["1"] * 20_000) + "]\n",
     "100 kB name": lambda: GOOD.replace("R1", "R" * 100_000),
     "100 kB expression": lambda: law("q+" * 50_000 + "q"),
@@ -150,9 +151,9 @@ def parser(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> I
     if request.param == "C":
         if not hasattr(yaml, "CSafeLoader"):
             pytest.skip("the C YAML parser is not installed")
-        monkeypatch.setattr(modelfile, "_PARSER", yaml.CSafeLoader)
+        monkeypatch.setattr(yamlsafe, "_PARSER", yaml.CSafeLoader)
     else:
-        monkeypatch.setattr(modelfile, "_PARSER", yaml.SafeLoader)
+        monkeypatch.setattr(yamlsafe, "_PARSER", yaml.SafeLoader)
     yield request.param
 
 
@@ -246,16 +247,16 @@ def test_bombs_are_refused_quickly_in_bounded_memory(case: str, parser: str) -> 
     text = BOMBS[case]()
     error = assert_refused_safely(text)
     if case in ("many nodes", "many nodes in flow style", "quadratic blowup"):  # floods: the node count
-        assert f"at most {modelfile.MAX_NODES} YAML nodes" in str(error)
+        assert f"at most {yamlsafe.MAX_NODES} YAML nodes" in str(error)
 
 
 def test_deep_nesting_is_refused_before_parsing(monkeypatch: pytest.MonkeyPatch) -> None:
     def no_parsing(*args: object, **kwargs: object) -> None:
         raise AssertionError("the parser was reached")
 
-    monkeypatch.setattr(modelfile.yaml, "parse", no_parsing)
+    monkeypatch.setattr(yamlsafe.yaml, "parse", no_parsing)
     error = assert_refused_safely("[" * 100_000 + "]" * 100_000)
-    assert f"nested at most {modelfile.MAX_DEPTH} deep" in str(error)
+    assert f"nested at most {yamlsafe.MAX_DEPTH} deep" in str(error)
 
 
 def test_deep_nesting_is_refused_even_where_the_quick_scan_cannot_see_it() -> None:
@@ -283,7 +284,7 @@ def test_a_50_megabyte_file_is_refused_without_reading_it(tmp_path: Path) -> Non
     seconds = time.process_time() - start
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    assert seconds < SECONDS and peak < 10 * modelfile.MAX_FILE_BYTES
+    assert seconds < SECONDS and peak < 10 * yamlsafe.MAX_FILE_BYTES
     assert caught.value.path == str(target)
 
 

@@ -13,7 +13,7 @@ import pytest
 import sympy
 
 from bondgraph import BondGraph, ModelFileError, derive_equations, dump, load, loads
-from bondgraph.modelfile import load_expected
+from bondgraph.io import load_expected
 
 MODELS = sorted((Path(__file__).resolve().parent.parent / "models").glob("*.yaml"))
 WHERE = "bad.yaml"

@@ -12,7 +12,7 @@ from scipy.special import ellipk
 
 from bondgraph import StateEquations, derive_equations, load
 from bondgraph.errors import BondGraphError
-from bondgraph.modelfile import load_expected
+from bondgraph.io import load_expected
 from bondgraph.numeric import parameter_values
 from bondgraph.simulate import find_equilibrium, simulate, step_response
 

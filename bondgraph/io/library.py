@@ -1,19 +1,23 @@
-"""The model files that ship with bondgraph (the tilt mechanism, RLC, DC motor ...)."""
+"""The model files that ship with bondgraph (RLC circuit, DC motor, quarter car ...).
+
+They live in ``bondgraph/models`` of an installed package, or in ``models/``
+next to the package in a source checkout.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-from .errors import ModelFileError
-from .model import BondGraph
-from .modelfile import load
+from ..errors import ModelFileError
+from ..model import BondGraph
+from .schema import load
 
 __all__ = ["model_names", "model_path", "load_model"]
 
 
 def _folders() -> list[Path]:
-    here = Path(__file__).resolve().parent
-    return [folder for folder in (here / "models", here.parent / "models") if folder.is_dir()]
+    package = Path(__file__).resolve().parent.parent
+    return [folder for folder in (package / "models", package.parent / "models") if folder.is_dir()]
 
 
 def model_names() -> list[str]:
@@ -21,14 +25,20 @@ def model_names() -> list[str]:
 
     Examples
     --------
-    >>> "tilt_mechanism_paper" in model_names()
+    >>> "rlc_series" in model_names()
     True
     """
     return sorted({p.stem for folder in _folders() for p in folder.glob("*.yaml")})
 
 
 def model_path(name: str) -> Path:
-    """The file of bundled model ``name`` (``"tilt_mechanism_paper"``)."""
+    """The file of bundled model ``name`` (``"rlc_series"``).
+
+    Examples
+    --------
+    >>> model_path("rlc_series").name
+    'rlc_series.yaml'
+    """
     for folder in _folders():
         candidate = folder / f"{name}.yaml"
         if candidate.is_file():

@@ -1,0 +1,44 @@
+"""Model files: the hardened YAML reader, the schema, writing, expected values, bundled models.
+
+* :mod:`~bondgraph.io.yamlsafe` reads YAML as plain data, within limits, with
+  line numbers;
+* :mod:`~bondgraph.io.schema` turns that data into a
+  :class:`~bondgraph.model.BondGraph` (:func:`load`, :func:`loads`);
+* :mod:`~bondgraph.io.dump` writes a bond graph back as model-file text
+  (:func:`dump`);
+* :mod:`~bondgraph.io.expected` reads a file's ``expected`` block and
+  compares it with the derived model (:func:`load_expected`,
+  :func:`compare_expected`);
+* :mod:`~bondgraph.io.library` finds the bundled models (:func:`model_names`,
+  :func:`model_path`, :func:`load_model`).
+
+Examples
+--------
+>>> from bondgraph.io import dump, load_model, loads
+>>> bg = load_model("rlc_series")
+>>> dump(loads(dump(bg))) == dump(bg)
+True
+"""
+
+from .dump import dump
+from .expected import compare_expected, load_expected
+from .library import load_model, model_names, model_path
+from .schema import CONVENTION_VERSION, load, loads
+from .yamlsafe import MAX_DEPTH, MAX_FILE_BYTES, MAX_NAME_CHARS, MAX_NODES, MAX_TEXT_CHARS
+
+__all__ = [
+    "CONVENTION_VERSION",
+    "MAX_DEPTH",
+    "MAX_FILE_BYTES",
+    "MAX_NAME_CHARS",
+    "MAX_NODES",
+    "MAX_TEXT_CHARS",
+    "compare_expected",
+    "dump",
+    "load",
+    "load_expected",
+    "load_model",
+    "loads",
+    "model_names",
+    "model_path",
+]

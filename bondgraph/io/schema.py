@@ -1,0 +1,359 @@
+"""Model files as bond graphs (convention_version 1): :func:`load` and :func:`loads`.
+
+The text is read by :mod:`bondgraph.io.yamlsafe` (plain data only, within
+limits); this module turns that data into a
+:class:`~bondgraph.model.BondGraph`, checking every key, name, element, bond,
+auxiliary state and output on the way.
+
+* Every expression (a law, a modulus, a value or parameter given as text) is
+  checked at load time by :func:`bondgraph.expr.expression_names`, the
+  whitelisted parser; it is never evaluated.
+* All problems of a file are collected and raised once as a
+  :class:`~bondgraph.errors.ModelFileError` whose ``problems`` hold one
+  message each, and each message names the file, the line and the element or
+  bond.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+from ..errors import BondGraphError, ModelFileError
+from ..expr import expression_names
+from ..model import BondGraph
+from .yamlsafe import MAX_NAME_CHARS, Lines, clip, parse_document, read_text, short
+
+__all__ = ["CONVENTION_VERSION", "load", "loads"]
+
+CONVENTION_VERSION = 1
+
+_MAX_LISTED = 50  # problems spelled out in one error message
+
+_TOP = {"name", "description", "convention_version", "parameters", "elements", "bonds",
+        "aux_states", "outputs", "expected", "notes"}
+_ELEMENT = {"name", "type", "value", "input", "law", "conductance_law", "modulus", "params", "notes"}
+_EXPRESSION_FIELDS = ("value", "law", "conductance_law", "modulus")
+
+
+def load(path: str | os.PathLike[str]) -> BondGraph:
+    """Read a bond graph from a YAML model file.
+
+    Parameters
+    ----------
+    path : str or path-like
+        The model file (UTF-8 YAML, at most :data:`MAX_FILE_BYTES` bytes).
+
+    Returns
+    -------
+    BondGraph
+
+    Raises
+    ------
+    ModelFileError
+        For anything wrong in the file; every message names the file, the
+        line, and the element or bond. All problems are reported together,
+        one per item of ``error.problems``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from bondgraph import load
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> _ = (folder / "lc.yaml").write_text(
+    ...     "elements: [{name: L, type: I, value: 1.0}, {name: J, type: '0'},\\n"
+    ...     "           {name: C, type: C, value: 2.0}]\\n"
+    ...     "bonds: [[J, L], [J, C]]\\n")
+    >>> load(folder / "lc.yaml")
+    BondGraph('lc', 3 elements, 2 bonds)
+    """
+    return loads(read_text(path), path=str(path))
+
+
+
+def loads(text: str, path: str | None = None) -> BondGraph:
+    """Read a bond graph from YAML text (see :func:`load`).
+
+    Parameters
+    ----------
+    text : str
+        The model file's text (bytes are decoded as UTF-8).
+    path : str, optional
+        The file the text came from, named in messages (``<text>`` if not given).
+
+    Raises
+    ------
+    ModelFileError
+        As :func:`load`.
+
+    Examples
+    --------
+    >>> from bondgraph import loads
+    >>> bg = loads('''
+    ... name: rc
+    ... elements:
+    ...   - {name: V, type: Se, input: u}
+    ...   - {name: J, type: "0"}
+    ...   - {name: C1, type: C, value: 1e-3}
+    ...   - {name: R1, type: R, value: 100}
+    ... bonds: [[V, J], [J, C1], [J, R1]]
+    ... ''')
+    >>> bg, [e.kind for e in bg.elements], bg.element("C1").value
+    (BondGraph('rc', 4 elements, 3 bonds), ['Se', '0', 'C', 'R'], 0.001)
+    >>> loads("elements: [{name: R1, type: Q}]\\nbonds: []", path="bad.yaml")
+    Traceback (most recent call last):
+    ...
+    bondgraph.errors.ModelFileError: bad.yaml line 1: element 'R1': unknown kind 'Q'; ...
+    """
+    where = path or "<text>"
+    lines = Lines()
+    data = parse_document(text, where, lines)
+    return _Builder(data, lines, where).build()
+
+
+# -- from plain data to a BondGraph --------------------------------------------------
+class _Builder:
+    """Turns the top-level mapping into a BondGraph, collecting every problem."""
+
+    def __init__(self, data: dict[Any, Any], lines: Lines, where: str) -> None:
+        self.data = data
+        self.lines = lines
+        self.where = where
+        self.problems: list[tuple[int, str]] = []
+        self.element_lines: dict[str, int] = {}
+        self.refused: set[str] = set()  # elements not added, or with a bond not added
+        self.missing: set[str] = set()  # elements refused, their problems already reported
+
+    def problem(self, line: int | None, text: str) -> None:
+        self.problems.append((line or self.lines.root, text))
+
+    def at(self, container: object, key: object, default: int | None = None) -> int | None:
+        return self.lines.line(container, key, default)
+
+    def attempt(self, line: int | None, action: Callable[[], object]) -> bool:
+        """Run ``action``; record the problems of a BondGraphError it raises."""
+        try:
+            action()
+        except BondGraphError as error:
+            for text in error.problems:
+                self.problem(line, text)
+            return False
+        return True
+
+    def build(self) -> BondGraph:
+        bg = self.header()
+        self.parameters(bg)
+        self.elements(bg)
+        self.bonds(bg)
+        self.structure(bg)
+        self.aux_states(bg)
+        self.outputs(bg)
+        if self.problems:
+            self.raise_problems()
+        return bg
+
+    def raise_problems(self) -> None:
+        ordered = sorted(self.problems, key=lambda p: p[0])
+        texts = [clip(f"{self.where} line {line}: {text}") for line, text in ordered]
+        if len(texts) == 1:
+            message = texts[0]
+        else:
+            shown = texts[:_MAX_LISTED]
+            more = f"\n  ... and {len(texts) - len(shown)} more" if len(texts) > len(shown) else ""
+            message = (
+                f"{len(texts)} problems in the model file {self.where}:\n"
+                + "\n".join(f"  - {t}" for t in shown)
+                + more
+            )
+        raise ModelFileError(message, texts, path=self.where, line=ordered[0][0])
+
+    def header(self) -> BondGraph:
+        data = self.data
+        for key in data:
+            if key not in _TOP:
+                expected = ", ".join(sorted(_TOP))
+                self.problem(self.at(data, key), f"unknown key {short(key)}; expected one of {expected}")
+        version = data.get("convention_version", CONVENTION_VERSION)
+        if isinstance(version, bool) or version != CONVENTION_VERSION:
+            self.problem(
+                self.at(data, "convention_version"),
+                f"convention_version: expected {CONVENTION_VERSION}, found {short(version)}",
+            )
+        name = data.get("name", Path(self.where).stem if self.where != "<text>" else "model")
+        description = data.get("description", "")
+        for key, item in (("name", name), ("description", description), ("notes", data.get("notes", ""))):
+            if not isinstance(item, str) and item is not None:
+                self.problem(self.at(data, key), f"{key}: expected text, found {short(item)}")
+        return BondGraph(
+            name if isinstance(name, str) else "model",
+            description=description if isinstance(description, str) else "",
+        )
+
+    def section(self, key: str, kind: type, required: bool = False) -> Any:
+        if key not in self.data:
+            if required:
+                self.problem(self.lines.root, f"expected a list {key!r} at the top level; the file has none")
+            return kind()
+        value = self.data[key]
+        if value is None:
+            return kind()
+        if not isinstance(value, kind):
+            self.problem(self.at(self.data, key), f"{key}: expected a {kind.__name__}, found {short(value)}")
+            return kind()
+        return value
+
+    def expression(self, text: object, where: str, line: int | None) -> bool:
+        """Check an expression given as text; True if it is acceptable (or not text)."""
+        if not isinstance(text, str):
+            return True
+        try:
+            expression_names(text, where=where)
+        except ModelFileError as error:
+            self.problem(line, error.message)
+            return False
+        return True
+
+    def parameters(self, bg: BondGraph) -> None:
+        params = self.section("parameters", dict)
+        for key, value in params.items():
+            line = self.at(params, key)
+            if not self.name_ok(key, "parameter", line):
+                continue
+            if self.expression(value, f"parameter {key!r}", line):
+                self.attempt(line, partial(bg.set_parameter, key, value))
+
+    def name_ok(self, name: object, what: str, line: int | None) -> bool:
+        """Names must be short text; the graph checks the rest."""
+        if not isinstance(name, str):
+            hint = " (YAML reads a bare on, off, yes, no, true, false or null as such: quote it)"
+            self.problem(
+                line,
+                f"{what} name {short(name)}: expected text (a letter, then letters, digits or '_')"
+                + (hint if isinstance(name, bool) or name is None else ""),
+            )
+            return False
+        if len(name) > MAX_NAME_CHARS:
+            self.problem(
+                line,
+                f"{what} name {short(name)}: expected at most {MAX_NAME_CHARS} characters, "
+                f"found {len(name)}",
+            )
+            return False
+        return True
+
+    def elements(self, bg: BondGraph) -> None:
+        items = self.section("elements", list, required=True)
+        for index, item in enumerate(items):
+            line = self.at(items, index)
+            if not isinstance(item, dict):
+                self.problem(
+                    line, f"element {index + 1}: expected a mapping with name and type, found {short(item)}"
+                )
+                continue
+            self.element(bg, item, index, line)
+
+    def element(self, bg: BondGraph, item: dict[Any, Any], index: int, line: int | None) -> None:
+        name = item.get("name")
+        label = f"element {short(name) if 'name' in item else index + 1}"
+        for key in item:
+            if key not in _ELEMENT:
+                self.problem(
+                    self.at(item, key, line),
+                    f"{label}: unknown key {short(key)}; expected one of {', '.join(sorted(_ELEMENT))}",
+                )
+        if "name" not in item or "type" not in item:
+            self.problem(line, f"{label}: expected both 'name' and 'type'")
+            return
+        if not self.name_ok(name, "element", line) or not isinstance(name, str):
+            if isinstance(name, str) and name not in bg:
+                self.missing.add(name)
+            return
+        params = item.get("params") or {}
+        if not isinstance(params, dict):
+            self.problem(
+                self.at(item, "params", line), f"{label}: params: expected a mapping, found {short(params)}"
+            )
+            params = {}
+        fine = True
+        for key, value in params.items():
+            where = f"{label} parameter {short(key)}"
+            fine = self.name_ok(key, f"{label} parameter", self.at(params, key, line)) and fine
+            fine = self.expression(value, where, self.at(params, key, line)) and fine
+        for key in _EXPRESSION_FIELDS:
+            where = f"{label} {key}"
+            fine = self.expression(item.get(key), where, self.at(item, key, line)) and fine
+        fields = {k: item.get(k) for k in ("value", "input", "law", "conductance_law", "modulus")}
+        added = self.attempt(line, partial(bg.add, name, item["type"], params=params, **fields))
+        if added:
+            self.element_lines[name] = line or self.lines.root
+        elif name not in bg:
+            self.missing.add(name)
+        if not added or not fine:
+            self.refused.add(name)
+
+    def bonds(self, bg: BondGraph) -> None:
+        items = self.section("bonds", list, required=True)
+        for index, item in enumerate(items):
+            line = self.at(items, index)
+            pair = self.bond_pair(item)
+            if pair is None:
+                self.problem(
+                    line, f"bond {index + 1}: expected [from, to] or {{from: A, to: B}}, found {short(item)}"
+                )
+                continue
+            if any(end in self.missing for end in pair):
+                self.refused.update(pair)  # the element's own problem says why
+            elif not self.attempt(line, partial(bg.connect, *pair)):
+                self.refused.update(pair)
+
+    @staticmethod
+    def bond_pair(item: object) -> tuple[str, str] | None:
+        if isinstance(item, list) and len(item) == 2:
+            pair = item
+        elif isinstance(item, dict) and set(item) == {"from", "to"}:
+            pair = [item["from"], item["to"]]
+        else:
+            return None
+        if not all(isinstance(x, str) for x in pair):
+            return None
+        return pair[0], pair[1]
+
+    def structure(self, bg: BondGraph) -> None:
+        """Port counts of the elements whose own entry and bonds were accepted."""
+        for message in bg.problems():
+            name = message.split("'")[1] if "'" in message else ""
+            if name not in self.refused:
+                self.problem(self.element_lines.get(name), message)
+
+    def aux_states(self, bg: BondGraph) -> None:
+        items = self.section("aux_states", list)
+        for index, item in enumerate(items):
+            line = self.at(items, index)
+            rate = item.get("rate") if isinstance(item, dict) else None
+            pair = self.bond_pair(rate.get("bond")) if isinstance(rate, dict) else None
+            name = item.get("name") if isinstance(item, dict) else None
+            if pair is None or not isinstance(name, str) or not isinstance(rate, dict):
+                self.problem(
+                    line,
+                    f"aux_states item {index + 1}: expected {{name: theta, rate: {{bond: [A, B], var: f}}}}, "
+                    f"found {short(item)}",
+                )
+                continue
+            if not self.name_ok(name, "auxiliary state", line):
+                continue
+            var = rate.get("var", "f")
+            if any(end in self.refused or end not in bg for end in pair):
+                continue  # the bond itself was refused and reported
+            self.attempt(line, partial(bg.add_aux_state, name, pair, var))
+
+    def outputs(self, bg: BondGraph) -> None:
+        items = self.section("outputs", list)
+        bad = [x for x in items if not isinstance(x, str) or len(x) > 2 * MAX_NAME_CHARS + 2]
+        if bad:
+            self.problem(self.at(self.data, "outputs"), f"outputs: expected names, found {short(bad[0])}")
+            return
+        bg.set_outputs(items)
+

@@ -9,6 +9,17 @@ The pipeline runs one way; every stage returns a new immutable result::
         .linearize(at)               -> LinearSystem    (numpy A, B, C, D)
         .numeric()                   -> NumericModel    (lambdified f(t, x, u))
 
+then ``simulate``, ``step_metrics``, ``transfer_function``, ``stability``,
+``closed_loop`` and the other names of :data:`__all__`. The subpackages
+:mod:`bondgraph.io`, :mod:`bondgraph.simulation`, :mod:`bondgraph.analysis`
+and :mod:`bondgraph.render` hold the rest of each job. The camera
+tilt-mechanism paper is an application of these names, imported on its own:
+``from bondgraph.tilt import reproduce``.
+
+Each name is imported from its module the first time it is used, so
+``import bondgraph`` stays quick and loads neither scipy, python-control nor
+matplotlib.
+
 Examples
 --------
 >>> import bondgraph as bgt
@@ -28,82 +39,156 @@ Examples
 [[-4.0, -10.0], [2.0, 0.0]]
 """
 
-from .analysis import (
-    closed_loop,
-    frequency_response,
-    gain,
-    gain_for_damping,
-    pd,
-    pole_zero,
-    stability,
-    step_metrics,
-    symbolic_transfer_function,
-    transfer_function,
-)
-from .causality import Causality, assign_causality
-from .elements import KINDS, Element
-from .equations import AlgebraicLoop, DependentStorage, StateEquations, derive_equations
-from .errors import (
-    AlgebraicLoopError,
-    BondGraphError,
-    CausalConflictError,
-    ModelError,
-    ModelFileError,
-    ParameterError,
-)
-from .figures import paper_figures
-from .io import dump, load, load_model, loads, model_names, model_path
-from .model import AuxState, Bond, BondGraph
-from .numeric import LinearSystem, NumericModel
-from .report import Reproduction, Row, reproduce
-from .simulate import SimulationResult, find_equilibrium, simulate, step_response
-from .sparse import sparse_linearize
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .analysis import (
+        closed_loop,
+        comparison_table,
+        frequency_response,
+        gain,
+        gain_for_damping,
+        pd,
+        pole_zero,
+        relative_error,
+        stability,
+        step_grid,
+        step_metrics,
+        symbolic_transfer_function,
+        transfer_function,
+    )
+    from .causality import Causality, assign_causality
+    from .elements import KINDS, Element
+    from .equations import AlgebraicLoop, DependentStorage, StateEquations, derive_equations
+    from .errors import (
+        AlgebraicLoopError,
+        BondGraphError,
+        CausalConflictError,
+        ModelError,
+        ModelFileError,
+        ParameterError,
+    )
+    from .expr import parse_expression
+    from .io import dump, load, load_model, loads, model_names, model_path
+    from .model import AuxState, Bond, BondGraph
+    from .numeric import LinearSystem, NumericModel
+    from .simulation import SimulationResult, find_equilibrium, simulate, step_response
+    from .sparse import sparse_linearize
 
 __version__ = "0.1.0"
 
+#: Each public name and the module it is imported from on first use.
+_LAZY: dict[str, str] = {
+    "AlgebraicLoop": ".equations",
+    "AlgebraicLoopError": ".errors",
+    "AuxState": ".model",
+    "Bond": ".model",
+    "BondGraph": ".model",
+    "BondGraphError": ".errors",
+    "CausalConflictError": ".errors",
+    "Causality": ".causality",
+    "DependentStorage": ".equations",
+    "Element": ".elements",
+    "KINDS": ".elements",
+    "LinearSystem": ".numeric",
+    "ModelError": ".errors",
+    "ModelFileError": ".errors",
+    "NumericModel": ".numeric",
+    "ParameterError": ".errors",
+    "SimulationResult": ".simulation",
+    "StateEquations": ".equations",
+    "assign_causality": ".causality",
+    "closed_loop": ".analysis",
+    "comparison_table": ".analysis",
+    "derive_equations": ".equations",
+    "dump": ".io",
+    "find_equilibrium": ".simulation",
+    "frequency_response": ".analysis",
+    "gain": ".analysis",
+    "gain_for_damping": ".analysis",
+    "load": ".io",
+    "load_model": ".io",
+    "loads": ".io",
+    "model_names": ".io",
+    "model_path": ".io",
+    "parse_expression": ".expr",
+    "pd": ".analysis",
+    "pole_zero": ".analysis",
+    "relative_error": ".analysis",
+    "simulate": ".simulation",
+    "sparse_linearize": ".sparse",
+    "stability": ".analysis",
+    "step_grid": ".analysis",
+    "step_metrics": ".analysis",
+    "step_response": ".simulation",
+    "symbolic_transfer_function": ".analysis",
+    "transfer_function": ".analysis",
+}
+
+#: The subpackages, imported on first use as attributes (``bondgraph.render.draw``).
+_SUBPACKAGES = ("analysis", "io", "render", "simulation")
+
 __all__ = [
-    "BondGraph",
-    "Bond",
+    "AlgebraicLoop",
+    "AlgebraicLoopError",
     "AuxState",
+    "Bond",
+    "BondGraph",
+    "BondGraphError",
+    "CausalConflictError",
+    "Causality",
+    "DependentStorage",
     "Element",
     "KINDS",
-    "load",
-    "loads",
-    "dump",
-    "Causality",
-    "assign_causality",
-    "StateEquations",
-    "DependentStorage",
-    "AlgebraicLoop",
-    "derive_equations",
     "LinearSystem",
-    "NumericModel",
-    "sparse_linearize",
-    "simulate",
-    "step_response",
-    "SimulationResult",
-    "find_equilibrium",
-    "transfer_function",
-    "symbolic_transfer_function",
-    "step_metrics",
-    "stability",
-    "closed_loop",
-    "gain",
-    "pd",
-    "gain_for_damping",
-    "frequency_response",
-    "pole_zero",
-    "reproduce",
-    "Reproduction",
-    "Row",
-    "paper_figures",
-    "load_model",
-    "model_names",
-    "model_path",
-    "BondGraphError",
     "ModelError",
     "ModelFileError",
-    "CausalConflictError",
-    "AlgebraicLoopError",
+    "NumericModel",
     "ParameterError",
+    "SimulationResult",
+    "StateEquations",
+    "assign_causality",
+    "closed_loop",
+    "comparison_table",
+    "derive_equations",
+    "dump",
+    "find_equilibrium",
+    "frequency_response",
+    "gain",
+    "gain_for_damping",
+    "load",
+    "load_model",
+    "loads",
+    "model_names",
+    "model_path",
+    "parse_expression",
+    "pd",
+    "pole_zero",
+    "relative_error",
+    "simulate",
+    "sparse_linearize",
+    "stability",
+    "step_grid",
+    "step_metrics",
+    "step_response",
+    "symbolic_transfer_function",
+    "transfer_function",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name], __name__), name)
+    elif name in _SUBPACKAGES:
+        value = importlib.import_module(f".{name}", __name__)
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value  # the next look-up finds it without coming here
+    return value
+
+
+def __dir__() -> list[str]:
+    return list(__all__)

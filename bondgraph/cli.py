@@ -2,7 +2,9 @@
 
 This is the only module that prints. Errors from bondgraph become one line on
 stderr and exit code 2 (``--debug`` shows the traceback); a ``check`` whose
-results differ from the file's ``expected`` block exits with 1.
+results differ from the file's ``expected`` block exits with 1. It uses the
+public names of ``bondgraph`` only; ``reproduce`` imports the tilt-mechanism
+application, :mod:`bondgraph.tilt`, when it runs.
 """
 
 from __future__ import annotations
@@ -20,21 +22,16 @@ from typing import Any, NoReturn
 import numpy as np
 import sympy
 
-from .causality import assign_causality
-from .equations import StateEquations, derive_equations
-from .errors import BondGraphError, CausalConflictError, ModelFileError, ParameterError
-from .expr import parse_expression
-from .io import compare_expected, load, load_expected, model_names, model_path
-from .model import BondGraph
+import bondgraph as bgt
 
 __all__ = ["main"]
 
 EXAMPLES = {
     "check": "bondgraph check models/rlc_series.yaml",
-    "equations": "bondgraph equations tilt_mechanism_paper --coordinates coenergy --format latex",
+    "equations": "bondgraph equations rlc_series --coordinates coenergy --format latex",
     "simulate": "bondgraph simulate rlc_series --t 5 --input 'u_V=heaviside(t)' --csv out.csv",
-    "analyze": "bondgraph analyze tilt_conventional --input E --output wo.f --step step.png",
-    "draw": "bondgraph draw tilt_mechanism_paper -o tilt.png",
+    "analyze": "bondgraph analyze rlc_series --input u_V --output C1.e --step step.png",
+    "draw": "bondgraph draw rlc_series -o rlc.png",
     "reproduce": "bondgraph reproduce --format json",
     "models": "bondgraph models",
 }
@@ -49,19 +46,19 @@ def _model_argument(text: str) -> Path:
     path = Path(text)
     if path.exists() or text.endswith((".yaml", ".yml")) or "/" in text:
         return path
-    if text in model_names():
-        return model_path(text)
+    if text in bgt.model_names():
+        return bgt.model_path(text)
     return path
 
 
-def _load(text: str) -> tuple[BondGraph, Path]:
+def _load(text: str) -> tuple[bgt.BondGraph, Path]:
     path = _model_argument(text)
     if not path.exists():
-        raise ModelFileError(
+        raise bgt.ModelFileError(
             f"{text}: no such file, and no bundled model of that name "
-            f"(bundled: {', '.join(model_names())})"
+            f"(bundled: {', '.join(bgt.model_names())})"
         )
-    return load(path), path
+    return bgt.load(path), path
 
 
 def _pairs(items: Sequence[str] | None, what: str, parse: Callable[[str, str], Any]) -> dict[str, Any]:
@@ -69,7 +66,7 @@ def _pairs(items: Sequence[str] | None, what: str, parse: Callable[[str, str], A
     for item in items or ():
         name, sep, value = item.partition("=")
         if not sep or not name.strip():
-            raise ParameterError(f"{what} {item!r}: expected NAME=VALUE")
+            raise bgt.ParameterError(f"{what} {item!r}: expected NAME=VALUE")
         out[name.strip()] = parse(value.strip(), f"{what} {name.strip()!r}")
     return out
 
@@ -78,14 +75,14 @@ def _number(text: str, where: str) -> float:
     try:
         value = float(text)
     except ValueError:
-        raise ParameterError(f"{where}: expected a number, found {text!r}") from None
+        raise bgt.ParameterError(f"{where}: expected a number, found {text!r}") from None
     if not math.isfinite(value):
-        raise ParameterError(f"{where}: expected a finite number, found {text!r}")
+        raise bgt.ParameterError(f"{where}: expected a finite number, found {text!r}")
     return value
 
 
 def _signal(text: str, where: str) -> str:
-    parse_expression(text, where=where, allowed=())
+    bgt.parse_expression(text, where=where, allowed=())
     return text
 
 
@@ -112,20 +109,20 @@ def _matrix_text(name: str, matrix: np.ndarray, rows: Sequence[str], cols: Seque
     return f"{name} =\n" + "\n".join([head, *body])
 
 
-def _equations(args: argparse.Namespace) -> tuple[StateEquations, Path]:
+def _equations(args: argparse.Namespace) -> tuple[bgt.StateEquations, Path]:
     bg, path = _load(args.model)
     outputs = args.outputs if getattr(args, "outputs", None) else None
-    return derive_equations(bg, outputs=outputs, coordinates=getattr(args, "coordinates", "energy")), path
+    return bgt.derive_equations(bg, outputs=outputs, coordinates=getattr(args, "coordinates", "energy")), path
 
 
 # -- commands ---------------------------------------------------------------------
 def cmd_check(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     path = _model_argument(args.model)
-    expected = load_expected(path) if path.exists() else None
+    expected = bgt.io.load_expected(path) if path.exists() else None
     try:
         bg, path = _load(args.model)
-        causality = assign_causality(bg)
-    except CausalConflictError as error:
+        causality = bgt.assign_causality(bg)
+    except bgt.CausalConflictError as error:
         out(f"{path}: causal conflict: {error}")
         if expected and expected.get("error") == "causal_conflict":
             out("matches the expected causal conflict")
@@ -133,11 +130,11 @@ def cmd_check(args: argparse.Namespace, out: Callable[[str], None]) -> int:
         raise
     out(f"{path}: {len(bg.elements)} elements, {len(bg.bonds)} bonds")
     out(causality.summary())
-    eqs = derive_equations(bg)
+    eqs = bgt.derive_equations(bg)
     out(eqs.report())
     if not expected:
         return 0
-    mismatches = compare_expected(eqs, expected)
+    mismatches = bgt.io.compare_expected(eqs, expected)
     for line in mismatches:
         out(f"MISMATCH {line}")
     out("matches the expected block" if not mismatches else f"{len(mismatches)} mismatch(es)")
@@ -171,9 +168,7 @@ def cmd_equations(args: argparse.Namespace, out: Callable[[str], None]) -> int:
         out(_matrix_text("C", lin.C, lin.outputs, lin.states))
         out(_matrix_text("D", lin.D, lin.outputs, lin.inputs))
     if eqs.order:
-        from .analysis import stability
-
-        report = stability(lin)
+        report = bgt.stability(lin)
         out("\neigenvalues:")
         for z in report.eigenvalues:
             out(f"  {z.real:.10g} {'+' if z.imag >= 0 else '-'} {abs(z.imag):.10g}j")
@@ -181,14 +176,14 @@ def cmd_equations(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     return 0
 
 
-def _try_linearize(eqs: StateEquations) -> tuple[Any, str]:
+def _try_linearize(eqs: bgt.StateEquations) -> tuple[Any, str]:
     try:
         return eqs.linearize(), ""
-    except ParameterError as error:
+    except bgt.ParameterError as error:
         return None, str(error)
 
 
-def _equations_json(eqs: StateEquations, lin: Any, note: str) -> dict[str, Any]:
+def _equations_json(eqs: bgt.StateEquations, lin: Any, note: str) -> dict[str, Any]:
     data: dict[str, Any] = {
         "model": eqs.model.name,
         "coordinates": eqs.coordinates,
@@ -216,13 +211,11 @@ def _equations_json(eqs: StateEquations, lin: Any, note: str) -> dict[str, Any]:
 
 
 def cmd_simulate(args: argparse.Namespace, out: Callable[[str], None]) -> int:
-    from .simulate import simulate
-
     eqs, _ = _equations(args)
     x0 = _pairs(args.x0, "--x0", _number)
     inputs = _pairs(args.input, "--input", _signal)
     _progress("simulating ...")
-    result = simulate(eqs, args.t, x0=x0 or None, u=inputs or None, method=args.method)
+    result = bgt.simulate(eqs, args.t, x0=x0 or None, u=inputs or None, method=args.method)
     _progress(f"done ({len(result.t)} points, {result.method})")
     table = result.to_table()
     if args.csv:
@@ -248,24 +241,22 @@ def _write_csv(path: Path, table: dict[str, np.ndarray]) -> None:
 
 
 def cmd_analyze(args: argparse.Namespace, out: Callable[[str], None]) -> int:
-    from . import analysis
-
     eqs, _ = _equations(args)
     lin = eqs.linearize()
-    report = analysis.stability(lin)
+    report = bgt.stability(lin)
     out(f"{eqs.model.name}: {eqs.order} states, equilibrium {report.classification}")
     for z, zeta, wn in zip(report.eigenvalues, report.damping_ratios, report.natural_frequencies):
         out(f"  eigenvalue {z.real:.8g} {'+' if z.imag >= 0 else '-'} {abs(z.imag):.8g}j"
             f"   damping {zeta:.4g}   natural frequency {wn:.6g} rad/s")
     if not lin.inputs or not lin.outputs:
         return 0
-    tf = analysis.transfer_function(lin, input=args.input, output=args.output)
+    tf = bgt.transfer_function(lin, input=args.input, output=args.output)
     out(f"transfer function {args.input or lin.inputs[0]} -> {args.output or lin.outputs[0]}:")
     text = str(tf).strip().split("\n\n", 1)
     out(text[-1].rstrip())
     try:
-        metrics = analysis.step_metrics(lin, input=args.input, output=args.output, settling=args.settling)
-    except BondGraphError as error:
+        metrics = bgt.step_metrics(lin, input=args.input, output=args.output, settling=args.settling)
+    except bgt.BondGraphError as error:
         out(f"step metrics: {error}")
     else:
         out(f"step: settling time {metrics.settling_time:.6g} s ({100 * args.settling:g} % band), "
@@ -275,9 +266,9 @@ def cmd_analyze(args: argparse.Namespace, out: Callable[[str], None]) -> int:
         from . import plots
 
         if args.bode:
-            plots.plot_bode(analysis.frequency_response(lin, input=args.input, output=args.output), Path(args.bode))
+            plots.plot_bode(bgt.frequency_response(lin, input=args.input, output=args.output), Path(args.bode))
         if args.step:
-            response = analysis.step_response(lin, input=args.input, output=args.output)
+            response = bgt.analysis.step_response(lin, input=args.input, output=args.output)
             plots.plot_step(response.t, response.y, Path(args.step), title=f"{eqs.model.name}: step response")
     return 0
 
@@ -291,7 +282,7 @@ def cmd_draw(args: argparse.Namespace, out: Callable[[str], None]) -> int:
         target.write_text(to_dot(bg), encoding="utf-8")
     else:
         if target.suffix not in (".png", ".svg"):
-            raise ParameterError(f"-o {args.output}: expected a .png, .svg or .dot file")
+            raise bgt.ParameterError(f"-o {args.output}: expected a .png, .svg or .dot file")
         from .plots import draw, release
 
         release(draw(bg, path=target))
@@ -300,31 +291,20 @@ def cmd_draw(args: argparse.Namespace, out: Callable[[str], None]) -> int:
 
 
 def cmd_reproduce(args: argparse.Namespace, out: Callable[[str], None]) -> int:
-    from .report import reproduce
+    import bondgraph.tilt  # the paper's reproduction: an application, loaded for this command only
 
     _progress("reproducing the tilt-mechanism paper ...")
-    reproduction = reproduce(k_theta=args.k_theta, settling=args.settling)
-    if args.format == "json":
-        out(reproduction.to_json())
-    else:
-        eqs = derive_equations(load(model_path("tilt_mechanism_paper")), coordinates="coenergy")
-        out("Tilt mechanism, bond graph of Fig. 10 (co-energy variables):")
-        for name, rhs in zip(eqs.states, eqs.rhs):
-            out(f"  d({name})/dt = {sympy.sstr(rhs)}")
-        out("  eigenvalues: " + ", ".join(f"{z:.6f}" for z in eqs.linearize().eigenvalues()))
-        out("")
-        out(reproduction.table(notes=not args.no_notes))
+    reproduction = bondgraph.tilt.reproduce(k_theta=args.k_theta, settling=args.settling)
+    out(reproduction.to_json() if args.format == "json" else reproduction.report(notes=not args.no_notes))
     if args.plots:
-        from .figures import paper_figures
-
-        for written in paper_figures(Path(args.plots), reproduction):
+        for written in bondgraph.tilt.paper_figures(Path(args.plots), reproduction):
             out(f"wrote {written}")
     return 0
 
 
 def cmd_models(args: argparse.Namespace, out: Callable[[str], None]) -> int:
-    for name in model_names():
-        out(f"{name:28} {model_path(name)}")
+    for name in bgt.model_names():
+        out(f"{name:28} {bgt.model_path(name)}")
     return 0
 
 
@@ -421,7 +401,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(stop.code or 0)
     try:
         return COMMANDS[args.command](args, print)
-    except BondGraphError as error:
+    except bgt.BondGraphError as error:
         if args.debug:
             traceback.print_exc()
         first = str(error).splitlines()

@@ -3,17 +3,29 @@
 a multi-domain mechatronic system") from the paper's own equations.
 
 Run:  python docs/tilt_paper_analysis.py
-Needs numpy, scipy, python-control.  The hand-written model matrices are in
-tests/tilt_reference.py (plain numpy); this script only evaluates them.
+Needs numpy, scipy, python-control, and bondgraph for the paper's printed
+numbers only (bondgraph.tilt.constants); the model matrices are written out
+by hand below, from the paper's printed formulas, and no bond-graph engine
+is used.
 
 Closed loops (figs. 5, 7, 12, 14): reference theta_i and measured theta_o are
 both scaled by K_theta, the error is amplified by the controller C(s) = K or
 K (s + 12) and drives the motor voltage E.  Plant: E -> theta_o = (1/s) w_o.
 The closed loop is T = K_theta C G / (1 + K_theta C G); K_theta only enters
 through the product K_theta*K (the "loop gain g").
+
+Sign/causality conventions of the hand derivations:
+  * GY, bond a in, bond b out, modulus r:  e_a = r f_b,  e_b = r f_a
+  * TF, bond a in, bond b out, modulus m:  e_a = m e_b,  f_b = m f_a
+  * I: dp/dt = e, f = p/I;   R: e = R f
+With them, eqs. (10)-(16) give exactly the printed (17)-(19): with
+f2=f3=f4=f6=i, f5=f7=f8=f9=f10=w, f14=f15=f16,
+  dp2  = E - R3 i + (r2 - r1) w                                          (17)
+  dp8  = (r1 - r2) i - (R9 + m1^2 R12) w + (m1 R12/m2) f15                (18)
+  dp15 = (m1 R12/m2) w - (R12/m2^2 + R16) f15                             (19)
+so with r2 = -r1 the electro-mechanical coupling (r2 - r1) = -2*0.0436: the
+motor constant counts twice.
 """
-import os
-import sys
 import itertools
 import warnings
 
@@ -21,14 +33,235 @@ import numpy as np
 import control as ct
 from scipy.optimize import brentq, minimize_scalar
 
-HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, os.path.join(HERE, "..", "tests"))
-import tilt_reference as ref  # noqa: E402
+from bondgraph.tilt import constants as paper
 
 np.set_printoptions(precision=10, linewidth=120)
 s = ct.tf("s")
-P = ref.TABLE_II
-PC = ref.CONVENTIONAL
+
+# ---------------------------------------------------------------------------
+# The paper's numbers (printed in the paper; bondgraph.tilt.constants says where)
+# ---------------------------------------------------------------------------
+TABLE_I = dict(paper.TABLE_I)
+TABLE_II = dict(paper.TABLE_II)
+J_E, F_V, N_TOTAL = paper.J_E, paper.F_V, paper.N_PRINTED
+N1N2 = TABLE_I["N1"] * TABLE_I["N2"]          # 36.00009: the printed 36.0009 drops a 0
+CONVENTIONAL = dict(TABLE_I, Je=J_E, fv=F_V, N=N_TOTAL)
+PAPER_EIG_CONVENTIONAL = paper.EIGENVALUES_CONVENTIONAL
+K_GAIN, K_PD_HIGH = paper.K_GAIN, paper.K_HIGH
+K_MOTOR = TABLE_I["Kt"]                         # the physical DC motor: one gyrator
+PAPER_METRICS = {
+    name: {"Ts": ts, "Tp": tp, "OS": os_, "K": gain}
+    for name, key, gain in (("conventional_gain", "conventional_gain", K_GAIN),
+                            ("conventional_pd", "conventional_pd", K_GAIN),
+                            ("bond_graph_gain", "bond_graph_gain", K_GAIN),
+                            ("bond_graph_pd_K13", "bond_graph_pd", K_GAIN),
+                            ("bond_graph_pd_K130", "bond_graph_pd_high", K_PD_HIGH))
+    for ts, tp, os_ in [paper.PAPER_STEP[key]]
+}
+
+
+# ---------------------------------------------------------------------------
+# Bond-graph model of the paper, co-energy variables x = [f2, f8, f15]
+# ---------------------------------------------------------------------------
+def paper_A(p=TABLE_II):
+    """A of eqs. (17)-(19)/(20), x = [f2, f8, f15] (as printed)."""
+    I2, I8, I15 = p["I2"], p["I8"], p["I15"]
+    R3, R9, R12, R16 = p["R3"], p["R9"], p["R12"], p["R16"]
+    r1, r2, m1, m2 = p["r1"], p["r2"], p["m1"], p["m2"]
+    return np.array([
+        # eq. (17)
+        [-R3 / I2, (r2 - r1) / I2, 0.0],
+        # eq. (18)
+        [-(r2 - r1) / I8, -(R9 + m1**2 * R12) / I8, m1 * R12 / (I8 * m2)],
+        # eq. (19)
+        [0.0, m1 * R12 / (m2 * I15), -(R12 + m2**2 * R16) / (m2**2 * I15)],
+    ])
+
+
+def paper_B(p=TABLE_II):
+    """Input column of eq. (17): [1/I2, 0, 0] (the paper prints [1; I2; 0])."""
+    return np.array([[1.0 / p["I2"]], [0.0], [0.0]])
+
+
+def paper_B_as_printed(p=TABLE_II):
+    """The misprinted column [1; I2; 0] of eq. (20), for comparison only."""
+    return np.array([[1.0], [p["I2"]], [0.0]])
+
+
+def paper_C():
+    """Eq. (21): y = f15 (load angular velocity)."""
+    return np.array([[0.0, 0.0, 1.0]])
+
+
+# ---------------------------------------------------------------------------
+# Same model in energy variables x = [p2, p8, p15] = diag(I2, I8, I15) x_co
+# hand-derived: A_e = D A D^-1, B_e = D B, C_e = C D^-1
+# ---------------------------------------------------------------------------
+def paper_A_energy(p=TABLE_II):
+    I2, I8, I15 = p["I2"], p["I8"], p["I15"]
+    R3, R9, R12, R16 = p["R3"], p["R9"], p["R12"], p["R16"]
+    r1, r2, m1, m2 = p["r1"], p["r2"], p["m1"], p["m2"]
+    return np.array([
+        # dp2 = E - R3 p2/I2 + (r2 - r1) p8/I8
+        [-R3 / I2, (r2 - r1) / I8, 0.0],
+        # dp8 = -(r2 - r1) p2/I2 - (R9 + m1^2 R12) p8/I8 + (m1 R12/m2) p15/I15
+        [-(r2 - r1) / I2, -(R9 + m1**2 * R12) / I8, m1 * R12 / (m2 * I15)],
+        # dp15 = (m1 R12/m2) p8/I8 - (R12/m2^2 + R16) p15/I15
+        [0.0, m1 * R12 / (m2 * I8), -(R12 + m2**2 * R16) / (m2**2 * I15)],
+    ])
+
+
+def paper_B_energy(p=TABLE_II):
+    """dp2/dt contains +E with unit gain."""
+    return np.array([[1.0], [0.0], [0.0]])
+
+
+def paper_C_energy(p=TABLE_II):
+    """y = f15 = p15/I15."""
+    return np.array([[0.0, 0.0, 1.0 / p["I15"]]])
+
+
+# ---------------------------------------------------------------------------
+# Single-gyrator variant: the physical DC motor, one GY (bond 4 in from the
+# electrical 1-junction, bond 5 out to the mechanical 1-junction) of modulus K
+# instead of the r1/r2 loop.  hand-derived: e4 = K w, e5 = K i, so
+#   dp2 = E - R3 i - K w,   dp8 = K i - R9 w - e10   (rest as in (18),(19)).
+# Equivalent to paper_A with (r2 - r1) replaced by -K.
+# ---------------------------------------------------------------------------
+def single_gy_A(p=TABLE_II, K=K_MOTOR):
+    """Co-energy variables x = [f2, f8, f15]."""
+    I2, I8, I15 = p["I2"], p["I8"], p["I15"]
+    R3, R9, R12, R16 = p["R3"], p["R9"], p["R12"], p["R16"]
+    m1, m2 = p["m1"], p["m2"]
+    return np.array([
+        [-R3 / I2, -K / I2, 0.0],
+        [K / I8, -(R9 + m1**2 * R12) / I8, m1 * R12 / (I8 * m2)],
+        [0.0, m1 * R12 / (m2 * I15), -(R12 + m2**2 * R16) / (m2**2 * I15)],
+    ])
+
+
+def single_gy_B(p=TABLE_II):
+    return np.array([[1.0 / p["I2"]], [0.0], [0.0]])
+
+
+def single_gy_A_energy(p=TABLE_II, K=K_MOTOR):
+    """Energy variables x = [p2, p8, p15]."""
+    I2, I8, I15 = p["I2"], p["I8"], p["I15"]
+    R3, R9, R12, R16 = p["R3"], p["R9"], p["R12"], p["R16"]
+    m1, m2 = p["m1"], p["m2"]
+    return np.array([
+        [-R3 / I2, -K / I8, 0.0],
+        [K / I2, -(R9 + m1**2 * R12) / I8, m1 * R12 / (m2 * I15)],
+        [0.0, m1 * R12 / (m2 * I8), -(R12 + m2**2 * R16) / (m2**2 * I15)],
+    ])
+
+
+def single_gy_B_energy(p=TABLE_II):
+    return np.array([[1.0], [0.0], [0.0]])
+
+
+# ---------------------------------------------------------------------------
+# Rigid-belt variant: R12 removed, TF m1 -> TF m2 joined directly, so
+# f15 = m1 m2 f8 and I15 is in derivative causality.  hand-derived:
+#   J = I8 + (m1 m2)^2 I15,   Rm = R9 + (m1 m2)^2 R16,
+#   e10 = m1 m2 e14,  e14 = dp15/dt + R16 f15,  p15 = I15 m1 m2 p8/I8
+#   => J dw/dt = c i - Rm w,  L di/dt = E - R3 i - c w
+# with c = electro-mechanical coupling: c = r1 - r2 (paper's two-GY loop,
+# = 0.0872) or c = K (one physical GY, = 0.0436).
+# State x = [I2.p, I8.p] = [p2, p8] with p8 = I8 w (momentum of I8 only):
+#   dp2 = E - (R3/I2) p2 - (c/I8) p8
+#   dp8 = (I8/J) [ (c/I2) p2 - (Rm/I8) p8 ]
+# Characteristic polynomial (independent of the state choice):
+#   s^2 + (R3/I2 + Rm/J) s + (R3 Rm + c^2)/(I2 J)
+# ---------------------------------------------------------------------------
+def _rigid_c(p, motor):
+    if motor == "single":
+        return K_MOTOR
+    if motor == "paper":
+        return p["r1"] - p["r2"]
+    return float(motor)          # explicit coupling value
+
+
+def rigid_belt_params(p=TABLE_II):
+    """(J, Rm): reflected inertia and friction on the motor shaft."""
+    n = p["m1"] * p["m2"]
+    return p["I8"] + n**2 * p["I15"], p["R9"] + n**2 * p["R16"]
+
+
+def rigid_belt_A_energy(p=TABLE_II, motor="single"):
+    """motor='single' (one GY, K=0.0436), 'paper' (r1 - r2 = 0.0872) or a number."""
+    c = _rigid_c(p, motor)
+    J, Rm = rigid_belt_params(p)
+    I2, I8, R3 = p["I2"], p["I8"], p["R3"]
+    return np.array([
+        [-R3 / I2, -c / I8],
+        [(I8 / J) * c / I2, -Rm / J],
+    ])
+
+
+def rigid_belt_B_energy(p=TABLE_II):
+    return np.array([[1.0], [0.0]])
+
+
+def rigid_belt_A(p=TABLE_II, motor="single"):
+    """Co-energy form, x = [f2, f8] (current, motor speed)."""
+    c = _rigid_c(p, motor)
+    J, Rm = rigid_belt_params(p)
+    I2, R3 = p["I2"], p["R3"]
+    return np.array([[-R3 / I2, -c / I2], [c / J, -Rm / J]])
+
+
+def rigid_belt_B(p=TABLE_II):
+    return np.array([[1.0 / p["I2"]], [0.0]])
+
+
+def rigid_belt_charpoly(p=TABLE_II, motor="single"):
+    """Monic coefficients [1, a1, a0] of det(sI - A)."""
+    c = _rigid_c(p, motor)
+    J, Rm = rigid_belt_params(p)
+    I2, R3 = p["I2"], p["R3"]
+    return np.array([1.0, R3 / I2 + Rm / J, (R3 * Rm + c**2) / (I2 * J)])
+
+
+# ---------------------------------------------------------------------------
+# Conventional model, eq. (7): x = [w_o, dw_o/dt], u = V, y = w_o
+# ---------------------------------------------------------------------------
+def conventional_A(p=CONVENTIONAL):
+    L, R, Je, fv, Kt, Ke = p["L"], p["R"], p["Je"], p["fv"], p["Kt"], p["Ke"]
+    return np.array([[0.0, 1.0],
+                     [-(R * fv + Kt * Ke) / (L * Je), -(R * Je + L * fv) / (L * Je)]])
+
+
+def conventional_B(p=CONVENTIONAL):
+    return np.array([[0.0], [p["Kt"] / (p["N"] * p["L"] * p["Je"])]])
+
+
+def conventional_C(p=CONVENTIONAL):
+    return np.array([[1.0, 0.0]])
+
+
+def conventional_charpoly(p=CONVENTIONAL):
+    """Sec. 2.2: lambda^2 + (R Je + L fv)/(L Je) lambda + (R fv + Kt Ke)/(L Je)."""
+    L, R, Je, fv, Kt, Ke = p["L"], p["R"], p["Je"], p["fv"], p["Kt"], p["Ke"]
+    return np.array([1.0, (R * Je + L * fv) / (L * Je), (R * fv + Kt * Ke) / (L * Je)])
+
+
+def paper_charpoly(p=TABLE_II):
+    """Sec. 3.2 cubic, as printed (monic coefficients [1, a2, a1, a0])."""
+    I2, I8, I15 = p["I2"], p["I8"], p["I15"]
+    R3, R9, R12, R16 = p["R3"], p["R9"], p["R12"], p["R16"]
+    r1, r2, m1, m2 = p["r1"], p["r2"], p["m1"], p["m2"]
+    a = R3 / I2
+    b = (R9 + m1**2 * R12) / I8
+    c = (R12 + m2**2 * R16) / (m2**2 * I15)
+    x = (m1 * R12 / (I8 * m2)) * (m1 * R12 / (m2 * I15))
+    g = (r2 - r1) ** 2 / (I2 * I8)
+    return np.array([1.0, a + b + c, b * c + a * b + a * c - x + g,
+                     a * b * c + g * c - a * x])
+
+
+P = TABLE_II
+PC = CONVENTIONAL
 
 
 def rel(a, b):
@@ -105,26 +338,26 @@ def tf_of(A, B, C):
     return ct.ss2tf(ct.ss(A, B, C, 0))
 
 
-G_conv_w = ct.ss2tf(ct.ss(ref.conventional_A(), ref.conventional_B(), ref.conventional_C(), 0))
+G_conv_w = ct.ss2tf(ct.ss(conventional_A(), conventional_B(), conventional_C(), 0))
 # eq. (4) directly, as a cross-check of eq. (7)
 G_eq4 = (PC["Kt"] / PC["N"]) / ((PC["L"] * s + PC["R"]) * (PC["Je"] * s + PC["fv"]) + PC["Kt"] * PC["Ke"])
-C3 = ref.paper_C()
+C3 = paper_C()
 PLANTS = {
     "conventional (eq.4/7)": G_conv_w / s,
-    "bond graph (17)-(20)": tf_of(ref.paper_A(P), ref.paper_B(P), C3) / s,
-    "BG with B as printed": tf_of(ref.paper_A(P), ref.paper_B_as_printed(P), C3) / s,
-    "single GY (K=0.0436)": tf_of(ref.single_gy_A(P), ref.single_gy_B(P), C3) / s,
-    "rigid belt, 2 GY": (P["m1"] * P["m2"]) * tf_of(ref.rigid_belt_A(P, "paper"), ref.rigid_belt_B(P), [[0, 1]]) / s,
-    "rigid belt, 1 GY": (P["m1"] * P["m2"]) * tf_of(ref.rigid_belt_A(P, "single"), ref.rigid_belt_B(P), [[0, 1]]) / s,
+    "bond graph (17)-(20)": tf_of(paper_A(P), paper_B(P), C3) / s,
+    "BG with B as printed": tf_of(paper_A(P), paper_B_as_printed(P), C3) / s,
+    "single GY (K=0.0436)": tf_of(single_gy_A(P), single_gy_B(P), C3) / s,
+    "rigid belt, 2 GY": (P["m1"] * P["m2"]) * tf_of(rigid_belt_A(P, "paper"), rigid_belt_B(P), [[0, 1]]) / s,
+    "rigid belt, 1 GY": (P["m1"] * P["m2"]) * tf_of(rigid_belt_A(P, "single"), rigid_belt_B(P), [[0, 1]]) / s,
 }
 P_inv = dict(P, m2=1 / P["m2"])
 PLANTS_M2INV = {
-    "2 GY, TF m2 reversed (m2->1/m2)": tf_of(ref.paper_A(P_inv), ref.paper_B(P_inv), C3) / s,
-    "1 GY, TF m2 reversed (m2->1/m2)": tf_of(ref.single_gy_A(P_inv), ref.single_gy_B(P_inv), C3) / s,
+    "2 GY, TF m2 reversed (m2->1/m2)": tf_of(paper_A(P_inv), paper_B(P_inv), C3) / s,
+    "1 GY, TF m2 reversed (m2->1/m2)": tf_of(single_gy_A(P_inv), single_gy_B(P_inv), C3) / s,
 }
-K = ref.K_GAIN
-CTRL = {"gain K=13.076": K, "PD 13.076(s+12)": K * (s + 12), "PD 130.76(s+12)": ref.K_PD_HIGH * (s + 12)}
-PM = ref.PAPER_METRICS
+K = K_GAIN
+CTRL = {"gain K=13.076": K, "PD 13.076(s+12)": K * (s + 12), "PD 130.76(s+12)": K_PD_HIGH * (s + 12)}
+PM = PAPER_METRICS
 PAPER_FOR = {
     ("conventional (eq.4/7)", "gain K=13.076"): PM["conventional_gain"],
     ("conventional (eq.4/7)", "PD 13.076(s+12)"): PM["conventional_pd"],
@@ -138,72 +371,72 @@ def main():
     warnings.filterwarnings("ignore")
     # ------------------------------------------------------------------
     hdr("1. Derived constants (Table I/II vs the numbers in the text)")
-    N = ref.N1N2
-    print("N1*N2                     = %.8f   paper N = %.4f   rel %.3e" % (N, ref.N_TOTAL, rel(ref.N_TOTAL, N)))
+    N = N1N2
+    print("N1*N2                     = %.8f   paper N = %.4f   rel %.3e" % (N, N_TOTAL, rel(N_TOTAL, N)))
     print("1/N1N2                    = %.8f   paper m2 = %.5f  rel %.3e" % (1 / N, P["m2"], rel(P["m2"], 1 / N)))
     print("1/m2                      = %.6f" % (1 / P["m2"]))
-    print("R12 + R16                 = %.6f   paper f_v = %.5f" % (P["R12"] + P["R16"], ref.F_V))
-    print("fva + R12 + R16           = %.7f" % (ref.TABLE_I["fva"] + P["R12"] + P["R16"]))
-    print("fva + R16/N^2 (reflected) = %.6e   (f_v/that = %.1f)" % (ref.TABLE_I["fva"] + P["R16"] / N**2,
-                                                                 ref.F_V / (ref.TABLE_I["fva"] + P["R16"] / N**2)))
-    Ja, JL, N1, N2 = (ref.TABLE_I[k] for k in ("Ja", "JL", "N1", "N2"))
+    print("R12 + R16                 = %.6f   paper f_v = %.5f" % (P["R12"] + P["R16"], F_V))
+    print("fva + R12 + R16           = %.7f" % (TABLE_I["fva"] + P["R12"] + P["R16"]))
+    print("fva + R16/N^2 (reflected) = %.6e   (f_v/that = %.1f)" % (TABLE_I["fva"] + P["R16"] / N**2,
+                                                                 F_V / (TABLE_I["fva"] + P["R16"] / N**2)))
+    Ja, JL, N1, N2 = (TABLE_I[k] for k in ("Ja", "JL", "N1", "N2"))
     print("J_e candidates (paper 9.8204e-4):")
     cands = {"Ja + JL/N^2 (correct reflection)": Ja + JL / N**2, "JL/N2^2": JL / N2**2, "Ja*N1^2": Ja * N1**2,
              "Ja*N^2": Ja * N**2, "JL/N1": JL / N1, "JL/N2": JL / N2, "Ja + JL/N2": Ja + JL / N2,
              "JL/N": JL / N, "Ja*N1^2 + JL/N2^2": Ja * N1**2 + JL / N2**2}
     for k, v in cands.items():
-        print("   %-34s = %.6e   rel %+.4e" % (k, v, rel(v, ref.J_E)))
+        print("   %-34s = %.6e   rel %+.4e" % (k, v, rel(v, J_E)))
     best = []
     ex = [-2, -1, 0, 1, 2]
     for a, b, c, d in itertools.product(ex, ex, ex, ex):
         for wa in (0, 1):
             v = wa * Ja * N1**a * N2**b + JL * N1**c * N2**d
-            best.append((abs(rel(v, ref.J_E)), v, "%d*Ja*N1^%d*N2^%d + JL*N1^%d*N2^%d" % (wa, a, b, c, d)))
+            best.append((abs(rel(v, J_E)), v, "%d*Ja*N1^%d*N2^%d + JL*N1^%d*N2^%d" % (wa, a, b, c, d)))
     best.sort()
     print("   best of %d power-law combinations:" % len(best))
     for r_, v, name in best[:3]:
         print("   %-34s = %.6e   |rel| %.3e" % (name, v, r_))
-    print("   remainder J_e - JL/N2 = %.4e = %.4f * Ja" % (ref.J_E - JL / N2, (ref.J_E - JL / N2) / Ja))
-    Jr, Rr = ref.rigid_belt_params(P)
-    print("reflected inertia I8 + m2^2 I15 = %.6e (J_e is %.1f x this)" % (Jr, ref.J_E / Jr))
-    print("reflected friction R9 + m2^2 R16 = %.6e (f_v is %.1f x this)" % (Rr, ref.F_V / Rr))
+    print("   remainder J_e - JL/N2 = %.4e = %.4f * Ja" % (J_E - JL / N2, (J_E - JL / N2) / Ja))
+    Jr, Rr = rigid_belt_params(P)
+    print("reflected inertia I8 + m2^2 I15 = %.6e (J_e is %.1f x this)" % (Jr, J_E / Jr))
+    print("reflected friction R9 + m2^2 R16 = %.6e (f_v is %.1f x this)" % (Rr, F_V / Rr))
 
     # ------------------------------------------------------------------
     hdr("2. Eigenvalues (10 significant figures)")
     ev = lambda A: np.sort_complex(np.linalg.eigvals(A))
-    ec = ev(ref.conventional_A())
+    ec = ev(conventional_A())
     print("conventional eq.(7):", ["%.10g" % e.real for e in ec])
-    for e, pv in zip(sorted(ec.real), sorted(ref.PAPER_EIG_CONVENTIONAL)):
+    for e, pv in zip(sorted(ec.real), sorted(PAPER_EIG_CONVENTIONAL)):
         print("   %.10g vs paper %.4f  rel %.2e" % (e, pv, rel(e, pv)))
-    eb = ev(ref.paper_A(P))
+    eb = ev(paper_A(P))
     print("bond graph (20), Table II:", ["%.10g%+.10gj" % (e.real, e.imag) for e in eb])
     print("   real %.10g vs -1731.09481 rel %.2e; imag %.10g vs 621.5940 rel %.2e; %.10g vs -70.1949 rel %.2e" % (
         eb[0].real, rel(eb[0].real, -1731.09481), abs(eb[0].imag), rel(abs(eb[0].imag), 621.5940),
         eb[2].real, rel(eb[2].real, -70.1949)))
-    print("   energy-variable A gives:", ["%.10g%+.10gj" % (e.real, e.imag) for e in ev(ref.paper_A_energy(P))])
-    print("   printed cubic (sec 3.2) coefficients:", ref.paper_charpoly(P), " np.poly(A):", np.poly(ref.paper_A(P)))
-    es = ev(ref.single_gy_A(P))
+    print("   energy-variable A gives:", ["%.10g%+.10gj" % (e.real, e.imag) for e in ev(paper_A_energy(P))])
+    print("   printed cubic (sec 3.2) coefficients:", paper_charpoly(P), " np.poly(A):", np.poly(paper_A(P)))
+    es = ev(single_gy_A(P))
     print("single GY K=0.0436:", ["%.10g%+.10gj" % (e.real, e.imag) for e in es])
-    print("paper A with (r2-r1) = -0.0436 gives the same:", ["%.10g%+.10gj" % (e.real, e.imag) for e in ev(ref.paper_A(dict(P, r1=0.0218, r2=-0.0218)))])
+    print("paper A with (r2-r1) = -0.0436 gives the same:", ["%.10g%+.10gj" % (e.real, e.imag) for e in ev(paper_A(dict(P, r1=0.0218, r2=-0.0218)))])
     for m in ("paper", "single"):
-        print("rigid belt (%s): eig %s   charpoly %s" % (m, ["%.10g" % e.real for e in ev(ref.rigid_belt_A_energy(P, m))],
-                                                       ref.rigid_belt_charpoly(P, m)))
-    print("m2 -> 1/m2, 2 GY:", ["%.6g%+.6gj" % (e.real, e.imag) for e in ev(ref.paper_A(P_inv))])
-    print("m2 -> 1/m2, 1 GY:", ["%.6g%+.6gj" % (e.real, e.imag) for e in ev(ref.single_gy_A(P_inv))])
+        print("rigid belt (%s): eig %s   charpoly %s" % (m, ["%.10g" % e.real for e in ev(rigid_belt_A_energy(P, m))],
+                                                       rigid_belt_charpoly(P, m)))
+    print("m2 -> 1/m2, 2 GY:", ["%.6g%+.6gj" % (e.real, e.imag) for e in ev(paper_A(P_inv))])
+    print("m2 -> 1/m2, 1 GY:", ["%.6g%+.6gj" % (e.real, e.imag) for e in ev(single_gy_A(P_inv))])
 
     # ------------------------------------------------------------------
     hdr("3. B matrix: [1/I2;0;0] vs printed [1;I2;0]")
     print("eigenvalues do not involve B.  DC gains E -> f15 (rad/s per V):")
-    for name, B in (("[1/I2,0,0]", ref.paper_B(P)), ("[1,I2,0] as printed", ref.paper_B_as_printed(P))):
-        A = ref.paper_A(P)
+    for name, B in (("[1/I2,0,0]", paper_B(P)), ("[1,I2,0] as printed", paper_B_as_printed(P))):
+        A = paper_A(P)
         print("   %-22s %.6e" % (name, float(-(C3 @ np.linalg.solve(A, B))[0, 0])))
     print("   conventional eq.(4) DC gain w_o/V   %.6e" % float(ct.dcgain(G_eq4)))
     print("   eq.(4) vs eq.(7) max coeff. mismatch: %.2e" % np.max(np.abs(
         np.polyval(G_eq4.num[0][0], 1.0) / np.polyval(G_eq4.den[0][0], 1.0)
         - np.polyval(G_conv_w.num[0][0], 1.0) / np.polyval(G_conv_w.den[0][0], 1.0))))
-    print("   single GY DC gain E -> f15           %.6e" % float(-(C3 @ np.linalg.solve(ref.single_gy_A(P), ref.single_gy_B(P)))[0, 0]))
+    print("   single GY DC gain E -> f15           %.6e" % float(-(C3 @ np.linalg.solve(single_gy_A(P), single_gy_B(P)))[0, 0]))
     print("   rigid belt 1 GY DC gain E -> f15     %.6e" % (P["m1"] * P["m2"] * float(-(np.array([[0, 1]]) @ np.linalg.solve(
-        ref.rigid_belt_A(P, "single"), ref.rigid_belt_B(P)))[0, 0])))
+        rigid_belt_A(P, "single"), rigid_belt_B(P)))[0, 0])))
 
     # ------------------------------------------------------------------
     hdr("4. Closed loops, K_theta in a sensible set  (Ts2 Ts5 Tp %OS)")

@@ -4,7 +4,7 @@
 and Sarwar's tilt-mechanism paper as PNG files: the load angle θ_o(t) after
 a unit step of the set point θ_i, for the gain- and PD-compensated loops of
 the conventional model and of the bond graph of their Fig. 10, as computed
-by :func:`bondgraph.report.reproduce`. Each figure marks the settling time,
+by :func:`bondgraph.tilt.reproduce`. Each figure marks the settling time,
 peak time and overshoot the paper prints (dashed, dotted and dash-dotted
 lines, "paper: ..." in the legend) and gives the engine's values in the
 legend, so the two can be compared at a glance. When the engine's response
@@ -27,8 +27,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from . import analysis
-from .report import PAPER_STEP, Loop, Reproduction, reproduce
+from .constants import PAPER_STEP
+from .reproduction import reproduce
+from .results import Loop, Reproduction
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -46,7 +47,7 @@ class PaperFigure:
         ``"fig06_gain_conventional.png"``.
     title : str
     loops : tuple of str
-        Keys of :attr:`bondgraph.report.Reproduction.loops`.
+        Keys of :attr:`bondgraph.tilt.Reproduction.loops`.
     """
 
     file: str
@@ -125,7 +126,10 @@ def _curve(ax: Axes, loop: Loop, end: float, *, labelled: bool) -> None:
         if labelled:
             ax.plot([], [], color=_COLOURS[loop.key], label=_engine_label(loop))
         return
-    t, y = analysis.step_response(loop.transfer, T=np.linspace(0.0, end, _POINTS))
+    import control
+
+    time, values = control.step_response(loop.transfer, T=np.linspace(0.0, end, _POINTS))
+    t, y = np.ravel(np.asarray(time, dtype=float)), np.ravel(np.asarray(values, dtype=float))
     colour = _COLOURS[loop.key]
     ax.plot(t, y, color=colour, linewidth=1.6, label=_engine_label(loop) if labelled else None)
     m = loop.metrics
@@ -213,7 +217,7 @@ def paper_figures(directory: str | os.PathLike[str], reproduction: Reproduction 
         (``fig06_gain_conventional.png``, ..., ``fig17_pd_comparison.png``);
         existing ones are replaced.
     reproduction : Reproduction, optional
-        The result of :func:`bondgraph.report.reproduce` to draw (its K_θ and
+        The result of :func:`bondgraph.tilt.reproduce` to draw (its K_θ and
         settling band); default: ``reproduce()``.
 
     Returns

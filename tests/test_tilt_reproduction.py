@@ -1,9 +1,11 @@
-"""The tilt-mechanism paper reproduced (bondgraph.report), checked against the paper and hand formulas.
+"""The tilt-mechanism paper reproduced (bondgraph.tilt), checked against the paper and hand formulas.
 
 The ``paper`` numbers below are copied by hand from the paper; the
-independent closed loops are built from the matrices written out by hand in
-``tilt_reference.py`` (eqs. (7), (17)-(20), the one-gyrator and rigid-belt
-variants), never from the engine.
+independent closed loops are built with python-control from the matrices
+written out by hand in ``tilt_reference.py`` (eqs. (7), (17)-(20), the
+one-gyrator and rigid-belt variants), never from the engine, and their step
+metrics are computed here in closed form (the modal step response, its
+settling time and peak found by root finding), not by the engine.
 """
 
 from __future__ import annotations
@@ -14,11 +16,13 @@ import math
 import control
 import numpy as np
 import pytest
+import scipy.linalg
 import tilt_reference as ref
+from scipy.optimize import brentq
 
-from bondgraph import analysis
-from bondgraph.errors import BondGraphError
-from bondgraph.report import K_THETA, Reproduction, Row, reproduce, step_grid
+import bondgraph
+from bondgraph.tilt import Reproduction, Row, constants, reproduce
+from bondgraph.tilt.reproduction import K_THETA
 
 s = control.tf("s")
 K = 13.076
@@ -173,44 +177,143 @@ def test_root_locus_gain_and_damping(rep):
 # -- step metrics against independently built loops ---------------------------------------------------
 
 
+def exact_metrics(T: control.TransferFunction, band: float = 0.02) -> dict[str, float]:
+    """Settling time, peak time and percent overshoot of the unit-step response of a stable loop, exactly.
+
+    y(t) = y_f + sum_i w_i exp(lambda_i t) / lambda_i from the eigen-decomposition of a realization of T;
+    the last crossing of the band and the zero of dy/dt at the peak are refined with brentq.
+    Peak time is NaN when the response never rises above its final value.
+    """
+    S = control.ss(T)
+    A, B, C, D = (np.atleast_2d(np.asarray(M, dtype=float)) for M in (S.A, S.B, S.C, S.D))
+    lam, V = np.linalg.eig(A)
+    assert np.all(lam.real < 0)
+    w = (C[0] @ V) * np.linalg.solve(V, B[:, 0].astype(complex))
+    final = float(D[0, 0] - np.sum(w / lam).real)
+
+    def y(t: np.ndarray | float) -> np.ndarray:
+        times = np.atleast_1d(np.asarray(t, dtype=float))[:, None]
+        return final + np.real(np.exp(times * lam) @ (w / lam))
+
+    # until every mode is below 1e-12 of the final value, at least 60 points per fastest period
+    end = float(np.max(np.log(np.maximum(np.abs(w / lam), 1e-300) / (1e-12 * abs(final))) / -lam.real))
+    step = min(end / 100_000, 2 * np.pi / (60 * max(float(np.max(np.abs(lam.imag))), 1e-12)))
+    t = np.linspace(0.0, end, int(end / step) + 2)
+    Y = y(t)
+    # a second, independent evaluation of y: C A^-1 (e^{At} - I) B + D
+    t_mid = float(t[len(t) // 3])
+    by_expm = C @ np.linalg.solve(A, (scipy.linalg.expm(A * t_mid) - np.eye(len(A))) @ B) + D
+    assert float(by_expm[0, 0]) == pytest.approx(float(y(t_mid)[0]), rel=1e-9, abs=1e-12)
+
+    def excess(x: float) -> float:
+        return abs(float(y(x)[0]) / final - 1.0) - band
+
+    outside = np.nonzero(np.abs(Y / final - 1.0) >= band)[0]
+    k = int(outside[-1])
+    settling = float(brentq(excess, t[k], t[k + 1], xtol=1e-14))
+    top = int(np.argmax(Y * np.sign(final)))
+    if abs(Y[top]) <= abs(final) or top in (0, len(t) - 1):
+        return {"Ts": settling, "Tp": math.nan, "OS": 0.0}
+    def slope(x: float) -> float:  # dy/dt = sum_i w_i exp(lambda_i t): zero at the peak
+        return float(np.real(np.exp(x * lam) @ w))
+
+    peak_time = float(brentq(slope, t[top - 1], t[top + 1], xtol=1e-15))
+    peak = abs(float(y(peak_time)[0]))
+    return {"Ts": settling, "Tp": peak_time, "OS": 100.0 * (peak / abs(final) - 1.0)}
+
+
+def test_exact_metrics_of_a_standard_second_order_loop():
+    """4 / (s^2 + 2 s + 4): zeta 0.5, omega_n 2; y = 1 - exp(-t) (cos wt + sin(wt)/w), w = sqrt 3."""
+    w = math.sqrt(3.0)
+    found = exact_metrics(control.tf([4.0], [1.0, 2.0, 4.0]))
+    assert found["Tp"] == pytest.approx(math.pi / w, rel=1e-9)
+    assert found["OS"] == pytest.approx(100.0 * math.exp(-math.pi / w), rel=1e-9)
+    # the last time the error reaches 2 %: exp(-t) |cos wt + sin(wt)/w| = 0.02, and never again after it
+    def error(x: np.ndarray) -> np.ndarray:
+        return np.exp(-x) * np.abs(np.cos(w * x) + np.sin(w * x) / w)
+
+    assert float(error(np.array(found["Ts"]))) == pytest.approx(0.02, rel=1e-9)
+    assert np.all(error(found["Ts"] + np.linspace(1e-6, 10.0, 100_001)) < 0.02)
+
+
 CASES = [
-    # (row prefix, plant, controller, K_theta)
-    ("conventional, K = 13.076", "conventional", K, K_THETA),
-    ("conventional, PD 13.076 (s + 12)", "conventional", K * (s + 12), K_THETA),
-    ("bond graph, K = 13.076", "bond graph", K, K_THETA),
-    ("bond graph, PD 13.076 (s + 12)", "bond graph", K * (s + 12), K_THETA),
-    ("one gyrator, K = 13.076", "one gyrator", K, K_THETA),
-    ("one gyrator, PD 13.076 (s + 12)", "one gyrator", K * (s + 12), K_THETA),
-    ("rigid belt, K = 13.076", "rigid belt", K, K_THETA),
-    ("rigid belt, PD 13.076 (s + 12)", "rigid belt", K * (s + 12), K_THETA),
-    ("one gyrator, TF m2 reversed, K_θ = 1, K = 13.076", "reversed", K, 1.0),
-    ("one gyrator, TF m2 reversed, K_θ = 1, PD 130.76 (s + 12)", "reversed", 130.76 * (s + 12), 1.0),
+    # (row prefix, figure, plant, controller, K_theta)
+    ("conventional, K = 13.076", ", fig. 6", "conventional", K, K_THETA),
+    ("conventional, PD 13.076 (s + 12)", ", fig. 8", "conventional", K * (s + 12), K_THETA),
+    ("bond graph, K = 13.076", ", fig. 13", "bond graph", K, K_THETA),
+    ("bond graph, PD 13.076 (s + 12)", ", fig. 15", "bond graph", K * (s + 12), K_THETA),
+    ("one gyrator, K = 13.076", "", "one gyrator", K, K_THETA),
+    ("one gyrator, PD 13.076 (s + 12)", "", "one gyrator", K * (s + 12), K_THETA),
+    ("rigid belt, K = 13.076", "", "rigid belt", K, K_THETA),
+    ("rigid belt, PD 13.076 (s + 12)", "", "rigid belt", K * (s + 12), K_THETA),
+    ("one gyrator, TF m2 reversed, K_θ = 1, K = 13.076", ", fig. 13", "reversed", K, 1.0),
+    ("one gyrator, TF m2 reversed, K_θ = 1, PD 13.076 (s + 12)", ", fig. 15", "reversed", K * (s + 12), 1.0),
+    ("one gyrator, TF m2 reversed, K_θ = 1, PD 130.76 (s + 12)", ", fig. 15", "reversed", 130.76 * (s + 12), 1.0),
 ]
-FIGURE = {
-    "conventional, K = 13.076": ", fig. 6",
-    "conventional, PD 13.076 (s + 12)": ", fig. 8",
-    "bond graph, K = 13.076": ", fig. 13",
-    "bond graph, PD 13.076 (s + 12)": ", fig. 15",
-    "one gyrator, TF m2 reversed, K_θ = 1, K = 13.076": ", fig. 13",
-    "one gyrator, TF m2 reversed, K_θ = 1, PD 130.76 (s + 12)": ", fig. 15",
-}
 
 
-@pytest.mark.parametrize(("prefix", "plant_name", "controller", "k_theta"), CASES)
-def test_step_rows_equal_step_metrics_of_hand_loops(rep, prefix, plant_name, controller, k_theta):
-    C = controller if isinstance(controller, control.TransferFunction) else control.tf([controller], [1.0])
-    T = closed(hand_plants()[plant_name], C, k_theta)
-    m = analysis.step_metrics(T, T=step_grid(T), settling=0.02)
-    where = FIGURE.get(prefix, "")
+@pytest.fixture(scope="module")
+def exact() -> dict[str, dict[str, float]]:
+    plants = hand_plants()
+    found = {}
+    for prefix, _, plant_name, controller, k_theta in CASES:
+        C = controller if isinstance(controller, control.TransferFunction) else control.tf([controller], [1.0])
+        found[prefix] = exact_metrics(closed(plants[plant_name], C, k_theta))
+    return found
+
+
+@pytest.mark.parametrize(("prefix", "where"), [(case[0], case[1]) for case in CASES])
+def test_step_rows_equal_the_exact_metrics_of_hand_loops(rep, exact, prefix, where):
+    want = exact[prefix]
     ts = rep.find(f"{prefix}: settling time (s{where})").engine
     tp = rep.find(f"{prefix}: peak time (s{where})").engine
     os_ = rep.find(f"{prefix}: overshoot (%{where})").engine
-    assert ts == pytest.approx(m.settling_time, rel=1e-6)
-    assert os_ == pytest.approx(m.overshoot, rel=1e-6, abs=1e-9)
-    if m.overshoot > 0:
-        assert tp == pytest.approx(m.peak_time, rel=1e-6)
+    # the engine reads control.step_info off a 4001-point grid over at most 1.65 times the later of
+    # Ts and Tp: every time is within one grid step, 4.2e-4 of that span, of the exact one
+    span = max(want["Ts"], 0.0 if math.isnan(want["Tp"]) else want["Tp"])
+    assert ts == pytest.approx(want["Ts"], abs=4.2e-4 * span)
+    assert ts >= want["Ts"] - 1e-12  # step_info gives the first grid point inside the band
+    if math.isnan(want["Tp"]):
+        assert tp == "none (no overshoot)" and os_ == 0.0
     else:
-        assert tp == "none (no overshoot)"
+        assert tp == pytest.approx(want["Tp"], abs=4.2e-4 * span)
+        assert os_ <= want["OS"] + 1e-9  # a sampled peak is never above the true one
+        assert os_ == pytest.approx(want["OS"], rel=1e-4, abs=1e-6)
+
+
+def test_paper_columns_of_the_step_rows_are_the_printed_figures(rep):
+    printed = ref.PAPER_METRICS
+    for prefix, where, key in (
+        ("conventional, K = 13.076", "fig. 6", "conventional_gain"),
+        ("conventional, PD 13.076 (s + 12)", "fig. 8", "conventional_pd"),
+        ("bond graph, K = 13.076", "fig. 13", "bond_graph_gain"),
+        ("bond graph, PD 13.076 (s + 12)", "fig. 15", "bond_graph_pd_K13"),
+        ("bond graph, PD 130.76 (s + 12)", "fig. 15", "bond_graph_pd_K130"),
+    ):
+        got = [rep.find(f"{prefix}: {name}, {where})").paper for name in ("settling time (s", "peak time (s",
+                                                                          "overshoot (%")]
+        assert got == [printed[key]["Ts"], printed[key]["Tp"], printed[key]["OS"]], prefix
+    for prefix, key in (("conventional, PD 13.076 (s + 12)", "conventional_K13"),
+                        ("bond graph, PD 13.076 (s + 12)", "bond_graph_K13"),
+                        ("bond graph, PD 130.76 (s + 12)", "bond_graph_K130")):
+        assert rep.find(f"{prefix}: settling time (s, Table IV)").paper == ref.TABLE_IV[key]["Ts"]
+        assert rep.find(f"{prefix}: overshoot (%, Table IV)").paper == ref.TABLE_IV[key]["OS"]
+
+
+def test_the_paper_constants_equal_the_second_hand_copy():
+    assert dict(constants.TABLE_I) == ref.TABLE_I
+    assert dict(constants.TABLE_II) == ref.TABLE_II
+    assert (constants.N_PRINTED, constants.J_E, constants.F_V) == (ref.N_TOTAL, ref.J_E, ref.F_V)
+    assert constants.EIGENVALUES_CONVENTIONAL == ref.PAPER_EIG_CONVENTIONAL
+    assert (ref.PAPER_EIG_BOND_GRAPH[0], ref.PAPER_EIG_BOND_GRAPH[2]) == constants.EIGENVALUES_BOND_GRAPH
+    assert (constants.K_GAIN, constants.K_HIGH, constants.PD_ZERO) == (ref.K_GAIN, ref.K_PD_HIGH, ref.PD_ZERO)
+    assert constants.SLOWDOWN == ref.PAPER_SLOWDOWN_FACTOR
+
+
+def test_bundled_models_carry_table_ii():
+    eqs = bondgraph.derive_equations(bondgraph.load_model("tilt_mechanism_paper"))
+    values = {symbol.name: value for symbol, value in eqs.parameters.items()}
+    assert {name: values[name] for name in ref.TABLE_II} == ref.TABLE_II
 
 
 def test_fast_pd_loop_is_unstable_with_k_theta_10(rep):
@@ -218,31 +321,6 @@ def test_fast_pd_loop_is_unstable_with_k_theta_10(rep):
     assert np.max(control.poles(T).real) > 0
     row = rep.find("bond graph, PD 130.76 (s + 12): settling time (s, fig. 15)")
     assert row.engine == "unstable" and row.rel_error is None and "unstable" in row.note
-
-
-def exact_settling_time() -> float:
-    """4 / (s^2 + 2 s + 4): the last time |y - 1| = 0.02, from the closed form of y."""
-    from scipy.optimize import brentq
-
-    w = math.sqrt(3.0)
-
-    def excess(t: float) -> float:
-        return math.exp(-t) * abs(math.cos(w * t) + math.sin(w * t) / w) - 0.02
-
-    t = np.linspace(0.0, 10.0, 100001)
-    values = np.array([excess(x) for x in t])
-    last = int(np.nonzero(values >= 0)[0][-1])
-    return float(brentq(excess, t[last], t[last + 1]))
-
-
-def test_step_grid_resolves_the_settling_time():
-    T = control.tf([4.0], [1.0, 2.0, 4.0])  # zeta = 0.5, omega_n = 2
-    grid = step_grid(T)
-    m = analysis.step_metrics(T, T=grid)
-    assert m.settling_time == pytest.approx(exact_settling_time(), abs=2.0 * grid[1])
-    assert m.peak_time == pytest.approx(math.pi / math.sqrt(3.0), abs=grid[1])
-    with pytest.raises(BondGraphError, match="stable"):
-        step_grid(control.tf([1.0], [1.0, -1.0]))
 
 
 # -- the verdicts -------------------------------------------------------------------------------------
@@ -263,19 +341,26 @@ def test_bond_graph_loops_not_reproduced_and_explained(rep):
     assert variant.rel_error < 0.005
 
 
-def test_ratio_rows(rep):
+def test_ratio_rows(rep, exact):
     def ts(prefix: str) -> float:
-        return rep.find(f"{prefix}: settling time (s)").engine
+        return exact[prefix]["Ts"]
 
     gain = rep.find("settling-time ratio bond graph / conventional, gain loops (sec. 3.3)")
     assert gain.paper == 10.0
-    bg = rep.find("bond graph, K = 13.076: settling time (s, fig. 13)").engine
-    conv = rep.find("conventional, K = 13.076: settling time (s, fig. 6)").engine
-    assert gain.engine == pytest.approx(bg / conv, rel=1e-12)
+    want = ts("bond graph, K = 13.076") / ts("conventional, K = 13.076")
+    assert gain.engine == pytest.approx(want, rel=1e-3)
     assert gain.engine < 1.0  # faster, not 10 times slower
+    pd = rep.find("settling-time ratio bond graph / conventional, PD loops (sec. 3.3)")
+    assert pd.engine == pytest.approx(ts("bond graph, PD 13.076 (s + 12)") / ts("conventional, PD 13.076 (s + 12)"),
+                                      rel=1e-3)
+    one = rep.find("settling-time ratio one gyrator / conventional, gain loops (sec. 4)")
+    assert one.engine == pytest.approx(ts("one gyrator, K = 13.076") / ts("conventional, K = 13.076"), rel=1e-3)
     belt = rep.find("distributed mass: settling-time ratio belt / rigid belt, gain loops (sec. 4)")
-    assert belt.engine == pytest.approx(ts("one gyrator, K = 13.076") / ts("rigid belt, K = 13.076"))
+    assert belt.engine == pytest.approx(ts("one gyrator, K = 13.076") / ts("rigid belt, K = 13.076"), rel=1e-3)
     assert 0.9 < belt.engine < 1.2  # the belt barely matters
+    belt_pd = rep.find("distributed mass: settling-time ratio belt / rigid belt, PD loops (sec. 4)")
+    want = ts("one gyrator, PD 13.076 (s + 12)") / ts("rigid belt, PD 13.076 (s + 12)")
+    assert belt_pd.engine == pytest.approx(want, rel=1e-3)
 
 
 def test_unreproduced_rows_have_notes(rep):
@@ -326,10 +411,24 @@ def test_find_unknown_quantity(rep):
 
 
 def test_bad_arguments():
-    with pytest.raises(BondGraphError, match="k_theta"):
+    with pytest.raises(bondgraph.BondGraphError, match="k_theta"):
         reproduce(k_theta=-1.0)
-    with pytest.raises(BondGraphError, match="settling"):
+    with pytest.raises(bondgraph.BondGraphError, match="settling"):
         reproduce(settling=2.0)
+
+
+def test_repeated_calls_are_independent(rep):
+    again = reproduce()
+    assert again is not rep and again.rows == rep.rows
+    assert again.loops["conventional_gain"] is not rep.loops["conventional_gain"]
+
+
+def test_report_starts_with_the_fig_10_equations(rep):
+    lines = rep.report(notes=False).splitlines()
+    assert lines[0] == "Tilt mechanism, bond graph of Fig. 10 (co-energy variables):"
+    assert [line.split(" = ")[0] for line in lines[1:4]] == ["  d(I2.f)/dt", "  d(I8.f)/dt", "  d(I15.f)/dt"]
+    assert lines[4] == "  eigenvalues: -1731.094810-621.594016j, -1731.094810+621.594016j, -70.194936+0.000000j"
+    assert lines[5] == "" and "\n".join(lines[6:]) == rep.table(notes=False)
 
 
 def test_k_theta_one_gives_a_monotonic_conventional_gain_loop():

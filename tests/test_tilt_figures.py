@@ -1,4 +1,4 @@
-"""The paper's step-response figures (bondgraph.figures): six valid PNG files."""
+"""The paper's step-response figures (bondgraph.tilt.figures): six valid PNG files."""
 
 from __future__ import annotations
 
@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from bondgraph.figures import FIGURES, paper_figures
-from bondgraph.report import reproduce
+from bondgraph.tilt import paper_figures, reproduce
+from bondgraph.tilt.figures import FIGURES
 
 ROOT = Path(__file__).resolve().parent.parent
 SIGNATURE = b"\x89PNG\r\n\x1a\n"
@@ -62,7 +62,7 @@ def test_comparison_figures_are_taller(written):
 
 def test_importing_does_not_import_matplotlib():
     code = (
-        "import sys, bondgraph.figures, bondgraph.report; "
+        "import sys, bondgraph.tilt, bondgraph.tilt.figures; "
         "sys.exit(1 if 'matplotlib' in sys.modules else 0)"
     )
     done = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env={"PYTHONPATH": str(ROOT)},

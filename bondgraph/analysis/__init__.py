@@ -1,0 +1,87 @@
+"""Analysis of linear(ized) bond-graph models: transfer functions, step metrics, stability, loops.
+
+Every function takes the system first and returns a new value. A *system* is
+a :class:`~bondgraph.StateEquations` (linearized at the zero operating
+point), a :class:`~bondgraph.LinearSystem`, or a python-control
+``StateSpace`` or ``TransferFunction``; inputs and outputs are chosen by
+name, and default to the only one (:mod:`~bondgraph.analysis.channels`).
+The numeric work is done by python-control and the symbolic work by sympy;
+these modules choose the channel, check the arguments and name the results.
+They draw nothing: plots are built from the data returned here.
+
+- :mod:`~bondgraph.analysis.lti`: transfer functions, step metrics, time and
+  frequency responses, poles and zeros (python-control);
+- :mod:`~bondgraph.analysis.symbolic`: exact transfer functions in ``s`` (sympy);
+- :mod:`~bondgraph.analysis.stability`: the equilibrium classified from the eigenvalues;
+- :mod:`~bondgraph.analysis.loops`: gain and PD controllers, closed loops, root-locus gains;
+- :mod:`~bondgraph.analysis.timegrid`: a time grid that resolves a loop's step metrics;
+- :mod:`~bondgraph.analysis.comparison`: computed values against expected ones.
+
+scipy and python-control are imported inside the functions that use them.
+
+Examples
+--------
+>>> import bondgraph as bgt
+>>> from bondgraph import analysis
+>>> bg = bgt.loads('''
+... elements:
+...   - {name: V, type: Se, input: u}
+...   - {name: J, type: "1"}
+...   - {name: R, type: R, value: 2.0}
+...   - {name: L, type: I, value: 0.5}
+...   - {name: C, type: C, value: 0.1}
+... bonds: [[V, J], [J, R], [J, L], [J, C]]
+... outputs: [C.e]
+... ''')
+>>> eqs = bgt.derive_equations(bg)
+>>> analysis.symbolic_transfer_function(eqs, "u", "C.e")
+1/(C*L*s**2 + C*R*s + 1)
+>>> analysis.stability(eqs).classification
+'stable focus'
+>>> round(analysis.step_metrics(eqs, T=5.0, T_num=5001).overshoot, 1)
+20.8
+"""
+
+from .comparison import comparison_table, relative_error
+from .loops import closed_loop, gain, gain_for_damping, pd
+from .lti import (
+    DEFAULT_STEP_POINTS,
+    FrequencyResponse,
+    PoleZero,
+    StepMetrics,
+    TimeResponse,
+    frequency_response,
+    impulse_response,
+    pole_zero,
+    step_metrics,
+    step_response,
+    transfer_function,
+)
+from .stability import Stability, stability
+from .symbolic import s, symbolic_transfer_function
+from .timegrid import step_grid
+
+__all__ = [
+    "DEFAULT_STEP_POINTS",
+    "FrequencyResponse",
+    "PoleZero",
+    "Stability",
+    "StepMetrics",
+    "TimeResponse",
+    "closed_loop",
+    "comparison_table",
+    "frequency_response",
+    "gain",
+    "gain_for_damping",
+    "impulse_response",
+    "pd",
+    "pole_zero",
+    "relative_error",
+    "s",
+    "stability",
+    "step_grid",
+    "step_metrics",
+    "step_response",
+    "symbolic_transfer_function",
+    "transfer_function",
+]

@@ -1,0 +1,161 @@
+# (A, B, C, D: the names control theory gives them.)
+"""Choosing one channel of a system: the input and output by name, as a python-control system.
+
+A *system* is any of
+
+- a :class:`~bondgraph.StateEquations` (linearized first with
+  ``eqs.linearize()``, i.e. at the zero operating point),
+- a :class:`~bondgraph.LinearSystem`,
+- a python-control ``StateSpace`` or ``TransferFunction``.
+
+Inputs and outputs are chosen by name (``input="u_V"``, ``output="L1.f"``)
+or index; when the system has only one, it is the default. Every function
+of :mod:`bondgraph.analysis` goes through :func:`channel` or :func:`pick`.
+
+Examples
+--------
+>>> pick("input", None, ["u"]), pick("output", "C.e", ["L.f", "C.e"])
+(0, 1)
+>>> pick("output", None, ["L.f", "C.e"])
+Traceback (most recent call last):
+...
+bondgraph.errors.ModelError: the system has 2 outputs (L.f, C.e): name one with output=...
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, TypeAlias
+
+import numpy as np
+
+from ..equations import StateEquations
+from ..errors import ModelError
+from ..numeric import LinearSystem
+
+if TYPE_CHECKING:
+    import control
+    from numpy.typing import ArrayLike
+
+    System: TypeAlias = StateEquations | LinearSystem | control.StateSpace | control.TransferFunction
+    LTI: TypeAlias = control.StateSpace | control.TransferFunction
+
+__all__ = ["Channel", "channel", "derivative_name", "frozen", "linear", "pick", "sort_complex", "ss2tf"]
+
+Channel: TypeAlias = str | int | None
+"""An input or output: its name, its index, or None for the only one."""
+
+
+def frozen(values: ArrayLike, dtype: type = complex) -> np.ndarray:
+    """``values`` as a flat read-only array (results are immutable)."""
+    array: np.ndarray = np.array(values, dtype=dtype).reshape(-1)
+    array.setflags(write=False)
+    return array
+
+
+def sort_complex(values: ArrayLike) -> np.ndarray:
+    """``values`` as a flat read-only complex array, sorted by real part, then imaginary part."""
+    items = np.asarray(values, dtype=complex).reshape(-1)
+    return frozen(sorted(items, key=lambda z: (z.real, z.imag)))
+
+
+def derivative_name(name: str) -> str:
+    """The input name the numeric stage gives to the time derivative of input ``name``."""
+    return f"{name}'"
+
+
+def pick(kind: str, wanted: Channel, names: Sequence[str]) -> int:
+    """The index of ``wanted`` among ``names``; the only one when ``wanted`` is None."""
+    listed = ", ".join(names) if names else "none"
+    if wanted is None:
+        if len(names) == 1:
+            return 0
+        if not names:
+            raise ModelError(f"the system has no {kind}s: give the model some {kind}s")
+        raise ModelError(
+            f"the system has {len(names)} {kind}s ({listed}): name one with {kind}=..."
+        )
+    if isinstance(wanted, (int, np.integer)) and not isinstance(wanted, bool):
+        if 0 <= wanted < len(names):
+            return int(wanted)
+        raise ModelError(f"{kind} index {wanted}: expected 0 to {len(names) - 1} ({listed})")
+    if isinstance(wanted, str) and wanted in names:
+        return list(names).index(wanted)
+    raise ModelError(f"{kind} {wanted!r}: expected one of {listed}")
+
+
+def linear(system: StateEquations | LinearSystem) -> LinearSystem:
+    """``system`` as a LinearSystem: StateEquations are linearized at the zero operating point."""
+    return system.linearize() if isinstance(system, StateEquations) else system
+
+
+def channel(system: object, input: Channel, output: Channel) -> LTI:
+    """The single-input single-output python-control system from ``input`` to ``output``."""
+    import control
+
+    if isinstance(system, (StateEquations, LinearSystem)):
+        return _linear_channel(linear(system), input, output)
+    if isinstance(system, (control.StateSpace, control.TransferFunction)):
+        i = pick("input", input, list(system.input_labels))
+        j = pick("output", output, list(system.output_labels))
+        if system.ninputs == 1 and system.noutputs == 1:
+            return system
+        return system[j, i]
+    raise ModelError(
+        "expected a StateEquations, a LinearSystem or a python-control StateSpace or "
+        f"TransferFunction, found {type(system).__name__}"
+    )
+
+
+def _linear_channel(lin: LinearSystem, input: Channel, output: Channel) -> LTI:
+    """One channel of a LinearSystem; an input's derivative channel is folded in as ``s G'``."""
+    import control
+
+    derivatives = {derivative_name(u) for u in lin.inputs}
+    proper_inputs = [u for u in lin.inputs if u not in derivatives]
+    if isinstance(input, str) and input in derivatives:
+        proper_inputs = list(lin.inputs)
+    i = lin.inputs.index(proper_inputs[pick("input", input, proper_inputs)])
+    j = pick("output", output, list(lin.outputs))
+    sub = _ss(lin, i, j)
+    dot = derivative_name(lin.inputs[i])
+    if dot not in lin.inputs:
+        return sub
+    derivative = _ss(lin, lin.inputs.index(dot), j)
+    return ss2tf(sub) + control.tf([1.0, 0.0], [1.0]) * ss2tf(derivative)
+
+
+def _ss(lin: LinearSystem, i: int, j: int) -> control.StateSpace:
+    import control
+
+    n, m, p = len(lin.states), len(lin.inputs), len(lin.outputs)
+    return control.ss(
+        np.reshape(lin.A, (n, n)),
+        np.reshape(lin.B, (n, m))[:, [i]],
+        np.reshape(lin.C, (p, n))[[j], :],
+        np.reshape(lin.D, (p, m))[[j]][:, [i]],
+    )
+
+
+def ss2tf(system: control.StateSpace) -> control.TransferFunction:
+    """``control.ss2tf`` of a one-input one-output system, round-off trimmed.
+
+    The conversion leaves round-off (about 1e-16 relative) where the leading
+    numerator coefficients are zero; they would read as spurious zeros far out
+    and make scipy warn about badly conditioned coefficients, so they go.
+    """
+    import control
+    from scipy.signal import BadCoefficients
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", BadCoefficients)
+        tf = control.ss2tf(system)
+    num = np.asarray(tf.num[0][0], dtype=float)
+    den = np.asarray(tf.den[0][0], dtype=float)
+    tol = 1e-12 * max(float(np.max(np.abs(num), initial=0.0)), float(np.max(np.abs(den), initial=0.0)))
+    keep = 0
+    while keep < len(num) - 1 and abs(num[keep]) <= tol:
+        keep += 1
+    return control.tf(num[keep:], den, tf.dt)
+

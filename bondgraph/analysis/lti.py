@@ -1,0 +1,387 @@
+# (A, G, K, T: the names control theory gives them.)
+"""Linear time-invariant analysis of one channel, by python-control.
+
+Transfer functions (``control.ss2tf``), step metrics (``control.step_info``),
+time responses, frequency responses, poles and zeros. Every function takes
+the system first (see :mod:`bondgraph.analysis.channels` for what a system
+is and how a channel is chosen) and returns a new, immutable value.
+
+Examples
+--------
+>>> import bondgraph as bgt
+>>> bg = bgt.loads('''
+... elements:
+...   - {name: V, type: Se, input: u}
+...   - {name: J, type: "1"}
+...   - {name: R, type: R, value: 2.0}
+...   - {name: L, type: I, value: 0.5}
+...   - {name: C, type: C, value: 0.1}
+... bonds: [[V, J], [J, R], [J, L], [J, C]]
+... outputs: [C.e]
+... ''')
+>>> eqs = bgt.derive_equations(bg)
+>>> round(step_metrics(eqs, T=5.0, T_num=5001).overshoot, 1)
+20.8
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, NamedTuple
+
+import numpy as np
+
+from ..errors import BondGraphError
+from .channels import Channel, channel, frozen, sort_complex, ss2tf
+
+if TYPE_CHECKING:
+    import control
+    from numpy.typing import ArrayLike
+
+    from .channels import LTI, System
+
+__all__ = [
+    "DEFAULT_STEP_POINTS",
+    "FrequencyResponse",
+    "PoleZero",
+    "StepMetrics",
+    "TimeResponse",
+    "frequency_response",
+    "impulse_response",
+    "pole_zero",
+    "step_metrics",
+    "step_response",
+    "transfer_function",
+]
+
+
+# -- results --------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True, eq=False)
+class StepMetrics:
+    """Characteristics of a unit-step response (from ``control.step_info``).
+
+    Attributes
+    ----------
+    settling_time : float
+        The time after which the response stays within ``settling_band`` of
+        the steady-state value (band relative to the steady-state value).
+    peak_time : float
+        The time of the first (absolute) peak.
+    overshoot : float
+        Percent overshoot of the peak above the steady-state value.
+    rise_time : float
+        The time from the lower to the upper rise limit (10 % to 90 % of the
+        steady-state value by default).
+    steady_state : float
+        The final value (the DC gain).
+    peak : float
+        The absolute peak value.
+    undershoot : float
+        Percent undershoot (a response that first goes the wrong way).
+    settling_band : float
+        The relative band used for ``settling_time``: 0.02 is the 2 % band.
+    settling_min, settling_max : float
+        The extreme values after the rise time.
+    """
+
+    settling_time: float
+    peak_time: float
+    overshoot: float
+    rise_time: float
+    steady_state: float
+    peak: float
+    undershoot: float
+    settling_band: float
+    settling_min: float = math.nan
+    settling_max: float = math.nan
+
+
+
+@dataclass(frozen=True, eq=False)
+class FrequencyResponse:
+    """A frequency response of one channel.
+
+    Attributes
+    ----------
+    omega : numpy.ndarray
+        Angular frequencies, rad/s.
+    magnitude : numpy.ndarray
+        ``|G(j omega)|``.
+    phase_deg : numpy.ndarray
+        The phase of ``G(j omega)`` in degrees, unwrapped along ``omega``.
+    magnitude_db : numpy.ndarray
+        ``20 log10 |G(j omega)|``.
+    """
+
+    omega: np.ndarray
+    magnitude: np.ndarray
+    phase_deg: np.ndarray
+    magnitude_db: np.ndarray
+
+
+@dataclass(frozen=True, eq=False)
+class PoleZero:
+    """The poles and zeros of one channel, each sorted by real then imaginary part."""
+
+    poles: np.ndarray
+    zeros: np.ndarray
+
+
+class TimeResponse(NamedTuple):
+    """A time response ``(t, y)`` of one channel; unpacks as a pair."""
+
+    t: np.ndarray
+    y: np.ndarray
+
+
+# -- transfer functions ---------------------------------------------------------------------------
+
+
+def transfer_function(
+    system: System, input: Channel = None, output: Channel = None, *, minimal: bool = False
+) -> control.TransferFunction:
+    """The transfer function from one input to one output.
+
+    Parameters
+    ----------
+    system : StateEquations, LinearSystem or python-control system
+    input, output : str or int, optional
+        Names (or indices); default: the only one. When the model needs the
+        time derivative ``u'`` of the input, its channel is added as ``s G'(s)``.
+    minimal : bool
+        Cancel common poles and zeros (``TransferFunction.minreal``).
+
+    Returns
+    -------
+    control.TransferFunction
+        ``control.ss2tf`` of the one-input one-output sub-system.
+
+    Raises
+    ------
+    ModelError
+        If the input or output is not named and there are several, or the name
+        is unknown (the message lists the names).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from bondgraph import LinearSystem
+    >>> lin = LinearSystem(np.array([[-4.0, -10.0], [2.0, 0.0]]), np.array([[1.0], [0.0]]),
+    ...                    np.array([[2.0, 0.0]]), np.zeros((1, 1)), ("L.p", "C.q"), ("u",), ("L.f",))
+    >>> G = transfer_function(lin, "u", "L.f")
+    >>> complex(G(1j))  # 2 s / (s^2 + 4 s + 20) at s = j
+    (0.02122...+0.10079...j)
+    """
+    import control
+
+    sub = channel(system, input, output)
+    tf = sub if isinstance(sub, control.TransferFunction) else ss2tf(sub)
+    return tf.minreal() if minimal else tf
+
+
+# -- time responses and step metrics --------------------------------------------------------------
+
+
+def _unstable_poles(sub: LTI) -> list[complex]:
+    import control
+
+    tf = sub if isinstance(sub, control.TransferFunction) else ss2tf(sub)
+    poles = np.asarray(tf.minreal().poles(), dtype=complex)
+    scale = max(1.0, float(np.max(np.abs(poles)))) if poles.size else 1.0
+    return [complex(p) for p in poles if p.real >= -1e-9 * scale]
+
+
+DEFAULT_STEP_POINTS = 20001
+"""Points of the time grid of :func:`step_metrics` when only the end time (or nothing) is given."""
+
+
+def step_metrics(
+    system: System,
+    *,
+    input: Channel = None,
+    output: Channel = None,
+    settling: float = 0.02,
+    T: ArrayLike | float | None = None,
+    T_num: int | None = None,
+    rise: tuple[float, float] = (0.1, 0.9),
+) -> StepMetrics:
+    """Settling time, peak time, overshoot, rise time of the unit-step response.
+
+    Computed by ``control.step_info(sys, T=T, SettlingTimeThreshold=settling,
+    RiseTimeLimits=rise)``.
+
+    Parameters
+    ----------
+    system : StateEquations, LinearSystem or python-control system
+    input, output : str or int, optional
+        Default: the only one.
+    settling : float
+        The settling band, relative to the steady-state value: 0.02 (the 2 %
+        band, the default) or e.g. 0.05 for the 5 % band.
+    T : array_like or float, optional
+        The time grid (or the final time). The metrics are read off this grid,
+        so a fine grid gives accurate times; default: python-control's choice.
+    T_num : int, optional
+        The number of time points when ``T`` is not an array (default
+        :data:`DEFAULT_STEP_POINTS`).
+    rise : (float, float)
+        The rise-time limits, as fractions of the steady-state value.
+
+    Returns
+    -------
+    StepMetrics
+
+    Raises
+    ------
+    BondGraphError
+        If the channel has a pole with a non-negative real part (no steady
+        state), or the band or limits are out of range.
+
+    Examples
+    --------
+    >>> import control
+    >>> m = step_metrics(control.tf([4.0], [1.0, 2.0, 4.0]), T=20.0, T_num=20001)
+    >>> round(m.overshoot, 2), round(m.peak_time, 3)  # zeta = 0.5, omega_n = 2
+    (16.3, 1.814)
+    """
+    import control
+
+    if not 0.0 < settling < 1.0:
+        raise BondGraphError(f"settling band: expected a fraction between 0 and 1, found {settling}")
+    low, high = rise
+    if not 0.0 <= low < high <= 1.0:
+        raise BondGraphError(f"rise limits: expected 0 <= low < high <= 1, found {rise}")
+    sub = channel(system, input, output)
+    unstable = _unstable_poles(sub)
+    if unstable:
+        listed = ", ".join(f"{p:.6g}" for p in unstable)
+        raise BondGraphError(
+            f"step metrics need a stable channel with a steady state; found pole(s) {listed} "
+            "with non-negative real part"
+        )
+    if T_num is None and (T is None or np.ndim(T) == 0):
+        T_num = DEFAULT_STEP_POINTS
+    try:
+        info = control.step_info(
+            sub, T=T, T_num=T_num, SettlingTimeThreshold=settling, RiseTimeLimits=(low, high)
+        )
+    except IndexError:
+        raise BondGraphError(
+            f"step metrics: the response does not reach {100 * high:g} % of its steady state "
+            "within the time grid; give a longer T"
+        ) from None
+    return StepMetrics(
+        settling_time=float(info["SettlingTime"]),
+        peak_time=float(info["PeakTime"]),
+        overshoot=float(info["Overshoot"]),
+        rise_time=float(info["RiseTime"]),
+        steady_state=float(info["SteadyStateValue"]),
+        peak=float(info["Peak"]),
+        undershoot=float(info["Undershoot"]),
+        settling_band=float(settling),
+        settling_min=float(info["SettlingMin"]),
+        settling_max=float(info["SettlingMax"]),
+    )
+
+
+def _response(
+    call: Callable[..., object], system: object, T: ArrayLike | float | None, input: Channel, output: Channel
+) -> TimeResponse:
+    sub = channel(system, input, output)
+    result: Any = call(sub, T=T)
+    time, values = result
+    return TimeResponse(np.ravel(np.asarray(time, dtype=float)), np.ravel(np.asarray(values, dtype=float)))
+
+
+def step_response(
+    system: System, T: ArrayLike | float | None = None, *, input: Channel = None, output: Channel = None
+) -> TimeResponse:
+    """The unit-step response ``(t, y)`` of one channel (``control.step_response``).
+
+    Examples
+    --------
+    >>> import control
+    >>> t, y = step_response(control.tf([1.0], [1.0, 1.0]), T=[0.0, 1.0])
+    >>> round(float(y[-1]), 4)  # 1 - exp(-1)
+    0.6321
+    """
+    import control
+
+    return _response(control.step_response, system, T, input, output)
+
+
+def impulse_response(
+    system: System, T: ArrayLike | float | None = None, *, input: Channel = None, output: Channel = None
+) -> TimeResponse:
+    """The unit-impulse response ``(t, y)`` of one channel (``control.impulse_response``).
+
+    Examples
+    --------
+    >>> import control
+    >>> t, y = impulse_response(control.tf([1.0], [1.0, 1.0]), T=[0.0, 1.0])
+    >>> round(float(y[-1]), 4)  # exp(-1)
+    0.3679
+    """
+    import control
+
+    return _response(control.impulse_response, system, T, input, output)
+
+
+# -- frequency response, poles and zeros ------------------------------------------------------------
+
+
+def frequency_response(
+    system: System, omega: ArrayLike | None = None, *, input: Channel = None, output: Channel = None
+) -> FrequencyResponse:
+    """Magnitude and phase of one channel at the frequencies ``omega`` (rad/s).
+
+    Computed by ``control.frequency_response``. ``omega`` is a number or a
+    sequence of frequencies (any length; returned sorted), or None for
+    python-control's automatic range. The phase is unwrapped along ``omega``.
+
+    Examples
+    --------
+    >>> import control
+    >>> fr = frequency_response(control.tf([1.0], [1.0, 1.0]), [1.0])
+    >>> round(float(fr.magnitude_db[0]), 3), round(float(fr.phase_deg[0]), 1)
+    (-3.01, -45.0)
+    """
+    import control
+
+    sub = channel(system, input, output)
+    # an array, never a list: python-control reads a list of two numbers as a range
+    grid = None if omega is None else np.atleast_1d(np.asarray(omega, dtype=float)).reshape(-1)
+    response = control.frequency_response(sub, grid)
+    magnitude = np.asarray(response.magnitude, dtype=float).reshape(-1)
+    phase = np.unwrap(np.asarray(response.phase, dtype=float).reshape(-1))
+    with np.errstate(divide="ignore"):
+        decibels = 20.0 * np.log10(magnitude)
+    return FrequencyResponse(
+        omega=frozen(response.omega, float),
+        magnitude=frozen(magnitude, float),
+        phase_deg=frozen(np.degrees(phase), float),
+        magnitude_db=frozen(decibels, float),
+    )
+
+
+def pole_zero(system: System, *, input: Channel = None, output: Channel = None) -> PoleZero:
+    """The poles and zeros of one channel (``control.poles`` / ``control.zeros``).
+
+    The poles are those of the realization (every eigenvalue of ``A`` for a
+    state-space system), with nothing cancelled.
+
+    Examples
+    --------
+    >>> import control
+    >>> pz = pole_zero(control.tf([1.0, 3.0], [1.0, 3.0, 2.0]))
+    >>> pz.poles.real.tolist(), pz.zeros.real.tolist()
+    ([-2.0, -1.0], [-3.0])
+    """
+    import control
+
+    sub = channel(system, input, output)
+    return PoleZero(poles=sort_complex(control.poles(sub)), zeros=sort_complex(control.zeros(sub)))

@@ -4,12 +4,14 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import control
 import numpy as np
 import pytest
 import sympy
+from scipy.optimize import brentq
 
 import bondgraph as bgt
 from bondgraph import analysis
@@ -498,3 +500,95 @@ def test_results_are_frozen() -> None:
         result.stable = False  # type: ignore[misc]
     with pytest.raises(ValueError):
         result.eigenvalues[0] = 0.0
+
+
+# -- the step-response time grid --------------------------------------------------------------------
+
+
+def last_crossing(error: Callable[[float], float], band: float, end: float) -> float:
+    """The last t in [0, end] with error(t) = band, for an error that falls below the band for good."""
+    t = np.linspace(0.0, end, 200_001)
+    values = np.array([error(x) for x in t]) - band
+    k = int(np.nonzero(values >= 0)[0][-1])
+    return float(brentq(lambda x: error(x) - band, t[k], t[k + 1], xtol=1e-14))
+
+
+@pytest.mark.parametrize(
+    ("G", "error", "peak"),
+    [
+        # 4/(s^2 + 2 s + 4): zeta 0.5, omega_n 2, y = 1 - exp(-t) (cos wt + sin(wt)/w), w = sqrt 3
+        (control.tf([4.0], [1.0, 2.0, 4.0]),
+         lambda t: math.exp(-t) * abs(math.cos(math.sqrt(3) * t) + math.sin(math.sqrt(3) * t) / math.sqrt(3)),
+         math.pi / math.sqrt(3.0)),
+        # 1/(s + 1): y = 1 - exp(-t), settled at ln 50
+        (control.tf([1.0], [1.0, 1.0]), lambda t: math.exp(-t), None),
+        # 1/(s + 1)^2, a repeated pole: y = 1 - exp(-t) (1 + t)
+        (control.tf([1.0], [1.0, 2.0, 1.0]), lambda t: math.exp(-t) * (1.0 + t), None),
+        # 100/((s + 1)(s + 100)): a fast pole that fades at once next to a slow one
+        (control.tf([100.0], [1.0, 101.0, 100.0]),
+         lambda t: abs(100.0 / 99.0 * math.exp(-t) - 1.0 / 99.0 * math.exp(-100.0 * t)), None),
+    ],
+    ids=["second order", "first order", "repeated pole", "fast and slow pole"],
+)
+def test_step_grid_resolves_the_exact_settling_and_peak_times(
+    G: control.TransferFunction, error: Callable[[float], float], peak: float | None
+) -> None:
+    grid = analysis.step_grid(G)
+    dt = float(grid[1] - grid[0])
+    assert len(grid) == 4001 and grid[0] == 0.0
+    exact = last_crossing(error, 0.02, 20.0)
+    # long enough to hold the settling, no longer than twice it: most points go where the response is
+    assert 1.5 * exact <= grid[-1] <= 2.0 * max(exact, peak or 0.0)
+    m = analysis.step_metrics(G, T=grid)
+    assert exact <= m.settling_time <= exact + dt
+    if peak is None:
+        assert m.overshoot == pytest.approx(0.0, abs=1e-9)
+    else:
+        assert m.peak_time == pytest.approx(peak, abs=dt)
+
+
+def test_step_grid_follows_the_band() -> None:
+    G = control.tf([1.0], [1.0, 1.0])
+    assert analysis.step_grid(G, settling=0.05)[-1] == pytest.approx(4.5)  # 1.5 ln 20 = 4.49, two figures up
+    assert analysis.step_grid(G)[-1] == pytest.approx(5.9)  # 1.5 ln 50 = 5.87
+
+
+def test_step_grid_refuses_an_unstable_loop() -> None:
+    with pytest.raises(BondGraphError, match="expected a stable loop, found a pole at 1 "):
+        analysis.step_grid(control.tf([1.0], [1.0, -1.0]))
+    with pytest.raises(BondGraphError, match="stable loop"):
+        analysis.step_grid(control.tf([1.0], [1.0, 0.0, 1.0]))  # poles on the imaginary axis
+
+
+# -- computed against expected values ----------------------------------------------------------------
+
+
+def test_relative_error() -> None:
+    assert analysis.relative_error(4.0, 5.0) == 0.25
+    assert analysis.relative_error(-2.0, -1.0) == 0.5
+    assert analysis.relative_error(complex(3.0, 4.0), complex(3.0, 4.0) + 0.5) == pytest.approx(0.1)
+    assert analysis.relative_error(1.0, complex(1.0, 1.0)) == pytest.approx(1.0)
+    for expected, computed in ((0.0, 1.0), ("node", "node"), (None, 1.0), (1.0, "unstable"), (True, 1.0),
+                               (1.0, math.inf), (1.0, math.nan)):
+        assert analysis.relative_error(expected, computed) is None
+
+
+def test_comparison_table_layout() -> None:
+    rows = [
+        ("eigenvalue", complex(-2.0, 4.0), complex(-2.0, 4.0001), "a pair"),
+        ("class", "stable focus", "stable focus", ""),
+        ("gain", 1.5, None, "not computed"),
+    ]
+    lines = analysis.comparison_table(rows).splitlines()
+    assert lines[0].split() == ["quantity", "expected", "computed", "rel.", "error", "note"]
+    assert set(lines[1].replace(" ", "")) == {"-"}
+    # the computed value gets one significant figure more than the expected one (at least 7)
+    assert lines[2].split()[:8] == ["eigenvalue", "-2", "+", "4i", "-2", "+", "4.0001i", "2.24e-05"]
+    assert lines[2].endswith("  a pair")
+    assert lines[3].split() == ["class", "stable", "focus", "stable", "focus", "-"]
+    assert lines[4].split() == ["gain", "1.5", "-", "-", "not", "computed"]
+    starts = {line.index(word) for line, word in zip(lines[2:], ("-2", "stable", "1.5"), strict=True)}
+    assert len(starts) == 1  # the expected column is aligned
+    plain = analysis.comparison_table(rows, names=("paper", "engine"), notes=False).splitlines()
+    assert plain[0].split() == ["quantity", "paper", "engine", "rel.", "error"]
+    assert all("computed" not in line and not line.endswith(" ") for line in plain)

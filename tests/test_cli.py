@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from bondgraph import derive_equations, load_model
-from bondgraph.cli import main
+from bondgraph.cli import EXAMPLES, build_parser, main
 
 
 def run(argv, capsys):
@@ -121,3 +121,36 @@ def test_installed_console_script_runs():
     done = subprocess.run(command, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0
     assert json.loads(done.stdout)["A"] == [[-4.0, -10.0], [2.0, 0.0]]
+
+
+def test_every_example_parses_and_names_no_paper_model():
+    parser = build_parser()
+    for command, example in EXAMPLES.items():
+        words = example.split()
+        assert words[:2] == ["bondgraph", command]
+        assert parser.parse_args([w.strip("'") for w in words[1:]]).command == command
+        assert command == "reproduce" or "tilt" not in example, example
+
+
+def test_analyze_the_neutral_example(capsys, tmp_path):
+    # 20/(s^2 + 4 s + 20): poles -2 +/- 4j, zeta 0.4472, omega_n sqrt(20), unit steady state
+    argv = ["analyze", "rlc_series", "--input", "u_V", "--output", "C1.e"]
+    code, out, _ = run(argv, capsys)
+    assert code == 0 and "stable focus" in out
+    assert "eigenvalue -2 + 4j   damping 0.4472   natural frequency 4.47214 rad/s" in out
+    assert "steady state 1" in out
+
+
+def test_reproduce_json_and_text(capsys):
+    code, out, _ = run(["reproduce", "--format", "json"], capsys)
+    assert code == 0
+    rows = json.loads(out)
+    assert rows[0]["quantity"] == "gear ratio N = N1 N2 (sec. 2.1)" and rows[0]["paper"] == 36.0009
+    pair = next(r for r in rows if r["quantity"] == "bond graph: eigenvalue pair (sec. 3.2)")
+    assert pair["paper"] == [-1731.09481, 621.594]
+    assert [round(x, 4) for x in pair["engine"]] == [-1731.0948, 621.594]
+    code, out, _ = run(["reproduce", "--no-notes", "--k-theta", "10"], capsys)
+    lines = out.splitlines()
+    assert code == 0 and lines[0] == "Tilt mechanism, bond graph of Fig. 10 (co-energy variables):"
+    assert lines[4].startswith("  eigenvalues: -1731.094810-621.594016j")
+    assert lines[6].split()[:1] == ["quantity"] and len(lines) == 7 + len(rows) + 1

@@ -86,7 +86,7 @@ def simulate_step(eqs: Any, end: float) -> Any:
         function = getattr(function, "simulate", None)
     if function is None:
         try:
-            from bondgraph.simulate import simulate as function
+            from bondgraph.simulation import simulate as function
         except ImportError:
             function = None
     if function is not None:

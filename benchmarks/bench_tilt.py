@@ -83,7 +83,7 @@ def simulate_function() -> Callable[..., Any] | None:
         found = getattr(found, "simulate", None)
     if found is None:
         try:
-            from bondgraph.simulate import simulate as found
+            from bondgraph.simulation import simulate as found
         except ImportError:
             return None
     return found

@@ -14,7 +14,7 @@ from bondgraph import StateEquations, derive_equations, load
 from bondgraph.errors import BondGraphError
 from bondgraph.io import load_expected
 from bondgraph.numeric import parameter_values
-from bondgraph.simulate import find_equilibrium, simulate, step_response
+from bondgraph.simulation import find_equilibrium, simulate, step_response
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
 G, M, L = 9.81, 1.0, 1.0          # pendulum: gravity, mass, length

@@ -12,7 +12,7 @@ import pytest
 from bondgraph import BondGraph, derive_equations, load
 from bondgraph.errors import BondGraphError, ParameterError
 from bondgraph.numeric import LinearSystem
-from bondgraph.simulate import SimulationResult, find_equilibrium, simulate, step_response
+from bondgraph.simulation import SimulationResult, find_equilibrium, simulate, step_response
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
 

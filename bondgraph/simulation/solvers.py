@@ -1,18 +1,10 @@
-"""Time responses of state equations: simulation, step responses and equilibria.
+"""Simulation: the solve_ivp and python-control paths, the choice of method, the tolerances.
 
 :func:`simulate` integrates ``dx/dt = f(t, x, u)`` of a
-:class:`~bondgraph.equations.StateEquations` with
-:func:`scipy.integrate.solve_ivp`, or computes the exact response of a linear
-model with :func:`control.forced_response`. :func:`step_response` is the
-usual step test, :func:`find_equilibrium` solves ``f(x, u) = 0``.
-
-Inputs are given by name, as numbers, as functions of ``t`` or as formulas of
-``t`` such as ``"2*heaviside(t - 0.1)"`` or ``"sin(3*t)"`` (parsed by
-:func:`bondgraph.expr.parse_expression`, never evaluated as Python). A model
-with a storage in derivative causality behind a source needs the time
-derivative of that input (the input named ``u'``): a formula is
-differentiated symbolically, a constant has derivative 0, and for a function
-the derivative must be given under the name ``u'``.
+:class:`~bondgraph.StateEquations` with :func:`scipy.integrate.solve_ivp`, or
+computes the exact response of a linear model with
+:func:`control.forced_response`. :func:`step_response` is the usual step
+test. The inputs are read by :mod:`bondgraph.simulation.signals`.
 
 Choice of the solver (``method=None``): the model is linearized at the
 initial state and the inputs at the start time. Let ``lambda_i`` be the
@@ -29,37 +21,42 @@ A stiff model is solved with ``"Radau"`` (given the Jacobian), any other one
 with ``"RK45"``. The choice and the reason are kept in
 :attr:`SimulationResult.method` and :attr:`SimulationResult.method_reason`.
 
-For the camera tilt mechanism with the published two-gyrator motor the
-eigenvalues are ``-1731 +/- 622j`` and ``-70.2`` (ratio 24.7,
-``max|lambda| = 1840``); with the single gyrator ``-1757 +/- 303j`` and
-``-19.1`` (ratio 92, ``max|lambda| = 1783``). The ratio alone does not make
-them stiff, but the span does: a simulation longer than about 0.55 s (1 s,
-say) gets ``"Radau"``, a shorter one ``"RK45"``. Over 1 s at ``rtol=1e-8``
-RK45 needs about 4700 evaluations, Radau about 2900; over 10 s RK45 needs
-43000 and Radau still about 2900.
+For the series RLC circuit of ``models/rlc_series.yaml`` (R = 2, L = 0.5,
+C = 0.1) the eigenvalues are the roots of ``s^2 + (R/L) s + 1/(L C) =
+s^2 + 4 s + 20``, ``-2 +/- 4j``: both modes decay at 2 1/s (ratio 1) and
+``max|lambda| = sqrt(20) = 4.47``. The ratio does not make it stiff, but a
+long span does: a simulation longer than ``1e3 / 4.47 = 224`` s gets
+``"Radau"``, a shorter one ``"RK45"``.
+
+Examples
+--------
+>>> from bondgraph import derive_equations, load_model
+>>> eqs = derive_equations(load_model("rlc_series"))
+>>> simulate(eqs, 5.0, u={"u_V": 1.0}).method
+'RK45'
+>>> print(simulate(eqs, 300.0, x0={"L1.p": 0.5, "C1.q": 0.1}, u={"u_V": 1.0}).method_reason)
+stiff: decay rates from 2 to 2 1/s (stiffness ratio 1), max|lambda|*T = 4.472*300 = 1.34e+03; max|lambda|*T exceeds 1000
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import sympy
 
-from .errors import BondGraphError, ParameterError
-from .expr import TIME, parse_expression
-from .numeric import LinearSystem, NumericModel, linearize, numeric_model
+from ..errors import BondGraphError, ParameterError
+from ..expr import TIME
+from ..numeric import LinearSystem, NumericModel, linearize, numeric_model
+from .result import SimulationResult
+from .signals import InputSpec, input_function, split_inputs
 
 if TYPE_CHECKING:
-    import control
-    import pandas
+    from ..equations import StateEquations
 
-    from .equations import StateEquations
-
-__all__ = ["SimulationResult", "find_equilibrium", "simulate", "step_response"]
+__all__ = ["initial_state", "linear_numeric", "simulate", "step_response"]
 
 STIFFNESS_RATIO = 1e3
 """Above this ratio of the fastest to the slowest decay rate a model is stiff."""
@@ -72,257 +69,13 @@ _SOLVE_IVP_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 _IMPLICIT = ("Radau", "BDF", "LSODA")
 _CONTROL_POINTS = 1001
 
-Signal = float | str | Callable[[float], float]
-InputSpec = None | float | str | Mapping[str, Signal] | Callable[[float], Any]
 
+def initial_state(states: Sequence[str], x0: object, model: str) -> np.ndarray:
+    """The initial state as an array in the order of ``states``.
 
-# -- the result ---------------------------------------------------------------
-@dataclass(frozen=True, eq=False)
-class SimulationResult:
-    """A simulated time response.
-
-    Attributes
-    ----------
-    t : numpy.ndarray
-        The times, shape ``(n_t,)``.
-    states, inputs, outputs : tuple of str
-        Names of the rows of ``x``, ``u`` and ``y``. ``inputs`` includes the
-        input derivatives (``u'``) when the model needs them.
-    x : numpy.ndarray
-        States, shape ``(n_states, n_t)``.
-    u : numpy.ndarray
-        Inputs, shape ``(n_inputs, n_t)``.
-    y : numpy.ndarray
-        Outputs, shape ``(n_outputs, n_t)``.
-    method : str
-        The solver used (a :func:`scipy.integrate.solve_ivp` method, or
-        ``"control"`` for :func:`control.forced_response`).
-    method_reason : str
-        Why that solver was used.
-    success : bool
-    message : str
-        The solver's message.
-    name : str
-        The model's name.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from bondgraph.simulate import SimulationResult
-    >>> r = SimulationResult(np.array([0.0, 1.0]), ("x",), (), ("x",), np.array([[1.0, 2.0]]),
-    ...                      np.zeros((0, 2)), np.array([[1.0, 2.0]]), "RK45", "given")
-    >>> r["x"].tolist(), list(r.to_table())
-    ([1.0, 2.0], ['t', 'x'])
+    ``x0`` is a mapping by name (missing states 0), one value per state, or
+    None (all 0); every value must be finite.
     """
-
-    t: np.ndarray
-    states: tuple[str, ...]
-    inputs: tuple[str, ...]
-    outputs: tuple[str, ...]
-    x: np.ndarray
-    u: np.ndarray
-    y: np.ndarray
-    method: str
-    method_reason: str
-    success: bool = True
-    message: str = ""
-    name: str = "model"
-
-    def __post_init__(self) -> None:
-        for label in ("t", "x", "u", "y"):
-            array = np.array(getattr(self, label), dtype=float)
-            array.setflags(write=False)
-            object.__setattr__(self, label, array)
-
-    @property
-    def names(self) -> tuple[str, ...]:
-        """Every name that ``result[name]`` accepts, each once: ``t``, states, inputs, outputs."""
-        seen: dict[str, None] = {"t": None}
-        for name in (*self.states, *self.inputs, *self.outputs):
-            seen.setdefault(name, None)
-        return tuple(seen)
-
-    def __getitem__(self, name: str) -> np.ndarray:
-        """The time series of a state, input or output (or ``"t"``) by name."""
-        if name == "t":
-            return self.t
-        for names, rows in ((self.outputs, self.y), (self.states, self.x), (self.inputs, self.u)):
-            if name in names:
-                return rows[names.index(name)]
-        raise KeyError(
-            f"{name!r} is not a state, input or output of the simulation of {self.name!r}; "
-            f"expected one of {', '.join(self.names)}"
-        )
-
-    def __contains__(self, name: object) -> bool:
-        return name in self.names
-
-    def to_table(self) -> dict[str, np.ndarray]:
-        """Columns by name, ``"t"`` first, then states, inputs and outputs (each name once)."""
-        return {name: self[name] for name in self.names}
-
-    def to_pandas(self) -> pandas.DataFrame:
-        """The table as a :class:`pandas.DataFrame` indexed by row number."""
-        try:
-            import pandas
-        except ImportError:  # pragma: no cover - depends on the environment
-            raise ImportError(
-                "SimulationResult.to_pandas needs pandas, which is not installed; "
-                "install it (pip install pandas) or use to_table()"
-            ) from None
-        return pandas.DataFrame(self.to_table())
-
-    def to_control(self) -> control.TimeResponseData:
-        """The response as :class:`control.TimeResponseData`, with the signal names."""
-        import control
-
-        return control.TimeResponseData(
-            self.t,
-            self.y,
-            states=self.x,
-            inputs=self.u if self.inputs else None,
-            output_labels=list(self.outputs),
-            state_labels=list(self.states),
-            input_labels=list(self.inputs) if self.inputs else None,
-            sysname=self.name,
-            success=self.success,
-            message=self.message,
-        )
-
-    def __repr__(self) -> str:
-        span = f"t from {self.t[0]:g} to {self.t[-1]:g}" if self.t.size else "no times"
-        return (
-            f"SimulationResult({self.name!r}, {self.t.size} times, {span}, "
-            f"states={list(self.states)}, inputs={list(self.inputs)}, "
-            f"outputs={list(self.outputs)}, method={self.method!r})"
-        )
-
-
-# -- inputs -------------------------------------------------------------------
-def _split_inputs(names: Sequence[str]) -> tuple[list[str], dict[str, str]]:
-    """The plain inputs, and each derivative name ``u'`` with its input ``u``."""
-    plain = [n for n in names if not (n.endswith("'") and n[:-1] in names)]
-    derivatives = {n: n[:-1] for n in names if n.endswith("'") and n[:-1] in names}
-    return plain, derivatives
-
-
-def _formula(text: str, where: str) -> sympy.Expr:
-    return parse_expression(text, allowed=(), where=where)
-
-
-def _of_time(expression: sympy.Expr) -> Callable[[float], float]:
-    expression = expression.xreplace({d: sympy.S.Zero for d in expression.atoms(sympy.DiracDelta)})
-    function = sympy.lambdify(TIME, expression, modules="numpy")
-    return lambda time: float(function(time))
-
-
-def _constant(value: float) -> Callable[[float], float]:
-    return lambda time: value
-
-
-def _signal(name: str, spec: object, model: str) -> tuple[Callable[[float], float], sympy.Expr | None]:
-    """A scalar function of time for one input, and its formula when given as text."""
-    where = f"model {model!r} input {name!r}"
-    if isinstance(spec, bool):
-        raise ParameterError(
-            f"{where}: expected a number, a formula of t or a function, found {spec!r}", [name]
-        )
-    if isinstance(spec, (int, float, np.integer, np.floating)):
-        value = float(spec)
-        if not math.isfinite(value):
-            raise ParameterError(f"{where}: expected a finite number, found {value}", [name])
-        return _constant(value), sympy.Float(value)
-    if isinstance(spec, str):
-        expression = _formula(spec, where)
-        return _of_time(expression), expression
-    if callable(spec):
-        return (lambda time: float(spec(time))), None
-    raise ParameterError(
-        f"{where}: expected a number, a formula of t or a function, found {type(spec).__name__}", [name]
-    )
-
-
-def _input_function(
-    names: Sequence[str], u: InputSpec, model: str
-) -> Callable[[float], np.ndarray]:
-    """``u(t)`` as an array in the order of ``names`` (inputs, then derivatives)."""
-    plain, derivatives = _split_inputs(names)
-    if not names:
-        if u is None or (isinstance(u, Mapping) and not u):
-            return lambda time: np.zeros(0)
-        raise ParameterError(f"model {model!r} has no inputs, but inputs were given: {u!r:.80}")
-    if callable(u) and not isinstance(u, Mapping):
-        return _vector_input(names, plain, u, model)
-    if u is None:
-        raise ParameterError(
-            f"model {model!r}: no value for input(s) {', '.join(plain)}; "
-            "give u={name: number, formula of t or function}",
-            plain,
-        )
-    if not isinstance(u, Mapping):
-        if len(plain) != 1:
-            raise ParameterError(
-                f"model {model!r} has {len(plain)} inputs ({', '.join(plain)}); "
-                f"expected a mapping from input name to signal, found {type(u).__name__}",
-                plain,
-            )
-        u = {plain[0]: u}
-    unknown = [k for k in u if k not in names]
-    missing = [k for k in plain if k not in u]
-    if unknown or missing:
-        parts = []
-        if missing:
-            parts.append(f"no value for input(s) {', '.join(missing)}")
-        if unknown:
-            parts.append(f"{', '.join(map(str, unknown))} are not inputs; expected {', '.join(names)}")
-        raise ParameterError(f"model {model!r}: " + "; ".join(parts), missing + [str(k) for k in unknown])
-    signals: dict[str, Callable[[float], float]] = {}
-    formulas: dict[str, sympy.Expr | None] = {}
-    for name in plain:
-        signals[name], formulas[name] = _signal(name, u[name], model)
-    for name, base in derivatives.items():
-        if name in u:
-            signals[name], _ = _signal(name, u[name], model)
-            continue
-        formula = formulas[base]
-        if formula is None:
-            raise ParameterError(
-                f"model {model!r} needs d/dt of input {base!r} (a storage in derivative causality "
-                f"follows it); give it as u[{name!r}], or give {base!r} as a formula of t",
-                [name],
-            )
-        signals[name] = _of_time(sympy.diff(formula, TIME))
-    order = list(names)
-    return lambda time: np.array([signals[n](time) for n in order], dtype=float)
-
-
-def _vector_input(
-    names: Sequence[str], plain: Sequence[str], u: Callable[[float], Any], model: str
-) -> Callable[[float], np.ndarray]:
-    def call(time: float) -> np.ndarray:
-        return np.atleast_1d(np.asarray(u(time), dtype=float)).reshape(-1)
-
-    try:
-        probe = call(0.0)
-    except Exception as error:  # the size is checked on the first call instead
-        raise ParameterError(f"model {model!r}: the input function failed at t = 0: {error}") from error
-    if probe.size == len(names):
-        return call
-    if probe.size == len(plain):
-        needed = [n for n in names if n not in plain]
-        raise ParameterError(
-            f"model {model!r} needs d/dt of input(s) {', '.join(n[:-1] for n in needed)}; the input "
-            f"function must return {len(names)} values ({', '.join(names)}), it returns {probe.size}",
-            needed,
-        )
-    raise ParameterError(
-        f"model {model!r}: the input function must return {len(plain)} value(s) "
-        f"({', '.join(plain)}), it returns {probe.size}",
-        list(plain),
-    )
-
-
-def _initial_state(states: Sequence[str], x0: object, model: str) -> np.ndarray:
     if x0 is None:
         return np.zeros(len(states))
     if isinstance(x0, Mapping):
@@ -499,7 +252,7 @@ def simulate(
     An RC circuit charged by a unit voltage: ``v_C = 1 - exp(-t/(R C))``.
 
     >>> from bondgraph import BondGraph, derive_equations
-    >>> from bondgraph.simulate import simulate
+    >>> from bondgraph.simulation import simulate
     >>> bg = BondGraph("rc").add("V", "Se", input="u").add("J", "1")
     >>> _ = bg.add("R1", "R", value=1.0).add("C1", "C", value=0.5)
     >>> for a, b in [("V", "J"), ("J", "R1"), ("J", "C1")]:
@@ -519,7 +272,7 @@ def simulate(
             raise BondGraphError("parameters: a LinearSystem has numeric matrices; give StateEquations")
         if hasattr(eqs.A, "tocsr"):  # scipy.sparse, from sparse_linearize
             return _simulate_ivp(
-                _linear_numeric(eqs), "linear system", t, x0, u, method or "BDF",
+                linear_numeric(eqs), "linear system", t, x0, u, method or "BDF",
                 rtol, 1e-9 if atol is None else atol, t_eval, max_step,
                 reason=None if method else "a large sparse linear system: BDF with the sparse A as Jacobian",
             )
@@ -527,7 +280,7 @@ def simulate(
             reason = "a LinearSystem is simulated exactly" if method is None else "given by the caller"
             return _simulate_linear(eqs, t, x0, u, t_eval, reason, "linear system")
         return _simulate_ivp(
-            _linear_numeric(eqs), "linear system", t, x0, u, method, rtol, atol, t_eval, max_step
+            linear_numeric(eqs), "linear system", t, x0, u, method, rtol, atol, t_eval, max_step
         )
     if method == "control":
         system, name = _exact_linear(eqs, parameters), eqs.model.name
@@ -547,8 +300,8 @@ def _simulate_ivp(
     from scipy.integrate import solve_ivp
 
     start, end, times = _time_span(t, t_eval)
-    state = _initial_state(model.states, x0, name)
-    inputs = _input_function(model.inputs, u, name)
+    state = initial_state(model.states, x0, name)
+    inputs = input_function(model.inputs, u, name)
     u0 = inputs(start)
     if not np.all(np.isfinite(u0)):
         raise ParameterError(f"model {name!r}: the inputs at t = {start:g} are not finite: {u0}")
@@ -613,7 +366,8 @@ def _result(
     )
 
 
-def _linear_numeric(system: LinearSystem) -> NumericModel:
+def linear_numeric(system: LinearSystem) -> NumericModel:
+    """A LinearSystem as a NumericModel: ``A x + B u``, ``C x + D u``, Jacobian ``A``."""
     a, b, c, d = (
         m if hasattr(m, "tocsr") else np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D)
     )
@@ -681,8 +435,8 @@ def _simulate_linear(
         )
     constant = system.inputs[-1:] == ("1",)
     names = system.inputs[:-1] if constant else system.inputs
-    state = _initial_state(system.states, x0, name)
-    inputs = _input_function(names, u, name)
+    state = initial_state(system.states, x0, name)
+    inputs = input_function(names, u, name)
     signal = np.array([inputs(time) for time in grid]).T.reshape(len(names), grid.size)
     full = np.vstack([signal, np.ones((1, grid.size))]) if constant else signal
     b, d = np.asarray(system.B, float), np.asarray(system.D, float)
@@ -702,7 +456,8 @@ def _simulate_linear(
     )
 
 
-# -- step response and equilibrium -------------------------------------------
+
+# -- step response ------------------------------------------------------------
 def step_response(
     eqs: StateEquations | LinearSystem,
     input: str,
@@ -734,7 +489,7 @@ def step_response(
     Examples
     --------
     >>> from bondgraph import BondGraph, derive_equations
-    >>> from bondgraph.simulate import step_response
+    >>> from bondgraph.simulation import step_response
     >>> bg = BondGraph("rc").add("V", "Se", input="u").add("J", "1")
     >>> _ = bg.add("R1", "R", value=1.0).add("C1", "C", value=0.5)
     >>> for a, b in [("V", "J"), ("J", "R1"), ("J", "C1")]:
@@ -744,7 +499,7 @@ def step_response(
     2.94505
     """
     names = eqs.inputs
-    plain, _ = _split_inputs(names)
+    plain, _ = split_inputs(names)
     if input not in plain:
         raise ParameterError(
             f"step_response: {input!r} is not an input; expected one of {', '.join(plain)}", [input]
@@ -754,112 +509,3 @@ def step_response(
     u = {name: (float(amplitude) if name == input else 0.0) for name in plain}
     return simulate(eqs, t, None, u, **options)
 
-
-def find_equilibrium(
-    eqs: StateEquations | LinearSystem,
-    u: Mapping[str, float] | float | None = None,
-    *,
-    guess: Mapping[str, float] | Sequence[float] | np.ndarray | None = None,
-    parameters: Mapping[str, float] | None = None,
-) -> dict[str, float]:
-    """The state at which ``dx/dt = f(x, u) = 0`` for constant inputs.
-
-    Solved with :func:`scipy.optimize.root` (Powell's hybrid method, with the
-    Jacobian) from ``guess``, at ``t = 0``. For a linear model the result is
-    ``-A^-1 B u``.
-
-    Parameters
-    ----------
-    eqs : StateEquations or LinearSystem
-    u : mapping of str to float, or float, optional
-        Constant input values by name (a number alone for a model with one
-        input); default: every input 0. Input derivatives are 0.
-    guess : mapping or array_like, optional
-        Where to start (state name -> value, missing ones 0). Default: 0.
-    parameters : mapping of str to float, optional
-        Parameter values that replace the model's own.
-
-    Returns
-    -------
-    dict of str to float
-        State name -> value. A state on which ``f`` does not depend (an
-        angle of a free shaft) keeps its guess.
-
-    Raises
-    ------
-    BondGraphError
-        If no equilibrium is found from the guess (the message gives the
-        largest remaining rate).
-    ParameterError
-        For an unknown or missing input, or an unknown state in ``guess``.
-
-    Examples
-    --------
-    >>> from bondgraph import BondGraph, derive_equations
-    >>> from bondgraph.simulate import find_equilibrium
-    >>> bg = BondGraph("rc").add("V", "Se", input="u").add("J", "1")
-    >>> _ = bg.add("R1", "R", value=1.0).add("C1", "C", value=0.5)
-    >>> for a, b in [("V", "J"), ("J", "R1"), ("J", "C1")]:
-    ...     _ = bg.connect(a, b)
-    >>> find_equilibrium(derive_equations(bg), {"u": 2.0})   # q = C u
-    {'C1.q': 1.0}
-    """
-    from scipy.optimize import root
-
-    if isinstance(eqs, LinearSystem):
-        model, name = _linear_numeric(eqs), "linear system"
-    else:
-        model, name = numeric_model(eqs, parameters), eqs.model.name
-    plain, derivatives = _split_inputs(model.inputs)
-    if u is None:
-        values: Mapping[str, object] = {n: 0.0 for n in plain}
-    elif isinstance(u, Mapping):
-        values = u
-    else:
-        values = {plain[0]: u} if len(plain) == 1 else u  # type: ignore[assignment]
-    if isinstance(values, Mapping):
-        bad = [k for k, v in values.items() if isinstance(v, bool) or not isinstance(v, (int, float))]
-        if bad:
-            raise ParameterError(
-                f"model {name!r} equilibrium: constant inputs only; {', '.join(bad)} are not numbers", bad
-            )
-        values = {**{d: 0.0 for d in derivatives}, **values}
-    inputs = _input_function(model.inputs, values, name)(0.0)  # type: ignore[arg-type]
-    start = _initial_state(model.states, guess, name)
-
-    def residual(x: np.ndarray) -> np.ndarray:
-        return model.rhs(0.0, x, inputs)
-
-    def jacobian(x: np.ndarray) -> np.ndarray:
-        return model.jacobian(0.0, x, inputs)
-
-    first = residual(start)
-    if not np.all(np.isfinite(first)):
-        raise BondGraphError(f"model {name!r} equilibrium: the rates at the guess are not finite: {first}")
-    if not np.any(first):
-        return {s: float(v) for s, v in zip(model.states, start, strict=True)}
-    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-        solution = root(residual, start, jac=jacobian, method="hybr")
-    x, rest = np.asarray(solution.x, float), residual(np.asarray(solution.x, float))
-    size = float(np.max(np.abs(first)))
-    finite = bool(np.all(np.isfinite(x)) and np.all(np.isfinite(rest)))
-    if not finite or float(np.max(np.abs(rest))) > 1e-9 * size:
-        worst = _worst_rate(model, x, inputs, rest)
-        why = " ".join(str(solution.message).split())
-        raise BondGraphError(
-            f"model {name!r}: no equilibrium found from the guess ({why}); "
-            f"d({model.states[worst]})/dt is still {rest[worst]:.4g}, expected 0 "
-            "(a free coordinate driven at a constant rate has none)"
-        )
-    return {s: float(v) for s, v in zip(model.states, x, strict=True)}
-
-
-def _worst_rate(model: NumericModel, x: np.ndarray, inputs: np.ndarray, rest: np.ndarray) -> int:
-    """The state whose rate is furthest from balance, relative to the terms that make it up."""
-    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(rest))):
-        return int(np.argmax(~np.isfinite(rest))) if not np.all(np.isfinite(rest)) else 0
-    terms = np.abs(model.jacobian(0.0, x, inputs)) @ np.abs(x)
-    offset = np.abs(model.rhs(0.0, np.zeros_like(x), inputs))
-    size = terms + offset
-    relative = np.abs(rest) / np.where(size > 0, size, np.inf)
-    return int(np.argmax(relative)) if np.any(relative > 0) else int(np.argmax(np.abs(rest)))

@@ -1,0 +1,136 @@
+"""The result of a simulation: :class:`SimulationResult`, the time series by name."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+if TYPE_CHECKING:
+    import control
+    import pandas
+
+__all__ = ["SimulationResult"]
+
+
+@dataclass(frozen=True, eq=False)
+class SimulationResult:
+    """A simulated time response.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        The times, shape ``(n_t,)``.
+    states, inputs, outputs : tuple of str
+        Names of the rows of ``x``, ``u`` and ``y``. ``inputs`` includes the
+        input derivatives (``u'``) when the model needs them.
+    x : numpy.ndarray
+        States, shape ``(n_states, n_t)``.
+    u : numpy.ndarray
+        Inputs, shape ``(n_inputs, n_t)``.
+    y : numpy.ndarray
+        Outputs, shape ``(n_outputs, n_t)``.
+    method : str
+        The solver used (a :func:`scipy.integrate.solve_ivp` method, or
+        ``"control"`` for :func:`control.forced_response`).
+    method_reason : str
+        Why that solver was used.
+    success : bool
+    message : str
+        The solver's message.
+    name : str
+        The model's name.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from bondgraph.simulation import SimulationResult
+    >>> r = SimulationResult(np.array([0.0, 1.0]), ("x",), (), ("x",), np.array([[1.0, 2.0]]),
+    ...                      np.zeros((0, 2)), np.array([[1.0, 2.0]]), "RK45", "given")
+    >>> r["x"].tolist(), list(r.to_table())
+    ([1.0, 2.0], ['t', 'x'])
+    """
+
+    t: np.ndarray
+    states: tuple[str, ...]
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    x: np.ndarray
+    u: np.ndarray
+    y: np.ndarray
+    method: str
+    method_reason: str
+    success: bool = True
+    message: str = ""
+    name: str = "model"
+
+    def __post_init__(self) -> None:
+        for label in ("t", "x", "u", "y"):
+            array = np.array(getattr(self, label), dtype=float)
+            array.setflags(write=False)
+            object.__setattr__(self, label, array)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        """Every name that ``result[name]`` accepts, each once: ``t``, states, inputs, outputs."""
+        seen: dict[str, None] = {"t": None}
+        for name in (*self.states, *self.inputs, *self.outputs):
+            seen.setdefault(name, None)
+        return tuple(seen)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """The time series of a state, input or output (or ``"t"``) by name."""
+        if name == "t":
+            return self.t
+        for names, rows in ((self.outputs, self.y), (self.states, self.x), (self.inputs, self.u)):
+            if name in names:
+                return rows[names.index(name)]
+        raise KeyError(
+            f"{name!r} is not a state, input or output of the simulation of {self.name!r}; "
+            f"expected one of {', '.join(self.names)}"
+        )
+
+    def __contains__(self, name: object) -> bool:
+        return name in self.names
+
+    def to_table(self) -> dict[str, np.ndarray]:
+        """Columns by name, ``"t"`` first, then states, inputs and outputs (each name once)."""
+        return {name: self[name] for name in self.names}
+
+    def to_pandas(self) -> pandas.DataFrame:
+        """The table as a :class:`pandas.DataFrame` indexed by row number."""
+        try:
+            import pandas
+        except ImportError:  # pragma: no cover - depends on the environment
+            raise ImportError(
+                "SimulationResult.to_pandas needs pandas, which is not installed; "
+                "install it (pip install pandas) or use to_table()"
+            ) from None
+        return pandas.DataFrame(self.to_table())
+
+    def to_control(self) -> control.TimeResponseData:
+        """The response as :class:`control.TimeResponseData`, with the signal names."""
+        import control
+
+        return control.TimeResponseData(
+            self.t,
+            self.y,
+            states=self.x,
+            inputs=self.u if self.inputs else None,
+            output_labels=list(self.outputs),
+            state_labels=list(self.states),
+            input_labels=list(self.inputs) if self.inputs else None,
+            sysname=self.name,
+            success=self.success,
+            message=self.message,
+        )
+
+    def __repr__(self) -> str:
+        span = f"t from {self.t[0]:g} to {self.t[-1]:g}" if self.t.size else "no times"
+        return (
+            f"SimulationResult({self.name!r}, {self.t.size} times, {span}, "
+            f"states={list(self.states)}, inputs={list(self.inputs)}, "
+            f"outputs={list(self.outputs)}, method={self.method!r})"
+        )
+

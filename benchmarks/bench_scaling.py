@@ -12,7 +12,7 @@ Paths measured:
 * N = 200 from model-file text: loads + assign_causality + derive_equations +
   linearize, the everyday "load and get A, B" path;
 * numeric, N = 10 ... 100 000: build, assign_causality, and the numeric A, B
-  (``bondgraph.sparse.sparse_linearize`` when it exists, else
+  (``bondgraph.sparse_linearize`` when it exists, else
   derive_equations + linearize through sympy); a size whose predicted time
   exceeds the budget is skipped with a note;
 * the mesh of :func:`benchmarks.models.mesh` at a few sizes;
@@ -106,7 +106,7 @@ def numeric_linearize(bg: Any, causality: Any) -> tuple[Any, str]:
     function = getattr(bondgraph.numeric, "sparse_linearize", None)
     if function is None:
         try:
-            from bondgraph.sparse import sparse_linearize as function
+            from bondgraph import sparse_linearize as function
         except ImportError:
             function = None
     if function is not None:

@@ -4,7 +4,7 @@
 Every function takes the system first and returns a new value. A *system* is
 any of
 
-- a :class:`~bondgraph.equations.StateEquations` (linearized first with
+- a :class:`~bondgraph.derive.equations.StateEquations` (linearized first with
   ``eqs.linearize()``, i.e. at the zero operating point),
 - a :class:`~bondgraph.numeric.LinearSystem`,
 - a python-control ``StateSpace`` or ``TransferFunction``.
@@ -50,7 +50,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple, TypeAlias
 import numpy as np
 import sympy
 
-from .equations import StateEquations
+from .derive.equations import StateEquations
 from .errors import BondGraphError, ModelError
 from .expr import TIME
 from .numeric import LinearSystem, parameter_values

@@ -20,8 +20,8 @@ from typing import Any, NoReturn
 import numpy as np
 import sympy
 
-from .causality import assign_causality
-from .equations import StateEquations, derive_equations
+from .derive.causality import assign_causality
+from .derive.equations import StateEquations, derive_equations
 from .errors import BondGraphError, CausalConflictError, ModelFileError, ParameterError
 from .expr import parse_expression
 from .library import model_names, model_path

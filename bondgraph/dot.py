@@ -32,7 +32,7 @@ digraph "rl" {
 
 from __future__ import annotations
 
-from .causality import Causality, causality_or_reason
+from .derive.causality import Causality, causality_or_reason
 from .model import BondGraph
 
 __all__ = ["quote", "to_dot"]

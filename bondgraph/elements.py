@@ -1,20 +1,55 @@
-"""The table of element kinds: ports, causality class and what each one holds.
+"""The table of element kinds: what every kind of bond-graph element is.
 
-Elements are data, not classes: a kind is a row of :data:`KINDS`, and an
-element of a model is an :class:`Element` record naming its kind.
+Elements are data, not classes. A kind is a row of :data:`KINDS`: its ports,
+the fields a model may give it, its causality rule and its constitutive
+equations (a :class:`Law`). The causality solver, both derivations, the
+drawings and the model file read this table; nothing else says what a kind
+means. An element of a model is an :class:`Element` record naming its kind.
+
+A new kind with a new law on existing ports is one :class:`ElementKind`
+given to :func:`register_kind`.
+
+Examples
+--------
+>>> from bondgraph.elements import KINDS
+>>> KINDS["C"].energy, KINDS["C"].coenergy, KINDS["C"].rule
+('q', 'e', <CausalRule.STORAGE: 'storage'>)
+>>> KINDS["MTF"].modulated, KINDS["TF"].is_two_port
+(True, True)
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from enum import Enum
 from types import MappingProxyType
+from typing import Any, NamedTuple, Protocol
 
-__all__ = ["Causality", "ElementKind", "Element", "FrozenMap", "KINDS", "kind_of"]
+__all__ = [
+    "CausalRule",
+    "Element",
+    "ElementKind",
+    "FrozenMap",
+    "KINDS",
+    "Law",
+    "LawContext",
+    "Port",
+    "Variable",
+    "kind_of",
+    "register_kind",
+]
+
+EFFORT = "e"
+FLOW = "f"
 
 
-class Causality(Enum):
+def opposite(var: str) -> str:
+    """``"f"`` for ``"e"`` and back."""
+    return FLOW if var == EFFORT else EFFORT
+
+
+class CausalRule(Enum):
     """How an element's ports take causality."""
 
     EFFORT_SOURCE = "effort source"  # gives e on its bond: stroke away from it
@@ -27,6 +62,214 @@ class Causality(Enum):
     ONE_JUNCTION = "1-junction"  # exactly one stroke away from the junction
 
 
+class Variable(NamedTuple):
+    """One bond variable: the effort (``"e"``) or flow (``"f"``) of bond ``bond``."""
+
+    var: str
+    bond: int
+
+    def __str__(self) -> str:
+        return f"{self.var}{self.bond}"
+
+
+class Port(NamedTuple):
+    """Where a bond meets an element, with its orientation and causality.
+
+    Attributes
+    ----------
+    bond : int
+        The bond number.
+    sign : int
+        +1 when the half-arrow points at the element (power in), else -1.
+    sets : str
+        ``"e"`` when the element sets the bond's effort, ``"f"`` when it sets the flow.
+    """
+
+    bond: int
+    sign: int
+    sets: str
+
+
+Rule = tuple[list[Variable], Callable[[list[Any]], Any]]
+
+
+class LawContext(Protocol):
+    """What a :class:`Law` may ask of the derivation that evaluates it.
+
+    Values are whatever the derivation's algebra works in (sympy expressions,
+    sparse linear forms); laws combine them with ``+``, ``-``, ``*``, ``/``.
+    """
+
+    def parameter(self, element: Element) -> Any: ...
+
+    def source(self, element: Element) -> Any: ...
+
+    def zero(self) -> Any: ...
+
+    def total(self, terms: list[Any]) -> Any: ...
+
+    def state(self, element: Element) -> Any: ...
+
+    def apply(self, element: Element, law_field: str, argument: Any) -> Any: ...
+
+    def apply_inverse(self, element: Element, law_field: str, value: Any) -> Any: ...
+
+    def dependent(self, element: Element, energy: Any) -> Any: ...
+
+
+class Law(Protocol):
+    """The constitutive equations of a kind, as the substitution evaluates them.
+
+    ``rule`` says which bond variables ``target`` is computed from, and how.
+    """
+
+    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule: ...
+
+
+@dataclass(frozen=True)
+class SourceLaw:
+    """Se, Sf, MSe, MSf: the bond variable the source sets is its value or input."""
+
+    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
+        return [], lambda _: ctx.source(element)
+
+
+@dataclass(frozen=True)
+class DetectorLaw:
+    """De, Df: the detector draws no flow (De) or takes no effort (Df)."""
+
+    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
+        return [], lambda _: ctx.zero()
+
+
+def _flow_sign(port: Port, var: str) -> int:
+    """Flows are signed by the bond's orientation; efforts are not."""
+    return port.sign if var == FLOW else 1
+
+
+@dataclass(frozen=True)
+class StorageLaw:
+    """C (``e = q/C``) and I (``f = p/I``), or ``law(energy)``.
+
+    In integral causality the co-energy variable comes from the state; in
+    derivative causality the energy is fixed by the co-energy the graph
+    imposes, and its time derivative is returned.
+    """
+
+    energy: str
+    coenergy: str
+
+    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
+        (port,) = ports
+        out_sign = _flow_sign(port, target.var)
+        if target.var == self.coenergy:
+            value = self.coenergy_of(element, ctx.state(element), ctx)
+            return [], lambda _: out_sign * value
+        given = Variable(self.coenergy, port.bond)
+        in_sign = _flow_sign(port, given.var)
+
+        def build(values: list[Any]) -> Any:
+            return out_sign * ctx.dependent(element, self.energy_of(element, in_sign * values[0], ctx))
+
+        return [given], build
+
+    def energy_from(self, element: Element, port: Port, coenergy_on_bond: Any, ctx: LawContext) -> Any:
+        """The energy variable fixed by the co-energy variable on the bond."""
+        return self.energy_of(element, _flow_sign(port, self.coenergy) * coenergy_on_bond, ctx)
+
+    def rate_sign(self, port: Port) -> int:
+        """The sign that turns the rate variable on the bond into ``d(energy)/dt``."""
+        return _flow_sign(port, opposite(self.coenergy))
+
+    @staticmethod
+    def coenergy_of(element: Element, energy: Any, ctx: LawContext) -> Any:
+        if element.law is not None:
+            return ctx.apply(element, "law", energy)
+        return energy / ctx.parameter(element)
+
+    @staticmethod
+    def energy_of(element: Element, coenergy: Any, ctx: LawContext) -> Any:
+        if element.law is not None:
+            return ctx.apply_inverse(element, "law", coenergy)
+        return ctx.parameter(element) * coenergy
+
+
+@dataclass(frozen=True)
+class ResistorLaw:
+    """R: ``e = R f_in``, or ``e = law(f_in)``, or ``f_in = conductance_law(e)``."""
+
+    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
+        (port,) = ports
+        given = Variable(opposite(target.var), port.bond)
+        if target.var == EFFORT:
+            return [given], lambda v: self.effort(element, port.sign * v[0], ctx)
+        return [given], lambda v: port.sign * self.flow(element, v[0], ctx)
+
+    @staticmethod
+    def effort(element: Element, flow_in: Any, ctx: LawContext) -> Any:
+        if element.law is not None:
+            return ctx.apply(element, "law", flow_in)
+        if element.conductance_law is not None:
+            return ctx.apply_inverse(element, "conductance_law", flow_in)
+        return ctx.parameter(element) * flow_in
+
+    @staticmethod
+    def flow(element: Element, effort: Any, ctx: LawContext) -> Any:
+        if element.conductance_law is not None:
+            return ctx.apply(element, "conductance_law", effort)
+        if element.law is not None:
+            return ctx.apply_inverse(element, "law", effort)
+        return effort / ctx.parameter(element)
+
+
+def _ends(ports: Sequence[Port], target: Variable) -> tuple[bool, Port]:
+    """Whether ``target`` is on bond a (the one pointing in), and the port at the far end."""
+    a = next(p for p in ports if p.sign > 0)
+    b = next(p for p in ports if p.sign < 0)
+    is_a = target.bond == a.bond
+    return is_a, (b if is_a else a)
+
+
+@dataclass(frozen=True)
+class TransformerLaw:
+    """TF, MTF with bond a in and bond b out: ``e_a = m e_b``, ``f_b = m f_a``."""
+
+    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
+        is_a, far = _ends(ports, target)
+        m = ctx.parameter(element)
+        scale_up = is_a == (target.var == EFFORT)  # e_a from e_b, or f_b from f_a
+        return [Variable(target.var, far.bond)], (lambda v: m * v[0]) if scale_up else (lambda v: v[0] / m)
+
+
+@dataclass(frozen=True)
+class GyratorLaw:
+    """GY, MGY: ``e_a = r f_b``, ``e_b = r f_a``."""
+
+    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
+        _, far = _ends(ports, target)
+        m = ctx.parameter(element)
+        if target.var == EFFORT:
+            return [Variable(FLOW, far.bond)], lambda v: m * v[0]
+        return [Variable(EFFORT, far.bond)], lambda v: v[0] / m
+
+
+@dataclass(frozen=True)
+class JunctionLaw:
+    """0 (common effort, signed flows sum to 0) and 1 (common flow, signed efforts sum to 0)."""
+
+    common: str
+
+    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
+        if target.var == self.common:  # set by the one bond on which the junction receives it
+            single = next(p for p in ports if p.sets != self.common)
+            return [Variable(self.common, single.bond)], lambda v: v[0]
+        others = [p for p in ports if p.bond != target.bond]
+        own = next(p.sign for p in ports if p.bond == target.bond)
+        return [Variable(target.var, p.bond) for p in others], lambda v: -own * ctx.total(
+            [p.sign * x for p, x in zip(others, v)]
+        )
+
+
 @dataclass(frozen=True)
 class ElementKind:
     """One row of the element table.
@@ -37,58 +280,174 @@ class ElementKind:
         The kind as written in a model (``"Se"``, ``"0"`` ...).
     ports : int or None
         Number of bonds; ``None`` for junctions (two or more).
-    causality : Causality
-        The causality class.
+    rule : CausalRule
+        How its bonds take causality.
+    law : Law
+        Its constitutive equations.
     description : str
         What the element is.
+    fields : frozenset of str
+        The fields a model may give it (``value``, ``input``, ``law``,
+        ``conductance_law``, ``modulus``).
+    energy, coenergy : str or None
+        For storages: the energy variable (``q``, ``p``) and the co-energy
+        variable on the bond (``e``, ``f``).
+    law_arguments : mapping of str to str
+        For each law field, the name of its argument (C ``law`` in ``q``).
+    modulated : bool
+        The parameter is an expression that may vary with the states, inputs
+        or time (MTF, MGY, MSe, MSf).
+    parameter_field : str
+        The field that holds the parameter (``value``, or ``modulus``).
     """
 
     name: str
     ports: int | None
-    causality: Causality
+    rule: CausalRule
+    law: Law
     description: str
+    fields: frozenset[str] = frozenset({"value"})
+    energy: str | None = None
+    coenergy: str | None = None
+    law_arguments: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
+    modulated: bool = False
+    parameter_field: str = "value"
 
     @property
     def is_junction(self) -> bool:
         return self.ports is None
 
     @property
-    def is_source(self) -> bool:
-        return self.causality in (Causality.EFFORT_SOURCE, Causality.FLOW_SOURCE)
+    def is_one_port(self) -> bool:
+        return self.ports == 1
 
     @property
     def is_two_port(self) -> bool:
         return self.ports == 2
 
+    @property
+    def is_source(self) -> bool:
+        """A source of effort or flow, or a detector (both have fixed causality)."""
+        return self.rule in (CausalRule.EFFORT_SOURCE, CausalRule.FLOW_SOURCE)
 
-def _table(*rows: ElementKind) -> Mapping[str, ElementKind]:
-    return MappingProxyType({row.name: row for row in rows})
+    @property
+    def is_driven(self) -> bool:
+        """A source that an input symbol can drive."""
+        return "input" in self.fields
+
+    @property
+    def is_storage(self) -> bool:
+        return self.rule is CausalRule.STORAGE
+
+    @property
+    def is_resistor(self) -> bool:
+        return self.rule is CausalRule.FREE
+
+    @property
+    def fixed_role(self) -> str | None:
+        """``"e"`` or ``"f"`` for kinds whose causality is fixed (sources, detectors)."""
+        return {CausalRule.EFFORT_SOURCE: EFFORT, CausalRule.FLOW_SOURCE: FLOW}.get(self.rule)
+
+    @property
+    def integral_role(self) -> str | None:
+        """What a storage sets on its bond in integral causality (C the effort, I the flow)."""
+        return self.coenergy
+
+    @property
+    def common(self) -> str | None:
+        """A junction's common variable."""
+        return self.law.common if isinstance(self.law, JunctionLaw) else None
+
+    def state_name(self, element: str) -> str:
+        """``X.q`` for a C named X, ``X.p`` for an I."""
+        return f"{element}.{self.energy}"
+
+    def coenergy_name(self, element: str) -> str:
+        """``X.e`` for a C named X, ``X.f`` for an I."""
+        return f"{element}.{self.coenergy}"
 
 
-KINDS: Mapping[str, ElementKind] = _table(
-    ElementKind("Se", 1, Causality.EFFORT_SOURCE, "effort source"),
-    ElementKind("Sf", 1, Causality.FLOW_SOURCE, "flow source"),
-    ElementKind("MSe", 1, Causality.EFFORT_SOURCE, "modulated effort source"),
-    ElementKind("MSf", 1, Causality.FLOW_SOURCE, "modulated flow source"),
-    ElementKind("C", 1, Causality.STORAGE, "capacitive storage, e = q/C"),
-    ElementKind("I", 1, Causality.STORAGE, "inertial storage, f = p/I"),
-    ElementKind("R", 1, Causality.FREE, "resistor, e = R f"),
-    ElementKind("TF", 2, Causality.TRANSFORMER, "transformer, e_a = m e_b, f_b = m f_a"),
-    ElementKind("GY", 2, Causality.GYRATOR, "gyrator, e_a = r f_b, e_b = r f_a"),
-    ElementKind("MTF", 2, Causality.TRANSFORMER, "modulated transformer"),
-    ElementKind("MGY", 2, Causality.GYRATOR, "modulated gyrator"),
-    ElementKind("0", None, Causality.ZERO_JUNCTION, "0-junction: common effort"),
-    ElementKind("1", None, Causality.ONE_JUNCTION, "1-junction: common flow"),
-    ElementKind("De", 1, Causality.FLOW_SOURCE, "effort detector (draws no flow)"),
-    ElementKind("Df", 1, Causality.EFFORT_SOURCE, "flow detector (takes no effort)"),
-)
+_SOURCE = frozenset({"value", "input", "modulus"})
+_TWO_PORT = frozenset({"value", "modulus"})
 
-_ALIASES = {"0": "0", "1": "1", 0: "0", 1: "1"}
+_KINDS: dict[str, ElementKind] = {}
+KINDS: Mapping[str, ElementKind] = MappingProxyType(_KINDS)
+"""Every element kind by name, read-only; :func:`register_kind` adds to it."""
+
+
+def register_kind(kind: ElementKind) -> ElementKind:
+    """Add a kind to :data:`KINDS` (for example a 1-port with a law of its own).
+
+    Raises
+    ------
+    ValueError
+        If the name is taken, or the kind is not a 1-, 2- or n-port.
+
+    Examples
+    --------
+    A resistor kind whose law is fixed by the kind (the element gives only
+    its parameters), registered once:
+
+    >>> from bondgraph.elements import KINDS, ElementKind, CausalRule, ResistorLaw, register_kind
+    >>> _ = register_kind(ElementKind(
+    ...     "Rq", 1, CausalRule.FREE, ResistorLaw(), "quadratic damper",
+    ...     fields=frozenset({"law", "conductance_law"}), law_arguments={"law": "f"}))
+    >>> "Rq" in KINDS
+    True
+    """
+    if not isinstance(kind, ElementKind):
+        raise TypeError(f"expected an ElementKind, found {type(kind).__name__}")
+    if kind.name in _KINDS:
+        raise ValueError(f"element kind {kind.name!r} exists already")
+    if kind.ports not in (None, 1, 2):
+        raise ValueError(f"element kind {kind.name!r}: expected 1, 2 or None (junction) ports, found {kind.ports!r}")
+    _KINDS[kind.name] = kind
+    return kind
+
+
+for _kind in (
+    ElementKind("Se", 1, CausalRule.EFFORT_SOURCE, SourceLaw(), "effort source", _SOURCE),
+    ElementKind("Sf", 1, CausalRule.FLOW_SOURCE, SourceLaw(), "flow source", _SOURCE),
+    ElementKind("MSe", 1, CausalRule.EFFORT_SOURCE, SourceLaw(), "modulated effort source", _SOURCE, modulated=True),
+    ElementKind("MSf", 1, CausalRule.FLOW_SOURCE, SourceLaw(), "modulated flow source", _SOURCE, modulated=True),
+    ElementKind(
+        "C", 1, CausalRule.STORAGE, StorageLaw("q", "e"), "capacitive storage, e = q/C",
+        frozenset({"value", "law"}), "q", "e", MappingProxyType({"law": "q"}),
+    ),
+    ElementKind(
+        "I", 1, CausalRule.STORAGE, StorageLaw("p", "f"), "inertial storage, f = p/I",
+        frozenset({"value", "law"}), "p", "f", MappingProxyType({"law": "p"}),
+    ),
+    ElementKind(
+        "R", 1, CausalRule.FREE, ResistorLaw(), "resistor, e = R f",
+        frozenset({"value", "law", "conductance_law"}),
+        law_arguments=MappingProxyType({"law": "f", "conductance_law": "e"}),
+    ),
+    ElementKind("TF", 2, CausalRule.TRANSFORMER, TransformerLaw(), "transformer, e_a = m e_b, f_b = m f_a", _TWO_PORT),
+    ElementKind("GY", 2, CausalRule.GYRATOR, GyratorLaw(), "gyrator, e_a = r f_b, e_b = r f_a", _TWO_PORT),
+    ElementKind(
+        "MTF", 2, CausalRule.TRANSFORMER, TransformerLaw(), "modulated transformer", _TWO_PORT,
+        modulated=True, parameter_field="modulus",
+    ),
+    ElementKind(
+        "MGY", 2, CausalRule.GYRATOR, GyratorLaw(), "modulated gyrator", _TWO_PORT,
+        modulated=True, parameter_field="modulus",
+    ),
+    ElementKind("0", None, CausalRule.ZERO_JUNCTION, JunctionLaw(EFFORT), "0-junction: common effort", frozenset()),
+    ElementKind("1", None, CausalRule.ONE_JUNCTION, JunctionLaw(FLOW), "1-junction: common flow", frozenset()),
+    ElementKind("De", 1, CausalRule.FLOW_SOURCE, DetectorLaw(), "effort detector (draws no flow)", frozenset()),
+    ElementKind("Df", 1, CausalRule.EFFORT_SOURCE, DetectorLaw(), "flow detector (takes no effort)", frozenset()),
+):
+    register_kind(_kind)
+
+_ALIASES: dict[object, str] = {"0": "0", "1": "1", 0: "0", 1: "1"}
 
 
 def kind_of(kind: object) -> ElementKind | None:
     """Return the table row for ``kind`` (``0``/``1`` may be ints), or None."""
-    key = _ALIASES.get(kind, kind) if isinstance(kind, (str, int)) else None
+    if isinstance(kind, bool) or not isinstance(kind, (str, int)):
+        return None
+    key = _ALIASES.get(kind, kind)
     return KINDS.get(key) if isinstance(key, str) else None
 
 
@@ -151,6 +510,12 @@ class Element:
     @property
     def spec(self) -> ElementKind:
         return KINDS[self.kind]
+
+    @property
+    def parameter(self) -> float | str | None:
+        """The raw parameter text or number, from the field the kind keeps it in."""
+        primary = getattr(self, self.spec.parameter_field)
+        return primary if primary is not None else self.modulus
 
     def label(self) -> str:
         """``kind:name``, as drawn on a bond graph (``I:I8``)."""

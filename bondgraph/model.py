@@ -10,7 +10,7 @@ from types import MappingProxyType
 
 import networkx as nx
 
-from .elements import KINDS, Element, FrozenMap, kind_of
+from .elements import KINDS, Element, ElementKind, FrozenMap, kind_of
 from .errors import ModelError
 
 __all__ = ["Bond", "AuxState", "BondGraph"]
@@ -121,12 +121,68 @@ class BondGraph:
         self._parameters: dict[str, float | str | None] = {}
         self._aux: list[AuxState] = []
         self._outputs: list[str] = []
+        self._frozen = False
+        self._shared = False  # a snapshot shares the networkx graph until the next change
         for key, value in (parameters or {}).items():
             self.set_parameter(key, value)
+
+    def _changing(self) -> None:
+        """Called before every change: refuse it on a snapshot, else stop sharing."""
+        if self._frozen:
+            raise ModelError(
+                f"model {self.name!r} is a frozen snapshot (the model a result was derived from); "
+                "expected a change to a BondGraph you built, found one to a snapshot: use .copy()"
+            )
+        if self._shared:
+            self._graph = self._graph.copy()
+            self._shared = False
+
+    def snapshot(self) -> BondGraph:
+        """A frozen copy: results keep it, so later changes to this graph do not reach them.
+
+        Taking a snapshot costs O(1); the first change after it copies the graph.
+
+        Examples
+        --------
+        >>> bg = BondGraph("m").add("V", "Se")
+        >>> frozen = bg.snapshot()
+        >>> _ = bg.add("R", "R", value=1.0)
+        >>> len(bg), len(frozen)
+        (2, 1)
+        """
+        if self._frozen:
+            return self
+        clone = BondGraph(self.name, description=self.description)
+        clone._graph = self._graph
+        clone._bonds = list(self._bonds)
+        clone._parameters = dict(self._parameters)
+        clone._aux = list(self._aux)
+        clone._outputs = list(self._outputs)
+        clone._frozen = True
+        self._shared = True
+        return clone
+
+    @property
+    def frozen(self) -> bool:
+        """True for a snapshot, which cannot be changed."""
+        return self._frozen
+
+    def same_as(self, other: BondGraph) -> bool:
+        """True when ``other`` has the same elements, bonds, parameters, states and outputs."""
+        return other is self or (
+            self.name == other.name
+            and self.description == other.description
+            and self.elements == other.elements
+            and self._bonds == other._bonds
+            and self._parameters == other._parameters
+            and self._aux == other._aux
+            and self._outputs == other._outputs
+        )
 
     # -- building -----------------------------------------------------------
     def set_parameter(self, name: str, value: float | str | None) -> BondGraph:
         """Set a shared parameter (a number, an expression text, or None: symbolic)."""
+        self._changing()
         problems = _check_name(name, "parameter") + _check_number(value, f"parameter {name!r}")
         if problems:
             raise ModelError.collected(problems)
@@ -172,6 +228,7 @@ class BondGraph:
         ModelError
             For an unknown kind, a bad or duplicate name, or a bad value.
         """
+        self._changing()
         element = self._make_element(name, kind, value, input, law, conductance_law, modulus, params)
         self._graph.add_node(element.name, element=element)
         return self
@@ -207,13 +264,13 @@ class BondGraph:
         if input is not None and isinstance(input, str):
             problems += _check_name(input, f"{where} input")
         if spec is not None:
-            problems += _check_fields(where, spec.name, value, input, law, conductance_law, modulus)
+            problems += _check_fields(where, spec, value, input, law, conductance_law, modulus)
         if problems:
             raise ModelError.collected(problems)
         assert spec is not None
-        if spec.is_source and value is None and input is None and modulus is None:
-            input = name if spec.name in ("Se", "Sf", "MSe", "MSf") else None
-        if spec.name in ("MTF", "MGY") and modulus is None:
+        if spec.is_driven and value is None and input is None and modulus is None:
+            input = name
+        if spec.parameter_field == "modulus" and modulus is None:
             modulus, value = value, None
         return Element(
             name=name,
@@ -240,6 +297,7 @@ class BondGraph:
             For an unknown element, a bond from an element to itself, or a
             second bond between the same two elements.
         """
+        self._changing()
         problems = []
         for end in (tail, head):
             if end not in self._graph:
@@ -270,6 +328,7 @@ class BondGraph:
         >>> bg.add_aux_state("theta", ("J", "Jl")).aux_states[0].name
         'theta'
         """
+        self._changing()
         problems = _check_name(name, "auxiliary state")
         if var not in ("e", "f"):
             problems.append(f"auxiliary state {name!r}: var must be 'e' or 'f', found {var!r}")
@@ -286,6 +345,7 @@ class BondGraph:
 
     def set_outputs(self, outputs: Iterable[str]) -> BondGraph:
         """Set the default outputs (``X.e``, ``X.f``, state or auxiliary names)."""
+        self._changing()
         self._outputs = [str(o) for o in outputs]
         return self
 
@@ -338,6 +398,14 @@ class BondGraph:
         found += [d["bond"] for *_, d in self._graph.out_edges(name, data=True)]
         return tuple(sorted(found, key=lambda b: b.number))
 
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, BondGraph) and self.same_as(other)
+
+    def __hash__(self) -> int:
+        if not self._frozen:
+            raise TypeError("a BondGraph that can change is not hashable; hash its .snapshot()")
+        return hash((self.name, self.elements, tuple(self._bonds)))
+
     def __contains__(self, name: object) -> bool:
         return name in self._graph
 
@@ -364,6 +432,7 @@ class BondGraph:
         return clone
 
     def copy(self) -> BondGraph:
+        """An independent copy that can be changed (also of a snapshot)."""
         clone = BondGraph(self.name, description=self.description)
         clone._graph = self._graph.copy()
         clone._bonds = list(self._bonds)
@@ -384,9 +453,9 @@ class BondGraph:
             where = f"element {element.name!r} ({element.kind})"
             if spec.is_junction and total < 2:
                 found.append(f"{where}: a junction needs at least 2 bonds, found {total}")
-            elif spec.ports == 1 and total != 1:
+            elif spec.is_one_port and total != 1:
                 found.append(f"{where}: a 1-port needs exactly 1 bond, found {total}")
-            elif spec.ports == 2 and (incoming, outgoing) != (1, 1):
+            elif spec.is_two_port and (incoming, outgoing) != (1, 1):
                 found.append(
                     f"{where}: a two-port needs exactly one bond in and one bond out "
                     f"(power through it), found {incoming} in and {outgoing} out"
@@ -411,25 +480,20 @@ def _check_name(name: object, what: str) -> list[str]:
     return []
 
 
-_FIELDS = {
-    "value": {"Se", "Sf", "MSe", "MSf", "C", "I", "R", "TF", "GY", "MTF", "MGY"},
-    "input": {"Se", "Sf", "MSe", "MSf"},
-    "law": {"C", "I", "R"},
-    "conductance_law": {"R"},
-    "modulus": {"MTF", "MGY", "TF", "GY"},
-}
+_FIELD_NAMES = ("value", "input", "law", "conductance_law", "modulus")
 
 
-def _check_fields(where: str, kind: str, *given: object) -> list[str]:
+def _check_fields(where: str, spec: ElementKind, *given: object) -> list[str]:
     problems = []
-    for (field_name, allowed), item in zip(_FIELDS.items(), given):
-        if item is not None and kind not in allowed:
+    for field_name, item in zip(_FIELD_NAMES, given):
+        if item is not None and field_name not in spec.fields:
+            allowed = [k.name for k in KINDS.values() if field_name in k.fields]
             problems.append(
-                f"{where}: a {kind} takes no {field_name!r}; {field_name!r} is for "
+                f"{where}: a {spec.name} takes no {field_name!r}; {field_name!r} is for "
                 + ", ".join(sorted(allowed))
             )
     value, _, law, conductance_law, _ = given
-    if kind in ("C", "I", "R") and value is not None and (law or conductance_law):
+    if spec.law_arguments and value is not None and (law or conductance_law):
         problems.append(f"{where}: give either a value or a law, not both")
     if law is not None and conductance_law is not None:
         problems.append(f"{where}: give either law or conductance_law, not both")

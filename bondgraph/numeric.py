@@ -16,7 +16,7 @@ from .expr import TIME
 if TYPE_CHECKING:
     import control
 
-    from .equations import StateEquations
+    from .derive.equations import StateEquations
 
 __all__ = ["LinearSystem", "NumericModel", "control_names", "linearize", "numeric_model", "parameter_values"]
 
@@ -149,14 +149,12 @@ def _operating_point(
     return point
 
 
-def _jacobian(rows: Sequence[sympy.Expr], columns: Sequence[sympy.Symbol], at: dict[sympy.Basic, float]) -> np.ndarray:
-    matrix = np.zeros((len(rows), len(columns)))
-    index = {c: j for j, c in enumerate(columns)}
-    for i, row in enumerate(rows):
-        for symbol in row.free_symbols & set(index):
-            entry = sympy.diff(row, symbol).xreplace(at)
-            matrix[i, index[symbol]] = _to_float(entry, f"d(row {i})/d({symbol})")
-    return matrix
+def _evaluate(matrix: sympy.ImmutableSparseMatrix, at: Mapping[sympy.Basic, float], what: str) -> np.ndarray:
+    """A symbolic (sparse) Jacobian evaluated at ``at``."""
+    out = np.zeros(matrix.shape)
+    for (i, j), entry in matrix.todok().items():
+        out[i, j] = _to_float(entry.xreplace(at), f"{what}[{i}, {j}]")
+    return out
 
 
 def _to_float(value: sympy.Basic, where: str) -> float:
@@ -201,21 +199,18 @@ def linearize(
     values.update(_operating_point(eqs, at, extra))
     states = list(eqs.state_symbols)
     inputs = list(eqs.input_symbols) + extra
-    rhs = list(eqs.rhs)
-    ys = list(eqs.output_rhs)
-    a, b = _jacobian(rhs, states, values), _jacobian(rhs, inputs, values)
-    c, d = _jacobian(ys, states, values), _jacobian(ys, inputs, values)
+    jac = eqs.jacobians
     if eqs.algebraic:
-        zs = list(eqs.algebraic)
-        values.update(zip(zs, _loop_values(eqs, values, states, inputs)))
-        a, b = _jacobian(rhs, states, values), _jacobian(rhs, inputs, values)
-        c, d = _jacobian(ys, states, values), _jacobian(ys, inputs, values)
-        gs = list(eqs.residuals)
-        gz = _jacobian(gs, zs, values)
-        dz_dx = -np.linalg.solve(gz, _jacobian(gs, states, values))
-        dz_du = -np.linalg.solve(gz, _jacobian(gs, inputs, values))
-        fz, hz = _jacobian(rhs, zs, values), _jacobian(ys, zs, values)
+        values.update(zip(eqs.algebraic, _loop_values(eqs, values, states, inputs)))
+    a, b, c, d = (_evaluate(m, values, name) for m, name in ((jac.A, "A"), (jac.B, "B"), (jac.C, "C"), (jac.D, "D")))
+    if eqs.algebraic:
+        gz = _evaluate(jac.Gz, values, "dg/dz")
+        dz_dx = -np.linalg.solve(gz, _evaluate(jac.Gx, values, "dg/dx"))
+        dz_du = -np.linalg.solve(gz, _evaluate(jac.Gu, values, "dg/du"))
+        fz, hz = _evaluate(jac.Az, values, "df/dz"), _evaluate(jac.Cz, values, "dy/dz")
         a, b, c, d = a + fz @ dz_dx, b + fz @ dz_du, c + hz @ dz_dx, d + hz @ dz_du
+    for matrix in (a, b, c, d):
+        matrix.setflags(write=False)
     return LinearSystem(
         A=a, B=b, C=c, D=d,
         states=eqs.states,
@@ -232,15 +227,16 @@ def _loop_values(
     zs = list(eqs.algebraic)
     known = {k: v for k, v in values.items() if k not in set(states) | set(inputs) and k != TIME}
     gs = [g.xreplace(known) for g in eqs.residuals]
+    gz = [entry.xreplace(known) for entry in eqs.jacobians.Gz.tolist() for entry in entry]
     uz = inputs + zs
     solver = _LoopSolver(
         _lambdify(gs, TIME, states, uz, (len(zs),)),
-        _lambdify([sympy.diff(g, z) for g in gs for z in zs], TIME, states, uz, (len(zs), len(zs))),
-        len(inputs), len(zs), [z.name for z in zs],
+        _lambdify(gz, TIME, states, uz, (len(zs), len(zs))),
+        len(inputs), [z.name for z in zs],
     )
     x = np.array([values[s] for s in states])
     u = np.array([values[s] for s in inputs])
-    return solver.joined(float(values[TIME]), x, u)[len(inputs):]
+    return solver.solve(float(values[TIME]), x, u)
 
 
 @dataclass(frozen=True, eq=False)
@@ -256,6 +252,9 @@ class NumericModel:
         ``output(t, x, u) -> y``.
     jacobian : callable
         ``jacobian(t, x, u) -> d(dx/dt)/dx``, for implicit solvers.
+
+    Each callable is a pure function of its arguments: two calls with the
+    same ``t, x, u`` give the same result, whatever was called before.
     """
 
     states: tuple[str, ...]
@@ -294,10 +293,12 @@ def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = 
     """Lambdify the state equations of ``eqs`` with numeric parameter values.
 
     Nonlinear algebraic loops without a closed form (``eqs.algebraic``) are
-    solved by Newton iteration inside every call, started from the previous
-    solution; the Jacobian is the total one, ``f_x - f_z g_z^{-1} g_x``.
+    solved by Newton iteration inside every call, started from zero each
+    time, so a call never depends on the calls before it; the Jacobian is the
+    total one, ``f_x - f_z g_z^{-1} g_x``.
     """
     values = parameter_values(eqs, parameters)
+    jac = eqs.jacobians
     xs = list(eqs.state_symbols)
     us = list(eqs.input_symbols) + list(eqs.derivative_symbols)
     zs = list(eqs.algebraic)
@@ -310,30 +311,33 @@ def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = 
             states=eqs.states, inputs=names, outputs=eqs.outputs,
             rhs=_lambdify(rhs, TIME, xs, us, (n,)),
             output=_lambdify(ys, TIME, xs, us, (len(ys),)),
-            jacobian=_sparse_jacobian(rhs, xs, us),
+            jacobian=_sparse_jacobian(jac.A, values, xs, us),
         )
     gs = [g.xreplace(values) for g in eqs.residuals]
     uz = us + zs
 
-    def block(rows: Sequence[sympy.Expr], cols: Sequence[sympy.Symbol]) -> Callable[..., np.ndarray]:
-        return _lambdify([sympy.diff(r, c) for r in rows for c in cols], TIME, xs, uz, (len(rows), len(cols)))
+    def block(matrix: sympy.ImmutableSparseMatrix) -> Callable[..., np.ndarray]:
+        entries = [entry.xreplace(values) for row in matrix.tolist() for entry in row]
+        return _lambdify(entries, TIME, xs, uz, matrix.shape)
 
-    solver = _LoopSolver(
-        _lambdify(gs, TIME, xs, uz, (k,)), block(gs, zs), len(us), k, [z.name for z in zs]
-    )
+    solver = _LoopSolver(_lambdify(gs, TIME, xs, uz, (k,)), block(jac.Gz), len(us), [z.name for z in zs])
     f, h = _lambdify(rhs, TIME, xs, uz, (n,)), _lambdify(ys, TIME, xs, uz, (len(ys),))
-    fx, fz, gx, gz = block(rhs, xs), block(rhs, zs), block(gs, xs), block(gs, zs)
+    fx, fz, gx, gz = block(jac.A), block(jac.Az), block(jac.Gx), block(jac.Gz)
+
+    def joined(time: float, state: np.ndarray, inputs: np.ndarray | None) -> np.ndarray:
+        u = solver.inputs(inputs)
+        return np.concatenate([u, solver.solve(time, state, u)])
 
     def with_loops(function: Callable[..., np.ndarray]) -> Callable[..., np.ndarray]:
         def call(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
-            return function(time, state, solver.joined(time, state, inputs))
+            return function(time, state, joined(time, state, inputs))
 
         return call
 
     def jacobian(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
-        joined = solver.joined(time, state, inputs)
-        correction = np.linalg.solve(gz(time, state, joined), gx(time, state, joined))
-        return fx(time, state, joined) - fz(time, state, joined) @ correction
+        point = joined(time, state, inputs)
+        correction = np.linalg.solve(gz(time, state, point), gx(time, state, point))
+        return fx(time, state, point) - fz(time, state, point) @ correction
 
     return NumericModel(
         states=eqs.states, inputs=names, outputs=eqs.outputs,
@@ -342,61 +346,67 @@ def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = 
 
 
 def _sparse_jacobian(
-    rhs: Sequence[sympy.Expr], xs: Sequence[sympy.Symbol], us: Sequence[sympy.Symbol]
+    matrix: sympy.ImmutableSparseMatrix,
+    values: Mapping[sympy.Symbol, float],
+    xs: Sequence[sympy.Symbol],
+    us: Sequence[sympy.Symbol],
 ) -> Callable[..., np.ndarray]:
-    """d(rhs)/dx as a dense array, differentiating each row only by the states it has."""
-    index = {x: j for j, x in enumerate(xs)}
-    places, entries = [], []
-    for i, row in enumerate(rhs):
-        for symbol in sorted(row.free_symbols & set(index), key=lambda s: index[s]):
-            places.append((i, index[symbol]))
-            entries.append(sympy.diff(row, symbol))
-    values = _lambdify(entries, TIME, xs, us, (len(entries),))
-    rows = np.array([p[0] for p in places], dtype=int)
-    cols = np.array([p[1] for p in places], dtype=int)
+    """``d(rhs)/dx`` as a dense array, from the nonzero entries of the symbolic Jacobian."""
+    places = sorted(matrix.todok().items())
+    entries = [entry.xreplace(values) for _, entry in places]
+    function = _lambdify(entries, TIME, xs, us, (len(entries),))
+    rows = np.array([i for (i, _), _ in places], dtype=int)
+    cols = np.array([j for (_, j), _ in places], dtype=int)
     n = len(xs)
 
     def jacobian(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
         out = np.zeros((n, n))
         if entries:
-            out[rows, cols] = values(time, state, inputs)
+            out[rows, cols] = function(time, state, inputs)
         return out
 
     return jacobian
 
 
 class _LoopSolver:
-    """Newton iteration for the unknowns of nonlinear algebraic loops, warm-started."""
+    """Newton iteration for the unknowns of nonlinear algebraic loops.
+
+    It keeps no state between calls: every solve starts from the same guess
+    (zero, or the ``guess`` given), so results depend only on the arguments.
+    """
 
     def __init__(
         self,
         residual: Callable[..., np.ndarray],
         jacobian: Callable[..., np.ndarray],
         m: int,
-        k: int,
         names: Sequence[str],
         max_iterations: int = 50,
     ) -> None:
         self.residual, self.jacobian, self.m = residual, jacobian, m
-        self.names = list(names)
+        self.names = tuple(names)
         self.max_iterations = max_iterations
-        self.last = np.zeros(k)
 
-    def joined(self, time: float, state: np.ndarray, inputs: np.ndarray | None) -> np.ndarray:
-        u = np.zeros(self.m) if inputs is None or self.m == 0 else np.asarray(inputs, float).reshape(-1)[: self.m]
-        z = self.last.copy()
+    def inputs(self, inputs: np.ndarray | None) -> np.ndarray:
+        if inputs is None or self.m == 0:
+            return np.zeros(self.m)
+        return np.asarray(inputs, float).reshape(-1)[: self.m]
+
+    def solve(
+        self, time: float, state: np.ndarray, inputs: np.ndarray, guess: np.ndarray | None = None
+    ) -> np.ndarray:
+        z = np.zeros(len(self.names)) if guess is None else np.array(guess, dtype=float)
         for _ in range(self.max_iterations):
-            joined = np.concatenate([u, z])
+            joined = np.concatenate([inputs, z])
             r = self.residual(time, state, joined)
             if not np.all(np.isfinite(r)):
                 break
             step = np.linalg.lstsq(self.jacobian(time, state, joined), -r, rcond=None)[0]
             z = z + step
             if np.linalg.norm(step) <= 1e-12 * (1.0 + np.linalg.norm(z)):
-                self.last = z
-                return np.concatenate([u, z])
+                return z
         raise AlgebraicLoopError(
             f"the Newton iteration for the nonlinear algebraic loop in {', '.join(self.names)} "
             f"did not converge at t = {time:.6g} (state {np.asarray(state).reshape(-1).tolist()})",
-            self.names,
+            list(self.names),
         )

@@ -48,7 +48,7 @@ from typing import TYPE_CHECKING, Any
 
 import networkx as nx
 
-from .causality import Causality, causality_or_reason
+from .derive.causality import Causality, causality_or_reason
 from .errors import ModelError
 from .model import BondGraph
 

@@ -51,7 +51,7 @@ import numpy as np
 import sympy
 
 from . import analysis
-from .equations import StateEquations, derive_equations
+from .derive.equations import StateEquations, derive_equations
 from .errors import BondGraphError
 from .library import load_model
 from .numeric import LinearSystem

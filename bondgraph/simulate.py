@@ -1,7 +1,7 @@
 """Time responses of state equations: simulation, step responses and equilibria.
 
 :func:`simulate` integrates ``dx/dt = f(t, x, u)`` of a
-:class:`~bondgraph.equations.StateEquations` with
+:class:`~bondgraph.derive.equations.StateEquations` with
 :func:`scipy.integrate.solve_ivp`, or computes the exact response of a linear
 model with :func:`control.forced_response`. :func:`step_response` is the
 usual step test, :func:`find_equilibrium` solves ``f(x, u) = 0``.
@@ -57,7 +57,7 @@ if TYPE_CHECKING:
     import control
     import pandas
 
-    from .equations import StateEquations
+    from .derive.equations import StateEquations
 
 __all__ = ["SimulationResult", "find_equilibrium", "simulate", "step_response"]
 

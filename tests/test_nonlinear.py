@@ -5,7 +5,7 @@ import pytest
 import sympy
 
 from bondgraph import BondGraph, CausalConflictError, assign_causality, derive_equations, simulate
-from bondgraph.equations import _one_way_resistors
+from bondgraph.derive.symbolic import SympyAlgebra
 
 
 def S(name):
@@ -90,7 +90,7 @@ def test_non_invertible_resistor_gets_fixed_causality_and_a_conflict_is_reported
     bg.add("Rf", "R", law="F0*sign(f)", params={"F0": 2.0})
     bg.connect("E", "J")
     bg.connect("J", "Rf")
-    fixed = _one_way_resistors(bg)
+    fixed = SympyAlgebra(bg, []).one_way_resistors()
     assert fixed == {"Rf": "e"}
     with pytest.raises(CausalConflictError, match="Rf"):
         assign_causality(bg, fixed=fixed)

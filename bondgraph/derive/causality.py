@@ -23,21 +23,34 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
-from .elements import Causality as Rule
-from .errors import CausalConflictError, ModelError
-from .model import Bond, BondGraph
+from ..elements import EFFORT, FLOW, CausalRule, Port
+from ..elements import opposite as _opposite
+from ..errors import CausalConflictError, ModelError
+from ..model import Bond, BondGraph
 
-__all__ = ["Causality", "assign_causality", "causality_or_reason", "EFFORT", "FLOW"]
-
-EFFORT = "e"  # the element sets the effort on the bond
-FLOW = "f"  # the element sets the flow (receives the effort: the stroke is at it)
-
-_FIXED = {Rule.EFFORT_SOURCE: EFFORT, Rule.FLOW_SOURCE: FLOW}
-_INTEGRAL = {"C": EFFORT, "I": FLOW}
+__all__ = ["Causality", "Choice", "assign_causality", "causality_or_reason", "EFFORT", "FLOW"]
 
 
-def _opposite(role: str) -> str:
-    return FLOW if role == EFFORT else EFFORT
+@dataclass(frozen=True)
+class Choice:
+    """A free causal choice that closes an algebraic loop.
+
+    Attributes
+    ----------
+    bond : int
+        The bond whose causality was chosen.
+    element : str or None
+        The resistor given an arbitrary causality, or None for a bond between
+        two junctions.
+    """
+
+    bond: int
+    element: str | None = None
+
+    @property
+    def label(self) -> str:
+        """The resistor's name, or ``"bond N"``."""
+        return self.element if self.element is not None else f"bond {self.bond}"
 
 
 @dataclass(frozen=True)
@@ -47,7 +60,7 @@ class Causality:
     Attributes
     ----------
     model : BondGraph
-        The graph this causality belongs to.
+        A frozen snapshot of the graph this causality belongs to.
     effort_setter : mapping of int to str
         Bond number -> the element that sets the bond's effort.
     stroke : mapping of int to str
@@ -57,8 +70,8 @@ class Causality:
         Storages in integral causality, in element order: the states.
     dependent : tuple of str
         Storages in derivative causality.
-    arbitrary : tuple of str
-        Resistors (or ``"bond N"``) given an arbitrary causality, one for each
+    choices : tuple of Choice
+        The free choices (an arbitrary resistor, or a bond), one for each
         algebraic loop.
     paths : mapping of str to tuple of str
         For each dependent storage and each arbitrary choice, the causal path
@@ -70,8 +83,20 @@ class Causality:
     stroke: Mapping[int, str]
     integral: tuple[str, ...]
     dependent: tuple[str, ...]
-    arbitrary: tuple[str, ...]
+    choices: tuple[Choice, ...]
     paths: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+
+    @property
+    def arbitrary(self) -> tuple[str, ...]:
+        """The labels of :attr:`choices`: resistors by name, other bonds as ``"bond N"``."""
+        return tuple(choice.label for choice in self.choices)
+
+    def ports(self, element: str) -> tuple[Port, ...]:
+        """The bonds at ``element`` with their orientation and causality, in bond order."""
+        return tuple(
+            Port(bond.number, 1 if bond.head == element else -1, self.role(bond, element))
+            for bond in self.model.bonds_of(element)
+        )
 
     def role(self, bond: Bond | int, element: str) -> str:
         """``"e"`` if ``element`` sets the effort on ``bond``, else ``"f"``."""
@@ -159,28 +184,28 @@ class _Solver:
 
     def _implied(self, name: str, trigger: int) -> list[tuple[int, str, str, tuple[str, int | None]]]:
         element = self.elements[name]
-        rule = element.spec.causality
+        rule = element.spec.rule
         n_e, n_f = self.count[name]
         bonds = self.at[name]
         free = len(bonds) - n_e - n_f
         why = (name, trigger)
-        if rule in (Rule.ZERO_JUNCTION, Rule.ONE_JUNCTION):
-            single = FLOW if rule is Rule.ZERO_JUNCTION else EFFORT
+        if element.spec.is_junction:
+            single = _opposite(element.spec.common or EFFORT)
             n_single = n_f if single == FLOW else n_e
             if n_single > 1:
                 clash = [j for j in bonds if self.role(j, name) == single]
-                raise _ConflictError(name, clash, f"more than one bond sets the {_common(rule)}")
+                raise _ConflictError(name, clash, f"more than one bond sets the {_common(element.spec.common)}")
             if free == 0 and n_single == 0:
-                raise _ConflictError(name, bonds, f"no bond sets the {_common(rule)}")
+                raise _ConflictError(name, bonds, f"no bond sets the {_common(element.spec.common)}")
             if free and n_single == 1:
                 return [(j, name, _opposite(single), why) for j in bonds if self.setter[j] is None]
             if free == 1 and n_single == 0:
                 return [(j, name, single, why) for j in bonds if self.setter[j] is None]
             return []
-        if rule in (Rule.TRANSFORMER, Rule.GYRATOR) and free == 1:
+        if rule in (CausalRule.TRANSFORMER, CausalRule.GYRATOR) and free == 1:
             known = self.role(trigger, name)
             assert known is not None
-            wanted = _opposite(known) if rule is Rule.TRANSFORMER else known
+            wanted = _opposite(known) if rule is CausalRule.TRANSFORMER else known
             return [(j, name, wanted, why) for j in bonds if self.setter[j] is None]
         if element.spec.ports == 1 and name in self.fixed and self.role(trigger, name) != self.fixed[name]:
             raise _ConflictError(name, (trigger,), "its bond is forced into the opposite of its fixed causality")
@@ -215,8 +240,8 @@ class _Solver:
         return chain[::-1]
 
 
-def _common(rule: Rule) -> str:
-    return "common effort" if rule is Rule.ZERO_JUNCTION else "common flow"
+def _common(common: str | None) -> str:
+    return "common effort" if common == EFFORT else "common flow"
 
 
 def assign_causality(
@@ -263,30 +288,30 @@ def assign_causality(
     >>> c.integral, c.dependent, c.outcome
     (('J1',), ('J2',), 'dependent')
     """
-    bg.validate()
+    bg = bg.validate().snapshot()
     solver = _Solver(bg)
     fixed = dict(fixed or {})
     unknown = sorted(set(fixed) - set(solver.elements))
     if unknown:
         raise ModelError(f"fixed causality given for unknown element(s) {', '.join(unknown)}")
     for element in bg.elements:
-        rule = element.spec.causality
-        if rule in _FIXED:
-            solver.fixed[element.name] = _FIXED[rule]
+        role = element.spec.fixed_role
+        if role is not None:
+            solver.fixed[element.name] = role
     solver.fixed.update(fixed)
 
     for element in bg.elements:  # steps 1 and 2: sources, then fixed laws
-        if element.name in solver.fixed and element.spec.causality in _FIXED:
+        if element.spec.fixed_role is not None:
             _fix(solver, element.name)
     for name in fixed:
         _fix(solver, name)
 
-    storages = [e.name for e in bg.elements if e.kind in _INTEGRAL]
+    storages = [e.name for e in bg.elements if e.spec.is_storage]
     storage_set = set(storages)
     preferred_set = set(prefer)
     ranked = [n for n in prefer if n in storage_set] + [n for n in storages if n not in preferred_set]
-    decisions = [(solver.at[n][0], n, _INTEGRAL[solver.elements[n].kind], False) for n in ranked]  # step 3
-    decisions += [(solver.at[e.name][0], e.name, EFFORT, True) for e in bg.elements if e.kind == "R"]  # step 4
+    decisions = [(solver.at[n][0], n, _integral_role(solver, n), False) for n in ranked]  # step 3
+    decisions += [(solver.at[e.name][0], e.name, EFFORT, True) for e in bg.elements if e.spec.is_resistor]  # step 4
     decisions += [(i, b.tail, EFFORT, True) for i, b in enumerate(solver.bonds)]  # step 5
     chosen = _choose(solver, decisions)
 
@@ -294,18 +319,19 @@ def assign_causality(
     paths: dict[str, tuple[str, ...]] = {}
     for name in storages:
         (i,) = solver.at[name]
-        if solver.role(i, name) == _INTEGRAL[solver.elements[name].kind]:
+        if solver.role(i, name) == _integral_role(solver, name):
             integral.append(name)
         else:
             dependent.append(name)
             paths[name] = (*solver.origin(i), name)
-    arbitrary = []
+    choices = []
     for position in chosen:
         i, name, _, counts = decisions[position]
         if counts:
-            label = name if solver.elements[name].kind == "R" and solver.at[name] == [i] else f"bond {i + 1}"
-            arbitrary.append(label)
-            paths[label] = (name,)
+            at_resistor = solver.elements[name].spec.is_resistor and solver.at[name] == [i]
+            choice = Choice(i + 1, name if at_resistor else None)
+            choices.append(choice)
+            paths[choice.label] = (name,)
 
     setter = {b.number: solver.setter[i] for i, b in enumerate(solver.bonds)}
     return Causality(
@@ -314,12 +340,18 @@ def assign_causality(
         stroke=MappingProxyType({n: solver.bonds[n - 1].other(s) for n, s in setter.items()}),  # type: ignore[arg-type]
         integral=tuple(integral),
         dependent=tuple(dependent),
-        arbitrary=tuple(arbitrary),
+        choices=tuple(choices),
         paths=MappingProxyType(paths),
     )
 
 
 MAX_BACKTRACKS = 10_000
+
+
+def _integral_role(solver: _Solver, name: str) -> str:
+    role = solver.elements[name].spec.integral_role
+    assert role is not None
+    return role
 
 
 def _choose(solver: _Solver, decisions: list[tuple[int, str, str, bool]]) -> list[int]:
@@ -380,7 +412,7 @@ def _fix(solver: _Solver, name: str) -> None:
 
 def _conflict_error(solver: _Solver, conflict: _ConflictError, newcomer: str) -> CausalConflictError:
     at = conflict.at
-    if solver.elements[at].spec.ports == 1:  # a fixed element forced the wrong way
+    if solver.elements[at].spec.is_one_port:  # a fixed element forced the wrong way
         chain = solver.origin(conflict.bonds[0])
         left, junction, right = chain, (chain[-1] if chain else at), [at]
     else:
@@ -391,7 +423,7 @@ def _conflict_error(solver: _Solver, conflict: _ConflictError, newcomer: str) ->
         left, junction, right = [*left, at], at, right
     path = " -> ".join(left) + " <- " + " <- ".join(reversed(right))
     origins = list(dict.fromkeys([left[0], right[0]]))
-    hint = _hint({solver.elements[n].kind for n in origins}, set(left + right), solver)
+    hint = _hint({solver.elements[n].spec.rule for n in origins}, set(left + right), solver)
     return CausalConflictError(
         f"causal conflict at {junction!r}: {conflict.reason} (causal path {path}); "
         f"the fixed causalities of {' and '.join(repr(o) for o in origins)} contradict each other. {hint}",
@@ -401,15 +433,15 @@ def _conflict_error(solver: _Solver, conflict: _ConflictError, newcomer: str) ->
     )
 
 
-def _hint(kinds: set[str], on_path: set[str], solver: _Solver) -> str:
-    through_gyrator = any(solver.elements[n].spec.causality is Rule.GYRATOR for n in on_path)
+def _hint(rules: set[CausalRule], on_path: set[str], solver: _Solver) -> str:
+    through_gyrator = any(solver.elements[n].spec.rule is CausalRule.GYRATOR for n in on_path)
     note = " (an effort source behind a gyrator acts as a flow source, and back)" if through_gyrator else ""
-    return _advice(kinds) + note
+    return _advice(rules) + note
 
 
-def _advice(kinds: set[str]) -> str:
-    efforts = kinds & {"Se", "MSe", "Df"}
-    flows = kinds & {"Sf", "MSf", "De"}
+def _advice(rules: set[CausalRule]) -> str:
+    efforts = CausalRule.EFFORT_SOURCE in rules
+    flows = CausalRule.FLOW_SOURCE in rules
     if efforts and not flows:
         return (
             "Two ideal effort sources fix the same effort: add an internal resistance "
@@ -420,7 +452,7 @@ def _advice(kinds: set[str]) -> str:
             "Two ideal flow sources fix the same flow: add a parallel resistance "
             "(or an inertia) between them, or remove one."
         )
-    if "R" in kinds:
+    if CausalRule.FREE in rules:
         return "A resistor whose law works one way only is forced the other way: rewrite its law or the model."
     return "Remove one of the sources, or put a storage or resistance between them."
 

@@ -8,26 +8,22 @@ from typing import Any
 
 import sympy
 
-from .elements import Element
-from .errors import ModelError
-from .expr import TIME, parse_expression
-from .model import BondGraph
+from ..elements import Element
+from ..errors import ModelError
+from ..expr import TIME, parse_expression
+from ..model import BondGraph
 
 __all__ = ["SymbolTable", "state_name", "coenergy_name"]
-
-_ENERGY = {"C": "q", "I": "p"}
-_COENERGY = {"C": "e", "I": "f"}
-_LAW_VARIABLE = {"C": "q", "I": "p", "R": "f"}
 
 
 def state_name(element: Element) -> str:
     """``X.q`` for a C, ``X.p`` for an I."""
-    return f"{element.name}.{_ENERGY[element.kind]}"
+    return element.spec.state_name(element.name)
 
 
 def coenergy_name(element: Element) -> str:
     """``X.e`` for a C, ``X.f`` for an I."""
-    return f"{element.name}.{_COENERGY[element.kind]}"
+    return element.spec.coenergy_name(element.name)
 
 
 @dataclass
@@ -133,9 +129,7 @@ class SymbolTable:
 
     def value_of(self, element: Element) -> sympy.Expr | None:
         """The element's parameter as an expression (its own name if a number)."""
-        value = element.value if element.kind not in ("MTF", "MGY") else element.modulus
-        if value is None and element.kind in ("TF", "GY"):
-            value = element.modulus
+        value = element.parameter
         if value is None:
             return None
         where = f"element {element.name!r} value"
@@ -145,16 +139,15 @@ class SymbolTable:
             return symbol
         return self.expression(value, where, params=element.params)
 
-    def law(self, element: Element, variable: str, text: str) -> tuple[sympy.Expr, sympy.Symbol]:
-        """Parse a constitutive law in ``variable``; return it with the variable's symbol."""
+    def law(self, element: Element, law_field: str) -> tuple[sympy.Expr, sympy.Symbol]:
+        """Parse the element's law ``law_field``; return it with its argument's symbol."""
+        text = getattr(element, law_field)
+        variable = element.spec.law_arguments[law_field]
         symbol = sympy.Dummy(variable, real=True)
         expression = self.expression(
             text, f"element {element.name!r} law", local={variable: symbol}, params=element.params
         )
         return expression, symbol
-
-    def law_variable(self, element: Element) -> str:
-        return _LAW_VARIABLE[element.kind] if element.law is not None else "e"
 
 
 def _number_or_none(expression: sympy.Expr, values: Mapping[sympy.Symbol, float | None]) -> float | None:

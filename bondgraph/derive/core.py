@@ -1,0 +1,524 @@
+"""Ordered causal substitution, written once over an algebra.
+
+Every bond variable is computed once, by the element that the causality says
+computes it, with the law the element table gives its kind, in dependency
+order (an iterative Tarjan search). A strongly connected set of bond
+variables is an algebraic loop: it is solved over its cut variables only.
+Storages in derivative causality are eliminated by solving for the state
+derivatives they couple (the reflected-inertia, or mass-matrix, system).
+
+What a value is, and how to add, differentiate and solve, is the algebra's
+business: :mod:`bondgraph.derive.symbolic` works in sympy expressions,
+:mod:`bondgraph.derive.sparse` in sparse linear forms with numbers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import networkx as nx
+
+from ..elements import Element, Port, Rule, StorageLaw, Variable, opposite
+from ..errors import AlgebraicLoopError, ModelError
+from ..model import BondGraph
+from .causality import Causality
+from .symbols import state_name
+
+__all__ = [
+    "Algebra",
+    "DependentStorage",
+    "AlgebraicLoop",
+    "NonlinearSystemError",
+    "Substituted",
+    "substitute_causally",
+    "singular",
+]
+
+
+class NonlinearSystemError(AlgebraicLoopError):
+    """A system of loop or mass-matrix equations that is not linear in its unknowns."""
+
+
+class Algebra(Protocol):
+    """The values the substitution computes with, and the operations it needs."""
+
+    def zero(self) -> Any: ...
+
+    def total(self, terms: list[Any]) -> Any: ...
+
+    def parameter(self, element: Element) -> Any: ...
+
+    def source(self, element: Element) -> Any: ...
+
+    def state(self, name: str) -> Any: ...
+
+    def apply(self, element: Element, law_field: str, argument: Any) -> Any: ...
+
+    def apply_inverse(self, element: Element, law_field: str, value: Any) -> Any: ...
+
+    def rate(self, state: str) -> Any:
+        """The unknown ``d(state)/dt``."""
+
+    def rates_in(self, value: Any) -> set[str]:
+        """The states whose unknown rate ``value`` contains."""
+
+    def time_derivative(self, value: Any) -> Any:
+        """``d(value)/dt`` through the state rates and input derivatives."""
+
+    def has_derivatives(self, value: Any) -> bool:
+        """True when ``value`` holds state rates or input derivatives."""
+
+    def has_unknowns(self, value: Any) -> bool:
+        """True when ``value`` holds loop unknowns not yet solved."""
+
+    def inputs_in(self, value: Any) -> tuple[str, ...]: ...
+
+    def unknown(self, variable: Variable) -> Any: ...
+
+    def substitute(self, value: Any, pairs: Sequence[tuple[Any, Any]]) -> Any: ...
+
+    def solve_linear(
+        self, residuals: list[Any], unknowns: list[Any], names: list[str], what: str
+    ) -> tuple[list[Any], Any]:
+        """Solve ``residuals = 0``; raise :class:`NonlinearSystemError` if not linear."""
+
+    def solve_nonlinear(
+        self, residuals: list[Any], unknowns: list[Any], names: list[str]
+    ) -> tuple[list[Any], bool]:
+        """A solution, and True when it is implicit (found numerically later)."""
+
+
+@dataclass(frozen=True)
+class DependentStorage:
+    """A storage in derivative causality and the constraint that fixes it.
+
+    Attributes
+    ----------
+    name : str
+        The storage element.
+    variable : str
+        Its energy variable (``J2.p``).
+    constraint : sympy.Expr
+        The energy variable as a function of the states and inputs.
+    inputs : tuple of str
+        Inputs whose time derivative the model needs because of it.
+    """
+
+    name: str
+    variable: str
+    constraint: Any
+    inputs: tuple[str, ...] = ()
+
+    def __str__(self) -> str:
+        import sympy
+
+        text = f"{self.variable} = {sympy.sstr(self.constraint)}"
+        if self.inputs:
+            text += f" (needs d/dt of {', '.join(self.inputs)})"
+        return text
+
+
+@dataclass(frozen=True)
+class AlgebraicLoop:
+    """An algebraic loop and how it was solved.
+
+    Attributes
+    ----------
+    elements : tuple of str
+        The arbitrary choices (resistors or bonds) inside the loop.
+    variables : tuple of str
+        The loop variables solved for (bond variables such as ``f5``).
+    solution : tuple of sympy.Expr
+        Their values in terms of states and inputs; for an implicit loop the
+        unknowns ``z_...`` themselves, found numerically (see
+        :attr:`StateEquations.residuals`).
+    implicit : bool
+        True when the loop is nonlinear and solved by Newton iteration
+        inside the right-hand side.
+    """
+
+    elements: tuple[str, ...]
+    variables: tuple[str, ...]
+    solution: tuple[Any, ...]
+    implicit: bool = False
+
+
+@dataclass(frozen=True)
+class Substituted:
+    """What the substitution found, in the algebra's values.
+
+    Attributes
+    ----------
+    states : tuple of str
+        Integral storages' energy variables, then auxiliary states.
+    rates : tuple
+        ``d(state)/dt`` for each state, dependent storages eliminated.
+    outputs : tuple
+        The value of each output asked for.
+    mass : object or None
+        The matrix of the mass-matrix system, when one was solved.
+    dependent : tuple of DependentStorage
+    loops : tuple of AlgebraicLoop
+    """
+
+    states: tuple[str, ...]
+    rates: tuple[Any, ...]
+    outputs: tuple[Any, ...]
+    mass: Any
+    dependent: tuple[DependentStorage, ...]
+    loops: tuple[AlgebraicLoop, ...]
+
+
+def singular(what: str, names: Sequence[str]) -> AlgebraicLoopError:
+    """The error for a loop whose equations have no unique solution."""
+    return AlgebraicLoopError(
+        f"singular {what} in {', '.join(names)}: the loop gain is exactly 1, so its equations "
+        "have no unique solution; check for negative or ideal elements",
+        names,
+    )
+
+
+@dataclass(frozen=True)
+class _StateTarget:
+    name: str
+
+
+@dataclass(frozen=True)
+class _DependentTarget:
+    element: str
+
+
+_Target = Variable | _StateTarget | _DependentTarget
+
+
+def substitute_causally(
+    model: BondGraph, causality: Causality, algebra: Algebra, outputs: Sequence[str]
+) -> Substituted:
+    """Evaluate the state rates and ``outputs`` of ``model`` under ``causality`` in ``algebra``.
+
+    Parameters
+    ----------
+    model : BondGraph
+        A validated model (a snapshot).
+    causality : Causality
+        Its causality.
+    algebra : Algebra
+        The values to compute with.
+    outputs : sequence of str
+        Output names (see :func:`bondgraph.derive_equations`).
+
+    Returns
+    -------
+    Substituted
+    """
+    return _Substitution(model, causality, algebra).run(list(outputs))
+
+
+class _Substitution:
+    """One run of the substitution; it is also the context the element laws see."""
+
+    def __init__(self, model: BondGraph, causality: Causality, algebra: Algebra) -> None:
+        self.model = model
+        self.causality = causality
+        self.algebra = algebra
+        self.elements = {e.name: e for e in model.elements}
+        self.values: dict[Variable, Any] = {}
+        self.derivative_storages: list[DependentStorage] = []
+        self.loops: list[AlgebraicLoop] = []
+        self._ports = _ports(model, causality)
+        self.states = [state_name(self.elements[n]) for n in causality.integral] + [
+            a.name for a in model.aux_states
+        ]
+
+    # -- the context of the element laws ----------------------------------------
+    def parameter(self, element: Element) -> Any:
+        return self.algebra.parameter(element)
+
+    def source(self, element: Element) -> Any:
+        return self.algebra.source(element)
+
+    def zero(self) -> Any:
+        return self.algebra.zero()
+
+    def total(self, terms: list[Any]) -> Any:
+        return self.algebra.total(terms)
+
+    def state(self, element: Element) -> Any:
+        return self.algebra.state(state_name(element))
+
+    def apply(self, element: Element, law_field: str, argument: Any) -> Any:
+        return self.algebra.apply(element, law_field, argument)
+
+    def apply_inverse(self, element: Element, law_field: str, value: Any) -> Any:
+        return self.algebra.apply_inverse(element, law_field, value)
+
+    def dependent(self, element: Element, energy: Any) -> Any:
+        """Record a storage in derivative causality; return the rate of its energy."""
+        if self.algebra.has_derivatives(energy):
+            raise ModelError(
+                f"element {element.name!r}: derivative causality behind another derivative "
+                "causality needs second derivatives; add a compliance or resistance"
+            )
+        if self.algebra.has_unknowns(energy):
+            raise AlgebraicLoopError(
+                f"element {element.name!r} ({element.kind}) is in derivative causality and its "
+                "energy depends on the unknowns of an algebraic loop; its time derivative would "
+                "drop the loop's own rate of change. Expected a dependent storage fixed by states "
+                "and inputs only: give the loop a resistance or compliance of its own",
+                (element.name,),
+            )
+        needed = self.algebra.inputs_in(energy)
+        self.derivative_storages.append(DependentStorage(element.name, state_name(element), energy, needed))
+        return self.algebra.time_derivative(energy)
+
+    # -- rules ------------------------------------------------------------------
+    def ports(self, name: str) -> list[Port]:
+        return self._ports[name]
+
+    def rule(self, variable: Variable) -> Rule:
+        if variable.var == "e":
+            who = self.causality.effort_setter[variable.bond]
+        else:
+            who = self.causality.stroke[variable.bond]
+        element = self.elements[who]
+        return element.spec.law.rule(element, variable, self.ports(who), self)
+
+    # -- evaluation in dependency order ---------------------------------------
+    def evaluate(self, wanted: Iterable[Variable]) -> None:
+        """Compute ``wanted`` and what they depend on, strongly connected components first.
+
+        An iterative Tarjan search over the bond-variable dependencies: each
+        component comes out after everything it depends on, so it is
+        evaluated on the spot; a component of more than one variable (or a
+        variable that depends on itself) is an algebraic loop.
+        """
+        rules: dict[Variable, Rule] = {}
+        index: dict[Variable, int] = {}
+        low: dict[Variable, int] = {}
+        on_stack: set[Variable] = set()
+        stack: list[Variable] = []
+        for root in wanted:
+            if root in self.values or root in index:
+                continue
+            work: list[tuple[Variable, int]] = [(root, 0)]
+            while work:
+                node, position = work.pop()
+                if position == 0:
+                    index[node] = low[node] = len(index)
+                    stack.append(node)
+                    on_stack.add(node)
+                    rules[node] = self.rule(node)
+                deps = rules[node][0]
+                descended = False
+                while position < len(deps):
+                    dep = deps[position]
+                    position += 1
+                    if dep not in index:
+                        if dep in self.values:
+                            continue
+                        work.append((node, position))
+                        work.append((dep, 0))
+                        descended = True
+                        break
+                    if dep in on_stack:
+                        low[node] = min(low[node], index[dep])
+                if descended:
+                    continue
+                if low[node] == index[node]:
+                    component = []
+                    while True:
+                        member = stack.pop()
+                        on_stack.discard(member)
+                        component.append(member)
+                        if member == node:
+                            break
+                    self.finish(component, rules)
+                if work:
+                    parent = work[-1][0]
+                    low[parent] = min(low[parent], low[node])
+
+    def finish(self, component: list[Variable], rules: Mapping[Variable, Rule]) -> None:
+        if len(component) == 1:
+            (node,) = component
+            deps, build = rules[node]
+            if node not in deps:
+                self.values[node] = build([self.values[d] for d in deps])
+                return
+        members = set(component)
+        loop = nx.DiGraph()
+        loop.add_nodes_from(sorted(component, key=_order))
+        for node in component:
+            loop.add_edges_from((dep, node) for dep in rules[node][0] if dep in members)
+        self.solve_loop(loop, rules)
+
+    def solve_loop(self, loop: nx.DiGraph, rules: Mapping[Variable, Rule]) -> None:
+        cuts = self.loop_cuts(loop)
+        unknowns = [self.algebra.unknown(node) for node in cuts]
+        self.values.update(zip(cuts, unknowns))
+        cut_free = loop.copy()
+        cut_free.remove_edges_from([(u, v) for u, v in loop.edges if v in set(cuts)])
+        for node in nx.topological_sort(cut_free):
+            if node not in cuts:
+                deps, build = rules[node]
+                self.values[node] = build([self.values[d] for d in deps])
+        residuals = []
+        for node, unknown in zip(cuts, unknowns):
+            deps, build = rules[node]
+            residuals.append(unknown - build([self.values[d] for d in deps]))
+        names = [str(n) for n in cuts]
+        implicit = False
+        try:
+            solution, _ = self.algebra.solve_linear(residuals, unknowns, names, "algebraic loop")
+        except NonlinearSystemError:
+            solution, implicit = self.algebra.solve_nonlinear(residuals, unknowns, names)
+        pairs = list(zip(unknowns, solution))
+        for node in loop.nodes:
+            self.values[node] = self.algebra.substitute(self.values[node], pairs)
+        chosen = tuple(c.label for c in self.choices_in(loop)) or tuple(names)
+        self.loops.append(AlgebraicLoop(chosen, tuple(names), tuple(solution), implicit))
+
+    def choices_in(self, loop: nx.DiGraph) -> list:
+        numbers = {v.bond for v in loop.nodes}
+        return [c for c in self.causality.choices if c.bond in numbers]
+
+    def loop_cuts(self, loop: nx.DiGraph) -> list[Variable]:
+        """The loop's unknowns: the variable each free choice receives, then one per remaining cycle."""
+        cuts: list[Variable] = []
+        for choice in self.choices_in(loop):
+            if choice.element is None:
+                node = Variable("f", choice.bond)
+            else:
+                node = Variable(opposite(self.causality.role(choice.bond, choice.element)), choice.bond)
+            if node in loop:
+                cuts.append(node)
+        remaining = loop.copy()
+        remaining.remove_nodes_from(cuts)
+        while True:
+            try:
+                cycle = nx.find_cycle(remaining)
+            except nx.NetworkXNoCycle:
+                return sorted(cuts, key=_order)
+            node = max((u for u, _ in cycle), key=lambda n: (remaining.degree(n), -n.bond))
+            cuts.append(node)
+            remaining.remove_node(node)
+
+    # -- assembling -------------------------------------------------------------
+    def run(self, outputs: list[str]) -> Substituted:
+        rate_variables = self.rate_variables()
+        targets = [self.output_target(name) for name in outputs]
+        wanted = [v for v, _ in rate_variables] + [self.bond_variable_of(t) for t in targets]
+        self.evaluate(v for v in wanted if v is not None)
+        raw = [sign * self.values[v] for v, sign in rate_variables]
+        rates, mass = self.eliminate_rates(raw)
+        ys = [self.substitute_rates(self.output_value(t), rates) for t in targets]
+        return Substituted(
+            states=tuple(self.states),
+            rates=tuple(rates),
+            outputs=tuple(ys),
+            mass=mass,
+            dependent=tuple(self.derivative_storages),
+            loops=tuple(self.loops),
+        )
+
+    def rate_variables(self) -> list[tuple[Variable, int]]:
+        """For each state, the bond variable that is its rate, and the sign to apply."""
+        found = []
+        for name in self.causality.integral:
+            element = self.elements[name]
+            law = element.spec.law
+            assert isinstance(law, StorageLaw)
+            (port,) = self.ports(name)
+            found.append((Variable(opposite(law.coenergy), port.bond), law.rate_sign(port)))
+        for aux in self.model.aux_states:
+            found.append((Variable(aux.var, self.model.bond(*aux.bond).number), 1))
+        return found
+
+    def eliminate_rates(self, raw: list[Any]) -> tuple[list[Any], Any]:
+        """Solve the rows whose rates hold other states' rates (the mass-matrix system)."""
+        if not self.derivative_storages:
+            return raw, None
+        involved = [i for i, rate in enumerate(raw) if self.algebra.rates_in(rate)]
+        if not involved:
+            return raw, None
+        position = {name: i for i, name in enumerate(self.states)}
+        rows = set(involved)
+        for i in involved:
+            rows |= {position[name] for name in self.algebra.rates_in(raw[i])}
+        ordered = sorted(rows)
+        unknowns = [self.algebra.rate(self.states[i]) for i in ordered]
+        equations = [unknowns[k] - raw[i] for k, i in enumerate(ordered)]
+        names = [f"d({self.states[i]})/dt" for i in ordered]
+        solution, matrix = self.algebra.solve_linear(
+            equations, unknowns, names, "mass-matrix system of the dependent storages"
+        )
+        out = list(raw)
+        for k, i in enumerate(ordered):
+            out[i] = solution[k]
+        return out, matrix
+
+    def substitute_rates(self, value: Any, rates: list[Any]) -> Any:
+        found = self.algebra.rates_in(value) if self.derivative_storages else set()
+        if not found:
+            return value
+        position = {name: i for i, name in enumerate(self.states)}
+        return self.algebra.substitute(
+            value, [(self.algebra.rate(name), rates[position[name]]) for name in sorted(found)]
+        )
+
+    def output_target(self, name: str) -> _Target:
+        if name in self.states:
+            return _StateTarget(name)
+        for storage in self.causality.dependent:
+            if name == state_name(self.elements[storage]):
+                return _DependentTarget(storage)
+        base, _, var = name.rpartition(".")
+        element = self.elements.get(base)
+        if element is not None and var in ("e", "f"):
+            bonds = self.model.bonds_of(base)
+            if element.spec.is_one_port or element.spec.common == var:
+                return Variable(var, bonds[0].number)
+        if name[:1] in ("e", "f") and name[1:].isdigit() and 1 <= int(name[1:]) <= len(self.model.bonds):
+            return Variable(name[0], int(name[1:]))
+        raise ModelError(
+            f"output {name!r}: expected a state ({', '.join(self.states) or 'none'}), "
+            "X.e or X.f of a 1-port, J.e of a 0-junction, J.f of a 1-junction, or eN/fN of bond N"
+        )
+
+    def bond_variable_of(self, target: _Target) -> Variable | None:
+        if isinstance(target, Variable):
+            return target
+        if isinstance(target, _DependentTarget):
+            element = self.elements[target.element]
+            (port,) = self.ports(target.element)
+            return Variable(element.spec.coenergy or "e", port.bond)
+        return None
+
+    def output_value(self, target: _Target) -> Any:
+        if isinstance(target, _StateTarget):
+            return self.algebra.state(target.name)
+        variable = self.bond_variable_of(target)
+        assert variable is not None
+        if isinstance(target, _DependentTarget):
+            element = self.elements[target.element]
+            law = element.spec.law
+            assert isinstance(law, StorageLaw)
+            (port,) = self.ports(target.element)
+            return law.energy_from(element, port, self.values[variable], self)
+        return self.values[variable]
+
+
+def _ports(model: BondGraph, causality: Causality) -> dict[str, list[Port]]:
+    """Every element's ports in bond order, in one pass over the bonds."""
+    found: dict[str, list[Port]] = {e.name: [] for e in model.elements}
+    setter = causality.effort_setter
+    for bond in model.bonds:
+        by = setter[bond.number]
+        found[bond.tail].append(Port(bond.number, -1, "e" if by == bond.tail else "f"))
+        found[bond.head].append(Port(bond.number, 1, "e" if by == bond.head else "f"))
+    return found
+
+
+def _order(variable: Variable) -> tuple[int, str]:
+    return (variable.bond, variable.var)

@@ -1,0 +1,344 @@
+"""Symbolic state equations: the result of the derivation, and the function that derives them."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
+from types import MappingProxyType
+from typing import TYPE_CHECKING
+
+import sympy
+
+from ..errors import ModelError
+from ..model import BondGraph
+from .causality import Causality, assign_causality
+from .core import AlgebraicLoop, DependentStorage, substitute_causally
+from .symbolic import SympyAlgebra
+from .symbols import coenergy_name, state_name
+
+if TYPE_CHECKING:
+    from ..numeric import LinearSystem, NumericModel
+
+__all__ = ["Jacobians", "StateEquations", "derive_equations"]
+
+_EMPTY = sympy.ImmutableMatrix(0, 1, [])
+
+
+@dataclass(frozen=True)
+class Jacobians:
+    """Symbolic Jacobians of state equations, each row differentiated by its own symbols only.
+
+    Attributes
+    ----------
+    A, B : sympy.ImmutableSparseMatrix
+        ``d(rhs)/dx`` and ``d(rhs)/du`` (inputs, then input derivatives).
+    C, D : sympy.ImmutableSparseMatrix
+        ``d(outputs)/dx`` and ``d(outputs)/du``.
+    Az, Cz : sympy.ImmutableSparseMatrix
+        ``d(rhs)/dz`` and ``d(outputs)/dz`` for the implicit loop unknowns ``z``.
+    Gx, Gu, Gz : sympy.ImmutableSparseMatrix
+        The loop residuals' Jacobians by states, inputs and unknowns.
+    """
+
+    A: sympy.ImmutableSparseMatrix
+    B: sympy.ImmutableSparseMatrix
+    C: sympy.ImmutableSparseMatrix
+    D: sympy.ImmutableSparseMatrix
+    Az: sympy.ImmutableSparseMatrix
+    Cz: sympy.ImmutableSparseMatrix
+    Gx: sympy.ImmutableSparseMatrix
+    Gu: sympy.ImmutableSparseMatrix
+    Gz: sympy.ImmutableSparseMatrix
+
+
+def jacobian(rows: Sequence[sympy.Expr], columns: Sequence[sympy.Symbol]) -> sympy.ImmutableSparseMatrix:
+    """``d(rows)/d(columns)``, differentiating each row only by the symbols it has."""
+    index = {c: j for j, c in enumerate(columns)}
+    entries = {}
+    for i, row in enumerate(rows):
+        for symbol in row.free_symbols & index.keys():
+            entries[i, index[symbol]] = sympy.diff(row, symbol)
+    return sympy.ImmutableSparseMatrix(len(rows), len(columns), entries)
+
+
+def jacobians_of(eqs: StateEquations) -> Jacobians:
+    """All the Jacobians of ``eqs`` (see :attr:`StateEquations.jacobians`)."""
+    xs = list(eqs.state_symbols)
+    us = [*eqs.input_symbols, *eqs.derivative_symbols]
+    zs = list(eqs.algebraic)
+    rhs, ys, gs = list(eqs.rhs), list(eqs.output_rhs), list(eqs.residuals)
+    return Jacobians(
+        A=jacobian(rhs, xs), B=jacobian(rhs, us), C=jacobian(ys, xs), D=jacobian(ys, us),
+        Az=jacobian(rhs, zs), Cz=jacobian(ys, zs),
+        Gx=jacobian(gs, xs), Gu=jacobian(gs, us), Gz=jacobian(gs, zs),
+    )
+
+
+@dataclass(frozen=True)
+class StateEquations:
+    """Symbolic state equations ``dx/dt = f(x, u, t)``, ``y = g(x, u, t)``.
+
+    Attributes
+    ----------
+    model : BondGraph
+        A frozen snapshot of the model the equations were derived from.
+    causality : Causality
+    states, inputs, outputs : tuple of str
+        Names, in the order of the rows of ``rhs``, the inputs, and the rows
+        of ``output_rhs``.
+    state_symbols, input_symbols : tuple of sympy.Symbol
+    rhs : sympy.ImmutableMatrix
+        The state derivatives.
+    output_rhs : sympy.ImmutableMatrix
+        The outputs.
+    parameters : mapping of sympy.Symbol to float or None
+        The parameter symbols and their values (None: symbolic only).
+    coordinates : str
+        ``"energy"`` (``X.p``, ``X.q``) or ``"coenergy"`` (``X.f``, ``X.e``).
+    dependent : tuple of DependentStorage
+    loops : tuple of AlgebraicLoop
+    input_derivatives : tuple of str
+        Inputs whose time derivative appears (as the symbol ``u'``).
+    mass_matrix : sympy.ImmutableMatrix or None
+        The matrix M of ``M dx/dt = phi`` solved to eliminate dependent
+        storages (the reflected inertias), when there were any.
+    algebraic : tuple of sympy.Symbol
+        Unknowns of nonlinear algebraic loops that have no closed form; they
+        appear in ``rhs`` and are fixed by ``residuals = 0``, solved by Newton
+        iteration at each evaluation of the numeric model.
+    residuals : sympy.ImmutableMatrix
+        The loop equations ``g(t, x, u, z) = 0`` for ``algebraic``.
+    jacobians : Jacobians
+        The symbolic Jacobians, computed once on first use.
+    """
+
+    model: BondGraph
+    causality: Causality
+    states: tuple[str, ...]
+    inputs: tuple[str, ...]
+    outputs: tuple[str, ...]
+    state_symbols: tuple[sympy.Symbol, ...]
+    input_symbols: tuple[sympy.Symbol, ...]
+    rhs: sympy.ImmutableMatrix
+    output_rhs: sympy.ImmutableMatrix
+    parameters: Mapping[sympy.Symbol, float | None]
+    coordinates: str = "energy"
+    dependent: tuple[DependentStorage, ...] = ()
+    loops: tuple[AlgebraicLoop, ...] = ()
+    input_derivatives: tuple[str, ...] = ()
+    mass_matrix: sympy.ImmutableMatrix | None = None
+    derivative_symbols: tuple[sympy.Symbol, ...] = field(default=(), repr=False)
+    algebraic: tuple[sympy.Symbol, ...] = ()
+    residuals: sympy.ImmutableMatrix = field(default_factory=lambda: sympy.ImmutableMatrix(0, 1, []))
+
+    @property
+    def order(self) -> int:
+        return len(self.states)
+
+    @cached_property
+    def jacobians(self) -> Jacobians:
+        """The symbolic Jacobians of the right-hand side, outputs and loop equations (once)."""
+        return jacobians_of(self)
+
+    def equation(self, state: str) -> sympy.Expr:
+        """The right-hand side of ``d(state)/dt``."""
+        return self.rhs[self.states.index(state)]
+
+    def output(self, name: str) -> sympy.Expr:
+        """The expression of output ``name``."""
+        return self.output_rhs[self.outputs.index(name)]
+
+    def report(self) -> str:
+        """What the derivation did: order, dependent storages, loops."""
+        lines = [f"{self.order} states ({self.coordinates} variables): {', '.join(self.states)}"]
+        for dep in self.dependent:
+            lines.append(f"dependent storage {dep.name}: {dep}")
+        if self.mass_matrix is not None:
+            lines.append(f"eliminated by solving M dx/dt = phi with M = {sympy.sstr(self.mass_matrix)}")
+        for loop in self.loops:
+            how = "nonlinear, solved by Newton iteration for" if loop.implicit else "solved exactly for"
+            lines.append(f"algebraic loop at {', '.join(loop.elements)}: {how} {', '.join(loop.variables)}")
+        if self.input_derivatives:
+            lines.append(
+                f"needs the time derivative of {', '.join(self.input_derivatives)}: "
+                "the input-output map is improper"
+            )
+        return "\n".join(lines)
+
+    def latex(self, **options: object) -> str:
+        """The state and output equations and the A, B, C, D matrices in LaTeX."""
+        from ..latex import equations_latex
+
+        return equations_latex(self, **options)  # type: ignore[arg-type]
+
+    def linearize(
+        self, at: Mapping[str, float] | None = None, parameters: Mapping[str, float] | None = None
+    ) -> LinearSystem:
+        """Numeric ``A, B, C, D``: exact for a linear model, else the Jacobian at ``at``.
+
+        See :func:`bondgraph.numeric.linearize`.
+        """
+        from ..numeric import linearize
+
+        if at is None and parameters is None:
+            return self._linear_system
+        return linearize(self, at, parameters)
+
+    @cached_property
+    def _linear_system(self) -> LinearSystem:
+        from ..numeric import linearize
+
+        return linearize(self, None, None)
+
+    def numeric(self, parameters: Mapping[str, float] | None = None) -> NumericModel:
+        """A lambdified right-hand side for scipy and python-control.
+
+        See :func:`bondgraph.numeric.numeric_model`.
+        """
+        from ..numeric import numeric_model
+
+        return numeric_model(self, parameters)
+
+    def _repr_latex_(self) -> str:
+        return "$$" + self.latex() + "$$"
+
+    def __repr__(self) -> str:
+        return (
+            f"StateEquations({self.model.name!r}, states={list(self.states)}, "
+            f"inputs={list(self.inputs)}, outputs={list(self.outputs)})"
+        )
+
+
+def derive_equations(
+    bg: BondGraph,
+    outputs: Sequence[str] | None = None,
+    causality: Causality | None = None,
+    *,
+    coordinates: str = "energy",
+    prefer: Sequence[str] = (),
+) -> StateEquations:
+    """Derive the state equations of ``bg``.
+
+    Parameters
+    ----------
+    bg : BondGraph
+    outputs : sequence of str, optional
+        ``X.e``/``X.f`` (effort/flow on the bond of 1-port ``X``, or the
+        common effort/flow of junction ``X``), ``eN``/``fN`` (bond N), state,
+        dependent-storage or auxiliary names. Default: the model's outputs, or
+        the states.
+    causality : Causality, optional
+        A causality from :func:`assign_causality`; assigned if not given.
+    coordinates : {"energy", "coenergy"}
+        States as energy variables (``X.p``, ``X.q``) or as co-energy
+        variables (``X.f = X.p/X``, ``X.e = X.q/X``; linear storages only).
+    prefer : sequence of str
+        Storages to offer integral causality first.
+
+    Returns
+    -------
+    StateEquations
+        With a frozen snapshot of ``bg``: changing ``bg`` afterwards changes
+        nothing in it.
+
+    Examples
+    --------
+    >>> from bondgraph import BondGraph, derive_equations
+    >>> bg = BondGraph().add("V", "Se", input="u").add("J", "1")
+    >>> _ = bg.add("R1", "R", value=2.0).add("L1", "I", value=0.5)
+    >>> for a, b in [("V", "J"), ("J", "R1"), ("J", "L1")]:
+    ...     _ = bg.connect(a, b)
+    >>> eqs = derive_equations(bg, outputs=["L1.f"])
+    >>> eqs.states, eqs.outputs
+    (('L1.p',), ('L1.f',))
+    >>> eqs.linearize().A.tolist()
+    [[-4.0]]
+    """
+    if coordinates not in ("energy", "coenergy"):
+        raise ModelError(f"coordinates: expected 'energy' or 'coenergy', found {coordinates!r}")
+    model = bg.validate().snapshot()
+    aux = [a.name for a in model.aux_states]
+    if causality is None:
+        laws = SympyAlgebra(model, aux)
+        causality = assign_causality(model, prefer=prefer, fixed=laws.one_way_resistors())
+    elif not causality.model.same_as(model):
+        raise ModelError("the causality given belongs to another bond graph")
+    else:
+        laws = SympyAlgebra(model, aux)
+    states = [state_name(model.element(n)) for n in causality.integral] + aux
+    algebra = laws.with_states(states)
+    wanted = list(outputs) if outputs is not None else list(model.outputs)
+    found = substitute_causally(causality.model, causality, algebra, wanted)
+    rhs, ys = list(found.rates), list(found.outputs)
+    names = list(found.states)
+    symbols = [algebra.table.states[n] for n in names]
+    implicit = algebra.implicit
+    if coordinates == "coenergy":
+        names, symbols, rhs, ys, implicit = _to_coenergy(model, algebra, names, symbols, rhs, ys, implicit)
+    residuals = [g for _, gs in implicit for g in gs]
+    return StateEquations(
+        model=causality.model,
+        causality=causality,
+        states=tuple(names),
+        inputs=tuple(algebra.table.inputs),
+        outputs=tuple(wanted),
+        state_symbols=tuple(symbols),
+        input_symbols=tuple(algebra.table.inputs.values()),
+        rhs=sympy.ImmutableMatrix(rhs) if rhs else _EMPTY,
+        output_rhs=sympy.ImmutableMatrix(ys) if ys else _EMPTY,
+        parameters=MappingProxyType(_used_parameters(algebra, rhs + ys + residuals)),
+        coordinates=coordinates,
+        dependent=found.dependent,
+        loops=found.loops,
+        input_derivatives=tuple(algebra.input_rates),
+        mass_matrix=None if found.mass is None else sympy.ImmutableMatrix(found.mass),
+        derivative_symbols=tuple(algebra.input_rates.values()),
+        algebraic=tuple(z for zs, _ in implicit for z in zs),
+        residuals=sympy.ImmutableMatrix(residuals) if residuals else _EMPTY,
+    )
+
+
+def _to_coenergy(
+    model: BondGraph,
+    algebra: SympyAlgebra,
+    states: list[str],
+    symbols: list[sympy.Symbol],
+    rhs: list[sympy.Expr],
+    ys: list[sympy.Expr],
+    implicit: list[tuple[tuple[sympy.Symbol, ...], tuple[sympy.Expr, ...]]],
+) -> tuple[list[str], list[sympy.Symbol], list[sympy.Expr], list[sympy.Expr], list]:
+    """Storage states as co-energy variables ``X.e = X.q/C``, ``X.f = X.p/I``."""
+    aux = {a.name for a in model.aux_states}
+    new_names, new_symbols, scale = [], [], {}
+    for name, symbol in zip(states, symbols):
+        if name in aux:
+            new_names.append(name)
+            new_symbols.append(symbol)
+            continue
+        element = model.element(name.rsplit(".", 1)[0])
+        if element.law is not None:
+            raise ModelError(
+                f"element {element.name!r}: co-energy coordinates need a linear storage law, "
+                f"found {element.law!r}; use energy coordinates"
+            )
+        coname = coenergy_name(element)
+        cosymbol = sympy.Symbol(coname, real=True)
+        new_names.append(coname)
+        new_symbols.append(cosymbol)
+        scale[symbol] = (algebra.parameter(element), cosymbol)
+    mapping = {s: k * z for s, (k, z) in scale.items()}
+    implicit = [(zs, tuple(g.xreplace(mapping) for g in gs)) for zs, gs in implicit]
+    out = []
+    for symbol, expression in zip(symbols, rhs):
+        converted = expression.xreplace(mapping)
+        out.append(sympy.expand(converted / scale[symbol][0]) if symbol in scale else converted)
+    return new_names, new_symbols, out, [y.xreplace(mapping) for y in ys], implicit
+
+
+def _used_parameters(algebra: SympyAlgebra, expressions: list[sympy.Expr]) -> dict[sympy.Symbol, float | None]:
+    used: set[sympy.Symbol] = set()
+    for expression in expressions:
+        used |= {s for s in expression.free_symbols if isinstance(s, sympy.Symbol)}
+    values = algebra.table.values
+    return {s: values[s] for s in values if s in used}

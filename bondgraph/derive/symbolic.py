@@ -1,0 +1,216 @@
+"""The sympy algebra of the substitution: values are sympy expressions.
+
+Laws are parsed once per element and inverted at most once; a law with no
+unique real inverse is reported as one-way, so the causality can respect it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import sympy
+from sympy.polys.solvers import PolyNonlinearError
+from sympy.solvers.solveset import NonlinearError
+
+from ..elements import EFFORT, FLOW, Element
+from ..errors import ModelError
+from ..expr import TIME
+from ..model import BondGraph
+from .core import NonlinearSystemError, singular
+from .symbols import SymbolTable
+
+__all__ = ["SympyAlgebra"]
+
+_NONLINEAR = (NonlinearError, PolyNonlinearError)
+_CHEAP_SOLVE_OPS = 80  # residuals larger than this are not given to sympy.solve
+
+_Inverse = Callable[[sympy.Expr], sympy.Expr]
+
+
+class SympyAlgebra:
+    """Values as sympy expressions over the model's state, input and parameter symbols.
+
+    Parameters
+    ----------
+    model : BondGraph
+    states : sequence of str
+        The state names (integral storages' energy variables, auxiliary states).
+    """
+
+    def __init__(self, model: BondGraph, states: Sequence[str]) -> None:
+        self.model = model
+        self.table = SymbolTable.of(model, list(states))
+        self._parameters: dict[str, sympy.Expr | None] = {}
+        self._laws: dict[tuple[str, str], tuple[sympy.Expr, sympy.Symbol]] = {}
+        self._inverses: dict[tuple[str, str], _Inverse | None] = {}
+        self._rates: dict[str, sympy.Symbol] = {}
+        self._rate_of: dict[sympy.Symbol, str] = {}
+        self.input_rates: dict[str, sympy.Symbol] = {}
+        self._unknowns: set[sympy.Symbol] = set()
+        self.implicit: list[tuple[tuple[sympy.Symbol, ...], tuple[sympy.Expr, ...]]] = []
+
+    def with_states(self, states: Sequence[str]) -> SympyAlgebra:
+        """A fresh algebra for ``states`` that keeps the laws already parsed and inverted."""
+        algebra = SympyAlgebra(self.model, states)
+        algebra.table.values.update(self.table.values)
+        state_symbols = set(algebra.table.states.values())
+        for key, (law, symbol) in self._laws.items():
+            if not law.free_symbols & state_symbols:
+                algebra._laws[key] = (law, symbol)
+                if key in self._inverses:
+                    algebra._inverses[key] = self._inverses[key]
+        return algebra
+
+    # -- laws -------------------------------------------------------------------
+    def law(self, element: Element, law_field: str) -> tuple[sympy.Expr, sympy.Symbol]:
+        """The element's law as a sympy expression, with its argument's symbol."""
+        key = (element.name, law_field)
+        if key not in self._laws:
+            self._laws[key] = self.table.law(element, law_field)
+        return self._laws[key]
+
+    def inverse(self, element: Element, law_field: str) -> _Inverse | None:
+        """``y -> x`` with ``law(x) = y``, if the law has one real inverse."""
+        key = (element.name, law_field)
+        if key not in self._inverses:
+            self._inverses[key] = _invert(*self.law(element, law_field))
+        return self._inverses[key]
+
+    def one_way_resistors(self) -> dict[str, str]:
+        """Resistors whose law can only be evaluated in the direction it is written."""
+        fixed = {}
+        for element in self.model.elements:
+            if not element.spec.is_resistor:
+                continue
+            law_field = "law" if element.law is not None else "conductance_law"
+            if getattr(element, law_field, None) is None:
+                continue
+            if self.inverse(element, law_field) is None:
+                fixed[element.name] = EFFORT if law_field == "law" else FLOW
+        return fixed
+
+    # -- the algebra -------------------------------------------------------------
+    def zero(self) -> sympy.Expr:
+        return sympy.Integer(0)
+
+    def total(self, terms: list[sympy.Expr]) -> sympy.Expr:
+        return sympy.Add(*terms)
+
+    def parameter(self, element: Element) -> sympy.Expr:
+        if element.name not in self._parameters:
+            self._parameters[element.name] = self.table.value_of(element)
+        value = self._parameters[element.name]
+        if value is None:
+            raise ModelError(f"element {element.name!r} ({element.kind}): expected a value, found none")
+        return value
+
+    def source(self, element: Element) -> sympy.Expr:
+        if element.input is not None:
+            return self.table.inputs[element.input]
+        return self.parameter(element)
+
+    def state(self, name: str) -> sympy.Expr:
+        return self.table.states[name]
+
+    def apply(self, element: Element, law_field: str, argument: sympy.Expr) -> sympy.Expr:
+        law, symbol = self.law(element, law_field)
+        return law.xreplace({symbol: argument})
+
+    def apply_inverse(self, element: Element, law_field: str, value: sympy.Expr) -> sympy.Expr:
+        inverse = self.inverse(element, law_field)
+        if inverse is None:
+            text = getattr(element, law_field)
+            raise ModelError(
+                f"element {element.name!r} ({element.kind}): its causality needs the inverse of its "
+                f"{law_field.replace('_', ' ')} {text!r}, and it has no unique inverse"
+            )
+        return inverse(value)
+
+    def rate(self, state: str) -> sympy.Symbol:
+        if state not in self._rates:
+            symbol = sympy.Symbol(f"{state}'", real=True)
+            self._rates[state] = symbol
+            self._rate_of[symbol] = state
+        return self._rates[state]
+
+    def rates_in(self, value: sympy.Expr) -> set[str]:
+        if not self._rate_of:
+            return set()
+        return {self._rate_of[s] for s in value.free_symbols if s in self._rate_of}
+
+    def time_derivative(self, value: sympy.Expr) -> sympy.Expr:
+        terms = [sympy.diff(value, TIME)]
+        symbols = value.free_symbols
+        for name, symbol in self.table.states.items():
+            if symbol in symbols:
+                terms.append(sympy.diff(value, symbol) * self.rate(name))
+        for name, symbol in self.table.inputs.items():
+            if symbol in symbols:
+                dot = self.input_rates.setdefault(name, sympy.Symbol(f"{name}'", real=True))
+                terms.append(sympy.diff(value, symbol) * dot)
+        return sympy.Add(*terms)
+
+    def has_derivatives(self, value: sympy.Expr) -> bool:
+        symbols = value.free_symbols
+        return any(s in self._rate_of for s in symbols) or any(
+            s in symbols for s in self.input_rates.values()
+        )
+
+    def has_unknowns(self, value: sympy.Expr) -> bool:
+        return bool(value.free_symbols & self._unknowns)
+
+    def inputs_in(self, value: sympy.Expr) -> tuple[str, ...]:
+        symbols = value.free_symbols
+        return tuple(sorted(n for n, s in self.table.inputs.items() if s in symbols))
+
+    def unknown(self, variable: Any) -> sympy.Expr:
+        symbol = sympy.Dummy(str(variable))
+        self._unknowns.add(symbol)
+        return symbol
+
+    def substitute(self, value: sympy.Expr, pairs: Sequence[tuple[Any, Any]]) -> sympy.Expr:
+        return value.xreplace(dict(pairs))
+
+    def solve_linear(
+        self, residuals: list[sympy.Expr], unknowns: list[sympy.Expr], names: list[str], what: str
+    ) -> tuple[list[sympy.Expr], sympy.Matrix]:
+        try:
+            matrix, vector = sympy.linear_eq_to_matrix(residuals, unknowns)
+        except _NONLINEAR:
+            raise NonlinearSystemError(
+                f"nonlinear {what} in {', '.join(names)}: no symbolic solution is available", names
+            ) from None
+        if sympy.simplify(matrix.det()) == 0:
+            raise singular(what, names)
+        return [sympy.cancel(x) for x in matrix.LUsolve(vector)], matrix
+
+    def solve_nonlinear(
+        self, residuals: list[sympy.Expr], unknowns: list[sympy.Expr], names: list[str]
+    ) -> tuple[list[sympy.Expr], bool]:
+        """A closed form when sympy finds one cheaply, else named unknowns solved numerically."""
+        if len(unknowns) == 1 and sympy.count_ops(residuals[0]) <= _CHEAP_SOLVE_OPS:
+            try:
+                roots = sympy.solve(residuals[0], unknowns[0])
+            except (NotImplementedError, ValueError):
+                roots = []
+            if len(roots) == 1:
+                return [roots[0]], False
+        symbols = [sympy.Symbol(f"z_{name}", real=True) for name in names]
+        self._unknowns.update(symbols)
+        named = dict(zip(unknowns, symbols))
+        self.implicit.append((tuple(symbols), tuple(r.xreplace(named) for r in residuals)))
+        return symbols, True
+
+
+def _invert(law: sympy.Expr, symbol: sympy.Symbol) -> _Inverse | None:
+    """A function y -> x with law(x) = y, if the law has one real inverse."""
+    target = sympy.Dummy("y", real=True)
+    try:
+        roots = sympy.solve(sympy.Eq(law, target), symbol)
+    except (NotImplementedError, ValueError):
+        return None
+    if len(roots) != 1:
+        return None
+    (root,) = roots
+    return lambda y: root.xreplace({target: y})

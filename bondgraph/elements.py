@@ -299,6 +299,10 @@ class ElementKind:
         or time (MTF, MGY, MSe, MSf).
     parameter_field : str
         The field that holds the parameter (``value``, or ``modulus``).
+    default_laws : mapping of str to str
+        Laws the kind itself gives (``{"conductance_law": "Is*(exp(e/Vt) - 1)"}``):
+        an element of the kind that gives neither a value nor a law gets them,
+        and supplies their parameters in ``params``.
     """
 
     name: str
@@ -312,6 +316,7 @@ class ElementKind:
     law_arguments: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
     modulated: bool = False
     parameter_field: str = "value"
+    default_laws: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
 
     @property
     def is_junction(self) -> bool:
@@ -385,14 +390,15 @@ def register_kind(kind: ElementKind) -> ElementKind:
 
     Examples
     --------
-    A resistor kind whose law is fixed by the kind (the element gives only
+    A diode: a resistor kind whose law the kind gives (elements give only
     its parameters), registered once:
 
     >>> from bondgraph.elements import KINDS, ElementKind, CausalRule, ResistorLaw, register_kind
     >>> _ = register_kind(ElementKind(
-    ...     "Rq", 1, CausalRule.FREE, ResistorLaw(), "quadratic damper",
-    ...     fields=frozenset({"law", "conductance_law"}), law_arguments={"law": "f"}))
-    >>> "Rq" in KINDS
+    ...     "Dexp", 1, CausalRule.FREE, ResistorLaw(), "exponential diode",
+    ...     fields=frozenset({"conductance_law"}), law_arguments={"conductance_law": "e"},
+    ...     default_laws={"conductance_law": "Is*(exp(e/Vt) - 1)"}))
+    >>> "Dexp" in KINDS
     True
     """
     if not isinstance(kind, ElementKind):
@@ -401,6 +407,11 @@ def register_kind(kind: ElementKind) -> ElementKind:
         raise ValueError(f"element kind {kind.name!r} exists already")
     if kind.ports not in (None, 1, 2):
         raise ValueError(f"element kind {kind.name!r}: expected 1, 2 or None (junction) ports, found {kind.ports!r}")
+    unknown = sorted(set(kind.default_laws) - set(kind.law_arguments))
+    if unknown:
+        raise ValueError(
+            f"element kind {kind.name!r}: default laws {unknown} have no argument in law_arguments"
+        )
     _KINDS[kind.name] = kind
     return kind
 

@@ -272,6 +272,9 @@ class BondGraph:
             input = name
         if spec.parameter_field == "modulus" and modulus is None:
             modulus, value = value, None
+        if value is None and law is None and conductance_law is None:
+            law = spec.default_laws.get("law")
+            conductance_law = spec.default_laws.get("conductance_law")
         return Element(
             name=name,
             kind=spec.name,

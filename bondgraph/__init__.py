@@ -40,9 +40,10 @@ from .analysis import (
     symbolic_transfer_function,
     transfer_function,
 )
-from .derive.causality import Causality, assign_causality
-from .elements import KINDS, Element
 from .derive import AlgebraicLoop, DependentStorage, StateEquations, derive_equations
+from .derive.causality import Causality, assign_causality
+from .derive.sparse import sparse_linearize
+from .elements import KINDS, Element
 from .errors import (
     AlgebraicLoopError,
     BondGraphError,
@@ -58,7 +59,6 @@ from .modelfile import dump, load, loads
 from .numeric import LinearSystem, NumericModel
 from .report import Reproduction, Row, reproduce
 from .simulate import SimulationResult, find_equilibrium, simulate, step_response
-from .derive.sparse import sparse_linearize
 
 __version__ = "0.1.0"
 

@@ -38,6 +38,7 @@ __all__ = [
     "Variable",
     "kind_of",
     "register_kind",
+    "unregister_kind",
 ]
 
 EFFORT = "e"
@@ -400,6 +401,7 @@ def register_kind(kind: ElementKind) -> ElementKind:
     ...     default_laws={"conductance_law": "Is*(exp(e/Vt) - 1)"}))
     >>> "Dexp" in KINDS
     True
+    >>> unregister_kind("Dexp")
     """
     if not isinstance(kind, ElementKind):
         raise TypeError(f"expected an ElementKind, found {type(kind).__name__}")
@@ -414,6 +416,21 @@ def register_kind(kind: ElementKind) -> ElementKind:
         )
     _KINDS[kind.name] = kind
     return kind
+
+
+def unregister_kind(name: str) -> None:
+    """Remove a kind added by :func:`register_kind` (the built-in kinds stay).
+
+    Raises
+    ------
+    ValueError
+        For a built-in kind or a name that is not registered.
+    """
+    if name in _BUILT_IN:
+        raise ValueError(f"element kind {name!r} is built in and cannot be removed")
+    if name not in _KINDS:
+        raise ValueError(f"expected a registered element kind, found {name!r}")
+    del _KINDS[name]
 
 
 for _kind in (
@@ -450,6 +467,7 @@ for _kind in (
     ElementKind("Df", 1, CausalRule.EFFORT_SOURCE, DetectorLaw(), "flow detector (takes no effort)", frozenset()),
 ):
     register_kind(_kind)
+_BUILT_IN = frozenset(_KINDS)
 
 _ALIASES: dict[object, str] = {"0": "0", "1": "1", 0: "0", 1: "1"}
 

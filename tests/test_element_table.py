@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 import numpy as np
 import pytest
 
 import bondgraph
 from bondgraph import KINDS, BondGraph, derive_equations
-from bondgraph.elements import CausalRule, ElementKind, ResistorLaw, StorageLaw, register_kind
+from bondgraph.elements import CausalRule, ElementKind, ResistorLaw, StorageLaw, register_kind, unregister_kind
 
 
 def test_every_kind_has_ports_fields_a_rule_and_a_law() -> None:
@@ -30,23 +31,26 @@ def test_the_table_cannot_be_changed_behind_its_back() -> None:
         KINDS["X"] = KINDS["R"]  # type: ignore[index]
     with pytest.raises(ValueError, match="exists already"):
         register_kind(KINDS["R"])
+    with pytest.raises(ValueError, match="built in"):
+        unregister_kind("R")
 
 
 DIODE = "Dtest"
 
 
 @pytest.fixture(scope="module")
-def diode_kind() -> ElementKind:
-    if DIODE not in KINDS:
-        register_kind(
-            ElementKind(
-                DIODE, 1, CausalRule.FREE, ResistorLaw(), "exponential diode, f = Is (exp(e/Vt) - 1)",
-                fields=frozenset({"conductance_law"}),
-                law_arguments={"conductance_law": "e"},
-                default_laws={"conductance_law": "Is*(exp(e/Vt) - 1)"},
-            )
+def diode_kind() -> Iterator[ElementKind]:
+    kind = register_kind(
+        ElementKind(
+            DIODE, 1, CausalRule.FREE, ResistorLaw(), "exponential diode, f = Is (exp(e/Vt) - 1)",
+            fields=frozenset({"conductance_law"}),
+            law_arguments={"conductance_law": "e"},
+            default_laws={"conductance_law": "Is*(exp(e/Vt) - 1)"},
         )
-    return KINDS[DIODE]
+    )
+    yield kind
+    unregister_kind(DIODE)
+    assert DIODE not in KINDS
 
 
 def test_a_registered_kind_works_from_python_and_from_a_file(diode_kind: ElementKind) -> None:
@@ -73,19 +77,21 @@ def test_a_registered_kind_is_refused_fields_it_does_not_take(diode_kind: Elemen
 def test_a_storage_kind_with_its_own_law() -> None:
     """A hardening spring kind, e = k q + k3 q**3: the rate of the mass's momentum at q = 0.1 is -(k q + k3 q**3)."""
     name = "Chard"
-    if name not in KINDS:
-        register_kind(
-            ElementKind(
-                name, 1, CausalRule.STORAGE, StorageLaw("q", "e"), "hardening spring",
-                fields=frozenset({"law"}), energy="q", coenergy="e", law_arguments={"law": "q"},
-                default_laws={"law": "k*q + k3*q**3"},
-            )
+    register_kind(
+        ElementKind(
+            name, 1, CausalRule.STORAGE, StorageLaw("q", "e"), "hardening spring",
+            fields=frozenset({"law"}), energy="q", coenergy="e", law_arguments={"law": "q"},
+            default_laws={"law": "k*q + k3*q**3"},
         )
-    bg = BondGraph("spring").add("J", "1").add("M", "I", value=1.0)
-    bg.add("K", name, params={"k": 4.0, "k3": 100.0})
-    bg.connect("J", "M")
-    bg.connect("J", "K")
-    eqs = derive_equations(bg)
+    )
+    try:
+        bg = BondGraph("spring").add("J", "1").add("M", "I", value=1.0)
+        bg.add("K", name, params={"k": 4.0, "k3": 100.0})
+        bg.connect("J", "M")
+        bg.connect("J", "K")
+        eqs = derive_equations(bg)
+    finally:
+        unregister_kind(name)
     assert eqs.states == ("M.p", "K.q")
     dp, dq = eqs.numeric().rhs(0.0, np.array([0.5, 0.1]))
     assert dp == pytest.approx(-(4.0 * 0.1 + 100.0 * 0.1**3)) and dq == pytest.approx(0.5)

@@ -35,7 +35,7 @@ def test_changing_the_graph_after_deriving_changes_nothing_derived() -> None:
 def test_snapshots_refuse_changes_and_say_what_to_do() -> None:
     eqs = derive_equations(rc())
     assert eqs.model.frozen and eqs.causality.model.frozen
-    with pytest.raises(ModelError, match="frozen snapshot.*copy"):
+    with pytest.raises(ModelError, match=r"frozen snapshot.*copy"):
         eqs.model.add("X", "R", value=1.0)
     with pytest.raises(ModelError, match="frozen snapshot"):
         eqs.model.connect("J", "V")

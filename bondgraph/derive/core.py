@@ -14,7 +14,7 @@ business: :mod:`bondgraph.derive.symbolic` works in sympy expressions,
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Protocol
 
@@ -23,7 +23,7 @@ import networkx as nx
 from ..elements import Element, Port, Rule, StorageLaw, Variable, opposite
 from ..errors import AlgebraicLoopError, ModelError
 from ..model import BondGraph
-from .causality import Causality
+from .causality import Causality, assign_causality
 from .symbols import state_name
 
 __all__ = [
@@ -169,6 +169,31 @@ class Substituted:
     mass: Any
     dependent: tuple[DependentStorage, ...]
     loops: tuple[AlgebraicLoop, ...]
+
+
+def check_coordinates(coordinates: str) -> None:
+    """Refuse anything but ``"energy"`` or ``"coenergy"`` state coordinates."""
+    if coordinates not in ("energy", "coenergy"):
+        raise ModelError(f"coordinates: expected 'energy' or 'coenergy', found {coordinates!r}")
+
+
+def causality_of(
+    model: BondGraph,
+    causality: Causality | None,
+    *,
+    prefer: Sequence[str] = (),
+    fixed: Callable[[], Mapping[str, str]] | None = None,
+) -> Causality:
+    """``causality`` if it belongs to ``model``; assigned (with ``fixed()`` laws) if None."""
+    if causality is None:
+        return assign_causality(model, prefer=prefer, fixed=fixed() if fixed else None)
+    if not causality.model.same_as(model):
+        raise ModelError(
+            f"the causality given belongs to another bond graph: expected one of model {model.name!r} "
+            f"as it is now, found one of {causality.model.name!r} with "
+            f"{len(causality.model)} elements and {len(causality.model.bonds)} bonds"
+        )
+    return causality
 
 
 def singular(what: str, names: Sequence[str]) -> AlgebraicLoopError:

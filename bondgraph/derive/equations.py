@@ -12,8 +12,8 @@ import sympy
 
 from ..errors import ModelError
 from ..model import BondGraph
-from .causality import Causality, assign_causality
-from .core import AlgebraicLoop, DependentStorage, substitute_causally
+from .causality import Causality
+from .core import AlgebraicLoop, DependentStorage, causality_of, check_coordinates, substitute_causally
 from .symbolic import SympyAlgebra
 from .symbols import coenergy_name, state_name
 
@@ -255,17 +255,11 @@ def derive_equations(
     >>> eqs.linearize().A.tolist()
     [[-4.0]]
     """
-    if coordinates not in ("energy", "coenergy"):
-        raise ModelError(f"coordinates: expected 'energy' or 'coenergy', found {coordinates!r}")
+    check_coordinates(coordinates)
     model = bg.validate().snapshot()
     aux = [a.name for a in model.aux_states]
-    if causality is None:
-        laws = SympyAlgebra(model, aux)
-        causality = assign_causality(model, prefer=prefer, fixed=laws.one_way_resistors())
-    elif not causality.model.same_as(model):
-        raise ModelError("the causality given belongs to another bond graph")
-    else:
-        laws = SympyAlgebra(model, aux)
+    laws = SympyAlgebra(model, aux)
+    causality = causality_of(model, causality, prefer=prefer, fixed=laws.one_way_resistors)
     states = [state_name(model.element(n)) for n in causality.integral] + aux
     algebra = laws.with_states(states)
     wanted = list(outputs) if outputs is not None else list(model.outputs)

@@ -8,12 +8,11 @@ coefficient), and the matrices come out as ``scipy.sparse`` arrays.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
-
 import math
 import re
+from collections.abc import Mapping, Sequence
+from enum import Enum
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
@@ -21,8 +20,8 @@ from ..elements import Element
 from ..errors import ModelError, ParameterError
 from ..expr import TIME
 from ..model import BondGraph
-from .causality import Causality, assign_causality
-from .core import substitute_causally, singular
+from .causality import Causality
+from .core import causality_of, check_coordinates, singular, substitute_causally
 from .symbols import SymbolTable, coenergy_name, state_name
 
 if TYPE_CHECKING:
@@ -30,55 +29,33 @@ if TYPE_CHECKING:
 
     from ..numeric import LinearSystem
 
-__all__ = ["LinearForm", "SparseAlgebra", "sparse_linearize"]
+__all__ = ["LinearForm", "Record", "Role", "SparseAlgebra", "sparse_linearize"]
 
 _PLAIN_NUMBER = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
 
 
-@dataclass(frozen=True)
-class State:
-    """A state, as a variable of a linear form."""
+class Role(Enum):
+    """What a variable of a linear form stands for."""
 
-    name: str
-
-
-@dataclass(frozen=True)
-class Input:
-    """An input."""
-
-    name: str
+    CONSTANT = "constant term"
+    STATE = "state"
+    INPUT = "input"
+    RATE = "unknown time derivative of a state"
+    INPUT_RATE = "time derivative of an input"
+    UNKNOWN = "loop unknown"
 
 
-@dataclass(frozen=True)
-class Rate:
-    """The unknown time derivative of a state."""
+class Record(NamedTuple):
+    """A variable of the linear forms: its role and what it names (a state, input or bond variable)."""
 
-    name: str
-
-
-@dataclass(frozen=True)
-class InputRate:
-    """The time derivative of an input."""
-
-    name: str
-
-
-@dataclass(frozen=True)
-class Unknown:
-    """A loop unknown: the cut bond variable it stands for."""
-
-    variable: object
-
-
-@dataclass(frozen=True)
-class Constant:
-    """The constant term of a linear form."""
+    role: Role
+    name: object = None
 
 
 class LinearForm(dict):
     """``sum(coefficient * variable)``: variable id -> coefficient.
 
-    The ids number the variables of one :class:`SparseAlgebra` (see
+    The ids number the :class:`Record` of one :class:`SparseAlgebra` (see
     :meth:`SparseAlgebra.variable`); id 0 is the constant term.
     """
 
@@ -138,24 +115,25 @@ class SparseAlgebra:
         self.state_names = set(states)
         self._numbers: dict[str, float] = {}
         self.input_rates: dict[str, None] = {}
-        self.records: list[object] = [Constant()]
-        self._ids: dict[object, int] = {Constant(): CONSTANT}
+        self.records: list[Record] = [Record(Role.CONSTANT)]
+        self._ids: dict[Record, int] = {Record(Role.CONSTANT): CONSTANT}
         for name in states:
-            self.variable(State(name))
+            self.variable(Role.STATE, name)
         for name in self.table.inputs:
-            self.variable(Input(name))
+            self.variable(Role.INPUT, name)
 
-    def variable(self, record: object) -> int:
-        """The id of ``record`` (a State, Input, Rate, InputRate or Unknown) in linear forms."""
+    def variable(self, role: Role, name: object) -> int:
+        """The id of the variable ``(role, name)`` in linear forms."""
+        record = Record(role, name)
         found = self._ids.get(record)
         if found is None:
             found = self._ids[record] = len(self.records)
             self.records.append(record)
         return found
 
-    def _of(self, value: LinearForm, kind: type) -> list:
+    def _names(self, value: LinearForm, *roles: Role) -> list:
         records = self.records
-        return [records[k] for k in value if isinstance(records[k], kind)]
+        return [records[k].name for k in value if records[k].role in roles]
 
     def zero(self) -> LinearForm:
         return LinearForm()
@@ -192,11 +170,11 @@ class SparseAlgebra:
 
     def source(self, element: Element) -> LinearForm:
         if element.input is not None:
-            return LinearForm({self.variable(Input(element.input)): 1.0})
+            return LinearForm({self.variable(Role.INPUT, element.input): 1.0})
         return _form(self.parameter(element))
 
     def state(self, name: str) -> LinearForm:
-        return LinearForm({self.variable(State(name)): 1.0})
+        return LinearForm({self.variable(Role.STATE, name): 1.0})
 
     def apply(self, element: Element, law_field: str, argument: Any) -> LinearForm:
         raise _NotLinearError(f"element {element.name!r} has a nonlinear law")
@@ -204,33 +182,33 @@ class SparseAlgebra:
     apply_inverse = apply
 
     def rate(self, state: str) -> LinearForm:
-        return LinearForm({self.variable(Rate(state)): 1.0})
+        return LinearForm({self.variable(Role.RATE, state): 1.0})
 
     def rates_in(self, value: LinearForm) -> set[str]:
-        return {r.name for r in self._of(value, Rate)}
+        return set(self._names(value, Role.RATE))
 
     def time_derivative(self, value: LinearForm) -> LinearForm:
         out = LinearForm()
         for key, coefficient in value.items():
-            record = self.records[key]
-            if isinstance(record, State):
-                out[self.variable(Rate(record.name))] = coefficient
-            elif isinstance(record, Input):
-                self.input_rates.setdefault(record.name, None)
-                out[self.variable(InputRate(record.name))] = coefficient
+            role, name = self.records[key]
+            if role is Role.STATE:
+                out[self.variable(Role.RATE, name)] = coefficient
+            elif role is Role.INPUT:
+                self.input_rates.setdefault(str(name), None)
+                out[self.variable(Role.INPUT_RATE, name)] = coefficient
         return out
 
     def has_derivatives(self, value: LinearForm) -> bool:
-        return bool(self._of(value, (Rate, InputRate)))  # type: ignore[arg-type]
+        return bool(self._names(value, Role.RATE, Role.INPUT_RATE))
 
     def has_unknowns(self, value: LinearForm) -> bool:
-        return bool(self._of(value, Unknown))
+        return bool(self._names(value, Role.UNKNOWN))
 
     def inputs_in(self, value: LinearForm) -> tuple[str, ...]:
-        return tuple(r.name for r in self._of(value, Input))
+        return tuple(self._names(value, Role.INPUT))
 
     def unknown(self, variable: object) -> LinearForm:
-        return LinearForm({self.variable(Unknown(variable)): 1.0})
+        return LinearForm({self.variable(Role.UNKNOWN, variable): 1.0})
 
     def substitute(self, value: LinearForm, pairs: Sequence[tuple[LinearForm, LinearForm]]) -> LinearForm:
         out = LinearForm(value)
@@ -306,8 +284,7 @@ def sparse_linearize(
     """
     from ..numeric import LinearSystem
 
-    if coordinates not in ("energy", "coenergy"):
-        raise ModelError(f"coordinates: expected 'energy' or 'coenergy', found {coordinates!r}")
+    check_coordinates(coordinates)
     for element in bg.elements:
         if element.spec.modulated and element.spec.is_two_port:
             raise ModelError(
@@ -315,10 +292,7 @@ def sparse_linearize(
                 "for linear models; use derive_equations(...).linearize(at=...)"
             )
     model = bg.validate().snapshot()
-    if causality is None:
-        causality = assign_causality(model)
-    elif not causality.model.same_as(model):
-        raise ModelError("the causality given belongs to another bond graph")
+    causality = causality_of(model, causality)
     states = [state_name(model.element(n)) for n in causality.integral] + [a.name for a in model.aux_states]
     algebra = SparseAlgebra(model, states)
     wanted = list(outputs) if outputs is not None else list(model.outputs)
@@ -333,9 +307,9 @@ def sparse_linearize(
     names = _coenergy_names(model, states) if coordinates == "coenergy" else states
     inputs = list(algebra.table.inputs)
     derivative_inputs = [n for n in inputs if n in algebra.input_rates]
-    columns = {algebra.variable(Input(n)): j for j, n in enumerate(inputs)}
-    columns.update({algebra.variable(InputRate(n)): len(inputs) + j for j, n in enumerate(derivative_inputs)})
-    index = {algebra.variable(State(n)): i for i, n in enumerate(states)}
+    columns = {algebra.variable(Role.INPUT, n): j for j, n in enumerate(inputs)}
+    columns.update({algebra.variable(Role.INPUT_RATE, n): len(inputs) + j for j, n in enumerate(derivative_inputs)})
+    index = {algebra.variable(Role.STATE, n): i for i, n in enumerate(states)}
     a, b = _matrices(found.rates, index, columns, scale, scale_rows=True)
     c, d = _matrices(found.outputs, index, columns, scale, scale_rows=False)
     if dense:

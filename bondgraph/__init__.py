@@ -60,9 +60,16 @@ if TYPE_CHECKING:
         symbolic_transfer_function,
         transfer_function,
     )
-    from .causality import Causality, assign_causality
+    from .derive import (
+        AlgebraicLoop,
+        Causality,
+        DependentStorage,
+        StateEquations,
+        assign_causality,
+        derive_equations,
+        sparse_linearize,
+    )
     from .elements import KINDS, Element
-    from .equations import AlgebraicLoop, DependentStorage, StateEquations, derive_equations
     from .errors import (
         AlgebraicLoopError,
         BondGraphError,
@@ -76,21 +83,20 @@ if TYPE_CHECKING:
     from .model import AuxState, Bond, BondGraph
     from .numeric import LinearSystem, NumericModel
     from .simulation import SimulationResult, find_equilibrium, simulate, step_response
-    from .sparse import sparse_linearize
 
 __version__ = "0.1.0"
 
 #: Each public name and the module it is imported from on first use.
 _LAZY: dict[str, str] = {
-    "AlgebraicLoop": ".equations",
+    "AlgebraicLoop": ".derive",
     "AlgebraicLoopError": ".errors",
     "AuxState": ".model",
     "Bond": ".model",
     "BondGraph": ".model",
     "BondGraphError": ".errors",
     "CausalConflictError": ".errors",
-    "Causality": ".causality",
-    "DependentStorage": ".equations",
+    "Causality": ".derive",
+    "DependentStorage": ".derive",
     "Element": ".elements",
     "KINDS": ".elements",
     "LinearSystem": ".numeric",
@@ -99,11 +105,11 @@ _LAZY: dict[str, str] = {
     "NumericModel": ".numeric",
     "ParameterError": ".errors",
     "SimulationResult": ".simulation",
-    "StateEquations": ".equations",
-    "assign_causality": ".causality",
+    "StateEquations": ".derive",
+    "assign_causality": ".derive",
     "closed_loop": ".analysis",
     "comparison_table": ".analysis",
-    "derive_equations": ".equations",
+    "derive_equations": ".derive",
     "dump": ".io",
     "find_equilibrium": ".simulation",
     "frequency_response": ".analysis",
@@ -119,7 +125,7 @@ _LAZY: dict[str, str] = {
     "pole_zero": ".analysis",
     "relative_error": ".analysis",
     "simulate": ".simulation",
-    "sparse_linearize": ".sparse",
+    "sparse_linearize": ".derive",
     "stability": ".analysis",
     "step_grid": ".analysis",
     "step_metrics": ".analysis",

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, TypeAlias
 
 import numpy as np
 
-from ..equations import StateEquations
+from ..derive.equations import StateEquations
 from ..errors import ModelError
 from ..numeric import LinearSystem
 

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..equations import StateEquations
+from ..derive.equations import StateEquations
 from ..errors import ModelError
 from ..numeric import LinearSystem
 from .channels import frozen, linear, sort_complex

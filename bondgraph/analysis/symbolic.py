@@ -24,7 +24,7 @@ from collections.abc import Mapping, Sequence
 
 import sympy
 
-from ..equations import StateEquations
+from ..derive.equations import StateEquations
 from ..errors import ModelError
 from ..expr import TIME
 from ..numeric import parameter_values

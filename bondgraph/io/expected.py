@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 
-from ..equations import StateEquations, derive_equations
+from ..derive.equations import StateEquations, derive_equations
 from .yamlsafe import Lines, parse_document, read_text
 
 __all__ = ["compare_expected", "load_expected"]

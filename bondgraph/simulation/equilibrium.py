@@ -13,7 +13,7 @@ from .signals import input_function, split_inputs
 from .solvers import initial_state, linear_numeric
 
 if TYPE_CHECKING:
-    from ..equations import StateEquations
+    from ..derive.equations import StateEquations
 
 __all__ = ["find_equilibrium"]
 

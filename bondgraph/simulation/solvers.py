@@ -54,7 +54,7 @@ from .result import SimulationResult
 from .signals import InputSpec, input_function, split_inputs
 
 if TYPE_CHECKING:
-    from ..equations import StateEquations
+    from ..derive.equations import StateEquations
 
 __all__ = ["initial_state", "linear_numeric", "simulate", "step_response"]
 

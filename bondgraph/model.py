@@ -423,7 +423,7 @@ class BondGraph:
 
     def _repr_svg_(self) -> str:
         """The causal bond-graph drawing, for notebooks."""
-        from .plots import svg  # matplotlib only when a drawing is asked for
+        from .render import svg  # matplotlib only when a drawing is asked for
 
         return svg(self)
 

@@ -1,4 +1,4 @@
-"""Drawings of causal bond graphs (bondgraph.plots) and their DOT text (bondgraph.dot)."""
+"""Drawings of causal bond graphs (bondgraph.render.layout, .plots) and their DOT text (.dot)."""
 
 from __future__ import annotations
 
@@ -17,8 +17,9 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 import bondgraph
 from bondgraph import BondGraph, ModelError, assign_causality
-from bondgraph.dot import quote, to_dot
-from bondgraph.plots import DrawingGeometry, draw, drawing_geometry, layout, svg
+from bondgraph.render import DrawingGeometry, draw, drawing_geometry, svg, to_dot
+from bondgraph.render.dot import quote
+from bondgraph.render.layout import layout
 
 ROOT = Path(__file__).resolve().parent.parent
 MODELS = ROOT / "models"
@@ -463,7 +464,7 @@ def test_dot_quotes_names() -> None:
 
 # -- import cost ---------------------------------------------------------------------
 def test_import_does_not_load_matplotlib() -> None:
-    code = "import bondgraph, bondgraph.plots, bondgraph.dot, sys; print('matplotlib' in sys.modules)"
+    code = "import bondgraph, bondgraph.render, sys; print('matplotlib' in sys.modules)"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
     assert done.stdout.strip() == "False"

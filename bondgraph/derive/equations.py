@@ -168,7 +168,7 @@ class StateEquations:
 
     def latex(self, **options: object) -> str:
         """The state and output equations and the A, B, C, D matrices in LaTeX."""
-        from ..latex import equations_latex
+        from ..render.latex import equations_latex
 
         return equations_latex(self, **options)  # type: ignore[arg-type]
 

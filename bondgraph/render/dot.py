@@ -14,7 +14,7 @@ No Graphviz program is needed to make the text; render it with
 Examples
 --------
 >>> from bondgraph import BondGraph
->>> from bondgraph.dot import to_dot
+>>> from bondgraph.render import to_dot
 >>> bg = BondGraph("rl").add("E", "Se").add("J", "1").add("L", "I", value=1.0)
 >>> _ = bg.connect("E", "J"); _ = bg.connect("L", "J")
 >>> print(to_dot(bg))
@@ -32,12 +32,11 @@ digraph "rl" {
 
 from __future__ import annotations
 
-from .derive.causality import Causality, causality_or_reason
-from .model import BondGraph
+from ..derive.causality import Causality, causality_or_reason
+from ..model import BondGraph
+from .layout import HIGHLIGHT
 
 __all__ = ["quote", "to_dot"]
-
-_HIGHLIGHT = "#ff8c00"
 
 
 def quote(text: str) -> str:
@@ -81,7 +80,7 @@ def to_dot(bg: BondGraph, causality: Causality | None = None) -> str:
     Examples
     --------
     >>> from bondgraph import BondGraph
-    >>> from bondgraph.dot import to_dot
+    >>> from bondgraph.render import to_dot
     >>> bg = BondGraph("r").add("E", "Se").add("J", "0").add("R", "R", value=2.0)
     >>> _ = bg.connect("E", "J"); _ = bg.connect("J", "R")
     >>> [line for line in to_dot(bg).splitlines() if "->" in line][1]
@@ -98,14 +97,14 @@ def to_dot(bg: BondGraph, causality: Causality | None = None) -> str:
         '  edge [fontname="Helvetica", fontsize=10];',
     ]
     for element in bg.elements:
-        colour = f", fontcolor={quote(_HIGHLIGHT)}" if element.name in marked else ""
+        colour = f", fontcolor={quote(HIGHLIGHT)}" if element.name in marked else ""
         lines.append(f"  {quote(element.name)} [label={quote(element.label())}{colour}];")
     for bond in bg.bonds:
         end = None if causality is None else causality.stroke[bond.number]
         head = "teelnormal" if end == bond.head else "lnormal"
         tail = "tee" if end == bond.tail else "none"
         lit = {bond.tail, bond.head, f"bond {bond.number}"} & marked
-        colour = f", color={quote(_HIGHLIGHT)}" if lit else ""
+        colour = f", color={quote(HIGHLIGHT)}" if lit else ""
         lines.append(
             f"  {quote(bond.tail)} -> {quote(bond.head)} [label={quote(str(bond.number))}, dir=both, "
             f"arrowhead={quote(head)}, arrowtail={quote(tail)}{colour}];"

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 import sympy
 
 if TYPE_CHECKING:
-    from .derive.equations import StateEquations
+    from ..derive.equations import StateEquations
 
 __all__ = ["equations_latex", "symbol_names"]
 

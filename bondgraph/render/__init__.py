@@ -1,0 +1,49 @@
+"""Pictures and text of results: drawings, plots, Graphviz DOT and LaTeX.
+
+* :mod:`~bondgraph.render.layout`: where each element, bond, half-arrow and
+  causal stroke goes (:func:`~bondgraph.render.layout.layout`,
+  :func:`drawing_geometry`), plain geometry with no plotting library;
+* :mod:`~bondgraph.render.plots`: that geometry, and time series, step and
+  Bode plots, drawn with matplotlib (:func:`draw`, :func:`svg`,
+  :func:`plot_time_series`, :func:`plot_step`, :func:`plot_bode`); the only
+  module that imports matplotlib, and only when one of them is called;
+* :mod:`~bondgraph.render.dot`: the causal bond graph as Graphviz DOT text
+  (:func:`to_dot`);
+* :mod:`~bondgraph.render.latex`: state equations and matrices as LaTeX
+  (:func:`equations_latex`, also ``StateEquations.latex()``).
+
+This package reads results (models, causality, equations) and never runs a
+simulation or an analysis itself.
+
+Examples
+--------
+>>> from bondgraph import BondGraph
+>>> from bondgraph.render import drawing_geometry, to_dot
+>>> bg = BondGraph("r").add("E", "Se").add("J", "1").add("R", "R", value=1.0)
+>>> _ = bg.connect("E", "J"); _ = bg.connect("J", "R")
+>>> drawing_geometry(bg).bond(2).stroke_end
+'R'
+>>> to_dot(bg).splitlines()[0]
+'digraph "r" {'
+"""
+
+from .dot import to_dot
+from .latex import equations_latex
+from .layout import BondGeometry, DrawingGeometry, ElementGeometry, drawing_geometry, label_box
+from .plots import draw, plot_bode, plot_step, plot_time_series, release, svg
+
+__all__ = [
+    "BondGeometry",
+    "DrawingGeometry",
+    "ElementGeometry",
+    "draw",
+    "drawing_geometry",
+    "equations_latex",
+    "label_box",
+    "plot_bode",
+    "plot_step",
+    "plot_time_series",
+    "release",
+    "svg",
+    "to_dot",
+]

@@ -81,7 +81,8 @@ if TYPE_CHECKING:
     from .expr import parse_expression
     from .io import dump, load, load_model, loads, model_names, model_path
     from .model import AuxState, Bond, BondGraph
-    from .numeric import LinearSystem, NumericModel
+    from .linear import LinearSystem
+    from .numeric import NumericModel
     from .simulation import SimulationResult, find_equilibrium, simulate, step_response
 
 __version__ = "0.1.0"
@@ -99,7 +100,7 @@ _LAZY: dict[str, str] = {
     "DependentStorage": ".derive",
     "Element": ".elements",
     "KINDS": ".elements",
-    "LinearSystem": ".numeric",
+    "LinearSystem": ".linear",
     "ModelError": ".errors",
     "ModelFileError": ".errors",
     "NumericModel": ".numeric",

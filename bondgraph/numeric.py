@@ -12,92 +12,12 @@ import sympy
 
 from .errors import AlgebraicLoopError, ParameterError
 from .expr import TIME
+from .linear import LinearSystem
 
 if TYPE_CHECKING:
-    import control
-
     from .derive.equations import StateEquations
 
-__all__ = ["LinearSystem", "NumericModel", "control_names", "linearize", "numeric_model", "parameter_values"]
-
-
-@dataclass(frozen=True, eq=False)
-class LinearSystem:
-    """``dx/dt = A x + B u``, ``y = C x + D u`` with named states, inputs and outputs.
-
-    For a nonlinear model, the matrices are the Jacobians at ``operating_point``
-    and ``x``, ``u``, ``y`` are deviations from it.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> from bondgraph.numeric import LinearSystem
-    >>> sys = LinearSystem(np.array([[-1.0]]), np.array([[1.0]]), np.eye(1), np.zeros((1, 1)),
-    ...                    ("x",), ("u",), ("x",))
-    >>> sys.eigenvalues()
-    array([-1.+0.j])
-    """
-
-    A: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    D: np.ndarray
-    states: tuple[str, ...]
-    inputs: tuple[str, ...]
-    outputs: tuple[str, ...]
-    operating_point: Mapping[str, float] | None = None
-
-    def eigenvalues(self) -> np.ndarray:
-        """Eigenvalues of A, sorted by real part then imaginary part."""
-        a = self.A.toarray() if hasattr(self.A, "toarray") else self.A
-        if a.shape[0] > 5000:
-            raise ParameterError(
-                f"A is {a.shape[0]} x {a.shape[0]}: too large for all eigenvalues at once; "
-                "use scipy.sparse.linalg.eigs on A for a few of them"
-            )
-        values = np.linalg.eigvals(a) if a.size else np.zeros(0, complex)
-        return np.array(sorted(values.astype(complex), key=lambda z: (z.real, z.imag)))
-
-    def to_control(self) -> control.StateSpace:
-        """The python-control ``StateSpace``, with the same names.
-
-        python-control does not allow ``.`` in signal names, so ``I8.p``
-        becomes ``I8_p`` there (and ``u'`` becomes ``u_dot``).
-        """
-        import control
-
-        return control.ss(
-            self.A, self.B, self.C, self.D,
-            states=control_names(self.states),
-            inputs=control_names(self.inputs),
-            outputs=control_names(self.outputs),
-        )
-
-    def transfer_function(self, input: str, output: str) -> control.TransferFunction:
-        """The transfer function from one input to one output."""
-        import control
-
-        sub = self.to_control()[self.outputs.index(output), self.inputs.index(input)]
-        return control.ss2tf(sub)
-
-    def _repr_latex_(self) -> str:
-        def matrix(name: str, value: np.ndarray) -> str:
-            dense = value.toarray() if hasattr(value, "toarray") else value
-            return f"{name} = " + sympy.latex(sympy.Matrix(dense).evalf(6), mat_delim="[")
-
-        blocks = [matrix(k, getattr(self, k)) for k in ("A", "B", "C", "D")]
-        return "$$" + ",\\quad ".join(blocks) + "$$"
-
-    def __repr__(self) -> str:
-        return (
-            f"LinearSystem(states={list(self.states)}, inputs={list(self.inputs)}, "
-            f"outputs={list(self.outputs)})"
-        )
-
-
-def control_names(names: Sequence[str]) -> list[str]:
-    """Signal names python-control accepts: ``X.p`` -> ``X_p``, ``u'`` -> ``u_dot``."""
-    return [name.replace(".", "_").replace("'", "_dot") for name in names]
+__all__ = ["NumericModel", "linearize", "numeric_model", "parameter_values"]
 
 
 def parameter_values(

@@ -16,7 +16,7 @@ from scipy.optimize import brentq
 import bondgraph as bgt
 from bondgraph import analysis
 from bondgraph.errors import BondGraphError, ModelError, ParameterError
-from bondgraph.numeric import LinearSystem
+from bondgraph import LinearSystem
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
 POINTS = (0.5 + 1.0j, -0.3 + 2.0j, 3.0 - 0.7j)  # complex test points, away from poles

@@ -56,7 +56,7 @@ from bondgraph import (
     dump,
     loads,
 )
-from bondgraph.numeric import LinearSystem
+from bondgraph import LinearSystem
 
 RTOL = 1e-9
 S_POINTS = (0.3 + 1.0j, 0.05 + 2.0j, 1.7, 0.4 + 3.0j)  # Re s > 0: sI - A is regular for a passive A

@@ -11,7 +11,7 @@ import pytest
 
 from bondgraph import BondGraph, derive_equations, load
 from bondgraph.errors import BondGraphError, ParameterError
-from bondgraph.numeric import LinearSystem
+from bondgraph import LinearSystem
 from bondgraph.simulation import SimulationResult, find_equilibrium, simulate, step_response
 
 MODELS = Path(__file__).resolve().parent.parent / "models"

@@ -32,7 +32,7 @@ import numpy as np
 
 from ..derive.equations import StateEquations
 from ..errors import ModelError
-from ..numeric import LinearSystem
+from ..linear import LinearSystem
 
 if TYPE_CHECKING:
     import control

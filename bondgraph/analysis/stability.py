@@ -17,7 +17,7 @@ import numpy as np
 
 from ..derive.equations import StateEquations
 from ..errors import ModelError
-from ..numeric import LinearSystem
+from ..linear import LinearSystem
 from .channels import frozen, linear, sort_complex
 
 if TYPE_CHECKING:

@@ -18,7 +18,8 @@ from .symbolic import SympyAlgebra
 from .symbols import coenergy_name, state_name
 
 if TYPE_CHECKING:
-    from ..numeric import LinearSystem, NumericModel
+    from ..linear import LinearSystem
+    from ..numeric import NumericModel
 
 __all__ = ["Jacobians", "StateEquations", "derive_equations"]
 

@@ -19,6 +19,7 @@ import numpy as np
 from ..elements import Element
 from ..errors import ModelError, ParameterError
 from ..expr import TIME
+from ..linear import LinearSystem
 from ..model import BondGraph
 from .causality import Causality
 from .core import causality_of, check_coordinates, singular, substitute_causally
@@ -26,8 +27,6 @@ from .symbols import SymbolTable, coenergy_name, state_name
 
 if TYPE_CHECKING:
     import scipy.sparse as sp
-
-    from ..numeric import LinearSystem
 
 __all__ = ["LinearForm", "Record", "Role", "SparseAlgebra", "sparse_linearize"]
 
@@ -282,8 +281,6 @@ def sparse_linearize(
     >>> sparse_linearize(bg, dense=True).A
     array([[-4.]])
     """
-    from ..numeric import LinearSystem
-
     check_coordinates(coordinates)
     for element in bg.elements:
         if element.spec.modulated and element.spec.is_two_port:

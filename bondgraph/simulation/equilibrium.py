@@ -8,7 +8,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import BondGraphError, ParameterError
-from ..numeric import LinearSystem, NumericModel, numeric_model
+from ..linear import LinearSystem
+from ..numeric import NumericModel, numeric_model
 from .signals import input_function, split_inputs
 from .solvers import initial_state, linear_numeric
 

@@ -49,7 +49,8 @@ import sympy
 
 from ..errors import BondGraphError, ParameterError
 from ..expr import TIME
-from ..numeric import LinearSystem, NumericModel, linearize, numeric_model
+from ..linear import LinearSystem
+from ..numeric import NumericModel, linearize, numeric_model
 from .result import SimulationResult
 from .signals import InputSpec, input_function, split_inputs
 

@@ -221,9 +221,7 @@ def cmd_simulate(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     if args.csv:
         _write_csv(Path(args.csv), table)
     if args.plot:
-        from .render import plot_time_series
-
-        plot_time_series(result, Path(args.plot))
+        bgt.render.plot_time_series(result, Path(args.plot))
     out(f"method: {result.method} ({result.method_reason})")
     final = {name: float(values[-1]) for name, values in table.items()}
     for name, value in final.items():
@@ -263,13 +261,11 @@ def cmd_analyze(args: argparse.Namespace, out: Callable[[str], None]) -> int:
             f"peak time {metrics.peak_time:.6g} s, overshoot {metrics.overshoot:.6g} %, "
             f"rise time {metrics.rise_time:.6g} s, steady state {metrics.steady_state:.6g}")
     if args.bode or args.step:
-        from .render import plots
-
         if args.bode:
-            plots.plot_bode(bgt.frequency_response(lin, input=args.input, output=args.output), Path(args.bode))
+            bgt.render.plot_bode(bgt.frequency_response(lin, input=args.input, output=args.output), Path(args.bode))
         if args.step:
             response = bgt.analysis.step_response(lin, input=args.input, output=args.output)
-            plots.plot_step(response.t, response.y, Path(args.step), title=f"{eqs.model.name}: step response")
+            bgt.render.plot_step(response.t, response.y, Path(args.step), title=f"{eqs.model.name}: step response")
     return 0
 
 
@@ -277,15 +273,11 @@ def cmd_draw(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     bg, _ = _load(args.model)
     target = Path(args.output)
     if target.suffix == ".dot":
-        from .render import to_dot
-
-        target.write_text(to_dot(bg), encoding="utf-8")
+        target.write_text(bgt.render.to_dot(bg), encoding="utf-8")
     else:
         if target.suffix not in (".png", ".svg"):
             raise bgt.ParameterError(f"-o {args.output}: expected a .png, .svg or .dot file")
-        from .render import draw, release
-
-        release(draw(bg, path=target))
+        bgt.render.release(bgt.render.draw(bg, path=target))
     out(f"wrote {target}")
     return 0
 

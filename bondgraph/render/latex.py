@@ -80,30 +80,17 @@ def _matrix(name: str, matrix: sympy.Matrix, names: dict[sympy.Symbol, str]) -> 
     return shape + " \\text{ with nonzero entries } " + ",\\ ".join(entries)
 
 
-def _jacobian(rows: sympy.Matrix, columns: list[sympy.Symbol]) -> sympy.Matrix:
-    """d(rows)/d(columns), differentiating each row only by the symbols it has."""
-    index = {c: j for j, c in enumerate(columns)}
-    entries = {}
-    for i, row in enumerate(rows):
-        for symbol in row.free_symbols & set(index):
-            entries[i, index[symbol]] = sympy.factor(sympy.diff(row, symbol))
-    return sympy.SparseMatrix(len(rows), len(columns), entries)
-
-
 def _jacobians(eqs: StateEquations) -> dict[str, sympy.Matrix]:
-    xs = list(eqs.state_symbols)
-    us = [*eqs.input_symbols, *eqs.derivative_symbols]
-    out: dict[str, sympy.Matrix] = {}
-    if eqs.order:
-        out["A"] = _jacobian(eqs.rhs, xs)
-        if us:
-            out["B"] = _jacobian(eqs.rhs, us)
-    if len(eqs.output_rhs):
-        if eqs.order:
-            out["C"] = _jacobian(eqs.output_rhs, xs)
-        if us:
-            out["D"] = _jacobian(eqs.output_rhs, us)
-    return out
+    """The A, B, C, D blocks that exist, from the equations' own Jacobians, factored for reading."""
+    jac = eqs.jacobians
+    has_inputs = bool(eqs.input_symbols or eqs.derivative_symbols)
+    wanted = {
+        "A": eqs.order > 0,
+        "B": eqs.order > 0 and has_inputs,
+        "C": eqs.order > 0 and len(eqs.output_rhs) > 0,
+        "D": has_inputs and len(eqs.output_rhs) > 0,
+    }
+    return {key: getattr(jac, key).applyfunc(sympy.factor) for key, keep in wanted.items() if keep}
 
 
 def equations_latex(eqs: StateEquations, *, matrices: bool = True, standalone: bool = False) -> str:

@@ -43,6 +43,7 @@ from dataclasses import dataclass
 import networkx as nx
 
 from ..derive.causality import Causality, causality_or_reason
+from ..elements import KINDS, kind_of
 from ..errors import ModelError
 from ..model import BondGraph
 
@@ -79,7 +80,8 @@ _MIN_LINE = 0.4  # shortest visible bond line between a 1-port and its junction
 
 # -- layout ------------------------------------------------------------------
 def _is_junction(kind: str) -> bool:
-    return kind in ("0", "1")
+    spec = kind_of(kind)
+    return spec is not None and spec.is_junction
 
 
 def label_box(kind: str, name: str, at: Point = (0.0, 0.0)) -> Box:
@@ -140,7 +142,7 @@ class _Placer:
 
     def _is_structure(self, name: str) -> bool:
         kind = self.kind[name]
-        return _is_junction(kind) or kind in ("TF", "GY", "MTF", "MGY") or self.whole.degree(name) >= 2
+        return _is_junction(kind) or KINDS[kind].is_two_port or self.whole.degree(name) >= 2
 
     def _sorted(self, names: Iterable[str]) -> list[str]:
         return sorted(names, key=self.index.__getitem__)
@@ -179,7 +181,7 @@ class _Placer:
         return path[::-1]
 
     def _spine(self, core: nx.Graph) -> list[str]:
-        sources = [n for n in self.names if self.kind[n] in ("Se", "Sf", "MSe", "MSf")]
+        sources = [n for n in self.names if KINDS[self.kind[n]].is_driven]
         start = self.structure[0]
         for source in sources:
             linked = self._sorted(n for n in self.whole.neighbors(source) if n in core)
@@ -256,7 +258,7 @@ class _Placer:
         first, last = self.chain_ends.get(node, (False, False))
         dx, half = self.column, self.column / 2
         slots: list[Point] = []
-        source = self.kind[port] in ("Se", "Sf", "MSe", "MSf")
+        source = KINDS[self.kind[port]].is_driven
         if first and source:
             slots.append((x - dx, y))
         slots += [(x, y + side * ROW), (x, y - side * ROW)]
@@ -613,7 +615,7 @@ def drawing_geometry(bg: BondGraph, causality: Causality | None = None) -> Drawi
                 sublabel=element.name if junction else "",
                 position=at,
                 box=label_box(element.kind, element.name, at),
-                highlight=element.name in marked and element.kind in ("C", "I", "R"),
+                highlight=element.name in marked and (element.spec.is_storage or element.spec.is_resistor),
             )
         )
     by_name = {e.name: e for e in elements}

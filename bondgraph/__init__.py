@@ -80,8 +80,8 @@ if TYPE_CHECKING:
     )
     from .expr import parse_expression
     from .io import dump, load, load_model, loads, model_names, model_path
-    from .model import AuxState, Bond, BondGraph
     from .linear import LinearSystem
+    from .model import AuxState, Bond, BondGraph
     from .numeric import NumericModel
     from .simulation import SimulationResult, find_equilibrium, simulate, step_response
 

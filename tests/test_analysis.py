@@ -14,9 +14,8 @@ import sympy
 from scipy.optimize import brentq
 
 import bondgraph as bgt
-from bondgraph import analysis
+from bondgraph import LinearSystem, analysis
 from bondgraph.errors import BondGraphError, ModelError, ParameterError
-from bondgraph import LinearSystem
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
 POINTS = (0.5 + 1.0j, -0.3 + 2.0j, 3.0 - 0.7j)  # complex test points, away from poles

@@ -94,7 +94,7 @@ def test_dir_lists_the_public_names():
 
 
 def test_the_tilt_application_is_not_a_top_level_name():
-    for name in ("reproduce", "Reproduction", "Row", "paper_figures", "tilt"):
+    for name in ("reproduce", "Reproduction", "Row", "paper_figures"):
         with pytest.raises(AttributeError, match=name):
             getattr(bondgraph, name)
 

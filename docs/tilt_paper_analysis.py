@@ -29,8 +29,8 @@ motor constant counts twice.
 import itertools
 import warnings
 
-import numpy as np
 import control as ct
+import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from bondgraph.tilt import constants as paper

@@ -58,8 +58,8 @@ def significant_figures(value: Value) -> int:
 
     Examples
     --------
-    >>> significant_figures(-1818.0676), significant_figures(9.8204e-4), significant_figures("node")
-    (8, 5, 7)
+    >>> significant_figures(-2.0004), significant_figures(4.70e-4), significant_figures("node")
+    (5, 2, 7)
     """
     if _number(value):
         parts = [value.real, value.imag] if isinstance(value, complex) else [value]

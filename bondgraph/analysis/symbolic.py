@@ -103,13 +103,15 @@ def symbolic_transfer_function(
             "of the transfer function; rename it"
         )
     xs = list(eqs.state_symbols)
-    rhs = sympy.Matrix(eqs.rhs)
-    ys = sympy.Matrix([eqs.output_rhs[y_index]])
+    jac = eqs.jacobians
+    columns = [*eqs.input_symbols, *eqs.derivative_symbols]
+    u_column = columns.index(u)
     derivative = dict(zip(eqs.input_derivatives, eqs.derivative_symbols, strict=True)).get(u.name)
-    A = rhs.jacobian(xs) if xs else sympy.zeros(0, 0)
-    B = _input_column(rhs, u, derivative)
-    C = ys.jacobian(xs) if xs else sympy.zeros(1, 0)
-    D = _input_column(ys, u, derivative)
+    du_column = None if derivative is None else columns.index(derivative)
+    A = sympy.Matrix(jac.A)
+    B = _input_column(jac.B, u_column, du_column)
+    C = sympy.Matrix(jac.C[y_index, :]) if xs else sympy.zeros(1, 0)
+    D = _input_column(jac.D[y_index, :], u_column, du_column)
     _check_linear(eqs, (A, B, C, D))
     if values is not False:
         overrides = values if isinstance(values, Mapping) else None
@@ -123,11 +125,12 @@ def symbolic_transfer_function(
     return _tidy(sympy.cancel(sympy.together(G)), numeric=values is not False)
 
 
-def _input_column(rows: sympy.Matrix, u: sympy.Symbol, derivative: sympy.Symbol | None) -> sympy.Matrix:
-    column = rows.diff(u)
+def _input_column(block: sympy.MatrixBase, u: int, derivative: int | None) -> sympy.Matrix:
+    """The column of input ``u`` (plus ``s`` times that of its derivative) of a Jacobian block."""
+    column = sympy.Matrix(block[:, u])
     if derivative is not None:
-        column = column + s * rows.diff(derivative)
-    return sympy.Matrix(column)
+        column = column + s * sympy.Matrix(block[:, derivative])
+    return column
 
 
 def _check_linear(eqs: StateEquations, matrices: Sequence[sympy.Matrix]) -> None:

@@ -315,18 +315,80 @@ class _LoopSolver:
     def solve(
         self, time: float, state: np.ndarray, inputs: np.ndarray, guess: np.ndarray | None = None
     ) -> np.ndarray:
+        """The unknowns at ``(time, state, inputs)``: damped Newton, then bracketing for one unknown."""
         z = np.zeros(len(self.names)) if guess is None else np.array(guess, dtype=float)
-        for _ in range(self.max_iterations):
-            joined = np.concatenate([inputs, z])
-            r = self.residual(time, state, joined)
-            if not np.all(np.isfinite(r)):
-                break
-            step = np.linalg.lstsq(self.jacobian(time, state, joined), -r, rcond=None)[0]
-            z = z + step
-            if np.linalg.norm(step) <= 1e-12 * (1.0 + np.linalg.norm(z)):
-                return z
+        found, residual = self._newton(time, state, inputs, z)
+        if found is not None:
+            return found
+        if len(self.names) == 1:
+            bracketed = self._bracketed(time, state, inputs, float(z[0]))
+            if bracketed is not None:
+                return bracketed
         raise AlgebraicLoopError(
-            f"the Newton iteration for the nonlinear algebraic loop in {', '.join(self.names)} "
-            f"did not converge at t = {time:.6g} (state {np.asarray(state).reshape(-1).tolist()})",
+            f"the nonlinear equations for {', '.join(self.names)} have no solution found at "
+            f"t = {time:.6g} (state {np.asarray(state).reshape(-1).tolist()}): damped Newton "
+            f"stopped with residual {residual:.3g}"
+            + ("; no sign change was found to bracket a root" if len(self.names) == 1 else ""),
             list(self.names),
         )
+
+    def _residual(self, time: float, state: np.ndarray, inputs: np.ndarray, z: np.ndarray) -> np.ndarray:
+        with np.errstate(all="ignore"):
+            return np.asarray(self.residual(time, state, np.concatenate([inputs, z])), dtype=complex)
+
+    def _newton(
+        self, time: float, state: np.ndarray, inputs: np.ndarray, z: np.ndarray
+    ) -> tuple[np.ndarray | None, float]:
+        """Newton steps cut back until the residual is finite, real and smaller."""
+        r = self._residual(time, state, inputs, z)
+        norm = _norm(r)
+        for _ in range(self.max_iterations):
+            if not math.isfinite(norm):
+                return None, norm
+            with np.errstate(all="ignore"):
+                slope = self.jacobian(time, state, np.concatenate([inputs, z]))
+            if not np.all(np.isfinite(slope)):
+                return None, norm
+            step = np.linalg.lstsq(slope, -r.real, rcond=None)[0]
+            scale = 1.0
+            for _ in range(30):
+                trial = z + scale * step
+                r_trial = self._residual(time, state, inputs, trial)
+                norm_trial = _norm(r_trial)
+                if math.isfinite(norm_trial) and norm_trial < max(norm, 1e-300) * (1.0 - 1e-4 * scale):
+                    break
+                scale /= 2.0
+            else:
+                return (z, norm) if norm <= 1e-12 else (None, norm)
+            z, r, norm = trial, r_trial, norm_trial
+            if np.linalg.norm(scale * step) <= 1e-12 * (1.0 + np.linalg.norm(z)) or norm == 0.0:
+                return z, norm
+        return None, norm
+
+    def _bracketed(self, time: float, state: np.ndarray, inputs: np.ndarray, start: float) -> np.ndarray | None:
+        """A root of a single unknown between two points where the residual changes sign."""
+        from scipy.optimize import brentq
+
+        def g(value: float) -> float:
+            r = self._residual(time, state, inputs, np.array([value]))[0]
+            return float(r.real) if abs(r.imag) <= 1e-12 * max(1.0, abs(r.real)) else math.nan
+
+        width = 1.0
+        low = high = start
+        g_low = g_high = g(start)
+        for _ in range(200):
+            low, high = start - width, start + width
+            g_low, g_high = g(low), g(high)
+            if math.isfinite(g_low) and math.isfinite(g_high) and g_low * g_high <= 0.0:
+                return np.array([brentq(g, low, high, xtol=1e-14, rtol=4e-16, maxiter=500)])
+            width *= 2.0
+            if width > 1e150:
+                break
+        return None
+
+
+def _norm(r: np.ndarray) -> float:
+    """The residual's size; infinite when any entry is not finite or not real."""
+    if not np.all(np.isfinite(r)) or np.any(np.abs(r.imag) > 1e-12 * np.maximum(1.0, np.abs(r.real))):
+        return math.inf
+    return float(np.linalg.norm(r.real))

@@ -14,6 +14,7 @@ from ..errors import ModelError
 from ..model import BondGraph
 from .causality import Causality
 from .core import AlgebraicLoop, DependentStorage, causality_of, check_coordinates, substitute_causally
+from .derivatives import derivative
 from .symbolic import SympyAlgebra
 from .symbols import coenergy_name, state_name
 
@@ -54,12 +55,16 @@ class Jacobians:
 
 
 def jacobian(rows: Sequence[sympy.Expr], columns: Sequence[sympy.Symbol]) -> sympy.ImmutableSparseMatrix:
-    """``d(rows)/d(columns)``, differentiating each row only by the symbols it has."""
+    """``d(rows)/d(columns)``, differentiating each row only by the symbols it has.
+
+    ``sign`` and ``abs`` are differentiated away from their kink (see
+    :func:`bondgraph.derive.derivatives.derivative`).
+    """
     index = {c: j for j, c in enumerate(columns)}
     entries = {}
     for i, row in enumerate(rows):
         for symbol in row.free_symbols & index.keys():
-            entries[i, index[symbol]] = sympy.diff(row, symbol)
+            entries[i, index[symbol]] = derivative(row, symbol)
     return sympy.ImmutableSparseMatrix(len(rows), len(columns), entries)
 
 
@@ -110,6 +115,10 @@ class StateEquations:
         iteration at each evaluation of the numeric model.
     residuals : sympy.ImmutableMatrix
         The loop equations ``g(t, x, u, z) = 0`` for ``algebraic``.
+    inverted : tuple of str
+        Elements whose law is evaluated the other way numerically (a strictly
+        monotone law with no closed-form inverse): its unknown is among
+        ``algebraic``.
     jacobians : Jacobians
         The symbolic Jacobians, computed once on first use.
     """
@@ -132,6 +141,7 @@ class StateEquations:
     derivative_symbols: tuple[sympy.Symbol, ...] = field(default=(), repr=False)
     algebraic: tuple[sympy.Symbol, ...] = ()
     residuals: sympy.ImmutableMatrix = field(default_factory=lambda: sympy.ImmutableMatrix(0, 1, []))
+    inverted: tuple[str, ...] = ()
 
     @property
     def order(self) -> int:
@@ -160,6 +170,8 @@ class StateEquations:
         for loop in self.loops:
             how = "nonlinear, solved by Newton iteration for" if loop.implicit else "solved exactly for"
             lines.append(f"algebraic loop at {', '.join(loop.elements)}: {how} {', '.join(loop.variables)}")
+        for name in self.inverted:
+            lines.append(f"law of {name} inverted numerically (strictly monotone, no closed-form inverse)")
         if self.input_derivatives:
             lines.append(
                 f"needs the time derivative of {', '.join(self.input_derivatives)}: "
@@ -291,6 +303,7 @@ def derive_equations(
         derivative_symbols=tuple(algebra.input_rates.values()),
         algebraic=tuple(z for zs, _ in implicit for z in zs),
         residuals=sympy.ImmutableMatrix(residuals) if residuals else _EMPTY,
+        inverted=tuple(algebra.inverted),
     )
 
 

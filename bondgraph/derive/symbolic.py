@@ -1,12 +1,16 @@
 """The sympy algebra of the substitution: values are sympy expressions.
 
-Laws are parsed once per element and inverted at most once; a law with no
-unique real inverse is reported as one-way, so the causality can respect it.
+Laws are parsed once per element and inverted at most once
+(:mod:`bondgraph.derive.inverse`); a law that is not strictly monotone is
+reported as one-way, so the causality can respect it. A monotone law with no
+closed-form inverse becomes an unknown solved numerically, and unknowns
+solved numerically are differentiated implicitly when a dependent storage
+needs their rate.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import sympy
@@ -18,14 +22,15 @@ from ..errors import ModelError
 from ..expr import TIME
 from ..model import BondGraph
 from .core import NonlinearSystemError, singular
+from .derivatives import derivative
+from .inverse import Inverse, invert
 from .symbols import SymbolTable
 
 __all__ = ["SympyAlgebra"]
 
 _NONLINEAR = (NonlinearError, PolyNonlinearError)
 _CHEAP_SOLVE_OPS = 80  # residuals larger than this are not given to sympy.solve
-
-_Inverse = Callable[[sympy.Expr], sympy.Expr]
+_SMALL_SYSTEM = 2  # loops with more unknowns are solved without sympy.cancel
 
 
 class SympyAlgebra:
@@ -43,12 +48,15 @@ class SympyAlgebra:
         self.table = SymbolTable.of(model, list(states))
         self._parameters: dict[str, sympy.Expr | None] = {}
         self._laws: dict[tuple[str, str], tuple[sympy.Expr, sympy.Symbol]] = {}
-        self._inverses: dict[tuple[str, str], _Inverse | None] = {}
+        self._inverses: dict[tuple[str, str], Inverse | None] = {}
         self._rates: dict[str, sympy.Symbol] = {}
         self._rate_of: dict[sympy.Symbol, str] = {}
         self.input_rates: dict[str, sympy.Symbol] = {}
         self._unknowns: set[sympy.Symbol] = set()
         self.implicit: list[tuple[tuple[sympy.Symbol, ...], tuple[sympy.Expr, ...]]] = []
+        self.inverted: list[str] = []  # elements whose law is inverted numerically
+        self._group: dict[sympy.Symbol, int] = {}
+        self._group_rates: dict[int, dict[sympy.Symbol, sympy.Expr]] = {}
 
     def with_states(self, states: Sequence[str]) -> SympyAlgebra:
         """A fresh algebra for ``states`` that keeps the laws already parsed and inverted."""
@@ -70,11 +78,11 @@ class SympyAlgebra:
             self._laws[key] = self.table.law(element, law_field)
         return self._laws[key]
 
-    def inverse(self, element: Element, law_field: str) -> _Inverse | None:
-        """``y -> x`` with ``law(x) = y``, if the law has one real inverse."""
+    def inverse(self, element: Element, law_field: str) -> Inverse | None:
+        """How to evaluate the law the other way, or None if it is not strictly monotone."""
         key = (element.name, law_field)
         if key not in self._inverses:
-            self._inverses[key] = _invert(*self.law(element, law_field))
+            self._inverses[key] = invert(*self.law(element, law_field))
         return self._inverses[key]
 
     def one_way_resistors(self) -> dict[str, str]:
@@ -123,9 +131,25 @@ class SympyAlgebra:
             text = getattr(element, law_field)
             raise ModelError(
                 f"element {element.name!r} ({element.kind}): its causality needs the inverse of its "
-                f"{law_field.replace('_', ' ')} {text!r}, and it has no unique inverse"
+                f"{law_field.replace('_', ' ')} {text!r}, which is not strictly monotone, so it has "
+                "no unique inverse; give a monotone law, or change the model so that the law is "
+                "evaluated the way it is written"
             )
-        return inverse(value)
+        if not inverse.numeric:
+            return inverse(value)
+        law, symbol = self.law(element, law_field)
+        unknown = sympy.Symbol(f"z_{element.name}{'' if law_field == 'law' else '_e'}", real=True)
+        self.inverted.append(element.name)
+        self._add_implicit((unknown,), (law.xreplace({symbol: unknown}) - value,))
+        return unknown
+
+    def _add_implicit(self, unknowns: tuple[sympy.Symbol, ...], residuals: tuple[sympy.Expr, ...]) -> None:
+        if set(unknowns) & self._unknowns:
+            raise ModelError(f"unknowns {', '.join(map(str, unknowns))} are introduced twice")
+        self._unknowns.update(unknowns)
+        for z in unknowns:
+            self._group[z] = len(self.implicit)
+        self.implicit.append((unknowns, residuals))
 
     def rate(self, state: str) -> sympy.Symbol:
         if state not in self._rates:
@@ -140,16 +164,32 @@ class SympyAlgebra:
         return {self._rate_of[s] for s in value.free_symbols if s in self._rate_of}
 
     def time_derivative(self, value: sympy.Expr) -> sympy.Expr:
-        terms = [sympy.diff(value, TIME)]
+        """``d(value)/dt``; unknowns solved numerically are differentiated implicitly."""
+        terms = [derivative(value, TIME)]
         symbols = value.free_symbols
         for name, symbol in self.table.states.items():
             if symbol in symbols:
-                terms.append(sympy.diff(value, symbol) * self.rate(name))
+                terms.append(derivative(value, symbol) * self.rate(name))
         for name, symbol in self.table.inputs.items():
             if symbol in symbols:
                 dot = self.input_rates.setdefault(name, sympy.Symbol(f"{name}'", real=True))
-                terms.append(sympy.diff(value, symbol) * dot)
+                terms.append(derivative(value, symbol) * dot)
+        for z in sorted(symbols & self._group.keys(), key=str):
+            terms.append(derivative(value, z) * self._implicit_rate(z))
         return sympy.Add(*terms)
+
+    def _implicit_rate(self, z: sympy.Symbol) -> sympy.Expr:
+        """``dz/dt`` from ``g(t, x, u, z) = 0``: ``-g_z^{-1} dg/dt`` with z held."""
+        group = self._group[z]
+        if group not in self._group_rates:
+            unknowns, residuals = self.implicit[group]
+            gz = sympy.Matrix([[derivative(g, w) for w in unknowns] for g in residuals])
+            held = self._group_rates.setdefault(group, {})
+            held.update({w: sympy.Integer(0) for w in unknowns})  # the explicit part holds z fixed
+            explicit = sympy.Matrix([self.time_derivative(g) for g in residuals])
+            rates = gz.LUsolve(-explicit)
+            held.update(dict(zip(unknowns, rates)))
+        return self._group_rates[group][z]
 
     def has_derivatives(self, value: sympy.Expr) -> bool:
         symbols = value.free_symbols
@@ -158,7 +198,8 @@ class SympyAlgebra:
         )
 
     def has_unknowns(self, value: sympy.Expr) -> bool:
-        return bool(value.free_symbols & self._unknowns)
+        """True for loop unknowns not yet solved (those solved numerically can be differentiated)."""
+        return bool(value.free_symbols & (self._unknowns - self._group.keys()))
 
     def inputs_in(self, value: sympy.Expr) -> tuple[str, ...]:
         symbols = value.free_symbols
@@ -181,9 +222,15 @@ class SympyAlgebra:
             raise NonlinearSystemError(
                 f"nonlinear {what} in {', '.join(names)}: no symbolic solution is available", names
             ) from None
-        if sympy.simplify(matrix.det()) == 0:
+        if len(unknowns) <= _SMALL_SYSTEM:
+            if sympy.simplify(matrix.det()) == 0:
+                raise singular(what, names)
+            return [sympy.cancel(x) for x in matrix.LUsolve(vector)], matrix
+        if sympy.expand(_cleared(matrix).det(method="berkowitz")) == 0:  # division-free determinant
             raise singular(what, names)
-        return [sympy.cancel(x) for x in matrix.LUsolve(vector)], matrix
+        # Elimination without cancelling the rational functions it builds: cancelling is what
+        # costs (minutes for four coupled loops), and the uncancelled form evaluates stably.
+        return list(matrix.LUsolve(vector)), matrix
 
     def solve_nonlinear(
         self, residuals: list[sympy.Expr], unknowns: list[sympy.Expr], names: list[str]
@@ -197,20 +244,18 @@ class SympyAlgebra:
             if len(roots) == 1:
                 return [roots[0]], False
         symbols = [sympy.Symbol(f"z_{name}", real=True) for name in names]
-        self._unknowns.update(symbols)
         named = dict(zip(unknowns, symbols))
-        self.implicit.append((tuple(symbols), tuple(r.xreplace(named) for r in residuals)))
+        self._add_implicit(tuple(symbols), tuple(r.xreplace(named) for r in residuals))
         return symbols, True
 
 
-def _invert(law: sympy.Expr, symbol: sympy.Symbol) -> _Inverse | None:
-    """A function y -> x with law(x) = y, if the law has one real inverse."""
-    target = sympy.Dummy("y", real=True)
-    try:
-        roots = sympy.solve(sympy.Eq(law, target), symbol)
-    except (NotImplementedError, ValueError):
-        return None
-    if len(roots) != 1:
-        return None
-    (root,) = roots
-    return lambda y: root.xreplace({target: y})
+def _cleared(matrix: sympy.Matrix) -> sympy.Matrix:
+    """``matrix`` with each row multiplied by the product of its denominators: polynomial entries."""
+    rows = []
+    for i in range(matrix.rows):
+        entries = [sympy.together(e) for e in matrix.row(i)]
+        scale = sympy.Integer(1)
+        for denominator in dict.fromkeys(sympy.denom(e) for e in entries):
+            scale *= denominator
+        rows.append([sympy.cancel(e * scale) for e in entries])
+    return sympy.Matrix(rows)

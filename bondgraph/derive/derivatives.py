@@ -1,0 +1,58 @@
+"""Derivatives that always evaluate: the kinks of ``sign`` and ``abs`` and what sympy leaves undone.
+
+``sympy.diff`` turns ``sign(u)`` into ``2*DiracDelta(u)`` (or leaves
+``Derivative(sign(u), x)`` when it cannot show ``u`` real) and ``abs(u)``
+into an unevaluated derivative for arguments it cannot show real. Neither
+can be evaluated numerically. Here ``sign`` has derivative 0 and ``abs(u)``
+has ``sign(u) du`` (both exact away from the kink, one-sided at it), and any
+derivative still unevaluated becomes a central difference of that entry only.
+"""
+
+from __future__ import annotations
+
+import sympy
+
+__all__ = ["derivative"]
+
+_STEP = sympy.Float(1e-6)
+
+
+def derivative(expression: sympy.Expr, symbol: sympy.Symbol) -> sympy.Expr:
+    """``d(expression)/d(symbol)`` that lambdify can always print.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> x = sympy.Symbol("x", real=True)
+    >>> derivative(sympy.sign(x) * sympy.sqrt(sympy.Abs(x)), x)
+    sign(x)**2/(2*sqrt(Abs(x)))
+    """
+    result = sympy.diff(expression, symbol)
+    if not result.has(sympy.DiracDelta, sympy.Derivative):
+        return result
+    result = result.replace(lambda e: isinstance(e, sympy.DiracDelta), lambda e: sympy.Integer(0))
+    return result.replace(lambda e: isinstance(e, sympy.Derivative), _evaluate)
+
+
+def _evaluate(unevaluated: sympy.Derivative) -> sympy.Expr:
+    inner, variables = unevaluated.expr, unevaluated.variable_count
+    if len(variables) != 1 or variables[0][1] != 1:
+        return _difference(unevaluated)
+    (symbol, _), = variables
+    if isinstance(inner, sympy.sign):
+        return sympy.Integer(0)
+    if isinstance(inner, sympy.Abs):
+        (argument,) = inner.args
+        return sympy.sign(argument) * derivative(argument, symbol)
+    return _difference(unevaluated)
+
+
+def _difference(unevaluated: sympy.Derivative) -> sympy.Expr:
+    """A central difference, step relative to the point, for one first derivative."""
+    inner = unevaluated.expr
+    total = inner
+    for symbol, count in unevaluated.variable_count:
+        for _ in range(int(count)):
+            step = _STEP * (1 + sympy.Abs(symbol))
+            total = (total.xreplace({symbol: symbol + step}) - total.xreplace({symbol: symbol - step})) / (2 * step)
+    return total

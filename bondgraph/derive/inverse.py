@@ -1,0 +1,155 @@
+"""Inverting a 1-port law: when it can be done, in closed form or numerically.
+
+A law ``y = law(x)`` can be evaluated the other way when it is strictly
+monotone in ``x``. That is decided from the law itself (sympy's monotonicity
+test, else the sign of its derivative), not from how many roots
+``sympy.solve`` happens to return. Then:
+
+- an odd law (``k*f*abs(f)``, ``sign(f)*f**2``) is inverted on ``x > 0`` and
+  extended by symmetry: ``sign(y) * r(abs(y))``, valid for both signs;
+- otherwise a real root of ``sympy.solve`` is used when it checks out at
+  sample points and needs no complex arithmetic;
+- otherwise the inverse is numeric: ``x`` becomes an unknown fixed by
+  ``law(x) - y = 0``, solved inside the right-hand side.
+
+A law that is not strictly monotone has no unique inverse: the causality must
+keep it the way it is written.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import sympy
+
+__all__ = ["Inverse", "invert", "is_strictly_monotone"]
+
+_SAMPLES = (-3.0, -1.3, -0.4, 0.0, 0.25, 0.9, 2.2, 4.0)
+_SAMPLE_PARAMETER = 1.37  # stands for every parameter when a root is checked
+
+
+@dataclass(frozen=True)
+class Inverse:
+    """How to evaluate ``x`` from ``y`` for a strictly monotone law ``y = law(x)``.
+
+    Attributes
+    ----------
+    root : sympy.Expr or None
+        ``x`` in terms of ``target``, when a closed form is valid everywhere;
+        None when the inverse is numeric.
+    target : sympy.Symbol
+        The symbol standing for ``y`` in ``root``.
+    increasing : bool
+        Whether the law increases with ``x``.
+    """
+
+    root: sympy.Expr | None
+    target: sympy.Symbol
+    increasing: bool
+
+    @property
+    def numeric(self) -> bool:
+        return self.root is None
+
+    def __call__(self, value: sympy.Expr) -> sympy.Expr:
+        assert self.root is not None, "a numeric inverse has no closed form"
+        return self.root.xreplace({self.target: value})
+
+
+def is_strictly_monotone(law: sympy.Expr, x: sympy.Symbol) -> bool | None:
+    """True if increasing, False if decreasing, None if neither can be shown, on the real line."""
+    if x not in law.free_symbols:
+        return None
+    line = sympy.Interval(-sympy.oo, sympy.oo)
+    for increasing, test in ((True, sympy.is_strictly_increasing), (False, sympy.is_strictly_decreasing)):
+        try:
+            if test(law, line, x):
+                return increasing
+        except (NotImplementedError, TypeError, ValueError, AttributeError):
+            pass
+    slope = _real_positive(sympy.diff(law, x))
+    derivative = sympy.diff(law, x).rewrite(sympy.Abs)
+    if slope.is_nonnegative or derivative.is_nonnegative:
+        return True if _not_flat(law, x) else None
+    if (-slope).is_nonnegative or (-derivative).is_nonnegative:
+        return False if _not_flat(law, x) else None
+    return None
+
+
+def invert(law: sympy.Expr, x: sympy.Symbol) -> Inverse | None:
+    """The inverse of ``y = law(x)``, or None if the law is not strictly monotone."""
+    direction = is_strictly_monotone(law, x)
+    if direction is None:
+        return None
+    target = sympy.Dummy("y", real=True)
+    if _is_odd(law, x):
+        positive = sympy.Dummy("x", positive=True)
+        level = sympy.Dummy("y", positive=True)
+        for root in _roots(law.xreplace({x: positive}), positive, level):
+            candidate = sympy.sign(target) * root.xreplace({level: sympy.Abs(target)})
+            if _checks_out(law, x, candidate, target):
+                return Inverse(candidate, target, direction)
+    for root in _roots(law, x, target):
+        if _checks_out(law, x, root, target):
+            return Inverse(root, target, direction)
+    return Inverse(None, target, direction)
+
+
+def _roots(law: sympy.Expr, x: sympy.Symbol, target: sympy.Symbol) -> list[sympy.Expr]:
+    try:
+        roots = sympy.solve(sympy.Eq(law, target), x)
+    except (NotImplementedError, ValueError, TypeError):
+        return []
+    return [r for r in roots if not r.has(sympy.I, sympy.Piecewise, sympy.nan)]
+
+
+def _real_positive(expression: sympy.Expr) -> sympy.Expr:
+    """``expression`` with every parameter taken as positive (resistances, stiffnesses ...)."""
+    return expression.xreplace(
+        {s: sympy.Dummy(s.name, positive=True) for s in expression.free_symbols if not _is_argument(s)}
+    )
+
+
+def _is_argument(symbol: sympy.Basic) -> bool:
+    return isinstance(symbol, sympy.Dummy) and not symbol.is_positive
+
+
+def _is_odd(law: sympy.Expr, x: sympy.Symbol) -> bool:
+    try:
+        return sympy.simplify(law.xreplace({x: -x}) + law) == 0
+    except (TypeError, ValueError, RecursionError):
+        return False
+
+
+def _numbers(expression: sympy.Expr) -> sympy.Expr:
+    return expression.xreplace({s: sympy.Float(_SAMPLE_PARAMETER) for s in expression.free_symbols})
+
+
+def _not_flat(law: sympy.Expr, x: sympy.Symbol) -> bool:
+    """A nonnegative derivative that is not zero between sample points (no flat stretch)."""
+    values = [_value(law.xreplace({x: sympy.Float(v)}), x) for v in _SAMPLES]
+    return all(v is not None for v in values) and len(set(values)) == len(values)
+
+
+def _value(expression: sympy.Expr, x: sympy.Symbol) -> float | None:
+    number = _numbers(expression).evalf()
+    try:
+        value = complex(number)
+    except (TypeError, ValueError):
+        return None
+    if abs(value.imag) > 1e-9 * max(1.0, abs(value.real)) or not math.isfinite(value.real):
+        return None
+    return value.real
+
+
+def _checks_out(law: sympy.Expr, x: sympy.Symbol, root: sympy.Expr, target: sympy.Symbol) -> bool:
+    """``root(law(x0)) == x0`` at sample points, with sample numbers for the parameters."""
+    for x0 in _SAMPLES:
+        y0 = _value(law.xreplace({x: sympy.Float(x0)}), x)
+        if y0 is None:
+            continue
+        back = _value(root.xreplace({target: sympy.Float(y0)}), x)
+        if back is None or abs(back - x0) > 1e-8 * max(1.0, abs(x0)):
+            return False
+    return True

@@ -380,7 +380,7 @@ class _LoopSolver:
             low, high = start - width, start + width
             g_low, g_high = g(low), g(high)
             if math.isfinite(g_low) and math.isfinite(g_high) and g_low * g_high <= 0.0:
-                return np.array([brentq(g, low, high, xtol=1e-14, rtol=4e-16, maxiter=500)])
+                return np.array([brentq(g, low, high, xtol=1e-14, rtol=1e-15, maxiter=500)])
             width *= 2.0
             if width > 1e150:
                 break

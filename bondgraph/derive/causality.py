@@ -73,6 +73,8 @@ class Causality:
     choices : tuple of Choice
         The free choices (an arbitrary resistor, or a bond), one for each
         algebraic loop.
+    fixed : tuple of str
+        Elements given a fixed causality because their law works one way only.
     paths : mapping of str to tuple of str
         For each dependent storage and each arbitrary choice, the causal path
         that decided it (element names, from the origin to the element).
@@ -85,6 +87,7 @@ class Causality:
     dependent: tuple[str, ...]
     choices: tuple[Choice, ...]
     paths: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
+    fixed: tuple[str, ...] = ()
 
     @property
     def arbitrary(self) -> tuple[str, ...]:
@@ -342,6 +345,7 @@ def assign_causality(
         dependent=tuple(dependent),
         choices=tuple(choices),
         paths=MappingProxyType(paths),
+        fixed=tuple(fixed),
     )
 
 

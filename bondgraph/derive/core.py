@@ -287,12 +287,20 @@ class _Substitution:
                 "causality needs second derivatives; add a compliance or resistance"
             )
         if self.algebra.has_unknowns(energy):
+            one_way = self.causality.fixed
+            cause = (
+                f"; its causality is forced by the law of {', '.join(one_way)}, which is not strictly "
+                "monotone and so works one way only"
+                if one_way
+                else ""
+            )
             raise AlgebraicLoopError(
                 f"element {element.name!r} ({element.kind}) is in derivative causality and its "
-                "energy depends on the unknowns of an algebraic loop; its time derivative would "
-                "drop the loop's own rate of change. Expected a dependent storage fixed by states "
-                "and inputs only: give the loop a resistance or compliance of its own",
-                (element.name,),
+                "energy depends on the unknowns of an algebraic loop, so its rate cannot be "
+                f"formed without losing a term{cause}. Expected a dependent storage fixed by "
+                "states and inputs only: give the loop a resistance or compliance of its own, "
+                "or a monotone law",
+                (element.name, *one_way),
             )
         needed = self.algebra.inputs_in(energy)
         self.derivative_storages.append(DependentStorage(element.name, state_name(element), energy, needed))
@@ -434,6 +442,8 @@ class _Substitution:
         rate_variables = self.rate_variables()
         targets = [self.output_target(name) for name in outputs]
         wanted = [v for v, _ in rate_variables] + [self.bond_variable_of(t) for t in targets]
+        # every dependent storage too, so that one no equation needs is still checked
+        wanted += [self.dependent_rate_variable(name) for name in self.causality.dependent]
         self.evaluate(v for v in wanted if v is not None)
         raw = [sign * self.values[v] for v, sign in rate_variables]
         rates, mass = self.eliminate_rates(raw)
@@ -459,6 +469,11 @@ class _Substitution:
         for aux in self.model.aux_states:
             found.append((Variable(aux.var, self.model.bond(*aux.bond).number), 1))
         return found
+
+    def dependent_rate_variable(self, name: str) -> Variable:
+        element = self.elements[name]
+        (port,) = self.ports(name)
+        return Variable(opposite(element.spec.coenergy or "e"), port.bond)
 
     def eliminate_rates(self, raw: list[Any]) -> tuple[list[Any], Any]:
         """Solve the rows whose rates hold other states' rates (the mass-matrix system)."""

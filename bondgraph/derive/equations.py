@@ -284,6 +284,8 @@ def derive_equations(
     if coordinates == "coenergy":
         names, symbols, rhs, ys, implicit = _to_coenergy(model, algebra, names, symbols, rhs, ys, implicit)
     residuals = [g for _, gs in implicit for g in gs]
+    used = set().union(*(e.free_symbols for e in rhs + ys + residuals))
+    input_rates = {name: symbol for name, symbol in algebra.input_rates.items() if symbol in used}
     return StateEquations(
         model=causality.model,
         causality=causality,
@@ -298,9 +300,9 @@ def derive_equations(
         coordinates=coordinates,
         dependent=found.dependent,
         loops=found.loops,
-        input_derivatives=tuple(algebra.input_rates),
+        input_derivatives=tuple(input_rates),
         mass_matrix=None if found.mass is None else sympy.ImmutableMatrix(found.mass),
-        derivative_symbols=tuple(algebra.input_rates.values()),
+        derivative_symbols=tuple(input_rates.values()),
         algebraic=tuple(z for zs, _ in implicit for z in zs),
         residuals=sympy.ImmutableMatrix(residuals) if residuals else _EMPTY,
         inverted=tuple(algebra.inverted),

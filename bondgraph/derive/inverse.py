@@ -69,12 +69,22 @@ def is_strictly_monotone(law: sympy.Expr, x: sympy.Symbol) -> bool | None:
         except (NotImplementedError, TypeError, ValueError, AttributeError):
             pass
     slope = _real_positive(sympy.diff(law, x))
-    derivative = sympy.diff(law, x).rewrite(sympy.Abs)
-    if slope.is_nonnegative or derivative.is_nonnegative:
+    magnitude = sympy.Dummy("m", positive=True)
+    sides = [slope.xreplace({x: magnitude}), slope.xreplace({x: -magnitude})]  # sign, abs settle per side
+    if all(_nonnegative(side) for side in sides):
         return True if _not_flat(law, x) else None
-    if (-slope).is_nonnegative or (-derivative).is_nonnegative:
+    if all(_nonnegative(-side) for side in sides):
         return False if _not_flat(law, x) else None
     return None
+
+
+def _nonnegative(expression: sympy.Expr) -> bool:
+    if expression.is_nonnegative:
+        return True
+    try:
+        return bool(sympy.simplify(expression).is_nonnegative)
+    except (TypeError, ValueError, RecursionError):
+        return False
 
 
 def invert(law: sympy.Expr, x: sympy.Symbol) -> Inverse | None:

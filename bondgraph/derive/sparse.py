@@ -303,7 +303,10 @@ def sparse_linearize(
         ) from None
     names = _coenergy_names(model, states) if coordinates == "coenergy" else states
     inputs = list(algebra.table.inputs)
-    derivative_inputs = [n for n in inputs if n in algebra.input_rates]
+    present = {key for form in (*found.rates, *found.outputs) for key in form}
+    derivative_inputs = [
+        n for n in inputs if n in algebra.input_rates and algebra.variable(Role.INPUT_RATE, n) in present
+    ]
     columns = {algebra.variable(Role.INPUT, n): j for j, n in enumerate(inputs)}
     columns.update({algebra.variable(Role.INPUT_RATE, n): len(inputs) + j for j, n in enumerate(derivative_inputs)})
     index = {algebra.variable(Role.STATE, n): i for i, n in enumerate(states)}

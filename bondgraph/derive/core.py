@@ -21,7 +21,7 @@ from typing import Any, Protocol
 import networkx as nx
 
 from ..elements import Element, Port, Rule, StorageLaw, Variable, opposite
-from ..errors import AlgebraicLoopError, ModelError
+from ..errors import AlgebraicLoopError, CausalConflictError, ModelError
 from ..model import BondGraph
 from .causality import Causality, assign_causality
 from .symbols import state_name
@@ -31,14 +31,31 @@ __all__ = [
     "DependentStorage",
     "AlgebraicLoop",
     "NonlinearSystemError",
+    "SingularLoopError",
     "Substituted",
     "substitute_causally",
+    "substitute_choosing",
     "singular",
 ]
 
 
 class NonlinearSystemError(AlgebraicLoopError):
     """A system of loop or mass-matrix equations that is not linear in its unknowns."""
+
+
+class SingularLoopError(AlgebraicLoopError):
+    """A linear algebraic loop with no unique solution, and the storages whose states it ties.
+
+    Attributes
+    ----------
+    storages : tuple of str
+        Storages in integral causality whose states enter the loop's equations:
+        coupled without resistance, one of them should be dependent.
+    """
+
+    def __init__(self, message: str, variables: Sequence[str], storages: Sequence[str]) -> None:
+        super().__init__(message, variables)
+        self.storages = tuple(storages)
 
 
 class Algebra(Protocol):
@@ -74,6 +91,8 @@ class Algebra(Protocol):
         """True when ``value`` holds loop unknowns not yet solved."""
 
     def inputs_in(self, value: Any) -> tuple[str, ...]: ...
+
+    def states_in(self, value: Any) -> set[str]: ...
 
     def unknown(self, variable: Variable) -> Any: ...
 
@@ -196,6 +215,51 @@ def causality_of(
     return causality
 
 
+def substitute_choosing(
+    model: BondGraph,
+    causality: Causality | None,
+    outputs: Sequence[str],
+    algebra_for: Callable[[list[str]], Algebra],
+    *,
+    prefer: Sequence[str] = (),
+    fixed: Callable[[], Mapping[str, str]] | None = None,
+) -> tuple[Causality, Algebra, Substituted, tuple[str, ...]]:
+    """Substitute under ``causality`` (assigned if None), choosing again where SCAP was greedy.
+
+    SCAP can give integral causality to storages that a loop of junctions
+    couples without resistance (capacitors in parallel through junctions): the
+    loop then turns out singular. Then one of the storages it ties (the last
+    by name, so the choice does not depend on the element order) is made
+    dependent and the causality assigned again, until the loop is gone.
+
+    Returns
+    -------
+    tuple
+        The causality used, its algebra, what the substitution found, and the
+        storages made dependent this way.
+    """
+    given = causality is not None
+    base = dict(fixed()) if fixed is not None else {}
+    causality = causality_of(model, causality, prefer=prefer, fixed=lambda: base)
+    chosen: dict[str, str] = {}
+    while True:
+        states = [state_name(model.element(n)) for n in causality.integral] + [a.name for a in model.aux_states]
+        algebra = algebra_for(states)
+        try:
+            return causality, algebra, substitute_causally(model, causality, algebra, outputs), tuple(chosen)
+        except SingularLoopError as error:
+            candidates = sorted(set(error.storages) - set(chosen))
+            if given or not candidates:
+                raise
+            storage = candidates[-1]
+            role = model.element(storage).spec.integral_role
+            chosen[storage] = opposite(role or "e")
+            try:
+                causality = assign_causality(model, prefer=prefer, fixed={**base, **chosen})
+            except CausalConflictError:
+                raise error from None
+
+
 def singular(what: str, names: Sequence[str]) -> AlgebraicLoopError:
     """The error for a loop whose equations have no unique solution."""
     return AlgebraicLoopError(
@@ -287,7 +351,7 @@ class _Substitution:
                 "causality needs second derivatives; add a compliance or resistance"
             )
         if self.algebra.has_unknowns(energy):
-            one_way = self.causality.fixed
+            one_way = [n for n in self.causality.fixed if self.elements[n].spec.is_resistor]
             cause = (
                 f"; its causality is forced by the law of {', '.join(one_way)}, which is not strictly "
                 "monotone and so works one way only"
@@ -406,6 +470,10 @@ class _Substitution:
             solution, _ = self.algebra.solve_linear(residuals, unknowns, names, "algebraic loop")
         except NonlinearSystemError:
             solution, implicit = self.algebra.solve_nonlinear(residuals, unknowns, names)
+        except AlgebraicLoopError as error:
+            tied = set().union(*(self.algebra.states_in(r) for r in residuals))
+            storages = [n for n in self.causality.integral if state_name(self.elements[n]) in tied]
+            raise SingularLoopError(str(error), error.variables, storages) from None
         pairs = list(zip(unknowns, solution))
         for node in loop.nodes:
             self.values[node] = self.algebra.substitute(self.values[node], pairs)

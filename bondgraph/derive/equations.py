@@ -13,10 +13,10 @@ import sympy
 from ..errors import ModelError
 from ..model import BondGraph
 from .causality import Causality
-from .core import AlgebraicLoop, DependentStorage, causality_of, check_coordinates, substitute_causally
+from .core import AlgebraicLoop, DependentStorage, check_coordinates, substitute_choosing
 from .derivatives import derivative
 from .symbolic import SympyAlgebra
-from .symbols import coenergy_name, state_name
+from .symbols import coenergy_name
 
 if TYPE_CHECKING:
     from ..linear import LinearSystem
@@ -119,6 +119,9 @@ class StateEquations:
         Elements whose law is evaluated the other way numerically (a strictly
         monotone law with no closed-form inverse): its unknown is among
         ``algebraic``.
+    coupled : tuple of str
+        Storages made dependent after SCAP had left them integral: a loop of
+        junctions ties them to other storages without resistance.
     jacobians : Jacobians
         The symbolic Jacobians, computed once on first use.
     """
@@ -142,6 +145,7 @@ class StateEquations:
     algebraic: tuple[sympy.Symbol, ...] = ()
     residuals: sympy.ImmutableMatrix = field(default_factory=lambda: sympy.ImmutableMatrix(0, 1, []))
     inverted: tuple[str, ...] = ()
+    coupled: tuple[str, ...] = ()
 
     @property
     def order(self) -> int:
@@ -165,6 +169,11 @@ class StateEquations:
         lines = [f"{self.order} states ({self.coordinates} variables): {', '.join(self.states)}"]
         for dep in self.dependent:
             lines.append(f"dependent storage {dep.name}: {dep}")
+        for name in self.coupled:
+            lines.append(
+                f"{name} made dependent: a loop of junctions ties it to other storages without "
+                "resistance (SCAP had left it integral, and the loop was singular)"
+            )
         if self.mass_matrix is not None:
             lines.append(f"eliminated by solving M dx/dt = phi with M = {sympy.sstr(self.mass_matrix)}")
         for loop in self.loops:
@@ -272,11 +281,12 @@ def derive_equations(
     model = bg.validate().snapshot()
     aux = [a.name for a in model.aux_states]
     laws = SympyAlgebra(model, aux)
-    causality = causality_of(model, causality, prefer=prefer, fixed=laws.one_way_resistors)
-    states = [state_name(model.element(n)) for n in causality.integral] + aux
-    algebra = laws.with_states(states)
     wanted = list(outputs) if outputs is not None else list(model.outputs)
-    found = substitute_causally(causality.model, causality, algebra, wanted)
+    causality, chosen_algebra, found, coupled = substitute_choosing(
+        model, causality, wanted, laws.with_states, prefer=prefer, fixed=laws.one_way_resistors
+    )
+    assert isinstance(chosen_algebra, SympyAlgebra)
+    algebra = chosen_algebra
     rhs, ys = list(found.rates), list(found.outputs)
     names = list(found.states)
     symbols = [algebra.table.states[n] for n in names]
@@ -306,6 +316,7 @@ def derive_equations(
         algebraic=tuple(z for zs, _ in implicit for z in zs),
         residuals=sympy.ImmutableMatrix(residuals) if residuals else _EMPTY,
         inverted=tuple(algebra.inverted),
+        coupled=coupled,
     )
 
 

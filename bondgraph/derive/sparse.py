@@ -22,8 +22,8 @@ from ..expr import TIME
 from ..linear import LinearSystem
 from ..model import BondGraph
 from .causality import Causality
-from .core import causality_of, check_coordinates, singular, substitute_causally
-from .symbols import SymbolTable, coenergy_name, state_name
+from .core import check_coordinates, singular, substitute_choosing
+from .symbols import SymbolTable, coenergy_name
 
 if TYPE_CHECKING:
     import scipy.sparse as sp
@@ -206,6 +206,9 @@ class SparseAlgebra:
     def inputs_in(self, value: LinearForm) -> tuple[str, ...]:
         return tuple(self._names(value, Role.INPUT))
 
+    def states_in(self, value: LinearForm) -> set[str]:
+        return {str(n) for n in self._names(value, Role.STATE)}
+
     def unknown(self, variable: object) -> LinearForm:
         return LinearForm({self.variable(Role.UNKNOWN, variable): 1.0})
 
@@ -289,12 +292,14 @@ def sparse_linearize(
                 "for linear models; use derive_equations(...).linearize(at=...)"
             )
     model = bg.validate().snapshot()
-    causality = causality_of(model, causality)
-    states = [state_name(model.element(n)) for n in causality.integral] + [a.name for a in model.aux_states]
-    algebra = SparseAlgebra(model, states)
     wanted = list(outputs) if outputs is not None else list(model.outputs)
     try:
-        found = substitute_causally(causality.model, causality, algebra, wanted)
+        causality, chosen, found, _ = substitute_choosing(
+            model, causality, wanted, lambda states: SparseAlgebra(model, states)
+        )
+        assert isinstance(chosen, SparseAlgebra)
+        algebra = chosen
+        states = list(found.states)
         scale = _coenergy_scale(model, algebra, states) if coordinates == "coenergy" else np.ones(len(states))
     except _NotLinearError as error:
         raise ModelError(

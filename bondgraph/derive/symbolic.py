@@ -205,6 +205,10 @@ class SympyAlgebra:
         symbols = value.free_symbols
         return tuple(sorted(n for n, s in self.table.inputs.items() if s in symbols))
 
+    def states_in(self, value: sympy.Expr) -> set[str]:
+        symbols = value.free_symbols
+        return {n for n, s in self.table.states.items() if s in symbols}
+
     def unknown(self, variable: Any) -> sympy.Expr:
         symbol = sympy.Dummy(str(variable))
         self._unknowns.add(symbol)

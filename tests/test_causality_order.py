@@ -1,0 +1,81 @@
+"""Causality that does not depend on the order in which elements are listed.
+
+Two capacitors C1 and C2 sit in parallel branches between nodes Z1 and Z2, a
+capacitor C4 runs from Z1 to ground and a resistor R from Z2 to ground.
+C1 and C2 share one voltage v12 = v(Z1) - v(Z2), so only one of them can be
+a state. By hand (KCL at Z1 and Z2, KVL round each branch), with v4 the
+voltage of C4:
+
+    C4 dv4/dt        = -(v4 - v12)/R
+    (C1 + C2) dv12/dt = (v4 - v12)/R
+
+In some element orders SCAP gives both C1 and C2 integral causality and the
+loop of junctions turns out singular; the engine must then make one of them
+dependent itself.
+"""
+
+from __future__ import annotations
+
+import itertools
+import random
+
+import numpy as np
+import pytest
+
+from bondgraph import AlgebraicLoopError, BondGraph, assign_causality, derive_equations, sparse_linearize
+
+C1, C2, C4, R = 1.0, 2.0, 4.0, 0.5
+EXPECTED = np.array([[-1 / (R * C4), 1 / (R * C4)], [1 / (R * (C1 + C2)), -1 / (R * (C1 + C2))]])
+
+ELEMENTS = [("Z1", "0", None), ("Z2", "0", None), ("O1", "1", None), ("C1", "C", C1),
+            ("O2", "1", None), ("C2", "C", C2), ("C4", "C", C4), ("R", "R", R)]
+BONDS = [("Z1", "O1"), ("O1", "Z2"), ("O1", "C1"), ("Z1", "O2"), ("O2", "Z2"), ("O2", "C2"),
+         ("Z1", "C4"), ("Z2", "R")]
+
+
+def circuit(order: tuple[int, ...]) -> BondGraph:
+    bg = BondGraph("branches")
+    for i in order:
+        name, kind, value = ELEMENTS[i]
+        bg.add(name, kind, value=value)
+    for tail, head in BONDS:
+        bg.connect(tail, head)
+    return bg
+
+
+def voltages(states: tuple[str, ...], a: np.ndarray) -> np.ndarray:
+    """A over (v4, v12), whichever of C1.e and C2.e is the state (they are the same voltage)."""
+    names = ["v12" if s in ("C1.e", "C2.e") else s for s in states]
+    assert sorted(names) == ["C4.e", "v12"], states
+    index = [names.index("C4.e"), names.index("v12")]
+    return a[np.ix_(index, index)]
+
+
+ORDERS = random.Random(11).sample(list(itertools.permutations(range(len(ELEMENTS)))), 40)
+
+
+@pytest.mark.parametrize("order", [tuple(range(len(ELEMENTS))), *ORDERS[:39]])
+def test_every_element_order_gives_the_hand_derived_matrix(order: tuple[int, ...]) -> None:
+    eqs = derive_equations(circuit(order), coordinates="coenergy")
+    np.testing.assert_allclose(voltages(eqs.states, eqs.linearize().A), EXPECTED, rtol=1e-12, atol=1e-14)
+    assert len(eqs.dependent) == 1 and eqs.dependent[0].name in ("C1", "C2")
+    lin = sparse_linearize(circuit(order), coordinates="coenergy", dense=True)
+    np.testing.assert_allclose(voltages(lin.states, lin.A), EXPECTED, rtol=1e-12, atol=1e-14)
+
+
+def test_the_file_order_where_scap_is_greedy_says_what_it_chose() -> None:
+    """In file order SCAP makes C4 dependent and keeps C1 and C2: the engine chooses again."""
+    bg = circuit(tuple(range(len(ELEMENTS))))
+    greedy = assign_causality(bg)
+    assert greedy.integral == ("C1", "C2") and greedy.dependent == ("C4",)
+    eqs = derive_equations(bg)
+    assert eqs.coupled == ("C2",) and eqs.causality.dependent == ("C2",)
+    assert eqs.causality.integral == ("C1", "C4")
+    assert "C2 made dependent" in eqs.report()
+
+
+def test_a_given_causality_is_used_as_given() -> None:
+    """A causality the caller assigned is not changed behind their back: the singular loop is reported."""
+    bg = circuit(tuple(range(len(ELEMENTS))))
+    with pytest.raises(AlgebraicLoopError, match="singular"):
+        derive_equations(bg, causality=assign_causality(bg))

@@ -60,205 +60,31 @@ PAPER_METRICS = {
 }
 
 
-# ---------------------------------------------------------------------------
-# Bond-graph model of the paper, co-energy variables x = [f2, f8, f15]
-# ---------------------------------------------------------------------------
-def paper_A(p=TABLE_II):
-    """A of eqs. (17)-(19)/(20), x = [f2, f8, f15] (as printed)."""
-    I2, I8, I15 = p["I2"], p["I8"], p["I15"]
-    R3, R9, R12, R16 = p["R3"], p["R9"], p["R12"], p["R16"]
-    r1, r2, m1, m2 = p["r1"], p["r2"], p["m1"], p["m2"]
-    return np.array([
-        # eq. (17)
-        [-R3 / I2, (r2 - r1) / I2, 0.0],
-        # eq. (18)
-        [-(r2 - r1) / I8, -(R9 + m1**2 * R12) / I8, m1 * R12 / (I8 * m2)],
-        # eq. (19)
-        [0.0, m1 * R12 / (m2 * I15), -(R12 + m2**2 * R16) / (m2**2 * I15)],
-    ])
-
-
-def paper_B(p=TABLE_II):
-    """Input column of eq. (17): [1/I2, 0, 0] (the paper prints [1; I2; 0])."""
-    return np.array([[1.0 / p["I2"]], [0.0], [0.0]])
-
-
-def paper_B_as_printed(p=TABLE_II):
-    """The misprinted column [1; I2; 0] of eq. (20), for comparison only."""
-    return np.array([[1.0], [p["I2"]], [0.0]])
-
-
-def paper_C():
-    """Eq. (21): y = f15 (load angular velocity)."""
-    return np.array([[0.0, 0.0, 1.0]])
-
-
-# ---------------------------------------------------------------------------
-# Same model in energy variables x = [p2, p8, p15] = diag(I2, I8, I15) x_co
-# hand-derived: A_e = D A D^-1, B_e = D B, C_e = C D^-1
-# ---------------------------------------------------------------------------
-def paper_A_energy(p=TABLE_II):
-    I2, I8, I15 = p["I2"], p["I8"], p["I15"]
-    R3, R9, R12, R16 = p["R3"], p["R9"], p["R12"], p["R16"]
-    r1, r2, m1, m2 = p["r1"], p["r2"], p["m1"], p["m2"]
-    return np.array([
-        # dp2 = E - R3 p2/I2 + (r2 - r1) p8/I8
-        [-R3 / I2, (r2 - r1) / I8, 0.0],
-        # dp8 = -(r2 - r1) p2/I2 - (R9 + m1^2 R12) p8/I8 + (m1 R12/m2) p15/I15
-        [-(r2 - r1) / I2, -(R9 + m1**2 * R12) / I8, m1 * R12 / (m2 * I15)],
-        # dp15 = (m1 R12/m2) p8/I8 - (R12/m2^2 + R16) p15/I15
-        [0.0, m1 * R12 / (m2 * I8), -(R12 + m2**2 * R16) / (m2**2 * I15)],
-    ])
-
-
-def paper_B_energy(p=TABLE_II):
-    """dp2/dt contains +E with unit gain."""
-    return np.array([[1.0], [0.0], [0.0]])
-
-
-def paper_C_energy(p=TABLE_II):
-    """y = f15 = p15/I15."""
-    return np.array([[0.0, 0.0, 1.0 / p["I15"]]])
-
-
-# ---------------------------------------------------------------------------
-# Single-gyrator variant: the physical DC motor, one GY (bond 4 in from the
-# electrical 1-junction, bond 5 out to the mechanical 1-junction) of modulus K
-# instead of the r1/r2 loop.  hand-derived: e4 = K w, e5 = K i, so
-#   dp2 = E - R3 i - K w,   dp8 = K i - R9 w - e10   (rest as in (18),(19)).
-# Equivalent to paper_A with (r2 - r1) replaced by -K.
-# ---------------------------------------------------------------------------
-def single_gy_A(p=TABLE_II, K=K_MOTOR):
-    """Co-energy variables x = [f2, f8, f15]."""
-    I2, I8, I15 = p["I2"], p["I8"], p["I15"]
-    R3, R9, R12, R16 = p["R3"], p["R9"], p["R12"], p["R16"]
-    m1, m2 = p["m1"], p["m2"]
-    return np.array([
-        [-R3 / I2, -K / I2, 0.0],
-        [K / I8, -(R9 + m1**2 * R12) / I8, m1 * R12 / (I8 * m2)],
-        [0.0, m1 * R12 / (m2 * I15), -(R12 + m2**2 * R16) / (m2**2 * I15)],
-    ])
-
-
-def single_gy_B(p=TABLE_II):
-    return np.array([[1.0 / p["I2"]], [0.0], [0.0]])
-
-
-def single_gy_A_energy(p=TABLE_II, K=K_MOTOR):
-    """Energy variables x = [p2, p8, p15]."""
-    I2, I8, I15 = p["I2"], p["I8"], p["I15"]
-    R3, R9, R12, R16 = p["R3"], p["R9"], p["R12"], p["R16"]
-    m1, m2 = p["m1"], p["m2"]
-    return np.array([
-        [-R3 / I2, -K / I8, 0.0],
-        [K / I2, -(R9 + m1**2 * R12) / I8, m1 * R12 / (m2 * I15)],
-        [0.0, m1 * R12 / (m2 * I8), -(R12 + m2**2 * R16) / (m2**2 * I15)],
-    ])
-
-
-def single_gy_B_energy(p=TABLE_II):
-    return np.array([[1.0], [0.0], [0.0]])
-
-
-# ---------------------------------------------------------------------------
-# Rigid-belt variant: R12 removed, TF m1 -> TF m2 joined directly, so
-# f15 = m1 m2 f8 and I15 is in derivative causality.  hand-derived:
-#   J = I8 + (m1 m2)^2 I15,   Rm = R9 + (m1 m2)^2 R16,
-#   e10 = m1 m2 e14,  e14 = dp15/dt + R16 f15,  p15 = I15 m1 m2 p8/I8
-#   => J dw/dt = c i - Rm w,  L di/dt = E - R3 i - c w
-# with c = electro-mechanical coupling: c = r1 - r2 (paper's two-GY loop,
-# = 0.0872) or c = K (one physical GY, = 0.0436).
-# State x = [I2.p, I8.p] = [p2, p8] with p8 = I8 w (momentum of I8 only):
-#   dp2 = E - (R3/I2) p2 - (c/I8) p8
-#   dp8 = (I8/J) [ (c/I2) p2 - (Rm/I8) p8 ]
-# Characteristic polynomial (independent of the state choice):
-#   s^2 + (R3/I2 + Rm/J) s + (R3 Rm + c^2)/(I2 J)
-# ---------------------------------------------------------------------------
-def _rigid_c(p, motor):
-    if motor == "single":
-        return K_MOTOR
-    if motor == "paper":
-        return p["r1"] - p["r2"]
-    return float(motor)          # explicit coupling value
-
-
-def rigid_belt_params(p=TABLE_II):
-    """(J, Rm): reflected inertia and friction on the motor shaft."""
-    n = p["m1"] * p["m2"]
-    return p["I8"] + n**2 * p["I15"], p["R9"] + n**2 * p["R16"]
-
-
-def rigid_belt_A_energy(p=TABLE_II, motor="single"):
-    """motor='single' (one GY, K=0.0436), 'paper' (r1 - r2 = 0.0872) or a number."""
-    c = _rigid_c(p, motor)
-    J, Rm = rigid_belt_params(p)
-    I2, I8, R3 = p["I2"], p["I8"], p["R3"]
-    return np.array([
-        [-R3 / I2, -c / I8],
-        [(I8 / J) * c / I2, -Rm / J],
-    ])
-
-
-def rigid_belt_B_energy(p=TABLE_II):
-    return np.array([[1.0], [0.0]])
-
-
-def rigid_belt_A(p=TABLE_II, motor="single"):
-    """Co-energy form, x = [f2, f8] (current, motor speed)."""
-    c = _rigid_c(p, motor)
-    J, Rm = rigid_belt_params(p)
-    I2, R3 = p["I2"], p["R3"]
-    return np.array([[-R3 / I2, -c / I2], [c / J, -Rm / J]])
-
-
-def rigid_belt_B(p=TABLE_II):
-    return np.array([[1.0 / p["I2"]], [0.0]])
-
-
-def rigid_belt_charpoly(p=TABLE_II, motor="single"):
-    """Monic coefficients [1, a1, a0] of det(sI - A)."""
-    c = _rigid_c(p, motor)
-    J, Rm = rigid_belt_params(p)
-    I2, R3 = p["I2"], p["R3"]
-    return np.array([1.0, R3 / I2 + Rm / J, (R3 * Rm + c**2) / (I2 * J)])
-
-
-# ---------------------------------------------------------------------------
-# Conventional model, eq. (7): x = [w_o, dw_o/dt], u = V, y = w_o
-# ---------------------------------------------------------------------------
-def conventional_A(p=CONVENTIONAL):
-    L, R, Je, fv, Kt, Ke = p["L"], p["R"], p["Je"], p["fv"], p["Kt"], p["Ke"]
-    return np.array([[0.0, 1.0],
-                     [-(R * fv + Kt * Ke) / (L * Je), -(R * Je + L * fv) / (L * Je)]])
-
-
-def conventional_B(p=CONVENTIONAL):
-    return np.array([[0.0], [p["Kt"] / (p["N"] * p["L"] * p["Je"])]])
-
-
-def conventional_C(p=CONVENTIONAL):
-    return np.array([[1.0, 0.0]])
-
-
-def conventional_charpoly(p=CONVENTIONAL):
-    """Sec. 2.2: lambda^2 + (R Je + L fv)/(L Je) lambda + (R fv + Kt Ke)/(L Je)."""
-    L, R, Je, fv, Kt, Ke = p["L"], p["R"], p["Je"], p["fv"], p["Kt"], p["Ke"]
-    return np.array([1.0, (R * Je + L * fv) / (L * Je), (R * fv + Kt * Ke) / (L * Je)])
-
-
-def paper_charpoly(p=TABLE_II):
-    """Sec. 3.2 cubic, as printed (monic coefficients [1, a2, a1, a0])."""
-    I2, I8, I15 = p["I2"], p["I8"], p["I15"]
-    R3, R9, R12, R16 = p["R3"], p["R9"], p["R12"], p["R16"]
-    r1, r2, m1, m2 = p["r1"], p["r2"], p["m1"], p["m2"]
-    a = R3 / I2
-    b = (R9 + m1**2 * R12) / I8
-    c = (R12 + m2**2 * R16) / (m2**2 * I15)
-    x = (m1 * R12 / (I8 * m2)) * (m1 * R12 / (m2 * I15))
-    g = (r2 - r1) ** 2 / (I2 * I8)
-    return np.array([1.0, a + b + c, b * c + a * b + a * c - x + g,
-                     a * b * c + g * c - a * x])
-
+# The matrices of the paper's equations, written out by hand (bondgraph.tilt.reference).
+from bondgraph.tilt.reference import (  # noqa: E402
+    paper_A,
+    paper_B,
+    paper_B_as_printed,
+    paper_C,
+    paper_A_energy,
+    paper_B_energy,
+    paper_C_energy,
+    single_gy_A,
+    single_gy_B,
+    single_gy_A_energy,
+    single_gy_B_energy,
+    rigid_belt_params,
+    rigid_belt_A_energy,
+    rigid_belt_B_energy,
+    rigid_belt_A,
+    rigid_belt_B,
+    rigid_belt_charpoly,
+    conventional_A,
+    conventional_B,
+    conventional_C,
+    conventional_charpoly,
+    paper_charpoly,
+)
 
 P = TABLE_II
 PC = CONVENTIONAL

@@ -124,7 +124,8 @@ def test_the_rules_are_the_ones_the_architecture_page_states() -> None:
             assert f"`{room}`" in page, f"docs/architecture.md does not describe the room {room!r}"
 
 
-KIND_NAMES = "|".join(re.escape(k) for k in ("Se", "Sf", "MSe", "MSf", "C", "I", "R", "TF", "GY", "MTF", "MGY", "0", "1", "De", "Df"))
+BUILT_IN_KINDS = ("Se", "Sf", "MSe", "MSf", "C", "I", "R", "TF", "GY", "MTF", "MGY", "0", "1", "De", "Df")
+KIND_NAMES = "|".join(re.escape(k) for k in BUILT_IN_KINDS)
 KIND_COMPARISON = re.compile(
     rf"""kind(?:\[[^\]]*\])?\s*(?:==|!=)\s*["'](?:{KIND_NAMES})["']"""
     rf"""|kind(?:\[[^\]]*\])?\s+(?:not\s+)?in\s*[(\[{{]\s*["'](?:{KIND_NAMES})["']"""
@@ -144,6 +145,7 @@ def test_no_module_but_the_element_table_compares_kind_names() -> None:
 
 
 def test_the_kind_check_finds_what_it_looks_for() -> None:
-    for text in ('if element.kind == "C":', "kind in ('TF', 'GY')", 'if e.kind not in ("0", "1")', 'self.kind[n] in ("Se", "Sf")'):
+    caught = ('if element.kind == "C":', "kind in ('TF', 'GY')", 'if e.kind not in ("0", "1")', 'kind[n] in ("Se",)')
+    for text in caught:
         assert KIND_COMPARISON.search(text), text
     assert not KIND_COMPARISON.search('token.kind == "name"')

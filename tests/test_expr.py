@@ -473,7 +473,9 @@ def _value(expr: sympy.Expr) -> complex:
     return complex(expr.xreplace(POINT).evalf(30))
 
 
-@settings(max_examples=100, deadline=None, database=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@settings(
+    max_examples=100, deadline=None, database=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
+)
 @given(_expressions)
 def test_round_trip(node: Node) -> None:
     text, expected, _ = node

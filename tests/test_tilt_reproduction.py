@@ -2,7 +2,7 @@
 
 The ``paper`` numbers below are copied by hand from the paper; the
 independent closed loops are built with python-control from the matrices
-written out by hand in ``tilt_reference.py`` (eqs. (7), (17)-(20), the
+written out by hand in ``bondgraph.tilt.reference`` (eqs. (7), (17)-(20), the
 one-gyrator and rigid-belt variants), never from the engine, and their step
 metrics are computed here in closed form (the modal step response, its
 settling time and peak found by root finding), not by the engine.
@@ -17,11 +17,11 @@ import control
 import numpy as np
 import pytest
 import scipy.linalg
-import tilt_reference as ref
 from scipy.optimize import brentq
 
 import bondgraph
 from bondgraph.tilt import Reproduction, Row, constants, reproduce
+from bondgraph.tilt import reference as ref
 from bondgraph.tilt.reproduction import K_THETA
 
 s = control.tf("s")

@@ -5,23 +5,6 @@ Transfer functions (``control.ss2tf``), step metrics (``control.step_info``),
 time responses, frequency responses, poles and zeros. Every function takes
 the system first (see :mod:`bondgraph.analysis.channels` for what a system
 is and how a channel is chosen) and returns a new, immutable value.
-
-Examples
---------
->>> import bondgraph as bgt
->>> bg = bgt.loads('''
-... elements:
-...   - {name: V, type: Se, input: u}
-...   - {name: J, type: "1"}
-...   - {name: R, type: R, value: 2.0}
-...   - {name: L, type: I, value: 0.5}
-...   - {name: C, type: C, value: 0.1}
-... bonds: [[V, J], [J, R], [J, L], [J, C]]
-... outputs: [C.e]
-... ''')
->>> eqs = bgt.derive_equations(bg)
->>> round(step_metrics(eqs, T=5.0, T_num=5001).overshoot, 1)
-20.8
 """
 
 from __future__ import annotations

@@ -1,22 +1,5 @@
 # (A, B, C, D, G, X: the names control theory gives them.)
-"""Symbolic transfer functions: ``C (s I - A)^{-1} B + D`` of the state equations, exactly, in sympy.
-
-Examples
---------
->>> import bondgraph as bgt
->>> bg = bgt.loads('''
-... elements:
-...   - {name: V, type: Se, input: u}
-...   - {name: J, type: "1"}
-...   - {name: R, type: R, value: 2.0}
-...   - {name: L, type: I, value: 0.5}
-...   - {name: C, type: C, value: 0.1}
-... bonds: [[V, J], [J, R], [J, L], [J, C]]
-... outputs: [C.e]
-... ''')
->>> symbolic_transfer_function(bgt.derive_equations(bg), "u", "C.e")
-1/(C*L*s**2 + C*R*s + 1)
-"""
+"""Symbolic transfer functions: ``C (s I - A)^{-1} B + D`` of the state equations, exactly, in sympy."""
 
 from __future__ import annotations
 

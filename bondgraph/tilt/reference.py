@@ -4,8 +4,9 @@ Source paper: I. S. Sarwar, A. M. Malik, S. M. Sarwar, "Modelling, stability
 analysis and dynamic response of a multi-domain mechatronic system".
 
 Everything here is written out by hand from the paper's printed formulas (or
-hand-derived from the physics where stated); nothing is produced by a
-bond-graph engine.  Only numpy is needed.
+hand-derived from the physics where stated); nothing is produced by the
+engine, so the tests can hold the engine's derivations against it, and
+``docs/tilt_paper_analysis.py`` can use the same matrices. Only numpy is needed.
 
 Sign/causality conventions used for the hand derivations (same as the engine):
   * GY, bond a in, bond b out, modulus r:  e_a = r f_b,  e_b = r f_a

@@ -352,7 +352,7 @@ class ElementKind:
     @property
     def fixed_role(self) -> str | None:
         """``"e"`` or ``"f"`` for kinds whose causality is fixed (sources, detectors)."""
-        return {CausalRule.EFFORT_SOURCE: EFFORT, CausalRule.FLOW_SOURCE: FLOW}.get(self.rule)
+        return _FIXED_ROLES.get(self.rule)
 
     @property
     def integral_role(self) -> str | None:
@@ -373,6 +373,7 @@ class ElementKind:
         return f"{element}.{self.coenergy}"
 
 
+_FIXED_ROLES = {CausalRule.EFFORT_SOURCE: EFFORT, CausalRule.FLOW_SOURCE: FLOW}
 _SOURCE = frozenset({"value", "input", "modulus"})
 _TWO_PORT = frozenset({"value", "modulus"})
 

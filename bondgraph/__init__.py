@@ -77,6 +77,7 @@ if TYPE_CHECKING:
         ModelError,
         ModelFileError,
         ParameterError,
+        SingularityWarning,
     )
     from .expr import parse_expression
     from .io import dump, load, load_model, loads, model_names, model_path
@@ -106,6 +107,7 @@ _LAZY: dict[str, str] = {
     "NumericModel": ".numeric",
     "ParameterError": ".errors",
     "SimulationResult": ".simulation",
+    "SingularityWarning": ".errors",
     "StateEquations": ".derive",
     "assign_causality": ".derive",
     "closed_loop": ".analysis",
@@ -156,6 +158,7 @@ __all__ = [
     "NumericModel",
     "ParameterError",
     "SimulationResult",
+    "SingularityWarning",
     "StateEquations",
     "assign_causality",
     "closed_loop",

@@ -11,6 +11,9 @@
     └── ParameterError               missing or non-finite numeric values
 
 Every message says what was expected, what was found, and where.
+
+``SingularityWarning`` (a ``UserWarning``) says that derived equations have a
+state-dependent denominator that can vanish: the model is singular there.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ __all__ = [
     "CausalConflictError",
     "AlgebraicLoopError",
     "ParameterError",
+    "SingularityWarning",
 ]
 
 
@@ -132,3 +136,17 @@ class ParameterError(BondGraphError):
     def __init__(self, message: str, names: Sequence[str] = ()) -> None:
         super().__init__(message)
         self.names = tuple(names)
+
+
+class SingularityWarning(UserWarning):
+    """The state equations divide by an expression of the states that can be zero.
+
+    Attributes
+    ----------
+    denominators : tuple of str
+        The denominators, as text.
+    """
+
+    def __init__(self, message: str, denominators: Sequence[str] = ()) -> None:
+        super().__init__(message)
+        self.denominators = tuple(denominators)

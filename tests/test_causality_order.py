@@ -79,3 +79,35 @@ def test_a_given_causality_is_used_as_given() -> None:
     bg = circuit(tuple(range(len(ELEMENTS))))
     with pytest.raises(AlgebraicLoopError, match="singular"):
         derive_equations(bg, causality=assign_causality(bg))
+
+
+def modulated_pair() -> BondGraph:
+    """A torque on inertia J1 (shaft angle theta) drives J2 through an MTF of modulus cos(theta).
+
+    With J1 integral, J2 is dependent and the mass matrix J1 + J2 cos(theta)**2 never vanishes.
+    With J2 integral (prefer=), J1's speed is J2's divided by cos(theta): singular at theta = pi/2.
+    """
+    bg = BondGraph("linkage").add("T", "Se", input="tau").add("J1s", "1").add("J1", "I", value=1.0)
+    bg.add("M", "MTF", modulus="cos(theta)").add("J2s", "1").add("J2", "I", value=2.0).add("B", "R", value=0.1)
+    for tail, head in [("T", "J1s"), ("J1s", "J1"), ("J1s", "M"), ("M", "J2s"), ("J2s", "J2"), ("J2s", "B")]:
+        bg.connect(tail, head)
+    bg.add_aux_state("theta", ("J1s", "J1"))
+    return bg
+
+
+def test_a_denominator_that_can_vanish_is_reported_and_warned_once() -> None:
+    import warnings
+
+    import sympy
+
+    from bondgraph import SingularityWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        safe = derive_equations(modulated_pair())
+    assert safe.causality.dependent == ("J2",) and safe.singular_where == ()
+    with pytest.warns(SingularityWarning, match=r"cos\(theta\)") as caught:
+        risky = derive_equations(modulated_pair(), prefer=["J2"])
+    assert len(caught) == 1 and caught[0].message.denominators == ("cos(theta)",)  # type: ignore[union-attr]
+    assert risky.singular_where == (sympy.cos(sympy.Symbol("theta", real=True)),)
+    assert "singular where cos(theta) = 0" in risky.report()

@@ -39,6 +39,7 @@ EXPECTED = {
     "NumericModel",
     "ParameterError",
     "SimulationResult",
+    "SingularityWarning",
     "StateEquations",
     "assign_causality",
     "closed_loop",

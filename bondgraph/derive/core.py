@@ -242,22 +242,28 @@ def substitute_choosing(
     base = dict(fixed()) if fixed is not None else {}
     causality = causality_of(model, causality, prefer=prefer, fixed=lambda: base)
     chosen: dict[str, str] = {}
+    first: SingularLoopError | None = None
     while True:
         states = [state_name(model.element(n)) for n in causality.integral] + [a.name for a in model.aux_states]
         algebra = algebra_for(states)
         try:
             return causality, algebra, substitute_causally(model, causality, algebra, outputs), tuple(chosen)
         except SingularLoopError as error:
+            first = first or error
             candidates = sorted(set(error.storages) - set(chosen))
             if given or not candidates:
-                raise
+                raise first from None
             storage = candidates[-1]
             role = model.element(storage).spec.integral_role
             chosen[storage] = opposite(role or "e")
             try:
                 causality = assign_causality(model, prefer=prefer, fixed={**base, **chosen})
             except CausalConflictError:
-                raise error from None
+                raise first from None
+        except AlgebraicLoopError:
+            if first is None:
+                raise
+            raise first from None  # choosing again did not help: the singular loop is the cause
 
 
 def singular(what: str, names: Sequence[str]) -> AlgebraicLoopError:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -10,7 +11,7 @@ from typing import TYPE_CHECKING
 
 import sympy
 
-from ..errors import ModelError
+from ..errors import ModelError, SingularityWarning
 from ..model import BondGraph
 from .causality import Causality
 from .core import AlgebraicLoop, DependentStorage, check_coordinates, substitute_choosing
@@ -22,7 +23,7 @@ if TYPE_CHECKING:
     from ..linear import LinearSystem
     from ..numeric import NumericModel
 
-__all__ = ["Jacobians", "StateEquations", "derive_equations"]
+__all__ = ["Jacobians", "StateEquations", "derive_equations", "vanishing_denominators"]
 
 _EMPTY = sympy.ImmutableMatrix(0, 1, [])
 
@@ -122,6 +123,10 @@ class StateEquations:
     coupled : tuple of str
         Storages made dependent after SCAP had left them integral: a loop of
         junctions ties them to other storages without resistance.
+    singular_where : tuple of sympy.Expr
+        Denominators of the right-hand side that depend on the states and can
+        vanish: the equations are singular where one of them is zero (a
+        :class:`~bondgraph.errors.SingularityWarning` says so when deriving).
     jacobians : Jacobians
         The symbolic Jacobians, computed once on first use.
     """
@@ -146,6 +151,7 @@ class StateEquations:
     residuals: sympy.ImmutableMatrix = field(default_factory=lambda: sympy.ImmutableMatrix(0, 1, []))
     inverted: tuple[str, ...] = ()
     coupled: tuple[str, ...] = ()
+    singular_where: tuple[sympy.Expr, ...] = ()
 
     @property
     def order(self) -> int:
@@ -181,6 +187,11 @@ class StateEquations:
             lines.append(f"algebraic loop at {', '.join(loop.elements)}: {how} {', '.join(loop.variables)}")
         for name in self.inverted:
             lines.append(f"law of {name} inverted numerically (strictly monotone, no closed-form inverse)")
+        for denominator in self.singular_where:
+            lines.append(
+                f"singular where {sympy.sstr(denominator)} = 0: the state equations divide by it "
+                "(choose which storages are integral with prefer=, or keep the mass matrix)"
+            )
         if self.input_derivatives:
             lines.append(
                 f"needs the time derivative of {', '.join(self.input_derivatives)}: "
@@ -294,6 +305,17 @@ def derive_equations(
     if coordinates == "coenergy":
         names, symbols, rhs, ys, implicit = _to_coenergy(model, algebra, names, symbols, rhs, ys, implicit)
     residuals = [g for _, gs in implicit for g in gs]
+    singular_where = vanishing_denominators(rhs, [*symbols, *(z for zs, _ in implicit for z in zs)])
+    if singular_where:
+        shown = ", ".join(_short(sympy.sstr(d)) for d in singular_where)
+        warnings.warn(
+            SingularityWarning(
+                f"model {model.name!r}: the state equations divide by {shown}, which depends on the "
+                "states and can be zero; the model is singular there (see eqs.report())",
+                [sympy.sstr(d) for d in singular_where],
+            ),
+            stacklevel=2,
+        )
     used = set().union(*(e.free_symbols for e in rhs + ys + residuals))
     input_rates = {name: symbol for name, symbol in algebra.input_rates.items() if symbol in used}
     return StateEquations(
@@ -317,7 +339,46 @@ def derive_equations(
         residuals=sympy.ImmutableMatrix(residuals) if residuals else _EMPTY,
         inverted=tuple(algebra.inverted),
         coupled=coupled,
+        singular_where=singular_where,
     )
+
+
+def vanishing_denominators(
+    rows: Sequence[sympy.Expr], states: Sequence[sympy.Symbol]
+) -> tuple[sympy.Expr, ...]:
+    """Denominators in ``rows`` that depend on ``states`` and are not shown to keep one sign.
+
+    Parameters are taken as positive when deciding (masses, lengths, resistances).
+
+    Examples
+    --------
+    >>> import sympy
+    >>> theta, p, m, l = sympy.symbols("theta p m l", real=True)
+    >>> vanishing_denominators([p / (m * l * sympy.cos(theta)), p / (1 + sympy.sin(theta)**2)], [theta, p])
+    (cos(theta),)
+    """
+    state_set = set(states)
+    found: dict[sympy.Expr, None] = {}
+    for row in rows:
+        for power in row.atoms(sympy.Pow):
+            base, exponent = power.as_base_exp()
+            if not (exponent.is_negative and base.free_symbols & state_set):
+                continue
+            for factor in sympy.Mul.make_args(sympy.factor(base)):
+                factor = factor.as_base_exp()[0]  # cos(theta)**2 vanishes where cos(theta) does
+                if factor.free_symbols & state_set and not _keeps_its_sign(factor, state_set):
+                    found.setdefault(factor, None)
+    return tuple(found)
+
+
+def _short(text: str, limit: int = 80) -> str:
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _keeps_its_sign(expression: sympy.Expr, states: set[sympy.Symbol]) -> bool:
+    positive = {s: sympy.Dummy(s.name, positive=True) for s in expression.free_symbols - states}
+    value = expression.xreplace(positive)
+    return bool(value.is_positive or value.is_negative)
 
 
 def _to_coenergy(

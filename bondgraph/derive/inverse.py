@@ -8,7 +8,7 @@ test, else the sign of its derivative), not from how many roots
 - an odd law (``k*f*abs(f)``, ``sign(f)*f**2``) is inverted on ``x > 0`` and
   extended by symmetry: ``sign(y) * r(abs(y))``, valid for both signs;
 - otherwise a real root of ``sympy.solve`` is used when it checks out at
-  sample points and needs no complex arithmetic;
+  sample points, needs no complex arithmetic and is short enough to read;
 - otherwise the inverse is numeric: ``x`` becomes an unknown fixed by
   ``law(x) - y = 0``, solved inside the right-hand side.
 
@@ -27,6 +27,7 @@ __all__ = ["Inverse", "invert", "is_strictly_monotone"]
 
 _SAMPLES = (-3.0, -1.3, -0.4, 0.0, 0.25, 0.9, 2.2, 4.0)
 _SAMPLE_PARAMETER = 1.37  # stands for every parameter when a root is checked
+_READABLE_OPS = 20
 
 
 @dataclass(frozen=True)
@@ -107,11 +108,15 @@ def invert(law: sympy.Expr, x: sympy.Symbol) -> Inverse | None:
 
 
 def _roots(law: sympy.Expr, x: sympy.Symbol, target: sympy.Symbol) -> list[sympy.Expr]:
+    """Real closed-form roots small enough to read (Cardano's formula is not: it goes numeric)."""
     try:
         roots = sympy.solve(sympy.Eq(law, target), x)
     except (NotImplementedError, ValueError, TypeError):
         return []
-    return [r for r in roots if not r.has(sympy.I, sympy.Piecewise, sympy.nan)]
+    return [
+        r for r in roots
+        if not r.has(sympy.I, sympy.Piecewise, sympy.nan) and sympy.count_ops(r) <= _READABLE_OPS
+    ]
 
 
 def _real_positive(expression: sympy.Expr) -> sympy.Expr:

@@ -111,3 +111,29 @@ def test_a_denominator_that_can_vanish_is_reported_and_warned_once() -> None:
     assert len(caught) == 1 and caught[0].message.denominators == ("cos(theta)",)  # type: ignore[union-attr]
     assert risky.singular_where == (sympy.cos(sympy.Symbol("theta", real=True)),)
     assert "singular where cos(theta) = 0" in risky.report()
+
+
+def test_the_storage_whose_elimination_stays_regular_is_kept_integral_in_any_order() -> None:
+    """Listing J2 first makes SCAP keep J2 and divide by cos(theta); the engine keeps J1 instead.
+
+    With J1 integral, J2's momentum is p2 = J2 cos(theta) p1/J1. At rest (p1 = 0) the damper
+    carries nothing and d(p2)/dt = J2 cos(theta) d(p1)/dt / J1, which the MTF reflects back as
+    cos(theta) times that, so by hand d(p1)/dt (1 + J2 cos(theta)**2 / J1) = tau.
+    """
+    import warnings
+
+    reordered = BondGraph("linkage").add("J2", "I", value=2.0).add("T", "Se", input="tau")
+    reordered.add("J1s", "1").add("J1", "I", value=1.0).add("M", "MTF", modulus="cos(theta)")
+    reordered.add("J2s", "1").add("B", "R", value=0.1)
+    for tail, head in [("T", "J1s"), ("J1s", "J1"), ("J1s", "M"), ("M", "J2s"), ("J2s", "J2"), ("J2s", "B")]:
+        reordered.connect(tail, head)
+    reordered.add_aux_state("theta", ("J1s", "J1"))
+    assert assign_causality(reordered).integral == ("J2",)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        eqs = derive_equations(reordered)
+    assert eqs.causality.integral == ("J1",) and eqs.kept_integral == ("J1",)
+    assert eqs.singular_where == () and "J1 kept integral" in eqs.report()
+    for theta in (0.0, 1.0, 1.5707963267948966):  # through theta = pi/2, where J1 = J2/cos would fail
+        dp, dtheta = eqs.numeric().rhs(0.0, np.array([0.0, theta]), np.array([3.0]))
+        assert dp == pytest.approx(3.0 / (1.0 + 2.0 * np.cos(theta) ** 2)) and dtheta == pytest.approx(0.0)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -127,6 +128,9 @@ class StateEquations:
         Denominators of the right-hand side that depend on the states and can
         vanish: the equations are singular where one of them is zero (a
         :class:`~bondgraph.errors.SingularityWarning` says so when deriving).
+    kept_integral : tuple of str
+        Storages the derivation kept integral, against the element order,
+        because the other choice divides by an expression that can vanish.
     jacobians : Jacobians
         The symbolic Jacobians, computed once on first use.
     """
@@ -152,6 +156,7 @@ class StateEquations:
     inverted: tuple[str, ...] = ()
     coupled: tuple[str, ...] = ()
     singular_where: tuple[sympy.Expr, ...] = ()
+    kept_integral: tuple[str, ...] = ()
 
     @property
     def order(self) -> int:
@@ -187,6 +192,11 @@ class StateEquations:
             lines.append(f"algebraic loop at {', '.join(loop.elements)}: {how} {', '.join(loop.variables)}")
         for name in self.inverted:
             lines.append(f"law of {name} inverted numerically (strictly monotone, no closed-form inverse)")
+        for name in self.kept_integral:
+            lines.append(
+                f"{name} kept integral: in element order it was dependent, and the equations "
+                "divided by an expression of the states that can vanish"
+            )
         for denominator in self.singular_where:
             lines.append(
                 f"singular where {sympy.sstr(denominator)} = 0: the state equations divide by it "
@@ -290,9 +300,38 @@ def derive_equations(
     """
     check_coordinates(coordinates)
     model = bg.validate().snapshot()
+    wanted = list(outputs) if outputs is not None else list(model.outputs)
+    eqs = _derive(model, wanted, causality, coordinates, prefer)
+    if eqs.singular_where and causality is None and not prefer:
+        # Another choice of dependent storages may keep the equations regular everywhere
+        # (an inertia behind a modulated transformer): try each dependent storage as integral.
+        for storage in eqs.causality.dependent:
+            other = _derive(model, wanted, None, coordinates, (storage,))
+            if not other.singular_where:
+                eqs = dataclasses.replace(other, kept_integral=(storage,))
+                break
+    if eqs.singular_where:
+        shown = ", ".join(_short(sympy.sstr(d)) for d in eqs.singular_where)
+        warnings.warn(
+            SingularityWarning(
+                f"model {model.name!r}: the state equations divide by {shown}, which depends on the "
+                "states and can be zero; the model is singular there (see eqs.report())",
+                [sympy.sstr(d) for d in eqs.singular_where],
+            ),
+            stacklevel=2,
+        )
+    return eqs
+
+
+def _derive(
+    model: BondGraph,
+    wanted: list[str],
+    causality: Causality | None,
+    coordinates: str,
+    prefer: Sequence[str],
+) -> StateEquations:
     aux = [a.name for a in model.aux_states]
     laws = SympyAlgebra(model, aux)
-    wanted = list(outputs) if outputs is not None else list(model.outputs)
     causality, chosen_algebra, found, coupled = substitute_choosing(
         model, causality, wanted, laws.with_states, prefer=prefer, fixed=laws.one_way_resistors
     )
@@ -306,16 +345,6 @@ def derive_equations(
         names, symbols, rhs, ys, implicit = _to_coenergy(model, algebra, names, symbols, rhs, ys, implicit)
     residuals = [g for _, gs in implicit for g in gs]
     singular_where = vanishing_denominators(rhs, [*symbols, *(z for zs, _ in implicit for z in zs)])
-    if singular_where:
-        shown = ", ".join(_short(sympy.sstr(d)) for d in singular_where)
-        warnings.warn(
-            SingularityWarning(
-                f"model {model.name!r}: the state equations divide by {shown}, which depends on the "
-                "states and can be zero; the model is singular there (see eqs.report())",
-                [sympy.sstr(d) for d in singular_where],
-            ),
-            stacklevel=2,
-        )
     used = set().union(*(e.free_symbols for e in rhs + ys + residuals))
     input_rates = {name: symbol for name, symbol in algebra.input_rates.items() if symbol in used}
     return StateEquations(

@@ -1,65 +1,430 @@
-"""The sparse numeric path agrees with the symbolic one to round-off."""
+"""The sparse numeric path against hand-derived matrices, and the symbolic path against it.
+
+Every expected matrix here is derived by hand from the laws of
+convention_version 1, and checked a second time by the circuit or mechanics
+law it stands for (often in the test itself: a characteristic polynomial, a
+nodal matrix, a change of coordinates):
+
+* 1-ports for the power into the element, ``f_in = +f`` when the bond points
+  at it: C ``dq/dt = f_in, e = q/C``; I ``dp/dt = e_in, f_in = p/I``;
+  R ``e = R f_in``; Se sets the effort, Sf the flow;
+* TF (bond a in, bond b out, modulus m): ``e_a = m e_b, f_b = m f_a``;
+  GY: ``e_a = r f_b, e_b = r f_a``;
+* 0-junction: common effort, signed flows sum to 0 (+ for bonds pointing
+  in); 1-junction: common flow, signed efforts sum to 0;
+* states X.q, X.p of the integral storages in element order; an output X.e
+  or X.f is the effort or flow on X's bond, the flow positive along its arrow.
+"""
+
+from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 import pytest
+import scipy.sparse
+import yaml
 from helpers import graph
 
-from bondgraph import ModelError, derive_equations, load_model, model_names, simulate, sparse_linearize
+from bondgraph import (
+    LinearSystem,
+    ModelError,
+    assign_causality,
+    derive_equations,
+    load,
+    load_model,
+    simulate,
+    sparse_linearize,
+)
 
-LINEAR = [n for n in model_names() if n not in ("pendulum", "nonlinear_spring")]
+MODELS = sorted((Path(__file__).resolve().parent.parent / "models").glob("*.yaml"))
+# models the sparse path must refuse, with the words its ModelError must say
+NONLINEAR = {
+    "nonlinear_spring": "element 'K' has a nonlinear law",  # e = k q + k3 q^3
+    "pendulum": "element 'T' (MTF) is modulated",  # v = l sin(theta) w
+}
 
 
-@pytest.mark.parametrize("name", LINEAR)
-@pytest.mark.parametrize("coordinates", ["energy", "coenergy"])
-def test_sparse_and_symbolic_paths_agree_on_every_linear_model(name, coordinates):
-    bg = load_model(name)
-    fast = sparse_linearize(bg, coordinates=coordinates, dense=True)
-    slow = derive_equations(bg, coordinates=coordinates).linearize()
-    assert (fast.states, fast.inputs, fast.outputs) == (slow.states, slow.inputs, slow.outputs)
-    for key in "ABCD":
-        np.testing.assert_allclose(getattr(fast, key), getattr(slow, key), rtol=1e-12, atol=1e-12)
+def check(system: LinearSystem, states, inputs, outputs, A, B, C, D) -> None:
+    """Names in order, then A, B, C, D entry by entry to 1e-12."""
+    assert (system.states, system.inputs, system.outputs) == (tuple(states), tuple(inputs), tuple(outputs))
+    for key, want in zip("ABCD", (A, B, C, D)):
+        got = np.asarray(getattr(system, key), dtype=float)
+        want = np.asarray(want, dtype=float)
+        assert got.shape == want.shape, (key, got.shape, want.shape)
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12, err_msg=f"matrix {key}")
 
 
-def loop_and_dependent_storage():
-    # two inertias on one shaft (one dependent) and two resistors in series (one loop)
+def sorted_eigenvalues(a: np.ndarray) -> np.ndarray:
+    return np.array(sorted(np.linalg.eigvals(a), key=lambda z: (z.real, z.imag)))
+
+
+# -- series RLC ------------------------------------------------------------------------------
+@pytest.mark.parametrize("reverse_r", [False, True], ids=["J->R1", "R1->J"])
+@pytest.mark.parametrize("reverse_c", [False, True], ids=["J->C1", "C1->J"])
+def test_series_rlc_with_either_half_arrow(reverse_r: bool, reverse_c: bool) -> None:
+    # One 1-junction J, common flow i = p/L. Efforts signed +V (V -> J points in), and -e for
+    # bonds pointing out of J, +e for bonds pointing in.
+    #   L (J -> L):  dp/dt = e_L = u - e_R -/+ e_C
+    #   R:  f_in = +i (J -> R) or -i (R -> J), e_R = R f_in; the junction sign flips with it,
+    #       so the resistor always takes -R i from dp/dt: a positive resistor either way.
+    #   C:  f_in = +i (J -> C) or -i (C -> J), dq/dt = f_in, e_C = q/C, junction sign -/+ e_C.
+    # With s = +1 (J -> C) or -1 (C -> J):  dp/dt = u - R p/L - s q/C,  dq/dt = s p/L.
+    # Kirchhoff: u = R i + L di/dt + v_C, C dv_C/dt = i, with v_C = s q/C: the same.
+    # R = 3, L = 0.25, C = 0.2: R/L = 12, 1/L = 4, 1/C = 5.
+    R, L, Cap = 3.0, 0.25, 0.2
+    s = -1.0 if reverse_c else 1.0
+    r_sign = -1.0 if reverse_r else 1.0  # R1.e is the bond effort: R f_in = -R i for R1 -> J
+    bonds = [("V", "J"), ("R1", "J") if reverse_r else ("J", "R1"), ("J", "L1"),
+             ("C1", "J") if reverse_c else ("J", "C1")]
+    bg = graph([("V", "Se", "u"), ("J", "1"), ("R1", "R", R), ("L1", "I", L), ("C1", "C", Cap)], bonds)
+    outputs = ["R1.e", "C1.e", "L1.f", "V.f", "C1.f"]
+    check(
+        sparse_linearize(bg, outputs=outputs, dense=True),
+        ["L1.p", "C1.q"], ["u"], outputs,
+        A=[[-R / L, -s / Cap], [s / L, 0.0]],
+        B=[[1.0], [0.0]],
+        C=[[r_sign * R / L, 0.0],  # R1.e = R f_in
+           [0.0, 1.0 / Cap],       # C1.e = q/C whatever the arrow
+           [1.0 / L, 0.0],         # L1.f = i
+           [1.0 / L, 0.0],         # V.f = i (V -> J)
+           [1.0 / L, 0.0]],        # C1.f = i: every bond of a 1-junction carries the common flow
+        D=np.zeros((5, 1)),
+    )
+    # s^2 + (R/L) s + 1/(LC) = s^2 + 12 s + 20 = (s + 2)(s + 10), whatever the arrows
+    a = sparse_linearize(bg, dense=True).A
+    np.testing.assert_allclose(sorted_eigenvalues(a), [-10.0, -2.0], rtol=1e-12)
+
+
+# -- ladders: two storages -------------------------------------------------------------------
+def rc_ladder():
+    # u -R1- node 1 (C1 to ground) -R2- node 2 (C2 to ground)
     return graph(
+        [("V", "Se", "u"), ("A1", "1"), ("R1", "R", 2.0), ("Z1", "0"), ("C1", "C", 0.5),
+         ("B1", "1"), ("R2", "R", 4.0), ("Z2", "0"), ("C2", "C", 0.25)],
+        [("V", "A1"), ("A1", "R1"), ("A1", "Z1"), ("Z1", "C1"), ("Z1", "B1"), ("B1", "R2"), ("B1", "Z2"),
+         ("Z2", "C2")],
+    )
+
+
+def test_rc_ladder_in_energy_coordinates() -> None:
+    # A1: u - R1 i1 - q1/C1 = 0, so i1 = (u - q1/C1)/R1 (the flow of A1, bonds 1-3).
+    # Z1: effort q1/C1; i1 - dq1/dt - i2 = 0.  B1: q1/C1 - R2 i2 - q2/C2 = 0.  Z2: dq2/dt = i2.
+    #   dq1/dt = (u - q1/C1)/R1 - (q1/C1 - q2/C2)/R2,  dq2/dt = (q1/C1 - q2/C2)/R2
+    # R1 = 2, C1 = 0.5, R2 = 4, C2 = 0.25: 1/(R1 C1) = 1, 1/(R2 C1) = 0.5, 1/(R2 C2) = 1.
+    outputs = ["C2.e", "R2.f", "V.f"]
+    check(
+        sparse_linearize(rc_ladder(), outputs=outputs, dense=True),
+        ["C1.q", "C2.q"], ["u"], outputs,
+        A=[[-1.5, 1.0], [0.5, -1.0]],
+        B=[[0.5], [0.0]],
+        C=[[0.0, 4.0],    # C2.e = q2/C2
+           [0.5, -1.0],   # R2.f = i2 = (2 q1 - 4 q2)/4
+           [-1.0, 0.0]],  # V.f = i1 = (u - 2 q1)/2
+        D=[[0.0], [0.0], [0.5]],
+    )
+
+
+def test_rc_ladder_in_coenergy_coordinates_is_the_nodal_analysis() -> None:
+    # Node voltages v = (v1, v2): diag(C1, C2) dv/dt = -G v + [u/R1, 0] with the nodal
+    # conductance matrix G = [[1/R1 + 1/R2, -1/R2], [-1/R2, 1/R2]].
+    outputs = ["C2.e", "R2.f", "V.f"]
+    capacitance, g = np.diag([0.5, 0.25]), np.array([[0.5 + 0.25, -0.25], [-0.25, 0.25]])
+    a = -np.linalg.solve(capacitance, g)
+    np.testing.assert_allclose(a, [[-1.5, 0.5], [1.0, -1.0]], rtol=1e-15)  # the nodal form by hand
+    check(
+        sparse_linearize(rc_ladder(), outputs=outputs, coordinates="coenergy", dense=True),
+        ["C1.e", "C2.e"], ["u"], outputs,
+        A=a,
+        B=[[1.0 / (2.0 * 0.5)], [0.0]],  # 1/(R1 C1)
+        C=[[0.0, 1.0], [0.25, -0.25], [-0.5, 0.0]],  # v2, (v1 - v2)/R2, (u - v1)/R1
+        D=[[0.0], [0.0], [0.5]],
+    )
+
+
+def lc_ladder():
+    # u - R1 - L1 in series, into C1 with a load R2 across it
+    return graph(
+        [("V", "Se", "u"), ("J", "1"), ("R1", "R", 1.0), ("L1", "I", 0.5), ("Z", "0"), ("C1", "C", 0.25),
+         ("R2", "R", 2.0)],
+        [("V", "J"), ("J", "R1"), ("J", "L1"), ("J", "Z"), ("Z", "C1"), ("Z", "R2")],
+    )
+
+
+def test_lc_ladder_in_both_coordinates() -> None:
+    # J: i = p/L, dp/dt = u - R1 i - v with v = q/C (Z's effort).  Z: i - dq/dt - v/R2 = 0.
+    #   dp/dt = u - (R1/L) p - q/C,  dq/dt = p/L - q/(R2 C)
+    # R1 = 1, L = 0.5, C = 0.25, R2 = 2: R1/L = 2, 1/C = 4, 1/L = 2, 1/(R2 C) = 2.
+    outputs = ["C1.e", "R2.f", "V.f"]
+    energy = sparse_linearize(lc_ladder(), outputs=outputs, dense=True)
+    check(
+        energy, ["L1.p", "C1.q"], ["u"], outputs,
+        A=[[-2.0, -4.0], [2.0, -2.0]],
+        B=[[1.0], [0.0]],
+        C=[[0.0, 4.0], [0.0, 2.0], [2.0, 0.0]],  # v = q/C, v/R2, i = p/L
+        D=np.zeros((3, 1)),
+    )
+    # co-energy x = (i, v) = S (p, q) with S = diag(1/L, 1/C): A' = S A S^-1, B' = S B, C' = C S^-1.
+    # By the circuit: L di/dt = u - R1 i - v, C dv/dt = i - v/R2.
+    coenergy = sparse_linearize(lc_ladder(), outputs=[*outputs, "C1.q", "L1.p"], coordinates="coenergy", dense=True)
+    check(
+        coenergy, ["L1.f", "C1.e"], ["u"], [*outputs, "C1.q", "L1.p"],
+        A=[[-2.0, -2.0], [4.0, -2.0]],  # [[-R1/L, -1/L], [1/C, -1/(R2 C)]]
+        B=[[2.0], [0.0]],  # [1/L, 0]
+        C=[[0.0, 1.0], [0.0, 0.5], [1.0, 0.0], [0.0, 0.25], [0.5, 0.0]],  # ..., q = C v, p = L i
+        D=np.zeros((5, 1)),
+    )
+    scale = np.diag([2.0, 4.0])
+    np.testing.assert_allclose(coenergy.A, scale @ energy.A @ np.linalg.inv(scale), rtol=1e-12)
+
+
+# -- an algebraic loop -----------------------------------------------------------------------
+def divider_in_a_tree():
+    # R2 || R3 as a 0-junction P on the one current of the series circuit u, R1, C1
+    return graph(
+        [("V", "Se", "u"), ("J", "1"), ("R1", "R", 1.0), ("C1", "C", 0.5), ("P", "0"), ("R2", "R", 3.0),
+         ("R3", "R", 6.0)],
+        [("V", "J"), ("J", "R1"), ("J", "C1"), ("J", "P"), ("P", "R2"), ("P", "R3")],
+    )
+
+
+def divider_in_two_branches():
+    # u -R1- node A; R2 and R3 as two branches from A to node B; C1 from B to ground
+    return graph(
+        [("V", "Se", "u"), ("S", "1"), ("R1", "R", 1.0), ("A", "0"), ("B2", "1"), ("R2", "R", 3.0),
+         ("B3", "1"), ("R3", "R", 6.0), ("B", "0"), ("C1", "C", 0.5)],
+        [("V", "S"), ("S", "R1"), ("S", "A"), ("A", "B2"), ("B2", "R2"), ("B2", "B"), ("A", "B3"),
+         ("B3", "R3"), ("B3", "B"), ("B", "C1")],
+    )
+
+
+@pytest.mark.parametrize("build", [divider_in_a_tree, divider_in_two_branches])
+def test_resistors_between_junctions_give_a_loop_solved_in_closed_form(build) -> None:
+    # No storage between R1 and the pair R2 || R3: whichever causality R1 takes, its flow
+    # depends on the pair's effort, which depends on R1's flow (an algebraic loop).
+    # Closed form: one current i through R1 and the pair, the pair as R23 = R2 R3/(R2 + R3):
+    #   i = (u - q/C)/(R1 + R23),  dq/dt = i,  i2 = R3/(R2 + R3) i,  i3 = R2/(R2 + R3) i.
+    # Check by the node equation at A: (u - vA)/R1 = (vA - vB)/R2 + (vA - vB)/R3.
+    # R1 = 1, R2 = 3, R3 = 6, C = 0.5: R23 = 2, i = (u - 2 q)/3, i2 = 2 i/3, i3 = i/3.
+    R1, R2, R3, Cap = 1.0, 3.0, 6.0, 0.5
+    total = R1 + R2 * R3 / (R2 + R3)
+    bg = build()
+    assert assign_causality(bg).arbitrary, "the graph is meant to hold an algebraic loop"
+    outputs = ["R1.f", "R2.f", "R3.f", "C1.e"]
+    i = np.array([-1.0 / (total * Cap), 1.0 / total])  # i as (coefficient of q, of u)
+    check(
+        sparse_linearize(bg, outputs=outputs, dense=True),
+        ["C1.q"], ["u"], outputs,
+        A=[[i[0]]],
+        B=[[i[1]]],
+        C=[[i[0]], [R3 / (R2 + R3) * i[0]], [R2 / (R2 + R3) * i[0]], [1.0 / Cap]],
+        D=[[i[1]], [R3 / (R2 + R3) * i[1]], [R2 / (R2 + R3) * i[1]], [0.0]],
+    )
+    # the node equation at A holds with vA = u - R1 i and vB = q/C, for any q and u
+    for q, u in ((1.0, 0.0), (0.0, 1.0), (0.7, -2.0)):
+        current = i @ [q, u]
+        va, vb = u - R1 * current, q / Cap
+        assert (u - va) / R1 == pytest.approx((va - vb) / R2 + (va - vb) / R3, rel=1e-12, abs=1e-12)
+
+
+# -- dependent storages ----------------------------------------------------------------------
+def two_inertias_on_one_shaft():
+    return graph(
+        [("T", "Se", "u"), ("w", "1"), ("J1", "I", 1.5), ("J2", "I", 2.5), ("b", "R", 0.8)],
+        [("T", "w"), ("w", "J1"), ("w", "J2"), ("w", "b")],
+    )
+
+
+def test_two_inertias_on_one_shaft_are_one_reflected_inertia() -> None:
+    # w: common speed w = p1/J1 = p2/J2, so J2 is dependent: p2 = J2 p1/J1.
+    # Torques: u - dp1/dt - dp2/dt - b w = 0, dp2/dt = (J2/J1) dp1/dt, hence
+    #   (J1 + J2) dw/dt = u - b w   (Newton on the one shaft), dp1/dt = J1/(J1 + J2) (u - b p1/J1).
+    # J1 = 1.5, J2 = 2.5, b = 0.8: J = 4.
+    J1, J2, b = 1.5, 2.5, 0.8
+    J = J1 + J2
+    outputs = ["J2.p", "w.f", "b.e", "J2.e"]
+    check(
+        sparse_linearize(two_inertias_on_one_shaft(), outputs=outputs, dense=True),
+        ["J1.p"], ["u"], outputs,
+        A=[[-b / J]],
+        B=[[J1 / J]],
+        C=[[J2 / J1],                # J2.p = J2 w
+           [1.0 / J1],               # w
+           [b / J1],                 # friction torque b w
+           [-(J2 / J) * b / J1]],    # J2.e = dp2/dt = J2 dw/dt = (J2/J)(u - b w)
+        D=[[0.0], [0.0], [0.0], [J2 / J]],
+    )
+    coenergy = sparse_linearize(two_inertias_on_one_shaft(), outputs=["J2.p"], coordinates="coenergy", dense=True)
+    check(coenergy, ["J1.f"], ["u"], ["J2.p"], A=[[-b / J]], B=[[1.0 / J]], C=[[J2]], D=[[0.0]])
+
+
+def gear_pair(shaft_one_first: bool):
+    # shaft 1 (J1, friction b1, driven by u) and shaft 2 (J2, b2) joined by a TF of modulus 3;
+    # bond a of the TF comes from shaft 1, or from shaft 2
+    tf = [("w1", "n"), ("n", "w2")] if shaft_one_first else [("w2", "n"), ("n", "w1")]
+    return graph(
+        [("T", "Se", "u"), ("w1", "1"), ("J1", "I", 2.0), ("b1", "R", 0.5), ("n", "TF", 3.0), ("w2", "1"),
+         ("J2", "I", 5.0), ("b2", "R", 0.25)],
+        [("T", "w1"), ("w1", "J1"), ("w1", "b1"), *tf, ("w2", "J2"), ("w2", "b2")],
+    )
+
+
+@pytest.mark.parametrize("shaft_one_first", [True, False], ids=["w1->TF->w2", "w2->TF->w1"])
+def test_gear_pair_reflects_inertia_and_friction_with_the_square_of_the_ratio(shaft_one_first: bool) -> None:
+    # TF: f_b = m f_a, e_a = m e_b. With bond a from shaft 1: w2 = n w1; from shaft 2: w1 = n w2.
+    # Either way w2 = k w1 with k = n or 1/n, and J2 is dependent: p2 = J2 k w1.
+    # Shaft 2: tau2 = J2 dw2/dt + b2 w2 (the torque the TF gives it); shaft 1 gets k tau2 back
+    # (e_a = m e_b, or e_b = e_a/m). Newton on shaft 1:
+    #   J1 dw1/dt = u - b1 w1 - k tau2  =>  (J1 + k^2 J2) dw1/dt = u - (b1 + k^2 b2) w1.
+    # Energy check: (1/2) J1 w1^2 + (1/2) J2 (k w1)^2 = (1/2)(J1 + k^2 J2) w1^2.
+    # J1 = 2, J2 = 5, n = 3, b1 = 0.5, b2 = 0.25: with k = 3, J = 47, b = 2.75 (the wrong
+    # convention k = 1/3 would give J = 2.556, b = 0.528: the other direction's numbers).
+    J1, J2, b1, b2, n = 2.0, 5.0, 0.5, 0.25, 3.0
+    k = n if shaft_one_first else 1.0 / n
+    J, b = J1 + k**2 * J2, b1 + k**2 * b2
+    outputs = ["J2.f", "J2.p", "J2.e"]
+    check(
+        sparse_linearize(gear_pair(shaft_one_first), outputs=outputs, dense=True),
+        ["J1.p"], ["u"], outputs,
+        A=[[-b / J]],
+        B=[[J1 / J]],
+        C=[[k / J1],                 # w2 = k w1 = k p1/J1
+           [J2 * k / J1],            # p2 = J2 w2
+           [-J2 * k * b / (J * J1)]],  # J2.e = J2 dw2/dt = J2 k (u - b w1)/J
+        D=[[0.0], [0.0], [J2 * k / J]],
+    )
+    coenergy = sparse_linearize(gear_pair(shaft_one_first), outputs=["J2.f"], coordinates="coenergy", dense=True)
+    check(coenergy, ["J1.f"], ["u"], ["J2.f"], A=[[-b / J]], B=[[1.0 / J]], C=[[k]], D=[[0.0]])
+
+
+def test_a_loop_and_a_dependent_storage_together() -> None:
+    # T drives shaft w with J1 and J2 (J2 dependent: p2 = J2 p1/J1); the 0-junction A on w holds
+    # C1 (effort q1/C1) and, through the 1-junction K with R1 and R2 in series (a loop), the
+    # 0-junction B with C2.  w: u - dp1/dt - dp2/dt - q1/C1 = 0  =>  dp1/dt = J1/(J1+J2) (u - q1/C1)
+    # K: q1/C1 - (R1 + R2) i - q2/C2 = 0.  A: p1/J1 - dq1/dt - i = 0.  B: dq2/dt = i.
+    # J1 = 1, J2 = 3, C1 = 0.5, R1 = 1, R2 = 2, C2 = 0.25: i = (2 q1 - 4 q2)/3.
+    bg = graph(
         [("T", "Se", "u"), ("w", "1"), ("J1", "I", 1.0), ("J2", "I", 3.0), ("A", "0"), ("C1", "C", 0.5),
          ("K", "1"), ("R1", "R", 1.0), ("R2", "R", 2.0), ("B", "0"), ("C2", "C", 0.25)],
         [("T", "w"), ("w", "J1"), ("w", "J2"), ("w", "A"), ("A", "C1"), ("A", "K"), ("K", "R1"), ("K", "R2"),
          ("K", "B"), ("B", "C2")],
     )
-
-
-def test_sparse_path_solves_loops_and_dependent_storages_like_the_symbolic_one():
-    bg = loop_and_dependent_storage()
     outputs = ["J2.p", "R1.f", "w.f"]
     fast = sparse_linearize(bg, outputs=outputs, dense=True)
+    check(
+        fast, ["J1.p", "C1.q", "C2.q"], ["u"], outputs,
+        A=[[0.0, -0.5, 0.0], [1.0, -2.0 / 3.0, 4.0 / 3.0], [0.0, 2.0 / 3.0, -4.0 / 3.0]],
+        B=[[0.25], [0.0], [0.0]],
+        C=[[3.0, 0.0, 0.0], [0.0, 2.0 / 3.0, -4.0 / 3.0], [1.0, 0.0, 0.0]],
+        D=np.zeros((3, 1)),
+    )
     slow = derive_equations(bg, outputs=outputs).linearize()
     for key in "ABCD":
-        np.testing.assert_allclose(getattr(fast, key), getattr(slow, key), rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(getattr(slow, key), getattr(fast, key), rtol=1e-12, atol=1e-12)
 
 
-def test_source_imposed_dependency_in_the_sparse_path():
+def test_source_imposed_dependency_in_the_sparse_path() -> None:
+    # Se on the 0-junction of C1 and R1: C1 is fixed by the input, q = C u, so its current
+    # needs du/dt: i = C du/dt + u/R (a Laplace admittance C s + 1/R).
     elements = [("V", "Se", "u"), ("J", "0"), ("C1", "C", 0.5), ("R1", "R", 2.0)]
     bg = graph(elements, [("V", "J"), ("J", "C1"), ("J", "R1")])
     fast = sparse_linearize(bg, outputs=["V.f"], dense=True)
-    assert fast.inputs == ("u", "u'")
-    np.testing.assert_allclose(fast.D, [[0.5, 0.5]])  # i = C du/dt + u/R
+    assert fast.states == () and fast.inputs == ("u", "u'")
+    np.testing.assert_allclose(fast.D, [[0.5, 0.5]], rtol=1e-12)
 
 
-def test_matrices_are_sparse_by_default():
-    lin = sparse_linearize(load_model("quarter_car"))
-    assert hasattr(lin.A, "tocsr") and lin.A.nnz == 10  # the nonzeros of the hand-derived A
+# -- two-ports between storages --------------------------------------------------------------
+def test_transformer_between_an_inductor_and_a_capacitor() -> None:
+    # Bonds: 1 V->J1, 2 J1->R1, 3 J1->L1, 4 J1->T (a), 5 T->Z2 (b), 6 Z2->C2, 7 Z2->R2.
+    # J1: i = p/L, dp/dt = u - R1 i - e4;  T: e4 = m e5 = m q/C2, f5 = m i;
+    # Z2: m i - dq/dt - q/(R2 C2) = 0.
+    #   dp/dt = u - (R1/L) p - (m/C2) q,  dq/dt = (m/L) p - q/(R2 C2)
+    # m = 2, L = 0.5, R1 = 1, C2 = 0.25, R2 = 2.
+    m, L, R1, C2, R2 = 2.0, 0.5, 1.0, 0.25, 2.0
+    bg = graph(
+        [("V", "Se", "u"), ("J1", "1"), ("R1", "R", R1), ("L1", "I", L), ("T", "TF", m), ("Z2", "0"),
+         ("C2", "C", C2), ("R2", "R", R2)],
+        [("V", "J1"), ("J1", "R1"), ("J1", "L1"), ("J1", "T"), ("T", "Z2"), ("Z2", "C2"), ("Z2", "R2")],
+    )
+    outputs = ["C2.e", "e4", "f5", "V.f"]
+    system = sparse_linearize(bg, outputs=outputs, dense=True)
+    check(
+        system, ["L1.p", "C2.q"], ["u"], outputs,
+        A=[[-2.0, -8.0], [4.0, -2.0]],
+        B=[[1.0], [0.0]],
+        C=[[0.0, 4.0], [0.0, 8.0], [4.0, 0.0], [2.0, 0.0]],  # q/C2, m q/C2, m p/L, p/L
+        D=np.zeros((4, 1)),
+    )
+    # the secondary seen from the primary (v1 = m v2, i1 = i2/m): C2/m^2 across m^2 R2, in
+    # series with R1 and L: s^2 + (R1/L + 1/(R' C')) s + (1 + R1/R')/(L C')
+    c_ref, r_ref = C2 / m**2, m**2 * R2
+    np.testing.assert_allclose(
+        np.poly(system.A), [1.0, R1 / L + 1.0 / (r_ref * c_ref), (1.0 + R1 / r_ref) / (L * c_ref)], rtol=1e-12
+    )
 
 
-def test_nonlinear_models_are_refused_with_a_pointer_to_the_symbolic_path():
-    with pytest.raises(ModelError, match="linearize"):
-        sparse_linearize(load_model("pendulum"))
-    with pytest.raises(ModelError, match="linear"):
-        sparse_linearize(load_model("nonlinear_spring"))
+def test_gyrator_turns_a_capacitor_into_an_inductor() -> None:
+    # Bonds: 1 V->J1, 2 J1->R1, 3 J1->C1, 4 J1->G (a), 5 G->Z2 (b), 6 Z2->C2, 7 Z2->R2.
+    # Z2: effort q2/C2 (C2 integral) = e5 = r f4, so the current of J1 is i = q2/(r C2).
+    # J1: e4 = u - R1 i - q1/C1;  G: e4 = r f5;  Z2: f5 - dq2/dt - q2/(R2 C2) = 0.
+    #   dq1/dt = i = q2/(r C2),  dq2/dt = (u - R1 q2/(r C2) - q1/C1)/r - q2/(R2 C2)
+    # r = 2, C2 = 0.5, R2 = 4, R1 = 1, C1 = 0.25: i = q2.
+    r, C2, R2, R1, C1 = 2.0, 0.5, 4.0, 1.0, 0.25
+    bg = graph(
+        [("V", "Se", "u"), ("J1", "1"), ("R1", "R", R1), ("C1", "C", C1), ("G", "GY", r), ("Z2", "0"),
+         ("C2", "C", C2), ("R2", "R", R2)],
+        [("V", "J1"), ("J1", "R1"), ("J1", "C1"), ("J1", "G"), ("G", "Z2"), ("Z2", "C2"), ("Z2", "R2")],
+    )
+    outputs = ["V.f", "e4", "f5", "R2.f"]
+    system = sparse_linearize(bg, outputs=outputs, dense=True)
+    check(
+        system, ["C1.q", "C2.q"], ["u"], outputs,
+        A=[[0.0, 1.0], [-2.0, -1.0]],
+        B=[[0.0], [0.5]],
+        C=[[0.0, 1.0],     # i
+           [-4.0, -1.0],   # e4 = u - R1 i - q1/C1
+           [-2.0, -0.5],   # f5 = e4/r
+           [0.0, 0.5]],    # q2/(C2 R2)
+        D=[[0.0], [1.0], [0.5], [0.0]],
+    )
+    # seen from the primary, the gyrator gives impedance r^2 (1/R2 + s C2): a resistor r^2/R2
+    # in series with an inductor r^2 C2, so the primary is a series RLC:
+    # s^2 + (R/L) s + 1/(L C1) with R = R1 + r^2/R2, L = r^2 C2
+    resistance, inductance = R1 + r**2 / R2, r**2 * C2
+    np.testing.assert_allclose(np.poly(system.A), [1.0, resistance / inductance, 1.0 / (inductance * C1)], rtol=1e-12)
 
 
-def test_sparse_linear_simulation_matches_the_dense_one():
+# -- the bundled models ----------------------------------------------------------------------
+@pytest.mark.parametrize("path", MODELS, ids=[p.stem for p in MODELS])
+@pytest.mark.parametrize("coordinates", ["energy", "coenergy"])
+def test_sparse_and_symbolic_paths_agree_on_every_linear_model(path: Path, coordinates: str) -> None:
+    bg = load(path)
+    outputs = [*bg.outputs, *(f"{v}{b.number}" for b in bg.bonds for v in "ef")]
+    if path.stem in NONLINEAR:
+        with pytest.raises(ModelError, match="use derive_equations") as caught:
+            sparse_linearize(bg, outputs=outputs, coordinates=coordinates)
+        assert NONLINEAR[path.stem] in str(caught.value)
+        return
+    fast = sparse_linearize(bg, outputs=outputs, coordinates=coordinates, dense=True)
+    slow = derive_equations(bg, outputs=outputs, coordinates=coordinates).linearize()
+    assert (fast.states, fast.inputs, fast.outputs) == (slow.states, slow.inputs, slow.outputs)
+    assert fast.states, "a model with no states says little"
+    for key in "ABCD":
+        np.testing.assert_allclose(getattr(fast, key), getattr(slow, key), rtol=1e-12, atol=1e-12, err_msg=key)
+
+
+def test_matrices_are_sparse_by_default_and_match_the_hand_derived_quarter_car() -> None:
+    path = next(p for p in MODELS if p.stem == "quarter_car")
+    expected = yaml.safe_load(path.read_text(encoding="utf-8"))["expected"]
+    lin = sparse_linearize(load(path))
+    a, b = cast(Any, lin.A), cast(Any, lin.B)  # scipy.sparse arrays where LinearSystem names ndarray
+    assert scipy.sparse.issparse(a) and scipy.sparse.issparse(b)
+    assert a.nnz == np.count_nonzero(expected["A"]) == 10
+    order = [lin.states.index(name) for name in expected["states"]]
+    np.testing.assert_allclose(a.toarray()[np.ix_(order, order)], expected["A"], rtol=1e-12)
+    np.testing.assert_allclose(b.toarray()[order, :], expected["B"], rtol=1e-12)
+
+
+def test_sparse_linear_simulation_matches_the_dense_one() -> None:
     lin = sparse_linearize(load_model("quarter_car"))
     dense = sparse_linearize(load_model("quarter_car"), dense=True)
     bump = {"u_vr": "heaviside(t) - heaviside(t - 0.05)"}

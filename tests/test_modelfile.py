@@ -7,15 +7,45 @@ the line where the problem is, and the element or bond concerned.
 from __future__ import annotations
 
 import re
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 import pytest
 import sympy
 
-from bondgraph import BondGraph, ModelFileError, derive_equations, dump, load, loads
+from bondgraph import (
+    BondGraph,
+    CausalConflictError,
+    ModelFileError,
+    StateEquations,
+    assign_causality,
+    derive_equations,
+    dump,
+    load,
+    loads,
+)
 from bondgraph.io import load_expected
 
 MODELS = sorted((Path(__file__).resolve().parent.parent / "models").glob("*.yaml"))
+# What each bundled model must give: "derives", or the documented error it must raise. A new
+# file needs a line here; where its expected block names an error, the two must agree.
+OUTCOMES: dict[str, str | type[Exception]] = {
+    "dc_motor": "derives",
+    "nonlinear_spring": "derives",
+    "pendulum": "derives",
+    "quarter_car": "derives",
+    "rlc_series": "derives",
+    "tilt_conventional": "derives",
+    "tilt_mechanism": "derives",
+    "tilt_mechanism_paper": "derives",
+    "tilt_mechanism_position": "derives",
+    "tilt_mechanism_rigid": "derives",
+}
+ERRORS_BY_NAME = {"causal_conflict": CausalConflictError}  # the values of ``expected: error:``
+WITH_EXPECTED = ("dc_motor", "nonlinear_spring", "pendulum", "quarter_car", "rlc_series")
+EXPECTED_KEYS = {"at", "error", "order", "states", "inputs", "A", "B", "eigenvalues", "transfer_functions", "causality"}
 WHERE = "bad.yaml"
 
 GOOD = """\
@@ -62,17 +92,78 @@ def test_every_model_survives_dump_and_loads(path: Path) -> None:
     assert dump(again) == text
 
 
+def test_every_bundled_model_has_a_decided_outcome() -> None:
+    assert sorted(OUTCOMES) == [p.stem for p in MODELS]
+    assert [p.stem for p in MODELS if load_expected(p) is not None] == list(WITH_EXPECTED)
+
+
 @pytest.mark.parametrize("path", MODELS, ids=[p.stem for p in MODELS])
 def test_round_trip_keeps_the_equations(path: Path) -> None:
     bg = load(path)
-    try:
-        eqs = derive_equations(bg)
-    except Exception as error:  # a model the engine cannot derive says nothing about the file
-        pytest.skip(f"not derivable: {error}")
+    outcome = OUTCOMES[path.stem]
+    if outcome != "derives":
+        assert isinstance(outcome, type)
+        with pytest.raises(outcome):
+            derive_equations(bg)
+        with pytest.raises(outcome):
+            derive_equations(loads(dump(bg)))
+        return
+    eqs = derive_equations(bg)
     again = derive_equations(loads(dump(bg)))
+    assert eqs.states, "every bundled model has states"
     assert again.states == eqs.states
     assert sympy.srepr(again.rhs) == sympy.srepr(eqs.rhs)
     assert sympy.srepr(again.output_rhs) == sympy.srepr(eqs.output_rhs)
+
+
+# -- the expected blocks, compared entry by entry -----------------------------------------
+def transfer_value(eqs: StateEquations, at: Mapping[str, float] | None, case: Mapping[str, Any], s: complex) -> complex:
+    """G(s) = C (sI - A)^-1 B + D for one input and output, from the matrices themselves."""
+    if case["output"] not in eqs.outputs:
+        eqs = derive_equations(eqs.model, outputs=[case["output"]])
+    system = eqs.linearize(at=at)
+    row, column = system.outputs.index(case["output"]), system.inputs.index(case["input"])
+    n = len(system.states)
+    response = np.linalg.solve(s * np.eye(n) - system.A, system.B[:, column])
+    return complex(system.C[row] @ response + system.D[row, column])
+
+
+@pytest.mark.parametrize("name", WITH_EXPECTED)
+def test_the_expected_block_matches_the_derived_model(name: str) -> None:
+    path = next(p for p in MODELS if p.stem == name)
+    expected = load_expected(path)
+    assert expected is not None
+    assert set(expected) <= EXPECTED_KEYS, f"keys this test does not compare: {set(expected) - EXPECTED_KEYS}"
+    error = expected.get("error")
+    assert OUTCOMES[name] == (ERRORS_BY_NAME[error] if error else "derives")
+    bg = load(path)
+    if error:
+        with pytest.raises(ERRORS_BY_NAME[error]):
+            derive_equations(bg)
+        return
+    eqs = derive_equations(bg)
+    assert eqs.order == expected["order"] == len(expected["states"])
+    assert sorted(eqs.states) == sorted(expected["states"])
+    assert list(eqs.inputs) == expected["inputs"]
+    at = expected.get("at")
+    system = eqs.linearize(at=at)
+    order = [eqs.states.index(state) for state in expected["states"]]  # the block's order of the states
+    np.testing.assert_allclose(system.A[np.ix_(order, order)], expected["A"], rtol=1e-12, atol=1e-12)
+    b = np.array(expected["B"], dtype=float).reshape(eqs.order, len(eqs.inputs))  # [[], []] when no inputs
+    np.testing.assert_allclose(system.B[order, :], b, rtol=1e-12, atol=1e-12)
+    found = sorted(np.linalg.eigvals(system.A), key=lambda z: (round(z.real, 6), z.imag))
+    wanted = sorted((complex(re, im) for re, im in expected["eigenvalues"]), key=lambda z: (round(z.real, 6), z.imag))
+    np.testing.assert_allclose(found, wanted, rtol=1e-9)
+    for case in expected.get("transfer_functions", ()):
+        for s in (0.3 + 1.0j, -1.5 + 2.0j, 4.0j):
+            want = np.polyval(case["num"], s) / np.polyval(case["den"], s)
+            assert transfer_value(eqs, at, case, s) == pytest.approx(want, rel=1e-10), (case, s)
+    causality = assign_causality(bg)
+    wanted_causality = expected["causality"]
+    assert set(wanted_causality) == {"conflict", "dependent_storage", "arbitrary_R"}
+    assert wanted_causality["conflict"] is False
+    assert list(causality.dependent) == wanted_causality["dependent_storage"]
+    assert len(causality.arbitrary) == wanted_causality["arbitrary_R"]
 
 
 def test_names_that_yaml_would_read_as_booleans_or_null_survive_a_round_trip() -> None:

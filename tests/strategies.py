@@ -25,6 +25,7 @@ import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
 from hypothesis import Phase, settings
 from hypothesis import strategies as st
 
@@ -48,6 +49,7 @@ ONE_PORTS = SOURCES + DETECTORS + PASSIVE
 
 EFFORT_FIXED = ("Se", "MSe", "Df")  # set the effort on their bond
 FLOW_FIXED = ("Sf", "MSf", "De")  # set the flow on their bond
+MULTIPORTS = ("0", "1", "TF", "GY", "MTF", "MGY")
 
 _VALUES = st.sampled_from([0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0])
 _MODULI = st.sampled_from([0.5, 2.0, 3.0, -0.5, -2.0, 1.5])
@@ -184,6 +186,7 @@ def network_specs(
     max_branches: int = 4,
     max_shunts: int = 2,
     max_transformers: int = 4,
+    max_resistors: int | None = None,
 ) -> GraphSpec:
     """Networks with loops: 0-junctions as nodes, 1-junctions as branches.
 
@@ -193,7 +196,9 @@ def network_specs(
     1-ports too (one node at least, so the circuit does not float: a circuit
     that touches no element to ground leaves the level of every node effort
     undetermined). Branches close loops once there are more of them than a
-    tree needs; two branches may join the same two nodes.
+    tree needs; two branches may join the same two nodes. At most
+    ``max_resistors`` of the 1-ports are R (the equations of a network with
+    many resistors in loops are slow to solve symbolically).
     """
     names = _Names()
     nodes = [names("0") for _ in range(draw(st.integers(2, max_nodes)))]
@@ -210,6 +215,15 @@ def network_specs(
     def join(a: str, b: str) -> None:
         bonds.append((a, b) if draw(st.booleans()) else (b, a))
 
+    resistors = 0
+
+    def port_kind() -> str:
+        nonlocal resistors
+        full = max_resistors is not None and resistors >= max_resistors
+        kind = draw(st.sampled_from([k for k in kinds if not (full and k == "R")]))
+        resistors += kind == "R"
+        return kind
+
     for a, b in ends:
         branch = names("1")
         elements.append((branch, "1", None))
@@ -223,7 +237,7 @@ def network_specs(
         degree[a] += 1
         degree[b] += 1
         for _ in range(draw(st.integers(1, 2))):
-            kind = draw(st.sampled_from(list(kinds)))
+            kind = port_kind()
             port = names(kind)
             elements.append((port, kind, _value(draw, kind)))
             join(branch, port)
@@ -231,7 +245,7 @@ def network_specs(
     for node in nodes:
         least = max(2 - degree[node], 1 if node == grounded else 0)
         for _ in range(max(draw(st.integers(0, max_shunts)), least)):
-            kind = draw(st.sampled_from(list(kinds)))
+            kind = port_kind()
             port = names(kind)
             elements.append((port, kind, _value(draw, kind)))
             join(node, port)
@@ -250,7 +264,9 @@ def passive_specs(with_sources: bool = False, shape: str = "any") -> st.SearchSt
     """
     kinds = PASSIVE + (("Se", "Sf") if with_sources else ())
     tree = graph_specs(kinds=kinds, max_junctions=3, max_loops=0, max_ports=2)
-    network = network_specs(kinds=kinds, max_nodes=2, max_branches=3, max_shunts=1, max_transformers=1)
+    network = network_specs(
+        kinds=kinds, max_nodes=2, max_branches=3, max_shunts=1, max_transformers=1, max_resistors=3
+    )
     return {"tree": tree, "network": network}.get(shape, st.one_of(tree, network))
 
 
@@ -313,3 +329,211 @@ def causality_exists(spec: GraphSpec) -> bool:
         return False
 
     return search(0)
+
+
+def junction_ring(spec: GraphSpec) -> bool:
+    """Whether the bonds between junctions and two-ports close a ring.
+
+    Examples
+    --------
+    >>> ring = GraphSpec((("A", "0", None), ("B", "1", None), ("T", "TF", 2.0)), (("A", "B"), ("B", "T"), ("T", "A")))
+    >>> junction_ring(ring), junction_ring(GraphSpec(ring.elements, ring.bonds[:2]))
+    (True, False)
+    """
+    parent = {name: name for name, kind in spec.kinds().items() if kind in MULTIPORTS}
+
+    def root(name: str) -> str:
+        while parent[name] != name:
+            name = parent[name]
+        return name
+
+    for tail, head in spec.bonds:
+        if tail in parent and head in parent:
+            a, b = root(tail), root(head)
+            if a == b:
+                return True
+            parent[a] = b
+    return False
+
+
+@dataclass(frozen=True)
+class JunctionSystem:
+    """Every bond's effort and flow tied by one square linear system, ``matrix z = selection g``.
+
+    ``z`` holds ``e1, f1, e2, f2, ...``; ``g`` the given variables, one for each
+    C (its effort q/C), I (its flow in, p/I), Se (its effort) and Sf (its
+    flow), named in ``given``.
+    """
+
+    matrix: np.ndarray
+    selection: np.ndarray
+    given: tuple[str, ...]
+    storages: tuple[int, ...]  # the positions in ``given`` of the C and I
+    sources: tuple[int, ...]
+
+
+def junction_system(spec: GraphSpec) -> JunctionSystem:
+    """The laws of ``spec`` as a :class:`JunctionSystem`, derived without the engine.
+
+    Every end of a bond gives one equation (convention_version 1): a junction
+    its common variable and its signed sum, a TF ``e_a = m e_b, f_b = m f_a``,
+    a GY ``e_a = r f_b, e_b = r f_a``, an R ``e = R f_in``, a detector a zero
+    flow (De) or effort (Df), and each C, I and source the variable it is
+    given. Linear elements with numeric values only.
+    """
+    kinds, values = spec.kinds(), {name: value for name, _, value in spec.elements}
+    at: dict[str, list[int]] = {name: [] for name in kinds}
+    for i, (tail, head) in enumerate(spec.bonds):
+        at[tail].append(i)
+        at[head].append(i)
+
+    def sign(i: int, name: str) -> float:  # +1 if bond i points at name
+        return 1.0 if spec.bonds[i][1] == name else -1.0
+
+    def e(i: int) -> int:
+        return 2 * i
+
+    def f(i: int) -> int:
+        return 2 * i + 1
+
+    rows: list[dict[int, float]] = []
+    given: list[tuple[str, int]] = []  # (element, its row)
+    for name, kind in kinds.items():
+        bonds = at[name]
+        if kind in ("0", "1"):
+            common, other = (e, f) if kind == "0" else (f, e)
+            rows += [{common(bonds[0]): 1.0, common(b): -1.0} for b in bonds[1:]]
+            rows.append({other(b): sign(b, name) for b in bonds})
+        elif kind in ("TF", "GY"):
+            a, b = sorted(bonds, key=lambda i: spec.bonds[i][1] != name)  # a points in, b out
+            m = float(values[name])  # type: ignore[arg-type]
+            if kind == "TF":
+                rows += [{e(a): 1.0, e(b): -m}, {f(b): 1.0, f(a): -m}]
+            else:
+                rows += [{e(a): 1.0, f(b): -m}, {e(b): 1.0, f(a): -m}]
+        elif kind == "R":
+            rows.append({e(bonds[0]): 1.0, f(bonds[0]): -float(values[name]) * sign(bonds[0], name)})  # type: ignore[arg-type]
+        elif kind in ("C", "Se", "Df"):
+            rows.append({e(bonds[0]): 1.0})
+        elif kind in ("I", "Sf", "De"):  # an I is given its flow in, Sf and De the flow along the bond
+            rows.append({f(bonds[0]): sign(bonds[0], name) if kind == "I" else 1.0})
+        else:
+            raise ValueError(f"junction_system: expected linear elements with numeric values, found {name!r} ({kind})")
+        if kind in ("C", "I", "Se", "Sf"):
+            given.append((name, len(rows) - 1))
+    matrix = np.zeros((len(rows), len(rows)))
+    for r, row in enumerate(rows):
+        for column, value in row.items():
+            matrix[r, column] += value
+    selection = np.zeros((len(rows), len(given)))
+    for k, (_, row_index) in enumerate(given):
+        selection[row_index, k] = 1.0
+    names = tuple(name for name, _ in given)
+    return JunctionSystem(
+        matrix,
+        selection,
+        names,
+        tuple(k for k, name in enumerate(names) if kinds[name] in STORAGES),
+        tuple(k for k, name in enumerate(names) if kinds[name] not in STORAGES),
+    )
+
+
+def _rank(matrix: np.ndarray, tolerance: float = 1e-9) -> int:
+    if matrix.size == 0:
+        return 0
+    singular = np.linalg.svd(matrix, compute_uv=False)
+    return int(np.sum(singular > tolerance * max(1.0, float(singular[0]))))
+
+
+def has_model(spec: GraphSpec) -> bool:
+    """Whether ``spec`` has state equations for arbitrary inputs, possibly with dependent storages.
+
+    Where the junction system (:func:`junction_system`) is singular, each
+    combination of its laws that vanishes is an equation between the given
+    values. It is harmless when it ties storages (a dependent storage:
+    two capacitors in a loop, a capacitor across a source), but a model does
+    not exist when one ties only sources to each other (two efforts imposed
+    on one loop) or ties nothing and leaves a variable free (a ring of bonds
+    with no element on it). So a model exists exactly when the storage
+    columns of those equations have full rank.
+
+    Examples
+    --------
+    >>> two = GraphSpec((("V", "Se", None), ("J", "0", None), ("W", "Se", None)), (("V", "J"), ("J", "W")))
+    >>> has_model(two)
+    False
+    >>> tied = GraphSpec((("V", "Se", None), ("J", "0", None), ("C1", "C", 1.0)), (("V", "J"), ("J", "C1")))
+    >>> has_model(tied)  # C1 is tied to V: a dependent storage
+    True
+    """
+    system = junction_system(spec)
+    u, singular, _ = np.linalg.svd(system.matrix)
+    left_null = u[:, singular <= 1e-9 * max(1.0, float(singular[0]))]
+    constraints = left_null.T @ system.selection  # rows: combinations of the given values that must vanish
+    return _rank(constraints[:, list(system.storages)]) == left_null.shape[1]
+
+
+@dataclass(frozen=True)
+class LinearModel:
+    """The state-space matrices of a graph whose storages are all independent.
+
+    Derived without the engine, from :func:`junction_system`.
+    """
+
+    states: tuple[str, ...]
+    inputs: tuple[str, ...]
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray  # the outputs e1 ... eN, f1 ... fN of the bonds in order
+    D: np.ndarray
+
+
+def linear_model(spec: GraphSpec, tolerance: float = 1e9) -> LinearModel | None:
+    """A, B, C, D of ``spec`` with every C and I a state, or None when that is not unique.
+
+    The junction system (:func:`junction_system`) is regular exactly when the
+    graph needs no dependent storage, its sources do not constrain each other
+    and none of its loops is singular; then ``dq/dt = f_in`` of each C and
+    ``dp/dt = e`` of each I follow from its solution. Otherwise (condition
+    number above ``tolerance``) the result is None.
+
+    Examples
+    --------
+    >>> rc = GraphSpec(
+    ...     (("V", "Se", None), ("J", "1", None), ("R1", "R", 2.0), ("C1", "C", 0.5)),
+    ...     (("V", "J"), ("J", "R1"), ("J", "C1")),
+    ... )
+    >>> model = linear_model(rc)
+    >>> model.states, model.A.tolist(), model.B.tolist()  # dq/dt = (u - q/C)/R
+    (('C1.q',), [[-1.0]], [[0.5]])
+    >>> linear_model(GraphSpec(rc.elements, (("V", "J"), ("R1", "J"), ("J", "C1")))).A.tolist()
+    [[-1.0]]
+    >>> tied = GraphSpec((("V", "Se", None), ("J", "0", None), ("C1", "C", 0.5)), (("V", "J"), ("J", "C1")))
+    >>> linear_model(tied) is None  # C1 across the source: a dependent storage
+    True
+    """
+    system = junction_system(spec)
+    if np.linalg.cond(system.matrix) > tolerance:
+        return None
+    kinds, values = spec.kinds(), {name: value for name, _, value in spec.elements}
+    n = len(spec.bonds)
+    solution = np.linalg.solve(system.matrix, system.selection)  # every bond variable as a map of g
+    storages, sources = list(system.storages), list(system.sources)
+    names = [system.given[k] for k in storages]
+    scale = np.array([1.0 / float(values[name]) for name in names])  # type: ignore[arg-type]
+    rates = np.zeros((len(storages), 2 * n))  # dq/dt = f_in of a C, dp/dt = e of an I
+    for row, name in enumerate(names):
+        (i,) = [i for i, bond in enumerate(spec.bonds) if name in bond]
+        if kinds[name] == "C":
+            rates[row, 2 * i + 1] = 1.0 if spec.bonds[i][1] == name else -1.0
+        else:
+            rates[row, 2 * i] = 1.0
+    outputs = solution[[2 * i for i in range(n)] + [2 * i + 1 for i in range(n)]]
+    return LinearModel(
+        states=tuple(f"{name}.{'q' if kinds[name] == 'C' else 'p'}" for name in names),
+        inputs=tuple(system.given[k] for k in sources),
+        A=(rates @ solution)[:, storages] * scale,
+        B=(rates @ solution)[:, sources],
+        C=outputs[:, storages] * scale,
+        D=outputs[:, sources],
+    )

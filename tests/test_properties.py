@@ -11,6 +11,10 @@ checked:
   variable obeys its element's law, power is conserved at every junction and
   two-port, the stored energy falls exactly as fast as the resistors
   dissipate it, and no eigenvalue has a positive real part;
+* where every storage is independent, A, B, C, D of the symbolic and of the
+  sparse path equal those of the junction structure solved directly as one
+  linear system (:func:`strategies.linear_model`, which does not use the
+  engine);
 * the lambdified right-hand side equals the symbolic one;
 * reordering the elements of a model file changes the order of the states
   only: the transfer functions stay the same;
@@ -18,10 +22,17 @@ checked:
 
 The tests at the end pin the smallest examples these properties found on
 graphs with junction loops: a gyrator loop whose only causality SCAP must
-find by backtracking, and a capacitor loop that, in one element order, still
-gets a singular algebraic loop instead of a dependent storage (strict
-xfail). The network properties step over that outcome only (see
-:func:`known_engine_issue`).
+find by backtracking, a capacitor loop that in one element order used to get
+a singular algebraic loop instead of a dependent storage, and a capacitor
+loop beside an inertia fed by a flow source that still does (strict xfail).
+
+A random graph may have no model at all; the properties accept exactly two
+outcomes without a model, each only where a computation independent of the
+engine confirms its cause (see :func:`derive`): a causal conflict where an
+exhaustive search finds no causal assignment, and an algebraic-loop error
+where the junction structure, solved as a linear system, shows that no model
+exists, or on the graphs of that known limitation (:func:`known_limitation`).
+Anything else fails.
 """
 
 from __future__ import annotations
@@ -31,7 +42,7 @@ import random
 import numpy as np
 import pytest
 import sympy
-from hypothesis import given
+from hypothesis import currently_in_test_context, event, given
 from hypothesis import strategies as st
 from strategies import (
     EFFORT_FIXED,
@@ -42,6 +53,9 @@ from strategies import (
     causality_exists,
     fixed,
     graph_specs,
+    has_model,
+    junction_ring,
+    linear_model,
     network_specs,
     passive_specs,
 )
@@ -50,13 +64,14 @@ from bondgraph import (
     AlgebraicLoopError,
     BondGraph,
     CausalConflictError,
+    LinearSystem,
     StateEquations,
     assign_causality,
     derive_equations,
     dump,
     loads,
+    sparse_linearize,
 )
-from bondgraph import LinearSystem
 
 RTOL = 1e-9
 S_POINTS = (0.3 + 1.0j, 0.05 + 2.0j, 1.7, 0.4 + 3.0j)  # Re s > 0: sI - A is regular for a passive A
@@ -68,38 +83,59 @@ def bond_outputs(bg: BondGraph) -> list[str]:
     return [f"e{n}" for n in numbers] + [f"f{n}" for n in numbers]
 
 
-def known_engine_issue(error: Exception) -> bool:
-    """The outcome reported as an engine limitation on graphs with junction loops.
+def known_limitation(spec: GraphSpec) -> bool:
+    """Whether ``spec`` is a graph of the engine's known limitation.
 
-    A loop of capacitors can be given a singular algebraic loop instead of a
-    dependent storage, depending on the element order (see
-    ``test_the_capacitor_loop_in_file_order_gives_two_states``).
+    Junctions close a ring, and the storages are not independent: with every
+    C and I given its state the junction structure has no unique solution
+    (two capacitors in a loop, an inertia fed by a flow source). SCAP may
+    then give tied storages integral causality, and the derivation fails
+    with a singular algebraic loop (see
+    ``test_a_capacitor_loop_beside_an_inertia_fed_by_a_flow_source``). Both
+    conditions are computed without the engine.
     """
-    return isinstance(error, AlgebraicLoopError)
+    return junction_ring(spec) and linear_model(spec) is None
 
 
-MAX_LOOP_CHOICES = 2  # symbolic loop solving grows fast: bigger loops would make the tests slow
+def singular_loop_allowed(spec: GraphSpec) -> bool:
+    """Whether an AlgebraicLoopError is an accepted outcome for ``spec``.
 
-
-def derive_or_skip(
-    bg: BondGraph, outputs: list[str] | None = None, tolerate: bool = False
-) -> StateEquations | None:
-    """The equations, or None when the sources contradict each other.
-
-    None too for graphs with more than MAX_LOOP_CHOICES arbitrary causal
-    choices, and, with ``tolerate``, for a :func:`known_engine_issue`.
+    Right when no model exists (:func:`strategies.has_model`: sources that
+    contradict each other, a variable nothing fixes); tolerated on the
+    graphs of :func:`known_limitation`.
     """
+    return not has_model(spec) or known_limitation(spec)
+
+
+def note(what: str) -> None:
+    """Count ``what`` in the statistics of a property test (pytest --hypothesis-show-statistics)."""
+    if currently_in_test_context():
+        event(what)
+
+
+def derive(
+    spec: GraphSpec, outputs: list[str] | None = None, bg: BondGraph | None = None
+) -> tuple[StateEquations, LinearSystem] | None:
+    """The equations of ``spec`` (built as ``bg`` if given) and their linearization.
+
+    None only where no model can be had, and that is asserted independently:
+    a CausalConflictError where no causal assignment exists at all, an
+    AlgebraicLoopError where :func:`singular_loop_allowed`.
+    """
+    bg = build(spec) if bg is None else bg
     try:
-        causality = assign_causality(bg)
-        if len(causality.arbitrary) > MAX_LOOP_CHOICES:
-            return None
-        return derive_equations(bg, outputs=outputs, causality=causality)
-    except CausalConflictError:
+        eqs = derive_equations(bg, outputs=outputs)
+        system = eqs.linearize()
+    except CausalConflictError as error:
+        assert not causality_exists(spec), f"SCAP reports a conflict, but a causality exists: {spec}: {error}"
+        note("no causality exists")
         return None
-    except Exception as error:
-        if tolerate and known_engine_issue(error):
-            return None
-        raise
+    except AlgebraicLoopError as error:
+        assert singular_loop_allowed(spec), f"a singular loop, but the graph has a model: {spec}: {error}"
+        note("no model exists" if not has_model(spec) else "the known limitation")
+        return None
+    note("derived")
+    return eqs, system
 
 
 def values_of(eqs: StateEquations) -> dict[sympy.Symbol, float]:
@@ -272,43 +308,59 @@ def check_stable(system: LinearSystem) -> None:
     assert np.all(eigenvalues.real <= tolerance), eigenvalues
 
 
-def check_passive(spec: GraphSpec, tolerate: bool) -> None:
+def check_passive(spec: GraphSpec) -> None:
     bg = build(spec)
-    eqs = derive_or_skip(bg, bond_outputs(bg), tolerate=tolerate)
-    if eqs is None:
+    derived = derive(spec, bond_outputs(bg), bg)
+    if derived is None:
         return
-    try:
-        system = eqs.linearize()
-    except AlgebraicLoopError:
-        if tolerate:
-            return
-        raise
+    eqs, system = derived
     for x in random_states(eqs, 3, seed=len(spec.elements)):
         values = BondValues(bg, system, x)
         check_element_laws(bg, eqs, values, x)
         check_energy_balance(bg, eqs, values, x)
     check_stable(system)
+    check_linear_model(spec, system)
+
+
+def check_linear_model(spec: GraphSpec, system: LinearSystem) -> None:
+    """With every storage independent, the matrices of the junction structure solved directly."""
+    expected = linear_model(spec)
+    if expected is None:
+        note("dependent storages: no direct solution to compare")
+        return
+    assert system.states == expected.states, (spec, system.states, expected.states)
+    assert sorted(system.inputs) == sorted(expected.inputs), (spec, system.inputs)
+    columns = [system.inputs.index(name) for name in expected.inputs]
+    for key, got, want in (
+        ("A", system.A, expected.A),
+        ("B", system.B[:, columns], expected.B),
+        ("C", system.C, expected.C),
+        ("D", system.D[:, columns], expected.D),
+    ):
+        np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9, err_msg=f"{key} of {spec}")
 
 
 @fixed(40)
 @given(passive_specs(with_sources=True, shape="tree"))
 def test_passive_trees_conserve_power_and_dissipate_energy(spec: GraphSpec) -> None:
-    check_passive(spec, tolerate=False)
+    assert not junction_ring(spec)
+    check_passive(spec)
 
 
 @fixed(30)
 @given(passive_specs(with_sources=True, shape="network"))
 def test_passive_networks_conserve_power_and_dissipate_energy(spec: GraphSpec) -> None:
-    check_passive(spec, tolerate=True)
+    check_passive(spec)
 
 
 @fixed(20)
 @given(passive_specs(with_sources=True))
 def test_lambdified_rhs_equals_the_symbolic_rhs(spec: GraphSpec) -> None:
     bg = build(spec)
-    eqs = derive_or_skip(bg, bond_outputs(bg), tolerate=True)
-    if eqs is None:
+    derived = derive(spec, bond_outputs(bg), bg)
+    if derived is None:
         return
+    eqs, _ = derived
     model = eqs.numeric()
     inputs = (*eqs.input_symbols, *eqs.derivative_symbols)
     rng = np.random.default_rng(7)
@@ -321,6 +373,24 @@ def test_lambdified_rhs_equals_the_symbolic_rhs(spec: GraphSpec) -> None:
         np.testing.assert_allclose(model.rhs(0.0, x, given), expected, rtol=1e-10, atol=1e-12)
         expected_y = np.array([float(r.xreplace(point)) for r in eqs.output_rhs])
         np.testing.assert_allclose(model.output(0.0, x, given), expected_y, rtol=1e-10, atol=1e-12)
+
+
+@fixed(40)
+@given(passive_specs(with_sources=True))
+def test_sparse_path_equals_the_junction_structure_solved_directly(spec: GraphSpec) -> None:
+    bg = build(spec)
+    try:
+        system = sparse_linearize(bg, outputs=bond_outputs(bg), dense=True)
+    except CausalConflictError as error:
+        assert not causality_exists(spec), f"SCAP reports a conflict, but a causality exists: {spec}: {error}"
+        note("no causality exists")
+        return
+    except AlgebraicLoopError as error:
+        assert singular_loop_allowed(spec), f"a singular loop, but the graph has a model: {spec}: {error}"
+        note("no model exists" if not has_model(spec) else "the known limitation")
+        return
+    note("derived")
+    check_linear_model(spec, system)
 
 
 # -- reordering and round trips ---------------------------------------------------------------
@@ -346,35 +416,27 @@ def transfer_matrix(eqs: StateEquations, s: complex) -> dict[tuple[str, str], co
     return table
 
 
-def check_reordering(spec: GraphSpec, seed: int, tolerate: bool) -> None:
+def check_reordering(spec: GraphSpec, seed: int) -> None:
     bg = build(spec)
-    eqs = derive_or_skip(bg, bond_outputs(bg), tolerate=tolerate)
-    if eqs is None or not eqs.inputs:
-        return
     other_bg = loads(reorder_file(dump(bg), seed))
     assert [b.number for b in other_bg.bonds] == [b.number for b in bg.bonds]
-    try:
-        causality = assign_causality(other_bg)
-        if len(causality.arbitrary) > MAX_LOOP_CHOICES:
-            return
-        other = derive_equations(other_bg, outputs=bond_outputs(bg), causality=causality)
-    except Exception as error:
-        if tolerate and known_engine_issue(error):
-            return
-        raise  # a conflict depends only on the sources, not on the order
+    first, second = derive(spec, bond_outputs(bg), bg), derive(spec, bond_outputs(bg), other_bg)
+    if first is None or second is None:  # a conflict depends only on the sources, not on the order
+        assert (first is None) == (second is None) or known_limitation(spec), spec
+        return
+    (eqs, a_sys), (other, b_sys) = first, second
     assert sorted(other.states) == sorted(eqs.states) or other.order == eqs.order
-    a_sys, b_sys = eqs.linearize(), other.linearize()
     np.testing.assert_allclose(
         np.sort_complex(np.linalg.eigvals(a_sys.A)) if eqs.order else [],
         np.sort_complex(np.linalg.eigvals(b_sys.A)) if other.order else [],
         rtol=1e-7,
         atol=1e-9,
     )
-    for s in S_POINTS:
-        first, second = transfer_matrix(eqs, s), transfer_matrix(other, s)
-        assert first.keys() == second.keys()
-        for key, value in first.items():
-            assert abs(value - second[key]) <= 1e-7 * (1.0 + abs(value)), (key, s, value, second[key])
+    for s in S_POINTS if eqs.inputs else ():
+        first_g, second_g = transfer_matrix(eqs, s), transfer_matrix(other, s)
+        assert first_g.keys() == second_g.keys()
+        for key, value in first_g.items():
+            assert abs(value - second_g[key]) <= 1e-7 * (1.0 + abs(value)), (key, s, value, second_g[key])
     if set(eqs.states) == set(other.states):  # same states: A is only permuted, P A P^T
         order = [other.states.index(name) for name in eqs.states]
         np.testing.assert_allclose(b_sys.A[np.ix_(order, order)], a_sys.A, rtol=1e-10, atol=1e-12)
@@ -385,13 +447,14 @@ def check_reordering(spec: GraphSpec, seed: int, tolerate: bool) -> None:
 @fixed(30)
 @given(passive_specs(with_sources=True, shape="tree"), st.integers(0, 10_000))
 def test_reordering_elements_of_a_tree_keeps_transfer_functions(spec: GraphSpec, seed: int) -> None:
-    check_reordering(spec, seed, tolerate=False)
+    assert not junction_ring(spec)
+    check_reordering(spec, seed)
 
 
 @fixed(12)
 @given(passive_specs(with_sources=True, shape="network"), st.integers(0, 10_000))
 def test_reordering_elements_of_a_network_keeps_transfer_functions(spec: GraphSpec, seed: int) -> None:
-    check_reordering(spec, seed, tolerate=True)
+    check_reordering(spec, seed)
 
 
 @fixed(40)
@@ -408,9 +471,10 @@ def test_dump_and_loads_keep_elements_and_bonds(spec: GraphSpec) -> None:
 @given(passive_specs(with_sources=True))
 def test_dump_and_loads_keep_the_equations(spec: GraphSpec) -> None:
     bg = build(spec)
-    eqs = derive_or_skip(bg, tolerate=True)
-    if eqs is None:
+    derived = derive(spec, bg=bg)
+    if derived is None:
         return
+    eqs, _ = derived
     again = derive_equations(loads(dump(bg)))
     assert again.states == eqs.states and again.inputs == eqs.inputs
     assert sympy.srepr(again.rhs) == sympy.srepr(eqs.rhs)
@@ -461,11 +525,77 @@ def test_the_capacitor_loop_with_the_shunt_first_gives_two_states() -> None:
     assert list(eqs.rhs) == [0, 0]
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="engine: with the shunt C4 last, SCAP makes C4 dependent and leaves a loop of gain 1 between "
-    "C1 and C2, so derive_equations raises AlgebraicLoopError for a well-posed capacitor circuit",
-)
 def test_the_capacitor_loop_in_file_order_gives_two_states() -> None:
+    # with the shunt C4 last, SCAP made C4 dependent and left a loop of gain 1 between C1 and C2
     eqs = derive_equations(build(CAPACITOR_LOOP))
     assert sorted(eqs.states) == ["C1.q", "C4.q"]
+    assert [d.name for d in eqs.dependent] == ["C2"]
+    assert list(eqs.rhs) == [0, 0]
+
+
+# C2 and C3 in two branches from Z1 to Z2 (one voltage), the flow source Sf1 in a third branch, the
+# inertia I1 from Z1 to ground
+TIED_STORAGES = GraphSpec(
+    (("Z1", "0", None), ("Z2", "0", None), ("O1", "1", None), ("Sf1", "Sf", None), ("O2", "1", None),
+     ("C2", "C", 1.0), ("O3", "1", None), ("C3", "C", 0.25), ("I1", "I", 1.0)),
+    (("C2", "O2"), ("Z2", "O3"), ("Z2", "O2"), ("O1", "Z2"), ("O3", "Z1"), ("C3", "O3"), ("O2", "Z1"),
+     ("O1", "Sf1"), ("I1", "Z1"), ("O1", "Z1")),
+)
+
+
+def test_the_tied_storages_have_a_model() -> None:
+    # By hand (bond numbers in the order above): O2 gives e_C2 = e_Z1 - e_Z2 and O3 e_C3 = e_Z1 - e_Z2,
+    # so q3/C3 = q2/C2; O1 carries the source flow u out to Z2 and Z1. Z2: i2 + i3 = u (the branch
+    # flows of O2, O3); Z1: i2 + i3 + f9 + u = 0, so f9 = -2u and I1, whose bond points away,
+    # takes p = 2 I u. C2 and C3 both point away: dq2/dt + dq3/dt = -u, hence with C2 integral
+    # (1 + C3/C2) dq2/dt = -u: dq2/dt = -0.8 u.
+    assert junction_ring(TIED_STORAGES) and has_model(TIED_STORAGES) and linear_model(TIED_STORAGES) is None
+    assert known_limitation(TIED_STORAGES)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="engine: a capacitor loop (C2, C3) beside an inertia whose flow a flow source fixes; SCAP leaves "
+    "tied storages integral and derive_equations raises a singular algebraic loop for a graph that has a model",
+)
+def test_a_capacitor_loop_beside_an_inertia_fed_by_a_flow_source() -> None:
+    eqs = derive_equations(build(TIED_STORAGES))
+    assert eqs.order == 1 and {d.name for d in eqs.dependent} == {"I1", "C2", "C3"} - {eqs.states[0][:-2]}
+    rate = {"C2.q": -1.0 / (1.0 + 0.25 / 1.0), "C3.q": -0.25 / (1.0 + 0.25)}[eqs.states[0]]  # -u C_i/(C2 + C3)
+    lin = eqs.linearize()
+    np.testing.assert_allclose(lin.A, [[0.0]], atol=1e-12)
+    np.testing.assert_allclose(lin.B[0, lin.inputs.index("Sf1")], rate, rtol=1e-12)
+
+
+# -- the direct solution itself, against hand derivations -----------------------------------------
+def test_the_direct_solution_reproduces_a_hand_derived_gyrator_circuit() -> None:
+    # tests/test_sparse.py derives it: dq1/dt = q2, dq2/dt = -2 q1 - q2 + u/2 (r = 2)
+    spec = GraphSpec(
+        (("V", "Se", None), ("J1", "1", None), ("R1", "R", 1.0), ("C1", "C", 0.25), ("G", "GY", 2.0),
+         ("Z2", "0", None), ("C2", "C", 0.5), ("R2", "R", 4.0)),
+        (("V", "J1"), ("J1", "R1"), ("J1", "C1"), ("J1", "G"), ("G", "Z2"), ("Z2", "C2"), ("Z2", "R2")),
+    )
+    model = linear_model(spec)
+    assert model is not None and model.states == ("C1.q", "C2.q") and model.inputs == ("V",)
+    np.testing.assert_allclose(model.A, [[0.0, 1.0], [-2.0, -1.0]], atol=1e-12)
+    np.testing.assert_allclose(model.B, [[0.0], [0.5]], atol=1e-12)
+    first_bond = [0, len(spec.bonds)]  # e1 = u, f1 = i = q2/(r C2) = q2
+    np.testing.assert_allclose(model.C[first_bond], [[0.0, 0.0], [0.0, 1.0]], atol=1e-12)
+    np.testing.assert_allclose(model.D[first_bond], [[1.0], [0.0]], atol=1e-12)
+
+
+def test_the_known_limitation_is_decided_without_the_engine() -> None:
+    # both charges of the capacitor loop given: its two voltages contradict, no unique solution
+    assert junction_ring(CAPACITOR_LOOP) and linear_model(CAPACITOR_LOOP) is None
+    assert known_limitation(CAPACITOR_LOOP)
+    # C2 replaced by a resistor: still a ring, but the storages are independent. Z2 gives
+    # i1 + i2 = 0 and Z1 then i4 = 0; O2: v1 = R2 i2 = -R2 i1, so dq1/dt = -q1/(C1 R2), C4 stays.
+    damped = GraphSpec(
+        tuple(("R2", "R", 2.0) if row[0] == "C2" else row for row in CAPACITOR_LOOP.elements),
+        tuple((tail, "R2" if head == "C2" else head) for tail, head in CAPACITOR_LOOP.bonds),
+    )
+    assert junction_ring(damped) and not known_limitation(damped)
+    model = linear_model(damped)
+    assert model is not None and model.states == ("C1.q", "C4.q")
+    np.testing.assert_allclose(model.A, [[-0.5, 0.0], [0.0, 0.0]], atol=1e-12)
+    check_passive(damped)  # the engine must derive it, and agree

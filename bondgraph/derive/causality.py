@@ -23,7 +23,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from types import MappingProxyType
 
-from ..elements import EFFORT, FLOW, CausalRule, Port
+from ..elements import EFFORT, FLOW, CausalRule
 from ..elements import opposite as _opposite
 from ..errors import CausalConflictError, ModelError
 from ..model import Bond, BondGraph
@@ -93,13 +93,6 @@ class Causality:
     def arbitrary(self) -> tuple[str, ...]:
         """The labels of :attr:`choices`: resistors by name, other bonds as ``"bond N"``."""
         return tuple(choice.label for choice in self.choices)
-
-    def ports(self, element: str) -> tuple[Port, ...]:
-        """The bonds at ``element`` with their orientation and causality, in bond order."""
-        return tuple(
-            Port(bond.number, 1 if bond.head == element else -1, self.role(bond, element))
-            for bond in self.model.bonds_of(element)
-        )
 
     def role(self, bond: Bond | int, element: str) -> str:
         """``"e"`` if ``element`` sets the effort on ``bond``, else ``"f"``."""

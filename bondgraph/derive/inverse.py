@@ -41,13 +41,10 @@ class Inverse:
         None when the inverse is numeric.
     target : sympy.Symbol
         The symbol standing for ``y`` in ``root``.
-    increasing : bool
-        Whether the law increases with ``x``.
     """
 
     root: sympy.Expr | None
     target: sympy.Symbol
-    increasing: bool
 
     @property
     def numeric(self) -> bool:
@@ -90,8 +87,7 @@ def _nonnegative(expression: sympy.Expr) -> bool:
 
 def invert(law: sympy.Expr, x: sympy.Symbol) -> Inverse | None:
     """The inverse of ``y = law(x)``, or None if the law is not strictly monotone."""
-    direction = is_strictly_monotone(law, x)
-    if direction is None:
+    if is_strictly_monotone(law, x) is None:
         return None
     target = sympy.Dummy("y", real=True)
     if _is_odd(law, x):
@@ -100,11 +96,11 @@ def invert(law: sympy.Expr, x: sympy.Symbol) -> Inverse | None:
         for root in _roots(law.xreplace({x: positive}), positive, level):
             candidate = sympy.sign(target) * root.xreplace({level: sympy.Abs(target)})
             if _checks_out(law, x, candidate, target):
-                return Inverse(candidate, target, direction)
+                return Inverse(candidate, target)
     for root in _roots(law, x, target):
         if _checks_out(law, x, root, target):
-            return Inverse(root, target, direction)
-    return Inverse(None, target, direction)
+            return Inverse(root, target)
+    return Inverse(None, target)
 
 
 def _roots(law: sympy.Expr, x: sympy.Symbol, target: sympy.Symbol) -> list[sympy.Expr]:

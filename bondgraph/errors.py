@@ -8,7 +8,10 @@
     ├── ModelFileError               file, YAML or expression problems (with line)
     ├── CausalConflictError          sources or fixed laws that contradict each other
     ├── AlgebraicLoopError           an algebraic loop that cannot be solved
-    └── ParameterError               missing or non-finite numeric values
+    ├── ParameterError               missing or non-finite numeric values
+    └── DomainError                  equations evaluated where they are not defined:
+                                     a law outside its domain (sqrt of a negative),
+                                     a division by zero, an overflow
 
 Every message says what was expected, what was found, and where.
 
@@ -18,6 +21,7 @@ state-dependent denominator that can vanish: the model is singular there.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 
 __all__ = [
@@ -27,6 +31,7 @@ __all__ = [
     "CausalConflictError",
     "AlgebraicLoopError",
     "ParameterError",
+    "DomainError",
     "SingularityWarning",
 ]
 
@@ -136,6 +141,35 @@ class ParameterError(BondGraphError):
     def __init__(self, message: str, names: Sequence[str] = ()) -> None:
         super().__init__(message)
         self.names = tuple(names)
+
+
+class DomainError(BondGraphError):
+    """The numeric equations were evaluated where they are not defined.
+
+    A law was given a value outside its domain (the square root of a negative
+    effort), or the right-hand side divided by zero or overflowed. The result
+    would have been NaN or infinite; it is refused instead of passed on.
+
+    Attributes
+    ----------
+    element : str
+        The element whose law left its domain ("" when no law is to blame).
+    law : str
+        That law, as written in the model.
+    value : float
+        The value that left the domain.
+    time : float
+        The time of the evaluation.
+    """
+
+    def __init__(
+        self, message: str, element: str = "", law: str = "", value: float = math.nan, time: float = math.nan
+    ) -> None:
+        super().__init__(message)
+        self.element = element
+        self.law = law
+        self.value = value
+        self.time = time
 
 
 class SingularityWarning(UserWarning):

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import sympy
 
-from .errors import AlgebraicLoopError, ParameterError
+from .errors import AlgebraicLoopError, DomainError, ParameterError
 from .expr import TIME
 from .linear import LinearSystem
 
@@ -227,10 +227,11 @@ def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = 
     n, k = len(xs), len(zs)
     names = eqs.inputs + tuple(s.name for s in eqs.derivative_symbols)
     if not zs:
+        check = _DomainCheck(eqs, values, xs, us, lambda time, state, inputs: inputs)
         return NumericModel(
             states=eqs.states, inputs=names, outputs=eqs.outputs,
-            rhs=_lambdify(rhs, TIME, xs, us, (n,)),
-            output=_lambdify(ys, TIME, xs, us, (len(ys),)),
+            rhs=check.wrap(_lambdify(rhs, TIME, xs, us, (n,)), [f"d({s})/dt" for s in eqs.states]),
+            output=check.wrap(_lambdify(ys, TIME, xs, us, (len(ys),)), list(eqs.outputs)),
             jacobian=_sparse_jacobian(jac.A, values, xs, us),
         )
     gs = [g.xreplace(values) for g in eqs.residuals]
@@ -259,10 +260,77 @@ def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = 
         correction = np.linalg.solve(gz(time, state, point), gx(time, state, point))
         return fx(time, state, point) - fz(time, state, point) @ correction
 
+    check = _DomainCheck(eqs, values, xs, uz, joined)
     return NumericModel(
         states=eqs.states, inputs=names, outputs=eqs.outputs,
-        rhs=with_loops(f), output=with_loops(h), jacobian=jacobian,
+        rhs=check.wrap(with_loops(f), [f"d({s})/dt" for s in eqs.states]),
+        output=check.wrap(with_loops(h), list(eqs.outputs)),
+        jacobian=jacobian,
     )
+
+
+class _DomainCheck:
+    """Refuses a non-finite result, naming the law that left its domain when there is one."""
+
+    def __init__(
+        self,
+        eqs: StateEquations,
+        values: Mapping[sympy.Basic, float],
+        xs: Sequence[sympy.Symbol],
+        us: Sequence[sympy.Symbol],
+        point: Callable[[float, np.ndarray, np.ndarray | None], np.ndarray | None],
+    ) -> None:
+        self.guards = eqs.domains
+        self.model = eqs.model.name
+        self._arguments = [g.argument.xreplace(values) for g in self.guards]
+        self._xs, self._us, self._point = list(xs), list(us), point
+        self._evaluate: Callable[..., np.ndarray] | None = None
+
+    def wrap(self, function: Callable[..., np.ndarray], rows: Sequence[str]) -> Callable[..., np.ndarray]:
+        def call(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
+            result = function(time, state, inputs)
+            if np.isfinite(result).all():
+                return result
+            raise self.error(time, state, inputs, result, rows)
+
+        def quiet(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
+            with np.errstate(invalid="ignore"):  # a NaN from a law is reported by name below
+                result = function(time, state, inputs)
+            if np.isfinite(result).all():
+                return result
+            raise self.error(time, state, inputs, result, rows)
+
+        return quiet if self.guards else call
+
+    def error(
+        self, time: float, state: np.ndarray, inputs: np.ndarray | None, result: np.ndarray, rows: Sequence[str]
+    ) -> DomainError:
+        where = f"at t = {time:.6g} (state {np.asarray(state, dtype=float).reshape(-1).tolist()})"
+        for guard, value in zip(self.guards, self._argument_values(time, state, inputs)):
+            if math.isfinite(value) and not guard.holds(value):
+                origin = guard.origin
+                return DomainError(
+                    f"model {self.model!r}: {guard.describe(value, ' ' + where)}",
+                    element=origin.element if origin else "", law=origin.law if origin else "",
+                    value=value, time=time,
+                )
+        bad = [name for name, v in zip(rows, np.asarray(result).reshape(-1)) if not math.isfinite(v)]
+        return DomainError(
+            f"model {self.model!r}: {', '.join(bad)} is not finite {where}: the equations divide by "
+            "zero or overflow there", time=time,
+        )
+
+    def _argument_values(self, time: float, state: np.ndarray, inputs: np.ndarray | None) -> list[float]:
+        if not self.guards:
+            return []
+        if self._evaluate is None:
+            self._evaluate = _lambdify(self._arguments, TIME, self._xs, self._us, (len(self._arguments),))
+        with np.errstate(all="ignore"):
+            try:
+                point = self._point(time, state, inputs)
+            except AlgebraicLoopError:
+                return [math.nan] * len(self.guards)
+            return [float(v) for v in self._evaluate(time, state, point)]
 
 
 def _sparse_jacobian(

@@ -31,6 +31,7 @@ EXPECTED = {
     "CausalConflictError",
     "Causality",
     "DependentStorage",
+    "DomainError",
     "Element",
     "KINDS",
     "LinearSystem",

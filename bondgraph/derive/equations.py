@@ -13,10 +13,12 @@ from typing import TYPE_CHECKING
 import sympy
 
 from ..errors import ModelError, SingularityWarning
+from ..expr import TIME
 from ..model import BondGraph
 from .causality import Causality
 from .core import AlgebraicLoop, DependentStorage, check_coordinates, substitute_choosing
 from .derivatives import derivative
+from .domains import DomainGuard, domain_guards
 from .symbolic import SympyAlgebra
 from .symbols import coenergy_name
 
@@ -131,6 +133,10 @@ class StateEquations:
     kept_integral : tuple of str
         Storages the derivation kept integral, against the element order,
         because the other choice divides by an expression that can vanish.
+    domains : tuple of DomainGuard
+        The functions of the equations defined on part of the real line only
+        (``sqrt``, ``log``, ...), with the law each came from: a numeric model
+        that leaves one of them raises :class:`~bondgraph.errors.DomainError`.
     jacobians : Jacobians
         The symbolic Jacobians, computed once on first use.
     """
@@ -157,6 +163,7 @@ class StateEquations:
     coupled: tuple[str, ...] = ()
     singular_where: tuple[sympy.Expr, ...] = ()
     kept_integral: tuple[str, ...] = ()
+    domains: tuple[DomainGuard, ...] = ()
 
     @property
     def order(self) -> int:
@@ -345,6 +352,9 @@ def _derive(
         names, symbols, rhs, ys, implicit = _to_coenergy(model, algebra, names, symbols, rhs, ys, implicit)
     residuals = [g for _, gs in implicit for g in gs]
     singular_where = vanishing_denominators(rhs, [*symbols, *(z for zs, _ in implicit for z in zs)])
+    zs = [z for zs, _ in implicit for z in zs]
+    variables = {TIME, *symbols, *algebra.table.inputs.values(), *algebra.input_rates.values(), *zs}
+    domains = domain_guards(rhs + ys + residuals, variables, algebra.origins)
     used = set().union(*(e.free_symbols for e in rhs + ys + residuals))
     input_rates = {name: symbol for name, symbol in algebra.input_rates.items() if symbol in used}
     return StateEquations(
@@ -369,6 +379,7 @@ def _derive(
         inverted=tuple(algebra.inverted),
         coupled=coupled,
         singular_where=singular_where,
+        domains=domains,
     )
 
 

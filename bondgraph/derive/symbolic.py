@@ -23,6 +23,7 @@ from ..expr import TIME
 from ..model import BondGraph
 from .core import NonlinearSystemError, singular
 from .derivatives import derivative
+from .domains import LawOrigin, restricted_nodes
 from .inverse import Inverse, invert
 from .symbols import SymbolTable
 
@@ -57,6 +58,8 @@ class SympyAlgebra:
         self.inverted: list[str] = []  # elements whose law is inverted numerically
         self._group: dict[sympy.Symbol, int] = {}
         self._group_rates: dict[int, dict[sympy.Symbol, sympy.Expr]] = {}
+        self.origins: dict[sympy.Expr, LawOrigin] = {}  # restricted-domain subexpressions by law
+        self._restricted: dict[tuple[sympy.Expr, sympy.Symbol], tuple[sympy.Expr, ...]] = {}
 
     def with_states(self, states: Sequence[str]) -> SympyAlgebra:
         """A fresh algebra for ``states`` that keeps the laws already parsed and inverted."""
@@ -123,7 +126,16 @@ class SympyAlgebra:
 
     def apply(self, element: Element, law_field: str, argument: sympy.Expr) -> sympy.Expr:
         law, symbol = self.law(element, law_field)
+        self._note_origins(law, symbol, argument, LawOrigin(element.name, str(getattr(element, law_field))))
         return law.xreplace({symbol: argument})
+
+    def _note_origins(self, law: sympy.Expr, symbol: sympy.Symbol, argument: sympy.Expr, origin: LawOrigin) -> None:
+        """Remember which law each restricted-domain function of the equations comes from."""
+        key = (law, symbol)
+        if key not in self._restricted:
+            self._restricted[key] = tuple(node for node, _, _ in restricted_nodes(law, {symbol}))
+        for node in self._restricted[key]:
+            self.origins.setdefault(node.xreplace({symbol: argument}), origin)
 
     def apply_inverse(self, element: Element, law_field: str, value: sympy.Expr) -> sympy.Expr:
         inverse = self.inverse(element, law_field)
@@ -136,6 +148,8 @@ class SympyAlgebra:
                 "evaluated the way it is written"
             )
         if not inverse.numeric:
+            text = str(getattr(element, law_field))
+            self._note_origins(inverse.root, inverse.target, value, LawOrigin(element.name, text, inverted=True))
             return inverse(value)
         law, symbol = self.law(element, law_field)
         unknown = sympy.Symbol(f"z_{element.name}{'' if law_field == 'law' else '_e'}", real=True)

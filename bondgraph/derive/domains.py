@@ -1,0 +1,146 @@
+"""Where the state equations are defined: the domains of the functions in the laws.
+
+A law such as ``f = sqrt(e)`` is defined for ``e >= 0`` only. Evaluated
+outside, numpy gives NaN and the NaN flows on through a simulation. The
+derivation therefore lists every function with a restricted domain that
+appears in the equations, with the element and law it came from, so that a
+numeric model that meets a non-finite value can say which law left its
+domain, with which value.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Iterable, Mapping
+from dataclasses import dataclass
+
+import sympy
+
+__all__ = ["DomainGuard", "LawOrigin", "domain_guards", "restricted_nodes"]
+
+
+@dataclass(frozen=True)
+class LawOrigin:
+    """The element and law a subexpression of the equations came from."""
+
+    element: str
+    law: str
+    inverted: bool = False
+
+    def __str__(self) -> str:
+        which = "the inverse of the law" if self.inverted else "the law"
+        return f"{which} {self.law!r} of element {self.element!r}"
+
+
+@dataclass(frozen=True)
+class DomainGuard:
+    """One function of the equations that is defined only on part of the real line.
+
+    Attributes
+    ----------
+    argument : sympy.Expr
+        The expression whose value must stay in the domain.
+    condition : str
+        The domain, as text over ``x`` (``"x >= 0"``, ``"x > 0"``, ``"-1 <= x <= 1"``).
+    node : sympy.Expr
+        The restricted subexpression itself (``sqrt(...)``, ``log(...)``).
+    origin : LawOrigin or None
+        The element and law it came from, when known.
+    """
+
+    argument: sympy.Expr
+    condition: str
+    node: sympy.Expr
+    origin: LawOrigin | None
+
+    def holds(self, value: complex) -> bool:
+        """True when ``value`` lies in the domain."""
+        if isinstance(value, complex) and value.imag != 0.0:
+            return False
+        x = float(value.real if isinstance(value, complex) else value)
+        if x != x:  # NaN: the argument itself is already undefined
+            return False
+        return {
+            "x >= 0": x >= 0.0,
+            "x > 0": x > 0.0,
+            "-1 <= x <= 1": -1.0 <= x <= 1.0,
+            "x >= 1": x >= 1.0,
+            "-1 < x < 1": -1.0 < x < 1.0,
+        }[self.condition]
+
+    def describe(self, value: float, where: str = "") -> str:
+        """What left the domain, with ``value``, ``where`` (e.g. the time) and how to fix it."""
+        culprit = str(self.origin) if self.origin is not None else f"the subexpression {sympy.sstr(self.node)}"
+        hint = ""
+        if self.condition == "x >= 0" and self.origin is not None:
+            hint = "; if the variable can change sign, write the law for both signs, e.g. sign(x)*sqrt(abs(x))"
+        return (
+            f"{culprit} is evaluated outside its domain: {sympy.sstr(self.node)} needs "
+            f"{self.condition.replace('x', sympy.sstr(self.argument))}, found {value:.6g}{where}{hint}"
+        )
+
+
+_FUNCTION_DOMAINS: dict[type, str] = {
+    sympy.log: "x > 0",
+    sympy.asin: "-1 <= x <= 1",
+    sympy.acos: "-1 <= x <= 1",
+    sympy.acosh: "x >= 1",
+    sympy.atanh: "-1 < x < 1",
+}
+
+
+def restricted_nodes(
+    expression: sympy.Expr, variables: Collection[sympy.Basic]
+) -> list[tuple[sympy.Expr, sympy.Expr, str]]:
+    """``(node, argument, condition)`` for each restricted-domain function in ``expression``.
+
+    Symbols not among ``variables`` (time, states, inputs, loop unknowns) are
+    parameters, taken as positive: ``sqrt(k)`` with a parameter ``k`` is not
+    listed, nor is ``sqrt(abs(e)/k)``.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> e, k = sympy.symbols("e k", real=True)
+    >>> restricted_nodes(sympy.sqrt(e) + sympy.sqrt(sympy.Abs(e) / k), {e})
+    [(sqrt(e), e, 'x >= 0')]
+    """
+    found = []
+    for node in sorted(expression.atoms(sympy.Pow, *_FUNCTION_DOMAINS), key=sympy.default_sort_key):
+        if isinstance(node, sympy.Pow):
+            base, exponent = node.as_base_exp()
+            if exponent.is_integer is not False or not exponent.is_real:
+                continue
+            if exponent.is_Rational and exponent.q % 2 == 1:  # odd roots are real everywhere
+                continue
+            candidate = (node, base, "x >= 0")
+        elif type(node) in _FUNCTION_DOMAINS:
+            candidate = (node, node.args[0], _FUNCTION_DOMAINS[type(node)])
+        else:
+            continue
+        if not _always_inside(candidate[1], candidate[2], variables):
+            found.append(candidate)
+    return found
+
+
+def _always_inside(argument: sympy.Expr, condition: str, variables: Collection[sympy.Basic]) -> bool:
+    positive = {s: sympy.Dummy(str(s), positive=True) for s in argument.free_symbols - set(variables)}
+    value = argument.xreplace(positive)
+    if condition == "x >= 0":
+        return bool(value.is_nonnegative)
+    if condition == "x > 0":
+        return bool(value.is_positive)
+    return argument.is_number and bool(sympy.Interval(-1, 1).contains(argument))
+
+
+def domain_guards(
+    expressions: Iterable[sympy.Expr],
+    variables: Collection[sympy.Basic],
+    origins: Mapping[sympy.Expr, LawOrigin],
+) -> tuple[DomainGuard, ...]:
+    """Every restricted-domain function in ``expressions``, once, with its origin when known."""
+    guards: dict[sympy.Expr, DomainGuard] = {}
+    for expression in expressions:
+        for node, argument, condition in restricted_nodes(expression, variables):
+            if node not in guards:
+                guards[node] = DomainGuard(argument, condition, node, origins.get(node))
+    return tuple(guards.values())

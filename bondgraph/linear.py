@@ -28,7 +28,9 @@ class LinearSystem:
     """``dx/dt = A x + B u``, ``y = C x + D u`` with named states, inputs and outputs.
 
     For a nonlinear model, the matrices are the Jacobians at ``operating_point``
-    and ``x``, ``u``, ``y`` are deviations from it.
+    and ``x``, ``u``, ``y`` are deviations from it. ``notes`` says how the
+    derivatives were taken where they are not unique there (a kink of
+    ``abs``, an entry with no value, replaced by a difference quotient).
 
     Examples
     --------
@@ -48,6 +50,7 @@ class LinearSystem:
     inputs: tuple[str, ...]
     outputs: tuple[str, ...]
     operating_point: Mapping[str, float] | None = None
+    notes: tuple[str, ...] = ()
 
     def eigenvalues(self) -> np.ndarray:
         """Eigenvalues of A, sorted by real part then imaginary part."""

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import sympy
 
+from .derive.derivatives import kink_note, kinks
 from .errors import AlgebraicLoopError, DomainError, ParameterError
 from .expr import TIME
 from .linear import LinearSystem
@@ -69,12 +70,58 @@ def _operating_point(
     return point
 
 
-def _evaluate(matrix: sympy.ImmutableSparseMatrix, at: Mapping[sympy.Basic, float], what: str) -> np.ndarray:
-    """A symbolic (sparse) Jacobian evaluated at ``at``."""
+def _evaluate_derivatives(
+    matrix: sympy.ImmutableSparseMatrix,
+    at: Mapping[sympy.Basic, float],
+    what: str,
+    rows: Sequence[sympy.Expr],
+    columns: Sequence[sympy.Symbol],
+    notes: list[str],
+) -> np.ndarray:
+    """The Jacobian ``d(rows)/d(columns)`` at ``at``; an entry with no value there becomes a difference.
+
+    An entry has no value where the derivative is not defined (``sqrt(abs(v))``
+    at ``v = 0``, ``abs(v)`` times a vanishing factor's infinite slope): the
+    difference quotient of the row itself is used then, central where the row
+    is defined on both sides, one-sided where it is not, and ``notes`` says so.
+    """
     out = np.zeros(matrix.shape)
     for (i, j), entry in matrix.todok().items():
-        out[i, j] = _to_float(entry.xreplace(at), f"{what}[{i}, {j}]")
+        value = sympy.sympify(entry.xreplace(at))
+        where = f"{what}[{i}, {j}]"
+        if value.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo) and not rows[i].xreplace(at).has(
+            sympy.zoo, sympy.nan, sympy.oo, -sympy.oo
+        ):
+            out[i, j] = _difference(rows[i], columns[j], at, where, notes)
+        else:
+            out[i, j] = _to_float(value, where)
     return out
+
+
+def _difference(
+    row: sympy.Expr, column: sympy.Symbol, at: Mapping[sympy.Basic, float], where: str, notes: list[str]
+) -> float:
+    x0 = float(at[column])
+    step = 1e-6 * (1.0 + abs(x0))
+
+    def value(x: float) -> float | None:
+        number = complex(sympy.sympify(row.xreplace({**at, column: x})).evalf())
+        return number.real if math.isfinite(abs(number)) and number.imag == 0.0 else None
+
+    centre, ahead, behind = value(x0), value(x0 + step), value(x0 - step)
+    if centre is not None and ahead is not None and behind is not None:
+        slope, how = (ahead - behind) / (2 * step), "a central difference"
+    elif centre is not None and ahead is not None:
+        slope, how = (ahead - centre) / step, "a forward difference (the row is not defined below)"
+    elif centre is not None and behind is not None:
+        slope, how = (centre - behind) / step, "a backward difference (the row is not defined above)"
+    else:
+        return _to_float(sympy.nan, where)
+    notes.append(
+        f"{where} = d/d({column}) has no value at the operating point ({column} = {x0:.6g}): "
+        f"{how} with step {step:.1e} gives {slope:.6g}"
+    )
+    return slope
 
 
 def _to_float(value: sympy.Basic, where: str) -> float:
@@ -122,12 +169,30 @@ def linearize(
     jac = eqs.jacobians
     if eqs.algebraic:
         values.update(zip(eqs.algebraic, _loop_values(eqs, values, states, inputs)))
-    a, b, c, d = (_evaluate(m, values, name) for m, name in ((jac.A, "A"), (jac.B, "B"), (jac.C, "C"), (jac.D, "D")))
+    notes = [kink_note(node) for node in kinks([*eqs.rhs, *eqs.output_rhs, *eqs.residuals])
+             if node.args[0].free_symbols and node.args[0].xreplace(values) == 0]
+    rhs, ys, gs = list(eqs.rhs), list(eqs.output_rhs), list(eqs.residuals)
+    a, b, c, d = (
+        _evaluate_derivatives(m, values, name, rows, columns, notes)
+        for m, name, rows, columns in (
+            (jac.A, "A", rhs, states), (jac.B, "B", rhs, inputs), (jac.C, "C", ys, states), (jac.D, "D", ys, inputs)
+        )
+    )
     if eqs.algebraic:
-        gz = _evaluate(jac.Gz, values, "dg/dz")
-        dz_dx = -np.linalg.solve(gz, _evaluate(jac.Gx, values, "dg/dx"))
-        dz_du = -np.linalg.solve(gz, _evaluate(jac.Gu, values, "dg/du"))
-        fz, hz = _evaluate(jac.Az, values, "df/dz"), _evaluate(jac.Cz, values, "dy/dz")
+        zs = list(eqs.algebraic)
+        gz = _evaluate_derivatives(jac.Gz, values, "dg/dz", gs, zs, notes)
+        gx = _evaluate_derivatives(jac.Gx, values, "dg/dx", gs, states, notes)
+        gu = _evaluate_derivatives(jac.Gu, values, "dg/du", gs, inputs, notes)
+        try:
+            dz_dx, dz_du = -np.linalg.solve(gz, gx), -np.linalg.solve(gz, gu)
+        except np.linalg.LinAlgError:
+            raise AlgebraicLoopError(
+                f"model {eqs.model.name!r}: the algebraic loop in {', '.join(map(str, zs))} is singular "
+                "at the operating point (its Jacobian dg/dz is not invertible there)",
+                [str(z) for z in zs],
+            ) from None
+        fz = _evaluate_derivatives(jac.Az, values, "df/dz", rhs, zs, notes)
+        hz = _evaluate_derivatives(jac.Cz, values, "dy/dz", ys, zs, notes)
         a, b, c, d = a + fz @ dz_dx, b + fz @ dz_du, c + hz @ dz_dx, d + hz @ dz_du
     for matrix in (a, b, c, d):
         matrix.setflags(write=False)
@@ -137,6 +202,7 @@ def linearize(
         inputs=eqs.inputs + tuple(s.name for s in extra),
         outputs=eqs.outputs,
         operating_point={str(k): values[k] for k in (*states, *inputs)},
+        notes=tuple(notes),
     )
 
 

@@ -68,3 +68,31 @@ def test_an_overflow_is_refused_with_the_rate_that_is_not_finite() -> None:
     rhs = derive_equations(bg).numeric().rhs
     with np.errstate(over="ignore"), pytest.raises(DomainError, match=r"d\(T.q\)/dt is not finite"):
         rhs(0.0, np.array([1000.0]), np.array([0.0]))
+
+
+def friction_mass(law: str) -> BondGraph:
+    bg = BondGraph("friction").add("F", "Se", input="u").add("J", "1").add("M", "I", value=2.0)
+    bg.add("B", "R", law=law)
+    for tail, head in [("F", "J"), ("J", "M"), ("J", "B")]:
+        bg.connect(tail, head)
+    return bg
+
+
+def test_linearizing_at_a_kink_says_which_derivative_it_took() -> None:
+    """dp/dt = u - c v |v| - b v with v = p/M: at rest the slope of c v |v| is 0 from both sides."""
+    eqs = derive_equations(friction_mass("0.3*f*abs(f) + 0.5*f"))
+    at_rest = eqs.linearize(at={"M.p": 0.0})
+    assert at_rest.A[0, 0] == pytest.approx(-0.5 / 2.0)
+    assert any("abs(M.p/M) is at its kink" in note for note in at_rest.notes)
+    moving = eqs.linearize(at={"M.p": 2.0})  # v = 1: slope of c v|v| is 2 c |v| = 0.6
+    assert moving.A[0, 0] == pytest.approx(-(0.6 + 0.5) / 2.0) and moving.notes == ()
+
+
+def test_a_derivative_with_no_value_at_the_point_is_replaced_by_a_difference_and_said() -> None:
+    """sign(v) sqrt(|v|) has an infinite slope at v = 0: the secant slope over +-h is used."""
+    eqs = derive_equations(friction_mass("0.5*f + sign(f)*sqrt(abs(f))"))
+    lin = eqs.linearize(at={"M.p": 0.0})
+    step = 1e-6
+    secant = -(0.5 * step / 2.0 + math.sqrt(step / 2.0)) / step  # (f(h) - f(-h)) / 2h, f odd
+    assert lin.A[0, 0] == pytest.approx(secant, rel=1e-6)
+    assert any("central difference" in note and "A[0, 0]" in note for note in lin.notes)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import sympy
 
-__all__ = ["derivative"]
+__all__ = ["derivative", "kink_note", "kinks"]
 
 _STEP = sympy.Float(1e-6)
 
@@ -56,3 +56,37 @@ def _difference(unevaluated: sympy.Derivative) -> sympy.Expr:
             step = _STEP * (1 + sympy.Abs(symbol))
             total = (total.xreplace({symbol: symbol + step}) - total.xreplace({symbol: symbol - step})) / (2 * step)
     return total
+
+
+_KINKS = (sympy.Abs, sympy.sign, sympy.Heaviside)
+
+
+def kinks(expressions: list[sympy.Expr]) -> list[sympy.Expr]:
+    """The ``abs``, ``sign`` and ``Heaviside`` nodes of ``expressions``: where derivatives jump.
+
+    Examples
+    --------
+    >>> import sympy
+    >>> v = sympy.Symbol("v", real=True)
+    >>> kinks([v * sympy.Abs(v) + sympy.sign(v - 1)])
+    [Abs(v), sign(v - 1)]
+    """
+    found: dict[sympy.Expr, None] = {}
+    for expression in expressions:
+        for node in sorted(expression.atoms(*_KINKS), key=sympy.default_sort_key):
+            found.setdefault(node, None)
+    return list(found)
+
+
+def kink_note(node: sympy.Expr) -> str:
+    """How the derivative of ``node`` is taken at its kink, in words."""
+    argument = sympy.sstr(node.args[0])
+    if isinstance(node, sympy.Abs):
+        return (
+            f"abs({argument}) is at its kink ({argument} = 0): its derivative there is taken as 0, "
+            "the mean of the one-sided derivatives -1 and 1"
+        )
+    return (
+        f"{sympy.sstr(node)} jumps at {argument} = 0: its derivative there is taken as 0, "
+        "its value on either side"
+    )

@@ -104,7 +104,14 @@ def invert(law: sympy.Expr, x: sympy.Symbol) -> Inverse | None:
 
 
 def _roots(law: sympy.Expr, x: sympy.Symbol, target: sympy.Symbol) -> list[sympy.Expr]:
-    """Real closed-form roots small enough to read (Cardano's formula is not: it goes numeric)."""
+    """Real closed-form roots small enough to read (Cardano's formula is not: it goes numeric).
+
+    ``sympy.solve`` is asked only when a short root can exist, so that it never
+    runs for minutes: ``x`` occurs once (the law is peeled function by
+    function), or the law is a polynomial of degree at most 2 in ``x``.
+    """
+    if not _solvable_quickly(law, x):
+        return []
     try:
         roots = sympy.solve(sympy.Eq(law, target), x)
     except (NotImplementedError, ValueError, TypeError):
@@ -113,6 +120,15 @@ def _roots(law: sympy.Expr, x: sympy.Symbol, target: sympy.Symbol) -> list[sympy
         r for r in roots
         if not r.has(sympy.I, sympy.Piecewise, sympy.nan) and sympy.count_ops(r) <= _READABLE_OPS
     ]
+
+
+def _solvable_quickly(law: sympy.Expr, x: sympy.Symbol) -> bool:
+    if sum(1 for node in sympy.preorder_traversal(law) if node == x) <= 1:
+        return True
+    try:
+        return sympy.Poly(law, x).degree() <= 2
+    except sympy.PolynomialError:
+        return False
 
 
 def _real_positive(expression: sympy.Expr) -> sympy.Expr:

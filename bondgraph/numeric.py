@@ -335,6 +335,14 @@ def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = 
     )
 
 
+_SINGULAR = 1e-9  # a denominator this small, relative to its terms, is zero to rounding
+
+
+def _scale(denominator: sympy.Expr) -> sympy.Expr:
+    """The size of ``denominator``'s terms, against which its value is judged to vanish."""
+    return sympy.Add(*(sympy.Abs(term) for term in sympy.Add.make_args(denominator)))
+
+
 class _DomainCheck:
     """Refuses a non-finite result, naming the law that left its domain when there is one."""
 
@@ -351,22 +359,47 @@ class _DomainCheck:
         self._arguments = [g.argument.xreplace(values) for g in self.guards]
         self._xs, self._us, self._point = list(xs), list(us), point
         self._evaluate: Callable[..., np.ndarray] | None = None
+        self._denominators = [(d.xreplace(values), _scale(d).xreplace(values)) for d in eqs.singular_where]
+        self._singular: Callable[..., np.ndarray] | None = None
 
     def wrap(self, function: Callable[..., np.ndarray], rows: Sequence[str]) -> Callable[..., np.ndarray]:
-        def call(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
-            result = function(time, state, inputs)
-            if np.isfinite(result).all():
-                return result
-            raise self.error(time, state, inputs, result, rows)
+        guarded, singular = bool(self.guards), bool(self._denominators)
 
-        def quiet(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
-            with np.errstate(invalid="ignore"):  # a NaN from a law is reported by name below
+        def call(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
+            if singular:
+                self.refuse_singular(time, state, inputs)
+            if guarded:
+                with np.errstate(invalid="ignore"):  # a NaN from a law is reported by name below
+                    result = function(time, state, inputs)
+            else:
                 result = function(time, state, inputs)
             if np.isfinite(result).all():
                 return result
             raise self.error(time, state, inputs, result, rows)
 
-        return quiet if self.guards else call
+        return call
+
+    def refuse_singular(self, time: float, state: np.ndarray, inputs: np.ndarray | None) -> None:
+        """Raise where a denominator of ``eqs.singular_where`` is zero to rounding.
+
+        There the equations are 0/0 in floating point: finite, and wrong.
+        """
+        if self._singular is None:
+            self._singular = _lambdify(
+                [d for d, _ in self._denominators] + [s for _, s in self._denominators],
+                TIME, self._xs, self._us, (2, len(self._denominators)),
+            )
+        with np.errstate(all="ignore"):
+            values, scales = self._singular(time, state, self._point(time, state, inputs))
+        for (denominator, _), value, scale in zip(self._denominators, values, scales):
+            if abs(value) <= _SINGULAR * max(1.0, abs(scale)):
+                raise DomainError(
+                    f"model {self.model!r}: the state equations are singular at t = {time:.6g} "
+                    f"(state {np.asarray(state, dtype=float).reshape(-1).tolist()}): they divide by "
+                    f"{sympy.sstr(denominator)} = {value:.3g}; another choice of integral storages "
+                    "(prefer=) may avoid it (see eqs.report())",
+                    time=time, value=float(value),
+                )
 
     def error(
         self, time: float, state: np.ndarray, inputs: np.ndarray | None, result: np.ndarray, rows: Sequence[str]

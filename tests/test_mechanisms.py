@@ -97,7 +97,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from bondgraph import BondGraph, SingularityWarning, StateEquations, derive_equations, simulate
-from bondgraph.errors import AlgebraicLoopError, DomainError, ParameterError
+from bondgraph.errors import DomainError, ParameterError
 
 # The expected failures divide by zero inside the lambdified right-hand side; every test asserts
 # finiteness (or the engine's own DomainError) itself, so numpy's warnings only add noise.
@@ -316,12 +316,26 @@ def test_point_mass_cart_pendulum_matches_lagrange_away_from_the_axes(point_mass
         np.testing.assert_allclose(found, want, rtol=1e-9, atol=1e-9, err_msg=f"theta = {theta}")
 
 
-@pytest.mark.xfail(strict=True, raises=(AssertionError, DomainError), reason=(
+def test_point_mass_cart_pendulum_refuses_the_axes_instead_of_answering_wrongly(
+        point_mass_eqs: StateEquations) -> None:
+    """On an axis the chosen momenta do not determine the motion: 0/0 in floating point.
+
+    cos(pi/2) is 6e-17 in floating point, so the division is finite and wrong (8.219 instead of
+    2.48 by hand for d(cart.p)/dt in file order): the numeric model must refuse it.
+    """
+    p = {k: v for k, v in CART.items() if k != "Jb"}
+    model = point_mass_eqs.numeric()
+    assert point_mass_eqs.singular_where
+    theta = math.pi / 2 if "cart.p" in point_mass_eqs.states else 0.0
+    state = cart_state(point_mass_eqs.states, 0.1, theta, 0.3, 2.0, p)
+    with pytest.raises(DomainError, match="singular"):
+        model.rhs(0.0, state, np.array([1.5]))
+
+
+@pytest.mark.xfail(strict=True, raises=DomainError, reason=(
     "point mass: the angular 1-junction has no storage, so the states are two of cart.p, bob_x.p, "
-    "bob_y.p, and every pair divides by cos(theta) or sin(theta). File order (cart.p, bob_x.p): at "
-    "theta = pi/2 the rhs is finite but wrong, as cos(pi/2) = 6e-17 in floating point: "
-    "d(cart.p)/dt = 8.219 and dtheta/dt = 2.266 against 2.48 and 2.0 by hand. Reversed order "
-    "(bob_y.p, bob_x.p): DomainError at theta = 0. A regular form needs the generalised momenta "
+    "bob_y.p, and every pair divides by cos(theta) or sin(theta); the engine refuses the axes "
+    "(DomainError). A regular form needs the generalised momenta "
     "((M + m) xdot + m l c thetadot, m l c xdot + m l^2 thetadot), which are no element's state"))
 def test_point_mass_cart_pendulum_is_regular_on_the_axes(point_mass_eqs: StateEquations) -> None:
     p = {k: v for k, v in CART.items() if k != "Jb"}
@@ -393,26 +407,17 @@ def test_the_hand_derivatives_of_the_slider_position_agree_with_each_other() -> 
     assert crank_x(0.0)[0] == pytest.approx(CRANK["r"] + CRANK["n"] * CRANK["r"])  # r + L at top dead centre
 
 
-REVERSED_SLIDER = (
-    "reversed order: SCAP makes the slider integral, so the crank's speed is slider.p / (m x'(theta)), "
-    "which divides by sin(theta). derive_equations retries with the crank integral, but rejects that "
-    "regular choice because it still flags denominators that cannot vanish for n = 3: n - sin(theta), "
-    "n + sin(theta) and D^3 (J + m x'^2) with D = sqrt(n^2 - sin(theta)^2); so the singular choice is kept")
-
-
-def slider_case(order: str, error: type[BaseException] | tuple[type[BaseException], ...], what: str) -> object:
-    if order == "file":
-        return order
-    return pytest.param(order, marks=pytest.mark.xfail(strict=True, raises=error, reason=f"{REVERSED_SLIDER}: {what}"))
-
-
 @pytest.fixture(scope="module")
 def crank_eqs() -> dict[str, StateEquations]:
-    return {order: quietly(slider_crank(order)) for order in ORDERS}
+    """In either order the crank stays integral and nothing can vanish: no SingularityWarning."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SingularityWarning)
+        found = {order: derive_equations(slider_crank(order)) for order in ORDERS}
+    assert all(eqs.singular_where == () for eqs in found.values())
+    return found
 
 
-@pytest.mark.parametrize("order", [slider_case(o, DomainError, "the rhs at rest, theta = 0, raises DomainError")
-                                   for o in ORDERS])
+@pytest.mark.parametrize("order", ORDERS)
 def test_slider_crank_starts_from_rest_with_the_hand_angular_acceleration(
         crank_eqs: dict[str, StateEquations], order: str) -> None:
     eqs = crank_eqs[order]
@@ -435,9 +440,7 @@ def test_slider_crank_starts_from_rest_with_the_hand_angular_acceleration(
         np.testing.assert_allclose(found, [rates[name] for name in eqs.states], rtol=1e-10, atol=1e-12)
 
 
-@pytest.mark.parametrize("order", [slider_case(o, AlgebraicLoopError, "eqs.linearize() raises AlgebraicLoopError "
-                                               "'a denominator vanishes ... (a loop gain of exactly 1)'")
-                                   for o in ORDERS])
+@pytest.mark.parametrize("order", ORDERS)
 def test_slider_crank_default_linearization_at_rest(crank_eqs: dict[str, StateEquations], order: str) -> None:
     eqs = crank_eqs[order]
     J, m = CRANK["J"], CRANK["m"]
@@ -457,10 +460,7 @@ def test_slider_crank_default_linearization_at_rest(crank_eqs: dict[str, StateEq
 SIMULATE_CASES = [
     pytest.param("file", 0.0, id="file-theta0=0"),
     pytest.param("file", 1.0, id="file-theta0=1"),
-    pytest.param("reversed", 0.0, id="reversed-theta0=0", marks=pytest.mark.xfail(
-        strict=True, raises=np.linalg.LinAlgError,
-        reason=f"{REVERSED_SLIDER}: simulate from rest at theta = 0 raises numpy's LinAlgError "
-               "'Array must not contain infs or NaNs'")),
+    pytest.param("reversed", 0.0, id="reversed-theta0=0"),
 ]
 
 

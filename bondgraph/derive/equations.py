@@ -351,7 +351,9 @@ def _derive(
     if coordinates == "coenergy":
         names, symbols, rhs, ys, implicit = _to_coenergy(model, algebra, names, symbols, rhs, ys, implicit)
     residuals = [g for _, gs in implicit for g in gs]
-    singular_where = vanishing_denominators(rhs, [*symbols, *(z for zs, _ in implicit for z in zs)])
+    singular_where = vanishing_denominators(
+        rhs, [*symbols, *(z for zs, _ in implicit for z in zs)], algebra.table.values
+    )
     zs = [z for zs, _ in implicit for z in zs]
     variables = {TIME, *symbols, *algebra.table.inputs.values(), *algebra.input_rates.values(), *zs}
     domains = domain_guards(rhs + ys + residuals, variables, algebra.origins)
@@ -384,11 +386,15 @@ def _derive(
 
 
 def vanishing_denominators(
-    rows: Sequence[sympy.Expr], states: Sequence[sympy.Symbol]
+    rows: Sequence[sympy.Expr],
+    states: Sequence[sympy.Symbol],
+    values: Mapping[sympy.Symbol, float | None] | None = None,
 ) -> tuple[sympy.Expr, ...]:
     """Denominators in ``rows`` that depend on ``states`` and are not shown to keep one sign.
 
-    Parameters are taken as positive when deciding (masses, lengths, resistances).
+    Parameters are taken as positive when deciding (masses, lengths, resistances);
+    when that does not settle it, the parameters' ``values`` are used, with
+    ``sin`` and ``cos`` bounded by [-1, 1] (``3 - sin(theta)`` never vanishes).
 
     Examples
     --------
@@ -406,7 +412,9 @@ def vanishing_denominators(
                 continue
             for factor in sympy.Mul.make_args(sympy.factor(base)):
                 factor = factor.as_base_exp()[0]  # cos(theta)**2 vanishes where cos(theta) does
-                if factor.free_symbols & state_set and not _keeps_its_sign(factor, state_set):
+                if not factor.free_symbols & state_set or _keeps_its_sign(factor, state_set):
+                    continue
+                if values is None or not _bounded_away_from_zero(factor, state_set, values):
                     found.setdefault(factor, None)
     return tuple(found)
 
@@ -419,6 +427,26 @@ def _keeps_its_sign(expression: sympy.Expr, states: set[sympy.Symbol]) -> bool:
     positive = {s: sympy.Dummy(s.name, positive=True) for s in expression.free_symbols - states}
     value = expression.xreplace(positive)
     return bool(value.is_positive or value.is_negative)
+
+
+def _bounded_away_from_zero(
+    expression: sympy.Expr, states: set[sympy.Symbol], values: Mapping[sympy.Symbol, float | None]
+) -> bool:
+    """True when interval arithmetic over every state value shows ``expression`` is never 0."""
+    numbers = {s: values[s] for s in expression.free_symbols - states if values.get(s) is not None}
+    if expression.free_symbols - states - numbers.keys():
+        return False
+    everywhere = sympy.AccumBounds(-sympy.oo, sympy.oo)
+    bounded = expression.xreplace({s: sympy.Float(v) for s, v in numbers.items()}).replace(
+        lambda e: isinstance(e, (sympy.sin, sympy.cos)), lambda e: sympy.AccumBounds(-1, 1)
+    )
+    try:
+        value = bounded.xreplace({s: everywhere for s in states})
+    except (TypeError, ValueError, NotImplementedError):
+        return False
+    if isinstance(value, sympy.AccumBounds):
+        return bool(value.min > 0 or value.max < 0)
+    return bool(value.is_number and value.is_extended_real and value != 0 and value.is_finite)
 
 
 def _to_coenergy(

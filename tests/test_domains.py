@@ -96,3 +96,19 @@ def test_a_derivative_with_no_value_at_the_point_is_replaced_by_a_difference_and
     secant = -(0.5 * step / 2.0 + math.sqrt(step / 2.0)) / step  # (f(h) - f(-h)) / 2h, f odd
     assert lin.A[0, 0] == pytest.approx(secant, rel=1e-6)
     assert any("central difference" in note and "A[0, 0]" in note for note in lin.notes)
+
+
+@pytest.mark.parametrize("method", [None, "Radau", "BDF"])
+def test_a_jacobian_with_no_value_at_the_start_does_not_poison_the_simulation(method: str | None) -> None:
+    """From rest, d/dp of sign(v) sqrt(|v|) is 0/0: the solvers get difference quotients instead.
+
+    By hand, M dv/dt = u - sign(v) sqrt(|v|) - 0.5 v with M = 2, u = 1, v(0) = 0.
+    """
+    from scipy.integrate import solve_ivp
+
+    eqs = derive_equations(friction_mass("0.5*f + sign(f)*sqrt(abs(f))"))
+    times = np.linspace(0.0, 10.0, 21)
+    result = simulate(eqs, times, u={"u": 1.0}, method=method, rtol=1e-8, atol=1e-10)
+    hand = solve_ivp(lambda t, v: [(1.0 - np.sign(v[0]) * np.sqrt(abs(v[0])) - 0.5 * v[0]) / 2.0],
+                     (0.0, 10.0), [0.0], t_eval=times, rtol=1e-11, atol=1e-12, method="DOP853").y[0]
+    np.testing.assert_allclose(result["M.p"] / 2.0, hand, rtol=1e-5, atol=1e-6)

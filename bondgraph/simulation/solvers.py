@@ -123,11 +123,29 @@ def _time_span(t: Any, t_eval: Any) -> tuple[float, float, np.ndarray | None]:
     return start, end, times
 
 
+def _finite_jacobian(model: NumericModel, time: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """The model's Jacobian, or forward differences of its rates where that is not finite (a kink)."""
+    with np.errstate(all="ignore"):  # a kink's 0/0 is replaced below
+        jacobian = model.jacobian(time, x, u)
+    if np.all(np.isfinite(jacobian)):
+        return jacobian
+    base = model.rhs(time, x, u)
+    out = np.empty((x.size, x.size))
+    for j in range(x.size):
+        step = 1e-7 * (1.0 + abs(x[j]))
+        shifted = np.array(x, dtype=float)
+        shifted[j] += step
+        out[:, j] = (model.rhs(time, shifted, u) - base) / step
+    return out
+
+
 # -- the choice of solver -----------------------------------------------------
 def _choose_method(jacobian: np.ndarray, span: float) -> tuple[str, str]:
     """Pick RK45 or Radau from the eigenvalues of the Jacobian (see the module docstring)."""
     if jacobian.size == 0:
         return EXPLICIT_METHOD, "no states"
+    if not np.all(np.isfinite(jacobian)):
+        return STIFF_METHOD, "the Jacobian at the start is not finite; using an implicit method"
     eigenvalues = np.linalg.eigvals(jacobian)
     if not np.all(np.isfinite(eigenvalues)):
         return STIFF_METHOD, "the Jacobian at the start is not finite; using an implicit method"
@@ -161,7 +179,7 @@ def _default_atol(
     steady state for the inputs then), floored at 1e-6 of the largest size.
     """
     scale = np.abs(x0)
-    for time in np.linspace(start, end, 11):
+    for time in np.linspace(start, end, 11) if np.all(np.isfinite(jacobian)) else ():
         rate = model.rhs(time, x0, inputs(time))
         if not np.all(np.isfinite(rate)):
             continue
@@ -306,7 +324,7 @@ def _simulate_ivp(
     u0 = inputs(start)
     if not np.all(np.isfinite(u0)):
         raise ParameterError(f"model {name!r}: the inputs at t = {start:g} are not finite: {u0}")
-    jacobian0 = model.jacobian(start, state, u0) if state.size else np.zeros((0, 0))
+    jacobian0 = _finite_jacobian(model, start, state, u0) if state.size else np.zeros((0, 0))
     if method is None:
         method, reason = _choose_method(jacobian0, end - start)
     elif reason is None:
@@ -328,7 +346,7 @@ def _simulate_ivp(
 
     options: dict[str, Any] = {"rtol": rtol, "atol": tolerance, "max_step": max_step, "t_eval": times}
     if method in _IMPLICIT:
-        options["jac"] = lambda time, x: model.jacobian(time, x, inputs(time))
+        options["jac"] = lambda time, x: _finite_jacobian(model, time, x, inputs(time))
     try:
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             solution = solve_ivp(rate, (start, end), state, method=method, **options)

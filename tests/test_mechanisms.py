@@ -97,7 +97,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from bondgraph import BondGraph, SingularityWarning, StateEquations, derive_equations, simulate
-from bondgraph.errors import DomainError, ParameterError
+from bondgraph.errors import DomainError, ModelError
 
 # The expected failures divide by zero inside the lambdified right-hand side; every test asserts
 # finiteness (or the engine's own DomainError) itself, so numpy's warnings only add noise.
@@ -578,14 +578,14 @@ def test_dc_machine_start_up_against_the_hand_equations(dc_eqs: StateEquations) 
     assert result["La.p"][-1] / DC["La"] == pytest.approx(DC["b"] * omega / (DC["K"] * i_f), rel=1e-6)
 
 
-@pytest.mark.xfail(strict=True, raises=ParameterError, reason=(
-    "a modulus naming the field current Lf.f (the documented co-energy/output name) is accepted by "
-    "derive_equations as a free parameter called 'Lf.f', not as the flow of Lf; the error comes only "
-    "from numeric(): \"no value for parameter(s) Lf.f\". Only states (Lf.p), aux states and inputs "
-    "can be named in a modulus"))
 def test_a_modulus_may_name_the_field_current() -> None:
     eqs = derive_equations(dc_machine("file", modulus="K*Lf.f"))
     assert eqs.states == ("Lf.p", "La.p", "Jr.p") and eqs.inputs == ("Vf", "Va")
     found = eqs.numeric().rhs(0.0, np.array([1.0, 1.0, 1.0]), np.zeros(2))
     # Lf.p = La.p = Jr.p = 1: i_f = 0.5, i_a = 100, omega = 20, as in the written-out point above
     np.testing.assert_allclose(found, [-20.0, -59.0, 44.8], rtol=1e-12)
+
+
+def test_a_modulus_naming_a_variable_that_is_no_state_is_refused_by_name() -> None:
+    with pytest.raises(ModelError, match=r"'Ra.f' names no state, input"):
+        derive_equations(dc_machine("file", modulus="K*Ra.f"))

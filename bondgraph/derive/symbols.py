@@ -108,11 +108,38 @@ class SymbolTable:
         names.update(local or {})
         expression = parse_expression(text, names=names, where=where)
         replacements = {
-            s: self.parameter(s.name)
+            s: self._variable(s.name, where) if "." in s.name else self.parameter(s.name)
             for s in expression.free_symbols
             if isinstance(s, sympy.Symbol) and s.name not in names and s != TIME
         }
         return expression.xreplace(replacements) if replacements else expression
+
+    def _variable(self, name: str, where: str) -> sympy.Expr:
+        """A dotted name: the co-energy of an integral storage (``L.f`` = ``L.p/L``), else an error.
+
+        A dotted name is never a parameter: parameters are plain names.
+        """
+        owner = name.rpartition(".")[0]
+        element = next((e for e in self.bg.elements if e.name == owner), None)
+        if element is not None and element.spec.is_storage and coenergy_name(element) == name:
+            state = self.states.get(state_name(element))
+            if state is not None:
+                if element.law is not None:
+                    law, symbol = self.law(element, "law")
+                    return law.xreplace({symbol: state})
+                parameter = self.value_of(element)
+                if parameter is None:
+                    raise ModelError(f"element {element.name!r} ({element.kind}): expected a value, found none")
+                return state / parameter
+            raise ModelError(
+                f"{where}: {name!r} is the co-energy of {owner!r}, which is not a state here (its "
+                "causality is derivative); expected a state, an input or a parameter"
+            )
+        known = ", ".join(self.names) or "none"
+        raise ModelError(
+            f"{where}: {name!r} names no state, input or integral storage's co-energy; "
+            f"expected one of: {known} (or a plain parameter name)"
+        )
 
     def _local_parameter(self, key: str, raw: float | str, where: str) -> sympy.Basic:
         if isinstance(raw, (int, float)):

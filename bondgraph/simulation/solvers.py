@@ -127,7 +127,7 @@ def _finite_jacobian(model: NumericModel, time: float, x: np.ndarray, u: np.ndar
     """The model's Jacobian, or forward differences of its rates where that is not finite (a kink)."""
     with np.errstate(all="ignore"):  # a kink's 0/0 is replaced below
         jacobian = model.jacobian(time, x, u)
-    if np.all(np.isfinite(jacobian)):
+    if np.all(np.isfinite(jacobian.data if hasattr(jacobian, "tocsr") else jacobian)):  # sparse or dense
         return jacobian
     base = model.rhs(time, x, u)
     out = np.empty((x.size, x.size))
@@ -144,7 +144,7 @@ def _choose_method(jacobian: np.ndarray, span: float) -> tuple[str, str]:
     """Pick RK45 or Radau from the eigenvalues of the Jacobian (see the module docstring)."""
     if jacobian.size == 0:
         return EXPLICIT_METHOD, "no states"
-    if not np.all(np.isfinite(jacobian)):
+    if not hasattr(jacobian, "tocsr") and not np.all(np.isfinite(jacobian)):
         return STIFF_METHOD, "the Jacobian at the start is not finite; using an implicit method"
     eigenvalues = np.linalg.eigvals(jacobian)
     if not np.all(np.isfinite(eigenvalues)):
@@ -179,7 +179,7 @@ def _default_atol(
     steady state for the inputs then), floored at 1e-6 of the largest size.
     """
     scale = np.abs(x0)
-    for time in np.linspace(start, end, 11) if np.all(np.isfinite(jacobian)) else ():
+    for time in np.linspace(start, end, 11) if hasattr(jacobian, "tocsr") or np.all(np.isfinite(jacobian)) else ():
         rate = model.rhs(time, x0, inputs(time))
         if not np.all(np.isfinite(rate)):
             continue

@@ -24,15 +24,16 @@ The tests at the end pin the smallest examples these properties found on
 graphs with junction loops: a gyrator loop whose only causality SCAP must
 find by backtracking, a capacitor loop that in one element order used to get
 a singular algebraic loop instead of a dependent storage, and a capacitor
-loop beside an inertia fed by a flow source that still does (strict xfail).
+loop beside an inertia fed by a flow source, whose dependent storages' rates
+once formed a loop the derivation refused.
 
 A random graph may have no model at all; the properties accept exactly two
 outcomes without a model, each only where a computation independent of the
 engine confirms its cause (see :func:`derive`): a causal conflict where an
 exhaustive search finds no causal assignment, and an algebraic-loop error
 where the junction structure, solved as a linear system, shows that no model
-exists, or on the graphs of that known limitation (:func:`known_limitation`).
-Anything else fails.
+exists. Anything else fails, also on graphs of tied storages
+(:func:`tied_storages`), which must be derived like any other.
 """
 
 from __future__ import annotations
@@ -83,15 +84,12 @@ def bond_outputs(bg: BondGraph) -> list[str]:
     return [f"e{n}" for n in numbers] + [f"f{n}" for n in numbers]
 
 
-def known_limitation(spec: GraphSpec) -> bool:
-    """Whether ``spec`` is a graph of the engine's known limitation.
+def tied_storages(spec: GraphSpec) -> bool:
+    """Whether junctions close a ring and the storages in ``spec`` are not independent.
 
-    Junctions close a ring, and the storages are not independent: with every
-    C and I given its state the junction structure has no unique solution
-    (two capacitors in a loop, an inertia fed by a flow source). SCAP may
-    then give tied storages integral causality, and the derivation fails
-    with a singular algebraic loop (see
-    ``test_a_capacitor_loop_beside_an_inertia_fed_by_a_flow_source``). Both
+    With every C and I given its state the junction structure has no unique
+    solution (two capacitors in a loop, an inertia fed by a flow source), so
+    some storages must be dependent; SCAP alone may leave them integral. Both
     conditions are computed without the engine.
     """
     return junction_ring(spec) and linear_model(spec) is None
@@ -101,10 +99,9 @@ def singular_loop_allowed(spec: GraphSpec) -> bool:
     """Whether an AlgebraicLoopError is an accepted outcome for ``spec``.
 
     Right when no model exists (:func:`strategies.has_model`: sources that
-    contradict each other, a variable nothing fixes); tolerated on the
-    graphs of :func:`known_limitation`.
+    contradict each other, a variable nothing fixes), and nowhere else.
     """
-    return not has_model(spec) or known_limitation(spec)
+    return not has_model(spec)
 
 
 def note(what: str) -> None:
@@ -132,7 +129,7 @@ def derive(
         return None
     except AlgebraicLoopError as error:
         assert singular_loop_allowed(spec), f"a singular loop, but the graph has a model: {spec}: {error}"
-        note("no model exists" if not has_model(spec) else "the known limitation")
+        note("no model exists")
         return None
     note("derived")
     return eqs, system
@@ -387,7 +384,7 @@ def test_sparse_path_equals_the_junction_structure_solved_directly(spec: GraphSp
         return
     except AlgebraicLoopError as error:
         assert singular_loop_allowed(spec), f"a singular loop, but the graph has a model: {spec}: {error}"
-        note("no model exists" if not has_model(spec) else "the known limitation")
+        note("no model exists")
         return
     note("derived")
     check_linear_model(spec, system)
@@ -422,7 +419,7 @@ def check_reordering(spec: GraphSpec, seed: int) -> None:
     assert [b.number for b in other_bg.bonds] == [b.number for b in bg.bonds]
     first, second = derive(spec, bond_outputs(bg), bg), derive(spec, bond_outputs(bg), other_bg)
     if first is None or second is None:  # a conflict depends only on the sources, not on the order
-        assert (first is None) == (second is None) or known_limitation(spec), spec
+        assert (first is None) == (second is None), spec
         return
     (eqs, a_sys), (other, b_sys) = first, second
     assert sorted(other.states) == sorted(eqs.states) or other.order == eqs.order
@@ -550,14 +547,9 @@ def test_the_tied_storages_have_a_model() -> None:
     # takes p = 2 I u. C2 and C3 both point away: dq2/dt + dq3/dt = -u, hence with C2 integral
     # (1 + C3/C2) dq2/dt = -u: dq2/dt = -0.8 u.
     assert junction_ring(TIED_STORAGES) and has_model(TIED_STORAGES) and linear_model(TIED_STORAGES) is None
-    assert known_limitation(TIED_STORAGES)
+    assert tied_storages(TIED_STORAGES)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="engine: a capacitor loop (C2, C3) beside an inertia whose flow a flow source fixes; SCAP leaves "
-    "tied storages integral and derive_equations raises a singular algebraic loop for a graph that has a model",
-)
 def test_a_capacitor_loop_beside_an_inertia_fed_by_a_flow_source() -> None:
     eqs = derive_equations(build(TIED_STORAGES))
     assert eqs.order == 1 and {d.name for d in eqs.dependent} == {"I1", "C2", "C3"} - {eqs.states[0][:-2]}
@@ -584,17 +576,17 @@ def test_the_direct_solution_reproduces_a_hand_derived_gyrator_circuit() -> None
     np.testing.assert_allclose(model.D[first_bond], [[1.0], [0.0]], atol=1e-12)
 
 
-def test_the_known_limitation_is_decided_without_the_engine() -> None:
+def test_tied_storages_are_decided_without_the_engine() -> None:
     # both charges of the capacitor loop given: its two voltages contradict, no unique solution
     assert junction_ring(CAPACITOR_LOOP) and linear_model(CAPACITOR_LOOP) is None
-    assert known_limitation(CAPACITOR_LOOP)
+    assert tied_storages(CAPACITOR_LOOP)
     # C2 replaced by a resistor: still a ring, but the storages are independent. Z2 gives
     # i1 + i2 = 0 and Z1 then i4 = 0; O2: v1 = R2 i2 = -R2 i1, so dq1/dt = -q1/(C1 R2), C4 stays.
     damped = GraphSpec(
         tuple(("R2", "R", 2.0) if row[0] == "C2" else row for row in CAPACITOR_LOOP.elements),
         tuple((tail, "R2" if head == "C2" else head) for tail, head in CAPACITOR_LOOP.bonds),
     )
-    assert junction_ring(damped) and not known_limitation(damped)
+    assert junction_ring(damped) and not tied_storages(damped)
     model = linear_model(damped)
     assert model is not None and model.states == ("C1.q", "C4.q")
     np.testing.assert_allclose(model.A, [[-0.5, 0.0], [0.0, 0.0]], atol=1e-12)

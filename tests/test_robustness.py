@@ -187,11 +187,31 @@ def test_the_tee_loop_is_broken_at_different_resistors() -> None:
     assert len(chosen) >= 2
 
 
-def test_a_loop_of_gain_exactly_one_is_an_algebraic_loop_error() -> None:
-    # R1 = R and R2 = -R: the loop denominator R1 + R2 is zero for every R
+def test_resistances_that_cancel_tie_the_capacitors_and_say_so() -> None:
+    """R1 = R and R2 = -R: no net resistance between C1 and C2, which are then in parallel.
+
+    By hand: (R1 + R2) i = 0 = e1 - e2, so q2 = C2 q1 / C1; the charge q1 + q2 is kept,
+    so (1 + C2/C1) dq1/dt = 0.
+    """
+    import sympy
+
     bg = series_resistors(SERIES_ORDERS[0], r1="R", r2="-R")
+    eqs = derive_equations(bg)
+    assert eqs.states == ("C1.q",) and [d.name for d in eqs.dependent] == ["C2"]
+    q1, c1, c2 = sympy.symbols("C1.q C1 C2", real=True)
+    assert sympy.simplify(eqs.dependent[0].constraint - c2 * q1 / c1) == 0
+    assert eqs.rhs[0] == 0 and "C2 made dependent" in eqs.report()
+
+
+def test_a_loop_of_gain_exactly_one_is_an_algebraic_loop_error() -> None:
+    # a source across R1 = R and R2 = -R in series: (R1 + R2) i = u has no solution, and
+    # there is no storage to choose differently
+    bg = BondGraph("short").add("V", "Se", input="u").add("J", "1")
+    bg.add("R1", "R", value="R").add("R2", "R", value="-R")
+    for tail, head in [("V", "J"), ("J", "R1"), ("J", "R2")]:
+        bg.connect(tail, head)
     with pytest.raises(AlgebraicLoopError) as caught:
-        derive_equations(bg)
+        derive_equations(bg, outputs=["J.f"])
     assert caught.value.variables
     assert "singular" in str(caught.value)
 
@@ -207,14 +227,12 @@ def test_a_singular_loop_in_a_file_names_its_variables() -> None:
     text = """
 parameters: {R: 2.0}
 elements:
-  - {name: C1, type: C, value: 2.0}
-  - {name: a, type: "0"}
+  - {name: V, type: Se, input: u}
   - {name: J, type: "1"}
   - {name: R1, type: R, value: R}
   - {name: R2, type: R, value: "-R"}
-  - {name: b, type: "0"}
-  - {name: C2, type: C, value: 0.5}
-bonds: [[a, C1], [a, J], [J, b], [b, C2], [J, R1], [J, R2]]
+bonds: [[V, J], [J, R1], [J, R2]]
+outputs: [J.f]
 """
     with pytest.raises(AlgebraicLoopError) as caught:
         derive_equations(loads(text))

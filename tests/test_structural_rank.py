@@ -34,13 +34,12 @@ no loop of transformers has gain exactly one and no two branches cancel.
 Outcomes accepted, each decided by the pencil, not by the engine:
 
 * regular pencil: a model of exactly its order and spectrum, on both paths;
-  or a refusal only where the junctions close a ring and the storages are not
-  independent (:func:`tied_ring`, the known limitation; the classes seen are
-  pinned at the end as strict xfails, with a third in ``tests/test_properties.py``);
-* singular pencil: a :class:`bondgraph.BondGraphError`; or, where the free
-  directions of the pencil leave every state alone (:func:`states_determined`),
-  a model asked for no output, provided that asking for every bond's effort
-  and flow is refused (pinned as a strict xfail: ``SHORTED_SOURCE``).
+* singular pencil: a :class:`bondgraph.BondGraphError`, even when no output
+  is asked for (a short-circuited source must not pass unseen).
+
+The smallest graphs that once broke these rules are pinned at the end: storages
+tied in a ring of junctions (an inertia a lossless gyrator ring holds at zero,
+a capacitor a bare branch holds at zero voltage) and a shorted source.
 """
 
 from __future__ import annotations
@@ -59,7 +58,7 @@ from scipy.optimize import linear_sum_assignment
 from strategies import GraphSpec, build, fixed, graph_specs, network_specs
 from test_properties import CAPACITOR_LOOP, GY_LOOP, TIED_STORAGES
 
-from bondgraph import AlgebraicLoopError, BondGraphError, LinearSystem, derive_equations, sparse_linearize
+from bondgraph import BondGraphError, LinearSystem, derive_equations, sparse_linearize
 
 PRIME = 2**61 - 1  # a Mersenne prime: the pencil's rational determinant, reduced modulo it
 KINDS = ("Se", "Sf", "R", "C", "I", "De", "Df")
@@ -266,8 +265,8 @@ def states_determined(spec: GraphSpec) -> bool:
     The right kernel of ``s E - A`` at a generic ``s``, found by SVD. Where it
     has no component on a state, the states are fixed and the free variables
     are bond variables only (the common effort of a floating circuit, a flow
-    circulating in a ring of bare bonds); a derivation that never asks for
-    those variables can form state equations nonetheless.
+    circulating in a ring of bare bonds): the bond variables have no unique
+    value, and the engine refuses the graph even when no output needs them.
     """
     p = pencil(spec)
     E, A = p.numeric()
@@ -309,15 +308,13 @@ def junction_ring(spec: GraphSpec) -> bool:
 
 
 def tied_ring(spec: GraphSpec) -> bool:
-    """The class of regular pencils the engine may refuse, decided without the engine.
+    """Storages tied in a ring of junctions, decided without the engine.
 
     The junctions close a ring and the storages are not all independent: the
     pencil is regular but of lower order than the number of C and I (two
     capacitors in a loop beside an inertia fed by a flow source, an inertia
-    whose flow a lossless gyrator ring holds at zero). See
-    ``test_an_inertia_held_by_a_gyrator_ring_has_no_state`` below and
-    ``test_a_capacitor_loop_beside_an_inertia_fed_by_a_flow_source`` in
-    ``tests/test_properties.py``.
+    whose flow a lossless gyrator ring holds at zero). The engine once refused
+    this class; the graphs pinned below keep it derived.
     """
     order = pencil_order(spec)
     return junction_ring(spec) and order is not None and order < pencil(spec).storages
@@ -366,22 +363,13 @@ def check(spec: GraphSpec) -> None:
         try:
             system = derive(spec, path)
         except BondGraphError as error:
-            if order is None:
-                note(f"{path}: singular pencil, refused ({type(error).__name__})")
-            elif tied_ring(spec):
-                note(f"{path}: regular pencil of tied storages in a ring, refused ({type(error).__name__})")
-            else:
+            if order is not None:
                 raise AssertionError(
                     f"{path}: refused, but the pencil is regular of order {order}: {spec}: {error}"
                 ) from error
+            note(f"{path}: singular pencil, refused ({type(error).__name__})")
             continue
-        if order is None:
-            # asked for no bond variable, the derivation may never meet the free ones; asked for all, it must
-            assert states_determined(spec), f"{path}: a model of {len(system.states)} states, singular pencil: {spec}"
-            with pytest.raises(BondGraphError):
-                derive(spec, path, bond_outputs(spec))
-            note(f"{path}: singular pencil, states determined, a model without outputs")
-            continue
+        assert order is not None, f"{path}: a model of {len(system.states)} states for a singular pencil: {spec}"
         note(f"{path}: derived")
         check_dynamics(spec, order, system, path)
 
@@ -451,25 +439,12 @@ def test_the_symbolic_path_derives_the_held_capacitor() -> None:
     np.testing.assert_allclose(eqs.linearize().A, [[-0.75 / 1.25]], rtol=1e-12)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    raises=AlgebraicLoopError,
-    reason="engine: the sparse path reports a singular loop for a capacitor held at zero voltage by a "
-    "bare branch, which the symbolic path derives (one state, C2 dependent)",
-)
 def test_the_sparse_path_derives_the_held_capacitor() -> None:
     system = sparse_linearize(build(HELD_CAPACITOR), dense=True)
     np.testing.assert_allclose(system.A, [[-0.75 / 1.25]], rtol=1e-12)
 
 
 @pytest.mark.parametrize("path", ["symbolic", "sparse"])
-@pytest.mark.xfail(
-    strict=True,
-    raises=AlgebraicLoopError,
-    reason="engine: an inertia whose flow a lossless gyrator ring holds at zero has a regular pencil of "
-    "order 0 (p = 0), but SCAP gives it derivative causality inside an algebraic loop and the derivation "
-    "refuses it",
-)
 def test_an_inertia_held_by_a_gyrator_ring_has_no_state(path: str) -> None:
     assert len(derive(GY_RING, path).states) == 0
 
@@ -481,12 +456,6 @@ def test_a_shorted_source_is_refused_when_its_bond_variables_are_asked_for(path:
 
 
 @pytest.mark.parametrize("path", ["symbolic", "sparse"])
-@pytest.mark.xfail(
-    strict=True,
-    reason="engine: an effort source short-circuited by a ring of bare bonds has no solution for u != 0 "
-    "(singular pencil), but with no outputs asked for the derivation never meets the free effort and "
-    "returns a model of 0 states",
-)
 def test_a_shorted_source_is_refused(path: str) -> None:
     with pytest.raises(BondGraphError):
         derive(SHORTED_SOURCE, path)

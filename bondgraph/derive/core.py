@@ -94,9 +94,12 @@ class Algebra(Protocol):
 
     def states_in(self, value: Any) -> set[str]: ...
 
-    def unknown(self, variable: Variable) -> Any: ...
+    def unknown(self, variable: Variable | str) -> Any: ...
 
     def substitute(self, value: Any, pairs: Sequence[tuple[Any, Any]]) -> Any: ...
+
+    def settle(self, value: Any) -> Any:
+        """``value`` with terms that cancel removed (so that cancelled unknowns are gone)."""
 
     def solve_linear(
         self, residuals: list[Any], unknowns: list[Any], names: list[str], what: str
@@ -266,11 +269,19 @@ def substitute_choosing(
             raise first from None  # choosing again did not help: the singular loop is the cause
 
 
+def _second_derivatives(element: Element) -> ModelError:
+    return ModelError(
+        f"element {element.name!r}: derivative causality behind another derivative "
+        "causality needs second derivatives; add a compliance or resistance"
+    )
+
+
 def singular(what: str, names: Sequence[str]) -> AlgebraicLoopError:
     """The error for a loop whose equations have no unique solution."""
     return AlgebraicLoopError(
         f"singular {what} in {', '.join(names)}: the loop gain is exactly 1, so its equations "
-        "have no unique solution; check for negative or ideal elements",
+        "have no unique solution; check for negative or ideal elements, a source short-circuited "
+        "by bare bonds, or a ring of junctions whose common effort or flow nothing fixes",
         names,
     )
 
@@ -326,6 +337,8 @@ class _Substitution:
         self.states = [state_name(self.elements[n]) for n in causality.integral] + [
             a.name for a in model.aux_states
         ]
+        self._dependent_bonds = {port.bond for name in causality.dependent for port in self._ports[name]}
+        self._deferred: list[tuple[Element, Any, Any]] = []
 
     # -- the context of the element laws ----------------------------------------
     def parameter(self, element: Element) -> Any:
@@ -350,31 +363,55 @@ class _Substitution:
         return self.algebra.apply_inverse(element, law_field, value)
 
     def dependent(self, element: Element, energy: Any) -> Any:
-        """Record a storage in derivative causality; return the rate of its energy."""
+        """Record a storage in derivative causality; return the rate of its energy.
+
+        Inside an algebraic loop the energy may still hold the loop's unknowns
+        (two capacitors tied through junctions that also carry an inertia's
+        flow): its rate is then a placeholder, formed once the loop is solved
+        (:meth:`resolve_deferred`), when the unknowns may have cancelled.
+        """
         if self.algebra.has_derivatives(energy):
-            raise ModelError(
-                f"element {element.name!r}: derivative causality behind another derivative "
-                "causality needs second derivatives; add a compliance or resistance"
-            )
+            raise _second_derivatives(element)
         if self.algebra.has_unknowns(energy):
-            one_way = [n for n in self.causality.fixed if self.elements[n].spec.is_resistor]
-            cause = (
-                f"; its causality is forced by the law of {', '.join(one_way)}, which is not strictly "
-                "monotone and so works one way only"
-                if one_way
-                else ""
-            )
-            raise AlgebraicLoopError(
-                f"element {element.name!r} ({element.kind}) is in derivative causality and its "
-                "energy depends on the unknowns of an algebraic loop, so its rate cannot be "
-                f"formed without losing a term{cause}. Expected a dependent storage fixed by "
-                "states and inputs only: give the loop a resistance or compliance of its own, "
-                "or a monotone law",
-                (element.name, *one_way),
-            )
+            placeholder = self.algebra.unknown(f"d({state_name(element)})/dt")
+            self._deferred.append((element, energy, placeholder))
+            return placeholder
+        return self._rate_of_dependent(element, energy)
+
+    def _rate_of_dependent(self, element: Element, energy: Any) -> Any:
         needed = self.algebra.inputs_in(energy)
         self.derivative_storages.append(DependentStorage(element.name, state_name(element), energy, needed))
         return self.algebra.time_derivative(energy)
+
+    def resolve_deferred(self, pairs: list[tuple[Any, Any]]) -> list[tuple[Any, Any]]:
+        """The rates of the storages deferred in a loop, now that its unknowns are ``pairs``."""
+        resolved: list[tuple[Any, Any]] = []
+        for element, energy, placeholder in self._deferred:
+            settled = self.algebra.settle(self.algebra.substitute(self.algebra.substitute(energy, pairs), resolved))
+            if self.algebra.has_derivatives(settled):
+                raise _second_derivatives(element)
+            if self.algebra.has_unknowns(settled):
+                raise self._tied_to_loop(element)
+            resolved.append((placeholder, self._rate_of_dependent(element, settled)))
+        self._deferred.clear()
+        return resolved
+
+    def _tied_to_loop(self, element: Element) -> AlgebraicLoopError:
+        one_way = [n for n in self.causality.fixed if self.elements[n].spec.is_resistor]
+        cause = (
+            f"; its causality is forced by the law of {', '.join(one_way)}, which is not strictly "
+            "monotone and so works one way only"
+            if one_way
+            else ""
+        )
+        return AlgebraicLoopError(
+            f"element {element.name!r} ({element.kind}) is in derivative causality and its "
+            "energy depends on the unknowns of an algebraic loop, so its rate cannot be "
+            f"formed without losing a term{cause}. Expected a dependent storage fixed by "
+            "states and inputs only: give the loop a resistance or compliance of its own, "
+            "or a monotone law",
+            (element.name, *one_way),
+        )
 
     # -- rules ------------------------------------------------------------------
     def ports(self, name: str) -> list[Port]:
@@ -481,8 +518,10 @@ class _Substitution:
             storages = [n for n in self.causality.integral if state_name(self.elements[n]) in tied]
             raise SingularLoopError(str(error), error.variables, storages) from None
         pairs = list(zip(unknowns, solution))
+        rates = self.resolve_deferred(pairs)
         for node in loop.nodes:
-            self.values[node] = self.algebra.substitute(self.values[node], pairs)
+            self.values[node] = self.algebra.substitute(self.algebra.substitute(self.values[node], pairs), rates)
+        solution = [self.algebra.substitute(value, rates) for value in solution]
         chosen = tuple(c.label for c in self.choices_in(loop)) or tuple(names)
         self.loops.append(AlgebraicLoop(chosen, tuple(names), tuple(solution), implicit))
 
@@ -507,7 +546,12 @@ class _Substitution:
                 cycle = nx.find_cycle(remaining)
             except nx.NetworkXNoCycle:
                 return sorted(cuts, key=_order)
-            node = max((u for u, _ in cycle), key=lambda n: (remaining.degree(n), -n.bond))
+            # Not on a dependent storage's bond: its energy must come out free of the loop's
+            # unknowns, and a cut elsewhere lets ties such as e3 = z - (z - q2/C2) cancel.
+            node = max(
+                (u for u, _ in cycle),
+                key=lambda n: (n.bond not in self._dependent_bonds, remaining.degree(n), -n.bond),
+            )
             cuts.append(node)
             remaining.remove_node(node)
 
@@ -518,6 +562,9 @@ class _Substitution:
         wanted = [v for v, _ in rate_variables] + [self.bond_variable_of(t) for t in targets]
         # every dependent storage too, so that one no equation needs is still checked
         wanted += [self.dependent_rate_variable(name) for name in self.causality.dependent]
+        # and both variables of every free choice: each algebraic loop is solved, so that one
+        # no equation needs (a short-circuited source) is still found singular
+        wanted += [Variable(var, c.bond) for c in self.causality.choices for var in ("e", "f")]
         self.evaluate(v for v in wanted if v is not None)
         raw = [sign * self.values[v] for v, sign in rate_variables]
         rates, mass = self.eliminate_rates(raw)

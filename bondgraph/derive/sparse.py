@@ -220,6 +220,11 @@ class SparseAlgebra:
                 out = out + solution * coefficient
         return out
 
+    def settle(self, value: LinearForm) -> LinearForm:
+        """Without coefficients that are zero to rounding, relative to the largest."""
+        top = max((abs(c) for c in value.values()), default=0.0)
+        return LinearForm({k: c for k, c in value.items() if abs(c) > 1e-12 * top})
+
     def solve_linear(
         self, residuals: list[LinearForm], unknowns: list[LinearForm], names: list[str], what: str
     ) -> tuple[list[LinearForm], np.ndarray]:

@@ -229,7 +229,10 @@ class SympyAlgebra:
         return symbol
 
     def substitute(self, value: sympy.Expr, pairs: Sequence[tuple[Any, Any]]) -> sympy.Expr:
-        return value.xreplace(dict(pairs))
+        return value.xreplace(dict(pairs)) if pairs else value
+
+    def settle(self, value: sympy.Expr) -> sympy.Expr:
+        return sympy.cancel(sympy.expand(value)) if value.free_symbols & self._unknowns else value
 
     def solve_linear(
         self, residuals: list[sympy.Expr], unknowns: list[sympy.Expr], names: list[str], what: str

@@ -526,6 +526,9 @@ class Element:
         For MTF/MGY: the modulus expression; for MSe/MSf the signal expression.
     params : mapping
         Parameters local to this element's expressions.
+    monotone : bool
+        The law is declared strictly monotone, for a law whose monotonicity
+        sympy cannot show; it is still checked at sample points.
     """
 
     name: str
@@ -536,6 +539,7 @@ class Element:
     conductance_law: str | None = None
     modulus: str | None = None
     params: Mapping[str, float | str] = field(default_factory=lambda: FrozenMap())
+    monotone: bool = False
 
     @property
     def spec(self) -> ElementKind:

@@ -200,6 +200,7 @@ class BondGraph:
         conductance_law: str | None = None,
         modulus: str | float | None = None,
         params: Mapping[str, float | str] | None = None,
+        monotone: bool = False,
     ) -> BondGraph:
         """Add an element and return the graph (so calls can be chained).
 
@@ -222,6 +223,10 @@ class BondGraph:
             For MTF/MGY: the modulus expression.
         params : mapping, optional
             Parameters local to this element's expressions.
+        monotone : bool, optional
+            Declare the law (or conductance law) strictly monotone, so that it
+            can be evaluated the other way where sympy cannot show it is; the
+            declaration is checked at sample points.
 
         Raises
         ------
@@ -229,7 +234,7 @@ class BondGraph:
             For an unknown kind, a bad or duplicate name, or a bad value.
         """
         self._changing()
-        element = self._make_element(name, kind, value, input, law, conductance_law, modulus, params)
+        element = self._make_element(name, kind, value, input, law, conductance_law, modulus, params, monotone)
         self._graph.add_node(element.name, element=element)
         return self
 
@@ -243,6 +248,7 @@ class BondGraph:
         conductance_law: str | None,
         modulus: str | float | None,
         params: Mapping[str, float | str] | None,
+        monotone: bool = False,
     ) -> Element:
         problems = _check_name(name, "element")
         spec = kind_of(kind)
@@ -265,6 +271,10 @@ class BondGraph:
             problems += _check_name(input, f"{where} input")
         if spec is not None:
             problems += _check_fields(where, spec, value, input, law, conductance_law, modulus)
+        if not isinstance(monotone, bool):
+            problems.append(f"{where}: monotone must be true or false, found {monotone!r}")
+        elif monotone and law is None and conductance_law is None:
+            problems.append(f"{where}: monotone: true declares a law strictly monotone, but it has no law")
         if problems:
             raise ModelError.collected(problems)
         assert spec is not None
@@ -284,6 +294,7 @@ class BondGraph:
             conductance_law=conductance_law,
             modulus=modulus,  # type: ignore[arg-type]
             params=FrozenMap(params or {}),
+            monotone=monotone,
         )
 
     def connect(self, tail: str, head: str) -> Bond:

@@ -164,3 +164,39 @@ def test_a_storage_law_that_is_not_monotone_is_refused_in_derivative_causality()
         bg.connect("J", other)
     with pytest.raises(ModelError, match=r"K1.*not strictly monotone"):
         derive_equations(bg)
+
+
+WIGGLY = "f + f*exp(-f**2)/4"  # slope 1 + (1 - 2 f^2) exp(-f^2)/4 >= 1 - exp(-1.5)/2 > 0.88
+
+
+def declared_tank(law: str, monotone: bool) -> BondGraph:
+    bg = BondGraph("tank").add("J", "0").add("C1", "C", value=2.0).add("R1", "R", law=law, monotone=monotone)
+    bg.connect("J", "C1")
+    bg.connect("J", "R1")
+    return bg
+
+
+def test_a_law_declared_monotone_is_inverted_where_sympy_cannot_show_it() -> None:
+    from scipy.optimize import brentq
+
+    with pytest.raises(Exception, match="R1"):
+        derive_equations(declared_tank(WIGGLY, monotone=False))
+    bg = declared_tank(WIGGLY, monotone=True)
+    for q in POINTS:
+        flow = brentq(lambda f, q=q: f + f * math.exp(-f * f) / 4 - q / 2.0, -20.0, 20.0, xtol=1e-14)
+        assert rate(bg, q) == pytest.approx(-flow, abs=1e-10)
+
+
+def test_a_monotone_declaration_that_samples_contradict_is_refused() -> None:
+    with pytest.raises(ModelError, match=r"'R1'.*declared strictly monotone, but it gives"):
+        derive_equations(declared_tank("f - 2*sin(f)", monotone=True))
+
+
+def test_a_monotone_declaration_needs_a_law_and_survives_the_file() -> None:
+    from bondgraph import dump, loads
+
+    with pytest.raises(ModelError, match="monotone: true declares a law"):
+        BondGraph().add("R1", "R", value=2.0, monotone=True)
+    text = dump(declared_tank(WIGGLY, monotone=True))
+    assert "monotone: true" in text
+    assert loads(text).element("R1").monotone is True

@@ -18,12 +18,13 @@ keep it the way it is written.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
 import sympy
 
-__all__ = ["Inverse", "invert", "is_strictly_monotone"]
+__all__ = ["Inverse", "NotMonotoneError", "invert", "is_strictly_monotone"]
 
 _SAMPLES = (-3.0, -1.3, -0.4, 0.0, 0.25, 0.9, 2.2, 4.0)
 _SAMPLE_PARAMETER = 1.37  # stands for every parameter when a root is checked
@@ -76,6 +77,23 @@ def is_strictly_monotone(law: sympy.Expr, x: sympy.Symbol) -> bool | None:
     return None
 
 
+class NotMonotoneError(ValueError):
+    """A law declared strictly monotone is not, at two sample points."""
+
+
+def _check_declared(law: sympy.Expr, x: sympy.Symbol) -> None:
+    points = [(v, _value(law.xreplace({x: sympy.Float(v)}), x)) for v in _SAMPLES]
+    defined = [(v, y) for v, y in points if y is not None]
+    steps = [(a, ya, b, yb) for (a, ya), (b, yb) in itertools.pairwise(defined)]
+    increasing = sum(yb > ya for _, ya, _, yb in steps) >= sum(yb < ya for _, ya, _, yb in steps)
+    for a, ya, b, yb in steps:
+        if yb == ya or (yb > ya) != increasing:
+            raise NotMonotoneError(
+                f"declared strictly monotone, but it gives {ya:.6g} at {a:g} and {yb:.6g} at {b:g} "
+                f"(parameters set to {_SAMPLE_PARAMETER})"
+            )
+
+
 def _nonnegative(expression: sympy.Expr) -> bool:
     if expression.is_nonnegative:
         return True
@@ -85,10 +103,17 @@ def _nonnegative(expression: sympy.Expr) -> bool:
         return False
 
 
-def invert(law: sympy.Expr, x: sympy.Symbol) -> Inverse | None:
-    """The inverse of ``y = law(x)``, or None if the law is not strictly monotone."""
+def invert(law: sympy.Expr, x: sympy.Symbol, declared: bool = False) -> Inverse | None:
+    """The inverse of ``y = law(x)``, or None if the law is not strictly monotone.
+
+    ``declared``: the model says the law is strictly monotone; that is taken
+    when sympy cannot show it, unless sample points contradict it
+    (:class:`NotMonotoneError`).
+    """
     if is_strictly_monotone(law, x) is None:
-        return None
+        if not declared:
+            return None
+        _check_declared(law, x)
     target = sympy.Dummy("y", real=True)
     if _is_odd(law, x):
         positive = sympy.Dummy("x", positive=True)

@@ -24,7 +24,7 @@ from ..model import BondGraph
 from .core import NonlinearSystemError, singular
 from .derivatives import derivative
 from .domains import LawOrigin, restricted_nodes
-from .inverse import Inverse, invert
+from .inverse import Inverse, NotMonotoneError, invert
 from .symbols import SymbolTable
 
 __all__ = ["SympyAlgebra"]
@@ -85,7 +85,11 @@ class SympyAlgebra:
         """How to evaluate the law the other way, or None if it is not strictly monotone."""
         key = (element.name, law_field)
         if key not in self._inverses:
-            self._inverses[key] = invert(*self.law(element, law_field))
+            try:
+                self._inverses[key] = invert(*self.law(element, law_field), declared=element.monotone)
+            except NotMonotoneError as error:
+                text = getattr(element, law_field)
+                raise ModelError(f"element {element.name!r} ({element.kind}): its law {text!r} is {error}") from None
         return self._inverses[key]
 
     def one_way_resistors(self) -> dict[str, str]:

@@ -50,6 +50,8 @@ def dump(bg: BondGraph) -> str:
             item = getattr(element, key)
             if item is not None:
                 fields.append(f"{key}: {_quote(item)}")
+        if element.monotone:
+            fields.append("monotone: true")
         if element.params:
             params = ", ".join(f"{_name(k)}: {_quote(v)}" for k, v in element.params.items())
             fields.append("params: {" + params + "}")

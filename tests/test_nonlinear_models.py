@@ -213,7 +213,7 @@ def test_tilt_position_integrates_the_load_speed() -> None:
     eqs = derive_equations(load(MODELS / "tilt_mechanism_position.yaml"))
     times = np.linspace(0.0, 2.0, 4001)
     result = step_response(eqs, "E", times)
-    assert result.method == "Radau"
+    assert result.method == "control"  # linear, with a constant input: the exact response
     speed = tilt_steady_speed(1.0)
     assert result["I15.f"][-1] == pytest.approx(speed, rel=1e-6)
     speeds = result["I15.f"]

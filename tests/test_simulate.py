@@ -49,7 +49,7 @@ def test_rc_step_matches_the_exponential(r: float, c: float) -> None:
     np.testing.assert_allclose(result["C1.e"], 1 - np.exp(-times / tau), rtol=0, atol=1e-6)
     np.testing.assert_allclose(result["R1.f"], np.exp(-times / tau) / r, rtol=0, atol=1e-6 / r)
     np.testing.assert_allclose(result["C1.q"], c * (1 - np.exp(-times / tau)), rtol=0, atol=1e-6 * c)
-    assert result.method == "RK45"
+    assert result.method == "control" and "exact" in result.method_reason
 
 
 def test_rlc_step_matches_the_damped_oscillation() -> None:
@@ -70,9 +70,9 @@ def test_control_path_agrees_with_solve_ivp(model: str) -> None:
     eqs = derive_equations(bg)
     name = eqs.inputs[0]
     times = np.linspace(0.0, 3.0, 301)
-    numeric = simulate(eqs, times, u={name: 1.0})
+    numeric = simulate(eqs, times, u={name: lambda t: 1.0})  # a function: not shown constant
     exact = simulate(eqs, times, u={name: 1.0}, method="control")
-    assert exact.method == "control" and numeric.method != "control"
+    assert exact.method == "control" and numeric.method == "RK45"
     for output in eqs.outputs:
         # relative to the final value, or to the peak for a current that decays to 0
         scale = max(abs(exact[output][-1]), np.max(np.abs(exact[output])))
@@ -114,23 +114,25 @@ def test_control_path_with_a_constant_source() -> None:
 def test_tilt_step_against_the_exact_linear_response(model: str) -> None:
     eqs = derive_equations(load(MODELS / f"{model}.yaml"))
     times = np.linspace(0.0, 1.0, 1001)
-    result = step_response(eqs, "E", times)
-    assert result.method in ("Radau", "BDF"), result.method_reason
+    assert step_response(eqs, "E", times).method == "control"
+    # a step given as a function is integrated: the fastest decay (1840 1/s) over 1 s is stiff
+    result = simulate(eqs, times, u={"E": lambda t: 1.0})
+    assert result.method == "Radau", result.method_reason
     assert "stiff" in result.method_reason
     exact = exact_response(eqs.linearize(), times, np.ones_like(times))[0]
     assert np.max(np.abs(result["I15.f"] - exact)) < 1e-6 * abs(exact[-1])
 
 
 def test_tilt_over_a_short_span_is_not_stiff() -> None:
-    # max|lambda| = 1840 1/s: over 0.3 s, max|lambda| T = 552 < 1e3.
+    # the fastest decay rate is 1840 1/s: over 0.3 s, 552 < 1e3.
     eqs = derive_equations(load(MODELS / "tilt_mechanism_paper.yaml"))
-    result = step_response(eqs, "E", 0.3)
+    result = simulate(eqs, 0.3, u={"E": lambda t: 1.0})
     assert result.method == "RK45"
     assert "not stiff" in result.method_reason
 
 
-def test_a_stiffness_ratio_above_1e3_picks_an_implicit_method() -> None:
-    # Two RC branches with time constants 1 s and 1e-4 s: ratio 1e4.
+def test_a_fast_decay_over_a_long_span_picks_an_implicit_method() -> None:
+    # Two RC branches with time constants 1 s and 1e-4 s: over 0.5 s, 1e4 * 0.5 = 5e3 > 1e3.
     bg = BondGraph("two_rc").add("V", "Se", input="u").add("Z", "0")
     bg.add("Ja", "1").add("Ra", "R", value=1.0).add("Ca", "C", value=1.0)
     bg.add("Jb", "1").add("Rb", "R", value=1.0).add("Cb", "C", value=1e-4)
@@ -138,10 +140,10 @@ def test_a_stiffness_ratio_above_1e3_picks_an_implicit_method() -> None:
                        ("Z", "Jb"), ("Jb", "Rb"), ("Jb", "Cb")]:
         bg.connect(tail, head)
     eqs = derive_equations(bg, outputs=["Ca.e", "Cb.e"])
-    times = np.linspace(0.0, 0.05, 51)
-    result = simulate(eqs, times, u={"u": 1.0})
+    times = np.linspace(0.0, 0.5, 51)
+    result = simulate(eqs, times, u={"u": lambda t: 1.0})
     assert result.method == "Radau"
-    assert "ratio" in result.method_reason
+    assert "stiff: fastest decay rate 1e+04 1/s" in result.method_reason
     np.testing.assert_allclose(result["Ca.e"], 1 - np.exp(-times), atol=1e-7)
     np.testing.assert_allclose(result["Cb.e"], 1 - np.exp(-times / 1e-4), atol=1e-7)
 
@@ -325,6 +327,6 @@ def test_tilt_step_against_control_step_response(model: str) -> None:
     eqs = derive_equations(load(MODELS / f"{model}.yaml"))
     times = np.linspace(0.0, 2.0, 2001)
     exact = np.squeeze(control.step_response(eqs.linearize().to_control(), times).outputs)
-    result = step_response(eqs, "E", times)
+    result = simulate(eqs, times, u={"E": lambda t: 1.0})
     assert result.method == "Radau"
     assert np.max(np.abs(result["I15.f"] - exact)) < 1e-6 * abs(exact[-1])

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -41,6 +42,11 @@ class SimulationResult:
         The solver's message.
     name : str
         The model's name.
+    stats : mapping of str to int
+        The solver's statistics: ``nfev`` (right-hand side evaluations),
+        ``njev`` (Jacobians), ``nlu`` (LU decompositions) and ``steps``
+        (accepted steps, -1 when the report times hide them); empty for the
+        exact linear response.
 
     Examples
     --------
@@ -64,6 +70,7 @@ class SimulationResult:
     success: bool = True
     message: str = ""
     name: str = "model"
+    stats: Mapping[str, int] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for label in ("t", "x", "u", "y"):

@@ -6,36 +6,21 @@ computes the exact response of a linear model with
 :func:`control.forced_response`. :func:`step_response` is the usual step
 test. The inputs are read by :mod:`bondgraph.simulation.signals`.
 
-Choice of the solver (``method=None``): the model is linearized at the
-initial state and the inputs at the start time. Let ``lambda_i`` be the
-eigenvalues of that Jacobian whose real part is clearly negative (below
-``-1e-8 max|lambda|``; the others are rigid-body or undamped modes). The model
-is taken to be stiff when
-
-- the stiffness ratio ``max|Re lambda| / min|Re lambda|`` exceeds ``1e3``, or
-- ``max|lambda| * T`` exceeds ``1e3`` (``T`` the length of the time span):
-  an explicit method is then held at its stability limit, about
-  ``2 max|lambda| T`` evaluations of ``f``, while an implicit one is not.
-
-A stiff model is solved with ``"Radau"`` (given the Jacobian), any other one
-with ``"RK45"``. The choice and the reason are kept in
-:attr:`SimulationResult.method` and :attr:`SimulationResult.method_reason`.
-
-For the series RLC circuit of ``models/rlc_series.yaml`` (R = 2, L = 0.5,
-C = 0.1) the eigenvalues are the roots of ``s^2 + (R/L) s + 1/(L C) =
-s^2 + 4 s + 20``, ``-2 +/- 4j``: both modes decay at 2 1/s (ratio 1) and
-``max|lambda| = sqrt(20) = 4.47``. The ratio does not make it stiff, but a
-long span does: a simulation longer than ``1e3 / 4.47 = 224`` s gets
-``"Radau"``, a shorter one ``"RK45"``.
+The choice of the method and of the absolute tolerance when the caller gives
+none is described in :mod:`bondgraph.simulation.choice`; the choice and its
+reason are kept in :attr:`SimulationResult.method` and
+:attr:`SimulationResult.method_reason`.
 
 Examples
 --------
 >>> from bondgraph import derive_equations, load_model
 >>> eqs = derive_equations(load_model("rlc_series"))
 >>> simulate(eqs, 5.0, u={"u_V": 1.0}).method
+'control'
+>>> simulate(eqs, 5.0, u={"u_V": "sin(3*t)"}).method
 'RK45'
->>> print(simulate(eqs, 300.0, x0={"L1.p": 0.5, "C1.q": 0.1}, u={"u_V": 1.0}).method_reason)
-stiff: decay rates from 2 to 2 1/s (stiffness ratio 1), max|lambda|*T = 4.472*300 = 1.34e+03; max|lambda|*T exceeds 1000
+>>> print(simulate(eqs, 600.0, u={"u_V": "heaviside(t - 1)"}).method_reason)
+stiff: fastest decay rate 2 1/s over 600 s: max(-Re lambda)*T = 1.2e+03 exceeds 1000
 """
 
 from __future__ import annotations
@@ -51,6 +36,15 @@ from ..errors import BondGraphError, ParameterError
 from ..expr import TIME
 from ..linear import LinearSystem
 from ..numeric import NumericModel, linearize, numeric_model
+from .choice import (
+    CONSERVATIVE_METHOD,
+    CONSERVATIVE_RTOL,
+    DEFAULT_RTOL,
+    choose_method,
+    constant_inputs,
+    default_atol,
+    is_linear_time_invariant,
+)
 from .result import SimulationResult
 from .signals import InputSpec, input_function, split_inputs
 
@@ -58,13 +52,6 @@ if TYPE_CHECKING:
     from ..derive.equations import StateEquations
 
 __all__ = ["initial_state", "linear_numeric", "simulate", "step_response"]
-
-STIFFNESS_RATIO = 1e3
-"""Above this ratio of the fastest to the slowest decay rate a model is stiff."""
-STIFFNESS_SPAN = 1e3
-"""Above this value of ``max|lambda| * T`` a model is stiff over the span ``T``."""
-EXPLICIT_METHOD = "RK45"
-STIFF_METHOD = "Radau"
 
 _SOLVE_IVP_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 _IMPLICIT = ("Radau", "BDF", "LSODA")
@@ -139,58 +126,6 @@ def _finite_jacobian(model: NumericModel, time: float, x: np.ndarray, u: np.ndar
     return out
 
 
-# -- the choice of solver -----------------------------------------------------
-def _choose_method(jacobian: np.ndarray, span: float) -> tuple[str, str]:
-    """Pick RK45 or Radau from the eigenvalues of the Jacobian (see the module docstring)."""
-    if jacobian.size == 0:
-        return EXPLICIT_METHOD, "no states"
-    if not hasattr(jacobian, "tocsr") and not np.all(np.isfinite(jacobian)):
-        return STIFF_METHOD, "the Jacobian at the start is not finite; using an implicit method"
-    eigenvalues = np.linalg.eigvals(jacobian)
-    if not np.all(np.isfinite(eigenvalues)):
-        return STIFF_METHOD, "the Jacobian at the start is not finite; using an implicit method"
-    largest = float(np.max(np.abs(eigenvalues)))
-    decaying = eigenvalues[eigenvalues.real < -1e-8 * largest] if largest > 0 else eigenvalues[:0]
-    if decaying.size == 0:
-        return EXPLICIT_METHOD, "no decaying modes at the start (no eigenvalue with Re < 0): not stiff"
-    rates = np.abs(decaying.real)
-    ratio = float(rates.max() / rates.min())
-    fastest = float(np.max(np.abs(decaying)))
-    product = fastest * span
-    facts = (
-        f"decay rates from {rates.min():.4g} to {rates.max():.4g} 1/s (stiffness ratio {ratio:.3g}), "
-        f"max|lambda|*T = {fastest:.4g}*{span:.4g} = {product:.3g}"
-    )
-    if ratio > STIFFNESS_RATIO:
-        return STIFF_METHOD, f"stiff: {facts}; the ratio exceeds {STIFFNESS_RATIO:g}"
-    if product > STIFFNESS_SPAN:
-        return STIFF_METHOD, f"stiff: {facts}; max|lambda|*T exceeds {STIFFNESS_SPAN:g}"
-    return EXPLICIT_METHOD, f"not stiff: {facts}"
-
-
-def _default_atol(
-    model: NumericModel, jacobian: np.ndarray, x0: np.ndarray, inputs: Callable[[float], np.ndarray],
-    start: float, end: float, rtol: float,
-) -> np.ndarray:
-    """``rtol`` times each state's expected size, from quasi-static responses along the span.
-
-    The size of state i is estimated as the largest ``|x0_i|`` or ``|x*_i|``,
-    with ``x* = x0 - J^+ f(t_k, x0, u(t_k))`` at 11 times ``t_k`` (the linear
-    steady state for the inputs then), floored at 1e-6 of the largest size.
-    """
-    scale = np.abs(x0)
-    for time in np.linspace(start, end, 11) if hasattr(jacobian, "tocsr") or np.all(np.isfinite(jacobian)) else ():
-        rate = model.rhs(time, x0, inputs(time))
-        if not np.all(np.isfinite(rate)):
-            continue
-        step = np.linalg.lstsq(jacobian, rate, rcond=None)[0]
-        scale = np.maximum(scale, np.abs(x0 - step))
-    top = float(np.max(scale)) if scale.size else 0.0
-    if not math.isfinite(top) or top == 0.0:
-        top = 1.0
-    return 1e-2 * rtol * np.maximum(scale, 1e-6 * top)
-
-
 # -- simulation ---------------------------------------------------------------
 class _NonFiniteError(Exception):
     def __init__(self, time: float, names: list[str]) -> None:
@@ -206,7 +141,7 @@ def simulate(
     u: InputSpec = None,
     *,
     method: str | None = None,
-    rtol: float = 1e-8,
+    rtol: float | None = None,
     atol: float | Sequence[float] | np.ndarray | None = None,
     parameters: Mapping[str, float] | None = None,
     t_eval: Sequence[float] | np.ndarray | None = None,
@@ -237,12 +172,16 @@ def simulate(
     method : str, optional
         ``"RK45"``, ``"RK23"``, ``"DOP853"``, ``"Radau"``, ``"BDF"``,
         ``"LSODA"`` or ``"control"`` (exact linear response: only for linear,
-        time-invariant models). Default: chosen from the stiffness at the
-        start, see the module docstring.
+        time-invariant models). Default: the exact response for a linear,
+        time-invariant model whose inputs are constant over the span, else
+        chosen from the stiffness at the start (see
+        :mod:`bondgraph.simulation.choice`).
     rtol, atol : float
-        Tolerances of the solver. Default ``atol``: ``rtol/100`` times each
-        state's expected size (from the quasi-static response to the inputs),
-        so that states of very different sizes are each solved accurately.
+        Tolerances of the solver. Default ``rtol``: ``1e-8``, and ``1e-10``
+        for a conservative model when the method is chosen here. Default ``atol``: ``rtol/100`` times each
+        state's scale (its initial value, its initial rate over the time the
+        model needs to react, its steady state), bounded, so that states of
+        very different sizes are each solved accurately.
     parameters : mapping of str to float, optional
         Parameter values that replace the model's own.
     t_eval : array_like, optional
@@ -280,7 +219,9 @@ def simulate(
     >>> result = simulate(eqs, 2.0, u={"u": 1.0})
     >>> round(float(result["C1.e"][-1]), 6)   # 1 - exp(-4)
     0.981684
-    >>> result.method
+    >>> result.method   # linear, time-invariant, constant input: the exact response
+    'control'
+    >>> simulate(eqs, 2.0, u={"u": "sin(t)"}).method
     'RK45'
     >>> exact = simulate(eqs, 2.0, u={"u": "heaviside(t)"}, method="control")
     >>> round(float(exact["C1.e"][-1]), 9) == round(1 - 2.718281828459045 ** -4, 9)
@@ -304,17 +245,41 @@ def simulate(
     if method == "control":
         system, name = _exact_linear(eqs, parameters), eqs.model.name
         return _simulate_linear(system, t, x0, u, t_eval, "given by the caller", name)
+    if method is None and is_linear_time_invariant(eqs):
+        start = 0.0 if np.ndim(t) == 0 else float(np.asarray(t, dtype=float).reshape(-1)[0])
+        held = constant_inputs(eqs.inputs + tuple(s.name for s in eqs.derivative_symbols), u, start)
+        if held is not None and _equally_spaced(t, t_eval):
+            system = _exact_linear(eqs, parameters)
+            return _simulate_linear(
+                system, t, x0, held, t_eval,
+                "linear, time-invariant, with inputs constant over the span: the exact response "
+                "(control.forced_response)", eqs.model.name,
+            )
     if method is not None and method not in _SOLVE_IVP_METHODS:
         raise BondGraphError(
             f"method: expected one of {', '.join((*_SOLVE_IVP_METHODS, 'control'))} or None, found {method!r}"
         )
     model = numeric_model(eqs, parameters)
-    return _simulate_ivp(model, eqs.model.name, t, x0, u, method, rtol, atol, t_eval, max_step)
+    lossless = not any(e.spec.is_resistor for e in eqs.model.elements)
+    return _simulate_ivp(model, eqs.model.name, t, x0, u, method, rtol, atol, t_eval, max_step, lossless=lossless)
+
+
+def _equally_spaced(t: Any, t_eval: Any) -> bool:
+    """Whether the report times suit control.forced_response (equally spaced, or chosen by it)."""
+    given = t if np.ndim(t) != 0 else t_eval
+    if given is None:
+        return True
+    times = np.asarray(given, dtype=float).reshape(-1)
+    if times.size < 3:
+        return True
+    steps = np.diff(times)
+    return bool(np.allclose(steps, steps.mean(), rtol=1e-9, atol=0.0))
 
 
 def _simulate_ivp(
     model: NumericModel, name: str, t: object, x0: object, u: InputSpec, method: str | None,
-    rtol: float, atol: object, t_eval: object, max_step: float, reason: str | None = None,
+    rtol: float | None, atol: object, t_eval: object, max_step: float, reason: str | None = None,
+    lossless: bool = False,
 ) -> SimulationResult:
     from scipy.integrate import solve_ivp
 
@@ -326,13 +291,17 @@ def _simulate_ivp(
         raise ParameterError(f"model {name!r}: the inputs at t = {start:g} are not finite: {u0}")
     jacobian0 = _finite_jacobian(model, start, state, u0) if state.size else np.zeros((0, 0))
     if method is None:
-        method, reason = _choose_method(jacobian0, end - start)
+        dense = jacobian0.toarray() if hasattr(jacobian0, "toarray") else jacobian0  # type: ignore[union-attr]
+        method, reason = choose_method(dense, end - start, lossless)
     elif reason is None:
         reason = "given by the caller"
     if not state.size:  # outputs of the inputs alone
         grid = times if times is not None else np.linspace(start, end, _CONTROL_POINTS)
         return _result(model, name, grid, np.zeros((0, grid.size)), inputs, method, reason, True, "no states")
-    tolerance = _default_atol(model, jacobian0, state, inputs, start, end, rtol) if atol is None else atol
+    if rtol is None:
+        chosen_conservative = method == CONSERVATIVE_METHOD and reason.startswith("conservative")
+        rtol = CONSERVATIVE_RTOL if chosen_conservative else DEFAULT_RTOL
+    tolerance = default_atol(model, jacobian0, state, inputs, start, end, rtol) if atol is None else atol
     where: dict[str, Any] = {"t": start, "x": state}
 
     def rate(time: float, x: np.ndarray) -> np.ndarray:
@@ -363,12 +332,14 @@ def _simulate_ivp(
             f"{solution.message} (largest state then: |{model.states[worst]}| = {last[worst]:.3g}; "
             "the solution may blow up there)"
         )
-    return _result(model, name, solution.t, solution.y, inputs, method, reason, True, str(solution.message))
+    stats = {"nfev": int(solution.nfev), "njev": int(solution.njev), "nlu": int(solution.nlu),
+             "steps": max(0, len(solution.t) - 1) if times is None else -1}
+    return _result(model, name, solution.t, solution.y, inputs, method, reason, True, str(solution.message), stats)
 
 
 def _result(
     model: NumericModel, name: str, times: np.ndarray, x: np.ndarray, inputs: Callable[[float], np.ndarray],
-    method: str, reason: str, success: bool, message: str,
+    method: str, reason: str, success: bool, message: str, stats: Mapping[str, int] | None = None,
 ) -> SimulationResult:
     u = np.array([inputs(time) for time in times]).T.reshape(len(model.inputs), len(times))
     y = np.array([model.output(time, x[:, k], u[:, k]) for k, time in enumerate(times)]).T
@@ -382,6 +353,7 @@ def _result(
     return SimulationResult(
         t=times, states=model.states, inputs=model.inputs, outputs=model.outputs, x=x, u=u, y=y,
         method=method, method_reason=reason, success=success, message=message, name=name,
+        stats=dict(stats or {}),
     )
 
 

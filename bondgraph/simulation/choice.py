@@ -1,0 +1,214 @@
+"""What :func:`~bondgraph.simulate` does when the caller names no method or tolerance.
+
+The method
+    A linear, time-invariant model whose inputs are constant over the span
+    (a step at the start, a constant load) has an exact response:
+    :func:`control.forced_response` is used. Otherwise the model is
+    linearized at the initial state; with ``r`` the fastest decay rate
+    (``max -Re lambda``) and ``T`` the span, the model is stiff when
+    ``r T > 1e3``: an explicit method would be held at its stability limit,
+    about ``2 r T`` evaluations of the right-hand side, where an implicit one
+    (``"Radau"``, given the Jacobian) is not. A model without resistors is
+    conservative: its energy changes only through its sources, and
+    ``"DOP853"``, a high-order explicit method, keeps it at tight tolerance
+    (``rtol = 1e-10`` unless the caller gives one).
+    Any other model gets ``"RK45"``.
+
+The absolute tolerance
+    ``rtol/100`` times each state's scale: the largest of its initial value,
+    how far its rate from the initial state, with the inputs at 11 times
+    along the span, moves it over the time the model needs to react (the
+    span, or ``1/max|lambda|`` if shorter), and its steady state for those
+    inputs when the Jacobian can be trusted to give one (condition number
+    below ``1e8``). The scale is floored at ``1e-6`` of the
+    largest one, and never larger than ``1e6`` times the largest initial value
+    or 1: a nearly singular Jacobian cannot make the tolerance absurd.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+import sympy
+
+from ..expr import TIME
+from ..numeric import NumericModel
+from .signals import InputSpec, split_inputs
+
+if TYPE_CHECKING:
+    from ..derive.equations import StateEquations
+
+__all__ = [
+    "CONSERVATIVE_METHOD",
+    "CONSERVATIVE_RTOL",
+    "DEFAULT_RTOL",
+    "EXPLICIT_METHOD",
+    "STIFFNESS_SPAN",
+    "STIFF_METHOD",
+    "choose_method",
+    "constant_inputs",
+    "default_atol",
+    "is_linear_time_invariant",
+]
+
+STIFFNESS_SPAN = 1e3
+"""Above this value of ``max(-Re lambda) * T`` a model is stiff over the span ``T``."""
+EXPLICIT_METHOD = "RK45"
+STIFF_METHOD = "Radau"
+CONSERVATIVE_METHOD = "DOP853"
+DEFAULT_RTOL = 1e-8
+CONSERVATIVE_RTOL = 1e-10
+"""A conservative model's energy drifts with the local errors: its default ``rtol`` is tighter."""
+
+_CONDITION_LIMIT = 1e8
+_SCALE_FLOOR = 1e-6
+_SCALE_CAP = 1e6
+
+
+def choose_method(jacobian: np.ndarray, span: float, lossless: bool = False) -> tuple[str, str]:
+    """The solve_ivp method for a model with this Jacobian at the start, and why.
+
+    Parameters
+    ----------
+    jacobian : ndarray
+        ``d(dx/dt)/dx`` at the initial state (dense).
+    span : float
+        The length of the time span.
+    lossless : bool
+        The model has no resistor (its energy changes only through sources).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> choose_method(np.array([[-2.0, 4.0], [-4.0, -2.0]]), 5.0)[0]
+    'RK45'
+    >>> choose_method(np.array([[-2.0, 4.0], [-4.0, -2.0]]), 1000.0)[0]
+    'Radau'
+    >>> choose_method(np.array([[0.0, 1.0], [-9.0, 0.0]]), 10.0, lossless=True)[0]
+    'DOP853'
+    """
+    if jacobian.size == 0:
+        return EXPLICIT_METHOD, "no states"
+    if not np.all(np.isfinite(jacobian)):
+        return STIFF_METHOD, "the Jacobian at the start is not finite; using an implicit method"
+    eigenvalues = np.linalg.eigvals(jacobian)
+    fastest = float(np.max(-eigenvalues.real, initial=0.0))
+    product = fastest * span
+    facts = f"fastest decay rate {fastest:.4g} 1/s over {span:.4g} s: max(-Re lambda)*T = {product:.3g}"
+    if product > STIFFNESS_SPAN:
+        return STIFF_METHOD, f"stiff: {facts} exceeds {STIFFNESS_SPAN:g}"
+    if lossless:
+        return CONSERVATIVE_METHOD, (
+            f"conservative (no resistor), not stiff ({facts}): a high-order explicit method "
+            "keeps the energy"
+        )
+    return EXPLICIT_METHOD, f"not stiff: {facts}, at most {STIFFNESS_SPAN:g}"
+
+
+def default_atol(
+    model: NumericModel, jacobian: np.ndarray, x0: np.ndarray, inputs: Callable[[float], np.ndarray],
+    start: float, end: float, rtol: float,
+) -> np.ndarray:
+    """``rtol/100`` times each state's scale (see the module docstring).
+
+    Examples
+    --------
+    A pendulum released from the horizontal: the Jacobian at the start is
+    singular, yet the momentum gets the scale of its rate over the span.
+
+    >>> import numpy as np
+    >>> from bondgraph.numeric import NumericModel
+    >>> rhs = lambda t, x, u: np.array([-9.81 * np.sin(x[1]), x[0]])
+    >>> model = NumericModel(("p", "theta"), (), (), rhs, rhs, lambda t, x, u: None)
+    >>> jacobian = np.array([[0.0, -9.81 * np.cos(np.pi / 2)], [1.0, 0.0]])
+    >>> atol = default_atol(model, jacobian, np.array([0.0, np.pi / 2]), lambda t: np.zeros(0), 0.0, 20.0, 1e-8)
+    >>> [f"{a:.2g}" for a in atol]
+    ['2e-08', '1.6e-10']
+    """
+    span = end - start
+    dense = np.asarray(jacobian.toarray() if hasattr(jacobian, "toarray") else jacobian, dtype=float)
+    scale = np.abs(x0).astype(float)
+    trusted = dense.size > 0 and bool(np.all(np.isfinite(dense)))
+    largest = float(np.max(np.abs(np.linalg.eigvals(dense)))) if trusted else 0.0
+    reacts = span if largest * span <= 1.0 else 1.0 / largest
+    regular = trusted and np.linalg.cond(dense) < _CONDITION_LIMIT
+    for time in np.linspace(start, end, 11):  # the inputs along the span, from the initial state
+        rate = model.rhs(time, x0, inputs(time))
+        if not np.all(np.isfinite(rate)):
+            continue
+        scale = np.maximum(scale, np.abs(rate) * reacts)
+        if regular:
+            scale = np.maximum(scale, np.abs(x0 - np.linalg.solve(dense, rate)))
+    nominal = max(1.0, float(np.max(np.abs(x0), initial=0.0)))
+    scale = np.minimum(scale, _SCALE_CAP * nominal)
+    top = float(np.max(scale, initial=0.0))
+    if not math.isfinite(top) or top == 0.0:
+        top = 1.0
+    return 1e-2 * rtol * np.maximum(scale, _SCALE_FLOOR * top)
+
+
+def is_linear_time_invariant(eqs: StateEquations) -> bool:
+    """True when the rates and outputs are affine in the states and inputs, with constant coefficients."""
+    if eqs.algebraic or any(e.has(TIME) for e in (*eqs.rhs, *eqs.output_rhs)):
+        return False
+    variables = {*eqs.state_symbols, *eqs.input_symbols, *eqs.derivative_symbols}
+    jac = eqs.jacobians
+    for matrix in (jac.A, jac.B, jac.C, jac.D):
+        for entry in matrix.todok().values():
+            if entry.free_symbols & variables:
+                return False
+    return True
+
+
+def constant_inputs(names: Sequence[str], u: InputSpec, start: float) -> dict[str, float] | None:
+    """Each input's value on ``(start, end]`` when every one is shown constant there, else None.
+
+    Numbers are constant, and formulas of ``t`` that are constant after
+    ``start`` (``"heaviside(t)"`` for a start at 0); functions cannot be
+    shown constant. The derivative ``u'`` of a constant input is 0.
+
+    Examples
+    --------
+    >>> constant_inputs(["u"], {"u": "3*heaviside(t)"}, 0.0)
+    {'u': 3.0}
+    >>> constant_inputs(["u"], {"u": "sin(t)"}, 0.0) is None
+    True
+    """
+    from ..expr import parse_expression
+
+    plain, derivatives = split_inputs(names)
+    if u is None:
+        return {} if not plain else None
+    if not isinstance(u, Mapping):
+        if callable(u) or len(plain) != 1:
+            return None
+        u = {plain[0]: u}
+    if any(key not in names for key in u):
+        return None  # the simulation names the unknown input
+    after = sympy.Dummy("s", positive=True)
+    values: dict[str, float] = {}
+    for name in plain:
+        spec = u.get(name)
+        if isinstance(spec, bool) or spec is None:
+            return None
+        if isinstance(spec, (int, float, np.integer, np.floating)):
+            values[name] = float(spec)
+            continue
+        if not isinstance(spec, str):
+            return None
+        try:
+            expression = parse_expression(spec, allowed=(), where=f"input {name!r}")
+        except ValueError:
+            return None
+        later = expression.xreplace({TIME: start + after})
+        if later.free_symbols or not later.is_number:
+            return None
+        values[name] = float(later)
+    for name in derivatives:
+        if name in u:
+            return None
+        values[name] = 0.0
+    return values

@@ -68,16 +68,17 @@ DENSE_LIMIT = 12
 
 
 def _matrix(name: str, matrix: sympy.Matrix, names: dict[sympy.Symbol, str]) -> str:
+    """One row of the ``aligned`` block: ``A &= [...]``, or the nonzero entries of a large matrix."""
     if max(matrix.shape) <= DENSE_LIMIT:
-        return f"{name} = " + sympy.latex(matrix, symbol_names=names, mat_delim="[")
+        return f"{name} &= " + sympy.latex(matrix, symbol_names=names, mat_delim="[")
     entries = [
         f"{name}_{{{i + 1},{j + 1}}} = {sympy.latex(matrix[i, j], symbol_names=names)}"
         for i in range(matrix.rows)
         for j in range(matrix.cols)
         if matrix[i, j] != 0
     ]
-    shape = f"{name} \\in \\mathbb{{R}}^{{{matrix.rows} \\times {matrix.cols}}}"
-    return shape + " \\text{ with nonzero entries } " + ",\\ ".join(entries)
+    shape = f"{name} &\\in \\mathbb{{R}}^{{{matrix.rows} \\times {matrix.cols}}}"
+    return shape + " \\text{ with nonzero entries } " + (",\\ ".join(entries) or "(none)")
 
 
 def _jacobians(eqs: StateEquations) -> dict[str, sympy.Matrix]:
@@ -94,7 +95,7 @@ def _jacobians(eqs: StateEquations) -> dict[str, sympy.Matrix]:
 
 
 def equations_latex(eqs: StateEquations, *, matrices: bool = True, standalone: bool = False) -> str:
-    """LaTeX of the state equations, the outputs and (optionally) A, B, C, D.
+    r"""LaTeX of the state equations, the outputs and (optionally) A, B, C, D.
 
     Parameters
     ----------
@@ -104,6 +105,26 @@ def equations_latex(eqs: StateEquations, *, matrices: bool = True, standalone: b
     standalone : bool
         A complete document that ``pdflatex`` compiles.
 
+    Returns
+    -------
+    str
+        Without ``standalone``: one amsmath ``aligned`` environment, from
+        ``\begin{aligned}`` to ``\end{aligned}``, and nothing else. It is
+        math-mode content: put it inside one display, ``$$ ... $$``,
+        ``\[ ... \]`` or ``\begin{equation*} ... \end{equation*}`` (the
+        notebook display, ``StateEquations._repr_latex_``, wraps it in
+        ``$$``). Its rows, separated by ``\\``, are in this order: one row
+        ``\dot{x} &= ...`` per state, one row ``y &= ...`` per output, one
+        row ``0 &= ...`` per algebraic residual, then (with ``matrices``)
+        one row per matrix that exists, ``A &= \left[\begin{matrix} ...
+        \end{matrix}\right]``, then B, C and D. A matrix larger than
+        :data:`DENSE_LIMIT` rows or columns is a row ``A &\in
+        \mathbb{R}^{n \times n} \text{ with nonzero entries } A_{1,2} =
+        ..., ...``. There is no ``$``, ``\[`` or other display inside it.
+
+        With ``standalone``: an ``article`` document (amsmath) with the model
+        name as a section and the same ``aligned`` block inside one ``\[ ... \]``.
+
     Examples
     --------
     >>> from bondgraph import BondGraph, derive_equations
@@ -111,10 +132,23 @@ def equations_latex(eqs: StateEquations, *, matrices: bool = True, standalone: b
     >>> _ = bg.add("L", "I", value=2.0)
     >>> for a, b in [("V", "J"), ("J", "R"), ("J", "L")]:
     ...     _ = bg.connect(a, b)
-    >>> print(derive_equations(bg).latex(matrices=False))
-    \\begin{aligned}
-    \\dot{p}_{L} &= - \\frac{R}{L} p_{L} + u
-    \\end{aligned}
+    >>> eqs = derive_equations(bg, outputs=["L.f"])
+    >>> print(eqs.latex(matrices=False))
+    \begin{aligned}
+    \dot{p}_{L} &= - \frac{R}{L} p_{L} + u \\
+    f_{L} &= \frac{1}{L} p_{L}
+    \end{aligned}
+    >>> print(eqs.latex())
+    \begin{aligned}
+    \dot{p}_{L} &= - \frac{R}{L} p_{L} + u \\
+    f_{L} &= \frac{1}{L} p_{L} \\
+    A &= \left[\begin{matrix}- \frac{R}{L}\end{matrix}\right] \\
+    B &= \left[\begin{matrix}1\end{matrix}\right] \\
+    C &= \left[\begin{matrix}\frac{1}{L}\end{matrix}\right] \\
+    D &= \left[\begin{matrix}0\end{matrix}\right]
+    \end{aligned}
+    >>> eqs._repr_latex_() == "$$" + eqs.latex() + "$$"
+    True
     """
     names = symbol_names(eqs)
     variables = [*eqs.state_symbols, *eqs.input_symbols, *eqs.derivative_symbols]
@@ -125,15 +159,15 @@ def equations_latex(eqs: StateEquations, *, matrices: bool = True, standalone: b
     for name, expression in zip(eqs.outputs, eqs.output_rhs):
         rows.append(f"{_subscripted(name)} &= {_collected(expression, variables, names)}")
     rows.extend(f"0 &= {sympy.latex(g, symbol_names=names)}" for g in eqs.residuals)
+    if matrices:
+        rows.extend(_matrix(key, value, names) for key, value in _jacobians(eqs).items())
     aligned = "\\begin{aligned}\n" + " \\\\\n".join(rows) + "\n\\end{aligned}"
-    blocks = [_matrix(key, value, names) for key, value in _jacobians(eqs).items()] if matrices else []
-    shown = "\\[\n" + ",\\quad\n".join(blocks) + "\n\\]" if blocks else ""
     if not standalone:
-        return aligned + ("\n" + shown if shown else "")
+        return aligned
     return (
-        "\\documentclass{article}\n\\usepackage{amsmath}\n\\begin{document}\n"
+        "\\documentclass{article}\n\\usepackage{amsmath}\n\\usepackage{amssymb}\n\\begin{document}\n"
         f"\\section*{{{_escaped(eqs.model.name)}}}\n"
-        f"\\[\n{aligned}\n\\]\n{shown}\n\\end{{document}}\n"
+        f"\\[\n{aligned}\n\\]\n\\end{{document}}\n"
     )
 
 

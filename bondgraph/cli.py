@@ -1,10 +1,14 @@
 """The ``bondgraph`` command: check, equations, simulate, analyze, draw, reproduce.
 
 This is the only module that prints. Errors from bondgraph become one line on
-stderr and exit code 2 (``--debug`` shows the traceback); a ``check`` whose
-results differ from the file's ``expected`` block exits with 1. It uses the
-public names of ``bondgraph`` only; ``reproduce`` imports the tilt-mechanism
-application, :mod:`bondgraph.tilt`, when it runs.
+stderr (several collected problems: one per line) and exit code 2
+(``--debug``, before or after the command, shows the traceback); a ``check``
+whose results differ from the file's ``expected`` block exits with 1. Messages
+name the command's options (``--input``, ``--output``) where the library names
+its keyword arguments, and no number is printed as ``nan`` or ``inf``: a metric
+that does not exist is said in words. It uses the public names of
+``bondgraph`` only; ``reproduce`` imports the tilt-mechanism application,
+:mod:`bondgraph.tilt`, when it runs.
 """
 
 from __future__ import annotations
@@ -13,8 +17,10 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 import traceback
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
@@ -61,9 +67,43 @@ def _load(text: str) -> tuple[bgt.BondGraph, Path]:
     return bgt.load(path), path
 
 
+def split_list(text: str) -> list[str]:
+    """``text`` split on the commas that are outside parentheses and brackets, each part stripped.
+
+    So one option value can hold several names or expressions.
+
+    Examples
+    --------
+    >>> split_list("K1.q - K2.q, atan2(K1.q, K2.q),C1.e")
+    ['K1.q - K2.q', 'atan2(K1.q, K2.q)', 'C1.e']
+    >>> split_list("u_V=max(t, 1)")
+    ['u_V=max(t, 1)']
+    """
+    parts: list[str] = []
+    current: list[str] = []
+    depth = 0
+    for char in text:
+        if char in "([{":
+            depth += 1
+        elif char in ")]}":
+            depth = max(0, depth - 1)
+        if char == "," and depth == 0:
+            parts.append("".join(current).strip())
+            current = []
+        else:
+            current.append(char)
+    parts.append("".join(current).strip())
+    return [part for part in parts if part]
+
+
+def _listed(values: Sequence[str] | None) -> list[str]:
+    """The values of a repeatable option, each split with :func:`split_list`."""
+    return [part for value in values or () for part in split_list(value)]
+
+
 def _pairs(items: Sequence[str] | None, what: str, parse: Callable[[str, str], Any]) -> dict[str, Any]:
     out: dict[str, Any] = {}
-    for item in items or ():
+    for item in _listed(items):
         name, sep, value = item.partition("=")
         if not sep or not name.strip():
             raise bgt.ParameterError(f"{what} {item!r}: expected NAME=VALUE")
@@ -96,8 +136,43 @@ def _positive(text: str) -> float:
     return value
 
 
-def _complex_pairs(values: np.ndarray) -> list[list[float]]:
-    return [[float(z.real), float(z.imag)] for z in values]
+def _complex_pairs(values: np.ndarray) -> list[list[float | None]]:
+    return [[_finite_or_none(z.real), _finite_or_none(z.imag)] for z in values]
+
+
+def _finite_or_none(value: Any) -> float | None:
+    """``value`` as a float, or None for None, NaN and infinities."""
+    if value is None:
+        return None
+    number = float(value)
+    return number if math.isfinite(number) else None
+
+
+def _json_ready(data: Any) -> Any:
+    """``data`` with every NaN or infinity replaced by None (``null``), so that the JSON is valid."""
+    if isinstance(data, float):
+        return data if math.isfinite(data) else None
+    if isinstance(data, dict):
+        return {key: _json_ready(value) for key, value in data.items()}
+    if isinstance(data, (list, tuple)):
+        return [_json_ready(value) for value in data]
+    return data
+
+
+def _number_text(value: Any, spec: str, missing: str) -> str:
+    """``value`` formatted with ``spec``, or the words ``missing`` for None, NaN or infinity.
+
+    Examples
+    --------
+    >>> _number_text(0.25, ".3g", "none"), _number_text(float("nan"), ".3g", "none"), _number_text(None, "g", "-")
+    ('0.25', 'none', '-')
+    """
+    number = _finite_or_none(value)
+    return missing if number is None else format(number + 0.0, spec)  # + 0.0: no "-0"
+
+
+def _eigenvalue_text(z: complex, digits: int) -> str:
+    return f"{z.real:.{digits}g} {'+' if z.imag >= 0 else '-'} {abs(z.imag):.{digits}g}j"
 
 
 def _matrix_text(name: str, matrix: np.ndarray, rows: Sequence[str], cols: Sequence[str]) -> str:
@@ -105,13 +180,25 @@ def _matrix_text(name: str, matrix: np.ndarray, rows: Sequence[str], cols: Seque
         return f"{name} = []"
     width = max(12, *(len(c) + 1 for c in cols))
     head = " " * 10 + "".join(f"{c:>{width}}" for c in cols)
-    body = [f"{r:>10}" + "".join(f"{v:>{width}.6g}" for v in line) for r, line in zip(rows, matrix)]
+    body = [
+        f"{r:>10}" + "".join(f"{_number_text(v, '.6g', 'undefined'):>{width}}" for v in line)
+        for r, line in zip(rows, matrix)
+    ]
     return f"{name} =\n" + "\n".join([head, *body])
 
 
 def _equations(args: argparse.Namespace) -> tuple[bgt.StateEquations, Path]:
+    """The model's equations, with the outputs of ``--outputs`` (names or expressions, passed on as text).
+
+    For ``analyze``, an ``--output`` that is not among them is derived too.
+    """
     bg, path = _load(args.model)
-    outputs = args.outputs if getattr(args, "outputs", None) else None
+    outputs: list[str] | None = _listed(getattr(args, "outputs", None)) or None
+    wanted = getattr(args, "output", None)
+    if wanted:
+        known = outputs if outputs is not None else list(bg.outputs)
+        if wanted not in known:
+            outputs = [*known, wanted]
     return bgt.derive_equations(bg, outputs=outputs, coordinates=getattr(args, "coordinates", "energy")), path
 
 
@@ -148,7 +235,7 @@ def cmd_equations(args: argparse.Namespace, out: Callable[[str], None]) -> int:
         return 0
     lin, note = _try_linearize(eqs)
     if args.format == "json":
-        out(json.dumps(_equations_json(eqs, lin, note), indent=2))
+        out(json.dumps(_json_ready(_equations_json(eqs, lin, note)), indent=2, allow_nan=False))
         return 0
     out(f"{eqs.model.name} ({path})")
     out(eqs.causality.summary())
@@ -171,7 +258,7 @@ def cmd_equations(args: argparse.Namespace, out: Callable[[str], None]) -> int:
         report = bgt.stability(lin)
         out("\neigenvalues:")
         for z in report.eigenvalues:
-            out(f"  {z.real:.10g} {'+' if z.imag >= 0 else '-'} {abs(z.imag):.10g}j")
+            out(f"  {_eigenvalue_text(z, 10)}")
         out(f"equilibrium: {report.classification}")
     return 0
 
@@ -214,9 +301,9 @@ def cmd_simulate(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     eqs, _ = _equations(args)
     x0 = _pairs(args.x0, "--x0", _number)
     inputs = _pairs(args.input, "--input", _signal)
-    _progress("simulating ...")
+    _progress(args, "simulating ...")
     result = bgt.simulate(eqs, args.t, x0=x0 or None, u=inputs or None, method=args.method)
-    _progress(f"done ({len(result.t)} points, {result.method})")
+    _progress(args, f"done ({len(result.t)} points, {result.method})")
     table = result.to_table()
     if args.csv:
         _write_csv(Path(args.csv), table)
@@ -225,7 +312,7 @@ def cmd_simulate(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     out(f"method: {result.method} ({result.method_reason})")
     final = {name: float(values[-1]) for name, values in table.items()}
     for name, value in final.items():
-        out(f"{name:>14} = {value:.10g}")
+        out(f"{name:>14} = {_number_text(value, '.10g', 'not finite (the solution diverged)')}")
     return 0
 
 
@@ -235,7 +322,7 @@ def _write_csv(path: Path, table: dict[str, np.ndarray]) -> None:
     with path.open("w", encoding="utf-8") as handle:
         handle.write(",".join(names) + "\n")
         for row in rows:
-            handle.write(",".join(f"{v:.12g}" for v in row) + "\n")
+            handle.write(",".join(_number_text(v, ".12g", "") for v in row) + "\n")
 
 
 def cmd_analyze(args: argparse.Namespace, out: Callable[[str], None]) -> int:
@@ -244,22 +331,24 @@ def cmd_analyze(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     report = bgt.stability(lin)
     out(f"{eqs.model.name}: {eqs.order} states, equilibrium {report.classification}")
     for z, zeta, wn in zip(report.eigenvalues, report.damping_ratios, report.natural_frequencies):
-        out(f"  eigenvalue {z.real:.8g} {'+' if z.imag >= 0 else '-'} {abs(z.imag):.8g}j"
-            f"   damping {zeta:.4g}   natural frequency {wn:.6g} rad/s")
+        damping = _number_text(zeta, ".4g", "undefined (eigenvalue 0)")
+        out(f"  eigenvalue {_eigenvalue_text(z, 8)}   damping {damping}   "
+            f"natural frequency {_number_text(wn, '.6g', 'undefined')} rad/s")
     if not lin.inputs or not lin.outputs:
+        out(f"(no transfer function or step response: the model has no {'inputs' if not lin.inputs else 'outputs'})")
         return 0
     tf = bgt.transfer_function(lin, input=args.input, output=args.output)
-    out(f"transfer function {args.input or lin.inputs[0]} -> {args.output or lin.outputs[0]}:")
+    channel = f"{args.input or lin.inputs[0]} -> {args.output or lin.outputs[0]}"
+    out(f"transfer function {channel}:")
     text = str(tf).strip().split("\n\n", 1)
     out(text[-1].rstrip())
     try:
         metrics = bgt.step_metrics(lin, input=args.input, output=args.output, settling=args.settling)
     except bgt.BondGraphError as error:
-        out(f"step metrics: {error}")
+        out(f"step metrics: {_in_cli_terms(str(error), 'analyze')}")
     else:
-        out(f"step: settling time {metrics.settling_time:.6g} s ({100 * args.settling:g} % band), "
-            f"peak time {metrics.peak_time:.6g} s, overshoot {metrics.overshoot:.6g} %, "
-            f"rise time {metrics.rise_time:.6g} s, steady state {metrics.steady_state:.6g}")
+        out(f"step response {channel}:")
+        out("\n".join(f"  {name:<14}{text}" for name, text in step_lines(metrics, args.settling)))
     if args.bode or args.step:
         if args.bode:
             bgt.render.plot_bode(bgt.frequency_response(lin, input=args.input, output=args.output), Path(args.bode))
@@ -267,6 +356,73 @@ def cmd_analyze(args: argparse.Namespace, out: Callable[[str], None]) -> int:
             response = bgt.analysis.step_response(lin, input=args.input, output=args.output)
             bgt.render.plot_step(response.t, response.y, Path(args.step), title=f"{eqs.model.name}: step response")
     return 0
+
+
+def _metric(metrics: Any, name: str) -> float | None:
+    return _finite_or_none(getattr(metrics, name, None))
+
+
+def _reason(metrics: Any, name: str, default: str) -> str:
+    """Why metric ``name`` does not exist: the reason the metrics carry, if any, else ``default``."""
+    reasons = getattr(metrics, "reasons", None)
+    if isinstance(reasons, dict) and reasons.get(name):
+        return str(reasons[name])
+    return default
+
+
+def step_lines(metrics: Any, settling: float) -> list[tuple[str, str]]:
+    """The step metrics as (name, text) pairs, in words where a metric does not exist.
+
+    Accepts a metric given as a float (NaN or infinity where it does not
+    exist) or as None; never writes ``nan`` or ``inf``.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as Metrics
+    >>> m = Metrics(settling_time=None, peak_time=float("inf"), overshoot=float("nan"), rise_time=0.5,
+    ...             steady_state=1.0)
+    >>> for name, text in step_lines(m, 0.02):
+    ...     print(f"{name}: {text}")
+    settling time: not settled within the window (2 % band)
+    peak time: none (no overshoot)
+    overshoot: no overshoot (monotone response)
+    rise time: 0.5 s
+    steady state: 1
+    """
+    band = f"{100 * settling:g} % band"
+    steady = _metric(metrics, "steady_state")
+    if steady is None:
+        why = "undefined (no finite final value)"
+        return [("settling time", why), ("peak time", why), ("overshoot", why), ("rise time", why),
+                ("steady state", _reason(metrics, "steady_state", why))]
+    if steady == 0.0:
+        # The band, the overshoot and the rise limits are fractions of the final value: none exist.
+        why = "undefined (relative to a steady state of 0)"
+        peak = _metric(metrics, "peak_time")
+        peak_text = "none" if peak is None else f"{peak:.6g} s"
+        value = _metric(metrics, "peak")
+        if peak is not None and value is not None:
+            peak_text += f" (peak value {value:.6g})"
+        return [("settling time", why), ("peak time", peak_text), ("overshoot", why),
+                ("rise time", why), ("steady state", "0")]
+    settling_time = _metric(metrics, "settling_time")
+    overshoot = _metric(metrics, "overshoot")
+    peak = _metric(metrics, "peak_time")
+    rise = _metric(metrics, "rise_time")
+    if settling_time is None:
+        settled = f"{_reason(metrics, 'settling_time', 'not settled within the window')} ({band})"
+    else:
+        settled = f"{settling_time:.6g} s ({band})"
+    if overshoot is None or overshoot <= 0.0:
+        shot = (_reason(metrics, "overshoot", "no overshoot (monotone response)") if overshoot is None
+                else "none (0 %: never above the steady state)")
+        peak_text = _reason(metrics, "peak_time", "none (no overshoot)")
+    else:
+        shot = f"{overshoot:.6g} %"
+        peak_text = _reason(metrics, "peak_time", "none") if peak is None else f"{peak:.6g} s"
+    rise_text = _reason(metrics, "rise_time", "undefined") if rise is None else f"{rise:.6g} s"
+    return [("settling time", settled), ("peak time", peak_text), ("overshoot", shot),
+            ("rise time", rise_text), ("steady state", f"{steady:.6g}")]
 
 
 def cmd_draw(args: argparse.Namespace, out: Callable[[str], None]) -> int:
@@ -285,9 +441,12 @@ def cmd_draw(args: argparse.Namespace, out: Callable[[str], None]) -> int:
 def cmd_reproduce(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     import bondgraph.tilt  # the paper's reproduction: an application, loaded for this command only
 
-    _progress("reproducing the tilt-mechanism paper ...")
+    _progress(args, "reproducing the tilt-mechanism paper ...")
     reproduction = bondgraph.tilt.reproduce(k_theta=args.k_theta, settling=args.settling)
-    out(reproduction.to_json() if args.format == "json" else reproduction.report(notes=not args.no_notes))
+    if args.format == "json":
+        out(reproduction.to_json())
+    else:
+        out(reproduction.report(notes=not args.no_notes, width=REPORT_WIDTH))
     if args.plots:
         for written in bondgraph.tilt.paper_figures(Path(args.plots), reproduction):
             out(f"wrote {written}")
@@ -300,9 +459,50 @@ def cmd_models(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     return 0
 
 
-def _progress(text: str) -> None:
-    if sys.stderr.isatty():
+def _progress(args: argparse.Namespace, text: str) -> None:
+    """A progress line on stderr, when it is a terminal and ``--quiet`` was not given."""
+    if not getattr(args, "quiet", False) and sys.stderr.isatty():
         print(text, file=sys.stderr, flush=True)
+
+
+#: The width ``bondgraph reproduce`` fits its table into (a 100-column terminal).
+REPORT_WIDTH = 100
+
+
+#: Library wording (keyword arguments of the Python API) and the command line's own.
+_CLI_TERMS: tuple[tuple[str, str], ...] = (
+    (r"give u=\{[^}]*\}", "give each with --input NAME=EXPR (a number or a formula of t)"),
+    (r"name one with (input|output)=\.\.\.", r"name one with --\1 NAME"),
+    (r"method='control'", "--method control"),
+    (r"\bmethod: expected one of (.*?),? control or None\b", r"--method: expected one of \1, control (or no --method)"),
+    (r"use a solve_ivp method, or simulate eqs\.linearize\(at=\.\.\.\) for small deviations",
+     "use a solve_ivp method (leave --method out)"),
+    (r"but inputs were given: .*", "but --input was given"),
+)
+
+#: For ``analyze``, whose ``--input`` and ``--output`` name one channel.
+_CHANNEL_TERMS = ((r"^(input|output) (index|')", r"--\1 \2"),)
+
+
+def _in_cli_terms(message: str, command: str | None = None) -> str:
+    """``message`` with the library's keyword arguments named as this command's options.
+
+    Examples
+    --------
+    >>> _in_cli_terms("the system has 2 outputs (L1.f, C1.e): name one with output=...")
+    'the system has 2 outputs (L1.f, C1.e): name one with --output NAME'
+    >>> _in_cli_terms("no value for input(s) u_V; give u={name: number, formula of t or function}")
+    'no value for input(s) u_V; give each with --input NAME=EXPR (a number or a formula of t)'
+    """
+    for pattern, replacement in _CLI_TERMS + (_CHANNEL_TERMS if command == "analyze" else ()):
+        message = re.sub(pattern, replacement, message, flags=re.MULTILINE)
+    return message
+
+
+def _error_lines(error: BaseException, command: str | None = None) -> list[str]:
+    """The message of ``error`` in the command line's terms, one problem per line."""
+    lines = [line for line in _in_cli_terms(str(error), command).splitlines() if line.strip()]
+    return lines or [type(error).__name__]
 
 
 # -- argument parsing ---------------------------------------------------------------
@@ -312,14 +512,23 @@ def build_parser() -> argparse.ArgumentParser:
         description="Bond graphs: causality, state equations, simulation and analysis of model files.",
         epilog="example: " + EXAMPLES["equations"],
     )
-    parser.add_argument("--debug", action="store_true", help="show the traceback of an error")
+    _global_options(parser, None)
+    # The same options after the command; SUPPRESS keeps the main parser's value when they are not repeated.
+    common = _Parser(add_help=False)
+    _global_options(common, argparse.SUPPRESS)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = True
 
     def command(name: str, help_text: str) -> argparse.ArgumentParser:
-        return sub.add_parser(name, help=help_text, description=help_text, epilog="example: " + EXAMPLES[name])
+        return sub.add_parser(
+            name, help=help_text, description=help_text, epilog="example: " + EXAMPLES[name], parents=[common]
+        )
 
     model_help = "a model file, or the name of a bundled model (see `bondgraph models`)"
+    outputs_help = (
+        "outputs to derive: names such as I15.f, C1.e, f3 or expressions of them; "
+        "repeat the option or separate them with commas"
+    )
     check = command("check", "validate a model file, show its causality, compare with its expected block")
     check.add_argument("model", help=model_help)
 
@@ -327,15 +536,17 @@ def build_parser() -> argparse.ArgumentParser:
     equations.add_argument("model", help=model_help)
     equations.add_argument("--format", choices=("text", "latex", "json"), default="text")
     equations.add_argument("--coordinates", choices=("energy", "coenergy"), default="energy")
-    equations.add_argument("--outputs", nargs="+", metavar="NAME", help="outputs such as I15.f, C1.e, f3")
+    equations.add_argument("--outputs", action="append", metavar="NAMES", help=outputs_help)
     equations.add_argument("--standalone", action="store_true", help="with --format latex: a whole .tex document")
 
     simulate = command("simulate", "simulate a model and print the final values")
     simulate.add_argument("model", help=model_help)
     simulate.add_argument("--t", type=_positive, required=True, metavar="END", help="end time, s")
-    simulate.add_argument("--x0", nargs="+", metavar="NAME=V", help="initial states (others 0)")
-    simulate.add_argument("--input", nargs="+", metavar="NAME=EXPR", help="inputs as numbers or formulas of t")
-    simulate.add_argument("--outputs", nargs="+", metavar="NAME")
+    simulate.add_argument("--x0", action="append", metavar="NAME=V",
+                          help="an initial state (others 0); repeat the option, or separate with commas")
+    simulate.add_argument("--input", action="append", metavar="NAME=EXPR",
+                          help="an input as a number or a formula of t; repeat the option for each input")
+    simulate.add_argument("--outputs", action="append", metavar="NAMES", help=outputs_help)
     simulate.add_argument("--coordinates", choices=("energy", "coenergy"), default="energy")
     simulate.add_argument("--method", default=None, help="solve_ivp method (default: chosen by stiffness)")
     simulate.add_argument("--csv", metavar="FILE", help="write the time series as CSV")
@@ -343,9 +554,10 @@ def build_parser() -> argparse.ArgumentParser:
 
     analyze = command("analyze", "eigenvalues and stability, transfer function and step metrics")
     analyze.add_argument("model", help=model_help)
-    analyze.add_argument("--input", metavar="U")
-    analyze.add_argument("--output", metavar="Y")
-    analyze.add_argument("--outputs", nargs="+", metavar="NAME", help="outputs to derive")
+    analyze.add_argument("--input", metavar="U", help="the input of the channel (needed when there are several)")
+    analyze.add_argument("--output", metavar="Y",
+                         help="the output of the channel: a name or an expression (derived if not an output yet)")
+    analyze.add_argument("--outputs", action="append", metavar="NAMES", help=outputs_help)
     analyze.add_argument("--coordinates", choices=("energy", "coenergy"), default="energy")
     analyze.add_argument("--settling", type=float, default=0.02, help="settling band (0.02 or 0.05)")
     analyze.add_argument("--bode", metavar="FILE", help="write a Bode plot")
@@ -360,10 +572,18 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--plots", metavar="DIR", help="write the paper's figures as PNG files")
     reproduce.add_argument("--k-theta", type=_positive, default=10.0, help="reference and sensor scaling K_theta")
     reproduce.add_argument("--settling", type=float, default=0.02, help="settling band (0.02 or 0.05)")
-    reproduce.add_argument("--no-notes", action="store_true", help="leave the notes out of the table")
+    reproduce.add_argument("--no-notes", action="store_true",
+                           help="leave out the notes (with them, each is wrapped under its row)")
 
     command("models", "list the bundled models")
     return parser
+
+
+def _global_options(parser: argparse.ArgumentParser, default: Any) -> None:
+    """``--debug`` and ``--quiet``, accepted before and after the command."""
+    given = {} if default is None else {"default": default}
+    parser.add_argument("--debug", action="store_true", help="show the traceback of an error", **given)
+    parser.add_argument("--quiet", action="store_true", help="print no progress messages", **given)
 
 
 COMMANDS = {
@@ -392,13 +612,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as stop:
         return int(stop.code or 0)
     try:
-        return COMMANDS[args.command](args, print)
+        with warnings.catch_warnings():
+            # python-control's 0/0 on a response without a steady state: the output says it in words.
+            if not args.debug:
+                warnings.filterwarnings("ignore", category=RuntimeWarning, module=r"control\.")
+            return COMMANDS[args.command](args, print)
     except bgt.BondGraphError as error:
         if args.debug:
             traceback.print_exc()
-        first = str(error).splitlines()
-        text = first[0] if len(first) == 1 else f"{first[0]} {'; '.join(line.strip() for line in first[1:])}"
-        print(f"bondgraph {args.command}: {text}", file=sys.stderr)
+        first, *rest = _error_lines(error, args.command)
+        print(f"bondgraph {args.command}: {first}", file=sys.stderr)
+        for line in rest:  # several collected problems: one per line
+            print(line, file=sys.stderr)
         return 2
     except BrokenPipeError:  # the reader went away (`bondgraph ... | head`): stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())

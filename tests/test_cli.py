@@ -1,14 +1,18 @@
 """The command line, in-process (main(argv) -> int) and once as the installed script."""
 
 import json
+import re
+import shlex
 import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
 
-from bondgraph import derive_equations, load_model
+import bondgraph
+from bondgraph import derive_equations, load_model, model_names
 from bondgraph.cli import EXAMPLES, build_parser, main
 
 
@@ -16,6 +20,13 @@ def run(argv, capsys):
     code = main(argv)
     captured = capsys.readouterr()
     return code, captured.out, captured.err
+
+
+def step_metrics_printed(out):
+    """The ``name: text`` lines under ``step response ...:`` in the output of ``analyze``."""
+    lines = out.splitlines()
+    start = next(k for k, line in enumerate(lines) if line.startswith("step response"))
+    return {line[2:16].strip(): line[16:].strip() for line in lines[start + 1 : start + 6]}
 
 
 def test_check_passes_on_a_model_with_an_expected_block(capsys, models_dir):
@@ -48,7 +59,8 @@ def test_standalone_latex_document_contains_the_matrices(capsys):
     code, out, _ = run(["equations", "rlc_series", "--format", "latex", "--standalone"], capsys)
     assert code == 0
     assert out.startswith("\\documentclass") and out.rstrip().endswith("\\end{document}")
-    assert "A = \\left[" in out and "B = \\left[" in out and "\\dot{p}_{L_{1}}" in out
+    assert "A &= \\left[" in out and "B &= \\left[" in out and "\\dot{p}_{L_{1}}" in out
+    assert out.count("\\[") == 1 and out.count("\\begin{aligned}") == 1
 
 
 def test_text_equations_show_eigenvalues_and_class(capsys):
@@ -138,7 +150,10 @@ def test_analyze_the_neutral_example(capsys, tmp_path):
     code, out, _ = run(argv, capsys)
     assert code == 0 and "stable focus" in out
     assert "eigenvalue -2 + 4j   damping 0.4472   natural frequency 4.47214 rad/s" in out
-    assert "steady state 1" in out
+    assert "step response u_V -> C1.e:" in out
+    metrics = step_metrics_printed(out)
+    assert metrics["steady state"] == "1" and metrics["overshoot"].endswith(" %")
+    assert metrics["settling time"].endswith("s (2 % band)")
 
 
 def test_reproduce_json_and_text(capsys):
@@ -153,4 +168,170 @@ def test_reproduce_json_and_text(capsys):
     lines = out.splitlines()
     assert code == 0 and lines[0] == "Tilt mechanism, bond graph of Fig. 10 (co-energy variables):"
     assert lines[4].startswith("  eigenvalues: -1731.094810-621.594016j")
-    assert lines[6].split()[:1] == ["quantity"] and len(lines) == 7 + len(rows) + 1
+    assert lines[6].split()[:1] == ["quantity"] and set(lines[7]) == {"-", " "}
+    # one row per quantity, each starting at the margin (a long quantity continues indented)
+    starts = [line for line in lines[8:] if line and not line.startswith(" ")]
+    assert len(starts) == len(rows)
+    assert all(row["note"] not in out for row in rows if len(row["note"]) > 40)
+
+
+# -- messages and options in the command line's terms ------------------------------------------------
+
+
+def test_missing_input_names_the_input_option(capsys):
+    code, _, err = run(["simulate", "rlc_series", "--t", "1"], capsys)
+    assert code == 2 and "--input NAME=EXPR" in err and "u=" not in err and "u_V" in err
+
+
+def test_missing_output_names_the_output_option(capsys):
+    code, _, err = run(["analyze", "rlc_series", "--input", "u_V"], capsys)
+    assert code == 2 and "name one with --output NAME" in err and "output=" not in err
+    code, _, err = run(["analyze", "dc_motor", "--output", "Jr.f"], capsys)
+    assert code == 2 and "name one with --input NAME" in err and "input=" not in err
+
+
+def test_method_errors_name_the_method_option(capsys):
+    code, _, err = run(["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--method", "foo"], capsys)
+    assert code == 2 and err.count("--method") == 2 and "None" not in err
+    code, _, err = run(["simulate", "nonlinear_spring", "--t", "1", "--input", "F=1", "--method", "control"], capsys)
+    assert code == 2 and "--method control" in err and "linearize(at=" not in err
+
+
+@pytest.mark.parametrize("where", ["before", "after"])
+def test_debug_and_quiet_go_before_or_after_the_command(where, capsys):
+    words = ["simulate", "rlc_series", "--t", "1"]
+    argv = ["--debug", "--quiet", *words] if where == "before" else [*words, "--debug", "--quiet"]
+    args = build_parser().parse_args(argv)
+    assert args.debug and args.quiet
+    code, _, err = run(argv, capsys)
+    assert code == 2 and "Traceback" in err and err.rstrip().splitlines()[-1].startswith("bondgraph simulate:")
+    plain = build_parser().parse_args(words)
+    assert not plain.debug and not plain.quiet
+    assert build_parser().parse_args(["--quiet", "models"]).quiet
+
+
+def test_options_with_values_leave_the_model_alone(capsys):
+    argv = ["simulate", "--x0", "C1.q=0.1", "rlc_series", "--t", "1", "--input", "u_V=0", "--x0", "L1.p=0"]
+    args = build_parser().parse_args(argv)
+    assert args.model == "rlc_series" and args.x0 == ["C1.q=0.1", "L1.p=0"]
+    code, out, _ = run(argv, capsys)
+    assert code == 0 and "C1.q" in out
+    # several inputs: one flag each, or separated by commas outside parentheses
+    code, out, _ = run(["simulate", "dc_motor", "--t", "1", "--input", "u_V=1", "--input", "u_TL=0"], capsys)
+    assert code == 0
+    code, again, _ = run(["simulate", "dc_motor", "--t", "1", "--input", "u_V=1, u_TL=min(t, 0)"], capsys)
+    assert code == 0 and again == out
+
+
+def test_several_problems_are_one_per_line(capsys, tmp_path):
+    path = tmp_path / "two.yaml"
+    path.write_text(
+        "name: two\nconvention_version: 1\nelements:\n  - {name: V, type: Sx}\n  - {name: J, type: '1'}\n"
+        "  - {name: R1, type: Q, value: 2.0}\nbonds: [[V, J], [J, R1]]\n"
+    )
+    code, _, err = run(["check", str(path)], capsys)
+    lines = err.rstrip().splitlines()
+    assert code == 2 and lines[0].startswith("bondgraph check: 2 problems")
+    assert len(lines) == 3 and "'Sx'" in lines[1] and "'Q'" in lines[2]
+    assert all(line.lstrip().startswith("- ") for line in lines[1:]) and "; -" not in err
+
+
+def test_reproduce_fits_a_100_column_terminal(capsys):
+    for argv in (["reproduce"], ["reproduce", "--no-notes"]):
+        code, out, _ = run(argv, capsys)
+        assert code == 0
+        long = [line for line in out.splitlines() if len(line) > 100]
+        assert not long, long[:3]
+
+
+def test_reproduce_notes_are_under_their_rows(capsys):
+    code, out, _ = run(["reproduce"], capsys)
+    text = " ".join(line.strip() for line in out.splitlines())
+    assert code == 0 and "the printed 36.0009 drops a 0 (no effect on any result)" in text
+
+
+class _Recorded(bondgraph.BondGraphError):
+    pass
+
+
+@pytest.fixture
+def recorded_outputs(monkeypatch):
+    """Record the ``outputs`` the command passes to derive_equations, then stop."""
+    seen = []
+
+    def derive(bg, outputs=None, **options):
+        seen.append(outputs)
+        raise _Recorded("recorded")
+
+    monkeypatch.setattr(bondgraph, "derive_equations", derive)
+    return seen
+
+
+def test_output_expressions_are_passed_on_as_text(recorded_outputs, capsys):
+    argv = ["equations", "rlc_series", "--outputs", "C1.q - L1.p, atan2(C1.q, L1.p)", "--outputs", "f2"]
+    code, _, err = run(argv, capsys)
+    assert code == 2 and "recorded" in err
+    assert recorded_outputs == [["C1.q - L1.p", "atan2(C1.q, L1.p)", "f2"]]
+    run(["simulate", "rlc_series", "--t", "1", "--outputs", "(C1.q + L1.p) / 2"], capsys)
+    assert recorded_outputs[-1] == ["(C1.q + L1.p) / 2"]
+    # analyze derives its --output too, after the model's own outputs
+    run(["analyze", "rlc_series", "--input", "u_V", "--output", "C1.e - L1.f"], capsys)
+    assert recorded_outputs[-1] == ["L1.f", "C1.e", "C1.e - L1.f"]
+    run(["analyze", "rlc_series", "--output", "C1.e"], capsys)
+    assert recorded_outputs[-1] is None
+
+
+# -- no nan or inf in what the command prints -------------------------------------------------------
+
+NAN_OR_INF = re.compile(r"(?i)(?<![\w.])[-+]?(nan|inf|infinity)(?![\w])")
+
+
+def readme_cli_examples():
+    """The commands of README.md's command-line section."""
+    text = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
+    section = text.split("## Command line", 1)[1].split("\n## ", 1)[0]
+    block = section.split("```sh", 1)[1].split("```", 1)[0]
+    return [line.split("#", 1)[0].strip() for line in block.strip().splitlines()]
+
+
+def test_the_pattern_finds_nan_and_inf():
+    assert all(NAN_OR_INF.search(t) for t in ["x = nan", "-inf s", "NaN,", "peak Infinity", "(inf)"])
+    assert not any(NAN_OR_INF.search(t) for t in ["information", "infinite", "finance", "u_inf"])
+
+
+@pytest.mark.parametrize("command", readme_cli_examples())
+def test_readme_cli_examples_print_no_nan_or_inf(command, capsys, tmp_path, monkeypatch, models_dir):
+    monkeypatch.chdir(tmp_path)
+    words = [w.replace("models/", f"{models_dir}/", 1) if w.startswith("models/") else w
+             for w in shlex.split(command)]
+    assert words[0] == "bondgraph"
+    code, out, err = run(words[1:], capsys)
+    assert code == 0, err
+    assert not NAN_OR_INF.search(out + err), (out + err)[:2000]
+
+
+def model_cases():
+    for name in model_names():
+        eqs = derive_equations(load_model(name))
+        inputs = [f"{u}=heaviside(t)" for u in eqs.inputs]
+        yield name, ["check", name]
+        for coordinates in ("energy", "coenergy"):
+            for fmt in ("text", "latex", "json"):
+                yield name, ["equations", name, "--coordinates", coordinates, "--format", fmt]
+        yield name, ["simulate", name, "--t", "5", *(f"--input={u}" for u in inputs)]
+        for u in eqs.inputs or [None]:
+            for y in eqs.outputs or [None]:
+                yield name, ["analyze", name, *(["--input", u] if u else []), *(["--output", y] if y else [])]
+
+
+MODEL_CASES = list(model_cases())
+
+
+@pytest.mark.parametrize(("name", "argv"), MODEL_CASES, ids=[" ".join(a) for _, a in MODEL_CASES])
+def test_every_command_on_every_bundled_model_prints_no_nan_or_inf(name, argv, capsys):
+    code, out, err = run(argv, capsys)
+    # refusals (co-energy coordinates of a nonlinear storage) are fine; a crash is not
+    assert code in (0, 1, 2) and "Traceback" not in err
+    assert not NAN_OR_INF.search(out + err), (out + err)[:2000]
+    if argv[0] == "equations" and "json" in argv and code == 0:
+        json.loads(out)

@@ -59,7 +59,7 @@ from .constants import (
     TABLE_I,
 )
 from .plants import CONTROLLERS, PLANT_OF, Plants, controller_text, position_loop, position_loops
-from .results import TOLERANCE, Loop, Reproduction, Row, complex_text
+from .results import TOLERANCE, Loop, Reproduction, Row, complex_text, metric
 
 if TYPE_CHECKING:
     from bondgraph.analysis.comparison import Value
@@ -104,14 +104,28 @@ def _verdict(paper: float, engine: Value) -> str:
     return f"not reproduced ({_signed(paper, engine)})"
 
 
+#: What the table says where a step metric of a stable loop does not exist.
+_MISSING = ("not settled within the window", "none (no overshoot)", "none (no overshoot)")
+
+
 def _metric(loop: Loop, which: int) -> Value:
-    """Settling time (0), peak time (1) or overshoot (2) of ``loop`` as a table value."""
+    """Settling time (0), peak time (1) or overshoot (2) of ``loop`` as a table value.
+
+    A word where there is no number: ``"unstable"``, ``"none (no overshoot)"``
+    or ``"not settled within the window"`` (never NaN or infinity).
+    """
     m = loop.metrics
     if m is None:
         return "unstable"
     if which == 1 and not loop.overshoots:
         return "none (no overshoot)"
-    return float((m.settling_time, m.peak_time, m.overshoot)[which])
+    value = metric(m, ("settling_time", "peak_time", "overshoot")[which])
+    return _MISSING[which] if value is None else value
+
+
+def _seconds(value: float | None) -> str:
+    """``"1.202 s"``, or ``"no settling time (unstable or not settled)"`` for None."""
+    return "no settling time (unstable or not settled)" if value is None else f"{value:.4g} s"
 
 
 _METRIC_NAMES = ("settling time (s", "peak time (s", "overshoot (%")
@@ -216,13 +230,13 @@ class _Context:
     alternative: float
     settling: float
 
-    def other_band(self, key: str) -> float:
-        """The settling time of loop ``key`` in the other band (5 % for 2 %, else 2 %)."""
+    def other_band(self, key: str) -> float | None:
+        """The settling time of loop ``key`` in the other band (5 % for 2 %, else 2 %); None if none."""
         band = 0.05 if self.settling != 0.05 else 0.02
         loop = self.loops[key]
         if loop.metrics is None:
-            return math.nan
-        return bondgraph.step_metrics(loop.transfer, T=loop.grid, settling=band).settling_time
+            return None
+        return metric(bondgraph.step_metrics(loop.transfer, T=loop.grid, settling=band), "settling_time")
 
     @property
     def other(self) -> str:
@@ -354,14 +368,15 @@ def _conventional_rows(c: _Context) -> list[Row]:
     )
     ts = _metric(gain, 0)
     late_peak = ""
-    if gain.metrics is not None and 0.0 < gain.metrics.overshoot < 100.0 * c.settling:
+    overshoot = metric(gain.metrics, "overshoot")
+    if overshoot is not None and 0.0 < overshoot < 100.0 * c.settling:
         late_peak = (
             ". A peak time after the settling time is right: the overshoot is smaller than the band, "
             "so the response settles before its maximum"
         )
     rows += _metric_rows(gain, "conventional, K = 13.076", paper, "fig. 6", [
         f"{_verdict(paper[0], ts)} {context}. The {c.other} band gives "
-        f"{c.other_band('conventional_gain'):.4g} s{late_peak}",
+        f"{_seconds(c.other_band('conventional_gain'))}{late_peak}",
         f"{_verdict(paper[1], _metric(gain, 1))} {context}",
         f"{_verdict(paper[2], _metric(gain, 2))} {context}",
     ])
@@ -376,8 +391,8 @@ def _conventional_rows(c: _Context) -> list[Row]:
         "of the usual form raises it only to about 12 %"
     )
     rows += _metric_rows(pd, "conventional, PD 13.076 (s + 12)", paper, "fig. 8", [
-        f"{_verdict(paper[0], _metric(pd, 0))} {context}; the {c.other} band gives {other:.4g} s "
-        f"({_signed(paper[0], other)})",
+        f"{_verdict(paper[0], _metric(pd, 0))} {context}; the {c.other} band gives {_seconds(other)}"
+        + (f" ({_signed(paper[0], other)})" if other is not None else ""),
         f"{_verdict(paper[1], _metric(pd, 1))} {context}",
         os_note,
     ])
@@ -523,7 +538,10 @@ def _physical_rows(c: _Context) -> list[Row]:
 def _ratio(a: Loop, b: Loop) -> Value:
     if a.metrics is None or b.metrics is None:
         return "unstable"
-    return float(a.metrics.settling_time / b.metrics.settling_time)
+    ta, tb = metric(a.metrics, "settling_time"), metric(b.metrics, "settling_time")
+    if ta is None or tb is None or tb == 0.0:
+        return "not settled within the window"
+    return ta / tb
 
 
 def _claim_rows(c: _Context) -> list[Row]:

@@ -11,6 +11,9 @@ from __future__ import annotations
 
 import difflib
 import json
+import math
+import re
+import textwrap
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -24,7 +27,7 @@ if TYPE_CHECKING:
     from bondgraph.analysis import StepMetrics
     from bondgraph.analysis.comparison import Value
 
-__all__ = ["TOLERANCE", "Loop", "Reproduction", "Row", "complex_text"]
+__all__ = ["TOLERANCE", "Loop", "Reproduction", "Row", "complex_text", "metric"]
 
 #: A numeric row counts as reproduced when ``rel_error <= TOLERANCE``.
 TOLERANCE = 1e-3
@@ -40,6 +43,27 @@ def complex_text(z: complex, digits: int = 7) -> str:
     """
     sign = "-" if z.imag < 0 else "+"
     return f"{z.real:.{digits}g} {sign} {abs(z.imag):.{digits}g}i"
+
+
+def metric(metrics: StepMetrics | None, name: str) -> float | None:
+    """The step metric ``name`` of ``metrics`` as a finite float, or None where it does not exist.
+
+    None for no metrics (an unstable loop), for a metric given as None (one
+    that does not exist, such as the peak time of a response without
+    overshoot) and for a NaN or an infinity.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> m = SimpleNamespace(settling_time=1.5, peak_time=None, overshoot=float("nan"))
+    >>> metric(m, "settling_time"), metric(m, "peak_time"), metric(m, "overshoot"), metric(None, "peak_time")
+    (1.5, None, None, None)
+    """
+    value = getattr(metrics, name, None) if metrics is not None else None
+    if value is None or isinstance(value, bool):
+        return None
+    value = float(value)
+    return value if math.isfinite(value) else None
 
 
 @dataclass(frozen=True)
@@ -116,6 +140,53 @@ class Row:
         )
 
 
+def _wrapped(text: str, width: int, indent: str) -> list[str]:
+    """``text`` in lines of at most ``width`` characters, the ones after the first indented by ``indent``."""
+    if len(text) <= width:
+        return [text]
+    lead = text[: len(text) - len(text.lstrip())]
+    return textwrap.wrap(
+        text, width, initial_indent="", subsequent_indent=lead + indent,
+        break_long_words=True, break_on_hyphens=False,
+    ) or [text[:width]]
+
+
+_KEEP = "\u00a0"  # a space that textwrap does not break at
+
+
+def _wrapped_quantity(quantity: str, width: int) -> list[str]:
+    """``quantity`` in lines of ``width``, never breaking ``K = 13.076``, ``peak time`` or a short ``(s, fig. 6)``."""
+    kept = re.sub(r"\([^()]{1,24}\)", lambda m: m.group(0).replace(" ", _KEEP), quantity)
+    kept = re.sub(r"(\S+) = (\S+)", lambda m: f"{m.group(1)}{_KEEP}={_KEEP}{m.group(2)}", kept)
+    kept = re.sub(r"\b(settling|peak|rise) time\b", lambda m: f"{m.group(1)}{_KEEP}time", kept)
+    lines = textwrap.wrap(kept, width, subsequent_indent="  ", break_on_hyphens=False) or [""]
+    return [line.replace(_KEEP, " ") for line in lines]
+
+
+def _fitted_table(cells: list[tuple[str, Value, Value, str]], width: int, notes: bool) -> str:
+    """:func:`bondgraph.comparison_table` fitted into ``width`` columns (see :meth:`Reproduction.table`)."""
+    # The value columns as bondgraph.comparison_table writes them, with an empty quantity column.
+    plain = bondgraph.comparison_table(
+        [("", paper, engine, "") for _, paper, engine, _ in cells], names=("paper", "engine"), notes=False
+    ).splitlines()
+    skip = plain[1].index(" ") + 2  # the width of the (empty) quantity column and its gap
+    values = [line[skip:] for line in plain]
+    room = max(16, width - 2 - max(len(v) for v in values))
+    column = min(room, max(len("quantity"), *(len(q) for q, *_ in cells)))
+    out = ["quantity".ljust(column) + "  " + values[0], "-" * column + "  " + values[1]]
+    for k, ((quantity, _, _, note), value) in enumerate(zip(cells, values[2:], strict=True)):
+        if notes and k:
+            out.append("")  # with notes, a blank line between rows
+        lines = _wrapped_quantity(quantity, column)
+        out.append((lines[0].ljust(column) + "  " + value).rstrip())
+        out += lines[1:]
+        if notes and note:
+            out += textwrap.wrap(
+                note, width, initial_indent="    ", subsequent_indent="    ", break_on_hyphens=False
+            )
+    return "\n".join(out)
+
+
 def _json_value(value: Value) -> Any:
     if isinstance(value, complex):
         return [value.real, value.imag]
@@ -169,17 +240,24 @@ class Loop:
     @property
     def overshoots(self) -> bool:
         """True when the response rises above its final value (so it has a peak time)."""
-        return self.metrics is not None and self.metrics.overshoot > 0.0
+        overshoot = metric(self.metrics, "overshoot")
+        return overshoot is not None and overshoot > 0.0
 
     def describe(self) -> str:
-        """``"Ts 1.369 s, Tp 1.952 s, 0.5956 %"``, ``"Ts 0.9012 s, no overshoot"`` or ``"unstable"``."""
+        """``"Ts 1.369 s, Tp 1.952 s, 0.5956 %"``, ``"Ts 0.9012 s, no overshoot"`` or ``"unstable"``.
+
+        A settling time that does not exist reads ``"not settled within the window"``.
+        """
         m = self.metrics
         if m is None:
             worst = max(self.poles, key=lambda p: (p.real, p.imag))
             return f"unstable (closed-loop pole {complex_text(complex(worst), 4)})"
-        if not self.overshoots:
-            return f"Ts {m.settling_time:.4g} s, no overshoot"
-        return f"Ts {m.settling_time:.4g} s, Tp {m.peak_time:.4g} s, {m.overshoot:.4g} %"
+        ts = metric(m, "settling_time")
+        settled = "not settled within the window" if ts is None else f"Ts {ts:.4g} s"
+        tp = metric(m, "peak_time")
+        if not self.overshoots or tp is None:
+            return f"{settled}, no overshoot"
+        return f"{settled}, Tp {tp:.4g} s, {metric(m, 'overshoot'):.4g} %"
 
 
 @dataclass(frozen=True, eq=False)
@@ -236,25 +314,56 @@ class Reproduction:
         hint = f"; closest: {'; '.join(close)}" if close else ""
         raise KeyError(f"no row {quantity!r}{hint}")
 
-    def table(self, *, notes: bool = True) -> str:
+    def table(self, *, notes: bool = True, width: int | None = None) -> str:
         """An aligned text table: quantity, paper, engine, relative error (and note).
 
         The engine's value is written to one significant figure more than the
         paper prints (at least 7), so the digits where the two differ show.
+
+        Parameters
+        ----------
+        notes : bool
+            Include the notes.
+        width : int, optional
+            Fit the table into lines of at most ``width`` characters (a
+            terminal of ``width`` columns): the quantity is wrapped in its
+            column, and each note is wrapped on the lines under its row,
+            indented by four spaces, with a blank line between rows. Without
+            it, one line per row with the note at its end.
+
+        Examples
+        --------
+        >>> rows = (Row("gear ratio N = N1 N2, as printed in the paper", 36.0009, 36.00009,
+        ...             bondgraph.relative_error(36.0009, 36.00009), "a typo: the printed value drops a 0"),)
+        >>> print(Reproduction(rows, k_theta=10.0, settling=0.02, loops={}).table(width=60))
+        quantity                       paper    engine    rel. error
+        -----------------------------  -------  --------  ----------
+        gear ratio N = N1 N2, as       36.0009  36.00009  2.25e-05
+          printed in the paper
+            a typo: the printed value drops a 0
         """
         cells = [(r.quantity, r.paper, r.engine, r.note) for r in self.rows]
-        return bondgraph.comparison_table(cells, names=("paper", "engine"), notes=notes)
+        if width is None:
+            return bondgraph.comparison_table(cells, names=("paper", "engine"), notes=notes)
+        return _fitted_table(cells, width, notes)
 
-    def report(self, *, notes: bool = True) -> str:
-        """The state equations and eigenvalues of the Fig. 10 bond graph, then :meth:`table`."""
+    def report(self, *, notes: bool = True, width: int | None = None) -> str:
+        """The state equations and eigenvalues of the Fig. 10 bond graph, then :meth:`table`.
+
+        With ``width``, every line is at most ``width`` characters: long
+        equations continue on indented lines, and the table is :meth:`table`
+        with that ``width``.
+        """
         head: list[str] = []
         if self.equations is not None:
             eqs = self.equations
             head.append("Tilt mechanism, bond graph of Fig. 10 (co-energy variables):")
             head += [f"  d({name})/dt = {sympy.sstr(rhs)}" for name, rhs in zip(eqs.states, eqs.rhs, strict=True)]
             head.append("  eigenvalues: " + ", ".join(f"{z:.6f}" for z in eqs.linearize().eigenvalues()))
+            if width is not None:
+                head = [part for line in head for part in _wrapped(line, width, "      ")]
             head.append("")
-        return "\n".join([*head, self.table(notes=notes)])
+        return "\n".join([*head, self.table(notes=notes, width=width)])
 
     def to_json(self) -> str:
         """The rows as a JSON list of ``{quantity, paper, engine, rel_error, note}``.

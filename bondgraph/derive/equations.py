@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import warnings
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping, Sequence, Set
 from dataclasses import dataclass, field
 from functools import cached_property
 from types import MappingProxyType
@@ -67,9 +67,25 @@ def jacobian(rows: Sequence[sympy.Expr], columns: Sequence[sympy.Symbol]) -> sym
     index = {c: j for j, c in enumerate(columns)}
     entries = {}
     for i, row in enumerate(rows):
-        for symbol in row.free_symbols & index.keys():
-            entries[i, index[symbol]] = derivative(row, symbol)
+        for symbol, value in _row_derivatives(row, index.keys()).items():
+            if value != 0:
+                entries[i, index[symbol]] = value
     return sympy.ImmutableSparseMatrix(len(rows), len(columns), entries)
+
+
+def _row_derivatives(row: sympy.Expr, columns: Set[sympy.Basic]) -> dict[sympy.Basic, sympy.Expr]:
+    """The derivatives of ``row`` by each of ``columns`` it holds, term by term.
+
+    A term linear in a column (``-q/(C R)``) gives its coefficient at once;
+    only the other terms go through sympy's differentiation, which is what
+    keeps the Jacobian of a large linear model cheap.
+    """
+    found: dict[sympy.Basic, list[sympy.Expr]] = {}
+    for term in sympy.Add.make_args(row):
+        for symbol in term.free_symbols & columns:
+            coefficient, rest = term.as_independent(symbol, as_Add=False)
+            found.setdefault(symbol, []).append(coefficient if rest == symbol else derivative(term, symbol))
+    return {symbol: sympy.Add(*parts) for symbol, parts in found.items()}
 
 
 def jacobians_of(eqs: StateEquations) -> Jacobians:

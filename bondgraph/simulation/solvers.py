@@ -35,7 +35,7 @@ import sympy
 from ..errors import BondGraphError, ParameterError
 from ..expr import TIME
 from ..linear import LinearSystem
-from ..numeric import NumericModel, linearize, numeric_model
+from ..numeric import NumericModel, numeric_model
 from .choice import (
     CONSERVATIVE_METHOD,
     CONSERVATIVE_RTOL,
@@ -372,25 +372,27 @@ def linear_numeric(system: LinearSystem) -> NumericModel:
 
 def _exact_linear(eqs: StateEquations, parameters: Mapping[str, float] | None) -> LinearSystem:
     """A, B, C, D of a linear time-invariant model; constant terms become the input ``1``."""
-    values = dict(eqs.parameters)
+    values: dict[sympy.Basic, float | None] = dict(eqs.parameters)
     for symbol in eqs.parameters:
         if parameters and symbol.name in parameters:
             values[symbol] = float(parameters[symbol.name])
-    variables = [*eqs.state_symbols, *eqs.input_symbols, *eqs.derivative_symbols]
-    for label, rows in (("state", eqs.states), ("output", eqs.outputs)):
-        exprs = eqs.rhs if label == "state" else eqs.output_rhs
-        for name, expr in zip(rows, exprs, strict=True):
-            known = expr.xreplace({s: v for s, v in values.items() if v is not None})
-            if not _is_linear(known, variables):
-                raise BondGraphError(
-                    f"model {eqs.model.name!r}: method='control' needs a linear, time-invariant model; "
-                    f"the {label} equation of {name} is {sympy.sstr(expr)}; use a solve_ivp method, "
-                    "or simulate eqs.linearize(at=...) for small deviations"
-                )
-    system = linearize(eqs, None, parameters)
-    model = numeric_model(eqs, parameters)
-    zero_x, zero_u = np.zeros(len(model.states)), np.zeros(len(model.inputs))
-    f0, y0 = model.rhs(0.0, zero_x, zero_u), model.output(0.0, zero_x, zero_u)
+    if not is_linear_time_invariant(eqs):
+        variables = [*eqs.state_symbols, *eqs.input_symbols, *eqs.derivative_symbols]
+        for label, rows, exprs in (("state", eqs.states, eqs.rhs), ("output", eqs.outputs, eqs.output_rhs)):
+            for name, expr in zip(rows, exprs, strict=True):
+                if not _is_linear(expr.xreplace({s: v for s, v in values.items() if v is not None}), variables):
+                    raise BondGraphError(
+                        f"model {eqs.model.name!r}: method='control' needs a linear, time-invariant model; "
+                        f"the {label} equation of {name} is {sympy.sstr(expr)}; use a solve_ivp method, "
+                        "or simulate eqs.linearize(at=...) for small deviations"
+                    )
+    system = eqs.linearize(parameters=parameters) if parameters else eqs.linearize()
+    zero: dict[sympy.Basic, float | None] = {
+        s: 0.0 for s in (*eqs.state_symbols, *eqs.input_symbols, *eqs.derivative_symbols)
+    }
+    known = {**{s: v for s, v in values.items() if v is not None}, **zero}
+    f0 = np.array([float(e.xreplace(known)) for e in eqs.rhs])
+    y0 = np.array([float(e.xreplace(known)) for e in eqs.output_rhs])
     if not (np.any(f0) or np.any(y0)):
         return system
     return LinearSystem(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import html
 import math
 import os
 import re
@@ -111,10 +112,12 @@ def test_strokes_sit_at_the_end_causality_gives(model: str) -> None:
         other = geometry.element(bond.head if bond.stroke_end == bond.tail else bond.tail).position
         centre = midpoint(bond.stroke)
         assert distance(centre, owner) < distance(centre, other), bond
-        # the stroke crosses the line: perpendicular to it
+        # the stroke crosses the line at its end: perpendicular to the end segment, centred on the end
         (sx0, sy0), (sx1, sy1) = bond.stroke
-        (lx0, ly0), (lx1, ly1) = bond.start, bond.end
+        at_head = bond.stroke_end == bond.head
+        (lx0, ly0), (lx1, ly1) = bond.segments[-1] if at_head else bond.segments[0]
         assert abs((sx1 - sx0) * (lx1 - lx0) + (sy1 - sy0) * (ly1 - ly0)) < 1e-9
+        assert distance(centre, bond.end if at_head else bond.start) < 1e-9
 
 
 @pytest.mark.parametrize("model", MODEL_NAMES)
@@ -128,8 +131,9 @@ def test_half_arrow_is_at_the_head_on_the_left(model: str) -> None:
         assert tip == bond.end
         assert distance(tip, head) < distance(tip, tail)
         assert distance(back, head) < distance(back, tail)
-        # back along the line, at 30 degrees, to the left of tail -> head
-        ux, uy = bond.end[0] - bond.start[0], bond.end[1] - bond.start[1]
+        # back along the last segment, at 30 degrees, to the left of tail -> head
+        (x0, y0), (x1, y1) = bond.segments[-1]
+        ux, uy = x1 - x0, y1 - y0
         vx, vy = back[0] - tip[0], back[1] - tip[1]
         cross = ux * vy - uy * vx
         dot = ux * vx + uy * vy
@@ -242,7 +246,7 @@ def test_draw_writes_svg(tmp_path: Path) -> None:
 
 def test_draw_refuses_other_suffixes(tmp_path: Path) -> None:
     target = tmp_path / "x.jpg"
-    with pytest.raises(ModelError, match=r"\.png or \.svg"):
+    with pytest.raises(ModelError, match=r"\.png, \.svg or \.pdf"):
         draw(bondgraph.load(MODELS / "rlc_series.yaml"), path=target)
     assert not target.exists()
 
@@ -478,3 +482,189 @@ def test_geometry_is_plain_data() -> None:
     assert geometry.bond(2).stroke_end == "L" and geometry.bond(1).stroke_end == "J"
     with pytest.raises(ModelError, match="bond 9"):
         geometry.bond(9)
+
+
+# -- plots ---------------------------------------------------------------------------
+def fake_result() -> object:
+    """A simulation result with one state or output of every kind of quantity."""
+    import numpy as np
+
+    from bondgraph import SimulationResult
+
+    t = np.linspace(0.0, 2.0, 41)
+    states = ("L1.p", "C1.q", "theta")
+    outputs = ("L1.f", "C1.e", "e2", "f3")
+    x = np.vstack([np.sin(t), 1 - np.cos(t), t])
+    y = np.vstack([2 * np.sin(t), 10 * (1 - np.cos(t)), np.cos(t), -np.sin(t)])
+    u = np.ones((1, t.size))
+    return SimulationResult(t, states, ("u_V",), outputs, x, u, y, "RK45", "test", name="rlc")
+
+
+def panels(figure: object) -> list[tuple[str, list[str]]]:
+    """(y label, legend entries) of each panel, top to bottom."""
+    rows = []
+    for ax in figure.axes:  # type: ignore[attr-defined]
+        legend = ax.get_legend()
+        rows.append((ax.get_ylabel(), [t.get_text() for t in legend.get_texts()] if legend else []))
+    return rows
+
+
+def svg_texts(text: str) -> list[str]:
+    return [html.unescape(t.strip()) for t in re.findall(r"<text\b[^>]*>([^<]*)</text>", text)]
+
+
+def test_time_series_has_one_panel_per_quantity() -> None:
+    from bondgraph.render.plots import _time_series_figure
+
+    result = fake_result()
+    figure = _time_series_figure(result)
+    assert panels(figure) == [
+        ("momentum p", ["L1.p"]),
+        ("displacement q", ["C1.q"]),
+        ("theta", ["theta"]),
+        ("flow f", ["L1.f", "f3"]),
+        ("effort e", ["C1.e", "e2"]),
+    ]
+    axes = figure.axes
+    assert axes[0].get_title() == "rlc: response to u_V"
+    assert [ax.get_xlabel() for ax in axes] == ["", "", "", "", "time t [s]"]
+    assert all(ax.get_shared_x_axes().joined(axes[0], ax) for ax in axes)
+    lines = {line.get_label(): line for ax in axes for line in ax.get_lines()}
+    assert list(lines["f3"].get_ydata()) == list(result["f3"])  # type: ignore[index]
+
+
+def test_time_series_units_titles_and_chosen_names() -> None:
+    from bondgraph.render.plots import _time_series_figure
+
+    result = fake_result()
+    units = {"e": "V", "flow": "A", "C1.q": "C", "theta": "rad", "e2": "N m"}
+    figure = _time_series_figure(result, units=units, title="series RLC")
+    assert figure.axes[0].get_title() == "series RLC"
+    assert panels(figure) == [
+        ("momentum p", ["L1.p"]),
+        ("displacement q [C]", ["C1.q"]),
+        ("theta [rad]", ["theta"]),
+        ("flow f [A]", ["L1.f", "f3"]),
+        ("effort e [V]", ["C1.e"]),
+        ("effort e [N m]", ["e2"]),  # an effort in other units gets a panel of its own
+    ]
+    chosen = _time_series_figure(result, ["C1.e", "e2", "C1.e"])
+    assert panels(chosen) == [("effort e", ["C1.e", "e2"])]
+    with pytest.raises(ModelError, match=r"'nope' is not a state, input or output.*C1\.e"):
+        _time_series_figure(result, ["C1.e", "nope"])
+
+
+@pytest.mark.parametrize("suffix", [".png", ".svg", ".pdf"])
+def test_every_plot_writes_every_format(tmp_path: Path, suffix: str) -> None:
+    import numpy as np
+
+    from bondgraph.render import plot_bode, plot_step, plot_time_series
+
+    omega = np.logspace(-1, 2, 30)
+    shape = {"omega": omega, "magnitude_db": -20 * np.log10(omega), "phase_deg": -90 + 0 * omega}
+    response = type("Response", (), shape)
+    t = np.linspace(0, 5, 50)
+    written = [
+        plot_time_series(fake_result(), tmp_path / f"ts{suffix}", ["C1.e", "L1.f"], units={"e": "V"}),
+        plot_step(t, 1 - np.exp(-t), str(tmp_path / f"step{suffix}"), metrics={"settling_time": 3.9}),
+        plot_bode(response, tmp_path / f"bode{suffix}", input="u_V", output="C1.e"),
+    ]
+    assert written == [tmp_path / f"ts{suffix}", tmp_path / f"step{suffix}", tmp_path / f"bode{suffix}"]
+    for path in written:
+        data = Path(path).read_bytes()
+        if suffix == ".png":
+            assert data.startswith(PNG_SIGNATURE)
+        elif suffix == ".pdf":
+            assert data.startswith(b"%PDF") and b"%%EOF" in data[-64:]
+        else:
+            texts = svg_texts(data.decode("utf-8"))
+            assert "time t [s]" in texts or "frequency [rad/s]" in texts
+    if suffix != ".png":  # the same picture gives the same file
+        again = plot_step(t, 1 - np.exp(-t), tmp_path / f"again{suffix}", metrics={"settling_time": 3.9})
+        assert again.read_bytes() == (tmp_path / f"step{suffix}").read_bytes()
+    if suffix == ".svg":
+        assert {"rlc: response to u_V", "effort e [V]", "flow f", "C1.e", "L1.f"} <= set(
+            svg_texts((tmp_path / "ts.svg").read_text(encoding="utf-8"))
+        )
+        assert {"Bode plot: u_V -> C1.e", "magnitude [dB]", "phase [deg]"} <= set(
+            svg_texts((tmp_path / "bode.svg").read_text(encoding="utf-8"))
+        )
+        assert "settling time 3.9 s" in svg_texts((tmp_path / "step.svg").read_text(encoding="utf-8"))
+
+
+def test_plots_refuse_other_suffixes(tmp_path: Path) -> None:
+    import numpy as np
+
+    from bondgraph.render import plot_step, plot_time_series
+
+    with pytest.raises(ModelError, match=r"expected a file name ending in \.png, \.svg or \.pdf, found '\.jpg'"):
+        plot_time_series(fake_result(), tmp_path / "x.jpg")
+    with pytest.raises(ModelError, match=r"found 'no suffix'"):
+        plot_step(np.arange(3.0), np.arange(3.0), tmp_path / "x")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_step_marks_sit_at_the_metrics() -> None:
+    import numpy as np
+
+    from bondgraph.render.plots import _step_figure
+
+    t = np.linspace(0, 4, 401)
+    y = 1 - np.exp(-2 * t) * np.cos(5 * t)
+    metrics = {"settling_time": 1.87, "peak_time": 0.62, "peak": 1.21, "overshoot": 21.0, "steady_state": 1.0}
+    figure = _step_figure(t, y, title="rlc: step u_V -> C1.e", ylabel="C1.e [V]", metrics=metrics)
+    ax = figure.axes[0]
+    assert (ax.get_title(), ax.get_ylabel(), ax.get_xlabel()) == ("rlc: step u_V -> C1.e", "C1.e [V]", "time t [s]")
+    lines = {line.get_label(): line for line in ax.get_lines()}
+    settling = lines["settling time 1.87 s"]
+    assert list(settling.get_xdata()) == [1.87, 1.87]
+    peak = lines["peak 1.21 at 0.62 s, overshoot 21 %"]
+    assert (list(peak.get_xdata()), list(peak.get_ydata())) == ([0.62], [1.21])
+    assert peak.get_marker() == "o" and peak.get_linestyle() == "None"
+    steady = lines["steady state 1"]
+    assert list(steady.get_ydata()) == [1.0, 1.0] and steady.get_linestyle() == "--"
+    legend = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert legend == ["response", "steady state 1", "settling time 1.87 s", "peak 1.21 at 0.62 s, overshoot 21 %"]
+
+
+def test_step_marks_skip_what_does_not_exist() -> None:
+    import numpy as np
+
+    from bondgraph.render.plots import _step_figure
+
+    t = np.linspace(0, 4, 41)
+    y = 1 - np.exp(-t)
+    bare = _step_figure(t, y).axes[0]
+    assert bare.get_title() == "step response" and bare.get_legend() is None and len(bare.get_lines()) == 1
+    metrics = {"settling_time": None, "peak_time": None, "peak": None, "overshoot": None, "steady_state": 1.0}
+    ax = _step_figure(t, y, metrics=metrics).axes[0]
+    assert [line.get_label() for line in ax.get_lines()] == ["response", "steady state 1"]
+    # attributes (as in StepMetrics) work too; NaN means "does not exist"; a peak with no value is read off y
+    metrics_object = type("M", (), {"settling_time": float("nan"), "peak_time": 2.0, "steady_state": None})()
+    ax = _step_figure(t, y, metrics=metrics_object).axes[0]
+    (line,) = [line for line in ax.get_lines() if line.get_label().startswith("peak")]
+    assert line.get_xdata()[0] == 2.0 and line.get_ydata()[0] == pytest.approx(np.interp(2.0, t, y))
+    assert not any(line.get_label().startswith(("settling", "steady")) for line in ax.get_lines())
+    band = _step_figure(t, y, metrics={"steady_state": 2.0, "settling_band": 0.02}).axes[0]
+    (patch,) = band.patches
+    assert patch.get_label() == "±2 % band"
+    assert patch.get_y() == pytest.approx(1.96) and patch.get_height() == pytest.approx(0.08)
+    with pytest.raises(ModelError, match="step metric 'peak'"):
+        _step_figure(t, y, metrics={"peak": "high"})
+
+
+def test_bode_names_its_channel() -> None:
+    import numpy as np
+
+    from bondgraph.render.plots import _bode_figure
+
+    omega = np.logspace(-1, 2, 20)
+    response = type("Response", (), {"omega": omega, "magnitude_db": 0 * omega, "phase_deg": 0 * omega})
+    magnitude, phase = _bode_figure(response, input="E", output="I15.f").axes
+    assert magnitude.get_title() == "Bode plot: E -> I15.f"
+    assert (magnitude.get_ylabel(), phase.get_ylabel(), phase.get_xlabel()) == (
+        "magnitude [dB]", "phase [deg]", "frequency [rad/s]"
+    )
+    assert magnitude.get_xscale() == "log"
+    assert _bode_figure(response).axes[0].get_title() == "Bode plot"
+    assert _bode_figure(response, title="motor", input="E").axes[0].get_title() == "motor"

@@ -2,11 +2,16 @@
 
 * :mod:`~bondgraph.render.layout`: where each element, bond, half-arrow and
   causal stroke goes (:func:`~bondgraph.render.layout.layout`,
-  :func:`drawing_geometry`), plain geometry with no plotting library;
+  :func:`drawing_geometry`), plain geometry with no plotting library; bonds
+  between elements off each other's row and column are routed round a
+  corner so that the marks at a junction stay apart, and
+  :func:`value_text` gives the parameter written beside a label;
 * :mod:`~bondgraph.render.plots`: that geometry, and time series, step and
   Bode plots, drawn with matplotlib (:func:`draw`, :func:`svg`,
-  :func:`plot_time_series`, :func:`plot_step`, :func:`plot_bode`); the only
-  module that imports matplotlib, and only when one of them is called;
+  :func:`plot_time_series`, :func:`plot_step`, :func:`plot_bode`), written
+  as ``.png``, ``.svg`` (text kept as text) or ``.pdf`` (:data:`FORMATS`);
+  the only module that imports matplotlib, and only when one of them is
+  called;
 * :mod:`~bondgraph.render.dot`: the causal bond graph as Graphviz DOT text
   (:func:`to_dot`);
 * :mod:`~bondgraph.render.latex`: state equations and matrices as LaTeX
@@ -29,10 +34,11 @@ Examples
 
 from .dot import to_dot
 from .latex import equations_latex
-from .layout import BondGeometry, DrawingGeometry, ElementGeometry, drawing_geometry, label_box
-from .plots import draw, plot_bode, plot_step, plot_time_series, release, svg
+from .layout import BondGeometry, DrawingGeometry, ElementGeometry, drawing_geometry, label_box, value_text
+from .plots import FORMATS, draw, plot_bode, plot_step, plot_time_series, quantity_of, release, svg
 
 __all__ = [
+    "FORMATS",
     "BondGeometry",
     "DrawingGeometry",
     "ElementGeometry",
@@ -43,7 +49,9 @@ __all__ = [
     "plot_bode",
     "plot_step",
     "plot_time_series",
+    "quantity_of",
     "release",
     "svg",
     "to_dot",
+    "value_text",
 ]

@@ -34,7 +34,7 @@ from __future__ import annotations
 
 from ..derive.causality import Causality, causality_or_reason
 from ..model import BondGraph
-from .layout import HIGHLIGHT
+from .layout import HIGHLIGHT, value_text
 
 __all__ = ["quote", "to_dot"]
 
@@ -52,7 +52,7 @@ def quote(text: str) -> str:
     return f'"{escaped}"'
 
 
-def to_dot(bg: BondGraph, causality: Causality | None = None) -> str:
+def to_dot(bg: BondGraph, causality: Causality | None = None, *, show_values: bool = False) -> str:
     """The causal bond graph ``bg`` as Graphviz DOT text.
 
     Parameters
@@ -63,6 +63,9 @@ def to_dot(bg: BondGraph, causality: Causality | None = None) -> str:
         The strokes to show; by default :func:`bondgraph.assign_causality`
         of ``bg``. When causality cannot be assigned (a causal conflict),
         the edges carry no strokes and a comment line gives the reason.
+    show_values : bool
+        Add each element's parameter to its label (``R:R1 = 2.0``, see
+        :func:`~bondgraph.render.layout.value_text`).
 
     Returns
     -------
@@ -98,7 +101,9 @@ def to_dot(bg: BondGraph, causality: Causality | None = None) -> str:
     ]
     for element in bg.elements:
         colour = f", fontcolor={quote(HIGHLIGHT)}" if element.name in marked else ""
-        lines.append(f"  {quote(element.name)} [label={quote(element.label())}{colour}];")
+        value = value_text(element) if show_values else ""
+        label = f"{element.label()} {value}" if value else element.label()
+        lines.append(f"  {quote(element.name)} [label={quote(label)}{colour}];")
     for bond in bg.bonds:
         end = None if causality is None else causality.stroke[bond.number]
         head = "teelnormal" if end == bond.head else "lnormal"

@@ -18,7 +18,13 @@ Drawing conventions (as in the bond-graph literature and 20-sim):
 * the causal stroke is a short line across the bond at the end of the
   element that receives the effort (and so sets the flow);
 * storages in derivative causality and resistors given an arbitrary
-  causality (the ones that break an algebraic loop) are drawn in orange.
+  causality (the ones that break an algebraic loop) are drawn in orange;
+  :attr:`DrawingGeometry.legend` says what the orange marks of a drawing
+  mean;
+* a bond between elements that are not on one row or one column is drawn
+  as an orthogonal polyline (an L or a Z) that leaves and enters the labels
+  on a side, beside the other bonds of that side, so that the causal
+  strokes and half-arrows of bonds that meet at one junction stay apart.
 
 Examples
 --------
@@ -38,12 +44,13 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from itertools import pairwise
 
 import networkx as nx
 
 from ..derive.causality import Causality, causality_or_reason
-from ..elements import KINDS, kind_of
+from ..elements import KINDS, Element, kind_of
 from ..errors import ModelError
 from ..model import BondGraph
 
@@ -52,12 +59,16 @@ __all__ = [
     "HIGHLIGHT",
     "SMALL",
     "TEXT_HEIGHT",
+    "LEGEND_TEXT",
+    "SPREAD",
+    "VALUE_SIZE",
     "BondGeometry",
     "DrawingGeometry",
     "ElementGeometry",
     "drawing_geometry",
     "label_box",
     "layout",
+    "value_text",
 ]
 
 Point = tuple[float, float]
@@ -74,8 +85,12 @@ MIN_COLUMN = 1.6  # smallest distance between columns
 GAP = 0.06  # room left between a label and the end of a bond line
 BARB = 0.2  # length of the half-arrow barb
 STROKE = 0.11  # half length of the causal stroke
+VALUE_SIZE = 0.8  # size of the parameter values written beside the labels, relative to labels
+VALUE_GAP = 0.1  # room between a label and its value
+SPREAD = 0.42  # distance between the ends of bonds that leave one side of a label
 _MARGIN = 0.08  # extra room around a label when looking for a free place
 _MIN_LINE = 0.4  # shortest visible bond line between a 1-port and its junction
+_VALUE_CHARS = 48  # longest value text written beside a label
 
 
 # -- layout ------------------------------------------------------------------
@@ -84,27 +99,83 @@ def _is_junction(kind: str) -> bool:
     return spec is not None and spec.is_junction
 
 
-def label_box(kind: str, name: str, at: Point = (0.0, 0.0)) -> Box:
+def label_box(kind: str, name: str, at: Point = (0.0, 0.0), *, value: str = "") -> Box:
     """The estimated box ``(x0, y0, x1, y1)`` of an element's label centred at ``at``.
 
     A 1-port or two-port shows ``kind:name``; a junction shows ``0`` or
     ``1`` with its name in small text at the lower right. Each character is
     taken as :data:`CHAR_WIDTH` wide and a line as :data:`TEXT_HEIGHT` high.
+    A ``value`` (see :func:`value_text`) is written to the right of a
+    1-port's or two-port's label, in text :data:`VALUE_SIZE` as large.
 
     Examples
     --------
     >>> label_box("I", "I8", (1.0, 2.0))
     (0.76, 1.85, 1.24, 2.15)
+    >>> label_box("R", "R1", value="= 2.0")
+    (-0.24, -0.15, 0.82, 0.15)
     """
     x, y = at
     half = TEXT_HEIGHT / 2
     if not _is_junction(kind):
         width = CHAR_WIDTH * len(f"{kind}:{name}")
-        return _round_box((x - width / 2, y - half, x + width / 2, y + half))
+        right = x + width / 2
+        if value:
+            right += VALUE_GAP + CHAR_WIDTH * VALUE_SIZE * len(value)
+        return _round_box((x - width / 2, y - half, right, y + half))
     sub_left = x + CHAR_WIDTH / 2 + 0.02
     sub_width = CHAR_WIDTH * SMALL * len(name)
     sub_low = y - 0.1 - SMALL * half
     return _round_box((x - CHAR_WIDTH / 2, min(y - half, sub_low), sub_left + sub_width, y + half))
+
+
+_LAW_RESULT = {"q": "e", "p": "f", "f": "e", "e": "f"}  # a law's argument -> the variable it gives
+
+
+def _number(value: float | str) -> str:
+    if isinstance(value, str):
+        return value
+    text = format(float(value), ".4g")
+    return text if any(c in text for c in ".einf") else text + ".0"
+
+
+def value_text(element: Element) -> str:
+    """The parameter of ``element`` as written beside its label (``"= 2.0"``), or ``""``.
+
+    A number or expression is written ``= value``, a source's input ``= u``,
+    a law with its variables (``e(q) = k*q + k3*q**3``), followed by the
+    element's own parameters. Texts longer than 48 characters are cut with
+    ``...``. A junction, or an element with no parameter, gets ``""``.
+
+    Examples
+    --------
+    >>> from bondgraph.elements import Element
+    >>> value_text(Element("R1", "R", value=2.0)), value_text(Element("C1", "C", value=6.666666e-06))
+    ('= 2.0', '= 6.667e-06')
+    >>> value_text(Element("K", "C", law="k*q", params={"k": 4.0}))
+    'e(q) = k*q; k = 4.0'
+    >>> value_text(Element("V", "Se", input="u_V")), value_text(Element("J", "1"))
+    ('= u_V', '')
+    """
+    spec = element.spec
+    if spec.is_junction:
+        return ""
+    parts = []
+    for field_name, argument in spec.law_arguments.items():
+        law = getattr(element, field_name, None)
+        if law:
+            parts.append(f"{_LAW_RESULT.get(argument, 'y')}({argument}) = {law}")
+    if not parts:
+        parameter = element.parameter
+        if parameter is not None:
+            parts.append(f"= {_number(parameter)}")
+        elif element.input:
+            parts.append(f"= {element.input}")
+    text = "; ".join(parts)
+    if element.params:
+        own = ", ".join(f"{key} = {_number(value)}" for key, value in element.params.items())
+        text = f"{text}; {own}" if text else own
+    return text if len(text) <= _VALUE_CHARS else text[: _VALUE_CHARS - 3] + "..."
 
 
 def _round_box(box: Box) -> Box:
@@ -122,8 +193,11 @@ def _grow(box: Box, by: float) -> Box:
 class _Placer:
     """Places the elements of one connected part of a graph, avoiding overlaps."""
 
-    def __init__(self, bg: BondGraph, names: Sequence[str], column: float) -> None:
+    def __init__(
+        self, bg: BondGraph, names: Sequence[str], column: float, values: Mapping[str, str] | None = None
+    ) -> None:
         self.bg = bg
+        self.values = values or {}
         self.names = list(names)
         self.index = {e.name: i for i, e in enumerate(bg.elements)}
         self.kind = {e.name: e.kind for e in bg.elements}
@@ -147,13 +221,16 @@ class _Placer:
     def _sorted(self, names: Iterable[str]) -> list[str]:
         return sorted(names, key=self.index.__getitem__)
 
+    def _box(self, name: str, at: Point) -> Box:
+        return label_box(self.kind[name], name, at, value=self.values.get(name, ""))
+
     def _free(self, name: str, at: Point) -> bool:
-        box = _grow(label_box(self.kind[name], name, at), _MARGIN)
+        box = _grow(self._box(name, at), _MARGIN)
         return not any(_overlap(box, other) for other in self.taken)
 
     def _claim(self, name: str, at: Point) -> None:
         self.pos[name] = (round(at[0], 9), round(at[1], 9))
-        self.taken.append(label_box(self.kind[name], name, at))
+        self.taken.append(self._box(name, at))
 
     # -- the junction structure
     def _bfs(self, graph: nx.Graph, start: str) -> tuple[dict[str, int], dict[str, str]]:
@@ -279,8 +356,8 @@ class _Placer:
         if length == 0:
             return False
         ux, uy = (x1 - x0) / length, (y1 - y0) / length
-        cut = _exit(label_box(self.kind[node], node, (x0, y0)), (x0, y0), (ux, uy))
-        cut += _exit(label_box(self.kind[port], port, at), at, (-ux, -uy))
+        cut = _exit(self._box(node, (x0, y0)), (x0, y0), (ux, uy))
+        cut += _exit(self._box(port, at), at, (-ux, -uy))
         return length - cut - 2 * GAP >= _MIN_LINE
 
     def _nearest_free(self, node: str, port: str) -> Point:
@@ -334,12 +411,21 @@ def _parts(bg: BondGraph) -> list[list[str]]:
     return parts
 
 
-def _column(bg: BondGraph) -> float:
-    widest = max((label_box(e.kind, e.name)[2] * 2 for e in bg.elements), default=0.0)
-    return max(MIN_COLUMN, round(widest + 0.7, 6))
+def _column(bg: BondGraph, values: Mapping[str, str]) -> float:
+    """Room for the widest right part of a label next to the widest left part, and a bond between."""
+    boxes = [label_box(e.kind, e.name, value=values.get(e.name, "")) for e in bg.elements]
+    left = max((-b[0] for b in boxes), default=0.0)
+    right = max((b[2] for b in boxes), default=0.0)
+    return max(MIN_COLUMN, round(left + right + 0.7, 6))
 
 
-def layout(bg: BondGraph) -> dict[str, Point]:
+def _values(bg: BondGraph, show: bool) -> dict[str, str]:
+    if not show:
+        return {}
+    return {e.name: text for e in bg.elements if (text := value_text(e))}
+
+
+def layout(bg: BondGraph, *, show_values: bool = False) -> dict[str, Point]:
     """Place the elements of ``bg`` for drawing: name -> ``(x, y)``.
 
     The junctions and two-ports on the longest path through the junction
@@ -356,6 +442,9 @@ def layout(bg: BondGraph) -> dict[str, Point]:
     ----------
     bg : BondGraph
         The model; it need not be valid.
+    show_values : bool
+        Keep room for each element's parameter (:func:`value_text`) to the
+        right of its label.
 
     Returns
     -------
@@ -373,12 +462,13 @@ def layout(bg: BondGraph) -> dict[str, Point]:
     >>> layout(bg)
     {'E': (-1.6, 0.0), 'J': (0.0, 0.0), 'L': (0.0, 1.2), 'R': (0.0, -1.2)}
     """
-    column = _column(bg)
+    values = _values(bg, show_values)
+    column = _column(bg, values)
     positions: dict[str, Point] = {}
     bottom = None
     for part in _parts(bg):
-        placed = _Placer(bg, part, column).run()
-        boxes = [label_box(bg.element(n).kind, n, p) for n, p in placed.items()]
+        placed = _Placer(bg, part, column, values).run()
+        boxes = [label_box(bg.element(n).kind, n, p, value=values.get(n, "")) for n, p in placed.items()]
         top = max(b[3] for b in boxes)
         shift = 0.0 if bottom is None else bottom - ROW - top
         for name, (x, y) in placed.items():
@@ -408,6 +498,9 @@ class ElementGeometry:
     highlight : bool
         True for a storage in derivative causality or a resistor given an
         arbitrary causality.
+    value : str
+        The parameter written to the right of the label (``"= 2.0"``, see
+        :func:`value_text`), or ``""`` when values are not shown.
     """
 
     name: str
@@ -417,6 +510,12 @@ class ElementGeometry:
     position: Point
     box: Box
     highlight: bool
+    value: str = ""
+
+    @property
+    def text(self) -> str:
+        """The label with its value, as read: ``"R:R1 = 2.0"``."""
+        return f"{self.label} {self.value}" if self.value else self.label
 
 
 @dataclass(frozen=True)
@@ -430,21 +529,27 @@ class BondGeometry:
     tail, head : str
         The elements at the two ends; the half-arrow points at ``head``.
     start, end : (float, float)
-        The drawn line, from the tail end to the head end; both stop short
-        of the labels.
+        The ends of the drawn line, at the tail and at the head; both stop
+        short of the labels.
     barb : ((float, float), (float, float))
         The half-arrow: from the tip (``end``) back to the end of the barb,
-        on the left of the line seen from tail to head.
+        on the left of the line seen from tail to head (along the last
+        segment of :attr:`points`).
     stroke : ((float, float), (float, float)) or None
-        The causal stroke across the line at the stroke end, or None when
-        causality could not be assigned.
+        The causal stroke across the line at the stroke end (across the
+        first or last segment), or None when causality could not be
+        assigned.
     stroke_end : str or None
         The element at the stroke end (it receives the effort).
     number_position : (float, float)
-        Where the bond number is written: near the middle, on the right.
+        Where the bond number is written: beside the middle of the longest
+        segment, on the right unless that side is taken.
     highlight : bool
         True when the bond belongs to a highlighted element or was itself
         given an arbitrary causality.
+    points : tuple of (float, float)
+        The drawn polyline from ``start`` to ``end``: two points for a
+        straight bond, three or four for a bond routed round a corner.
     """
 
     number: int
@@ -457,6 +562,29 @@ class BondGeometry:
     stroke_end: str | None
     number_position: Point
     highlight: bool
+    points: tuple[Point, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        if not self.points:
+            object.__setattr__(self, "points", (self.start, self.end))
+
+    @property
+    def segments(self) -> tuple[tuple[Point, Point], ...]:
+        """The line pieces of :attr:`points`, from the tail end to the head end."""
+        return tuple(pairwise(self.points))
+
+    @property
+    def routed(self) -> bool:
+        """True when the bond is drawn round a corner (more than one segment)."""
+        return len(self.points) > 2
+
+
+#: What the orange marks of a drawing mean, by the kind of mark.
+LEGEND_TEXT = {
+    "derivative": "storage in derivative causality (no state of its own)",
+    "resistor": "resistor with arbitrary causality (breaks an algebraic loop)",
+    "bond": "bond with arbitrary causality (breaks an algebraic loop)",
+}
 
 
 @dataclass(frozen=True)
@@ -505,6 +633,26 @@ class DrawingGeometry:
         """The names of the highlighted elements, in element order."""
         return tuple(e.name for e in self.elements if e.highlight)
 
+    @property
+    def derivative(self) -> tuple[str, ...]:
+        """The storages drawn in derivative causality (orange), in element order."""
+        return tuple(e.name for e in self.elements if e.highlight and KINDS[e.kind].is_storage)
+
+    @property
+    def legend(self) -> tuple[tuple[str, str], ...]:
+        """``(mark, explanation)`` for each kind of orange mark the drawing has; empty when none.
+
+        The marks are ``"derivative"`` (storages in derivative causality),
+        ``"resistor"`` and ``"bond"`` (arbitrary causality in an algebraic
+        loop); the explanation is :data:`LEGEND_TEXT` followed by the names
+        (``"storage in derivative causality (...): I15"``).
+        """
+        resistors = tuple(e.name for e in self.elements if e.highlight and KINDS[e.kind].is_resistor)
+        arbitrary = () if self.causality is None else self.causality.arbitrary
+        bonds = tuple(a for a in arbitrary if a.startswith("bond "))
+        found = (("derivative", self.derivative), ("resistor", resistors), ("bond", bonds))
+        return tuple((mark, f"{LEGEND_TEXT[mark]}: {', '.join(names)}") for mark, names in found if names)
+
 
 def _exit(box: Box, centre: Point, direction: Point) -> float:
     """Distance from ``centre`` along unit ``direction`` to the edge of ``box``."""
@@ -517,44 +665,79 @@ def _exit(box: Box, centre: Point, direction: Point) -> float:
     return max(0.0, min(distances)) if distances else 0.0
 
 
+def _unit(p: Point, q: Point) -> Point:
+    length = math.hypot(q[0] - p[0], q[1] - p[1]) or 1.0
+    return ((q[0] - p[0]) / length, (q[1] - p[1]) / length)
+
+
+def _ends(
+    points: Sequence[Point], stroke_at_head: bool | None
+) -> tuple[tuple[Point, Point], tuple[Point, Point] | None]:
+    """The half-arrow at the last point and the causal stroke at the first or last point."""
+    end = points[-1]
+    ux, uy = _unit(points[-2], end)
+    back, out = BARB * math.cos(math.radians(30)), BARB * math.sin(math.radians(30))
+    barb = (end, (end[0] - back * ux - out * uy, end[1] - back * uy + out * ux))
+    if stroke_at_head is None:
+        return barb, None
+    if stroke_at_head:
+        (cx, cy), (vx, vy) = end, (ux, uy)
+    else:
+        (cx, cy), (vx, vy) = points[0], _unit(points[0], points[1])
+    return barb, ((cx - STROKE * vy, cy + STROKE * vx), (cx + STROKE * vy, cy - STROKE * vx))
+
+
 def _bond_geometry(
     bond_number: int,
     tail: ElementGeometry,
     head: ElementGeometry,
     stroke_end: str | None,
     highlight: bool,
+    pull: float = 0.0,
 ) -> BondGeometry:
+    """A straight bond from label to label; ``pull`` keeps its ends further from the labels."""
     (x0, y0), (x1, y1) = tail.position, head.position
     length = math.hypot(x1 - x0, y1 - y0) or 1.0
     ux, uy = (x1 - x0) / length, (y1 - y0) / length
     nx_, ny_ = -uy, ux  # the left of the line, seen from tail to head
-    cut0 = _exit(tail.box, tail.position, (ux, uy)) + GAP
-    cut1 = _exit(head.box, head.position, (-ux, -uy)) + GAP
+    cut0 = _exit(tail.box, tail.position, (ux, uy)) + GAP + pull
+    cut1 = _exit(head.box, head.position, (-ux, -uy)) + GAP + pull
     if cut0 + cut1 > 0.8 * length:  # labels too close: keep a visible piece of line
         scale = 0.8 * length / (cut0 + cut1)
         cut0, cut1 = cut0 * scale, cut1 * scale
     start = (x0 + cut0 * ux, y0 + cut0 * uy)
     end = (x1 - cut1 * ux, y1 - cut1 * uy)
-    back, out = BARB * math.cos(math.radians(30)), BARB * math.sin(math.radians(30))
-    barb = (end, (end[0] - back * ux + out * nx_, end[1] - back * uy + out * ny_))
-    stroke = None
-    if stroke_end is not None:
-        cx, cy = end if stroke_end == head.name else start
-        stroke = ((cx + STROKE * nx_, cy + STROKE * ny_), (cx - STROKE * nx_, cy - STROKE * ny_))
+    barb, stroke = _ends((start, end), None if stroke_end is None else stroke_end == head.name)
     middle = ((start[0] + end[0]) / 2, (start[1] + end[1]) / 2)
     offset = 0.16
     number_at = (middle[0] - offset * nx_, middle[1] - offset * ny_)
+    return _geometry(bond_number, tail, head, (start, end), barb, stroke, stroke_end, number_at, highlight)
+
+
+def _geometry(
+    number: int,
+    tail: ElementGeometry,
+    head: ElementGeometry,
+    points: Sequence[Point],
+    barb: tuple[Point, Point],
+    stroke: tuple[Point, Point] | None,
+    stroke_end: str | None,
+    number_at: Point,
+    highlight: bool,
+) -> BondGeometry:
+    rounded = tuple(_round_point(p) for p in points)
     return BondGeometry(
-        number=bond_number,
+        number=number,
         tail=tail.name,
         head=head.name,
-        start=_round_point(start),
-        end=_round_point(end),
+        start=rounded[0],
+        end=rounded[-1],
         barb=(_round_point(barb[0]), _round_point(barb[1])),
         stroke=None if stroke is None else (_round_point(stroke[0]), _round_point(stroke[1])),
         stroke_end=stroke_end,
         number_position=_round_point(number_at),
         highlight=highlight,
+        points=rounded,
     )
 
 
@@ -562,7 +745,304 @@ def _round_point(p: Point) -> Point:
     return (round(p[0], 9), round(p[1], 9))
 
 
-def drawing_geometry(bg: BondGraph, causality: Causality | None = None) -> DrawingGeometry:
+# -- routing of bonds round corners ---------------------------------------------------------
+_SIDE = {"E": (1.0, 0.0), "W": (-1.0, 0.0), "N": (0.0, 1.0), "S": (0.0, -1.0)}
+_OPPOSITE = {"E": "W", "W": "E", "N": "S", "S": "N"}
+_END_LEG = 0.3  # shortest first and last segment of a routed bond (room for the stroke and barb)
+_CLEAR = 0.1  # room kept between a routed bond and the labels it passes
+_PARALLEL = 0.24  # closest two parallel bond segments may run side by side
+_NEAR_END = 0.22  # closest a routed bond may pass the end of another bond
+_MARK_CLEAR = 0.08  # closest a causal stroke or half-arrow may come to another bond
+_NUMBER = (0.1, 0.1)  # half width and height of the room of a bond number
+
+
+def _manhattan(p: Point, q: Point) -> float:
+    return round(abs(p[0] - q[0]) + abs(p[1] - q[1]), 9)
+
+
+def _aligned(p: Point, q: Point) -> bool:
+    return abs(p[0] - q[0]) < 1e-9 or abs(p[1] - q[1]) < 1e-9
+
+
+def _side_of(p: Point, q: Point) -> str:
+    """The side of a label at ``p`` that an axis-aligned line to ``q`` leaves from."""
+    if abs(p[1] - q[1]) < 1e-9:
+        return "E" if q[0] > p[0] else "W"
+    return "N" if q[1] > p[1] else "S"
+
+
+def _anchor(element: ElementGeometry, side: str, offset: float) -> Point:
+    """Where a bond leaving ``side`` of ``element``'s label, ``offset`` along that side, starts."""
+    x, y = element.position
+    x0, y0, x1, y1 = element.box
+    if side == "E":
+        return (x1 + GAP, y + offset)
+    if side == "W":
+        return (x0 - GAP, y + offset)
+    if side == "N":
+        return (x + offset, y1 + GAP)
+    return (x + offset, y0 - GAP)
+
+
+def _segment_hits_box(p: Point, q: Point, box: Box) -> bool:
+    """True when the axis-aligned or slanted segment ``p q`` meets ``box`` (Liang-Barsky)."""
+    t0, t1 = 0.0, 1.0
+    dx, dy = q[0] - p[0], q[1] - p[1]
+    for step, low, high, start in ((dx, box[0], box[2], p[0]), (dy, box[1], box[3], p[1])):
+        if abs(step) < 1e-12:
+            if start < low or start > high:
+                return False
+            continue
+        a, b = (low - start) / step, (high - start) / step
+        if a > b:
+            a, b = b, a
+        t0, t1 = max(t0, a), min(t1, b)
+        if t0 > t1:
+            return False
+    return True
+
+
+def _cross(o: Point, a: Point, b: Point) -> float:
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def _crosses(p: Point, q: Point, r: Point, s: Point) -> bool:
+    """True when segments ``p q`` and ``r s`` cross at a point inside both."""
+    d1, d2 = _cross(r, s, p), _cross(r, s, q)
+    d3, d4 = _cross(p, q, r), _cross(p, q, s)
+    return d1 * d2 < -1e-12 and d3 * d4 < -1e-12
+
+
+def _distance_to_segment(point: Point, p: Point, q: Point) -> float:
+    dx, dy = q[0] - p[0], q[1] - p[1]
+    length2 = dx * dx + dy * dy
+    t = 0.0 if length2 == 0 else max(0.0, min(1.0, ((point[0] - p[0]) * dx + (point[1] - p[1]) * dy) / length2))
+    return math.hypot(point[0] - p[0] - t * dx, point[1] - p[1] - t * dy)
+
+
+def _segment_distance(p: Point, q: Point, r: Point, s: Point) -> float:
+    if _crosses(p, q, r, s):
+        return 0.0
+    return min(
+        _distance_to_segment(p, r, s), _distance_to_segment(q, r, s),
+        _distance_to_segment(r, p, q), _distance_to_segment(s, p, q),
+    )
+
+
+def _side_by_side(p: Point, q: Point, r: Point, s: Point) -> bool:
+    """True when two axis-aligned segments run along each other closer than :data:`_PARALLEL`."""
+    for axis in (0, 1):
+        other = 1 - axis
+        if abs(p[other] - q[other]) < 1e-9 and abs(r[other] - s[other]) < 1e-9:  # both along ``axis``
+            if abs(p[other] - r[other]) >= _PARALLEL:
+                return False
+            low, high = sorted((p[axis], q[axis]))
+            low2, high2 = sorted((r[axis], s[axis]))
+            return min(high, high2) - max(low, low2) > -0.05
+    return False
+
+
+class _Router:
+    """Routes the bonds between elements that share no row or column, round the other bonds."""
+
+    def __init__(self, elements: Sequence[ElementGeometry]) -> None:
+        self.elements = list(elements)
+        self.used: dict[tuple[str, str], list[float]] = {}
+        self.segments: list[tuple[Point, Point]] = []
+        self.marks: list[tuple[Point, Point]] = []
+        self.ends: list[Point] = []
+        self.numbers: list[Point] = []
+
+    def occupy(self, bond: BondGeometry, tail: ElementGeometry, head: ElementGeometry) -> None:
+        """Record a drawn bond: its segments, its ends, its number and the sides it uses."""
+        self.segments.extend(bond.segments)
+        self.marks.extend([bond.barb] + ([bond.stroke] if bond.stroke is not None else []))
+        self.ends.extend((bond.start, bond.end))
+        self.numbers.append(bond.number_position)
+        points = bond.points
+        if len(points) == 2 and not _aligned(tail.position, head.position):
+            return
+        first, last = _side_of(points[0], points[1]), _side_of(points[-1], points[-2])
+        for element, side, point in ((tail, first, points[0]), (head, last, points[-1])):
+            along = point[1] - element.position[1] if side in "EW" else point[0] - element.position[0]
+            self.used.setdefault((element.name, side), []).append(round(along, 9))
+
+    def _offsets(self, element: ElementGeometry, side: str, toward: int) -> list[float]:
+        """Where along ``side`` a bond may leave ``element``, the side nearest ``toward`` first.
+
+        Beside a junction's small label, one :data:`SPREAD` either way of
+        the middle; along the top or bottom of a wider label, as far as its
+        text goes; on the left or right of a label, the middle only.
+        """
+        if _is_junction(element.kind):
+            step = SPREAD
+        elif side in "NS":
+            step = min(SPREAD, 0.8 * (element.box[2] - element.box[0]) / 2)
+        else:
+            step = 0.0
+        wanted = [0.0] + ([toward * step, -toward * step] if step else [])
+        taken = self.used.get((element.name, side), [])
+        return [o for o in wanted if all(abs(o - t) > 0.6 * SPREAD for t in taken)]
+
+    def _shape(self, shape: str, a: Point, b: Point, sx: int, sy: int) -> list[Point] | None:
+        """The points of an L (``HV``, ``VH``) or Z (``VHV``, ``HVH``) route from anchor ``a`` to ``b``."""
+        if shape == "HV":
+            corner = (b[0], a[1])
+            legs = ((corner[0] - a[0]) * sx, (b[1] - corner[1]) * sy)
+            points = [a, corner, b]
+        elif shape == "VH":
+            corner = (a[0], b[1])
+            legs = ((corner[1] - a[1]) * sy, (b[0] - corner[0]) * sx)
+            points = [a, corner, b]
+        elif shape == "VHV":
+            middle = (a[1] + b[1]) / 2
+            legs = ((middle - a[1]) * sy, (b[1] - middle) * sy)
+            points = [a, (a[0], middle), (b[0], middle), b]
+        else:
+            middle = (a[0] + b[0]) / 2
+            legs = ((middle - a[0]) * sx, (b[0] - middle) * sx)
+            points = [a, (middle, a[1]), (middle, b[1]), b]
+        if min(legs) < _END_LEG:
+            return None
+        # drop the middle points of a Z whose ends line up: a straight line
+        clean = [points[0]]
+        for point in points[1:]:
+            if math.hypot(point[0] - clean[-1][0], point[1] - clean[-1][1]) > 1e-9:
+                clean.append(point)
+        if len(clean) == 4 and _aligned(clean[0], clean[3]):
+            clean = [clean[0], clean[3]]
+        return clean
+
+    def _score(
+        self,
+        points: Sequence[Point],
+        a: ElementGeometry,
+        b: ElementGeometry,
+        stroke_at_head: bool | None,
+        crossing: bool = False,
+    ) -> float | None:
+        """How bad a route looks (lower is better), or None when it collides.
+
+        A route may not pass through a label, run along another bond, or come
+        near another bond's causal stroke or half-arrow; it may cross
+        another bond only when ``crossing`` (at a high cost).
+        """
+        segments = list(pairwise(points))
+        for i, (p, q) in enumerate(segments):
+            for element in self.elements:
+                if (element is a and i == 0) or (element is b and i == len(segments) - 1):
+                    continue
+                if _segment_hits_box(p, q, _grow(element.box, _CLEAR)):
+                    return None
+        crossings = 0
+        for p, q in segments:
+            for r, s in self.segments:
+                if _side_by_side(p, q, r, s):
+                    return None
+                if _crosses(p, q, r, s):
+                    if not crossing:
+                        return None
+                    crossings += 1
+            if any(_distance_to_segment(end, p, q) < _NEAR_END for end in self.ends):
+                return None
+            if any(_segment_distance(p, q, r, s) < _MARK_CLEAR for r, s in self.marks):
+                return None
+        barb, stroke = _ends(points, stroke_at_head)
+        for r, s in [barb] + ([stroke] if stroke is not None else []):
+            if any(_segment_distance(r, s, u, v) < _MARK_CLEAR for u, v in [*self.segments, *self.marks]):
+                return None
+        hidden = sum(
+            _segment_hits_box(p, q, (x - _NUMBER[0], y - _NUMBER[1], x + _NUMBER[0], y + _NUMBER[1]))
+            for p, q in segments
+            for x, y in self.numbers
+        )
+        length = sum(math.hypot(q[0] - p[0], q[1] - p[1]) for p, q in segments)
+        return (len(points) - 2) + 3.0 * crossings + 4.0 * hidden + 0.05 * length
+
+    def route(self, a: ElementGeometry, b: ElementGeometry, stroke_at_head: bool | None) -> list[Point] | None:
+        """The best orthogonal route from ``a`` to ``b``, or None when every one collides.
+
+        Routes that cross no other bond are preferred to any that does.
+        """
+        for crossing in (False, True):
+            found = self._best(a, b, stroke_at_head, crossing)
+            if found is not None:
+                return found
+        return None
+
+    def _best(
+        self, a: ElementGeometry, b: ElementGeometry, stroke_at_head: bool | None, crossing: bool
+    ) -> list[Point] | None:
+        (xa, ya), (xb, yb) = a.position, b.position
+        sx, sy = (1 if xb > xa else -1), (1 if yb > ya else -1)
+        horizontal, vertical = ("E" if sx > 0 else "W"), ("N" if sy > 0 else "S")
+        best: tuple[float, list[Point], tuple[str, float], tuple[str, float]] | None = None
+        shapes = (
+            ("HV", horizontal, _OPPOSITE[vertical]),
+            ("VH", vertical, _OPPOSITE[horizontal]),
+            ("VHV", vertical, _OPPOSITE[vertical]),
+            ("HVH", horizontal, _OPPOSITE[horizontal]),
+        )
+        for shape, side_a, side_b in shapes:
+            toward_a = sy if side_a in "EW" else sx
+            toward_b = -sy if side_b in "EW" else -sx
+            for offset_a in self._offsets(a, side_a, toward_a):
+                for offset_b in self._offsets(b, side_b, toward_b):
+                    points = self._shape(shape, _anchor(a, side_a, offset_a), _anchor(b, side_b, offset_b), sx, sy)
+                    if points is None:
+                        continue
+                    score = self._score(points, a, b, stroke_at_head, crossing)
+                    if score is None:
+                        continue
+                    score += 0.6 * (offset_a != 0) + 0.6 * (offset_b != 0)
+                    if best is None or score < best[0] - 1e-9:
+                        best = (score, points, (side_a, offset_a), (side_b, offset_b))
+        return None if best is None else best[1]
+
+    def number_position(self, points: Sequence[Point], own: Sequence[tuple[Point, Point]]) -> Point:
+        """Beside the middle of the longest segment, on the right of the bond if that side is free."""
+        order = sorted(
+            range(len(points) - 1),
+            key=lambda i: (-round(math.hypot(points[i + 1][0] - points[i][0], points[i + 1][1] - points[i][1]), 6), i),
+        )
+        first: Point | None = None
+        for i in order:
+            p, q = points[i], points[i + 1]
+            ux, uy = _unit(p, q)
+            middle = ((p[0] + q[0]) / 2, (p[1] + q[1]) / 2)
+            for side in (1.0, -1.0):  # right, then left
+                at = (middle[0] + side * 0.16 * uy, middle[1] - side * 0.16 * ux)
+                first = first or at
+                room = (at[0] - _NUMBER[0], at[1] - _NUMBER[1], at[0] + _NUMBER[0], at[1] + _NUMBER[1])
+                if any(_segment_hits_box(r, s, room) for r, s in [*self.segments, *own]):
+                    continue
+                if any(_overlap(room, e.box) for e in self.elements):
+                    continue
+                if any(math.hypot(at[0] - x, at[1] - y) < 2 * _NUMBER[0] for x, y in self.numbers):
+                    continue
+                return at
+        assert first is not None
+        return first
+
+
+def _routed_geometry(
+    number: int,
+    tail: ElementGeometry,
+    head: ElementGeometry,
+    points: Sequence[Point],
+    stroke_end: str | None,
+    highlight: bool,
+    router: _Router,
+) -> BondGeometry:
+    barb, stroke = _ends(points, None if stroke_end is None else stroke_end == head.name)
+    own = list(pairwise(points)) + [barb] + ([stroke] if stroke else [])
+    number_at = router.number_position(points, own)
+    return _geometry(number, tail, head, points, barb, stroke, stroke_end, number_at, highlight)
+
+
+def drawing_geometry(
+    bg: BondGraph, causality: Causality | None = None, *, show_values: bool = False
+) -> DrawingGeometry:
     """The geometry of the causal bond-graph drawing of ``bg``, with no plotting library.
 
     Parameters
@@ -573,10 +1053,19 @@ def drawing_geometry(bg: BondGraph, causality: Causality | None = None) -> Drawi
         The causality to draw; by default :func:`bondgraph.assign_causality`
         of ``bg``. When that raises a causal conflict (or the graph is not
         valid), the drawing has no strokes and ``conflict`` says why.
+    show_values : bool
+        Give each element its parameter (:func:`value_text`, in
+        ``ElementGeometry.value``), with room for it to the right of the label.
 
     Returns
     -------
     DrawingGeometry
+        Bonds between elements on one row or one column are straight; the
+        others are routed round a corner (an L, or a Z through the gap
+        between two rows or columns), leaving and entering the labels beside
+        the other bonds of the same side (:data:`SPREAD` apart). When no
+        such route is free of the other labels and bonds, the bond is drawn
+        straight, with its ends kept further from the labels.
 
     Raises
     ------
@@ -595,11 +1084,14 @@ def drawing_geometry(bg: BondGraph, causality: Causality | None = None) -> Drawi
     >>> g = drawing_geometry(bg)
     >>> g.bond(2).stroke_end, g.bond(2).barb[0] == g.bond(2).end
     ('L', True)
-    >>> g.highlighted, g.conflict
-    ((), None)
+    >>> g.highlighted, g.conflict, g.legend
+    ((), None, ())
+    >>> drawing_geometry(bg, show_values=True).element("L").text
+    'I:L = 1.0'
     """
     causality, conflict = causality_or_reason(bg, causality)
-    positions = layout(bg)
+    positions = layout(bg, show_values=show_values)
+    values = _values(bg, show_values)
     marked: set[str] = set()
     if causality is not None:
         marked = set(causality.dependent) | set(causality.arbitrary)
@@ -607,6 +1099,7 @@ def drawing_geometry(bg: BondGraph, causality: Causality | None = None) -> Drawi
     for element in bg.elements:
         at = positions[element.name]
         junction = _is_junction(element.kind)
+        value = "" if junction else values.get(element.name, "")
         elements.append(
             ElementGeometry(
                 name=element.name,
@@ -614,18 +1107,35 @@ def drawing_geometry(bg: BondGraph, causality: Causality | None = None) -> Drawi
                 label=element.kind if junction else element.label(),
                 sublabel=element.name if junction else "",
                 position=at,
-                box=label_box(element.kind, element.name, at),
+                box=label_box(element.kind, element.name, at, value=value),
                 highlight=element.name in marked and (element.spec.is_storage or element.spec.is_resistor),
+                value=value,
             )
         )
     by_name = {e.name: e for e in elements}
-    bonds = []
+    router = _Router(elements)
+    drawn: dict[int, BondGeometry] = {}
+    corners = []
     for bond in bg.bonds:
         stroke_end = None if causality is None else causality.stroke[bond.number]
-        lit = f"bond {bond.number}" in marked or any(
-            by_name[n].highlight for n in (bond.tail, bond.head)
-        )
-        bonds.append(_bond_geometry(bond.number, by_name[bond.tail], by_name[bond.head], stroke_end, lit))
+        lit = f"bond {bond.number}" in marked or any(by_name[n].highlight for n in (bond.tail, bond.head))
+        tail, head = by_name[bond.tail], by_name[bond.head]
+        if _aligned(tail.position, head.position):
+            drawn[bond.number] = _bond_geometry(bond.number, tail, head, stroke_end, lit)
+            router.occupy(drawn[bond.number], tail, head)
+        else:
+            corners.append((bond, stroke_end, lit))
+    corners.sort(key=lambda c: _manhattan(by_name[c[0].tail].position, by_name[c[0].head].position))
+    for bond, stroke_end, lit in corners:  # the shortest first: they have the fewest ways round
+        tail, head = by_name[bond.tail], by_name[bond.head]
+        points = router.route(tail, head, None if stroke_end is None else stroke_end == head.name)
+        if points is None:
+            geometry = _bond_geometry(bond.number, tail, head, stroke_end, lit, pull=0.2)
+        else:
+            geometry = _routed_geometry(bond.number, tail, head, points, stroke_end, lit, router)
+        drawn[bond.number] = geometry
+        router.occupy(geometry, tail, head)
+    bonds = [drawn[bond.number] for bond in bg.bonds]
     return DrawingGeometry(
         name=bg.name,
         elements=tuple(elements),
@@ -645,4 +1155,6 @@ def _bounds(elements: Sequence[ElementGeometry], bonds: Sequence[BondGeometry]) 
         x, y = b.number_position
         xs += [x - 0.15, x + 0.15]
         ys += [y - 0.12, y + 0.12]
+        xs += [p[0] for p in b.points]
+        ys += [p[1] for p in b.points]
     return (round(min(xs), 9), round(min(ys), 9), round(max(xs), 9), round(max(ys), 9))

@@ -8,6 +8,7 @@ when :meth:`LinearSystem.to_control` is called.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -20,7 +21,7 @@ from .errors import ParameterError
 if TYPE_CHECKING:
     import control
 
-__all__ = ["LinearSystem", "control_names"]
+__all__ = ["LinearSystem", "control_names", "ss2tf"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -28,7 +29,8 @@ class LinearSystem:
     """``dx/dt = A x + B u``, ``y = C x + D u`` with named states, inputs and outputs.
 
     For a nonlinear model, the matrices are the Jacobians at ``operating_point``
-    and ``x``, ``u``, ``y`` are deviations from it. ``notes`` says how the
+    and ``x``, ``u``, ``y`` are deviations from it. ``name`` is the model's
+    (python-control systems made from it carry it). ``notes`` says how the
     derivatives were taken where they are not unique there (a kink of
     ``abs``, an entry with no value, replaced by a difference quotient).
 
@@ -51,6 +53,7 @@ class LinearSystem:
     outputs: tuple[str, ...]
     operating_point: Mapping[str, float] | None = None
     notes: tuple[str, ...] = ()
+    name: str = "linear system"
 
     def eigenvalues(self) -> np.ndarray:
         """Eigenvalues of A, sorted by real part then imaginary part."""
@@ -76,14 +79,15 @@ class LinearSystem:
             states=control_names(self.states),
             inputs=control_names(self.inputs),
             outputs=control_names(self.outputs),
+            name=control_names([self.name])[0],
         )
 
     def transfer_function(self, input: str, output: str) -> control.TransferFunction:
-        """The transfer function from one input to one output."""
-        import control
+        """The transfer function from one input to one output, with their names."""
 
         sub = self.to_control()[self.outputs.index(output), self.inputs.index(input)]
-        return control.ss2tf(sub)
+        sub.name = control_names([f"{self.name}: {input} -> {output}"])[0]
+        return ss2tf(sub)
 
     def _repr_latex_(self) -> str:
         def matrix(name: str, value: np.ndarray) -> str:
@@ -103,3 +107,29 @@ class LinearSystem:
 def control_names(names: Sequence[str]) -> list[str]:
     """Signal names python-control accepts: ``X.p`` -> ``X_p``, ``u'`` -> ``u_dot``."""
     return [name.replace(".", "_").replace("'", "_dot") for name in names]
+
+
+def ss2tf(system: control.StateSpace) -> control.TransferFunction:
+    """``control.ss2tf`` of a one-input one-output system, round-off trimmed.
+
+    The conversion leaves round-off (about 1e-16 relative) where numerator
+    coefficients are zero: leading ones would read as spurious zeros far out
+    (and make scipy warn about badly conditioned coefficients), a trailing one
+    as a DC gain of 1e-16 instead of 0. Both are set to zero.
+    """
+    import control
+    from scipy.signal import BadCoefficients
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", BadCoefficients)
+        tf = control.ss2tf(system)
+    num = np.asarray(tf.num[0][0], dtype=float)
+    den = np.asarray(tf.den[0][0], dtype=float)
+    tol = 1e-12 * max(float(np.max(np.abs(num), initial=0.0)), float(np.max(np.abs(den), initial=0.0)))
+    num = np.where(np.abs(num) <= tol, 0.0, num)  # a zero at s = 0 stays exactly there
+    keep = 0
+    while keep < len(num) - 1 and num[keep] == 0.0:
+        keep += 1
+    return control.tf(
+        num[keep:], den, tf.dt, inputs=system.input_labels, outputs=system.output_labels, name=system.name
+    )

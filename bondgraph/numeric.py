@@ -203,6 +203,7 @@ def linearize(
         outputs=eqs.outputs,
         operating_point={str(k): values[k] for k in (*states, *inputs)},
         notes=tuple(notes),
+        name=eqs.model.name,
     )
 
 

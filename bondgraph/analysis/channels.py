@@ -24,7 +24,6 @@ bondgraph.errors.ModelError: the system has 2 outputs (L.f, C.e): name one with 
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, TypeAlias
 
@@ -32,7 +31,7 @@ import numpy as np
 
 from ..derive.equations import StateEquations
 from ..errors import ModelError
-from ..linear import LinearSystem
+from ..linear import LinearSystem, control_names, ss2tf
 
 if TYPE_CHECKING:
     import control
@@ -135,27 +134,10 @@ def _ss(lin: LinearSystem, i: int, j: int) -> control.StateSpace:
         np.reshape(lin.B, (n, m))[:, [i]],
         np.reshape(lin.C, (p, n))[[j], :],
         np.reshape(lin.D, (p, m))[[j]][:, [i]],
+        states=control_names(lin.states),
+        inputs=control_names([lin.inputs[i]]),
+        outputs=control_names([lin.outputs[j]]),
+        name=control_names([f"{lin.name}: {lin.inputs[i]} -> {lin.outputs[j]}"])[0],
     )
 
-
-def ss2tf(system: control.StateSpace) -> control.TransferFunction:
-    """``control.ss2tf`` of a one-input one-output system, round-off trimmed.
-
-    The conversion leaves round-off (about 1e-16 relative) where the leading
-    numerator coefficients are zero; they would read as spurious zeros far out
-    and make scipy warn about badly conditioned coefficients, so they go.
-    """
-    import control
-    from scipy.signal import BadCoefficients
-
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", BadCoefficients)
-        tf = control.ss2tf(system)
-    num = np.asarray(tf.num[0][0], dtype=float)
-    den = np.asarray(tf.den[0][0], dtype=float)
-    tol = 1e-12 * max(float(np.max(np.abs(num), initial=0.0)), float(np.max(np.abs(den), initial=0.0)))
-    keep = 0
-    while keep < len(num) - 1 and abs(num[keep]) <= tol:
-        keep += 1
-    return control.tf(num[keep:], den, tf.dt)
 

@@ -10,8 +10,9 @@ is and how a channel is chosen) and returns a new, immutable value.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
-from dataclasses import dataclass
+import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
@@ -47,41 +48,51 @@ __all__ = [
 class StepMetrics:
     """Characteristics of a unit-step response (from ``control.step_info``).
 
+    A characteristic the response does not have is ``None``, and ``reasons``
+    says why (a monotone response has no peak; an overshoot relative to a
+    steady state of 0 is not defined); never NaN or infinity.
+
     Attributes
     ----------
-    settling_time : float
+    settling_time : float or None
         The time after which the response stays within ``settling_band`` of
         the steady-state value (band relative to the steady-state value).
-    peak_time : float
-        The time of the first (absolute) peak.
-    overshoot : float
-        Percent overshoot of the peak above the steady-state value.
-    rise_time : float
+    peak_time : float or None
+        The time of the first (absolute) peak; None for a monotone response.
+    overshoot : float or None
+        Percent overshoot of the peak above the steady-state value (0 for a
+        monotone response).
+    rise_time : float or None
         The time from the lower to the upper rise limit (10 % to 90 % of the
         steady-state value by default).
     steady_state : float
         The final value (the DC gain).
-    peak : float
+    peak : float or None
         The absolute peak value.
-    undershoot : float
+    undershoot : float or None
         Percent undershoot (a response that first goes the wrong way).
     settling_band : float
         The relative band used for ``settling_time``: 0.02 is the 2 % band.
-    settling_min, settling_max : float
+    settling_min, settling_max : float or None
         The extreme values after the rise time.
+    reasons : mapping of str to str
+        For each characteristic that is None, why.
+    window : float
+        The end of the time grid the metrics were read from.
     """
 
-    settling_time: float
-    peak_time: float
-    overshoot: float
-    rise_time: float
+    settling_time: float | None
+    peak_time: float | None
+    overshoot: float | None
+    rise_time: float | None
     steady_state: float
-    peak: float
-    undershoot: float
+    peak: float | None
+    undershoot: float | None
     settling_band: float
-    settling_min: float = math.nan
-    settling_max: float = math.nan
-
+    settling_min: float | None = None
+    settling_max: float | None = None
+    reasons: Mapping[str, str] = field(default_factory=dict)
+    window: float = math.nan
 
 
 @dataclass(frozen=True, eq=False)
@@ -178,6 +189,25 @@ def _unstable_poles(sub: LTI) -> list[complex]:
     return [complex(p) for p in poles if p.real >= -1e-9 * scale]
 
 
+_MINREAL_ORDER = 30  # above this the transfer-function form loses accuracy: keep the state space
+
+
+def _minimal(sub: LTI) -> LTI:
+    """The channel without the modes it cannot see or excite (an auxiliary angle, a spare position).
+
+    ``TransferFunction.minreal`` cancels them (the state-space one needs slycot);
+    a channel of more than 30 states is kept as it is.
+    """
+    import control
+
+    if isinstance(sub, control.StateSpace) and sub.nstates > _MINREAL_ORDER:
+        return sub
+    tf = sub if isinstance(sub, control.TransferFunction) else ss2tf(sub)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return tf.minreal()
+
+
 DEFAULT_STEP_POINTS = 20001
 """Points of the time grid of :func:`step_metrics` when only the end time (or nothing) is given."""
 
@@ -195,7 +225,9 @@ def step_metrics(
     """Settling time, peak time, overshoot, rise time of the unit-step response.
 
     Computed by ``control.step_info(sys, T=T, SettlingTimeThreshold=settling,
-    RiseTimeLimits=rise)``.
+    RiseTimeLimits=rise)`` on the minimal realization of the channel
+    (``control.minreal``): modes the channel cannot excite or see, such as an
+    auxiliary position that only integrates a velocity, are removed first.
 
     Parameters
     ----------
@@ -207,7 +239,8 @@ def step_metrics(
         band, the default) or e.g. 0.05 for the 5 % band.
     T : array_like or float, optional
         The time grid (or the final time). The metrics are read off this grid,
-        so a fine grid gives accurate times; default: python-control's choice.
+        so a fine grid gives accurate times; default: :func:`step_grid` of the
+        channel, long enough for its slowest pole to settle.
     T_num : int, optional
         The number of time points when ``T`` is not an array (default
         :data:`DEFAULT_STEP_POINTS`).
@@ -238,7 +271,7 @@ def step_metrics(
     low, high = rise
     if not 0.0 <= low < high <= 1.0:
         raise BondGraphError(f"rise limits: expected 0 <= low < high <= 1, found {rise}")
-    sub = channel(system, input, output)
+    sub = _minimal(channel(system, input, output))
     unstable = _unstable_poles(sub)
     if unstable:
         listed = ", ".join(f"{p:.6g}" for p in unstable)
@@ -246,28 +279,67 @@ def step_metrics(
             f"step metrics need a stable channel with a steady state; found pole(s) {listed} "
             "with non-negative real part"
         )
-    if T_num is None and (T is None or np.ndim(T) == 0):
+    if T is None:
+        from .timegrid import step_grid
+
+        T = step_grid(sub, settling=settling)  # long enough to settle, fine enough to read the times
+    if T_num is None and np.ndim(T) == 0:
         T_num = DEFAULT_STEP_POINTS
     try:
-        info = control.step_info(
-            sub, T=T, T_num=T_num, SettlingTimeThreshold=settling, RiseTimeLimits=(low, high)
-        )
+        with np.errstate(divide="ignore", invalid="ignore"):  # a steady state of 0: reported below
+            info = control.step_info(
+                sub, T=T, T_num=T_num, SettlingTimeThreshold=settling, RiseTimeLimits=(low, high)
+            )
     except IndexError:
         raise BondGraphError(
             f"step metrics: the response does not reach {100 * high:g} % of its steady state "
             "within the time grid; give a longer T"
         ) from None
+    window = float(np.max(T)) if np.ndim(T) else float(T)  # type: ignore[arg-type]
+    return _metrics(info, settling, window)
+
+
+def _metrics(info: Mapping[str, float], settling: float, window: float) -> StepMetrics:
+    """The metrics of ``control.step_info``, with None and a reason where a value does not exist."""
+    reasons: dict[str, str] = {}
+
+    def value(key: str, field_name: str, why: str) -> float | None:
+        number = float(info[key])
+        if math.isfinite(number):
+            return number
+        reasons[field_name] = why
+        return None
+
+    final = float(info["SteadyStateValue"])
+    relative = "undefined: the steady state is 0, and the value is relative to it"
+    unsettled = f"not settled within the window (0 to {window:.4g} s)"
+    if final == 0.0:
+        for key, name in (("Overshoot", "overshoot"), ("SettlingTime", "settling_time"), ("RiseTime", "rise_time"),
+                          ("Undershoot", "undershoot")):
+            info = {**info, key: math.nan}
+            reasons[name] = relative
+    overshoot = value("Overshoot", "overshoot", relative)
+    settling_time = value("SettlingTime", "settling_time", unsettled if final else relative)
+    if settling_time is not None and settling_time >= window * (1 - 1e-12):
+        settling_time = None
+        reasons["settling_time"] = unsettled
+    peak_time = value("PeakTime", "peak_time", relative)
+    if overshoot == 0.0:
+        peak_time = None
+        reasons["peak_time"] = "no peak: the response rises monotonically to its steady state"
     return StepMetrics(
-        settling_time=float(info["SettlingTime"]),
-        peak_time=float(info["PeakTime"]),
-        overshoot=float(info["Overshoot"]),
-        rise_time=float(info["RiseTime"]),
-        steady_state=float(info["SteadyStateValue"]),
-        peak=float(info["Peak"]),
-        undershoot=float(info["Undershoot"]),
+        settling_time=settling_time,
+        peak_time=peak_time,
+        overshoot=overshoot,
+        rise_time=value("RiseTime", "rise_time", relative),
+        steady_state=final,
+        peak=value("Peak", "peak", relative),
+        undershoot=value("Undershoot", "undershoot", relative),
         settling_band=float(settling),
-        settling_min=float(info["SettlingMin"]),
-        settling_max=float(info["SettlingMax"]),
+        settling_min=value("SettlingMin", "settling_min", relative),
+        settling_max=value("SettlingMax", "settling_max", relative),
+        reasons=reasons,
+        window=window,
     )
 
 

@@ -68,8 +68,8 @@ def _first_look(loop: Any, settling: float, slowest: float) -> float:
     if found is None:  # repeated poles: python-control's response over 25 slowest time constants
         first = np.linspace(0.0, 25.0 / slowest, _POINTS)
         look = step_metrics(loop, T=first, settling=settling)
-        end = look.settling_time
-        return max(end, look.peak_time) if look.overshoot > 0.0 else end
+        end = look.settling_time if look.settling_time is not None else look.window
+        return max(end, look.peak_time) if look.peak_time is not None else end
     lam, c, final = found
     scale = abs(final) if final != 0.0 else float(np.max(np.abs(c), initial=1.0))
     visible = np.abs(c) > _FADE * scale

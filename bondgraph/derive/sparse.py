@@ -329,6 +329,7 @@ def sparse_linearize(
         states=tuple(names),
         inputs=tuple(inputs) + tuple(f"{n}'" for n in derivative_inputs),
         outputs=tuple(wanted),
+        name=model.name,
     )
 
 

@@ -101,7 +101,8 @@ def _engine_end(loop: Loop) -> float:
     m = loop.metrics
     if m is None:
         return 0.0
-    return max(m.settling_time, m.peak_time if loop.overshoots else 0.0)
+    settled = m.settling_time if m.settling_time is not None else m.window
+    return max(settled, m.peak_time if loop.overshoots and m.peak_time is not None else 0.0)
 
 
 def _span(loops: Sequence[Loop]) -> float:
@@ -116,9 +117,10 @@ def _engine_label(loop: Loop) -> str:
     name = f"engine, {loop.label}"
     if m is None:
         return f"{name}: unstable with K_θ = {loop.k_theta:g} (not drawn)"
-    if not loop.overshoots:
-        return f"{name}: Ts = {m.settling_time:.4g} s, no overshoot"
-    return f"{name}: Ts = {m.settling_time:.4g} s, Tp = {m.peak_time:.4g} s, OS = {m.overshoot:.4g} %"
+    settled = "not settled" if m.settling_time is None else f"Ts = {m.settling_time:.4g} s"
+    if not loop.overshoots or m.peak_time is None or m.overshoot is None:
+        return f"{name}: {settled}, no overshoot"
+    return f"{name}: {settled}, Tp = {m.peak_time:.4g} s, OS = {m.overshoot:.4g} %"
 
 
 def _curve(ax: Axes, loop: Loop, end: float, *, labelled: bool) -> None:
@@ -133,8 +135,9 @@ def _curve(ax: Axes, loop: Loop, end: float, *, labelled: bool) -> None:
     colour = _COLOURS[loop.key]
     ax.plot(t, y, color=colour, linewidth=1.6, label=_engine_label(loop) if labelled else None)
     m = loop.metrics
-    ax.plot([m.settling_time], [np.interp(m.settling_time, t, y)], "o", color=colour, markersize=4)
-    if loop.overshoots:
+    if m.settling_time is not None:
+        ax.plot([m.settling_time], [np.interp(m.settling_time, t, y)], "o", color=colour, markersize=4)
+    if loop.overshoots and m.peak_time is not None and m.peak is not None:
         ax.plot([m.peak_time], [m.peak], "^", color=colour, markersize=5)
 
 

@@ -101,6 +101,9 @@ class Algebra(Protocol):
     def settle(self, value: Any) -> Any:
         """``value`` with terms that cancel removed (so that cancelled unknowns are gone)."""
 
+    def combine(self, text: str, expression: Any, values: Mapping[Any, Any]) -> Any:
+        """An output expression (parsed from ``text``) with its bond variables' and states' ``values``."""
+
     def solve_linear(
         self, residuals: list[Any], unknowns: list[Any], names: list[str], what: str
     ) -> tuple[list[Any], Any]:
@@ -296,7 +299,16 @@ class _DependentTarget:
     element: str
 
 
-_Target = Variable | _StateTarget | _DependentTarget
+@dataclass(frozen=True)
+class _ExpressionTarget:
+    """An output written as an expression of states, inputs, bond variables and parameters."""
+
+    text: str
+    expression: Any  # sympy.Expr
+    parts: tuple[tuple[Any, Variable | _StateTarget | _DependentTarget], ...]
+
+
+_Target = Variable | _StateTarget | _DependentTarget | _ExpressionTarget
 
 
 def substitute_causally(
@@ -560,6 +572,9 @@ class _Substitution:
         rate_variables = self.rate_variables()
         targets = [self.output_target(name) for name in outputs]
         wanted = [v for v, _ in rate_variables] + [self.bond_variable_of(t) for t in targets]
+        for target in targets:
+            if isinstance(target, _ExpressionTarget):
+                wanted += [self.bond_variable_of(part) for _, part in target.parts]
         # every dependent storage too, so that one no equation needs is still checked
         wanted += [self.dependent_rate_variable(name) for name in self.causality.dependent]
         # and both variables of every free choice: each algebraic loop is solved, so that one
@@ -629,6 +644,41 @@ class _Substitution:
         )
 
     def output_target(self, name: str) -> _Target:
+        plain = self.plain_target(name)
+        if plain is not None:
+            return plain
+        import sympy
+
+        from ..expr import TIME, parse_expression
+
+        expected = (
+            f"output {name!r}: expected a state ({', '.join(self.states) or 'none'}), "
+            "X.e or X.f of a 1-port, J.e of a 0-junction, J.f of a 1-junction, eN/fN of bond N, "
+            "or an expression of these, the inputs and the parameters (\"K1.q - K2.q\")"
+        )
+        try:
+            expression = parse_expression(name, where=f"output {name!r}")
+        except ValueError as error:
+            raise ModelError(f"{expected}; {error}") from None
+        if isinstance(expression, sympy.Symbol):
+            raise ModelError(expected)
+        parts, unknown = [], []
+        inputs = {e.input for e in self.model.elements if e.input is not None}
+        for symbol in sorted(expression.free_symbols - {TIME}, key=str):
+            target = self.plain_target(symbol.name)
+            if target is not None:
+                parts.append((symbol, target))
+            elif symbol.name not in inputs and not self._is_parameter(symbol.name):
+                unknown.append(symbol.name)
+        if unknown:
+            raise ModelError(f"{expected}; found {', '.join(map(repr, unknown))}, which the model does not have")
+        return _ExpressionTarget(name, expression, tuple(parts))
+
+    def _is_parameter(self, name: str) -> bool:
+        element = self.elements.get(name)
+        return name in self.model.parameters or (element is not None and element.parameter is not None)
+
+    def plain_target(self, name: str) -> Variable | _StateTarget | _DependentTarget | None:
         if name in self.states:
             return _StateTarget(name)
         for storage in self.causality.dependent:
@@ -642,12 +692,11 @@ class _Substitution:
                 return Variable(var, bonds[0].number)
         if name[:1] in ("e", "f") and name[1:].isdigit() and 1 <= int(name[1:]) <= len(self.model.bonds):
             return Variable(name[0], int(name[1:]))
-        raise ModelError(
-            f"output {name!r}: expected a state ({', '.join(self.states) or 'none'}), "
-            "X.e or X.f of a 1-port, J.e of a 0-junction, J.f of a 1-junction, or eN/fN of bond N"
-        )
+        return None
 
     def bond_variable_of(self, target: _Target) -> Variable | None:
+        if isinstance(target, _ExpressionTarget):
+            return None
         if isinstance(target, Variable):
             return target
         if isinstance(target, _DependentTarget):
@@ -657,6 +706,9 @@ class _Substitution:
         return None
 
     def output_value(self, target: _Target) -> Any:
+        if isinstance(target, _ExpressionTarget):
+            values = {symbol: self.output_value(part) for symbol, part in target.parts}
+            return self.algebra.combine(target.text, target.expression, values)
         if isinstance(target, _StateTarget):
             return self.algebra.state(target.name)
         variable = self.bond_variable_of(target)

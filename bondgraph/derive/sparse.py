@@ -220,6 +220,38 @@ class SparseAlgebra:
                 out = out + solution * coefficient
         return out
 
+    def combine(self, text: str, expression: Any, values: Mapping[Any, LinearForm]) -> LinearForm:
+        """A linear output expression over the bond variables, states, inputs and numeric parameters."""
+        import sympy
+
+        def walk(node: sympy.Basic) -> LinearForm:
+            if node in values:
+                return values[node]
+            if node.is_Number:
+                return _form(float(node))
+            if node.is_Symbol:
+                if node.name in self.state_names:
+                    return self.state(node.name)
+                if node.name in self.table.inputs:
+                    return LinearForm({self.variable(Role.INPUT, node.name): 1.0})
+                value = self.table.values.get(self.table.parameter(node.name))
+                if value is not None:
+                    return _form(value)
+            if node.is_Add:
+                return self.total([walk(arg) for arg in node.args])
+            if node.is_Mul:
+                forms = [walk(arg) for arg in node.args]
+                varying = [f for f in forms if set(f) - {CONSTANT}]
+                if len(varying) > 1:
+                    return _nonlinear(text)
+                product = varying[0] if varying else _form(1.0)
+                for factor in (f for f in forms if not set(f) - {CONSTANT}):
+                    product = product * factor.get(CONSTANT, 0.0)
+                return product
+            return _nonlinear(text)
+
+        return walk(expression)
+
     def settle(self, value: LinearForm) -> LinearForm:
         """Without coefficients that are zero to rounding, relative to the largest."""
         top = max((abs(c) for c in value.values()), default=0.0)
@@ -246,6 +278,10 @@ class SparseAlgebra:
         self, residuals: list[LinearForm], unknowns: list[LinearForm], names: list[str]
     ) -> tuple[list[LinearForm], bool]:
         raise _NotLinearError(f"the algebraic loop in {', '.join(names)} is nonlinear")
+
+
+def _nonlinear(text: str) -> LinearForm:
+    raise _NotLinearError(f"output {text!r} is not a linear combination with numeric coefficients")
 
 
 def _key(unknown: LinearForm) -> object:

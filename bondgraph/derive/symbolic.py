@@ -10,7 +10,7 @@ needs their rate.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import sympy
@@ -234,6 +234,10 @@ class SympyAlgebra:
 
     def substitute(self, value: sympy.Expr, pairs: Sequence[tuple[Any, Any]]) -> sympy.Expr:
         return value.xreplace(dict(pairs)) if pairs else value
+
+    def combine(self, text: str, expression: sympy.Expr, values: Mapping[Any, sympy.Expr]) -> sympy.Expr:
+        local = {symbol.name: value for symbol, value in values.items()}
+        return self.table.expression(text, f"output {text!r}", local=local)
 
     def settle(self, value: sympy.Expr) -> sympy.Expr:
         return sympy.cancel(sympy.expand(value)) if value.free_symbols & self._unknowns else value

@@ -21,7 +21,7 @@ import re
 import sys
 import traceback
 import warnings
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -301,19 +301,57 @@ def cmd_simulate(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     eqs, _ = _equations(args)
     x0 = _pairs(args.x0, "--x0", _number)
     inputs = _pairs(args.input, "--input", _signal)
+    plot = _picture(args.plot, "--plot")
     _progress(args, "simulating ...")
-    result = bgt.simulate(eqs, args.t, x0=x0 or None, u=inputs or None, method=args.method)
+    result = bgt.simulate(
+        eqs, args.t, x0=x0 or None, u=inputs or None, method=args.method, progress=False if args.quiet else None
+    )
     _progress(args, f"done ({len(result.t)} points, {result.method})")
     table = result.to_table()
     if args.csv:
         _write_csv(Path(args.csv), table)
-    if args.plot:
-        bgt.render.plot_time_series(result, Path(args.plot))
+    if plot is not None:
+        # The variables asked for with --outputs, else the states.
+        names = list(result.outputs) if _listed(args.outputs) else list(result.states)
+        bgt.render.plot_time_series(result, plot, names, title=_simulation_title(eqs.model.name, inputs, x0))
     out(f"method: {result.method} ({result.method_reason})")
     final = {name: float(values[-1]) for name, values in table.items()}
     for name, value in final.items():
         out(f"{name:>14} = {_number_text(value, '.10g', 'not finite (the solution diverged)')}")
     return 0
+
+
+def _picture(text: str | None, option: str) -> Path | None:
+    """The path of a picture option, checked before any work: its suffix must be one of ``FORMATS``."""
+    if text is None:
+        return None
+    path = Path(text)
+    if path.suffix.lower() not in bgt.render.FORMATS:
+        raise bgt.ParameterError(f"{option} {text}: expected a {_suffixes(bgt.render.FORMATS)} file")
+    return path
+
+
+def _suffixes(suffixes: Iterable[str]) -> str:
+    """``".png, .svg or .pdf"``: the suffixes in words."""
+    listed = list(suffixes)
+    return listed[0] if len(listed) == 1 else f"{', '.join(listed[:-1])} or {listed[-1]}"
+
+
+def _simulation_title(model: str, inputs: dict[str, str], x0: dict[str, float]) -> str:
+    """``"rlc_series: response to u_V = heaviside(t)"``; a free response names its initial state.
+
+    Examples
+    --------
+    >>> _simulation_title("rlc_series", {"u_V": "heaviside(t)"}, {})
+    'rlc_series: response to u_V = heaviside(t)'
+    >>> _simulation_title("rlc_series", {}, {"C1.q": 0.1})
+    'rlc_series: free response from C1.q = 0.1'
+    """
+    if inputs:
+        return f"{model}: response to {', '.join(f'{name} = {value}' for name, value in inputs.items())}"
+    if x0:
+        return f"{model}: free response from {', '.join(f'{name} = {value:g}' for name, value in x0.items())}"
+    return f"{model}: free response"
 
 
 def _write_csv(path: Path, table: dict[str, np.ndarray]) -> None:
@@ -326,6 +364,7 @@ def _write_csv(path: Path, table: dict[str, np.ndarray]) -> None:
 
 
 def cmd_analyze(args: argparse.Namespace, out: Callable[[str], None]) -> int:
+    bode, step = _picture(args.bode, "--bode"), _picture(args.step, "--step")
     eqs, _ = _equations(args)
     lin = eqs.linearize()
     report = bgt.stability(lin)
@@ -338,10 +377,12 @@ def cmd_analyze(args: argparse.Namespace, out: Callable[[str], None]) -> int:
         out(f"(no transfer function or step response: the model has no {'inputs' if not lin.inputs else 'outputs'})")
         return 0
     tf = bgt.transfer_function(lin, input=args.input, output=args.output)
-    channel = f"{args.input or lin.inputs[0]} -> {args.output or lin.outputs[0]}"
+    source, target = args.input or lin.inputs[0], args.output or lin.outputs[0]
+    channel = f"{source} -> {target}"
     out(f"transfer function {channel}:")
     text = str(tf).strip().split("\n\n", 1)
     out(text[-1].rstrip())
+    metrics = None
     try:
         metrics = bgt.step_metrics(lin, input=args.input, output=args.output, settling=args.settling)
     except bgt.BondGraphError as error:
@@ -349,12 +390,16 @@ def cmd_analyze(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     else:
         out(f"step response {channel}:")
         out("\n".join(f"  {name:<14}{text}" for name, text in step_lines(metrics, args.settling)))
-    if args.bode or args.step:
-        if args.bode:
-            bgt.render.plot_bode(bgt.frequency_response(lin, input=args.input, output=args.output), Path(args.bode))
-        if args.step:
-            response = bgt.analysis.step_response(lin, input=args.input, output=args.output)
-            bgt.render.plot_step(response.t, response.y, Path(args.step), title=f"{eqs.model.name}: step response")
+    if bode is not None:
+        frequencies = bgt.frequency_response(lin, input=args.input, output=args.output)
+        bgt.render.plot_bode(frequencies, bode, input=source, output=target)
+    if step is not None:
+        # Over the window the metrics were read from, so that the settling time is in the picture.
+        window = _finite_or_none(getattr(metrics, "window", None))
+        grid = np.linspace(0.0, window, 2001) if window else None
+        response = bgt.analysis.step_response(lin, grid, input=args.input, output=args.output)
+        bgt.render.plot_step(response.t, response.y, step, title=f"step response: {channel}", ylabel=target,
+                             metrics=metrics)
     return 0
 
 
@@ -431,8 +476,8 @@ def cmd_draw(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     if target.suffix == ".dot":
         target.write_text(bgt.render.to_dot(bg), encoding="utf-8")
     else:
-        if target.suffix not in (".png", ".svg"):
-            raise bgt.ParameterError(f"-o {args.output}: expected a .png, .svg or .dot file")
+        if target.suffix.lower() not in bgt.render.FORMATS:
+            raise bgt.ParameterError(f"-o {args.output}: expected a {_suffixes([*bgt.render.FORMATS, '.dot'])} file")
         bgt.render.release(bgt.render.draw(bg, path=target))
     out(f"wrote {target}")
     return 0
@@ -550,7 +595,8 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--coordinates", choices=("energy", "coenergy"), default="energy")
     simulate.add_argument("--method", default=None, help="solve_ivp method (default: chosen by stiffness)")
     simulate.add_argument("--csv", metavar="FILE", help="write the time series as CSV")
-    simulate.add_argument("--plot", metavar="FILE", help="plot the time series (.png or .svg)")
+    simulate.add_argument("--plot", metavar="FILE",
+                          help="plot the time series of the --outputs, else of the states (.png, .svg or .pdf)")
 
     analyze = command("analyze", "eigenvalues and stability, transfer function and step metrics")
     analyze.add_argument("model", help=model_help)
@@ -560,10 +606,11 @@ def build_parser() -> argparse.ArgumentParser:
     analyze.add_argument("--outputs", action="append", metavar="NAMES", help=outputs_help)
     analyze.add_argument("--coordinates", choices=("energy", "coenergy"), default="energy")
     analyze.add_argument("--settling", type=float, default=0.02, help="settling band (0.02 or 0.05)")
-    analyze.add_argument("--bode", metavar="FILE", help="write a Bode plot")
-    analyze.add_argument("--step", metavar="FILE", help="write a step-response plot")
+    analyze.add_argument("--bode", metavar="FILE", help="write a Bode plot (.png, .svg or .pdf)")
+    analyze.add_argument("--step", metavar="FILE",
+                         help="write a step-response plot with its metrics marked (.png, .svg or .pdf)")
 
-    draw = command("draw", "draw the causal bond graph (.png, .svg) or write Graphviz DOT (.dot)")
+    draw = command("draw", "draw the causal bond graph (.png, .svg, .pdf) or write Graphviz DOT (.dot)")
     draw.add_argument("model", help=model_help)
     draw.add_argument("-o", "--output", required=True, metavar="FILE")
 
@@ -583,7 +630,8 @@ def _global_options(parser: argparse.ArgumentParser, default: Any) -> None:
     """``--debug`` and ``--quiet``, accepted before and after the command."""
     given = {} if default is None else {"default": default}
     parser.add_argument("--debug", action="store_true", help="show the traceback of an error", **given)
-    parser.add_argument("--quiet", action="store_true", help="print no progress messages", **given)
+    parser.add_argument("--quiet", action="store_true", help="print no progress messages or progress bar",
+                        **given)
 
 
 COMMANDS = {

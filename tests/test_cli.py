@@ -1,5 +1,6 @@
 """The command line, in-process (main(argv) -> int) and once as the installed script."""
 
+import html
 import json
 import re
 import shlex
@@ -95,6 +96,78 @@ def test_draw_png_and_dot(capsys, tmp_path):
     assert dot.read_text().startswith("digraph")
 
 
+def svg_texts(path):
+    """The text of every ``<text>`` element of an SVG file (matplotlib keeps text as text)."""
+    found = re.findall(r"<text\b[^>]*>(.*?)</text>", path.read_text(encoding="utf-8"), flags=re.DOTALL)
+    return [html.unescape(re.sub(r"<[^>]+>", "", text)).strip() for text in found]
+
+
+def test_draw_pdf(capsys, tmp_path):
+    pdf = tmp_path / "g.pdf"
+    code, out, _ = run(["draw", "rlc_series", "-o", str(pdf)], capsys)
+    assert code == 0 and f"wrote {pdf}" in out
+    assert pdf.read_bytes()[:4] == b"%PDF"
+
+
+def test_simulate_plots_only_the_outputs_asked_for(capsys, tmp_path):
+    svg = tmp_path / "x.svg"
+    argv = ["simulate", "rlc_series", "--t", "3", "--input", "u_V=heaviside(t)", "--plot", str(svg),
+            "--outputs", "C1.e"]
+    assert run(argv, capsys)[0] == 0
+    texts = svg_texts(svg)
+    assert "C1.e" in texts
+    assert not any("L1.p" in text or "C1.q" in text for text in texts)
+    assert "rlc_series: response to u_V = heaviside(t)" in texts
+
+
+def test_simulate_plots_the_states_without_outputs(capsys, tmp_path):
+    svg = tmp_path / "x.svg"
+    argv = ["simulate", "rlc_series", "--t", "3", "--x0", "C1.q=0.1", "--input", "u_V=0", "--plot", str(svg)]
+    assert run(argv, capsys)[0] == 0
+    texts = svg_texts(svg)
+    assert "L1.p" in texts and "C1.q" in texts and "C1.e" not in texts and "L1.f" not in texts
+    assert "rlc_series: response to u_V = 0" in texts
+
+
+def test_analyze_step_plot_marks_the_metrics(capsys, tmp_path):
+    svg, bode = tmp_path / "s.svg", tmp_path / "b.svg"
+    argv = ["analyze", "rlc_series", "--input", "u_V", "--output", "C1.e", "--step", str(svg), "--bode", str(bode)]
+    code, out, _ = run(argv, capsys)
+    assert code == 0
+    printed = step_metrics_printed(out)["settling time"].split()[0]  # "1.8676"
+    texts = svg_texts(svg)
+    assert "step response: u_V -> C1.e" in texts and "C1.e" in texts  # the title and the y label
+    settling = [text for text in texts if text.startswith("settling time ")]
+    assert len(settling) == 1 and settling[0].endswith(" s")
+    assert abs(float(settling[0].split()[2]) - float(printed)) < 1e-3
+    assert any(text.startswith("peak ") and "overshoot" in text for text in texts)
+    assert any(text.startswith("steady state ") for text in texts)
+    assert "Bode plot: u_V -> C1.e" in svg_texts(bode)
+
+
+def test_analyze_step_plot_leaves_out_metrics_that_do_not_exist(capsys, tmp_path):
+    svg = tmp_path / "s.svg"
+    code, out, _ = run(["analyze", "rlc_series", "--output", "L1.f", "--step", str(svg)], capsys)
+    assert code == 0 and "undefined" in step_metrics_printed(out)["settling time"]
+    texts = svg_texts(svg)
+    assert not any(text.startswith("settling time") for text in texts)
+    assert "step response: u_V -> L1.f" in texts
+
+
+@pytest.mark.parametrize(("quiet", "expected"), [([], None), (["--quiet"], False)])
+def test_quiet_turns_the_progress_bar_off(quiet, expected, capsys, monkeypatch):
+    seen = []
+    simulate = bondgraph.simulate
+
+    def spy(*args, **kwargs):
+        seen.append(kwargs.get("progress", "not given"))
+        return simulate(*args, **kwargs)
+
+    monkeypatch.setattr(bondgraph, "simulate", spy)
+    code, _, _ = run([*quiet, "simulate", "rlc_series", "--t", "1", "--input", "u_V=sin(t)"], capsys)
+    assert code == 0 and seen == [expected]
+
+
 @pytest.mark.parametrize(
     ("argv", "message"),
     [
@@ -106,7 +179,9 @@ def test_draw_png_and_dot(capsys, tmp_path):
         (["simulate", "rlc_series", "--t", "abc"], "expected a positive number"),
         (["simulate", "rlc_series", "--t", "1", "--input", "u_V=__import__('os')"], "--input"),
         (["simulate", "rlc_series", "--t", "1", "--input", "u_V=().__class__"], "--input"),
-        (["draw", "rlc_series", "-o", "x.jpg"], "expected a .png, .svg or .dot"),
+        (["draw", "rlc_series", "-o", "x.jpg"], "expected a .png, .svg, .pdf or .dot"),
+        (["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--plot", "x.gif"], "--plot x.gif: expected a"),
+        (["analyze", "rlc_series", "--output", "C1.e", "--step", "s.jpg"], "--step s.jpg: expected a .png"),
     ],
 )
 def test_bad_input_is_one_line_on_stderr_and_exit_2(argv, message, capsys, tmp_path, monkeypatch):

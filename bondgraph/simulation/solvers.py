@@ -45,6 +45,7 @@ from .choice import (
     default_atol,
     is_linear_time_invariant,
 )
+from .progress import progress_callback
 from .result import SimulationResult
 from .signals import InputSpec, input_function, split_inputs
 
@@ -146,6 +147,7 @@ def simulate(
     parameters: Mapping[str, float] | None = None,
     t_eval: Sequence[float] | np.ndarray | None = None,
     max_step: float = math.inf,
+    progress: bool | None = None,
 ) -> SimulationResult:
     """Simulate state equations over a time span.
 
@@ -190,6 +192,14 @@ def simulate(
         ``"control"``).
     max_step : float
         Largest step of the solver.
+    progress : bool or None
+        A progress bar on stderr (simulated time out of the span) for a solve
+        that takes longer than about a second: None (the default) shows it
+        when stderr is a terminal, True always, False never. It appears only
+        after 1 s of wall time, so a short simulation writes nothing, and
+        costs one clock reading per evaluation of the right-hand side until
+        then. The exact linear response (``"control"``) takes one call and
+        shows none. The results are the same either way.
 
     Returns
     -------
@@ -235,12 +245,13 @@ def simulate(
                 linear_numeric(eqs), "linear system", t, x0, u, method or "BDF",
                 rtol, 1e-9 if atol is None else atol, t_eval, max_step,
                 reason=None if method else "a large sparse linear system: BDF with the sparse A as Jacobian",
+                progress=progress,
             )
         if method in (None, "control"):
             reason = "a LinearSystem is simulated exactly" if method is None else "given by the caller"
             return _simulate_linear(eqs, t, x0, u, t_eval, reason, "linear system")
         return _simulate_ivp(
-            linear_numeric(eqs), "linear system", t, x0, u, method, rtol, atol, t_eval, max_step
+            linear_numeric(eqs), "linear system", t, x0, u, method, rtol, atol, t_eval, max_step, progress=progress
         )
     if method == "control":
         system, name = _exact_linear(eqs, parameters), eqs.model.name
@@ -261,7 +272,9 @@ def simulate(
         )
     model = numeric_model(eqs, parameters)
     lossless = not any(e.spec.is_resistor for e in eqs.model.elements)
-    return _simulate_ivp(model, eqs.model.name, t, x0, u, method, rtol, atol, t_eval, max_step, lossless=lossless)
+    return _simulate_ivp(
+        model, eqs.model.name, t, x0, u, method, rtol, atol, t_eval, max_step, lossless=lossless, progress=progress
+    )
 
 
 def _equally_spaced(t: Any, t_eval: Any) -> bool:
@@ -279,7 +292,7 @@ def _equally_spaced(t: Any, t_eval: Any) -> bool:
 def _simulate_ivp(
     model: NumericModel, name: str, t: object, x0: object, u: InputSpec, method: str | None,
     rtol: float | None, atol: object, t_eval: object, max_step: float, reason: str | None = None,
-    lossless: bool = False,
+    lossless: bool = False, progress: bool | None = None,
 ) -> SimulationResult:
     from scipy.integrate import solve_ivp
 
@@ -303,9 +316,13 @@ def _simulate_ivp(
         rtol = CONSERVATIVE_RTOL if chosen_conservative else DEFAULT_RTOL
     tolerance = default_atol(model, jacobian0, state, inputs, start, end, rtol) if atol is None else atol
     where: dict[str, Any] = {"t": start, "x": state}
+    bar = progress_callback(start, end, progress, description=f"simulating {name} ({method})")
+    tick = None if bar is None else bar.tick
 
     def rate(time: float, x: np.ndarray) -> np.ndarray:
         where["t"], where["x"] = time, x
+        if tick is not None:
+            tick(time)
         value = model.rhs(time, x, inputs(time))
         if not np.all(np.isfinite(value)):
             pairs = zip(model.states, x, value, strict=True)
@@ -316,14 +333,19 @@ def _simulate_ivp(
     options: dict[str, Any] = {"rtol": rtol, "atol": tolerance, "max_step": max_step, "t_eval": times}
     if method in _IMPLICIT:
         options["jac"] = lambda time, x: _finite_jacobian(model, time, x, inputs(time))
+    completed = False
     try:
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
             solution = solve_ivp(rate, (start, end), state, method=method, **options)
+        completed = solution.status == 0
     except _NonFiniteError as error:
         raise BondGraphError(
             f"model {name!r}: the solution blew up at t = {error.time:.6g}: "
             f"{', '.join(error.names)} (or its rate) became infinite or NaN ({method})"
         ) from None
+    finally:
+        if bar is not None:  # also on errors; at the end of the span only if the solver got there
+            bar.close(completed=completed)
     if solution.status < 0:
         last = np.abs(np.asarray(where["x"], dtype=float))
         worst = int(np.argmax(last))

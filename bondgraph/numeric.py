@@ -11,6 +11,7 @@ import numpy as np
 import sympy
 
 from .derive.derivatives import kink_note, kinks
+from .elements import Element
 from .errors import AlgebraicLoopError, DomainError, ParameterError
 from .expr import TIME
 from .linear import LinearSystem
@@ -38,6 +39,8 @@ def parameter_values(
             values[symbol] = float(chosen)
     if overrides:
         bad.extend(f"{name} (not a parameter of this model)" for name in overrides)
+    if not missing and not bad:
+        _check_element_values(eqs, values)
     if missing or bad:
         parts = []
         if missing:
@@ -46,6 +49,39 @@ def parameter_values(
             parts.append(f"expected finite numbers, found {', '.join(bad)}")
         raise ParameterError(f"model {eqs.model.name!r}: " + "; ".join(parts), missing or bad)
     return values
+
+
+def bad_element_value(element: Element, value: float) -> str | None:
+    """Why ``value`` cannot be the parameter of a storage or resistor, or None if it can.
+
+    A capacitance or inertia must be positive; a resistance must not be
+    negative (0 is no friction). An active element is written as a law.
+    """
+    if element.spec.is_storage and not value > 0.0:
+        return f"element {element.name!r} ({element.kind}): expected a positive value, found {value:g}"
+    if element.spec.is_resistor and not value >= 0.0:
+        return (
+            f"element {element.name!r} ({element.kind}): expected a resistance of 0 or more, found {value:g} "
+            "(write an active element as a law, e.g. law: \"-R*f\")"
+        )
+    return None
+
+
+def _check_element_values(eqs: StateEquations, values: Mapping[sympy.Symbol, float]) -> None:
+    """Capacitances, inertias and resistances must be positive: refuse any other by name."""
+    problems, names = [], []
+    for name, expression in eqs.element_values.items():
+        value = sympy.sympify(sympy.sympify(expression).xreplace(values))
+        if not value.is_number:
+            continue
+        problem = bad_element_value(eqs.model.element(name), float(value))
+        if problem:
+            problems.append(problem)
+            names.append(name)
+    if problems:
+        raise ParameterError(
+            f"model {eqs.model.name!r}: " + "; ".join(problems), names,
+        )
 
 
 def _operating_point(

@@ -15,11 +15,11 @@ from helpers import graph
 from bondgraph import (
     AlgebraicLoopError,
     BondGraph,
-    BondGraphError,
     ModelFileError,
     ParameterError,
     derive_equations,
     loads,
+    sparse_linearize,
 )
 from bondgraph.numeric import linearize
 
@@ -216,11 +216,24 @@ def test_a_loop_of_gain_exactly_one_is_an_algebraic_loop_error() -> None:
     assert "singular" in str(caught.value)
 
 
-def test_a_loop_of_gain_exactly_one_from_numbers_is_an_error_not_a_division_by_zero() -> None:
+def test_a_negative_resistance_is_refused_by_name_not_met_as_a_division_by_zero() -> None:
     bg = series_resistors(SERIES_ORDERS[0], r1=1.0, r2=-1.0)
-    with pytest.raises(BondGraphError) as caught:
+    with pytest.raises(ParameterError, match=r"element 'R2' \(R\): expected a resistance of 0 or more, found -1"):
         derive_equations(bg).linearize()
-    assert isinstance(caught.value, AlgebraicLoopError), type(caught.value)
+    with pytest.raises(ParameterError, match="'R2'"):
+        sparse_linearize(bg)
+
+
+@pytest.mark.parametrize(("kind", "name"), [("C", "C1"), ("I", "L1")])
+def test_a_storage_of_value_zero_is_refused_by_name(kind: str, name: str) -> None:
+    bg = BondGraph("zero").add("V", "Se", input="u").add("J", "1").add("R1", "R", value=1.0)
+    bg.add(name, kind, value=0.0)
+    for tail, head in [("V", "J"), ("J", "R1"), ("J", name)]:
+        bg.connect(tail, head)
+    with pytest.raises(ParameterError, match=f"element '{name}' \\({kind}\\): expected a positive value, found 0"):
+        derive_equations(bg).numeric()
+    with pytest.raises(ParameterError, match=f"'{name}'"):
+        sparse_linearize(bg)
 
 
 def test_a_singular_loop_in_a_file_names_its_variables() -> None:

@@ -149,6 +149,9 @@ class StateEquations:
     kept_integral : tuple of str
         Storages the derivation kept integral, against the element order,
         because the other choice divides by an expression that can vanish.
+    element_values : mapping of str to sympy.Expr
+        The parameter of each storage and resistor with a linear law, which
+        must be positive once numbers are given.
     domains : tuple of DomainGuard
         The functions of the equations defined on part of the real line only
         (``sqrt``, ``log``, ...), with the law each came from: a numeric model
@@ -180,6 +183,7 @@ class StateEquations:
     singular_where: tuple[sympy.Expr, ...] = ()
     kept_integral: tuple[str, ...] = ()
     domains: tuple[DomainGuard, ...] = ()
+    element_values: Mapping[str, sympy.Expr] = field(default_factory=dict, repr=False)
 
     @property
     def order(self) -> int:
@@ -398,6 +402,7 @@ def _derive(
         coupled=coupled,
         singular_where=singular_where,
         domains=domains,
+        element_values=MappingProxyType(algebra.element_values()),
     )
 
 

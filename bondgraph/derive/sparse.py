@@ -151,7 +151,7 @@ class SparseAlgebra:
         if isinstance(raw, str) and _PLAIN_NUMBER.fullmatch(raw.strip()) and math.isfinite(float(raw)):
             raw = float(raw)
         if isinstance(raw, (int, float)):
-            self._numbers[element.name] = float(raw)
+            self._numbers[element.name] = _positive(element, float(raw))
             return float(raw)
         value = self.table.value_of(element)
         if value is None:
@@ -164,7 +164,7 @@ class SparseAlgebra:
         missing = sorted(str(s) for s, v in known.items() if v is None)
         if missing:
             raise ParameterError(f"element {element.name!r}: no numeric value for {', '.join(missing)}", missing)
-        self._numbers[element.name] = float(value.xreplace(known))
+        self._numbers[element.name] = _positive(element, float(value.xreplace(known)))
         return self._numbers[element.name]
 
     def source(self, element: Element) -> LinearForm:
@@ -278,6 +278,22 @@ class SparseAlgebra:
         self, residuals: list[LinearForm], unknowns: list[LinearForm], names: list[str]
     ) -> tuple[list[LinearForm], bool]:
         raise _NotLinearError(f"the algebraic loop in {', '.join(names)} is nonlinear")
+
+
+def _positive(element: Element, value: float) -> float:
+    """A storage's or resistor's parameter, refused when it cannot be one (see below)."""
+    if element.spec.is_storage and not value > 0.0:
+        raise ParameterError(
+            f"element {element.name!r} ({element.kind}): expected a positive value, found {value:g}",
+            [element.name],
+        )
+    if element.spec.is_resistor and not value >= 0.0:
+        raise ParameterError(
+            f"element {element.name!r} ({element.kind}): expected a resistance of 0 or more, found {value:g} "
+            "(write an active element as a law, e.g. law: \"-R*f\")",
+            [element.name],
+        )
+    return value
 
 
 def _nonlinear(text: str) -> LinearForm:

@@ -120,6 +120,14 @@ class SympyAlgebra:
             raise ModelError(f"element {element.name!r} ({element.kind}): expected a value, found none")
         return value
 
+    def element_values(self) -> dict[str, sympy.Expr]:
+        """The parameter of each storage and resistor used with its linear law."""
+        model = self.model
+        return {
+            name: value for name, value in self._parameters.items()
+            if value is not None and (model.element(name).spec.is_storage or model.element(name).spec.is_resistor)
+        }
+
     def source(self, element: Element) -> sympy.Expr:
         if element.input is not None:
             return self.table.inputs[element.input]

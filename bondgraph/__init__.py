@@ -85,6 +85,7 @@ if TYPE_CHECKING:
     from .linear import LinearSystem
     from .model import AuxState, Bond, BondGraph
     from .numeric import NumericModel
+    from .render import draw
     from .simulation import SimulationResult, find_equilibrium, simulate, step_response
 
 __version__ = "0.1.0"
@@ -115,6 +116,7 @@ _LAZY: dict[str, str] = {
     "closed_loop": ".analysis",
     "comparison_table": ".analysis",
     "derive_equations": ".derive",
+    "draw": ".render",
     "dump": ".io",
     "find_equilibrium": ".simulation",
     "frequency_response": ".analysis",
@@ -167,6 +169,7 @@ __all__ = [
     "closed_loop",
     "comparison_table",
     "derive_equations",
+    "draw",
     "dump",
     "find_equilibrium",
     "frequency_response",

@@ -363,6 +363,14 @@ def _write_csv(path: Path, table: dict[str, np.ndarray]) -> None:
             handle.write(",".join(_number_text(v, ".12g", "") for v in row) + "\n")
 
 
+def _hidden_modes(lin: bgt.LinearSystem, source: str, target: str) -> list[complex]:
+    """The eigenvalues the channel cannot excite or see (none when the test does not apply)."""
+    if source not in lin.inputs or target not in lin.outputs or len(lin.states) > 500:
+        return []
+    found = lin.hidden_modes(source, target)
+    return sorted({*found["uncontrollable"].tolist(), *found["unobservable"].tolist()}, key=lambda z: (z.real, z.imag))
+
+
 def cmd_analyze(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     bode, step = _picture(args.bode, "--bode"), _picture(args.step, "--step")
     eqs, _ = _equations(args)
@@ -376,9 +384,13 @@ def cmd_analyze(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     if not lin.inputs or not lin.outputs:
         out(f"(no transfer function or step response: the model has no {'inputs' if not lin.inputs else 'outputs'})")
         return 0
-    tf = bgt.transfer_function(lin, input=args.input, output=args.output)
     source, target = args.input or lin.inputs[0], args.output or lin.outputs[0]
     channel = f"{source} -> {target}"
+    hidden = _hidden_modes(lin, source, target)
+    tf = bgt.transfer_function(lin, input=args.input, output=args.output, minimal=bool(hidden))
+    if hidden:
+        out(f"modes {channel} cannot excite or see (left out of its transfer function and step metrics): "
+            + ", ".join(_eigenvalue_text(z, 6) for z in hidden))
     out(f"transfer function {channel}:")
     text = str(tf).strip().split("\n\n", 1)
     out(text[-1].rstrip())

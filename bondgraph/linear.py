@@ -66,6 +66,54 @@ class LinearSystem:
         values = np.linalg.eigvals(a) if a.size else np.zeros(0, complex)
         return np.array(sorted(values.astype(complex), key=lambda z: (z.real, z.imag)))
 
+    def hidden_modes(self, input: str | None = None, output: str | None = None) -> dict[str, np.ndarray]:
+        """The eigenvalues of A that the inputs cannot excite or the outputs cannot see.
+
+        The Popov-Belevitch-Hautus test: ``lambda`` is uncontrollable when
+        ``[A - lambda I, B]`` loses rank, unobservable when ``[A - lambda I; C]``
+        does. A transfer function or step response does not have these modes
+        (an auxiliary position that only integrates a velocity, for instance);
+        ``minimal=True`` of :func:`bondgraph.transfer_function` removes them.
+
+        Parameters
+        ----------
+        input, output : str, optional
+            One input and one output; default: all of them.
+
+        Returns
+        -------
+        dict
+            ``{"uncontrollable": ..., "unobservable": ...}``, arrays of eigenvalues.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> lin = LinearSystem(np.array([[-1.0, 0.0], [1.0, 0.0]]), np.array([[1.0], [0.0]]),
+        ...                    np.array([[1.0, 0.0]]), np.zeros((1, 1)), ("v", "x"), ("F",), ("v",))
+        >>> lin.hidden_modes()["unobservable"]   # x integrates v, and v does not show it
+        array([0.+0.j])
+        """
+        a = np.asarray(self.A.toarray() if hasattr(self.A, "toarray") else self.A, dtype=float)
+        b = np.asarray(self.B.toarray() if hasattr(self.B, "toarray") else self.B, dtype=float)
+        c = np.asarray(self.C.toarray() if hasattr(self.C, "toarray") else self.C, dtype=float)
+        if input is not None:
+            b = b[:, [self.inputs.index(input)]]
+        if output is not None:
+            c = c[[self.outputs.index(output)], :]
+        n = a.shape[0]
+        if n > 500:
+            raise ParameterError(f"A is {n} x {n}: too large for the mode-by-mode rank test")
+        scale = max(1.0, float(np.max(np.abs(a), initial=0.0)))
+        found: dict[str, list[complex]] = {"uncontrollable": [], "unobservable": []}
+        for value in self.eigenvalues():
+            shifted = a - value * np.eye(n)
+            tests = (("uncontrollable", np.hstack([shifted, b])), ("unobservable", np.vstack([shifted, c])))
+            for kind, matrix in tests:
+                singular = np.linalg.svd(matrix, compute_uv=False)
+                if singular.size < n or singular[n - 1] <= 1e-9 * scale:
+                    found[kind].append(complex(value))
+        return {kind: np.array(values, dtype=complex) for kind, values in found.items()}
+
     def to_control(self) -> control.StateSpace:
         """The python-control ``StateSpace``, with the same names.
 

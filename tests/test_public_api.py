@@ -46,6 +46,7 @@ EXPECTED = {
     "closed_loop",
     "comparison_table",
     "derive_equations",
+    "draw",
     "dump",
     "find_equilibrium",
     "frequency_response",

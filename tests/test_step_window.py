@@ -84,3 +84,11 @@ def test_a_position_kept_as_an_auxiliary_state_adds_no_spurious_mode_to_the_metr
     num = np.asarray(minimal.num[0][0], dtype=float)
     np.testing.assert_allclose(den / den[0], expected_den / expected_den[0], rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(num / den[0], [k1 / expected_den[0]], rtol=1e-9)
+
+
+def test_the_spare_position_mode_is_named_as_hidden() -> None:
+    """x2 and K2.q are the same stretch: x2 - K2.q stays constant, a mode at 0 that F cannot excite."""
+    lin = derive_equations(two_masses(), outputs=["M2.f"]).linearize()
+    hidden = lin.hidden_modes("F", "M2.f")
+    np.testing.assert_allclose(hidden["uncontrollable"], [0.0], atol=1e-12)
+    assert np.sum(np.abs(lin.eigenvalues()) < 1e-12) == 1  # the only mode at 0 is that one

@@ -8,7 +8,7 @@ from collections.abc import Mapping, Sequence, Set
 from dataclasses import dataclass, field
 from functools import cached_property
 from types import MappingProxyType
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import sympy
 
@@ -26,9 +26,18 @@ if TYPE_CHECKING:
     from ..linear import LinearSystem
     from ..numeric import NumericModel
 
-__all__ = ["Jacobians", "StateEquations", "derive_equations", "vanishing_denominators"]
+__all__ = ["Jacobians", "StateEquations", "SymbolicMatrices", "derive_equations", "vanishing_denominators"]
 
 _EMPTY = sympy.ImmutableMatrix(0, 1, [])
+
+
+class SymbolicMatrices(NamedTuple):
+    """``A, B, C, D`` as sympy matrices (see :meth:`StateEquations.symbolic_matrices`)."""
+
+    A: sympy.ImmutableMatrix
+    B: sympy.ImmutableMatrix
+    C: sympy.ImmutableMatrix
+    D: sympy.ImmutableMatrix
 
 
 @dataclass(frozen=True)
@@ -236,8 +245,32 @@ class StateEquations:
             )
         return "\n".join(lines)
 
+    def symbolic_matrices(self) -> SymbolicMatrices:
+        """``A, B, C, D`` as sympy matrices of the parameters: the Jacobians of the equations.
+
+        For a linear model they are its matrices; for a nonlinear one they
+        still hold the states (evaluate them at an operating point, or use
+        :meth:`linearize`).
+
+        Examples
+        --------
+        >>> from bondgraph import BondGraph, derive_equations
+        >>> bg = BondGraph().add("V", "Se", input="u").add("J", "1")
+        >>> _ = bg.add("R1", "R", value=2.0).add("L1", "I", value=0.5)
+        >>> for a, b in [("V", "J"), ("J", "R1"), ("J", "L1")]:
+        ...     _ = bg.connect(a, b)
+        >>> derive_equations(bg).symbolic_matrices().A
+        Matrix([[-R1/L1]])
+        """
+        jac = self.jacobians
+        return SymbolicMatrices(*(sympy.ImmutableMatrix(m) for m in (jac.A, jac.B, jac.C, jac.D)))
+
     def latex(self, **options: object) -> str:
-        """The state and output equations and the A, B, C, D matrices in LaTeX."""
+        """The state and output equations and the A, B, C, D matrices in LaTeX.
+
+        One ``aligned`` block; see :func:`bondgraph.render.latex.equations_latex`
+        for its rows and options.
+        """
         from ..render.latex import equations_latex
 
         return equations_latex(self, **options)  # type: ignore[arg-type]

@@ -509,7 +509,7 @@ def _step_figure(
         m = _metrics(metrics)
         steady, band = m["steady_state"], m["settling_band"]
         if steady is not None:
-            if band is not None and band > 0:
+            if band is not None and band > 0 and steady != 0:
                 half = band * abs(steady)
                 ax.axhspan(steady - half, steady + half, color="tab:green", alpha=0.08,
                            label=f"±{100 * band:g} % band")

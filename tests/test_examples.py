@@ -35,3 +35,13 @@ def test_tilt_example(capsys):
     eig = found["tilt_mechanism_paper"]
     assert np.round(eig[2].real, 4) == -70.1949
     assert len(found["tilt_mechanism_rigid"]) == 2
+
+
+@pytest.mark.parametrize("name", ["rlc_circuit", "quarter_car", "tilt_mechanism"])
+def test_no_example_prints_nan_or_inf(name, capsys):
+    import re
+
+    run(name)
+    printed = capsys.readouterr().out
+    assert printed.strip()
+    assert not re.search(r"\b(nan|inf)\b", printed, flags=re.IGNORECASE), printed

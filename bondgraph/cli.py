@@ -313,7 +313,10 @@ def cmd_simulate(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     if plot is not None:
         # The variables asked for with --outputs, else the states.
         names = list(result.outputs) if _listed(args.outputs) else list(result.states)
-        bgt.render.plot_time_series(result, plot, names, title=_simulation_title(eqs.model.name, inputs, x0))
+        bgt.render.plot_time_series(
+            result, plot, names, title=_simulation_title(eqs.model.name, inputs, x0),
+            units=bgt.render.units_of(eqs.model, names),
+        )
     out(f"method: {result.method} ({result.method_reason})")
     final = {name: float(values[-1]) for name, values in table.items()}
     for name, value in final.items():

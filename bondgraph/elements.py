@@ -502,6 +502,17 @@ class FrozenMap(dict):
         return self
 
 
+#: Physical domains and the units of their effort, flow, momentum and displacement.
+DOMAINS: Mapping[str, Mapping[str, str]] = MappingProxyType({
+    "electrical": MappingProxyType({"e": "V", "f": "A", "p": "V s", "q": "C"}),
+    "translational": MappingProxyType({"e": "N", "f": "m/s", "p": "N s", "q": "m"}),
+    "rotational": MappingProxyType({"e": "N m", "f": "rad/s", "p": "N m s", "q": "rad"}),
+    "hydraulic": MappingProxyType({"e": "Pa", "f": "m³/s", "p": "Pa s/m³", "q": "m³"}),
+    "thermal": MappingProxyType({"e": "K", "f": "W/K", "p": "K s", "q": "J/K"}),
+    "magnetic": MappingProxyType({"e": "A", "f": "V", "p": "A s", "q": "Wb"}),
+})
+
+
 @dataclass(frozen=True)
 class Element:
     """One element of a bond graph.
@@ -529,6 +540,9 @@ class Element:
     monotone : bool
         The law is declared strictly monotone, for a law whose monotonicity
         sympy cannot show; it is still checked at sample points.
+    domain : str or None
+        The physical domain of the element's bonds (a key of :data:`DOMAINS`),
+        which gives the units of its variables in plots.
     """
 
     name: str
@@ -540,6 +554,7 @@ class Element:
     modulus: str | None = None
     params: Mapping[str, float | str] = field(default_factory=lambda: FrozenMap())
     monotone: bool = False
+    domain: str | None = None
 
     @property
     def spec(self) -> ElementKind:

@@ -10,7 +10,7 @@ from types import MappingProxyType
 
 import networkx as nx
 
-from .elements import KINDS, Element, ElementKind, FrozenMap, kind_of
+from .elements import DOMAINS, KINDS, Element, ElementKind, FrozenMap, kind_of
 from .errors import ModelError
 
 __all__ = ["Bond", "AuxState", "BondGraph"]
@@ -201,6 +201,7 @@ class BondGraph:
         modulus: str | float | None = None,
         params: Mapping[str, float | str] | None = None,
         monotone: bool = False,
+        domain: str | None = None,
     ) -> BondGraph:
         """Add an element and return the graph (so calls can be chained).
 
@@ -227,6 +228,10 @@ class BondGraph:
             Declare the law (or conductance law) strictly monotone, so that it
             can be evaluated the other way where sympy cannot show it is; the
             declaration is checked at sample points.
+        domain : str, optional
+            The physical domain (``"electrical"``, ``"translational"``,
+            ``"rotational"``, ``"hydraulic"``, ``"thermal"``, ``"magnetic"``):
+            plots give its variables their units.
 
         Raises
         ------
@@ -234,7 +239,9 @@ class BondGraph:
             For an unknown kind, a bad or duplicate name, or a bad value.
         """
         self._changing()
-        element = self._make_element(name, kind, value, input, law, conductance_law, modulus, params, monotone)
+        element = self._make_element(
+            name, kind, value, input, law, conductance_law, modulus, params, monotone, domain
+        )
         self._graph.add_node(element.name, element=element)
         return self
 
@@ -249,6 +256,7 @@ class BondGraph:
         modulus: str | float | None,
         params: Mapping[str, float | str] | None,
         monotone: bool = False,
+        domain: str | None = None,
     ) -> Element:
         problems = _check_name(name, "element")
         spec = kind_of(kind)
@@ -275,6 +283,8 @@ class BondGraph:
             problems.append(f"{where}: monotone must be true or false, found {monotone!r}")
         elif monotone and law is None and conductance_law is None:
             problems.append(f"{where}: monotone: true declares a law strictly monotone, but it has no law")
+        if domain is not None and domain not in DOMAINS:
+            problems.append(f"{where}: unknown domain {domain!r}; expected one of {', '.join(DOMAINS)}")
         if problems:
             raise ModelError.collected(problems)
         assert spec is not None
@@ -295,6 +305,7 @@ class BondGraph:
             modulus=modulus,  # type: ignore[arg-type]
             params=FrozenMap(params or {}),
             monotone=monotone,
+            domain=domain,
         )
 
     def connect(self, tail: str, head: str) -> Bond:

@@ -6,15 +6,15 @@ description: >
   load), so it enters the shaft junction with a minus sign.
 convention_version: 1
 elements:
-  - {name: V,   type: Se, input: u_V}
-  - {name: Je,  type: "1"}
-  - {name: Ra,  type: R, value: 1.0}
-  - {name: La,  type: I, value: 0.5}
+  - {name: V,   type: Se, domain: electrical, input: u_V}
+  - {name: Je,  type: "1", domain: electrical}
+  - {name: Ra,  type: R, domain: electrical, value: 1.0}
+  - {name: La,  type: I, domain: electrical, value: 0.5}
   - {name: GY1, type: GY, value: 0.01}
-  - {name: Jm,  type: "1"}
-  - {name: Jr,  type: I, value: 0.01}
-  - {name: bm,  type: R, value: 0.1}
-  - {name: TL,  type: Se, input: u_TL}
+  - {name: Jm,  type: "1", domain: rotational}
+  - {name: Jr,  type: I, domain: rotational, value: 0.01}
+  - {name: bm,  type: R, domain: rotational, value: 0.1}
+  - {name: TL,  type: Se, domain: rotational, input: u_TL}
 bonds:
   - [V, Je]
   - [Je, Ra]

@@ -6,17 +6,17 @@ description: >
   equilibrium (no gravity).
 convention_version: 1
 elements:
-  - {name: Vr,   type: Sf, input: u_vr}
-  - {name: Jt,   type: "0"}                          # tyre force
-  - {name: Ct,   type: C, value: 6.666666666666667e-06}   # kt = 150000 N/m
-  - {name: Ju,   type: "1"}                          # wheel velocity
-  - {name: mu,   type: I, value: 40.0}
-  - {name: Js,   type: "0"}                          # suspension force
-  - {name: Jb,   type: "1"}                          # body velocity
-  - {name: ms,   type: I, value: 250.0}
-  - {name: Jrel, type: "1"}                          # wheel minus body velocity
-  - {name: Cs,   type: C, value: 6.666666666666667e-05}   # ks = 15000 N/m
-  - {name: bs,   type: R, value: 1000.0}             # N s/m
+  - {name: Vr,   type: Sf, domain: translational, input: u_vr}
+  - {name: Jt,   type: "0", domain: translational}                          # tyre force
+  - {name: Ct,   type: C, domain: translational, value: 6.666666666666667e-06}   # kt = 150000 N/m
+  - {name: Ju,   type: "1", domain: translational}                          # wheel velocity
+  - {name: mu,   type: I, domain: translational, value: 40.0}
+  - {name: Js,   type: "0", domain: translational}                          # suspension force
+  - {name: Jb,   type: "1", domain: translational}                          # body velocity
+  - {name: ms,   type: I, domain: translational, value: 250.0}
+  - {name: Jrel, type: "1", domain: translational}                          # wheel minus body velocity
+  - {name: Cs,   type: C, domain: translational, value: 6.666666666666667e-05}   # ks = 15000 N/m
+  - {name: bs,   type: R, domain: translational, value: 1000.0}             # N s/m
 bonds:
   - [Vr, Jt]
   - [Jt, Ct]

@@ -4,11 +4,11 @@ description: >
   source.
 convention_version: 1
 elements:
-  - {name: V,  type: Se, input: u_V}
-  - {name: J,  type: "1"}
-  - {name: R1, type: R, value: 2.0}     # ohm
-  - {name: L1, type: I, value: 0.5}     # henry
-  - {name: C1, type: C, value: 0.1}     # farad
+  - {name: V,  type: Se, domain: electrical, input: u_V}
+  - {name: J,  type: "1", domain: electrical}
+  - {name: R1, type: R, domain: electrical, value: 2.0}     # ohm
+  - {name: L1, type: I, domain: electrical, value: 0.5}     # henry
+  - {name: C1, type: C, domain: electrical, value: 0.1}     # farad
 bonds:
   - [V, J]
   - [J, R1]

@@ -52,6 +52,8 @@ def dump(bg: BondGraph) -> str:
                 fields.append(f"{key}: {_quote(item)}")
         if element.monotone:
             fields.append("monotone: true")
+        if element.domain is not None:
+            fields.append(f"domain: {_quote(element.domain)}")
         if element.params:
             params = ", ".join(f"{_name(k)}: {_quote(v)}" for k, v in element.params.items())
             fields.append("params: {" + params + "}")

@@ -35,7 +35,8 @@ _MAX_LISTED = 50  # problems spelled out in one error message
 
 _TOP = {"name", "description", "convention_version", "parameters", "elements", "bonds",
         "aux_states", "outputs", "expected", "notes"}
-_ELEMENT = {"name", "type", "value", "input", "law", "conductance_law", "modulus", "params", "monotone", "notes"}
+_ELEMENT = {"name", "type", "value", "input", "law", "conductance_law", "modulus", "params", "monotone", "domain",
+            "notes"}
 _EXPRESSION_FIELDS = ("value", "law", "conductance_law", "modulus")
 
 
@@ -286,8 +287,10 @@ class _Builder:
             where = f"{label} {key}"
             fine = self.expression(item.get(key), where, self.at(item, key, line)) and fine
         fields = {k: item.get(k) for k in ("value", "input", "law", "conductance_law", "modulus")}
-        monotone = item.get("monotone", False)
-        added = self.attempt(line, partial(bg.add, name, item["type"], params=params, monotone=monotone, **fields))
+        added = self.attempt(line, partial(
+            bg.add, name, item["type"], params=params, monotone=item.get("monotone", False),
+            domain=item.get("domain"), **fields,
+        ))
         if added:
             self.element_lines[name] = line or self.lines.root
         elif name not in bg:

@@ -35,7 +35,7 @@ Examples
 from .dot import to_dot
 from .latex import equations_latex
 from .layout import BondGeometry, DrawingGeometry, ElementGeometry, drawing_geometry, label_box, value_text
-from .plots import FORMATS, draw, plot_bode, plot_step, plot_time_series, quantity_of, release, svg
+from .plots import FORMATS, draw, plot_bode, plot_step, plot_time_series, quantity_of, release, svg, units_of
 
 __all__ = [
     "FORMATS",
@@ -52,6 +52,7 @@ __all__ = [
     "quantity_of",
     "release",
     "svg",
+    "units_of",
     "to_dot",
     "value_text",
 ]

@@ -40,6 +40,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..derive.causality import Causality
+from ..elements import DOMAINS
 from ..errors import ModelError
 from ..model import BondGraph
 from .layout import CHAR_WIDTH, HIGHLIGHT, SMALL, VALUE_SIZE, DrawingGeometry, drawing_geometry
@@ -57,6 +58,7 @@ __all__ = [
     "quantity_of",
     "release",
     "svg",
+    "units_of",
 ]
 
 FONT = 0.17  # font size of the labels, data units (the text fits the estimate of layout.label_box)
@@ -361,6 +363,47 @@ def quantity_of(name: str) -> str | None:
     """
     match = _PORT_VARIABLE.fullmatch(name) or _BOND_VARIABLE.fullmatch(name)
     return match.group(1) if match else None
+
+
+def units_of(bg: BondGraph, names: Sequence[str]) -> dict[str, str]:
+    """The unit of each name whose element (or bond) has a domain, for :func:`plot_time_series`.
+
+    ``X.e``, ``X.f``, ``X.p``, ``X.q`` take the domain of element ``X``, or of
+    its bonds' other ends when ``X`` has none and they agree; ``eN``, ``fN``
+    that of either end of bond ``N``.
+
+    Examples
+    --------
+    >>> from bondgraph import BondGraph
+    >>> bg = BondGraph().add("V", "Se", input="u", domain="electrical").add("J", "1")
+    >>> _ = bg.add("L1", "I", value=0.5, domain="electrical")
+    >>> _ = bg.connect("V", "J"), bg.connect("J", "L1")
+    >>> units_of(bg, ["L1.p", "J.f", "e1", "theta"])
+    {'L1.p': 'V s', 'J.f': 'A', 'e1': 'V'}
+    """
+    def domain_near(element: str) -> str | None:
+        own = bg.element(element).domain
+        if own is not None:
+            return own
+        around = {bg.element(b.head if b.tail == element else b.tail).domain for b in bg.bonds_of(element)}
+        around.discard(None)
+        return around.pop() if len(around) == 1 else None
+
+    found: dict[str, str] = {}
+    for name in names:
+        quantity = quantity_of(name)
+        if quantity is None:
+            continue
+        domain = None
+        bond = _BOND_VARIABLE.fullmatch(name)
+        if bond and 1 <= int(name[1:]) <= len(bg.bonds):
+            ends = bg.bonds[int(name[1:]) - 1]
+            domain = bg.element(ends.tail).domain or bg.element(ends.head).domain
+        elif "." in name and name.rpartition(".")[0] in bg:
+            domain = domain_near(name.rpartition(".")[0])
+        if domain is not None:
+            found[name] = DOMAINS[domain][quantity]
+    return found
 
 
 def _unit(name: str, quantity: str | None, units: Mapping[str, str] | None) -> str | None:

@@ -360,10 +360,14 @@ def _simulation_title(model: str, inputs: dict[str, str], x0: dict[str, float]) 
 def _write_csv(path: Path, table: dict[str, np.ndarray]) -> None:
     names = list(table)
     rows = np.column_stack([table[n] for n in names])
-    with path.open("w", encoding="utf-8") as handle:
-        handle.write(",".join(names) + "\n")
-        for row in rows:
-            handle.write(",".join(_number_text(v, ".12g", "") for v in row) + "\n")
+
+    def write(temporary: Path) -> None:
+        with temporary.open("w", encoding="utf-8") as handle:
+            handle.write(",".join(names) + "\n")
+            for row in rows:
+                handle.write(",".join(_number_text(v, ".12g", "") for v in row) + "\n")
+
+    bgt.io.files.write_atomically(path, write)
 
 
 def _hidden_modes(lin: bgt.LinearSystem, source: str, target: str) -> list[complex]:
@@ -489,7 +493,8 @@ def cmd_draw(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     bg, _ = _load(args.model)
     target = Path(args.output)
     if target.suffix == ".dot":
-        target.write_text(bgt.render.to_dot(bg), encoding="utf-8")
+        text = bgt.render.to_dot(bg)
+        bgt.io.files.write_atomically(target, lambda path: path.write_text(text, encoding="utf-8"))
     else:
         if target.suffix.lower() not in bgt.render.FORMATS:
             raise bgt.ParameterError(f"-o {args.output}: expected a {_suffixes([*bgt.render.FORMATS, '.dot'])} file")
@@ -660,6 +665,20 @@ COMMANDS = {
 }
 
 
+_OUTPUT_OPTIONS = ("csv", "plot", "bode", "step", "output_file", "json")
+
+
+def _refuse_overwriting_the_model(args: argparse.Namespace) -> None:
+    """An output file that is the model file itself is refused before anything runs."""
+    model = getattr(args, "model", None)
+    if model is None or not Path(model).exists():
+        return
+    outputs = [getattr(args, name, None) for name in _OUTPUT_OPTIONS]
+    if args.command == "draw":
+        outputs.append(args.output)
+    bgt.io.files.refuse_overwriting([o for o in outputs if isinstance(o, str)], [model])
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit code.
 
@@ -675,6 +694,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except SystemExit as stop:
         return int(stop.code or 0)
     try:
+        _refuse_overwriting_the_model(args)
         with warnings.catch_warnings():
             # python-control's 0/0 on a response without a steady state: the output says it in words.
             if not args.debug:

@@ -28,7 +28,7 @@ ALLOWED: dict[str, set[str]] = {
     "io": {"derive", "elements", "errors", "expr", "model"},
     "simulation": {"derive", "elements", "errors", "expr", "linear", "model", "numeric"},
     "analysis": {"derive", "elements", "errors", "expr", "linear", "model", "numeric", "simulation"},
-    "render": {"derive", "elements", "errors", "expr", "linear", "model"},
+    "render": {"derive", "elements", "errors", "expr", "io", "linear", "model"},
     "cli": {"__init__"},
     "tilt": {"__init__"},
     "__init__": set(),

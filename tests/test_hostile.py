@@ -296,11 +296,11 @@ def test_a_50_megabyte_text_is_refused() -> None:
     assert time.process_time() - start < SECONDS
 
 
-def test_an_endless_stream_is_read_only_up_to_the_limit() -> None:
+def test_an_endless_stream_is_refused_without_reading_it() -> None:
     if not Path("/dev/zero").exists():
         pytest.skip("no /dev/zero")
     start = time.process_time()
-    with pytest.raises(ModelFileError, match="at most"):
+    with pytest.raises(ModelFileError, match="expected a regular model file, found a pipe or device"):
         load("/dev/zero")
     assert time.process_time() - start < SECONDS
 

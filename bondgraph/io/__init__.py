@@ -10,7 +10,9 @@
   compares it with the derived model (:func:`load_expected`,
   :func:`compare_expected`);
 * :mod:`~bondgraph.io.library` finds the bundled models (:func:`model_names`,
-  :func:`model_path`, :func:`load_model`).
+  :func:`model_path`, :func:`load_model`);
+* :mod:`~bondgraph.io.files` writes output files completely or not at all,
+  never over an input file.
 
 Examples
 --------
@@ -20,6 +22,7 @@ Examples
 True
 """
 
+from . import files
 from .dump import dump
 from .expected import compare_expected, load_expected
 from .library import load_model, model_names, model_path
@@ -35,6 +38,7 @@ __all__ = [
     "MAX_TEXT_CHARS",
     "compare_expected",
     "dump",
+    "files",
     "load",
     "load_expected",
     "load_model",

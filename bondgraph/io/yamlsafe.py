@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import os
 import re
+import stat
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any, NoReturn
@@ -473,6 +474,9 @@ def read_text(path: str | os.PathLike[str]) -> str:
     try:
         if target.is_dir():
             raise ModelFileError(f"{where}: expected a model file, found a directory", path=where)
+        if target.exists() and not stat.S_ISREG(target.stat().st_mode):
+            # a FIFO or a device would block or never end: refused without opening it
+            raise ModelFileError(f"{where}: expected a regular model file, found a pipe or device", path=where)
         with target.open("rb") as stream:
             data = stream.read(MAX_FILE_BYTES + 1)
     except OSError as error:

@@ -42,6 +42,7 @@ from typing import TYPE_CHECKING, Any
 from ..derive.causality import Causality
 from ..elements import DOMAINS
 from ..errors import ModelError
+from ..io.files import write_atomically
 from ..model import BondGraph
 from .layout import CHAR_WIDTH, HIGHLIGHT, SMALL, VALUE_SIZE, DrawingGeometry, drawing_geometry
 
@@ -96,8 +97,11 @@ def _write(figure: Any, target: str | os.PathLike[str] | io.StringIO | io.BytesI
 
     # text stays <text> in SVG and TrueType text in PDF; the same picture gives the same SVG
     with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "bondgraph", "pdf.fonttype": 42}):
-        figure.savefig(target if isinstance(target, (io.StringIO, io.BytesIO)) else os.fspath(target),
-                       format=fmt, **_save_options(fmt), **options)
+        if isinstance(target, (io.StringIO, io.BytesIO)):
+            figure.savefig(target, format=fmt, **_save_options(fmt), **options)
+        else:  # complete or not at all: a failed save leaves no truncated picture
+            write_atomically(target, lambda path: figure.savefig(os.fspath(path), format=fmt,
+                                                                 **_save_options(fmt), **options))
 
 
 def _headless() -> bool:

@@ -206,7 +206,9 @@ def _draw(figure: PaperFigure, reproduction: Reproduction, path: Path) -> Path:
     handles, labels = ax.get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", bbox_to_anchor=(0.5, 0.01), fontsize=8, ncol=1,
                frameon=False)
-    fig.savefig(path, format="png")
+    import bondgraph
+
+    bondgraph.io.files.write_atomically(path, lambda temporary: fig.savefig(temporary, format="png"))
     return path
 
 

@@ -1,4 +1,5 @@
-"""Nothing lost: outputs are written whole or not at all, never over an input, and reads never block."""
+"""Nothing lost: outputs are written whole or not at all, never over an input, reads never block,
+and report times never move the initial state."""
 
 from __future__ import annotations
 
@@ -7,9 +8,10 @@ import shutil
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from bondgraph import BondGraphError, ModelFileError, load
+from bondgraph import BondGraph, BondGraphError, ModelFileError, derive_equations, load, simulate
 from bondgraph.cli import main
 from bondgraph.io.files import write_atomically
 
@@ -72,3 +74,27 @@ def test_a_pipe_is_refused_without_blocking(tmp_path: Path) -> None:
     os.mkfifo(pipe)
     with pytest.raises(ModelFileError, match="expected a regular model file, found a pipe or device"):
         load(pipe)
+
+
+def rc() -> BondGraph:
+    bg = BondGraph("rc").add("V", "Se", input="u").add("J", "1").add("R1", "R", value=1.0).add("C1", "C", value=0.1)
+    for tail, head in [("V", "J"), ("J", "R1"), ("J", "C1")]:
+        bg.connect(tail, head)
+    return bg
+
+
+@pytest.mark.parametrize("how", ["linear system", "default", "control", "RK45"])
+def test_report_times_after_the_start_do_not_move_the_initial_state(how: str) -> None:
+    """q = C u (1 - exp(-t/(R C))) from rest at t = 0, reported from t = 0.5 on."""
+    eqs = derive_equations(rc())
+    system = eqs.linearize() if how == "linear system" else eqs
+    method = {"control": "control", "RK45": "RK45"}.get(how)
+    times = np.linspace(0.5, 1.0, 6)
+    result = simulate(system, 1.0, u={"u": 1.0}, t_eval=times, method=method)
+    np.testing.assert_allclose(result["C1.q"], 0.1 * (1 - np.exp(-times / 0.1)), rtol=1e-7)
+
+
+@pytest.mark.parametrize("bad", [[float("nan")], [0.6, 0.5], [2.0]])
+def test_report_times_are_checked(bad: list[float]) -> None:
+    with pytest.raises(BondGraphError, match="t_eval: expected finite, increasing times within"):
+        simulate(derive_equations(rc()), 1.0, u={"u": 1.0}, t_eval=bad)

@@ -233,7 +233,8 @@ def test_the_tilt_application_uses_public_names_only(path):
             assert module == "bondgraph.tilt" or module.startswith("bondgraph.tilt.") or \
                 module.split(".")[0] != "bondgraph", (path.name, module)
     used = _attributes_of(path, "bondgraph")
-    assert used <= set(bondgraph.__all__), sorted(used - set(bondgraph.__all__))
+    allowed = set(bondgraph.__all__) | set(bondgraph._SUBPACKAGES)  # like the command line
+    assert used <= allowed, sorted(used - allowed)
 
 
 def test_the_command_line_uses_public_names_only():

@@ -106,8 +106,13 @@ def _time_span(t: Any, t_eval: Any) -> tuple[float, float, np.ndarray | None]:
                 f"t: expected an end time or at least 2 finite, increasing times, found {times[:5]!r}"
             )
         start, end = float(times[0]), float(times[-1])
-    if times is not None and (times.size == 0 or times[0] < start or times[-1] > end):
-        raise BondGraphError(f"t_eval: expected times within [{start:g}, {end:g}]")
+    if times is not None and (
+        times.size == 0 or not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0)
+        or times[0] < start or times[-1] > end
+    ):
+        raise BondGraphError(
+            f"t_eval: expected finite, increasing times within [{start:g}, {end:g}], found {times[:5]!r}"
+        )
     return start, end, times
 
 
@@ -459,6 +464,8 @@ def _simulate_linear(
         b, d = np.zeros((len(system.states), 1)), np.zeros((len(system.outputs), 1))
         full = np.zeros((1, grid.size))
     plant = control.ss(np.asarray(system.A, float), b, np.asarray(system.C, float), d)
+    if grid[0] > start:  # the state is given at the start of the span, not at the first report time
+        state = _state_at(plant, start, float(grid[0]), steps, inputs, constant, full.shape[0], state)
     response = control.forced_response(plant, grid, full, state, return_x=True, squeeze=False)
     x = np.asarray(response.states, dtype=float).reshape(len(system.states), grid.size)
     y = np.asarray(response.outputs, dtype=float).reshape(len(system.outputs), grid.size)
@@ -470,6 +477,23 @@ def _simulate_linear(
         message="exact response by control.forced_response", name=name,
     )
 
+
+
+def _state_at(
+    plant: Any, start: float, until: float, steps: np.ndarray, inputs: Callable[[float], np.ndarray],
+    constant: bool, width: int, state: np.ndarray,
+) -> np.ndarray:
+    """The exact state at ``until`` from ``state`` at ``start``, on a grid as fine as the report times."""
+    import control
+
+    spacing = float(steps.mean()) if steps.size else until - start
+    grid = np.linspace(start, until, max(2, math.ceil((until - start) / spacing) + 1))
+    signal = np.array([inputs(time) for time in grid]).T.reshape(-1, grid.size)
+    full = np.vstack([signal, np.ones((1, grid.size))]) if constant else signal
+    if full.shape[0] != width:
+        full = np.zeros((width, grid.size))
+    response = control.forced_response(plant, grid, full, state, return_x=True, squeeze=False)
+    return np.asarray(response.states, dtype=float).reshape(-1, grid.size)[:, -1]
 
 
 # -- step response ------------------------------------------------------------

@@ -517,9 +517,14 @@ def _check_fields(where: str, spec: ElementKind, *given: object) -> list[str]:
                 f"{where}: a {spec.name} takes no {field_name!r}; {field_name!r} is for "
                 + ", ".join(sorted(allowed))
             )
-    value, _, law, conductance_law, _ = given
+    value, _, law, conductance_law, modulus = given
     if spec.law_arguments and value is not None and (law or conductance_law):
         problems.append(f"{where}: give either a value or a law, not both")
+    if value is not None and modulus is not None:
+        problems.append(
+            f"{where}: give either value ({value!r}) or modulus ({modulus!r}), not both: "
+            f"a {spec.name} has one parameter"
+        )
     if law is not None and conductance_law is not None:
         problems.append(f"{where}: give either law or conductance_law, not both")
     return problems

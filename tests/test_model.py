@@ -73,3 +73,12 @@ def test_with_element_returns_a_changed_copy():
     bg = graph([("J", "1"), ("R1", "R", 1.0), ("R2", "R", 2.0)], [("J", "R1"), ("J", "R2")])
     changed = bg.with_element("R1", value=5.0)
     assert changed.element("R1").value == 5.0 and bg.element("R1").value == 1.0
+
+
+def test_a_two_port_given_both_a_value_and_a_modulus_is_refused() -> None:
+    import pytest
+
+    from bondgraph import BondGraph, ModelError
+
+    with pytest.raises(ModelError, match=r"give either value \(2.0\) or modulus \(3.0\), not both"):
+        BondGraph().add("T", "TF", value=2.0, modulus=3.0)

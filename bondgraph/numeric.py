@@ -51,6 +51,17 @@ def parameter_values(
     return values
 
 
+def finite_float(value: sympy.Basic) -> float | None:
+    """``value`` as a finite real float, or None (infinite, NaN, complex, or overflowing)."""
+    try:
+        number = complex(sympy.sympify(value).evalf())
+    except (TypeError, ValueError, OverflowError):
+        return None
+    if number.imag != 0.0 or not math.isfinite(number.real):
+        return None
+    return number.real
+
+
 def bad_element_value(element: Element, value: float) -> str | None:
     """Why ``value`` cannot be the parameter of a storage or resistor, or None if it can.
 
@@ -74,7 +85,16 @@ def _check_element_values(eqs: StateEquations, values: Mapping[sympy.Symbol, flo
         value = sympy.sympify(sympy.sympify(expression).xreplace(values))
         if not value.is_number:
             continue
-        problem = bad_element_value(eqs.model.element(name), float(value))
+        element = eqs.model.element(name)
+        number = finite_float(value)
+        if number is None:
+            problems.append(
+                f"element {name!r} ({element.kind}): its value {element.parameter!r} is not a finite "
+                f"number with these parameters (found {sympy.sstr(value.evalf(6))})"
+            )
+            names.append(name)
+            continue
+        problem = bad_element_value(element, number)
         if problem:
             problems.append(problem)
             names.append(name)

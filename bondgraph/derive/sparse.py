@@ -164,7 +164,14 @@ class SparseAlgebra:
         missing = sorted(str(s) for s, v in known.items() if v is None)
         if missing:
             raise ParameterError(f"element {element.name!r}: no numeric value for {', '.join(missing)}", missing)
-        self._numbers[element.name] = _positive(element, float(value.xreplace(known)))
+        number = complex(value.xreplace(known).evalf()) if value.xreplace(known).is_number else math.nan
+        if number.imag != 0.0 or not math.isfinite(number.real):
+            raise ParameterError(
+                f"element {element.name!r} ({element.kind}): its value {raw!r} is not a finite number "
+                "with these parameters",
+                [element.name],
+            )
+        self._numbers[element.name] = _positive(element, number.real)
         return self._numbers[element.name]
 
     def source(self, element: Element) -> LinearForm:

@@ -485,7 +485,7 @@ class FrozenMap(dict):
     """A read-only dict: hashable, picklable and copyable, unlike ``MappingProxyType``."""
 
     def _refuse(self, *args: object, **kwargs: object) -> None:
-        raise TypeError("element parameters are read-only; use BondGraph.with_element to change them")
+        raise TypeError("this mapping is read-only (element parameters change with BondGraph.with_element)")
 
     __setitem__ = __delitem__ = clear = pop = popitem = setdefault = update = _refuse  # type: ignore[assignment]
 

@@ -91,3 +91,22 @@ def test_the_jacobians_are_computed_once_and_shared() -> None:
     with pytest.raises(ValueError):
         a[0, 0] = 5.0  # the shared result is read-only
     assert eqs.jacobians.A.shape == (1, 1) and eqs.jacobians.B.shape == (1, 1)
+
+
+def test_results_round_trip_through_pickle_and_deepcopy_and_stay_read_only() -> None:
+    import copy
+    import pickle
+
+    import pytest
+
+    from bondgraph import derive_equations, load_model, simulate
+
+    eqs = derive_equations(load_model("rlc_series"))
+    for result in (eqs.causality, eqs, eqs.linearize(), simulate(eqs, 1.0, u={"u_V": 1.0})):
+        for other in (pickle.loads(pickle.dumps(result)), copy.deepcopy(result)):
+            assert type(other) is type(result)
+    again = pickle.loads(pickle.dumps(eqs))
+    assert again.rhs == eqs.rhs and again.states == eqs.states
+    assert (again.linearize().A == eqs.linearize().A).all()
+    with pytest.raises(TypeError):
+        again.parameters[next(iter(again.parameters))] = 1.0  # type: ignore[index]

@@ -21,9 +21,8 @@ from __future__ import annotations
 from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from types import MappingProxyType
 
-from ..elements import EFFORT, FLOW, CausalRule
+from ..elements import EFFORT, FLOW, CausalRule, FrozenMap
 from ..elements import opposite as _opposite
 from ..errors import CausalConflictError, ModelError
 from ..model import Bond, BondGraph
@@ -332,12 +331,12 @@ def assign_causality(
     setter = {b.number: solver.setter[i] for i, b in enumerate(solver.bonds)}
     return Causality(
         model=bg,
-        effort_setter=MappingProxyType(dict(setter)),  # type: ignore[arg-type]
-        stroke=MappingProxyType({n: solver.bonds[n - 1].other(s) for n, s in setter.items()}),  # type: ignore[arg-type]
+        effort_setter=FrozenMap(dict(setter)),
+        stroke=FrozenMap({n: solver.bonds[n - 1].other(s) for n, s in setter.items()}),  # type: ignore[arg-type]
         integral=tuple(integral),
         dependent=tuple(dependent),
         choices=tuple(choices),
-        paths=MappingProxyType(paths),
+        paths=FrozenMap(paths),
         fixed=tuple(fixed),
     )
 

@@ -7,11 +7,11 @@ import warnings
 from collections.abc import Mapping, Sequence, Set
 from dataclasses import dataclass, field
 from functools import cached_property
-from types import MappingProxyType
 from typing import TYPE_CHECKING, NamedTuple
 
 import sympy
 
+from ..elements import FrozenMap
 from ..errors import ModelError, SingularityWarning
 from ..expr import TIME
 from ..model import BondGraph
@@ -422,7 +422,7 @@ def _derive(
         input_symbols=tuple(algebra.table.inputs.values()),
         rhs=sympy.ImmutableMatrix(rhs) if rhs else _EMPTY,
         output_rhs=sympy.ImmutableMatrix(ys) if ys else _EMPTY,
-        parameters=MappingProxyType(_used_parameters(algebra, rhs + ys + residuals)),
+        parameters=FrozenMap(_used_parameters(algebra, rhs + ys + residuals)),
         coordinates=coordinates,
         dependent=found.dependent,
         loops=found.loops,
@@ -435,7 +435,7 @@ def _derive(
         coupled=coupled,
         singular_where=singular_where,
         domains=domains,
-        element_values=MappingProxyType(algebra.element_values()),
+        element_values=FrozenMap(algebra.element_values()),
     )
 
 

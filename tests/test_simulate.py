@@ -330,3 +330,9 @@ def test_tilt_step_against_control_step_response(model: str) -> None:
     result = simulate(eqs, times, u={"E": lambda t: 1.0})
     assert result.method == "Radau"
     assert np.max(np.abs(result["I15.f"] - exact)) < 1e-6 * abs(exact[-1])
+
+
+def test_an_input_that_is_not_finite_is_named_with_its_time() -> None:
+    eqs = derive_equations(load(MODELS / "rlc_series.yaml"))
+    with pytest.raises(ParameterError, match="inputs at t = 0 are not finite"):
+        simulate(eqs, 1.0, u={"u_V": "1/t"})

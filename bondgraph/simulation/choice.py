@@ -136,7 +136,10 @@ def default_atol(
     reacts = span if largest * span <= 1.0 else 1.0 / largest
     regular = trusted and np.linalg.cond(dense) < _CONDITION_LIMIT
     for time in np.linspace(start, end, 11):  # the inputs along the span, from the initial state
-        rate = model.rhs(time, x0, inputs(time))
+        u = inputs(time)
+        if not np.all(np.isfinite(u)):
+            continue  # the simulation names the input if it meets it there
+        rate = model.rhs(time, x0, u)
         if not np.all(np.isfinite(rate)):
             continue
         scale = np.maximum(scale, np.abs(rate) * reacts)

@@ -47,7 +47,12 @@ def _formula(text: str, where: str) -> sympy.Expr:
 def _of_time(expression: sympy.Expr) -> Callable[[float], float]:
     expression = expression.xreplace({d: sympy.S.Zero for d in expression.atoms(sympy.DiracDelta)})
     function = sympy.lambdify(TIME, expression, modules="numpy")
-    return lambda time: float(function(time))
+
+    def value(time: float) -> float:
+        with np.errstate(all="ignore"):  # numpy floats: 1/0 is inf, refused where it is used
+            return float(function(np.float64(time)))
+
+    return value
 
 
 def _constant(value: float) -> Callable[[float], float]:

@@ -328,7 +328,12 @@ def _simulate_ivp(
         where["t"], where["x"] = time, x
         if tick is not None:
             tick(time)
-        value = model.rhs(time, x, inputs(time))
+        u_now = inputs(time)
+        if not np.all(np.isfinite(u_now)):
+            bad_inputs = [n for n, v in zip(model.inputs, u_now, strict=True) if not math.isfinite(v)]
+            raise ParameterError(f"model {name!r}: input {', '.join(bad_inputs)} is not finite at t = {time:.6g}",
+                                 bad_inputs)
+        value = model.rhs(time, x, u_now)
         if not np.all(np.isfinite(value)):
             pairs = zip(model.states, x, value, strict=True)
             bad = [s for s, v, d in pairs if not (math.isfinite(v) and math.isfinite(d))]

@@ -55,7 +55,7 @@ import scipy.linalg
 from hypothesis import currently_in_test_context, event, given
 from hypothesis import strategies as st
 from scipy.optimize import linear_sum_assignment
-from strategies import GraphSpec, build, fixed, graph_specs, network_specs
+from strategies import GraphSpec, build, fixed, graph_specs, junction_ring, network_specs
 from test_properties import CAPACITOR_LOOP, GY_LOOP, TIED_STORAGES
 
 from bondgraph import BondGraphError, LinearSystem, derive_equations, sparse_linearize
@@ -287,24 +287,6 @@ def revalued(spec: GraphSpec, seed: int) -> GraphSpec:
             value = rng.choice((-1.0, 1.0)) * rng.uniform(0.5, 2.0)
         rows.append((name, kind, value))
     return GraphSpec(tuple(rows), spec.bonds)
-
-
-def junction_ring(spec: GraphSpec) -> bool:
-    """Whether the bonds between junctions and two-ports close a ring (union-find)."""
-    parent = {name: name for name, kind in spec.kinds().items() if kind in ("0", "1", "TF", "GY")}
-
-    def root(name: str) -> str:
-        while parent[name] != name:
-            name = parent[name]
-        return name
-
-    for tail, head in spec.bonds:
-        if tail in parent and head in parent:
-            a, b = root(tail), root(head)
-            if a == b:
-                return True
-            parent[a] = b
-    return False
 
 
 def tied_ring(spec: GraphSpec) -> bool:

@@ -82,3 +82,24 @@ def test_a_two_port_given_both_a_value_and_a_modulus_is_refused() -> None:
 
     with pytest.raises(ModelError, match=r"give either value \(2.0\) or modulus \(3.0\), not both"):
         BondGraph().add("T", "TF", value=2.0, modulus=3.0)
+
+
+def test_a_local_parameter_or_an_auxiliary_state_that_takes_another_name_is_refused() -> None:
+    import pytest
+
+    from bondgraph import BondGraph, ModelError, derive_equations, sparse_linearize
+
+    shadow = BondGraph("shadow").add("V", "Se", input="u").add("J", "1")
+    shadow.add("R1", "R", law="k*f", params={"k": 2.0, "u": 3.0}).add("C1", "C", value=1.0)
+    for tail, head in [("V", "J"), ("J", "R1"), ("J", "C1")]:
+        shadow.connect(tail, head)
+    with pytest.raises(ModelError, match="local parameter 'u' has the name of an input"):
+        derive_equations(shadow)
+    angle = BondGraph("angle", parameters={"m": 2.0}).add("V", "Se", input="u").add("J", "1")
+    angle.add("R1", "R", value=1.0).add("I1", "I", value=1.0)
+    for tail, head in [("V", "J"), ("J", "R1"), ("J", "I1")]:
+        angle.connect(tail, head)
+    angle.add_aux_state("m", ("J", "I1"))
+    for derive in (derive_equations, sparse_linearize):
+        with pytest.raises(ModelError, match="auxiliary state 'm' has the name of a parameter"):
+            derive(angle)

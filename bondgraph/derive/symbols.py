@@ -70,6 +70,28 @@ class SymbolTable:
                     f"parameter {name!r} has the same name as element {name!r}, whose value "
                     "is a number: rename one of them"
                 )
+        aux = {a.name for a in self.bg.aux_states}
+        for element in self.bg.elements:
+            for key in element.params:
+                if key in self.inputs:
+                    problems.append(
+                        f"element {element.name!r}: local parameter {key!r} has the name of an input; rename one"
+                    )
+                if key in aux:
+                    problems.append(
+                        f"element {element.name!r}: local parameter {key!r} has the name of an auxiliary state; "
+                        "rename one"
+                    )
+        for name in sorted(aux):
+            if name in self.inputs:
+                problems.append(f"auxiliary state {name!r} has the name of an input; rename one")
+            if name in self.bg.parameters:
+                problems.append(f"auxiliary state {name!r} has the name of a parameter; rename one")
+            if any(e.name == name and isinstance(e.value, (int, float)) for e in self.bg.elements):
+                problems.append(
+                    f"auxiliary state {name!r} has the name of element {name!r}, whose value is a number "
+                    "(its parameter's symbol); rename one"
+                )
         if problems:
             raise ModelError.collected(problems)
 

@@ -68,7 +68,9 @@ _SCALE_FLOOR = 1e-6
 _SCALE_CAP = 1e6
 
 
-def choose_method(jacobian: np.ndarray, span: float, lossless: bool = False) -> tuple[str, str]:
+def choose_method(
+    jacobian: np.ndarray, span: float, lossless: bool = False, eigenvalues: np.ndarray | None = None
+) -> tuple[str, str]:
     """The solve_ivp method for a model with this Jacobian at the start, and why.
 
     Parameters
@@ -94,7 +96,8 @@ def choose_method(jacobian: np.ndarray, span: float, lossless: bool = False) -> 
         return EXPLICIT_METHOD, "no states"
     if not np.all(np.isfinite(jacobian)):
         return STIFF_METHOD, "the Jacobian at the start is not finite; using an implicit method"
-    eigenvalues = np.linalg.eigvals(jacobian)
+    if eigenvalues is None:
+        eigenvalues = np.linalg.eigvals(jacobian)
     fastest = float(np.max(-eigenvalues.real, initial=0.0))
     product = fastest * span
     facts = f"fastest decay rate {fastest:.4g} 1/s over {span:.4g} s: max(-Re lambda)*T = {product:.3g}"
@@ -110,7 +113,7 @@ def choose_method(jacobian: np.ndarray, span: float, lossless: bool = False) -> 
 
 def default_atol(
     model: NumericModel, jacobian: np.ndarray, x0: np.ndarray, inputs: Callable[[float], np.ndarray],
-    start: float, end: float, rtol: float,
+    start: float, end: float, rtol: float, eigenvalues: np.ndarray | None = None,
 ) -> np.ndarray:
     """``rtol/100`` times each state's scale (see the module docstring).
 
@@ -132,7 +135,9 @@ def default_atol(
     dense = np.asarray(jacobian.toarray() if hasattr(jacobian, "toarray") else jacobian, dtype=float)
     scale = np.abs(x0).astype(float)
     trusted = dense.size > 0 and bool(np.all(np.isfinite(dense)))
-    largest = float(np.max(np.abs(np.linalg.eigvals(dense)))) if trusted else 0.0
+    if trusted and eigenvalues is None:
+        eigenvalues = np.linalg.eigvals(dense)
+    largest = float(np.max(np.abs(eigenvalues), initial=0.0)) if trusted and eigenvalues is not None else 0.0
     reacts = span if largest * span <= 1.0 else 1.0 / largest
     regular = trusted and np.linalg.cond(dense) < _CONDITION_LIMIT
     for time in np.linspace(start, end, 11):  # the inputs along the span, from the initial state

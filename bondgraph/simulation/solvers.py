@@ -308,18 +308,25 @@ def _simulate_ivp(
     if not np.all(np.isfinite(u0)):
         raise ParameterError(f"model {name!r}: the inputs at t = {start:g} are not finite: {u0}")
     jacobian0 = _finite_jacobian(model, start, state, u0) if state.size else np.zeros((0, 0))
-    if method is None:
+    chosen = method is None
+    eigenvalues = None  # of the start Jacobian, computed once for the method and the tolerance
+    dense = np.zeros((0, 0))
+    if chosen or atol is None:
         dense = jacobian0.toarray() if hasattr(jacobian0, "toarray") else jacobian0  # type: ignore[union-attr]
-        method, reason = choose_method(dense, end - start, lossless)
+        if dense.size and np.all(np.isfinite(dense)):
+            eigenvalues = np.linalg.eigvals(dense)
+    if method is None:
+        method, reason = choose_method(dense, end - start, lossless, eigenvalues)
     elif reason is None:
         reason = "given by the caller"
     if not state.size:  # outputs of the inputs alone
         grid = times if times is not None else np.linspace(start, end, _CONTROL_POINTS)
         return _result(model, name, grid, np.zeros((0, grid.size)), inputs, method, reason, True, "no states")
     if rtol is None:
-        chosen_conservative = method == CONSERVATIVE_METHOD and reason.startswith("conservative")
-        rtol = CONSERVATIVE_RTOL if chosen_conservative else DEFAULT_RTOL
-    tolerance = default_atol(model, jacobian0, state, inputs, start, end, rtol) if atol is None else atol
+        rtol = CONSERVATIVE_RTOL if chosen and method == CONSERVATIVE_METHOD else DEFAULT_RTOL
+    tolerance: object = (
+        default_atol(model, jacobian0, state, inputs, start, end, rtol, eigenvalues) if atol is None else atol
+    )
     where: dict[str, Any] = {"t": start, "x": state}
     bar = progress_callback(start, end, progress, description=f"simulating {name} ({method})")
     tick = None if bar is None else bar.tick

@@ -41,7 +41,9 @@ __all__ = [
     "FUNCTIONS",
     "MAX_DEPTH",
     "MAX_EXPONENT",
+    "MAX_EXTREMUM_ARGUMENTS",
     "MAX_LENGTH",
+    "MAX_TOWER",
     "TIME",
     "expression_names",
     "parse_expression",
@@ -56,6 +58,12 @@ MAX_DEPTH = 50
 #: Largest absolute numeric exponent (a larger constant power is refused too
 #: when its result would lie outside 1e-300 .. 1e300).
 MAX_EXPONENT = 1000
+#: Most arguments of one ``min`` or ``max`` (nested calls of the same one count together):
+#: sympy compares every pair of symbolic arguments whenever the expression is rebuilt.
+MAX_EXTREMUM_ARGUMENTS = 8
+#: Most levels of a power tower whose exponents hold symbols (``k**k**k`` and
+#: ``exp(exp(x))`` have three): a taller one outgrows even arbitrary-precision floats.
+MAX_TOWER = 3
 
 _MAX_POWER_LOG10 = 300.0
 _MAX_VALUE_LOG10 = 308.0
@@ -310,6 +318,17 @@ def _extremum(function: Callable[..., sympy.Expr], exprs: list[sympy.Expr]) -> s
     return unique[0] if len(unique) == 1 else function(*unique, evaluate=False)
 
 
+def _tower_height(expr: sympy.Expr) -> int:
+    """Levels of the tallest power tower in ``expr`` whose exponents are not constants (``x`` is 1)."""
+    if expr.is_Pow and not expr.exp.is_number:
+        return 1 + _tower_height(expr.exp)
+    if isinstance(expr, sympy.exp) and not expr.args[0].is_number:
+        return 1 + _tower_height(expr.args[0])
+    if expr.is_Atom:
+        return 1
+    return max((_tower_height(arg) for arg in expr.args), default=1)
+
+
 def _as_sympy(value: object) -> sympy.Expr:
     """A ``names`` entry as a sympy object (plain ints and floats are converted)."""
     if isinstance(value, sympy.Basic):
@@ -476,6 +495,7 @@ class _Parser:
             if base.const:
                 self.check_constant_power(base, power, whole)
         result = sympy.Pow(base.expr, exponent.expr)
+        self.check_tower(result, whole)
         if result.is_Pow and result.exp.is_Number and abs(result.exp) > MAX_EXPONENT:
             self.fail(
                 f"the power {self.piece(whole)} has exponent {result.exp}",
@@ -668,6 +688,8 @@ class _Parser:
                 self.check_argument(token.text, arg)
         exprs = [arg.expr for arg in args]
         const = all(arg.const for arg in args)
+        if token.text in _EXTREMA:
+            self.check_extremum(token, function, exprs)
         try:
             symbolic_extremum = token.text in _EXTREMA and not const
             result = _extremum(function, exprs) if symbolic_extremum else function(*exprs)
@@ -677,7 +699,27 @@ class _Parser:
                 token.start,
                 "expected arguments for which the function is defined",
             )
+        self.check_tower(result, whole)
         return self.checked(result, const, whole.start, whole.end)
+
+    def check_tower(self, result: sympy.Expr, whole: _Value) -> None:
+        height = _tower_height(result)
+        if height > MAX_TOWER:
+            self.fail(
+                f"{self.piece(whole)} is a tower of {height} powers with symbols in their exponents",
+                whole.start,
+                f"expected at most {MAX_TOWER} levels (a**b**c, exp(exp(x))); a taller one outgrows any float",
+            )
+
+    def check_extremum(self, token: _Token, function: Callable[..., sympy.Expr], exprs: list[sympy.Expr]) -> None:
+        count = sum(len(e.args) if e.func is function else 1 for e in exprs)
+        if count > MAX_EXTREMUM_ARGUMENTS:
+            self.fail(
+                f"{token.text}() of {count} arguments (nested {token.text}() calls count together)",
+                token.start,
+                f"expected at most {MAX_EXTREMUM_ARGUMENTS}; write a long piecewise law as a sum of "
+                "shorter pieces",
+            )
 
     def check_arity(self, token: _Token, count: int) -> None:
         low, high = _ARITY[token.text]

@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import sympy
 
-from .derive.derivatives import kink_note, kinks
+from .derive.derivatives import at_kink, kink_note, kinks
 from .elements import Element
 from .errors import AlgebraicLoopError, DomainError, ParameterError
 from .expr import TIME
@@ -226,7 +226,7 @@ def linearize(
     if eqs.algebraic:
         values.update(zip(eqs.algebraic, _loop_values(eqs, values, states, inputs)))
     notes = [kink_note(node) for node in kinks([*eqs.rhs, *eqs.output_rhs, *eqs.residuals])
-             if node.args[0].free_symbols and node.args[0].xreplace(values) == 0]
+             if at_kink(node, values)]
     rhs, ys, gs = list(eqs.rhs), list(eqs.output_rhs), list(eqs.residuals)
     a, b, c, d = (
         _evaluate_derivatives(m, values, name, rows, columns, notes)

@@ -318,7 +318,7 @@ def test_non_finite_numbers_in_a_file_name_the_element_and_line(written: str, wh
     assert "finite" in str(error)
 
 
-@pytest.mark.parametrize(("name", "value", "k"), [("C1", "1/k", 0.0), ("R1", "exp(exp(exp(k)))", 3.0)])
+@pytest.mark.parametrize(("name", "value", "k"), [("C1", "1/k", 0.0), ("R1", "exp(exp(k))", 7.0)])
 def test_an_element_value_that_is_not_finite_is_refused_by_name(name: str, value: str, k: float) -> None:
     bg = BondGraph("values", parameters={"k": k}).add("V", "Se", input="u").add("J", "1")
     bg.add("R1", "R", value=value if name == "R1" else 1.0).add("C1", "C", value=value if name == "C1" else 1.0)

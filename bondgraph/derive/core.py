@@ -4,8 +4,10 @@ Every bond variable is computed once, by the element that the causality says
 computes it, with the law the element table gives its kind, in dependency
 order (an iterative Tarjan search). A strongly connected set of bond
 variables is an algebraic loop: it is solved over its cut variables only.
-Storages in derivative causality are eliminated by solving for the state
-derivatives they couple (the reflected-inertia, or mass-matrix, system).
+Storages in derivative causality get a named rate each; once every state's
+rate is known in terms of them, one linear system in those rates alone is
+solved (the reflected-inertia, or mass-matrix, system), so its size is the
+number of dependent storages.
 
 What a value is, and how to add, differentiate and solve, is the algebra's
 business: :mod:`bondgraph.derive.symbolic` works in sympy expressions,
@@ -351,6 +353,8 @@ class _Substitution:
         ]
         self._dependent_bonds = {port.bond for name in causality.dependent for port in self._ports[name]}
         self._deferred: list[tuple[Element, Any, Any]] = []
+        self._dependent_rates: dict[str, Any] = {}  # energy variable -> d/dt of its constraint
+        self._rate_values: dict[str, Any] = {}  # state or dependent energy variable -> its rate
 
     # -- the context of the element laws ----------------------------------------
     def parameter(self, element: Element) -> Any:
@@ -391,9 +395,12 @@ class _Substitution:
         return self._rate_of_dependent(element, energy)
 
     def _rate_of_dependent(self, element: Element, energy: Any) -> Any:
+        """A named rate for the storage, solved with the others once every state's rate is known."""
         needed = self.algebra.inputs_in(energy)
-        self.derivative_storages.append(DependentStorage(element.name, state_name(element), energy, needed))
-        return self.algebra.time_derivative(energy)
+        name = state_name(element)
+        self.derivative_storages.append(DependentStorage(element.name, name, energy, needed))
+        self._dependent_rates[name] = self.algebra.time_derivative(energy)
+        return self.algebra.rate(name)
 
     def resolve_deferred(self, pairs: list[tuple[Any, Any]]) -> list[tuple[Any, Any]]:
         """The rates of the storages deferred in a loop, now that its unknowns are ``pairs``."""
@@ -583,7 +590,7 @@ class _Substitution:
         self.evaluate(v for v in wanted if v is not None)
         raw = [sign * self.values[v] for v, sign in rate_variables]
         rates, mass = self.eliminate_rates(raw)
-        ys = [self.substitute_rates(self.output_value(t), rates) for t in targets]
+        ys = [self.substitute_rates(self.output_value(t)) for t in targets]
         return Substituted(
             states=tuple(self.states),
             rates=tuple(rates),
@@ -612,35 +619,49 @@ class _Substitution:
         return Variable(opposite(element.spec.coenergy or "e"), port.bond)
 
     def eliminate_rates(self, raw: list[Any]) -> tuple[list[Any], Any]:
-        """Solve the rows whose rates hold other states' rates (the mass-matrix system)."""
-        if not self.derivative_storages:
-            return raw, None
-        involved = [i for i, rate in enumerate(raw) if self.algebra.rates_in(rate)]
-        if not involved:
-            return raw, None
-        position = {name: i for i, name in enumerate(self.states)}
-        rows = set(involved)
-        for i in involved:
-            rows |= {position[name] for name in self.algebra.rates_in(raw[i])}
-        ordered = sorted(rows)
-        unknowns = [self.algebra.rate(self.states[i]) for i in ordered]
-        equations = [unknowns[k] - raw[i] for k, i in enumerate(ordered)]
-        names = [f"d({self.states[i]})/dt" for i in ordered]
-        solution, matrix = self.algebra.solve_linear(
-            equations, unknowns, names, "mass-matrix system of the dependent storages"
-        )
-        out = list(raw)
-        for k, i in enumerate(ordered):
-            out[i] = solution[k]
-        return out, matrix
+        """The states' rates, with the dependent storages' rates solved (the mass-matrix system).
 
-    def substitute_rates(self, value: Any, rates: list[Any]) -> Any:
-        found = self.algebra.rates_in(value) if self.derivative_storages else set()
+        A state's rate holds the rates of dependent storages, and a dependent
+        storage's rate is the time derivative of its constraint, which holds
+        the states' rates. Putting the first into the second leaves one linear
+        system in the dependent storages' rates only: its size is the number
+        of dependent storages, not of states, which keeps it small and its
+        solution short.
+        """
+        self._rate_values = dict(zip(self.states, raw))
+        if not self._dependent_rates:
+            return raw, None
+        names = list(self._dependent_rates)
+        through_states = {
+            name: self.substitute_rates(rate, only=self.states) for name, rate in self._dependent_rates.items()
+        }
+        coupled = any(self.algebra.rates_in(value) for value in through_states.values())
+        if coupled:
+            unknowns = [self.algebra.rate(name) for name in names]
+            equations = [
+                self.algebra.total([unknown, through_states[name] * -1])
+                for unknown, name in zip(unknowns, names)
+            ]
+            solution, matrix = self.algebra.solve_linear(
+                equations, unknowns, [f"d({name})/dt" for name in names],
+                "mass-matrix system of the dependent storages",
+            )
+        else:
+            solution, matrix = [through_states[name] for name in names], None
+        self._rate_values.update(zip(names, solution))
+        rates = [self.substitute_rates(rate, only=names) for rate in raw]
+        self._rate_values.update(zip(self.states, rates))
+        return rates, matrix
+
+    def substitute_rates(self, value: Any, only: Sequence[str] | None = None) -> Any:
+        """``value`` with the rates it holds (of states and dependent storages) replaced by their values."""
+        found = self.algebra.rates_in(value) if self._dependent_rates else set()
+        if only is not None:
+            found &= set(only)
         if not found:
             return value
-        position = {name: i for i, name in enumerate(self.states)}
         return self.algebra.substitute(
-            value, [(self.algebra.rate(name), rates[position[name]]) for name in sorted(found)]
+            value, [(self.algebra.rate(name), self._rate_values[name]) for name in sorted(found)]
         )
 
     def output_target(self, name: str) -> _Target:

@@ -10,9 +10,11 @@ derivative still unevaluated becomes a central difference of that entry only.
 
 from __future__ import annotations
 
+import itertools
+
 import sympy
 
-__all__ = ["derivative", "kink_note", "kinks"]
+__all__ = ["at_kink", "derivative", "kink_note", "kinks"]
 
 _STEP = sympy.Float(1e-6)
 
@@ -27,6 +29,13 @@ def derivative(expression: sympy.Expr, symbol: sympy.Symbol) -> sympy.Expr:
     >>> derivative(sympy.sign(x) * sympy.sqrt(sympy.Abs(x)), x)
     sign(x)**2/(2*sqrt(Abs(x)))
     """
+    if expression.has(sympy.Min, sympy.Max):
+        # sympy's own derivative of min and max weighs every argument by Heaviside steps, which
+        # at a tie (Heaviside(0) = 1/2) gives a slope no side has; as a piecewise law the
+        # derivative at a tie is that of the first argument reaching it, a one-sided slope
+        expression = expression.replace(
+            lambda e: isinstance(e, (sympy.Min, sympy.Max)), lambda e: e.rewrite(sympy.Piecewise)
+        )
     result = sympy.diff(expression, symbol)
     if not result.has(sympy.DiracDelta, sympy.Derivative):
         return result
@@ -58,7 +67,7 @@ def _difference(unevaluated: sympy.Derivative) -> sympy.Expr:
     return total
 
 
-_KINKS = (sympy.Abs, sympy.sign, sympy.Heaviside)
+_KINKS = (sympy.Abs, sympy.sign, sympy.Heaviside, sympy.Min, sympy.Max)
 
 
 def kinks(expressions: list[sympy.Expr]) -> list[sympy.Expr]:
@@ -78,8 +87,25 @@ def kinks(expressions: list[sympy.Expr]) -> list[sympy.Expr]:
     return list(found)
 
 
+def at_kink(node: sympy.Expr, values: dict[sympy.Basic, float]) -> bool:
+    """True when the kink ``node`` (of :func:`kinks`) is exactly at its kink at ``values``."""
+    if isinstance(node, (sympy.Min, sympy.Max)):
+        points = [arg.xreplace(values) for arg in node.args]
+        if not all(p.is_number and p.is_real for p in points):
+            return False
+        numbers = sorted(float(p) for p in points)
+        return any(b - a <= 1e-12 * max(1.0, abs(a)) for a, b in itertools.pairwise(numbers))
+    argument = node.args[0]
+    return bool(argument.free_symbols) and argument.xreplace(values) == 0
+
+
 def kink_note(node: sympy.Expr) -> str:
     """How the derivative of ``node`` is taken at its kink, in words."""
+    if isinstance(node, (sympy.Min, sympy.Max)):
+        return (
+            f"{sympy.sstr(node)} is at a tie of its arguments: its derivative there is that of the "
+            "first argument in the tie, the slope on one side only"
+        )
     argument = sympy.sstr(node.args[0])
     if isinstance(node, sympy.Abs):
         return (

@@ -15,6 +15,7 @@ from ..elements import FrozenMap
 from ..errors import ModelError, SingularityWarning
 from ..expr import TIME
 from ..model import BondGraph
+from . import budget
 from .causality import Causality
 from .core import AlgebraicLoop, DependentStorage, check_coordinates, substitute_choosing
 from .derivatives import derivative
@@ -136,8 +137,10 @@ class StateEquations:
     input_derivatives : tuple of str
         Inputs whose time derivative appears (as the symbol ``u'``).
     mass_matrix : sympy.ImmutableMatrix or None
-        The matrix M of ``M dx/dt = phi`` solved to eliminate dependent
-        storages (the reflected inertias), when there were any.
+        The matrix M of ``M r = phi`` solved for the rates ``r`` of the
+        dependent storages (in the order of ``dependent``) when those rates
+        and the states' rates hold each other (reflected inertias); one row
+        per dependent storage. None when nothing had to be solved.
     algebraic : tuple of sympy.Symbol
         Unknowns of nonlinear algebraic loops that have no closed form; they
         appear in ``rhs`` and are fixed by ``residuals = 0``, solved by Newton
@@ -222,7 +225,8 @@ class StateEquations:
                 "resistance (SCAP had left it integral, and the loop was singular)"
             )
         if self.mass_matrix is not None:
-            lines.append(f"eliminated by solving M dx/dt = phi with M = {sympy.sstr(self.mass_matrix)}")
+            rates = ", ".join(f"d({dep.variable})/dt" for dep in self.dependent)
+            lines.append(f"rates {rates} solved from M r = phi with M = {sympy.sstr(self.mass_matrix)}")
         for loop in self.loops:
             how = "nonlinear, solved by Newton iteration for" if loop.implicit else "solved exactly for"
             lines.append(f"algebraic loop at {', '.join(loop.elements)}: {how} {', '.join(loop.variables)}")
@@ -464,7 +468,7 @@ def vanishing_denominators(
             base, exponent = power.as_base_exp()
             if not (exponent.is_negative and base.free_symbols & state_set):
                 continue
-            for factor in sympy.Mul.make_args(sympy.factor(base)):
+            for factor in sympy.Mul.make_args(budget.factor(base)):
                 factor = factor.as_base_exp()[0]  # cos(theta)**2 vanishes where cos(theta) does
                 if not factor.free_symbols & state_set or _keeps_its_sign(factor, state_set):
                     continue

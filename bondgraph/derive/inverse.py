@@ -24,11 +24,15 @@ from dataclasses import dataclass
 
 import sympy
 
+from . import budget
+
 __all__ = ["Inverse", "NotMonotoneError", "invert", "is_strictly_monotone"]
 
 _SAMPLES = (-3.0, -1.3, -0.4, 0.0, 0.25, 0.9, 2.2, 4.0)
 _SAMPLE_PARAMETER = 1.37  # stands for every parameter when a root is checked
 _READABLE_OPS = 20
+MONOTONE_NODES = 120
+"""Laws with a larger tree are not analysed for monotonicity or roots (declare ``monotone: true``)."""
 
 
 @dataclass(frozen=True)
@@ -60,6 +64,11 @@ def is_strictly_monotone(law: sympy.Expr, x: sympy.Symbol) -> bool | None:
     """True if increasing, False if decreasing, None if neither can be shown, on the real line."""
     if x not in law.free_symbols:
         return None
+    shown = _direction(_real_positive(law), x)
+    if shown is not None and shown[0] and shown[1]:
+        return shown[0] > 0
+    if law.has(sympy.Min, sympy.Max) or not budget.affordable(law, MONOTONE_NODES, MONOTONE_NODES):
+        return None  # sympy's tests take minutes on these: the law is kept one-way
     line = sympy.Interval(-sympy.oo, sympy.oo)
     for increasing, test in ((True, sympy.is_strictly_increasing), (False, sympy.is_strictly_decreasing)):
         try:
@@ -74,6 +83,46 @@ def is_strictly_monotone(law: sympy.Expr, x: sympy.Symbol) -> bool | None:
         return True if _not_flat(law, x) else None
     if all(_nonnegative(-side) for side in sides):
         return False if _not_flat(law, x) else None
+    return None
+
+
+_INCREASING = (sympy.exp, sympy.atan, sympy.tanh, sympy.sinh, sympy.asinh, sympy.erf)
+
+
+def _direction(law: sympy.Expr, x: sympy.Symbol) -> tuple[int, bool] | None:
+    """``(direction, strict)`` of ``law`` in ``x`` read off its structure, or None if not shown.
+
+    Direction +1 is increasing, -1 decreasing, 0 constant. Sums of terms
+    going the same way, positive or negative multiples, odd powers,
+    increasing functions of the whole line, and min or max of arguments
+    going the same way keep it; ``min`` and ``max`` are strict only when
+    every argument is.
+    """
+    if x not in law.free_symbols:
+        return 0, False
+    if law == x:
+        return 1, True
+    if law.is_Add or isinstance(law, (sympy.Min, sympy.Max)):
+        parts = [_direction(arg, x) for arg in law.args]
+        if any(part is None for part in parts):
+            return None
+        directions = {d for d, _ in parts if d}  # type: ignore[misc]
+        if len(directions) != 1:
+            return None
+        strict = [s for _, s in parts]  # type: ignore[misc]
+        return directions.pop(), any(strict) if law.is_Add else all(strict)
+    if law.is_Mul:
+        coefficient, rest = law.as_independent(x, as_Add=False)
+        inner = _direction(rest, x) if rest != law else None
+        sign = 1 if coefficient.is_positive else -1 if coefficient.is_negative else None
+        return None if inner is None or sign is None else (sign * inner[0], inner[1])
+    if law.is_Pow:
+        base, exponent = law.args
+        if exponent.is_Integer and exponent > 0 and exponent.is_odd:
+            return _direction(base, x)
+        return None
+    if isinstance(law, _INCREASING):
+        return _direction(law.args[0], x)
     return None
 
 
@@ -98,7 +147,7 @@ def _nonnegative(expression: sympy.Expr) -> bool:
     if expression.is_nonnegative:
         return True
     try:
-        return bool(sympy.simplify(expression).is_nonnegative)
+        return bool(budget.simplify(expression).is_nonnegative)
     except (TypeError, ValueError, RecursionError):
         return False
 
@@ -135,7 +184,7 @@ def _roots(law: sympy.Expr, x: sympy.Symbol, target: sympy.Symbol) -> list[sympy
     runs for minutes: ``x`` occurs once (the law is peeled function by
     function), or the law is a polynomial of degree at most 2 in ``x``.
     """
-    if not _solvable_quickly(law, x):
+    if not budget.affordable(law, MONOTONE_NODES, MONOTONE_NODES) or not _solvable_quickly(law, x):
         return []
     try:
         roots = sympy.solve(sympy.Eq(law, target), x)
@@ -168,8 +217,18 @@ def _is_argument(symbol: sympy.Basic) -> bool:
 
 
 def _is_odd(law: sympy.Expr, x: sympy.Symbol) -> bool:
+    """``law(-x) == -law(x)``: refuted at sample points first, shown by ``simplify`` under the budget."""
+    sum_of_sides = law.xreplace({x: -x}) + law
+    zeros = 0
+    for v in _SAMPLES:
+        value = _value(sum_of_sides.xreplace({x: sympy.Float(v)}), x)
+        if value is not None and abs(value) > 1e-9:
+            return False
+        zeros += value is not None
+    if zeros < 3:
+        return False  # too few points evaluate to tell; the inverse is then sought on the whole line
     try:
-        return sympy.simplify(law.xreplace({x: -x}) + law) == 0
+        return budget.simplify(sum_of_sides) == 0
     except (TypeError, ValueError, RecursionError):
         return False
 
@@ -185,10 +244,9 @@ def _not_flat(law: sympy.Expr, x: sympy.Symbol) -> bool:
 
 
 def _value(expression: sympy.Expr, x: sympy.Symbol) -> float | None:
-    number = _numbers(expression).evalf()
     try:
-        value = complex(number)
-    except (TypeError, ValueError):
+        value = complex(_numbers(expression).evalf())
+    except (TypeError, ValueError, OverflowError, MemoryError):  # a power tower overflows even mpmath
         return None
     if abs(value.imag) > 1e-9 * max(1.0, abs(value.real)) or not math.isfinite(value.real):
         return None

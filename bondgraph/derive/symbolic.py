@@ -21,6 +21,8 @@ from ..elements import EFFORT, FLOW, Element
 from ..errors import ModelError
 from ..expr import TIME
 from ..model import BondGraph
+from . import budget
+from .budget import identically_singular
 from .core import NonlinearSystemError, singular
 from .derivatives import derivative
 from .domains import LawOrigin, restricted_nodes
@@ -248,7 +250,7 @@ class SympyAlgebra:
         return self.table.expression(text, f"output {text!r}", local=local)
 
     def settle(self, value: sympy.Expr) -> sympy.Expr:
-        return sympy.cancel(sympy.expand(value)) if value.free_symbols & self._unknowns else value
+        return budget.cancel(budget.expand(value)) if value.free_symbols & self._unknowns else value
 
     def solve_linear(
         self, residuals: list[sympy.Expr], unknowns: list[sympy.Expr], names: list[str], what: str
@@ -259,15 +261,14 @@ class SympyAlgebra:
             raise NonlinearSystemError(
                 f"nonlinear {what} in {', '.join(names)}: no symbolic solution is available", names
             ) from None
-        if len(unknowns) <= _SMALL_SYSTEM:
-            if sympy.simplify(matrix.det()) == 0:
-                raise singular(what, names)
-            return [sympy.cancel(x) for x in matrix.LUsolve(vector)], matrix
-        if sympy.expand(_cleared(matrix).det(method="berkowitz")) == 0:  # division-free determinant
+        if identically_singular(matrix):
             raise singular(what, names)
+        solution = matrix.LUsolve(vector)
+        if len(unknowns) <= _SMALL_SYSTEM:
+            return [budget.cancel(x) for x in solution], matrix
         # Elimination without cancelling the rational functions it builds: cancelling is what
         # costs (minutes for four coupled loops), and the uncancelled form evaluates stably.
-        return list(matrix.LUsolve(vector)), matrix
+        return list(solution), matrix
 
     def solve_nonlinear(
         self, residuals: list[sympy.Expr], unknowns: list[sympy.Expr], names: list[str]
@@ -284,15 +285,3 @@ class SympyAlgebra:
         named = dict(zip(unknowns, symbols))
         self._add_implicit(tuple(symbols), tuple(r.xreplace(named) for r in residuals))
         return symbols, True
-
-
-def _cleared(matrix: sympy.Matrix) -> sympy.Matrix:
-    """``matrix`` with each row multiplied by the product of its denominators: polynomial entries."""
-    rows = []
-    for i in range(matrix.rows):
-        entries = [sympy.together(e) for e in matrix.row(i)]
-        scale = sympy.Integer(1)
-        for denominator in dict.fromkeys(sympy.denom(e) for e in entries):
-            scale *= denominator
-        rows.append([sympy.cancel(e * scale) for e in entries])
-    return sympy.Matrix(rows)

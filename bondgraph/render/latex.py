@@ -6,6 +6,8 @@ from typing import TYPE_CHECKING
 
 import sympy
 
+from ..derive import budget
+
 if TYPE_CHECKING:
     from ..derive.equations import StateEquations
 
@@ -27,7 +29,13 @@ def _dotted(name: str) -> str:
 
 
 def _collected(expression: sympy.Expr, variables: list[sympy.Symbol], names: dict[sympy.Symbol, str]) -> str:
-    """``a x + b u`` with each coefficient factored, in the order of ``variables``."""
+    """``a x + b u`` with each coefficient factored, in the order of ``variables``.
+
+    An expression too large to expand and factor within the budget of
+    :mod:`bondgraph.derive.budget` is written as it stands.
+    """
+    if not budget.affordable(expression):
+        return sympy.latex(expression, symbol_names=names)
     expanded = sympy.expand(expression)
     present = expanded.free_symbols
     variables = [v for v in variables if v in present]
@@ -38,7 +46,7 @@ def _collected(expression: sympy.Expr, variables: list[sympy.Symbol], names: dic
         return sympy.latex(expression, symbol_names=names)
     text = ""
     for key in [v for v in variables if v in parts] + ([sympy.Integer(1)] if 1 in parts else []):
-        coefficient = sympy.factor(parts[key])
+        coefficient = budget.factor(parts[key])
         negative = coefficient.could_extract_minus_sign()
         magnitude = -coefficient if negative else coefficient
         if key == 1:
@@ -91,7 +99,7 @@ def _jacobians(eqs: StateEquations) -> dict[str, sympy.Matrix]:
         "C": eqs.order > 0 and len(eqs.output_rhs) > 0,
         "D": has_inputs and len(eqs.output_rhs) > 0,
     }
-    return {key: getattr(jac, key).applyfunc(sympy.factor) for key, keep in wanted.items() if keep}
+    return {key: getattr(jac, key).applyfunc(budget.factor) for key, keep in wanted.items() if keep}
 
 
 def equations_latex(eqs: StateEquations, *, matrices: bool = True, standalone: bool = False) -> str:

@@ -403,6 +403,15 @@ class _Parser:
             )
         if token.kind != "end":
             self.unexpected(token, "expected an operator or the end of the expression")
+        approx = _approximate(value.expr) if value.const else None
+        complex_constant = approx is not None and approx.as_real_imag()[1] != 0
+        if value.expr.has(sympy.I) or complex_constant:
+            found = f"has the complex value {sympy.sstr(approx)}" if complex_constant else "holds the imaginary unit"
+            self.fail(
+                f"{self.piece(value)} {found}",
+                value.start,
+                "expected a real expression (the square root or logarithm of a negative constant is not)",
+            )
         return value
 
     def unexpected(self, token: _Token, advice: str) -> NoReturn:

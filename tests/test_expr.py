@@ -172,9 +172,10 @@ class TestValues:
         assert parse_expression("10**300") == sympy.Integer(10) ** 300
         assert parse_expression("x" * MAX_LENGTH) == sympy.Symbol("x" * MAX_LENGTH)
 
-    def test_complex_constants_are_kept(self) -> None:
-        assert parse_expression("sqrt(-1)") == sympy.I
-        assert parse_expression("sin(sqrt(-1)*700)") == sympy.I * sympy.sinh(700)
+    def test_complex_constants_are_refused(self) -> None:
+        for text in ("sqrt(-1)", "sin(sqrt(-1)*700)"):
+            with pytest.raises(ModelFileError, match="expected a real expression"):
+                parse_expression(text)
 
 
 class TestNames:
@@ -485,3 +486,23 @@ def test_round_trip(node: Node) -> None:
     parsed = parse_expression(text)
     if parsed != expected:
         assert abs(_value(parsed) - expected_value) <= 1e-9 * max(1.0, abs(expected_value)), text
+
+
+@pytest.mark.parametrize(
+    ("text", "found"),
+    [
+        ("sqrt(-1)", "complex value 1.0*I"),
+        ("log(-2)", "complex value 0.693147180559945 + 3.14159265358979*I"),
+        ("asin(2)", "complex value"),
+        ("2*sqrt(-4)*x", "imaginary unit"),
+    ],
+)
+def test_a_complex_constant_is_refused_where_it_is_written(text: str, found: str) -> None:
+    with pytest.raises(ModelFileError, match=re.escape(found)) as caught:
+        parse_expression(text, where="element 'T' modulus")
+    assert str(caught.value).startswith("element 'T' modulus: ") and "expected a real expression" in str(caught.value)
+
+
+def test_real_constants_built_from_complex_steps_are_kept() -> None:
+    assert parse_expression("sqrt(-1)**2") == -1
+    assert parse_expression("acos(0.5)") == pytest.approx(float(sympy.pi / 3))

@@ -1,0 +1,40 @@
+"""Findings of the second reliability round that belong to no single stage.
+
+Each test states the finding it guards against; the expected values are
+worked by hand from the physics.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import bondgraph as bgt
+
+
+def test_radau_with_the_default_tolerance_finishes_a_long_run() -> None:
+    # Radau on the bundled series RLC for 300 s with u = 1 V used to run for minutes: the default
+    # atol of L1.p was 1e-17. Now the step count stays proportional to the span.
+    eqs = bgt.derive_equations(bgt.load_model("rlc_series"))
+    result = bgt.simulate(eqs, 300.0, u={"u_V": 1.0}, method="Radau")
+    assert result.success and result.method == "Radau"
+    assert result.stats["steps"] < 5000
+    # by hand: at rest the capacitor holds the source voltage, q = C u = 0.1 C, no current
+    assert result["C1.q"][-1] == pytest.approx(0.1, abs=1e-6)
+    assert result["L1.f"][-1] == pytest.approx(0.0, abs=1e-6)
+
+
+def test_a_dependent_storage_behind_a_transformer_keeps_its_reflected_mass() -> None:
+    # Two inertias tied by a TF of modulus n: J2's flow is n f1, so it is dependent and reflects
+    # n**2 J2 onto J1. Driven by an effort u through R: p1' = (u - R f1) / (1 + n**2 J2 / J1).
+    J1, J2, n, R = 0.5, 2.0, 3.0, 4.0
+    bg = bgt.BondGraph("tied").add("V", "Se", input="u").add("A", "1").add("R", "R", value=R)
+    bg.add("J1", "I", value=J1).add("T", "TF", modulus=n).add("B", "1").add("J2", "I", value=J2)
+    for tail, head in [("V", "A"), ("A", "R"), ("A", "J1"), ("A", "T"), ("T", "B"), ("B", "J2")]:
+        bg.connect(tail, head)
+    eqs = bgt.derive_equations(bg)
+    lin = eqs.linearize()
+    mass = 1 + n**2 * J2 / J1
+    np.testing.assert_allclose(lin.A, [[-R / J1 / mass]], rtol=1e-12)
+    np.testing.assert_allclose(lin.B, [[1 / mass]], rtol=1e-12)
+    assert eqs.mass_matrix is not None and eqs.mass_matrix.shape == (1, 1)

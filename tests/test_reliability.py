@@ -38,3 +38,22 @@ def test_a_dependent_storage_behind_a_transformer_keeps_its_reflected_mass() -> 
     np.testing.assert_allclose(lin.A, [[-R / J1 / mass]], rtol=1e-12)
     np.testing.assert_allclose(lin.B, [[1 / mass]], rtol=1e-12)
     assert eqs.mass_matrix is not None and eqs.mass_matrix.shape == (1, 1)
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda bg: bgt.derive_equations(None), r"derive_equations: expected a BondGraph .* found NoneType"),
+        (lambda bg: bgt.derive_equations(bg, outputs="L1.f"), r"outputs expected a list of names, found str"),
+        (lambda bg: bgt.derive_equations(bg, outputs=[None]), r"outputs expected names \(text\), found NoneType"),
+        (lambda bg: bgt.derive_equations(bg, prefer=["R1"]),
+         r"prefer expected storage elements .*\(C1, L1\), found 'R1'"),
+        (lambda bg: bgt.derive_equations(bg, causality=3), r"causality expected a Causality"),
+        (lambda bg: bgt.assign_causality("rlc.yaml"), r"assign_causality: expected a BondGraph"),
+        (lambda bg: bgt.assign_causality(bg, prefer="L1"), r"prefer expected a list of names"),
+        (lambda bg: bgt.assign_causality(bg, fixed=["R1"]), r"fixed expected a mapping"),
+    ],
+)
+def test_derivation_arguments_are_checked_by_name(call, message: str) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(bgt.ModelError, match=message):
+        call(bgt.load_model("rlc_series"))

@@ -26,6 +26,7 @@ from ..elements import EFFORT, FLOW, CausalRule, FrozenMap
 from ..elements import opposite as _opposite
 from ..errors import CausalConflictError, ModelError
 from ..model import Bond, BondGraph
+from .arguments import check_model, check_storages
 
 __all__ = ["Causality", "Choice", "assign_causality", "causality_or_reason", "EFFORT", "FLOW"]
 
@@ -283,6 +284,10 @@ def assign_causality(
     >>> c.integral, c.dependent, c.outcome
     (('J1',), ('J2',), 'dependent')
     """
+    check_model("assign_causality", bg)
+    prefer = check_storages("assign_causality", bg, prefer)
+    if fixed is not None and not isinstance(fixed, Mapping):
+        raise ModelError(f"assign_causality: fixed expected a mapping of element names to 'e' or 'f', found {fixed!r}")
     bg = bg.validate().snapshot()
     solver = _Solver(bg)
     fixed = dict(fixed or {})

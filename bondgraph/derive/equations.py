@@ -16,6 +16,7 @@ from ..errors import ModelError, SingularityWarning
 from ..expr import TIME
 from ..model import BondGraph
 from . import budget
+from .arguments import check_model, check_names, check_storages
 from .causality import Causality
 from .core import AlgebraicLoop, DependentStorage, check_coordinates, substitute_choosing
 from .derivatives import derivative
@@ -362,9 +363,16 @@ def derive_equations(
     >>> eqs.linearize().A.tolist()
     [[-4.0]]
     """
+    check_model("derive_equations", bg)
     check_coordinates(coordinates)
+    if causality is not None and not isinstance(causality, Causality):
+        raise ModelError(
+            f"derive_equations: causality expected a Causality from assign_causality, found "
+            f"{type(causality).__name__}"
+        )
+    prefer = check_storages("derive_equations", bg, prefer)
     model = bg.validate().snapshot()
-    wanted = list(outputs) if outputs is not None else list(model.outputs)
+    wanted = check_names("derive_equations", "outputs", outputs) if outputs is not None else list(model.outputs)
     eqs = _derive(model, wanted, causality, coordinates, prefer)
     if eqs.singular_where and causality is None and not prefer:
         # Another choice of dependent storages may keep the equations regular everywhere

@@ -1,0 +1,50 @@
+"""Checks of the arguments of the derivation's public functions.
+
+Each refusal is a :class:`~bondgraph.errors.ModelError` that names the
+function and the argument, and says what was expected and what was found.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from ..errors import ModelError
+from ..model import BondGraph
+
+__all__ = ["check_model", "check_names", "check_storages"]
+
+
+def _found(value: Any) -> str:
+    text = repr(value)
+    return f"{type(value).__name__} {text if len(text) <= 60 else text[:57] + '...'}"
+
+
+def check_model(where: str, bg: Any) -> BondGraph:
+    """``bg`` itself when it is a :class:`BondGraph`; else a ModelError."""
+    if not isinstance(bg, BondGraph):
+        raise ModelError(f"{where}: expected a BondGraph (from BondGraph(...) or load()), found {_found(bg)}")
+    return bg
+
+
+def check_names(where: str, argument: str, names: Any) -> list[str]:
+    """``names`` as a list when it is a sequence of strings (not one string); else a ModelError."""
+    if isinstance(names, (str, bytes)) or not isinstance(names, Sequence):
+        raise ModelError(f"{where}: {argument} expected a list of names, found {_found(names)}")
+    odd = [n for n in names if not isinstance(n, str)]
+    if odd:
+        raise ModelError(f"{where}: {argument} expected names (text), found {_found(odd[0])} among them")
+    return list(names)
+
+
+def check_storages(where: str, bg: BondGraph, prefer: Any) -> list[str]:
+    """``prefer`` as a list of the model's storage elements; else a ModelError naming the others."""
+    names = check_names(where, "prefer", prefer)
+    storages = {e.name for e in bg.elements if e.spec.is_storage}
+    unknown = [n for n in names if n not in storages]
+    if unknown:
+        raise ModelError(
+            f"{where}: prefer expected storage elements of model {bg.name!r} "
+            f"({', '.join(sorted(storages)) or 'none'}), found {', '.join(map(repr, unknown))}"
+        )
+    return names

@@ -8,6 +8,10 @@ auxiliary state and output on the way.
 * Every expression (a law, a modulus, a value or parameter given as text) is
   checked at load time by :func:`bondgraph.expr.expression_names`, the
   whitelisted parser; it is never evaluated.
+* Element names, shared and local parameters, inputs, auxiliary states and
+  outputs share one namespace (:mod:`bondgraph.io.namespace`): a name
+  defined as two different things is refused, naming both definitions and
+  their lines.
 * All problems of a file are collected and raised once as a
   :class:`~bondgraph.errors.ModelFileError` whose ``problems`` hold one
   message each, and each message names the file, the line and the element or
@@ -22,9 +26,11 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
+from ..elements import DOMAINS
 from ..errors import BondGraphError, ModelFileError
 from ..expr import expression_names
 from ..model import BondGraph
+from .namespace import Definition, clashes, is_plain_name
 from .yamlsafe import MAX_NAME_CHARS, Lines, clip, parse_document, read_text, short
 
 __all__ = ["CONVENTION_VERSION", "load", "loads"]
@@ -37,6 +43,8 @@ _TOP = {"name", "description", "convention_version", "parameters", "elements", "
         "aux_states", "outputs", "expected", "notes"}
 _ELEMENT = {"name", "type", "value", "input", "law", "conductance_law", "modulus", "params", "monotone", "domain",
             "notes"}
+_AUX = {"name", "rate", "notes"}
+_RATE = {"bond", "var"}
 _EXPRESSION_FIELDS = ("value", "law", "conductance_law", "modulus")
 
 
@@ -127,6 +135,7 @@ class _Builder:
         self.element_lines: dict[str, int] = {}
         self.refused: set[str] = set()  # elements not added, or with a bond not added
         self.missing: set[str] = set()  # elements refused, their problems already reported
+        self.names: list[Definition] = []  # every name the file defines, for the one namespace
 
     def problem(self, line: int | None, text: str) -> None:
         self.problems.append((line or self.lines.root, text))
@@ -150,8 +159,12 @@ class _Builder:
         self.elements(bg)
         self.bonds(bg)
         self.structure(bg)
-        self.aux_states(bg)
+        aux = self.aux_states(bg)
         self.outputs(bg)
+        clashing = self.namespace(bg)
+        for name, pair, var, line in aux:
+            if name not in clashing:
+                self.attempt(line, partial(bg.add_aux_state, name, pair, var))
         if self.problems:
             self.raise_problems()
         return bg
@@ -178,7 +191,7 @@ class _Builder:
                 expected = ", ".join(sorted(_TOP))
                 self.problem(self.at(data, key), f"unknown key {short(key)}; expected one of {expected}")
         version = data.get("convention_version", CONVENTION_VERSION)
-        if isinstance(version, bool) or version != CONVENTION_VERSION:
+        if not isinstance(version, int) or isinstance(version, bool) or version != CONVENTION_VERSION:
             self.problem(
                 self.at(data, "convention_version"),
                 f"convention_version: expected {CONVENTION_VERSION}, found {short(version)}",
@@ -223,8 +236,10 @@ class _Builder:
             line = self.at(params, key)
             if not self.name_ok(key, "parameter", line):
                 continue
-            if self.expression(value, f"parameter {key!r}", line):
-                self.attempt(line, partial(bg.set_parameter, key, value))
+            if self.expression(value, f"parameter {key!r}", line) and self.attempt(
+                line, partial(bg.set_parameter, key, value)
+            ):
+                self.names.append(Definition("parameter", key, line or self.lines.root))
 
     def name_ok(self, name: object, what: str, line: int | None) -> bool:
         """Names must be short text; the graph checks the rest."""
@@ -286,13 +301,21 @@ class _Builder:
         for key in _EXPRESSION_FIELDS:
             where = f"{label} {key}"
             fine = self.expression(item.get(key), where, self.at(item, key, line)) and fine
+        for key in ("domain", "notes"):
+            if item.get(key) is not None and not isinstance(item[key], str):
+                self.problem(self.at(item, key, line), f"{label}: {key}: expected text, found {short(item[key])}")
+                fine = False
+        domain = item.get("domain") if isinstance(item.get("domain"), str) else None
+        if domain is not None and domain not in DOMAINS:
+            fine = False  # the graph names the domains it knows
         fields = {k: item.get(k) for k in ("value", "input", "law", "conductance_law", "modulus")}
         added = self.attempt(line, partial(
             bg.add, name, item["type"], params=params, monotone=item.get("monotone", False),
-            domain=item.get("domain"), **fields,
+            domain=domain if isinstance(item.get("domain"), str) else None, **fields,
         ))
         if added:
             self.element_lines[name] = line or self.lines.root
+            self.define_element(bg, name, item, params, line or self.lines.root)
         elif name not in bg:
             self.missing.add(name)
         if not added or not fine:
@@ -332,8 +355,25 @@ class _Builder:
             if name not in self.refused:
                 self.problem(self.element_lines.get(name), message)
 
-    def aux_states(self, bg: BondGraph) -> None:
+    def define_element(
+        self, bg: BondGraph, name: str, item: dict[Any, Any], params: dict[Any, Any], line: int
+    ) -> None:
+        """Record the names element ``name`` defines: its own, its input's, its local parameters'."""
+        element = bg.element(name)
+        if element.input is not None:  # first: a source named after its input clashes as that input
+            where = self.at(item, "input", line) if "input" in item else line
+            self.names.append(Definition("input", element.input, where or line, owner=name))
+        self.names.append(Definition("element", name, line, value=element))
+        for key, value in params.items():
+            if isinstance(key, str):
+                self.names.append(
+                    Definition("local parameter", key, self.at(params, key, line) or line, owner=name, value=value)
+                )
+
+    def aux_states(self, bg: BondGraph) -> list[tuple[str, tuple[str, str], str, int | None]]:
+        """The auxiliary states, checked; they are added once their names are known not to clash."""
         items = self.section("aux_states", list)
+        found: list[tuple[str, tuple[str, str], str, int | None]] = []
         for index, item in enumerate(items):
             line = self.at(items, index)
             rate = item.get("rate") if isinstance(item, dict) else None
@@ -346,12 +386,26 @@ class _Builder:
                     f"found {short(item)}",
                 )
                 continue
-            if not self.name_ok(name, "auxiliary state", line):
+            label = f"auxiliary state {short(name)}"
+            unknown = [(item, key, _AUX) for key in item if key not in _AUX]
+            unknown += [(rate, key, _RATE) for key in rate if key not in _RATE]
+            for container, key, allowed in unknown:
+                where = "" if container is item else " rate"
+                self.problem(
+                    self.at(container, key, line),
+                    f"{label}{where}: unknown key {short(key)}; expected one of {', '.join(sorted(allowed))}",
+                )
+            notes = item.get("notes")
+            if notes is not None and not isinstance(notes, str):
+                self.problem(self.at(item, "notes", line), f"{label}: notes: expected text, found {short(notes)}")
+            if not self.name_ok(name, "auxiliary state", line) or unknown:
                 continue
             var = rate.get("var", "f")
             if any(end in self.refused or end not in bg for end in pair):
                 continue  # the bond itself was refused and reported
-            self.attempt(line, partial(bg.add_aux_state, name, pair, var))
+            self.names.append(Definition("auxiliary state", name, line or self.lines.root))
+            found.append((name, pair, var, line))
+        return found
 
     def outputs(self, bg: BondGraph) -> None:
         items = self.section("outputs", list)
@@ -359,5 +413,29 @@ class _Builder:
         if bad:
             self.problem(self.at(self.data, "outputs"), f"outputs: expected names, found {short(bad[0])}")
             return
+        for index, text in enumerate(items):
+            line = self.at(items, index) or self.lines.root
+            self.names.append(Definition("output", text.strip(), line))
+            if is_plain_name(text.strip()):
+                continue  # a state, a bond variable, or a name the namespace refuses
+            try:
+                used = expression_names(text, where=f"output {text!r}")
+            except ModelFileError as error:
+                self.problem(line, error.message)
+                continue
+            for name in used:
+                owner = name.rpartition(".")[0]
+                if owner and owner not in bg and owner not in self.missing:
+                    self.problem(
+                        line,
+                        f"output {text!r}: {name!r} names element {owner!r}, which the model does not have",
+                    )
         bg.set_outputs(items)
 
+    def namespace(self, bg: BondGraph) -> set[str]:
+        """Report every clash of names (see :mod:`bondgraph.io.namespace`); the clashing names."""
+        names: set[str] = set()
+        for line, name, text in clashes(self.names, bonds=len(bg.bonds)):
+            self.problem(line, text)
+            names.add(name)
+        return names

@@ -1,0 +1,184 @@
+"""One namespace for the names a model file defines, checked at load time.
+
+Element names, shared parameters (``parameters:``), local parameters
+(``params:`` of an element), inputs (``input:`` of a source, or the name of a
+source given neither value nor input), auxiliary states and outputs that are
+plain names all live in one namespace: an expression reads a name without
+saying which of them it means. A name defined as two different things is a
+clash, reported at the later definition's line and naming the earlier one
+with its line.
+
+The same name may still be defined twice as one thing:
+
+* an input that drives several sources;
+* a source named after its own input (``{name: F, type: Se, input: F}``,
+  or a source with neither value nor input);
+* an element whose parameter is the shared parameter of its name
+  (``parameters: {R1: 100}`` and ``{name: R1, type: R, value: R1}``);
+* the same numeric local parameter in two elements, with the same value
+  (numeric local parameters of one name are one symbol);
+* an output that is an auxiliary state.
+
+Names that expressions cannot use as names are refused too: a Python keyword,
+a function name (``exp``), and ``eN`` / ``fN`` for a bond N of the model
+(outputs read them as bond N's effort and flow).
+
+The derivation keeps its own checks (:mod:`bondgraph.derive.symbols`) for
+models built in Python; a model file is refused here first, with lines.
+
+Examples
+--------
+>>> found = clashes([
+...     Definition("input", "u", 3, owner="V"),
+...     Definition("local parameter", "u", 7, owner="R", value=1.0),
+... ], bonds=3)
+>>> found
+[(7, 'u', "local parameter 'u' of element 'R' clashes with input 'u' of element 'V' (line 3); rename one of them")]
+"""
+
+from __future__ import annotations
+
+import keyword
+import re
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from ..elements import Element
+from ..expr import FUNCTIONS
+
+__all__ = ["Definition", "clashes", "is_plain_name"]
+
+_PLAIN = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
+_BOND_VARIABLE = re.compile(r"([ef])([0-9]+)\Z")
+_KEYWORDS = frozenset(keyword.kwlist) | {"exec", "eval"}
+_KINDS = ("element", "parameter", "local parameter", "input", "auxiliary state", "output")
+# Kinds whose names are read as plain names in expressions (an element's name is read dotted, X.e).
+_READ_PLAIN = frozenset({"parameter", "local parameter", "input", "auxiliary state"})
+
+
+def is_plain_name(text: str) -> bool:
+    """True for a name (a letter, then letters, digits or ``_``), False for ``X.e`` or an expression."""
+    return bool(_PLAIN.match(text))
+
+
+@dataclass(frozen=True)
+class Definition:
+    """One name a model file defines, where, and as what.
+
+    Attributes
+    ----------
+    kind : str
+        ``"element"``, ``"parameter"``, ``"local parameter"``, ``"input"``,
+        ``"auxiliary state"`` or ``"output"``.
+    name : str
+        The name.
+    line : int
+        The line of the definition.
+    owner : str
+        The element a local parameter or an input belongs to ("" otherwise).
+    value : object
+        A local parameter's value; for an element, the :class:`Element`.
+    """
+
+    kind: str
+    name: str
+    line: int
+    owner: str = ""
+    value: object = None
+
+    def __post_init__(self) -> None:
+        if self.kind not in _KINDS:
+            raise ValueError(f"Definition kind: expected one of {', '.join(_KINDS)}, found {self.kind!r}")
+
+    def text(self) -> str:
+        """``"local parameter 'u' of element 'R'"``."""
+        owned = f" of element {self.owner!r}" if self.owner else ""
+        return f"{self.kind} {self.name!r}{owned}"
+
+
+def clashes(definitions: Iterable[Definition], bonds: int) -> list[tuple[int, str, str]]:
+    """Every clash among ``definitions``: (line, name, message), in the order of the lines.
+
+    A definition is compared with every earlier one (by line) of the same
+    name; the first clash is reported at its line. ``bonds`` is the number of
+    bonds of the model (``e1`` ... ``f<bonds>`` are bond variables).
+    """
+    ordered = sorted(enumerate(definitions), key=lambda item: (item[1].line, item[0]))
+    seen: dict[str, list[Definition]] = {}
+    found: list[tuple[int, str, str]] = []
+    for _, definition in ordered:
+        reserved = _reserved(definition, bonds)
+        if reserved:
+            found.append((definition.line, definition.name, reserved))
+        else:
+            for earlier in seen.get(definition.name, ()):
+                message = _clash(earlier, definition)
+                if message:
+                    found.append((definition.line, definition.name, message))
+                    break
+        seen.setdefault(definition.name, []).append(definition)
+    return found
+
+
+def _reserved(definition: Definition, bonds: int) -> str:
+    """Why expressions cannot read ``definition``'s name as a name ("" if they can)."""
+    if definition.kind not in _READ_PLAIN:
+        return ""
+    name = definition.name
+    if name in _KEYWORDS:
+        return f"{definition.text()}: {name!r} is a Python keyword, which an expression cannot use as a name"
+    if name in FUNCTIONS:
+        return f"{definition.text()} clashes with the function {name}() of expressions; rename it"
+    match = _BOND_VARIABLE.match(name)
+    if match and 1 <= int(match.group(2)) <= bonds:
+        what = "effort" if match.group(1) == "e" else "flow"
+        return (
+            f"{definition.text()} clashes with the {what} of bond {int(match.group(2))} "
+            f"(an output reads {name} as that bond variable); rename it"
+        )
+    return ""
+
+
+def _clash(earlier: Definition, later: Definition) -> str:
+    """The message when ``later`` may not share its name with ``earlier`` ("" when it may)."""
+    if _compatible(earlier, later) or _compatible(later, earlier):
+        return ""
+    where = f"{later.text()} clashes with {earlier.text()} (line {earlier.line})"
+    lines = f"line {earlier.line}" if earlier.line == later.line else f"lines {earlier.line} and {later.line}"
+    kinds = {earlier.kind, later.kind}
+    if kinds == {"local parameter"}:
+        return (
+            f"{later.text()} = {later.value!r} clashes with {earlier.text()} = {earlier.value!r} "
+            f"(line {earlier.line}): numeric local parameters of one name are one symbol; "
+            "give them the same value or rename one"
+        )
+    if kinds == {"auxiliary state"}:
+        return f"{later.text()} is defined twice ({lines}); rename one"
+    if kinds == {"output"}:
+        return f"{later.text()} is listed twice ({lines}); list it once"
+    if "output" in kinds:
+        other = earlier if later.kind == "output" else later
+        if other.kind == "element":
+            return f"{where}: an output names a variable of an element, {other.name}.e or {other.name}.f"
+        return (
+            f"{where}: the output would shadow the {other.kind} of that name; an output is a state, "
+            "a bond variable or an expression of them (and the results have every input already)"
+        )
+    return f"{where}; rename one of them"
+
+
+def _compatible(a: Definition, b: Definition) -> bool:
+    """True when ``a`` and ``b`` define their common name as one thing."""
+    if a.kind == "input" and b.kind == "input":
+        return True  # one input driving several sources
+    if a.kind == "element" and b.kind == "input" and isinstance(a.value, Element):
+        return a.value.input == a.name  # a source named after its own input
+    if a.kind == "element" and b.kind == "parameter" and isinstance(a.value, Element):
+        parameter = a.value.parameter
+        return isinstance(parameter, str) and parameter.strip() == a.name  # {name: R1, value: R1}
+    if a.kind == "local parameter" and b.kind == "local parameter":
+        if a.owner == b.owner:
+            return True  # YAML refuses a key given twice; nothing to add
+        numbers = all(isinstance(x.value, (int, float)) and not isinstance(x.value, bool) for x in (a, b))
+        return not numbers or float(a.value) == float(b.value)  # type: ignore[arg-type]
+    return a.kind == "auxiliary state" and b.kind == "output"  # the output is the state

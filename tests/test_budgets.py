@@ -170,3 +170,25 @@ def test_singular_matrices_are_told_from_regular_ones_beyond_the_exact_size() ->
     assert budget.identically_singular(rank_two)
     assert budget.identically_singular(sympy.Matrix([[a, a], [b, b]]))
     assert not budget.identically_singular(sympy.Matrix([[a, 1], [1, a]]))  # singular at a = 1 only
+
+
+def test_transfer_function_of_eight_branches_with_numbers_is_the_parallel_impedance() -> None:
+    eqs = bgt.derive_equations(parallel_branches(8), outputs=["N.e"])
+    G = bgt.symbolic_transfer_function(eqs, "u", "N.e", values=True)
+    s = sympy.Symbol("s")
+    for point in (0.37j, 1.3 + 2j, 5j):
+        admittance = sum(
+            0.01 * (i + 2) * point / (0.1 * (i + 1) * 0.01 * (i + 2) * point**2 + (i + 1) * 0.01 * (i + 2) * point + 1)
+            for i in range(8)
+        )
+        assert complex(G.subs(s, point)) == pytest.approx(1 / admittance, rel=1e-8)
+
+
+def test_a_symbolic_transfer_function_too_large_to_form_is_refused_at_once() -> None:
+    eqs = bgt.derive_equations(parallel_branches(3), outputs=["N.e"])
+    with pytest.raises(bgt.ModelError, match=r"too large to form .* give values=True"):
+        bgt.symbolic_transfer_function(eqs, "u", "N.e")
+    small = bgt.symbolic_transfer_function(bgt.derive_equations(parallel_branches(1), outputs=["N.e"]), "u", "N.e")
+    by_name = {str(x): x for x in small.free_symbols}
+    L0, R0, C0, s = (by_name[n] for n in ("L0", "R0", "C0", "s"))
+    assert sympy.simplify(small - (L0 * C0 * s**2 + R0 * C0 * s + 1) / (C0 * s)) == 0  # R + L s + 1/(C s)

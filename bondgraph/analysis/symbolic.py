@@ -7,6 +7,7 @@ from collections.abc import Mapping, Sequence
 
 import sympy
 
+from ..derive import budget
 from ..derive.equations import StateEquations
 from ..errors import ModelError
 from ..expr import TIME
@@ -30,10 +31,13 @@ def symbolic_transfer_function(
 
     ``A, B, C, D`` are the symbolic Jacobians of ``eqs.rhs`` and
     ``eqs.output_rhs``; the result is exact for linear models. It is computed
-    with a linear solve of ``(s I - A) X = B`` (never a symbolic inverse) and
-    brought to one fraction with ``sympy.cancel``: a polynomial numerator over
-    a polynomial denominator, each grouped by powers of ``s``, with the
-    product of parameters common to all its terms taken out. When
+    from two fraction-free determinants, ``det(s I - A + B C)`` and
+    ``det(s I - A)`` (the matrix determinant lemma), and brought to one
+    fraction with ``sympy.cancel``: a polynomial numerator over a polynomial
+    denominator, each grouped by powers of ``s``, with the product of
+    parameters common to all its terms taken out. With symbols for the
+    parameters, a model too large for this within seconds is refused (give
+    ``values=True``); with numbers, any size is formed. When
     the model needs the time derivative ``u'`` of the input, ``u'`` enters as
     ``s u`` (zero initial conditions).
 
@@ -55,7 +59,8 @@ def symbolic_transfer_function(
     ------
     ModelError
         If the model is not linear in its states and inputs, an input or
-        output name is unknown, or a parameter is called ``s``.
+        output name is unknown, a parameter is called ``s``, or (without
+        ``values``) the symbolic result is too large to form.
     ParameterError
         With ``values``, if a parameter has no value.
 
@@ -101,11 +106,60 @@ def symbolic_transfer_function(
         exact = {k: sympy.Rational(repr(v)) for k, v in parameter_values(eqs, overrides).items()}
         A, B, C, D = (M.xreplace(exact) for M in (A, B, C, D))
     n = len(xs)
-    G = D[0, 0]
-    if n:
-        X = (s * sympy.eye(n) - A).LUsolve(B)
-        G = G + (C * X)[0, 0]
-    return _tidy(sympy.cancel(sympy.together(G)), numeric=values is not False)
+    if not n:
+        return _tidy(sympy.cancel(sympy.together(D[0, 0])), numeric=values is not False)
+    # G = C (sI - A)^-1 B + D = (det(sI - A + B C) - det(sI - A)) / det(sI - A) + D, by the
+    # matrix determinant lemma: two fraction-free determinants of polynomial matrices, then one
+    # cancellation of polynomials, instead of cancelling the nested fractions of a solve
+    open_loop = s * sympy.eye(n) - A
+    if values is False:
+        _within_budget(eqs, open_loop + B * C)
+    scales = [_row_denominator([*open_loop.row(i), *(B[i, 0] * C).row(0)]) for i in range(n)]
+    scaled = sympy.diag(*scales)
+    closed = _polynomial(scaled * (open_loop + B * C))
+    opened = _polynomial(scaled * open_loop)
+    den = _determinant(opened)
+    num = _determinant(closed) - den
+    G = sympy.cancel(num / den + D[0, 0]) if D[0, 0] != 0 else sympy.cancel(num / den)
+    return _tidy(G, numeric=values is not False)
+
+
+_MATRIX_TERMS = 600
+"""Most terms (estimated over common denominators) in ``s I - A + B C`` for a transfer function
+with symbols: past it the determinants take many seconds (about 3000 terms: 9 s; 330: 0.5 s)."""
+
+
+def _row_denominator(entries: Sequence[sympy.Expr]) -> sympy.Expr:
+    """The least common multiple of the denominators of ``entries``: it makes the row polynomial."""
+    return sympy.lcm_list([sympy.denom(sympy.together(e)) for e in entries])
+
+
+def _polynomial(matrix: sympy.Matrix) -> sympy.Matrix:
+    return matrix.applyfunc(lambda e: sympy.expand(sympy.cancel(e)))
+
+
+def _determinant(entries: sympy.Matrix) -> sympy.Expr:
+    """The determinant of a matrix of polynomials, fraction-free (Bareiss over a polynomial ring)."""
+    from sympy.polys.matrices import DomainMatrix
+
+    domain_matrix = DomainMatrix.from_Matrix(entries)
+    return domain_matrix.domain.to_sympy(domain_matrix.det())
+
+
+def _within_budget(eqs: StateEquations, matrix: sympy.Matrix) -> None:
+    """Refuse a symbolic determinant too large to expand: its cost grows steeply with the terms.
+
+    The terms of the entries brought over common denominators are estimated
+    before anything is expanded.
+    """
+    terms = sum(budget.expanded_terms(entry, _MATRIX_TERMS) for entry in matrix if entry != 0)
+    if terms > _MATRIX_TERMS:
+        raise ModelError(
+            f"model {eqs.model.name!r}: a symbolic transfer function of these {matrix.rows} states is "
+            f"too large to form (about {terms} terms in s I - A + B C over common denominators, at most "
+            f"{_MATRIX_TERMS}); give values=True for numeric coefficients, or use "
+            "transfer_function(eqs.linearize())"
+        )
 
 
 def _input_column(block: sympy.MatrixBase, u: int, derivative: int | None) -> sympy.Matrix:

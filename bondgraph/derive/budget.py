@@ -32,6 +32,7 @@ __all__ = [
     "bounded",
     "cancel",
     "expand",
+    "expanded_terms",
     "factor",
     "identically_singular",
     "simplify",
@@ -61,26 +62,26 @@ def tree_size(expression: sympy.Basic, limit: int = NODES) -> int:
     return count
 
 
-def _terms(expression: sympy.Basic, limit: int) -> int:
+def expanded_terms(expression: sympy.Basic, limit: int = TERMS) -> int:
     """An upper estimate of the terms of ``expand(together(expression))``, capped at ``limit + 1``."""
     if expression.is_Add:
         total = 0
         denominators = 1
         for arg in expression.args:
             numerator, denominator = sympy.fraction(arg)
-            total += _terms(numerator, limit)
-            denominators = min(limit + 1, denominators * _terms(denominator, limit))
+            total += expanded_terms(numerator, limit)
+            denominators = min(limit + 1, denominators * expanded_terms(denominator, limit))
         return min(limit + 1, total * denominators)
     if expression.is_Mul:
         product = 1
         for arg in expression.args:
-            product = min(limit + 1, product * _terms(arg, limit))
+            product = min(limit + 1, product * expanded_terms(arg, limit))
         return product
     if expression.is_Pow:
         base, exponent = expression.args
         if exponent.is_Integer:
             n = abs(int(exponent))
-            inner = _terms(base, limit)
+            inner = expanded_terms(base, limit)
             if inner == 1:
                 return 1
             if n > limit:
@@ -92,7 +93,7 @@ def _terms(expression: sympy.Basic, limit: int) -> int:
 
 def affordable(expression: sympy.Basic, nodes: int = NODES, terms: int = TERMS) -> bool:
     """True when simplifying ``expression`` stays under the budget."""
-    return tree_size(expression, nodes) <= nodes and _terms(expression, terms) <= terms
+    return tree_size(expression, nodes) <= nodes and expanded_terms(expression, terms) <= terms
 
 
 def bounded(operation: Callable[[Expr], Expr], expression: Expr) -> Expr:

@@ -164,7 +164,8 @@ class StateEquations:
         because the other choice divides by an expression that can vanish.
     element_values : mapping of str to sympy.Expr
         The parameter of each storage and resistor with a linear law, which
-        must be positive once numbers are given.
+        must be positive once numbers are given, and the modulus of each
+        transformer and gyrator, which must not be zero.
     domains : tuple of DomainGuard
         The functions of the equations defined on part of the real line only
         (``sqrt``, ``log``, ...), with the law each came from: a numeric model

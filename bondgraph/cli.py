@@ -3,7 +3,12 @@
 This is the only module that prints. Errors from bondgraph become one line on
 stderr (several collected problems: one per line) and exit code 2
 (``--debug``, before or after the command, shows the traceback); a ``check``
-whose results differ from the file's ``expected`` block exits with 1. Messages
+whose results differ from the file's ``expected`` block exits with 1, and only
+then (a malformed ``expected`` block is an error, 2). A failure bondgraph did
+not foresee is one line too, with exit code 3. Warnings raised while a command
+runs are collected: bondgraph's own (a singular model) are shown as one line
+each after a command that succeeds; the others (numpy's overflow and divide
+warnings, the libraries') only with ``--debug``. Messages
 name the command's options (``--input``, ``--output``) where the library names
 its keyword arguments, and no number is printed as ``nan`` or ``inf``: a metric
 that does not exist is said in words. It uses the public names of
@@ -96,14 +101,23 @@ def split_list(text: str) -> list[str]:
     return [part for part in parts if part]
 
 
-def _listed(values: Sequence[str] | None) -> list[str]:
-    """The values of a repeatable option, each split with :func:`split_list`."""
-    return [part for value in values or () for part in split_list(value)]
+def _listed(values: Sequence[str] | None, option: str = "", expected: str = "names or expressions") -> list[str]:
+    """The values of a repeatable option, each split with :func:`split_list`.
+
+    With ``option``, a value that lists nothing (``--outputs ""``) is refused.
+    """
+    parts: list[str] = []
+    for value in values or ():
+        found = split_list(value)
+        if not found and option:
+            raise bgt.ParameterError(f"{option} {value!r}: expected {expected}, found nothing")
+        parts += found
+    return parts
 
 
 def _pairs(items: Sequence[str] | None, what: str, parse: Callable[[str, str], Any]) -> dict[str, Any]:
     out: dict[str, Any] = {}
-    for item in _listed(items):
+    for item in _listed(items, what, "NAME=VALUE"):
         name, sep, value = item.partition("=")
         if not sep or not name.strip():
             raise bgt.ParameterError(f"{what} {item!r}: expected NAME=VALUE")
@@ -126,6 +140,18 @@ def _signal(text: str, where: str) -> str:
     return text
 
 
+def _file_name(text: str, what: str = "file") -> str:
+    """A file option's value: not empty."""
+    if not text.strip():
+        raise argparse.ArgumentTypeError(f"expected a {what} name, found {text!r}")
+    return text
+
+
+def _folder_name(text: str) -> str:
+    """A folder option's value: not empty."""
+    return _file_name(text, "folder")
+
+
 def _positive(text: str) -> float:
     try:
         value = float(text)
@@ -133,6 +159,17 @@ def _positive(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a positive number, found {text!r}") from None
     if not math.isfinite(value) or value <= 0:
         raise argparse.ArgumentTypeError(f"expected a positive number, found {text!r}")
+    return value
+
+
+def _band(text: str) -> float:
+    """A settling band: a fraction between 0 and 1 (0.02 for 2 %)."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not 0.0 < value < 1.0:  # also NaN
+        raise argparse.ArgumentTypeError(f"expected a fraction between 0 and 1 (0.02: a 2 % band), found {text!r}")
     return value
 
 
@@ -193,7 +230,7 @@ def _equations(args: argparse.Namespace) -> tuple[bgt.StateEquations, Path]:
     For ``analyze``, an ``--output`` that is not among them is derived too.
     """
     bg, path = _load(args.model)
-    outputs: list[str] | None = _listed(getattr(args, "outputs", None)) or None
+    outputs: list[str] | None = _listed(getattr(args, "outputs", None), "--outputs") or None
     wanted = getattr(args, "output", None)
     if wanted:
         known = outputs if outputs is not None else list(bg.outputs)
@@ -221,7 +258,10 @@ def cmd_check(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     out(eqs.report())
     if not expected:
         return 0
-    mismatches = bgt.io.compare_expected(eqs, expected)
+    try:
+        mismatches = bgt.io.compare_expected(eqs, expected)
+    except bgt.BondGraphError as error:  # e.g. an operating point `at` naming no state
+        raise bgt.ModelFileError(f"{path}: expected block: {error}", path=str(path)) from None
     for line in mismatches:
         out(f"MISMATCH {line}")
     out("matches the expected block" if not mismatches else f"{len(mismatches)} mismatch(es)")
@@ -303,9 +343,12 @@ def cmd_simulate(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     inputs = _pairs(args.input, "--input", _signal)
     plot = _picture(args.plot, "--plot")
     _progress(args, "simulating ...")
-    result = bgt.simulate(
-        eqs, args.t, x0=x0 or None, u=inputs or None, method=args.method, progress=False if args.quiet else None
-    )
+    try:
+        result = bgt.simulate(
+            eqs, args.t, x0=x0 or None, u=inputs or None, method=args.method, progress=False if args.quiet else None
+        )
+    except bgt.BondGraphError as error:
+        raise _naming_large_values(error, args.t, inputs, x0) from None
     _progress(args, f"done ({len(result.t)} points, {result.method})")
     table = result.to_table()
     if args.csv:
@@ -322,6 +365,51 @@ def cmd_simulate(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     for name, value in final.items():
         out(f"{name:>14} = {_number_text(value, '.10g', 'not finite (the solution diverged)')}")
     return 0
+
+
+#: Where the words of an error say that a value stopped being finite.
+_NOT_FINITE = re.compile(r"not finite|infinite|\bNaN\b|\bnan\b|overflow|blew up|expected finite", re.IGNORECASE)
+
+#: An input or initial value at least this large is named when the solution stops being finite.
+LARGE = 1e100
+
+
+def _naming_large_values(
+    error: bgt.BondGraphError, end: float, inputs: dict[str, str], x0: dict[str, float]
+) -> bgt.BondGraphError:
+    """``error``, naming the largest ``--input`` or ``--x0`` when the solution overflowed and one is huge.
+
+    Examples
+    --------
+    >>> error = bgt.DomainError("model 'm': d(x)/dt is not finite at t = 0.1")
+    >>> text = str(_naming_large_values(error, 1.0, {"u_V": "1e300*sin(t)", "w": "2"}, {}))
+    >>> text.split("; ")[1]
+    '--input u_V=1e300*sin(t) reaches 8.41e+299 on [0, 1]: the solution overflows (a float holds at most 1.8e+308)'
+    """
+    if not _NOT_FINITE.search(str(error)):
+        return error
+    sizes = {f"--input {name}={text}": _largest(text, end) for name, text in inputs.items()}
+    sizes.update({f"--x0 {name}={value:g}": abs(value) for name, value in x0.items()})
+    if not sizes or max(sizes.values()) < LARGE:
+        return error
+    option = max(sizes, key=lambda key: sizes[key])
+    span = f" on [0, {end:g}]" if option.startswith("--input") else ""
+    return bgt.BondGraphError(
+        f"{error}; {option} reaches {sizes[option]:.3g}{span}: the solution overflows "
+        "(a float holds at most 1.8e+308)"
+    )
+
+
+def _largest(text: str, end: float) -> float:
+    """The largest magnitude of the signal ``text`` at 11 times over [0, end] (0 if it cannot be told)."""
+    try:
+        expression = bgt.parse_expression(text, allowed=())
+        time = [symbol for symbol in expression.free_symbols if str(symbol) == "t"]
+        values = [abs(complex(expression.subs({s: float(t) for s in time}).evalf()))
+                  for t in np.linspace(0.0, end, 11)]
+    except (bgt.BondGraphError, TypeError, ValueError, ArithmeticError):
+        return 0.0
+    return max((v for v in values if math.isfinite(v)), default=0.0)
 
 
 def _picture(text: str | None, option: str) -> Path | None:
@@ -543,6 +631,7 @@ _CLI_TERMS: tuple[tuple[str, str], ...] = (
     (r"use a solve_ivp method, or simulate eqs\.linearize\(at=\.\.\.\) for small deviations",
      "use a solve_ivp method (leave --method out)"),
     (r"but inputs were given: .*", "but --input was given"),
+    (r"\(see eqs\.report\(\)\)", "(see `bondgraph equations` of the model)"),
 )
 
 #: For ``analyze``, whose ``--input`` and ``--output`` name one channel.
@@ -614,8 +703,8 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--outputs", action="append", metavar="NAMES", help=outputs_help)
     simulate.add_argument("--coordinates", choices=("energy", "coenergy"), default="energy")
     simulate.add_argument("--method", default=None, help="solve_ivp method (default: chosen by stiffness)")
-    simulate.add_argument("--csv", metavar="FILE", help="write the time series as CSV")
-    simulate.add_argument("--plot", metavar="FILE",
+    simulate.add_argument("--csv", type=_file_name, metavar="FILE", help="write the time series as CSV")
+    simulate.add_argument("--plot", type=_file_name, metavar="FILE",
                           help="plot the time series of the --outputs, else of the states (.png, .svg or .pdf)")
 
     analyze = command("analyze", "eigenvalues and stability, transfer function and step metrics")
@@ -625,20 +714,20 @@ def build_parser() -> argparse.ArgumentParser:
                          help="the output of the channel: a name or an expression (derived if not an output yet)")
     analyze.add_argument("--outputs", action="append", metavar="NAMES", help=outputs_help)
     analyze.add_argument("--coordinates", choices=("energy", "coenergy"), default="energy")
-    analyze.add_argument("--settling", type=float, default=0.02, help="settling band (0.02 or 0.05)")
-    analyze.add_argument("--bode", metavar="FILE", help="write a Bode plot (.png, .svg or .pdf)")
-    analyze.add_argument("--step", metavar="FILE",
+    analyze.add_argument("--settling", type=_band, default=0.02, help="settling band (0.02 or 0.05)")
+    analyze.add_argument("--bode", type=_file_name, metavar="FILE", help="write a Bode plot (.png, .svg or .pdf)")
+    analyze.add_argument("--step", type=_file_name, metavar="FILE",
                          help="write a step-response plot with its metrics marked (.png, .svg or .pdf)")
 
     draw = command("draw", "draw the causal bond graph (.png, .svg, .pdf) or write Graphviz DOT (.dot)")
     draw.add_argument("model", help=model_help)
-    draw.add_argument("-o", "--output", required=True, metavar="FILE")
+    draw.add_argument("-o", "--output", type=_file_name, required=True, metavar="FILE")
 
     reproduce = command("reproduce", "reproduce the numbers of the tilt-mechanism paper from its bond graphs")
     reproduce.add_argument("--format", choices=("text", "json"), default="text")
-    reproduce.add_argument("--plots", metavar="DIR", help="write the paper's figures as PNG files")
+    reproduce.add_argument("--plots", type=_folder_name, metavar="DIR", help="write the paper's figures as PNG files")
     reproduce.add_argument("--k-theta", type=_positive, default=10.0, help="reference and sensor scaling K_theta")
-    reproduce.add_argument("--settling", type=float, default=0.02, help="settling band (0.02 or 0.05)")
+    reproduce.add_argument("--settling", type=_band, default=0.02, help="settling band (0.02 or 0.05)")
     reproduce.add_argument("--no-notes", action="store_true",
                            help="leave out the notes (with them, each is wrapped under its row)")
 
@@ -665,22 +754,55 @@ COMMANDS = {
 }
 
 
-_OUTPUT_OPTIONS = ("csv", "plot", "bode", "step", "output_file", "json")
+_OUTPUT_OPTIONS = ("csv", "plot", "bode", "step")
 
 
 def _refuse_overwriting_the_model(args: argparse.Namespace) -> None:
-    """An output file that is the model file itself is refused before anything runs."""
+    """An output file that is the model file itself (a bundled model too) is refused before anything runs."""
     model = getattr(args, "model", None)
-    if model is None or not Path(model).exists():
+    if model is None:
+        return
+    source = _model_argument(model)
+    if not source.exists():
         return
     outputs = [getattr(args, name, None) for name in _OUTPUT_OPTIONS]
     if args.command == "draw":
         outputs.append(args.output)
-    bgt.io.files.refuse_overwriting([o for o in outputs if isinstance(o, str)], [model])
+    bgt.io.files.refuse_overwriting([o for o in outputs if isinstance(o, str)], [source])
+
+
+class _Warnings:
+    """The warnings of one command, each once (at most :attr:`LIMIT`), shown after it as one line each."""
+
+    LIMIT = 20
+
+    def __init__(self) -> None:
+        self.seen: dict[tuple[str, str], tuple[type[Warning], str, str, int]] = {}
+
+    def show(self, message: Warning | str, category: type[Warning], filename: str, lineno: int,
+             file: Any = None, line: str | None = None) -> None:
+        text = " ".join(str(message).split())
+        key = (category.__name__, text)
+        if key not in self.seen and len(self.seen) < self.LIMIT:
+            self.seen[key] = (category, text, filename, lineno)
+
+    def report(self, command: str, debug: bool, succeeded: bool) -> None:
+        """bondgraph's own warnings after a command that succeeded; every warning with ``--debug``."""
+        for category, raw, filename, lineno in self.seen.values():
+            text = _in_cli_terms(raw, command)
+            if debug:
+                print(f"bondgraph {command}: warning: {category.__name__} at {filename}:{lineno}: {text}",
+                      file=sys.stderr)
+            elif succeeded and category.__module__.split(".")[0] == "bondgraph":
+                print(f"bondgraph {command}: warning: {text}", file=sys.stderr)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit code.
+
+    0: done; 1: ``check`` found a mismatch with the expected block; 2: an error
+    (its one line on stderr); 3: a failure bondgraph did not foresee (one line
+    too; ``--debug`` shows its traceback); 130: interrupted.
 
     Examples
     --------
@@ -692,17 +814,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = parser.parse_args(argv)
     except SystemExit as stop:
-        return int(stop.code or 0)
+        return stop.code if isinstance(stop.code, int) else (0 if stop.code is None else 2)
+    collected = _Warnings()
+    succeeded = False
     try:
-        _refuse_overwriting_the_model(args)
         with warnings.catch_warnings():
-            # python-control's 0/0 on a response without a steady state: the output says it in words.
-            if not args.debug:
-                warnings.filterwarnings("ignore", category=RuntimeWarning, module=r"control\.")
-            return COMMANDS[args.command](args, print)
+            warnings.simplefilter("default")
+            warnings.showwarning = collected.show
+            _refuse_overwriting_the_model(args)
+            code = COMMANDS[args.command](args, print)
+        succeeded = True
+        return code
     except bgt.BondGraphError as error:
-        if args.debug:
-            traceback.print_exc()
+        _fail(args, collected)
         first, *rest = _error_lines(error, args.command)
         print(f"bondgraph {args.command}: {first}", file=sys.stderr)
         for line in rest:  # several collected problems: one per line
@@ -710,12 +834,35 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except BrokenPipeError:  # the reader went away (`bondgraph ... | head`): stop quietly
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        succeeded = True
         return 0
     except OSError as error:
-        if args.debug:
-            traceback.print_exc()
-        print(f"bondgraph {args.command}: {error.filename or ''}: {error.strerror}", file=sys.stderr)
+        _fail(args, collected)
+        where = f"{error.filename}: " if error.filename else ""
+        print(f"bondgraph {args.command}: {where}{error.strerror or error}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print(f"bondgraph {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except Exception as error:  # a failure bondgraph did not foresee: still one line, never a traceback
+        _fail(args, collected)
+        text = " ".join(str(error).split()) or "(no message)"
+        print(
+            f"bondgraph {args.command}: unexpected {type(error).__name__}: {text[:300]} "
+            "(a bug in bondgraph; --debug shows where)",
+            file=sys.stderr,
+        )
+        return 3
+    finally:
+        if succeeded:
+            collected.report(args.command, args.debug, succeeded=True)
+
+
+def _fail(args: argparse.Namespace, collected: _Warnings) -> None:
+    """Before the error line: with ``--debug``, the warnings and the traceback."""
+    if args.debug:
+        collected.report(args.command, debug=True, succeeded=False)
+        traceback.print_exc()
 
 
 if __name__ == "__main__":

@@ -410,3 +410,247 @@ def test_every_command_on_every_bundled_model_prints_no_nan_or_inf(name, argv, c
     assert not NAN_OR_INF.search(out + err), (out + err)[:2000]
     if argv[0] == "equations" and "json" in argv and code == 0:
         json.loads(out)
+
+
+# -- errors that tell the truth: one line, the right exit code, no traceback or warning -----------------
+
+def assert_one_line(err: str) -> None:
+    """Exactly one line on stderr, with neither a traceback nor a Python warning."""
+    lines = err.strip().splitlines()
+    assert len(lines) == 1, err
+    assert "Traceback" not in err and "Warning:" not in err and "Warning " not in err, err
+
+
+def with_expected(models_dir: Path, tmp_path: Path, old: str, new: str) -> Path:
+    text = (models_dir / "rlc_series.yaml").read_text()
+    assert old in text
+    path = tmp_path / "m.yaml"
+    path.write_text(text.replace(old, new))
+    return path
+
+
+MALFORMED_EXPECTED = [
+    ("order: 2", "order: two", "line 20: expected.order: expected a whole number >= 0, found 'two'"),
+    ("order: 2", "order: true", "expected.order: expected a whole number >= 0, found True"),
+    ("A: [[-4.0, -10.0], [2.0, 0.0]]", "A: [[-4.0, -10.0], [2.0]]", "expected.A: expected a matrix"),
+    ("A: [[-4.0, -10.0], [2.0, 0.0]]", "A: abc", "expected.A: expected a matrix"),
+    ("states: [L1.p, C1.q]", "states: L1.p", "expected.states: expected a list of state names"),
+    ("eigenvalues: [[-2.0, 4.0], [-2.0, -4.0]]", "eigenvalues: [-2.0, 4.0]",
+     "expected.eigenvalues: expected a list of [real, imaginary] pairs"),
+    ("order: 2", "order: 2\n  eigenvalue: [[1, 2]]", "expected: unknown key 'eigenvalue'; expected one of"),
+    ("- {input: u_V, output: C1.e, num: [20.0], den: [1.0, 4.0, 20.0]}",
+     "- {input: u_V, output: C1.e, num: [20.0]}", "expected.transfer_functions item 2: expected the key 'den'"),
+    ("causality: {conflict: false,", "causality: {conflict: 0,", "expected.causality.conflict: expected true or false"),
+    ("error: null", "error: conflict", "expected.error: expected null or causal_conflict"),
+    ("order: 2", "order: 2\n  at: {x: 1}", "expected block: operating point at: x is not among the states"),
+]
+
+
+@pytest.mark.parametrize(("old", "new", "words"), MALFORMED_EXPECTED, ids=[c[2][:40] for c in MALFORMED_EXPECTED])
+def test_check_exits_2_on_a_malformed_expected_block(old, new, words, capsys, tmp_path, models_dir):
+    path = with_expected(models_dir, tmp_path, old, new)
+    code, _, err = run(["check", str(path)], capsys)
+    assert code == 2, err
+    assert_one_line(err)
+    assert err.startswith(f"bondgraph check: {path}") and words in err, err
+
+
+def test_check_exits_2_on_an_expected_block_that_is_not_a_mapping(capsys, tmp_path, models_dir):
+    text = (models_dir / "rlc_series.yaml").read_text()
+    path = tmp_path / "m.yaml"
+    path.write_text(text.split("expected:")[0] + "expected: [1, 2]\n")
+    code, _, err = run(["check", str(path)], capsys)
+    assert code == 2 and "expected: expected a mapping of at, error, order" in err
+    assert_one_line(err)
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "mismatch"),
+    [
+        ("A: [[-4.0, -10.0], [2.0, 0.0]]", "A: [[1, 2, 3], [1, 2, 3], [1, 2, 3]]", "MISMATCH A: expected a 3x3 matrix"),
+        ("eigenvalues: [[-2.0, 4.0], [-2.0, -4.0]]", "eigenvalues: [[-2.0, 4.0], [-2.0, -4.0], [1, 0]]",
+         "MISMATCH eigenvalues: expected 3"),
+        ("- {input: u_V, output: C1.e,", "- {input: u_X, output: C1.e,", "MISMATCH transfer function u_X -> C1.e"),
+    ],
+)
+def test_check_exits_1_only_for_a_real_mismatch(old, new, mismatch, capsys, tmp_path, models_dir):
+    code, out, err = run(["check", str(with_expected(models_dir, tmp_path, old, new))], capsys)
+    assert code == 1 and mismatch in out and err == "", (out, err)
+
+
+def test_a_huge_input_the_solution_can_hold_simulates(capsys):
+    code, out, err = run(["simulate", "rlc_series", "--t", "1", "--input", "u_V=1e100"], capsys)
+    assert code == 0 and err == ""
+    assert "C1.e = 1.139672085e+100" in out
+
+
+def test_an_input_that_makes_the_solution_overflow_is_named(capsys):
+    code, _, err = run(["simulate", "nonlinear_spring", "--t", "1", "--input", "F=1e100"], capsys)
+    assert code == 2
+    assert_one_line(err)
+    assert "--input F=1e100 reaches 1e+100 on [0, 1]: the solution overflows" in err
+
+
+def test_an_initial_state_that_makes_the_solution_overflow_is_named(capsys):
+    code, _, err = run(["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--x0", "C1.q=1e308"], capsys)
+    assert code == 2 and "--x0 C1.q=1e+308 reaches 1e+308" in err
+    assert_one_line(err)
+
+
+@pytest.mark.parametrize(("k_theta", "words"), [("1e308", "coefficients that are not finite"),
+                                                ("1e-300", "cannot be computed in floating point")])
+def test_reproduce_with_a_k_theta_out_of_range_is_one_line(k_theta, words, capsys):
+    code, out, err = run(["reproduce", "--k-theta", k_theta], capsys)
+    assert code == 2 and out == ""
+    assert_one_line(err)
+    assert err.startswith("bondgraph reproduce: ") and "K_θ = " in err and words in err, err
+
+
+def test_reproduce_out_of_range_in_a_fresh_process_prints_no_warning_or_traceback():
+    """numpy's RuntimeWarning used to come before a LinAlgError's traceback."""
+    command = [sys.executable, "-m", "bondgraph.cli", "reproduce", "--k-theta", "1e-300"]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=300,
+                          env={**__import__("os").environ, "PYTHONWARNINGS": "always"})
+    assert done.returncode == 2, done.stderr
+    assert_one_line(done.stderr)
+
+
+NOISY = """
+import sys, warnings
+import bondgraph
+from bondgraph.cli import main
+
+derive = bondgraph.derive_equations
+
+def noisy(*args, **kwargs):
+    warnings.warn("overflow encountered in multiply", RuntimeWarning, stacklevel=1)
+    if FAIL:
+        raise bondgraph.DomainError("the equations overflow")
+    return derive(*args, **kwargs)
+
+bondgraph.derive_equations = noisy
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def run_noisy(fail, *argv):
+    """The command in a fresh process (Python's own warning display), derive_equations warning first."""
+    script = NOISY.replace("FAIL", str(fail))
+    done = subprocess.run([sys.executable, "-c", script, *argv], capture_output=True, text=True, timeout=300)
+    return done.returncode, done.stdout, done.stderr
+
+
+def test_a_library_warning_before_an_error_is_not_printed():
+    code, _, err = run_noisy(True, "equations", "rlc_series")
+    assert code == 2 and err == "bondgraph equations: the equations overflow\n"
+
+
+def test_a_library_warning_of_a_command_that_succeeds_is_not_printed():
+    code, out, err = run_noisy(False, "equations", "rlc_series")
+    assert code == 0 and "d(L1.p)/dt" in out and err == ""
+
+
+def test_debug_shows_the_warnings():
+    code, _, err = run_noisy(True, "--debug", "equations", "rlc_series")
+    assert code == 2 and "warning: RuntimeWarning at " in err and "overflow encountered in multiply" in err
+    assert "Traceback" in err and err.rstrip().splitlines()[-1] == "bondgraph equations: the equations overflow"
+
+
+def test_a_singular_model_is_one_clean_warning_line(capsys, tmp_path):
+    path = tmp_path / "sing.yaml"
+    path.write_text(
+        "elements:\n  - {name: V, type: Se, input: u}\n  - {name: J, type: '1'}\n  - {name: L, type: I, value: 1.0}\n"
+        "  - {name: R, type: R, law: 'f/(1 + x)'}\nbonds: [[V, J], [J, L], [J, R]]\n"
+        "aux_states:\n  - {name: x, rate: {bond: [J, L]}}\n"
+    )
+    code, out, err = run(["equations", str(path)], capsys)
+    assert code == 0 and "d(L.p)/dt" in out
+    assert err.startswith("bondgraph equations: warning: model 'sing': the state equations divide by x + 1")
+    assert_one_line(err)
+    assert "eqs.report()" not in err
+
+
+def test_an_unforeseen_failure_is_one_line_and_exit_3(monkeypatch, capsys):
+    def broken(*args, **kwargs):
+        raise KeyError("C1.q")
+
+    monkeypatch.setattr(bondgraph, "derive_equations", broken)
+    code, _, err = run(["equations", "rlc_series"], capsys)
+    assert code == 3
+    assert_one_line(err)
+    assert err.startswith("bondgraph equations: unexpected KeyError: 'C1.q' (a bug in bondgraph")
+    code, _, err = run(["equations", "rlc_series", "--debug"], capsys)
+    assert code == 3 and "Traceback" in err
+
+
+def test_an_interrupt_is_one_line_and_exit_130(monkeypatch, capsys):
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(bondgraph, "derive_equations", interrupted)
+    code, _, err = run(["equations", "rlc_series"], capsys)
+    assert code == 130 and err == "bondgraph equations: interrupted\n"
+
+
+# -- a fuzz-like loop: bad values of every option give exit 2 and one line on stderr ------------------
+
+NUMBERS = ["nan", "inf", "-inf", "-1", "0", "1e308", "", "nosuch"]
+NAMES = ["nan", "inf", "", "nosuch", "C9.e", "1e308*("]
+FILES = ["", "x.jpg", "nosuch"]
+
+
+def bad_arguments():
+    for v in ["nan", "inf", "-1", "1e308", "", "nosuch", "/no/such/dir/m.yaml"]:
+        yield ["check", v]
+        yield ["equations", v]
+        yield ["draw", v, "-o", "x.png"]
+        yield ["simulate", v, "--t", "1"]
+        yield ["analyze", v]
+    for v in NAMES:
+        yield ["equations", "rlc_series", "--outputs", v]
+        yield ["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--outputs", v]
+        yield ["simulate", "rlc_series", "--t", "1", "--input", f"u_V={v}"]
+        yield ["simulate", "rlc_series", "--t", "1", "--input", f"{v}=1"]
+        yield ["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--x0", f"{v}=1"]
+        yield ["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--method", v]
+        yield ["analyze", "rlc_series", "--input", v, "--output", "C1.e"]
+        yield ["analyze", "rlc_series", "--input", "u_V", "--output", v]
+    for v in ["text", "yaml", ""]:
+        yield ["equations", "rlc_series", "--format", v + "x"]
+        yield ["equations", "rlc_series", "--coordinates", v]
+        yield ["reproduce", "--format", v + "x"]
+    for v in NUMBERS:
+        yield ["simulate", "rlc_series", "--t", v, "--input", "u_V=1"]
+        yield ["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--x0", f"C1.q={v}"] if v not in (
+            "-1", "0", "1e308") else ["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--x0", f"C1.q={v}x"]
+        yield ["analyze", "rlc_series", "--input", "u_V", "--output", "C1.e", "--settling", v]
+        yield ["reproduce", "--settling", v]
+        if v not in ("1e308",):  # 1e308 takes a few seconds: tested on its own above
+            yield ["reproduce", "--k-theta", v]
+    for v in FILES:
+        yield ["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--plot", v]
+        yield ["analyze", "rlc_series", "--input", "u_V", "--output", "C1.e", "--bode", v]
+        yield ["analyze", "rlc_series", "--input", "u_V", "--output", "C1.e", "--step", v]
+        yield ["draw", "rlc_series", "-o", v]
+    yield ["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--csv", ""]
+    yield ["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--csv", "/no/such/dir/out.csv"]
+    yield ["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--x0", ""]
+    yield ["reproduce", "--plots", ""]
+    yield ["models", "nosuch"]
+
+
+BAD_ARGUMENTS = list(bad_arguments())
+
+
+@pytest.mark.parametrize("argv", BAD_ARGUMENTS, ids=[" ".join(map(repr, a)) for a in BAD_ARGUMENTS])
+def test_bad_argument_values_are_exit_2_and_one_line(argv, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    code, _, err = run(argv, capsys)
+    assert code == 2, (code, err)
+    assert_one_line(err)
+    assert err.startswith(f"bondgraph {argv[0]}: ") or err.startswith("bondgraph: error: "), err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_loop_covers_every_command():
+    assert {argv[0] for argv in BAD_ARGUMENTS} == set(EXAMPLES)

@@ -407,3 +407,28 @@ def test_loads_accepts_bytes_and_refuses_other_types() -> None:
     assert len(loads(GOOD.encode())) == 4  # type: ignore[arg-type]
     with pytest.raises(ModelFileError, match="expected the model as text"):
         loads(42)  # type: ignore[arg-type]
+
+
+# -- the shape of the expected block ---------------------------------------------------------------
+def test_a_malformed_expected_block_names_the_file_the_line_and_the_key(tmp_path: Path) -> None:
+    target = tmp_path / "m.yaml"
+    target.write_text(GOOD + "expected:\n  order: 1\n  A: [[1, 2], [3]]\n  eigenvalus: []\n", encoding="utf-8")
+    with pytest.raises(ModelFileError) as caught:
+        load_expected(target)
+    error = caught.value
+    assert error.path == str(target) and error.line == 13
+    assert [p.split(": ", 1)[1] for p in error.problems] == [
+        "expected.A: expected a matrix: a list of rows of numbers, all rows as long, found [[1, 2], [3]]",
+        "expected: unknown key 'eigenvalus'; expected one of at, error, order, states, inputs, A, B, eigenvalues, "
+        "transfer_functions, causality",
+    ]
+    assert all(p.startswith(f"{target} line ") for p in error.problems)
+
+
+def test_an_expected_block_of_another_size_is_a_mismatch_not_a_crash() -> None:
+    from bondgraph.io import compare_expected
+
+    eqs = derive_equations(loads(GOOD))
+    found = compare_expected(eqs, {"A": [[1.0, 2.0], [3.0, 4.0]], "B": [[1.0, 0.0]], "eigenvalues": [[1, 0], [2, 0]]})
+    assert [line.split(":")[0] for line in found] == ["A", "B", "eigenvalues"]
+    assert "expected a 2x2 matrix" in found[0] and "found 0x0" in found[0]  # C1 is set by the source

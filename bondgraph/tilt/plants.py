@@ -109,6 +109,12 @@ def position_loop(
     transfer = bondgraph.closed_loop(
         plant, _controller(kind, K), sensor=k_theta, reference=k_theta, integrate_output=True
     )
+    polynomials = (*getattr(transfer, "num", ()), *getattr(transfer, "den", ()))
+    if not all(np.all(np.isfinite(np.asarray(c, dtype=float))) for row in polynomials for c in row):
+        raise bondgraph.BondGraphError(
+            f"the position loop {label} with K_θ = {k_theta:g} has coefficients that are not finite "
+            "(K_θ K times the plant's gain overflows); expected a smaller K_θ"
+        )
     poles = np.asarray(bondgraph.pole_zero(transfer).poles, dtype=complex)
     if poles.size and float(np.max(poles.real)) >= 0.0:
         return Loop(key, label, model, k_theta, transfer, poles, None, np.zeros(0))

@@ -209,17 +209,34 @@ def reproduce(*, k_theta: float = K_THETA, settling: float = 0.02) -> Reproducti
     alternative = 1.0 if k_theta != 1.0 else K_THETA
     plants = Plants()
     m2 = plants.parameter("tilt_mechanism", "m2")
-    loops = position_loops(plants, k_theta, alternative, settling, 1.0 / m2)
-    context = _Context(plants, loops, k_theta, alternative, settling)
-    rows = [
-        *_constant_rows(context),
-        *_conventional_rows(context),
-        *_bond_graph_rows(context),
-        *_physical_rows(context),
-        *_claim_rows(context),
-    ]
+    try:
+        loops = position_loops(plants, k_theta, alternative, settling, 1.0 / m2)
+        context = _Context(plants, loops, k_theta, alternative, settling)
+        rows = [
+            *_constant_rows(context),
+            *_conventional_rows(context),
+            *_bond_graph_rows(context),
+            *_physical_rows(context),
+            *_claim_rows(context),
+        ]
+    except (bondgraph.BondGraphError, ArithmeticError, ValueError, np.linalg.LinAlgError) as error:
+        if k_theta == K_THETA:
+            raise  # the paper's own loops: a failure here is not the scaling's
+        raise _with_k_theta(error, k_theta) from None
     fig10 = plants.equations("tilt_mechanism_paper", "coenergy")
     return Reproduction(tuple(rows), k_theta, settling, MappingProxyType(loops), fig10)
+
+
+def _with_k_theta(error: Exception, k_theta: float) -> bondgraph.BondGraphError:
+    """``error`` as a BondGraphError that says the loops were computed with ``k_theta``."""
+    if isinstance(error, bondgraph.BondGraphError):
+        text = str(error)
+        return bondgraph.BondGraphError(text if "K_θ" in text else f"with K_θ = {k_theta:g}: {text}")
+    return bondgraph.BondGraphError(
+        f"with K_θ = {k_theta:g}: the position loops cannot be computed in floating point "
+        f"({type(error).__name__}: {error}); K_θ scales the set point and the sensor, and the "
+        f"paper's analysis supports K_θ = {K_THETA:g}"
+    )
 
 
 @dataclass(frozen=True)

@@ -16,8 +16,10 @@ Examples
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
-import tempfile
+import secrets
+import stat
 from collections.abc import Callable, Iterable
 from pathlib import Path
 
@@ -29,27 +31,45 @@ __all__ = ["refuse_overwriting", "write_atomically"]
 def write_atomically(path: str | os.PathLike[str], write: Callable[[Path], object]) -> None:
     """Call ``write`` on a temporary file beside ``path``, then rename it to ``path``.
 
+    The new file gets the permissions of the file it replaces, or those of any
+    new file (``0o666`` less the umask). When ``path`` is a symbolic link, the
+    file it points to is replaced and the link is kept.
+
     Raises
     ------
     BondGraphError
         If the file cannot be written (the message names it); nothing is left behind.
     """
-    target = Path(path)
+    given = Path(path)
+    target = Path(os.path.realpath(given)) if given.is_symlink() else given
     folder = target.parent if str(target.parent) else Path(".")
     try:
-        handle, name = tempfile.mkstemp(dir=folder, prefix=f".{target.name}.", suffix=target.suffix)
+        temporary = _create_beside(folder, target)
     except OSError as error:
-        raise BondGraphError(f"{target}: cannot write the file ({error.strerror})") from None
-    os.close(handle)
-    temporary = Path(name)
+        raise BondGraphError(f"{given}: cannot write the file ({error.strerror or error})") from None
     try:
         write(temporary)
+        with contextlib.suppress(FileNotFoundError):
+            os.chmod(temporary, stat.S_IMODE(os.stat(target).st_mode))  # keep the old file's permissions
         os.replace(temporary, target)
     except OSError as error:
-        raise BondGraphError(f"{target}: cannot write the file ({error.strerror})") from None
+        raise BondGraphError(f"{given}: cannot write the file ({error.strerror or error})") from None
     finally:
         with contextlib.suppress(FileNotFoundError):
             temporary.unlink()
+
+
+def _create_beside(folder: Path, target: Path) -> Path:
+    """A new, empty file in ``folder`` named after ``target``, created with the umask's permissions."""
+    for _ in range(100):
+        candidate = folder / f".{target.name}.{secrets.token_hex(4)}{target.suffix}"
+        try:
+            handle = os.open(candidate, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+        except FileExistsError:
+            continue
+        os.close(handle)
+        return candidate
+    raise FileExistsError(errno.EEXIST, "no free name for a temporary file", str(folder))
 
 
 def refuse_overwriting(

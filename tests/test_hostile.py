@@ -331,3 +331,22 @@ def test_every_expression_field_is_checked(field: str) -> None:
 def test_messages_quote_long_input_only_in_part() -> None:
     error = assert_refused_safely(GOOD.replace("R1", "R" * 5_000))
     assert len(str(error)) < 2_000
+
+
+# -- one name defined many times -----------------------------------------------------------------------
+def test_a_name_defined_many_times_is_checked_in_linear_time() -> None:
+    """4500 sources driven by one input (near the node limit): one name defined alike 4500 times, quickly."""
+    count = 4500
+    lines = ["elements:", "  - {name: J, type: '0'}"]
+    lines += [f"  - {{name: V{i}, type: Se, input: u}}" for i in range(count)]
+    lines += ["  - {name: R, type: R, law: 'k*f', params: {k: 2.0}}", "bonds:", "  - [J, R]"]
+    lines += [f"  - [V{i}, J]" for i in range(count)]
+    text = "\n".join(lines) + "\n"
+    start = time.process_time()
+    bg = loads(text)
+    assert time.process_time() - start < SECONDS
+    assert len(bg) == count + 2
+    start = time.process_time()
+    with pytest.raises(ModelFileError, match="output 'u' clashes with input 'u' of element 'V0' \\(line 3\\)"):
+        loads(text + "outputs: [" + ", ".join(["u"] * count) + "]\n")
+    assert time.process_time() - start < SECONDS

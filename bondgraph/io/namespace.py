@@ -104,20 +104,35 @@ def clashes(definitions: Iterable[Definition], bonds: int) -> list[tuple[int, st
     bonds of the model (``e1`` ... ``f<bonds>`` are bond variables).
     """
     ordered = sorted(enumerate(definitions), key=lambda item: (item[1].line, item[0]))
-    seen: dict[str, list[Definition]] = {}
+    # per name, the first definition of each sort: the later ones of a sort clash or not alike,
+    # so a name defined many times costs no more than a few comparisons each time
+    seen: dict[str, dict[tuple[object, ...], Definition]] = {}
     found: list[tuple[int, str, str]] = []
     for _, definition in ordered:
         reserved = _reserved(definition, bonds)
+        earlier_ones = seen.setdefault(definition.name, {})
         if reserved:
             found.append((definition.line, definition.name, reserved))
         else:
-            for earlier in seen.get(definition.name, ()):
+            for earlier in earlier_ones.values():
                 message = _clash(earlier, definition)
                 if message:
                     found.append((definition.line, definition.name, message))
                     break
-        seen.setdefault(definition.name, []).append(definition)
+        earlier_ones.setdefault(_sort(definition), definition)
     return found
+
+
+def _sort(definition: Definition) -> tuple[object, ...]:
+    """What decides whether ``definition`` may share its name: equal sorts clash with the same others."""
+    if definition.kind == "local parameter":
+        value = definition.value
+        number = isinstance(value, (int, float)) and not isinstance(value, bool)
+        return (definition.kind, float(value) if number else "expression")  # type: ignore[arg-type]
+    if definition.kind == "element" and isinstance(definition.value, Element):
+        element = definition.value
+        return (definition.kind, element.input, element.parameter)
+    return (definition.kind,)
 
 
 def _reserved(definition: Definition, bonds: int) -> str:

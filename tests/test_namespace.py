@@ -289,6 +289,10 @@ MISTYPED = [
     ("an output that is not an expression", BASE + "outputs: ['C.e +']\n", 9, "output 'C.e +'"),
     ("an output of an element the model lacks", BASE + "outputs: ['Z.e - C.e']\n", 9,
      "'Z.e' names element 'Z', which the model does not have"),
+    ("a source given both a value and an input", BASE.replace("input: u}", "input: u, value: 1.0}"), 3,
+     "element 'V': give either value (1.0) or input ('u'), not both: a Se is driven by one of them"),
+    ("a source given both a modulus and an input", BASE.replace("input: u}", "input: u, modulus: 2}"), 3,
+     "element 'V': give either modulus (2) or input ('u'), not both"),
     # already refused before, kept so
     ("a boolean kind", BASE.replace('type: "1"', "type: true"), 4, "unknown kind True"),
     ("both value and modulus", BASE.replace("value: 0.5}", "value: 0.5, modulus: 2}"), 6, "modulus"),

@@ -26,7 +26,7 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
-from ..elements import DOMAINS
+from ..elements import DOMAINS, kind_of
 from ..errors import BondGraphError, ModelFileError
 from ..expr import expression_names
 from ..model import BondGraph
@@ -309,6 +309,16 @@ class _Builder:
         if domain is not None and domain not in DOMAINS:
             fine = False  # the graph names the domains it knows
         fields = {k: item.get(k) for k in ("value", "input", "law", "conductance_law", "modulus")}
+        spec = kind_of(item["type"])
+        if spec is not None and spec.is_driven and fields["input"] is not None:
+            for key in ("value", "modulus"):
+                if fields[key] is not None:  # the input would drive it and the number be ignored
+                    self.problem(
+                        self.at(item, key, line),
+                        f"{label}: give either {key} ({short(fields[key])}) or input ({short(fields['input'])}), "
+                        f"not both: a {spec.name} is driven by one of them",
+                    )
+                    fine = False
         added = self.attempt(line, partial(
             bg.add, name, item["type"], params=params, monotone=item.get("monotone", False),
             domain=domain if isinstance(item.get("domain"), str) else None, **fields,

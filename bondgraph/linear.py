@@ -8,15 +8,18 @@ when :meth:`LinearSystem.to_control` is called.
 
 from __future__ import annotations
 
+import math
+import numbers
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from types import MappingProxyType
 from typing import TYPE_CHECKING
 
 import numpy as np
 import sympy
 
-from .errors import ParameterError
+from .errors import ModelError, ParameterError
 
 if TYPE_CHECKING:
     import control
@@ -33,6 +36,14 @@ class LinearSystem:
     (python-control systems made from it carry it). ``notes`` says how the
     derivatives were taken where they are not unique there (a kink of
     ``abs``, an entry with no value, replaced by a difference quotient).
+
+    The arguments are checked: ``A`` is n x n, ``B`` n x m, ``C`` p x n and
+    ``D`` p x m for n states, m inputs and p outputs (else a
+    :class:`~bondgraph.errors.ModelError` naming the matrix), of finite real
+    numbers (else a :class:`~bondgraph.errors.ParameterError`). The dense
+    matrices are kept as read-only copies, also after pickling or copying;
+    scipy.sparse matrices (from :func:`~bondgraph.sparse_linearize`) are
+    kept as they are.
 
     Examples
     --------
@@ -54,6 +65,42 @@ class LinearSystem:
     operating_point: Mapping[str, float] | None = None
     notes: tuple[str, ...] = ()
     name: str = "linear system"
+
+    def __post_init__(self) -> None:
+        names = {label: _names(getattr(self, label), label) for label in ("states", "inputs", "outputs")}
+        n, m, p = (len(names[label]) for label in ("states", "inputs", "outputs"))
+        values: dict[str, object] = dict(names)
+        for label, shape, rows, columns in (
+            ("A", (n, n), "states", "states"), ("B", (n, m), "states", "inputs"),
+            ("C", (p, n), "outputs", "states"), ("D", (p, m), "outputs", "inputs"),
+        ):
+            values[label] = _matrix(getattr(self, label), label, shape, rows, columns)
+        if self.operating_point is not None:
+            if not isinstance(self.operating_point, Mapping):
+                raise ModelError(
+                    f"operating_point: expected a mapping of names to numbers, or None, found "
+                    f"{type(self.operating_point).__name__}"
+                )
+            point = {}
+            for key, value in self.operating_point.items():
+                if not isinstance(key, str) or not _real(value):
+                    raise ParameterError(
+                        f"operating_point: expected names mapped to finite numbers, found {key!r}: {value!r:.40}",
+                        [str(key)],
+                    )
+                point[key] = float(value)
+            values["operating_point"] = MappingProxyType(point)
+        values["notes"] = _names(self.notes, "notes")
+        if not isinstance(self.name, str):
+            raise ModelError(f"name: expected a string, found {type(self.name).__name__} {self.name!r:.40}")
+        for label, checked in values.items():
+            object.__setattr__(self, label, checked)
+
+    def __reduce__(self) -> tuple[type[LinearSystem], tuple[object, ...]]:
+        """Pickled as its fields: unpickling makes it again, read-only."""
+        point = None if self.operating_point is None else dict(self.operating_point)
+        return type(self), (self.A, self.B, self.C, self.D, self.states, self.inputs, self.outputs,
+                            point, self.notes, self.name)
 
     def eigenvalues(self) -> np.ndarray:
         """Eigenvalues of A, sorted by real part then imaginary part."""
@@ -97,9 +144,9 @@ class LinearSystem:
         b = np.asarray(self.B.toarray() if hasattr(self.B, "toarray") else self.B, dtype=float)
         c = np.asarray(self.C.toarray() if hasattr(self.C, "toarray") else self.C, dtype=float)
         if input is not None:
-            b = b[:, [self.inputs.index(input)]]
+            b = b[:, [_index("input", input, self.inputs)]]
         if output is not None:
-            c = c[[self.outputs.index(output)], :]
+            c = c[[_index("output", output, self.outputs)], :]
         n = a.shape[0]
         if n > 500:
             raise ParameterError(f"A is {n} x {n}: too large for the mode-by-mode rank test")
@@ -133,7 +180,7 @@ class LinearSystem:
     def transfer_function(self, input: str, output: str) -> control.TransferFunction:
         """The transfer function from one input to one output, with their names."""
 
-        sub = self.to_control()[self.outputs.index(output), self.inputs.index(input)]
+        sub = self.to_control()[_index("output", output, self.outputs), _index("input", input, self.inputs)]
         sub.name = control_names([f"{self.name}: {input} -> {output}"])[0]
         return ss2tf(sub)
 
@@ -150,6 +197,60 @@ class LinearSystem:
             f"LinearSystem(states={list(self.states)}, inputs={list(self.inputs)}, "
             f"outputs={list(self.outputs)})"
         )
+
+
+def _real(value: object) -> bool:
+    """A finite real number: Python's or numpy's, not a boolean."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        return False
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:
+        return False
+
+
+def _names(value: object, label: str) -> tuple[str, ...]:
+    if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)) or not all(
+        isinstance(v, str) for v in value
+    ):
+        raise ModelError(f"{label}: expected a sequence of names (strings), found {type(value).__name__} {value!r:.60}")
+    return tuple(value)
+
+
+def _index(kind: str, wanted: object, names: Sequence[str]) -> int:
+    """The position of the name ``wanted`` among ``names``, else a ModelError listing them."""
+    if isinstance(wanted, str) and wanted in names:
+        return list(names).index(wanted)
+    shown = repr(wanted) if isinstance(wanted, str) else f"{type(wanted).__name__} {wanted!r:.40}"
+    raise ModelError(f"{kind}: expected one of {', '.join(names) or '(none)'}, found {shown}")
+
+
+def _matrix(value: object, label: str, shape: tuple[int, int], rows: str, columns: str) -> object:
+    """``value`` as a read-only float array of ``shape`` (a scipy.sparse matrix is checked, not copied)."""
+    expected = f"a {shape[0]} x {shape[1]} matrix (one row per name of {rows}, one column per name of {columns})"
+    if hasattr(value, "tocsr"):  # scipy.sparse
+        found = tuple(value.shape)  # type: ignore[attr-defined]
+        data = np.asarray(value.data)  # type: ignore[attr-defined]
+        if found != shape:
+            raise ModelError(f"{label}: expected {expected}, found a sparse matrix of shape {found}")
+        if data.dtype.kind not in "iuf" or not np.all(np.isfinite(data)):
+            raise ParameterError(f"{label}: expected finite real numbers in the sparse matrix", [label])
+        return value
+    try:
+        array = np.array(value)
+    except (TypeError, ValueError, OverflowError):
+        raise ModelError(f"{label}: expected {expected}, found {type(value).__name__} {value!r:.60}") from None
+    if array.dtype.kind == "O" and array.size and all(_real(v) for v in array.reshape(-1)):
+        array = array.astype(float)
+    if array.dtype.kind not in "iuf" and array.size:
+        raise ParameterError(f"{label}: expected {expected} of real numbers, found {value!r:.60}", [label])
+    if array.shape != shape and not (array.size == 0 and shape[0] * shape[1] == 0):
+        raise ModelError(f"{label}: expected {expected}, found shape {array.shape}")
+    array = np.array(array, dtype=float).reshape(shape)
+    if not np.all(np.isfinite(array)):
+        raise ParameterError(f"{label}: expected finite numbers, found {array[~np.isfinite(array)][0]}", [label])
+    array.setflags(write=False)
+    return array
 
 
 def control_names(names: Sequence[str]) -> list[str]:

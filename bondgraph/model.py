@@ -9,6 +9,7 @@ from dataclasses import dataclass, replace
 from types import MappingProxyType
 
 import networkx as nx
+import numpy as np
 
 from .elements import DOMAINS, KINDS, Element, ElementKind, FrozenMap, kind_of
 from .errors import ModelError
@@ -62,16 +63,35 @@ class AuxState:
     var: str = "f"
 
 
+def _plain(value: object) -> object:
+    """A numpy number as the Python number it is (``np.int64(2)`` -> ``2``); anything else as it is."""
+    if isinstance(value, (np.integer, np.floating)):
+        return value.item()
+    return value
+
+
 def _check_number(value: object, where: str) -> list[str]:
-    if isinstance(value, bool):
-        return [f"{where}: expected a number or a name, found a boolean {value!r}"]
-    if isinstance(value, (int, float)) and not math.isfinite(value):
-        return [f"{where}: expected a finite number, found {value!r}"]
-    if value is not None and not isinstance(value, (int, float, str)):
-        return [f"{where}: expected a number or a name, found {type(value).__name__} {value!r}"]
+    value = _plain(value)
+    if isinstance(value, (bool, np.bool_)):
+        return [f"{where}: expected a number or a name, found a boolean {bool(value)!r}"]
+    if isinstance(value, (int, float)):
+        try:
+            finite = math.isfinite(value)
+        except OverflowError:  # an integer beyond the floats
+            return [f"{where}: expected a finite number, found an integer of {len(str(abs(value)))} digits"]
+        return [] if finite else [f"{where}: expected a finite number, found {value!r}"]
+    if value is not None and not isinstance(value, str):
+        return [f"{where}: expected a number or a name, found {type(value).__name__} {value!r:.60}"]
     if isinstance(value, str) and not value.strip():
         return [f"{where}: expected a number or a name, found an empty string"]
     return []
+
+
+def _check_text(value: object, where: str) -> list[str]:
+    """``value`` must be a string: a name or a bond end."""
+    if isinstance(value, str):
+        return []
+    return [f"{where}: expected a name (a string), found {type(value).__name__} {value!r:.60}"]
 
 
 class BondGraph:
@@ -114,6 +134,16 @@ class BondGraph:
         description: str = "",
         parameters: Mapping[str, float | str | None] | None = None,
     ) -> None:
+        problems = _check_text(name, "model name")
+        if not isinstance(description, str):
+            problems.append(f"model description: expected text, found {type(description).__name__} {description!r:.60}")
+        if parameters is not None and not isinstance(parameters, Mapping):
+            problems.append(
+                f"model parameters: expected a mapping of names to numbers, expressions or None, found "
+                f"{type(parameters).__name__} {parameters!r:.60}"
+            )
+        if problems:
+            raise ModelError.collected(problems)
         self.name = name
         self.description = description
         self._graph = nx.DiGraph()
@@ -169,6 +199,8 @@ class BondGraph:
 
     def same_as(self, other: BondGraph) -> bool:
         """True when ``other`` has the same elements, bonds, parameters, states and outputs."""
+        if not isinstance(other, BondGraph):
+            raise ModelError(f"same_as: expected a BondGraph, found {type(other).__name__} {other!r:.60}")
         return other is self or (
             self.name == other.name
             and self.description == other.description
@@ -186,7 +218,7 @@ class BondGraph:
         problems = _check_name(name, "parameter") + _check_number(value, f"parameter {name!r}")
         if problems:
             raise ModelError.collected(problems)
-        self._parameters[name] = value
+        self._parameters[name] = _plain(value)  # type: ignore[assignment]
         return self
 
     def add(
@@ -267,9 +299,17 @@ class BondGraph:
             )
         if isinstance(name, str) and name in self._graph:
             problems.append(f"{where}: the name is already used by another element")
+        value, modulus, monotone = _plain(value), _plain(modulus), _plain(monotone)  # type: ignore[assignment]
         problems += _check_number(value, f"{where} value")
         problems += _check_number(modulus, f"{where} modulus")
-        for key, item in (params or {}).items():
+        if params is not None and not isinstance(params, Mapping):
+            problems.append(
+                f"{where}: params: expected a mapping of names to numbers or expressions, found "
+                f"{type(params).__name__} {params!r:.60}"
+            )
+            params = None
+        params = {key: _plain(item) for key, item in (params or {}).items()}  # type: ignore[misc]
+        for key, item in params.items():
             problems += _check_name(key, f"{where} parameter")
             problems += _check_number(item, f"{where} parameter {key!r}")
         for label, text in (("input", input), ("law", law), ("conductance_law", conductance_law)):
@@ -279,12 +319,14 @@ class BondGraph:
             problems += _check_name(input, f"{where} input")
         if spec is not None:
             problems += _check_fields(where, spec, value, input, law, conductance_law, modulus)
+        if isinstance(monotone, np.bool_):
+            monotone = bool(monotone)
         if not isinstance(monotone, bool):
-            problems.append(f"{where}: monotone must be true or false, found {monotone!r}")
+            problems.append(f"{where}: monotone must be true or false, found {monotone!r:.60}")
         elif monotone and law is None and conductance_law is None:
             problems.append(f"{where}: monotone: true declares a law strictly monotone, but it has no law")
-        if domain is not None and domain not in DOMAINS:
-            problems.append(f"{where}: unknown domain {domain!r}; expected one of {', '.join(DOMAINS)}")
+        if domain is not None and (not isinstance(domain, str) or domain not in DOMAINS):
+            problems.append(f"{where}: unknown domain {domain!r:.60}; expected one of {', '.join(DOMAINS)}")
         if problems:
             raise ModelError.collected(problems)
         assert spec is not None
@@ -323,7 +365,9 @@ class BondGraph:
             second bond between the same two elements.
         """
         self._changing()
-        problems = []
+        problems = _check_text(tail, "bond tail") + _check_text(head, "bond head")
+        if problems:
+            raise ModelError.collected(problems)
         for end in (tail, head):
             if end not in self._graph:
                 problems.append(f"bond {tail!r} -> {head!r}: unknown element {end!r}")
@@ -355,8 +399,15 @@ class BondGraph:
         """
         self._changing()
         problems = _check_name(name, "auxiliary state")
-        if var not in ("e", "f"):
-            problems.append(f"auxiliary state {name!r}: var must be 'e' or 'f', found {var!r}")
+        if not isinstance(var, str) or var not in ("e", "f"):
+            problems.append(f"auxiliary state {name!r}: var must be 'e' or 'f', found {var!r:.60}")
+        if (isinstance(bond, (str, bytes)) or not isinstance(bond, (tuple, list)) or len(bond) != 2
+                or not all(isinstance(end, str) for end in bond)):
+            problems.append(
+                f"auxiliary state {name!r}: expected a bond as [tail, head] (two element names), "
+                f"found {type(bond).__name__} {bond!r:.60}"
+            )
+            raise ModelError.collected(problems)
         if not self._graph.has_edge(*bond):
             problems.append(
                 f"auxiliary state {name!r}: expected an existing bond [tail, head], found {list(bond)!r}"
@@ -371,7 +422,16 @@ class BondGraph:
     def set_outputs(self, outputs: Iterable[str]) -> BondGraph:
         """Set the default outputs (``X.e``, ``X.f``, state or auxiliary names)."""
         self._changing()
-        self._outputs = [str(o) for o in outputs]
+        if isinstance(outputs, (str, bytes)) or not isinstance(outputs, Iterable):
+            raise ModelError(
+                f"outputs: expected a sequence of output names (strings), found {type(outputs).__name__} "
+                f"{outputs!r:.60}"
+            )
+        names = list(outputs)
+        odd = [o for o in names if not isinstance(o, str)]
+        if odd:
+            raise ModelError(f"outputs: expected output names (strings), found {type(odd[0]).__name__} {odd[0]!r:.60}")
+        self._outputs = names
         return self
 
     # -- reading ------------------------------------------------------------
@@ -405,13 +465,16 @@ class BondGraph:
 
     def element(self, name: str) -> Element:
         """The element called ``name``."""
-        try:
+        if isinstance(name, str) and name in self._graph:
             return self._graph.nodes[name]["element"]
-        except KeyError:
-            raise ModelError(f"expected an element named {name!r}; there is none") from None
+        shown = repr(name) if isinstance(name, str) else f"{type(name).__name__} {name!r:.60}"
+        raise ModelError(f"expected an element named {shown}; there is none")
 
     def bond(self, tail: str, head: str) -> Bond:
         """The bond from ``tail`` to ``head``."""
+        problems = _check_text(tail, "bond tail") + _check_text(head, "bond head")
+        if problems:
+            raise ModelError.collected(problems)
         data = self._graph.get_edge_data(tail, head)
         if data is None:
             raise ModelError(f"expected a bond {tail!r} -> {head!r}; there is none")
@@ -419,6 +482,7 @@ class BondGraph:
 
     def bonds_of(self, name: str) -> tuple[Bond, ...]:
         """The bonds at element ``name``, in number order."""
+        self.element(name)  # refuses a name that is not an element
         found = [d["bond"] for *_, d in self._graph.in_edges(name, data=True)]
         found += [d["bond"] for *_, d in self._graph.out_edges(name, data=True)]
         return tuple(sorted(found, key=lambda b: b.number))
@@ -450,9 +514,24 @@ class BondGraph:
         return svg(self)
 
     def with_element(self, name: str, **changes: object) -> BondGraph:
-        """A copy with element ``name`` changed (``value=...``, ``law=...``)."""
+        """A copy with element ``name`` changed (``value=...``, ``law=...``).
+
+        The changed fields are checked as :meth:`add` checks them; an element
+        keeps its name and kind (build another graph to change those).
+        """
+        old = self.element(name)
+        problems = _check_changes(f"element {name!r}", changes)
+        if problems:
+            raise ModelError.collected(problems)
+        if "params" in changes:
+            given: Mapping[str, object] = changes["params"] or {}  # type: ignore[assignment]
+            changes["params"] = FrozenMap({k: _plain(v) for k, v in given.items()})
+        for key in ("value", "modulus"):
+            if key in changes:
+                changes[key] = _plain(changes[key])
+        if "monotone" in changes:
+            changes["monotone"] = bool(changes["monotone"])
         clone = self.copy()
-        old = clone.element(name)
         clone._graph.nodes[name]["element"] = replace(old, **changes)  # type: ignore[arg-type]
         return clone
 
@@ -506,6 +585,32 @@ def _check_name(name: object, what: str) -> list[str]:
 
 
 _FIELD_NAMES = ("value", "input", "law", "conductance_law", "modulus")
+_CHANGEABLE = (*_FIELD_NAMES, "params", "monotone", "domain")
+
+
+def _check_changes(where: str, changes: Mapping[str, object]) -> list[str]:
+    """The problems of the fields ``changes`` gives to an element (see :meth:`BondGraph.with_element`)."""
+    problems = []
+    for key, item in changes.items():
+        if key not in _CHANGEABLE:
+            problems.append(f"{where}: cannot change {key!r}; expected some of {', '.join(_CHANGEABLE)}")
+        elif key in ("value", "modulus"):
+            problems += _check_number(item, f"{where} {key}")
+        elif key in ("input", "law", "conductance_law"):
+            if item is not None and (not isinstance(item, str) or not item.strip()):
+                problems.append(f"{where}: {key} must be a non-empty string, found {item!r:.60}")
+        elif key == "params":
+            if item is not None and not isinstance(item, Mapping):
+                problems.append(f"{where}: params: expected a mapping, found {type(item).__name__} {item!r:.60}")
+            else:
+                for name, number in (item or {}).items():
+                    problems += _check_name(name, f"{where} parameter")
+                    problems += _check_number(number, f"{where} parameter {name!r}")
+        elif key == "monotone" and not isinstance(item, (bool, np.bool_)):
+            problems.append(f"{where}: monotone must be true or false, found {item!r:.60}")
+        elif key == "domain" and item is not None and (not isinstance(item, str) or item not in DOMAINS):
+            problems.append(f"{where}: unknown domain {item!r:.60}; expected one of {', '.join(DOMAINS)}")
+    return problems
 
 
 def _check_fields(where: str, spec: ElementKind, *given: object) -> list[str]:

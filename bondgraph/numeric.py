@@ -3,42 +3,336 @@
 from __future__ import annotations
 
 import math
+import numbers
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import sympy
 
 from .derive.derivatives import at_kink, kink_note, kinks
+from .derive.equations import StateEquations
 from .elements import Element
-from .errors import AlgebraicLoopError, DomainError, ParameterError
+from .errors import AlgebraicLoopError, BondGraphError, DomainError, ModelError, ParameterError
 from .expr import TIME
 from .linear import LinearSystem
 
-if TYPE_CHECKING:
-    from .derive.equations import StateEquations
+__all__ = [
+    "NumericModel",
+    "check_array",
+    "check_equations",
+    "check_flag",
+    "check_integer",
+    "check_mapping",
+    "check_matrix",
+    "check_names",
+    "check_numbers",
+    "check_real",
+    "check_text",
+    "check_times",
+    "checked",
+    "describe",
+    "is_real",
+    "linearize",
+    "numeric_model",
+    "parameter_values",
+    "unchecked",
+]
 
-__all__ = ["NumericModel", "linearize", "numeric_model", "parameter_values"]
+
+# -- checking arguments ---------------------------------------------------------------------------
+# Every public function checks what it is given with these, so that a wrong argument is a
+# ParameterError (a bad number or value) or a ModelError (not a model) that names the argument,
+# says what was expected and what was found. numpy scalars are numbers like Python's own.
+
+
+def describe(value: object) -> str:
+    """``value`` as a message shows it: numbers as they are, anything else with its type.
+
+    Examples
+    --------
+    >>> describe(None), describe("ab"), describe(float("nan")), describe(np.zeros((3, 3)))
+    ('None', "str 'ab'", 'nan', 'an array of shape (3, 3)')
+    """
+    if value is None:
+        return "None"
+    if isinstance(value, (bool, np.bool_)):
+        return f"bool {bool(value)}"
+    if isinstance(value, np.ndarray):
+        return f"an array of shape {value.shape}" + ("" if value.dtype.kind in "iuf" else f" of {value.dtype}")
+    if isinstance(value, numbers.Number):
+        text = str(value)
+        return text if len(text) <= 24 else text[:20] + "..."
+    text = repr(value)
+    text = text if len(text) <= 60 else text[:56] + "..."
+    return f"{type(value).__name__} {text}"
+
+
+def is_real(value: object) -> bool:
+    """True for a real number: Python's, numpy's or sympy's, but not a boolean."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def _refuse(
+    argument: str, expected: str, value: object, names: Sequence[str] | None, error: type[BondGraphError]
+) -> BondGraphError:
+    message = f"{argument}: expected {expected}, found {describe(value)}"
+    if issubclass(error, ParameterError):
+        return error(message, [argument] if names is None else names)
+    return error(message)
+
+
+def check_real(
+    value: object,
+    argument: str,
+    expected: str = "a finite number",
+    accept: Callable[[float], bool] | None = None,
+    *,
+    finite: bool = True,
+    names: Sequence[str] | None = None,
+) -> float:
+    """``value`` as a float, if it is a real number that ``accept`` accepts; else a ParameterError.
+
+    ``finite=False`` lets infinities through (never NaN). A 0-d numpy array
+    counts as its number.
+
+    Examples
+    --------
+    >>> check_real(np.int64(3), "K")
+    3.0
+    >>> check_real(-1.0, "rtol", "a positive number", lambda v: v > 0)
+    Traceback (most recent call last):
+    ...
+    bondgraph.errors.ParameterError: rtol: expected a positive number, found -1.0
+    """
+    number = value.item() if isinstance(value, np.ndarray) and value.ndim == 0 else value
+    if is_real(number):
+        try:
+            result = float(number)  # type: ignore[arg-type]
+        except OverflowError:  # an integer beyond the floats
+            result = math.inf
+        if (math.isfinite(result) or (not finite and not math.isnan(result))) and (accept is None or accept(result)):
+            return result
+    raise _refuse(argument, expected, value, names, ParameterError)
+
+
+def check_integer(
+    value: object, argument: str, expected: str = "an integer", accept: Callable[[int], bool] | None = None
+) -> int:
+    """``value`` as an int, if it is an integer (Python's or numpy's) that ``accept`` accepts."""
+    if isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_)):
+        result = int(value)
+        if accept is None or accept(result):
+            return result
+    raise _refuse(argument, expected, value, None, ParameterError)
+
+
+def check_flag(value: object, argument: str, *, optional: bool = False) -> bool | None:
+    """``value`` as a bool (``numpy.bool_`` too); None as well when ``optional``."""
+    if optional and value is None:
+        return None
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise _refuse(argument, "True or False" + (" or None" if optional else ""), value, None, ParameterError)
+
+
+def check_text(
+    value: object, argument: str, expected: str = "a string", *, error: type[BondGraphError] = ParameterError
+) -> str:
+    """``value`` if it is a string, else ``error`` (a ParameterError unless told)."""
+    if isinstance(value, str):
+        return value
+    raise _refuse(argument, expected, value, None, error)
+
+
+def check_mapping(
+    value: object, argument: str, known: Sequence[str] | None = None, what: str = "known names"
+) -> dict[str, Any]:
+    """``value`` as a dict with string keys (None: empty); each key among ``known`` when given."""
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise _refuse(argument, "a mapping of names to values, or None", value, None, ParameterError)
+    keys = [k for k in value if not isinstance(k, str)]
+    if keys:
+        raise ParameterError(f"{argument}: expected names (strings) as keys, found {describe(keys[0])}", [argument])
+    if known is not None:
+        unknown = [k for k in value if k not in known]
+        if unknown:
+            raise ParameterError(
+                f"{argument}: {', '.join(unknown)} {'is' if len(unknown) == 1 else 'are'} not {what}; "
+                f"expected some of {', '.join(known) if known else '(none)'}",
+                unknown,
+            )
+    return dict(value)
+
+
+def check_numbers(
+    value: object, argument: str, known: Sequence[str] | None = None, what: str = "known names"
+) -> dict[str, float]:
+    """``value`` as a dict of names to finite floats (see :func:`check_mapping`)."""
+    return {
+        key: check_real(item, f"{argument}[{key!r}]", names=[key])
+        for key, item in check_mapping(value, argument, known, what).items()
+    }
+
+
+def check_array(
+    value: object,
+    argument: str,
+    length: int | None = None,
+    names: Sequence[str] | None = None,
+    *,
+    finite: bool = True,
+    expected: str | None = None,
+) -> np.ndarray:
+    """``value`` as a flat float array of real numbers (of ``length`` values, when given).
+
+    A vector in any orientation (shape ``(n,)``, ``(n, 1)``, ``(1, n)``)
+    is accepted; a number alone is one value. ``names`` name the values in
+    messages.
+    """
+    wanted = expected or (
+        "real numbers" if length is None
+        else f"{length} value{'s' if length != 1 else ''}" + (f" ({', '.join(names)})" if names else "")
+    )
+    if value is None or isinstance(value, (str, bytes, Mapping)):
+        raise _refuse(argument, wanted, value, names, ParameterError)
+    try:
+        array = np.asarray(value)
+    except (TypeError, ValueError, OverflowError):
+        raise _refuse(argument, wanted, value, names, ParameterError) from None
+    if array.dtype.kind == "O":
+        odd = [v for v in array.reshape(-1) if not is_real(v)]
+        if odd and array.ndim == 0:
+            raise _refuse(argument, wanted, value, names, ParameterError)
+        if odd:
+            raise ParameterError(
+                f"{argument}: expected {wanted}, found {describe(odd[0])} among them", list(names or [argument])
+            )
+        try:
+            array = array.astype(float)
+        except OverflowError:  # an integer beyond the floats
+            array = np.array([v if abs(v) < 1e308 else (math.inf if v > 0 else -math.inf) for v in array.reshape(-1)],
+                             dtype=float).reshape(array.shape)
+    elif array.dtype.kind not in "iuf":
+        raise ParameterError(
+            f"{argument}: expected {wanted}, found an array of {array.dtype}"
+            + (f" ({describe(value)})" if array.ndim == 0 else ""),
+            list(names or [argument]),
+        )
+    array = np.asarray(array, dtype=float)
+    if array.ndim > 1 and sum(n > 1 for n in array.shape) > 1:
+        raise _refuse(argument, wanted, array, names, ParameterError)
+    flat = array.reshape(-1)
+    if length is not None and flat.size != length:
+        shown = f"{flat.size} value{'s' if flat.size != 1 else ''}"
+        raise ParameterError(
+            f"{argument}: expected {wanted}, found {shown}" + (f" (shape {array.shape})" if array.ndim > 1 else ""),
+            list(names or [argument]),
+        )
+    if finite and not np.all(np.isfinite(flat)):
+        bad = np.nonzero(~np.isfinite(flat))[0]
+        named = names is not None and len(names) == flat.size
+        labels = [names[int(i)] if named else str(i) for i in bad]  # type: ignore[index]
+        which = ", ".join(f"{label} = {flat[i]}" for label, i in zip(labels, bad, strict=True))
+        raise ParameterError(f"{argument}: expected finite numbers, found {which}", labels)
+    return flat
+
+
+def check_matrix(
+    value: object,
+    argument: str,
+    shape: tuple[int, int],
+    *,
+    finite: bool = True,
+    what: str = "",
+) -> np.ndarray:
+    """``value`` as a 2-D float array of ``shape``: a ParameterError for values that are not real
+    numbers (or not finite, when ``finite``), a ModelError for another shape (``what`` says what
+    the shape follows from)."""
+    wanted = f"a {shape[0]} x {shape[1]} array of real numbers"
+    if value is None or isinstance(value, (str, bytes, Mapping)):
+        raise _refuse(argument, wanted, value, None, ParameterError)
+    try:
+        array = np.asarray(value)
+    except (TypeError, ValueError, OverflowError):
+        raise _refuse(argument, wanted, value, None, ParameterError) from None
+    if array.dtype.kind not in "iuf" and array.size:
+        flat = check_array(array.reshape(-1), argument, finite=False, expected=wanted)
+        array = flat.reshape(array.shape)
+    array = np.array(array, dtype=float)
+    if array.shape != shape and not (array.size == 0 and shape[0] * shape[1] == 0):
+        raise ModelError(f"{argument}: expected shape {shape}{what}, found shape {array.shape}")
+    array = array.reshape(shape)
+    if finite and not np.all(np.isfinite(array)):
+        raise ParameterError(f"{argument}: expected finite numbers, found {array[~np.isfinite(array)][0]}", [argument])
+    return array
+
+
+def check_names(value: object, argument: str) -> tuple[str, ...]:
+    """``value`` as a tuple of strings (a sequence of names, not a string itself), else a ModelError."""
+    if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
+        raise _refuse(argument, "a sequence of names (strings)", value, None, ModelError)
+    odd = [v for v in value if not isinstance(v, str)]
+    if odd:
+        raise ModelError(f"{argument}: expected names (strings), found {describe(odd[0])} among them")
+    return tuple(value)
+
+
+def check_times(value: object, argument: str, *, least: int = 2, expected: str | None = None) -> np.ndarray:
+    """``value`` as a flat array of at least ``least`` finite, strictly increasing times (a finite span)."""
+    wanted = expected or f"at least {least} finite, increasing times"
+    if isinstance(value, np.ndarray) and value.ndim > 1:
+        raise _refuse(argument, wanted, value, None, ParameterError)
+    times = check_array(value, argument, finite=False, expected=wanted)
+    with np.errstate(over="ignore"):
+        steps = np.diff(times)
+    if times.size < least or not (np.all(np.isfinite(times)) and np.all(np.isfinite(steps))) or np.any(steps <= 0):
+        shown = np.array2string(times[:5], separator=", ") + (" ..." if times.size > 5 else "")
+        raise ParameterError(f"{argument}: expected {wanted}, found {shown}", [argument])
+    return times
+
+
+def check_equations(value: object, argument: str = "eqs", *, linear: bool = True) -> None:
+    """Refuse ``value`` unless it is StateEquations (or a LinearSystem, when ``linear``)."""
+    kinds = (StateEquations, LinearSystem) if linear else (StateEquations,)
+    if not isinstance(value, kinds):
+        expected = "StateEquations (from derive_equations)" + (" or a LinearSystem" if linear else "")
+        raise _refuse(argument, expected, value, None, ModelError)
 
 
 def parameter_values(
     eqs: StateEquations, overrides: Mapping[str, float] | None = None
 ) -> dict[sympy.Symbol, float]:
-    """Numeric values of every parameter of ``eqs``; raises if any is missing."""
+    """Numeric values of every parameter of ``eqs``; raises if any is missing.
+
+    ``overrides`` maps parameter names to finite numbers (Python's or numpy's)
+    that replace the model's own values.
+    """
+    check_equations(eqs, linear=False)
+    if overrides is not None and not isinstance(overrides, Mapping):
+        raise ParameterError(
+            f"model {eqs.model.name!r}: parameters: expected a mapping of parameter names to numbers, "
+            f"or None, found {describe(overrides)}",
+            ["parameters"],
+        )
     overrides = dict(overrides or {})
     values: dict[sympy.Symbol, float] = {}
     missing, bad = [], []
     for symbol, value in eqs.parameters.items():
+        given = symbol.name in overrides
         chosen = overrides.pop(symbol.name, value)
-        if chosen is None:
+        if chosen is None and not given:
             missing.append(symbol.name)
-        elif not isinstance(chosen, (int, float)) or not math.isfinite(chosen):
-            bad.append(f"{symbol.name}={chosen!r}")
-        else:
-            values[symbol] = float(chosen)
+            continue
+        try:
+            values[symbol] = check_real(chosen, symbol.name)
+        except ParameterError:
+            bad.append(f"{symbol.name}={describe(chosen)}")
     if overrides:
-        bad.extend(f"{name} (not a parameter of this model)" for name in overrides)
+        bad.extend(f"{name!s} (not a parameter of this model)" for name in overrides)
     if not missing and not bad:
         _check_element_values(eqs, values)
     if missing or bad:
@@ -107,22 +401,16 @@ def _check_element_values(eqs: StateEquations, values: Mapping[sympy.Symbol, flo
 def _operating_point(
     eqs: StateEquations, at: Mapping[str, float] | None, extra_inputs: Sequence[sympy.Symbol]
 ) -> dict[sympy.Symbol, float]:
-    at = dict(at or {})
-    point: dict[sympy.Symbol, float] = {}
     by_name = {s.name: s for s in (*eqs.state_symbols, *eqs.input_symbols, *extra_inputs)}
-    unknown = [k for k in at if k not in by_name and k != "t"]
-    if unknown:
+    if at is not None and not isinstance(at, Mapping):
         raise ParameterError(
-            f"operating point: {', '.join(unknown)} are not states or inputs; "
-            f"expected some of {', '.join(by_name)}",
-            unknown,
+            f"operating point at: expected a mapping of state and input names (and t) to numbers, or None, "
+            f"found {describe(at)}",
+            ["at"],
         )
-    for name, symbol in by_name.items():
-        value = float(at.get(name, 0.0))
-        if not math.isfinite(value):
-            raise ParameterError(f"operating point: {name} must be finite, found {value}", [name])
-        point[symbol] = value
-    point[TIME] = float(at.get("t", 0.0))
+    numbers = check_numbers(at, "operating point at", [*by_name, "t"], "among the states and inputs (or t)")
+    point: dict[sympy.Symbol, float] = {symbol: numbers.get(name, 0.0) for name, symbol in by_name.items()}
+    point[TIME] = numbers.get("t", 0.0)
     return point
 
 
@@ -295,9 +583,18 @@ class NumericModel:
         ``output(t, x, u) -> y``.
     jacobian : callable
         ``jacobian(t, x, u) -> d(dx/dt)/dx``, for implicit solvers.
+    origin : (callable, tuple) or None
+        How the model is made again: a function and its arguments
+        (``numeric_model`` and the equations with their parameter values).
+        Pickling and copying send these, not the compiled functions, and
+        the copy is rebuilt from them; None for a model built from
+        callables of one's own, which are pickled as they are.
 
     Each callable is a pure function of its arguments: two calls with the
-    same ``t, x, u`` give the same result, whatever was called before.
+    same ``t, x, u`` give the same result, whatever was called before. Those
+    made by :func:`numeric_model` check their arguments: ``t`` a finite
+    number, ``x`` one finite value per state, ``u`` one per input (or None:
+    all 0), else a :class:`~bondgraph.errors.ParameterError` naming it.
     """
 
     states: tuple[str, ...]
@@ -306,9 +603,67 @@ class NumericModel:
     rhs: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
     output: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
     jacobian: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+    origin: tuple[Callable[..., NumericModel], tuple[Any, ...]] | None = field(default=None, repr=False, kw_only=True)
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        if self.origin is not None:
+            function, arguments = self.origin
+            return function, arguments
+        return _numeric_model_of, tuple(getattr(self, name) for name in _FIELDS)
+
+    def __copy__(self) -> NumericModel:
+        return self
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> NumericModel:
+        return self  # immutable, and its functions are pure: a copy would behave the same
 
     def __repr__(self) -> str:
         return f"NumericModel(states={list(self.states)}, inputs={list(self.inputs)})"
+
+
+_FIELDS = ("states", "inputs", "outputs", "rhs", "output", "jacobian")
+
+
+def _numeric_model_of(*values: Any) -> NumericModel:
+    return NumericModel(*values)
+
+
+def checked(
+    function: Callable[..., np.ndarray], model: tuple[str, Sequence[str], Sequence[str]], what: str
+) -> Callable[..., np.ndarray]:
+    """``function(t, x, u)`` with its arguments checked first.
+
+    ``model`` is ``(name, states, inputs)``: ``t`` must be a finite number,
+    ``x`` one finite value per state, ``u`` one finite value per input or
+    None (every input 0; for a model without inputs ``u`` is ignored), else
+    a ParameterError names the argument.
+    """
+    name, states, inputs = model[0], list(model[1]), list(model[2])
+    n, m = len(states), len(inputs)
+    where = f"model {name!r} {what}"
+
+    def call(time: float, state: np.ndarray, u: np.ndarray | None = None) -> np.ndarray:
+        if type(time) is not float or not math.isfinite(time):
+            time = check_real(time, f"{where}: t", "a finite time")
+        if not (type(state) is np.ndarray and state.shape == (n,) and state.dtype == np.float64
+                and np.isfinite(state).all()):
+            state = check_array(state, f"{where}: x", n, states)
+        if u is not None and not (type(u) is np.ndarray and u.shape == (m,) and u.dtype == np.float64
+                                  and np.isfinite(u).all()):
+            if m:
+                u = check_array(u, f"{where}: u", m, inputs)
+            else:  # a model without inputs ignores them
+                check_array(u, f"{where}: u", expected="no inputs (None), or real numbers that are ignored")
+                u = None
+        return function(time, state, u)
+
+    call.unchecked = function  # type: ignore[attr-defined]
+    return call
+
+
+def unchecked(function: Callable[..., np.ndarray]) -> Callable[..., np.ndarray]:
+    """The function :func:`checked` wraps, for a caller that has checked the arguments itself (a solver)."""
+    return getattr(function, "unchecked", function)
 
 
 def _lambdify(exprs: Sequence[sympy.Expr], t: sympy.Symbol, xs: Sequence[sympy.Symbol],
@@ -339,8 +694,25 @@ def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = 
     solved by Newton iteration inside every call, started from zero each
     time, so a call never depends on the calls before it; the Jacobian is the
     total one, ``f_x - f_z g_z^{-1} g_x``.
+
+    The model pickles as ``eqs`` and ``parameters``, and is compiled again
+    when unpickled (in another process too).
     """
     values = parameter_values(eqs, parameters)
+    given = {name: float(v) for name, v in (parameters or {}).items()}  # checked: finite numbers
+    model = _numeric_model(eqs, values)
+    label = (eqs.model.name, model.states, model.inputs)
+    return NumericModel(
+        states=model.states, inputs=model.inputs, outputs=model.outputs,
+        rhs=checked(model.rhs, label, "rhs"),
+        output=checked(model.output, label, "output"),
+        jacobian=checked(model.jacobian, label, "jacobian"),
+        origin=(numeric_model, (eqs, given or None)),
+    )
+
+
+def _numeric_model(eqs: StateEquations, values: Mapping[sympy.Symbol, float]) -> NumericModel:
+    """The lambdified functions of ``eqs`` at the parameter ``values``, unchecked."""
     jac = eqs.jacobians
     xs = list(eqs.state_symbols)
     us = list(eqs.input_symbols) + list(eqs.derivative_symbols)

@@ -32,6 +32,7 @@ import numpy as np
 from ..derive.equations import StateEquations
 from ..errors import ModelError
 from ..linear import LinearSystem, control_names, ss2tf
+from ..numeric import describe
 
 if TYPE_CHECKING:
     import control
@@ -81,7 +82,8 @@ def pick(kind: str, wanted: Channel, names: Sequence[str]) -> int:
         raise ModelError(f"{kind} index {wanted}: expected 0 to {len(names) - 1} ({listed})")
     if isinstance(wanted, str) and wanted in names:
         return list(names).index(wanted)
-    raise ModelError(f"{kind} {wanted!r}: expected one of {listed}")
+    shown = repr(wanted) if isinstance(wanted, (str, int, np.integer)) else describe(wanted)
+    raise ModelError(f"{kind} {shown}: expected one of {listed}")
 
 
 def linear(system: StateEquations | LinearSystem) -> LinearSystem:
@@ -102,8 +104,8 @@ def channel(system: object, input: Channel, output: Channel) -> LTI:
             return system
         return system[j, i]
     raise ModelError(
-        "expected a StateEquations, a LinearSystem or a python-control StateSpace or "
-        f"TransferFunction, found {type(system).__name__}"
+        "system: expected a StateEquations, a LinearSystem or a python-control StateSpace or "
+        f"TransferFunction, found {describe(system)}"
     )
 
 

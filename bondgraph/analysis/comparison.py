@@ -17,8 +17,14 @@ class       stable node  stable node  -
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+import numbers
+from collections.abc import Iterable, Mapping, Sequence
 from typing import TypeAlias, TypeGuard
+
+import numpy as np
+
+from ..errors import ParameterError
+from ..numeric import check_flag, describe
 
 __all__ = ["Value", "comparison_table", "relative_error"]
 
@@ -26,14 +32,26 @@ Value: TypeAlias = float | complex | str | None
 """A compared value: a number, an eigenvalue, a word, or nothing."""
 
 
-def _number(value: Value) -> TypeGuard[float | complex]:
-    return isinstance(value, (int, float, complex)) and not isinstance(value, bool)
+def _number(value: object) -> TypeGuard[float | complex]:
+    return isinstance(value, numbers.Number) and not isinstance(value, (bool, np.bool_))
+
+
+def _value(value: object, argument: str) -> Value:
+    """``value`` if it is a number (Python's or numpy's), a word, a truth value or None; else a ParameterError."""
+    if value is None or isinstance(value, (str, bool, np.bool_)) or _number(value):
+        return value  # type: ignore[return-value]
+    raise ParameterError(
+        f"{argument}: expected a number, a complex number, a word, True or False, or None, found {describe(value)}",
+        [argument],
+    )
 
 
 def relative_error(expected: Value, computed: Value) -> float | None:
     """``|computed - expected| / |expected|`` for two numbers (complex ones too), else None.
 
-    None also when ``expected`` is 0 or the error is not finite.
+    None also when ``expected`` is 0 or the error is not finite. numpy numbers
+    count as numbers; anything but a number, a word or None is a
+    :class:`~bondgraph.errors.ParameterError`.
 
     Examples
     --------
@@ -42,8 +60,13 @@ def relative_error(expected: Value, computed: Value) -> float | None:
     >>> relative_error(complex(-1.0, 2.0), complex(-1.0, 2.0)), relative_error("node", "node")
     (0.0, None)
     """
+    expected, computed = _value(expected, "expected"), _value(computed, "computed")
     if _number(expected) and _number(computed) and expected != 0:
-        error = abs(complex(computed) - complex(expected)) / abs(complex(expected))
+        try:
+            with np.errstate(all="ignore"):
+                error = abs(complex(computed) - complex(expected)) / abs(complex(expected))
+        except (OverflowError, ZeroDivisionError):
+            return None
         return float(error) if math.isfinite(error) else None
     return None
 
@@ -62,8 +85,11 @@ def significant_figures(value: Value) -> int:
     (5, 2, 7)
     """
     if _number(value):
-        parts = [value.real, value.imag] if isinstance(value, complex) else [value]
-        counts = [len(f"{abs(x):.10g}".split("e")[0].replace(".", "").lstrip("0")) for x in parts if x]
+        parts = [value.real, value.imag] if isinstance(value, (complex, np.complexfloating)) else [value]
+        try:
+            counts = [len(f"{abs(float(x)):.10g}".split("e")[0].replace(".", "").lstrip("0")) for x in parts if x]
+        except OverflowError:
+            return 7
         return max(counts, default=1)
     return 7
 
@@ -80,9 +106,29 @@ def format_value(value: Value, digits: int = 10) -> str:
         return "-"
     if isinstance(value, str):
         return value
-    if isinstance(value, complex):
-        return _complex_text(value, digits)
-    return f"{value:.{digits}g}"
+    if isinstance(value, (complex, np.complexfloating)):
+        return _complex_text(complex(value), digits)
+    try:
+        return f"{float(value):.{digits}g}"
+    except OverflowError:  # an integer beyond the floats
+        return str(value)
+
+
+def _rows(rows: object) -> list[tuple[object, Value, Value, object]]:
+    """The rows of a table, each ``(quantity, expected, computed, note)`` with values checked."""
+    if rows is None or isinstance(rows, (str, bytes, Mapping)) or not isinstance(rows, Iterable):
+        raise ParameterError(f"rows: expected rows (quantity, expected, computed, note), found {describe(rows)}",
+                             ["rows"])
+    listed = []
+    for k, row in enumerate(rows):
+        if isinstance(row, (str, bytes, Mapping)) or not isinstance(row, Sequence) or len(row) != 4:
+            raise ParameterError(
+                f"rows[{k}]: expected (quantity, expected, computed, note), found {describe(row)}", ["rows"]
+            )
+        quantity, expected, computed, note = row
+        listed.append((quantity, _value(expected, f"rows[{k}] expected"), _value(computed, f"rows[{k}] computed"),
+                       note))
+    return listed
 
 
 def comparison_table(
@@ -118,8 +164,12 @@ def comparison_table(
     --------  -------  --------  ----------
     N         36.0009  36.00009  2.25e-05
     """
+    if (isinstance(names, (str, bytes)) or not isinstance(names, Sequence) or len(names) != 2
+            or not all(isinstance(n, str) for n in names)):
+        raise ParameterError(f"names: expected two column headers (strings), found {describe(names)}", ["names"])
+    show_notes = check_flag(notes, "notes")
     header = ("quantity", *names, "rel. error")
-    listed = [tuple(row) for row in rows]
+    listed = _rows(rows)
     cells = []
     for quantity, expected, computed, _ in listed:
         error = relative_error(expected, computed)
@@ -133,7 +183,7 @@ def comparison_table(
 
     def line(values: Sequence[str], note: str) -> str:
         text = "  ".join(v.ljust(w) for v, w in zip(values, widths, strict=True))
-        return (text + "  " + note).rstrip() if notes else text.rstrip()
+        return (text + "  " + note).rstrip() if show_notes else text.rstrip()
 
     out = [line(header, "note"), line(["-" * w for w in widths], "-" * 4)]
     out += [line(c, str(row[3])) for c, row in zip(cells, listed, strict=True)]

@@ -15,7 +15,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..errors import BondGraphError
+from ..derive.equations import StateEquations
+from ..errors import BondGraphError, ModelError, ParameterError
+from ..linear import LinearSystem
+from ..numeric import check_flag, check_real, describe, is_real
 from .lti import transfer_function
 
 if TYPE_CHECKING:
@@ -36,7 +39,7 @@ def gain(K: float) -> control.TransferFunction:
     """
     import control
 
-    return control.tf([float(K)], [1.0])
+    return control.tf([check_real(K, "K", "a finite gain")], [1.0])
 
 
 def pd(K: float, z: float) -> control.TransferFunction:
@@ -49,7 +52,8 @@ def pd(K: float, z: float) -> control.TransferFunction:
     """
     import control
 
-    return control.tf([float(K), float(K) * float(z)], [1.0])
+    gain_, zero = check_real(K, "K", "a finite gain"), check_real(z, "z", "a finite zero")
+    return control.tf([gain_, gain_ * zero], [1.0])
 
 
 def closed_loop(
@@ -94,21 +98,29 @@ def closed_loop(
     """
     import control
 
+    integrate = check_flag(integrate_output, "integrate_output")
+    parts = [_as_tf(part, name) for part, name in ((controller, "controller"), (sensor, "sensor"),
+                                                   (reference, "reference"))]
     P = transfer_function(plant, input, output)
-    if integrate_output:
+    if integrate:
         P = P * control.tf([1.0], [1.0, 0.0])
-    forward = _as_tf(controller) * P
-    loop = control.feedback(forward, _as_tf(sensor))
-    return _as_tf(reference) * loop
+    forward = parts[0] * P
+    loop = control.feedback(forward, parts[1])
+    return parts[2] * loop
 
 
-def _as_tf(system: object) -> control.TransferFunction:
+def _as_tf(system: object, argument: str) -> control.TransferFunction:
     import control
 
     if isinstance(system, control.TransferFunction):
         return system
-    if isinstance(system, (int, float, np.integer, np.floating)) and not isinstance(system, bool):
-        return control.tf([float(system)], [1.0])
+    if is_real(system):
+        return control.tf([check_real(system, argument, "a finite gain or a system")], [1.0])
+    if not isinstance(system, (control.StateSpace, StateEquations, LinearSystem)):
+        raise ModelError(
+            f"{argument}: expected a number (a constant gain), a python-control system, StateEquations "
+            f"or a LinearSystem, found {describe(system)}"
+        )
     return transfer_function(system)
 
 
@@ -153,8 +165,10 @@ def gain_for_damping(
 
     Raises
     ------
+    ParameterError
+        If ``zeta`` or ``k_max`` is out of range.
     BondGraphError
-        If ``zeta`` is out of range, or the dominant pair never reaches it.
+        If the dominant pair never reaches ``zeta``.
 
     Examples
     --------
@@ -165,12 +179,21 @@ def gain_for_damping(
     import control
     from scipy.optimize import brentq
 
-    if not 0.0 <= zeta < 1.0:
-        raise BondGraphError(f"damping ratio: expected 0 <= zeta < 1, found {zeta}")
+    zeta = check_real(zeta, "zeta", "a damping ratio with 0 <= zeta < 1", lambda v: 0.0 <= v < 1.0)
+    if k_max is not None:
+        k_max = check_real(k_max, "k_max", "a positive, finite gain", lambda v: v > 0)
     G = transfer_function(open_loop, input, output)
 
     def poles(gains: np.ndarray) -> np.ndarray:
-        return np.atleast_2d(control.root_locus_map(G, gains=gains).loci)
+        try:
+            with np.errstate(all="ignore"):
+                return np.atleast_2d(control.root_locus_map(G, gains=gains).loci)
+        except np.linalg.LinAlgError:
+            raise ParameterError(
+                f"k_max: the closed-loop poles overflow for gains up to {float(np.max(gains)):.6g}; "
+                "expected a smaller k_max",
+                ["k_max"],
+            ) from None
 
     def excess(K: float) -> float:
         return _dominant_damping(poles(np.array([K]))[0]) - zeta
@@ -179,8 +202,12 @@ def gain_for_damping(
     top = float(k_max) if k_max is not None else 1e3 * max(1.0, float(np.max(gains)))
     positive = gains[(gains > 0) & (gains <= top)]
     smallest = float(np.min(positive)) if positive.size else 1e-6 * top
-    grid = np.unique(np.concatenate([positive, np.geomspace(smallest * 1e-3, top, 400)]))
+    lowest = max(smallest * 1e-3, float(np.finfo(float).tiny))  # not 0, for the geometric grid
+    grid = np.unique(np.concatenate([positive, np.geomspace(lowest, max(top, lowest), 400)]))
     grid = grid[grid <= top]
+    if grid.size < 2:
+        raise ParameterError(f"k_max: expected a gain large enough to search, above {lowest:.3g}, found {top:.3g}",
+                             ["k_max"])
     damping = np.array([_dominant_damping(row) for row in poles(grid)]) - zeta
     exact = np.nonzero(damping == 0.0)[0]
     changes = np.nonzero(np.sign(damping[1:]) * np.sign(damping[:-1]) < 0)[0]

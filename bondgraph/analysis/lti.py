@@ -17,7 +17,8 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
-from ..errors import BondGraphError
+from ..errors import BondGraphError, ParameterError
+from ..numeric import check_array, check_flag, check_integer, check_real, check_times, describe, is_real
 from .channels import Channel, channel, frozen, sort_complex, ss2tf
 
 if TYPE_CHECKING:
@@ -172,9 +173,10 @@ def transfer_function(
     """
     import control
 
+    reduce = check_flag(minimal, "minimal")
     sub = channel(system, input, output)
     tf = sub if isinstance(sub, control.TransferFunction) else ss2tf(sub)
-    return tf.minreal() if minimal else tf
+    return tf.minreal() if reduce else tf
 
 
 # -- time responses and step metrics --------------------------------------------------------------
@@ -211,6 +213,8 @@ def _minimal(sub: LTI) -> LTI:
 DEFAULT_STEP_POINTS = 20001
 """Points of the time grid of :func:`step_metrics` when only the end time (or nothing) is given."""
 
+_MOST_POINTS = 10_000_000  # a grid of T_num points is held in memory several times over
+
 
 def step_metrics(
     system: System,
@@ -238,12 +242,13 @@ def step_metrics(
         The settling band, relative to the steady-state value: 0.02 (the 2 %
         band, the default) or e.g. 0.05 for the 5 % band.
     T : array_like or float, optional
-        The time grid (or the final time). The metrics are read off this grid,
-        so a fine grid gives accurate times; default: :func:`step_grid` of the
-        channel, long enough for its slowest pole to settle.
+        The time grid (equally spaced, from 0) or the final time. The metrics
+        are read off this grid, so a fine grid gives accurate times; default:
+        :func:`step_grid` of the channel, long enough for its slowest pole to
+        settle.
     T_num : int, optional
-        The number of time points when ``T`` is not an array (default
-        :data:`DEFAULT_STEP_POINTS`).
+        The number of time points (2 to 10 million) when ``T`` is not an
+        array (default :data:`DEFAULT_STEP_POINTS`).
     rise : (float, float)
         The rise-time limits, as fractions of the steady-state value.
 
@@ -255,7 +260,9 @@ def step_metrics(
     ------
     BondGraphError
         If the channel has a pole with a non-negative real part (no steady
-        state), or the band or limits are out of range.
+        state).
+    ParameterError
+        If the band, the limits, ``T`` or ``T_num`` are out of range.
 
     Examples
     --------
@@ -266,11 +273,12 @@ def step_metrics(
     """
     import control
 
-    if not 0.0 < settling < 1.0:
-        raise BondGraphError(f"settling band: expected a fraction between 0 and 1, found {settling}")
-    low, high = rise
-    if not 0.0 <= low < high <= 1.0:
-        raise BondGraphError(f"rise limits: expected 0 <= low < high <= 1, found {rise}")
+    settling = check_settling(settling)
+    low, high = _rise_limits(rise)
+    T = step_times(T)
+    if T_num is not None:
+        T_num = check_integer(T_num, "T_num", f"an integer from 2 to {_MOST_POINTS:,}",
+                              lambda n: 2 <= n <= _MOST_POINTS)
     sub = _minimal(channel(system, input, output))
     unstable = _unstable_poles(sub)
     if unstable:
@@ -295,8 +303,39 @@ def step_metrics(
             f"step metrics: the response does not reach {100 * high:g} % of its steady state "
             "within the time grid; give a longer T"
         ) from None
-    window = float(np.max(T)) if np.ndim(T) else float(T)  # type: ignore[arg-type]
+    window = float(np.max(T)) if np.ndim(T) else float(T)
     return _metrics(info, settling, window)
+
+
+def check_settling(settling: object) -> float:
+    """The settling band, a fraction between 0 and 1 (0.02: the 2 % band)."""
+    expected = "a settling band between 0 and 1 (0.02: the 2 % band)"
+    return check_real(settling, "settling", expected, lambda v: 0 < v < 1)
+
+
+def _rise_limits(rise: object) -> tuple[float, float]:
+    expected = "rise limits (low, high), fractions with 0 <= low < high <= 1"
+    if isinstance(rise, (str, bytes)) or not isinstance(rise, (tuple, list, np.ndarray)) or len(rise) != 2:
+        raise ParameterError(f"rise: expected {expected}, found {describe(rise)}", ["rise"])
+    low, high = (check_real(v, "rise", expected) for v in rise)
+    if not 0.0 <= low < high <= 1.0:
+        raise ParameterError(f"rise: expected {expected}, found ({low:g}, {high:g})", ["rise"])
+    return low, high
+
+
+def step_times(T: object, argument: str = "T") -> float | np.ndarray | None:
+    """``T`` of a step response: None, a positive end time, or equally spaced increasing times from 0."""
+    if T is None:
+        return None
+    if is_real(T) or (isinstance(T, np.ndarray) and T.ndim == 0):
+        return check_real(T, argument, "a positive, finite end time or equally spaced times from 0", lambda v: v > 0)
+    expected = "a positive, finite end time or at least 2 equally spaced, increasing times from 0"
+    times = check_times(T, argument, expected=expected)
+    steps = np.diff(times)
+    if times[0] != 0.0 or not np.allclose(steps, steps.mean(), rtol=1e-9, atol=0.0):
+        shown = np.array2string(times[:5], separator=", ") + (" ..." if times.size > 5 else "")
+        raise ParameterError(f"{argument}: expected {expected}, found {shown}", [argument])
+    return times
 
 
 def _metrics(info: Mapping[str, float], settling: float, window: float) -> StepMetrics:
@@ -346,6 +385,7 @@ def _metrics(info: Mapping[str, float], settling: float, window: float) -> StepM
 def _response(
     call: Callable[..., object], system: object, T: ArrayLike | float | None, input: Channel, output: Channel
 ) -> TimeResponse:
+    T = step_times(T)
     sub = channel(system, input, output)
     result: Any = call(sub, T=T)
     time, values = result
@@ -395,8 +435,9 @@ def frequency_response(
     """Magnitude and phase of one channel at the frequencies ``omega`` (rad/s).
 
     Computed by ``control.frequency_response``. ``omega`` is a number or a
-    sequence of frequencies (any length; returned sorted), or None for
-    python-control's automatic range. The phase is unwrapped along ``omega``.
+    sequence of frequencies of 0 or more (any length; returned sorted), or
+    None for python-control's automatic range. The phase is unwrapped along
+    ``omega``.
 
     Examples
     --------
@@ -407,9 +448,15 @@ def frequency_response(
     """
     import control
 
+    grid = None
+    if omega is not None:  # an array, never a list: python-control reads a list of two numbers as a range
+        expected = "frequencies: finite numbers of 0 or more, in rad/s"
+        if isinstance(omega, np.ndarray) and omega.ndim > 1:
+            raise ParameterError(f"omega: expected {expected} in one row, found {describe(omega)}", ["omega"])
+        grid = check_array(omega, "omega", expected=expected)
+        if grid.size == 0 or np.any(grid < 0):
+            raise ParameterError(f"omega: expected {expected}, found {grid[:5].tolist()}", ["omega"])
     sub = channel(system, input, output)
-    # an array, never a list: python-control reads a list of two numbers as a range
-    grid = None if omega is None else np.atleast_1d(np.asarray(omega, dtype=float)).reshape(-1)
     response = control.frequency_response(sub, grid)
     magnitude = np.asarray(response.magnitude, dtype=float).reshape(-1)
     phase = np.unwrap(np.asarray(response.phase, dtype=float).reshape(-1))

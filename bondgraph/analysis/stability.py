@@ -10,6 +10,7 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -18,6 +19,7 @@ import numpy as np
 from ..derive.equations import StateEquations
 from ..errors import ModelError
 from ..linear import LinearSystem
+from ..numeric import check_matrix, describe
 from .channels import frozen, linear, sort_complex
 
 if TYPE_CHECKING:
@@ -77,9 +79,16 @@ def _state_matrix(system: object) -> tuple[np.ndarray, np.ndarray | None]:
     elif isinstance(system, control.TransferFunction):
         return np.asarray(system.poles(), dtype=complex), None
     else:
-        A = np.asarray(system, dtype=float)
-        if A.ndim != 2 or A.shape[0] != A.shape[1]:
-            raise ModelError(f"stability: expected a square state matrix, found shape {A.shape}")
+        expected = "StateEquations, a LinearSystem, a python-control system or a square state matrix"
+        if system is None or isinstance(system, (str, bytes, Mapping)):
+            raise ModelError(f"stability: system: expected {expected}, found {describe(system)}")
+        try:
+            shape = np.shape(system)  # type: ignore[call-overload]
+        except (TypeError, ValueError):
+            raise ModelError(f"stability: system: expected {expected}, found {describe(system)}") from None
+        if len(shape) != 2 or shape[0] != shape[1]:
+            raise ModelError(f"stability: expected a square state matrix, found shape {shape} ({describe(system)})")
+        A = check_matrix(system, "stability: the state matrix", (shape[0], shape[0]))
     n = A.shape[0] if A.ndim == 2 else 0
     A = A.reshape(n, n)
     return (np.linalg.eigvals(A) if n else np.zeros(0, complex)), A

@@ -23,7 +23,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import BondGraphError
-from .lti import pole_zero, step_metrics
+from .channels import channel
+from .lti import check_settling, pole_zero, step_metrics
 
 __all__ = ["step_grid"]
 
@@ -104,7 +105,7 @@ def step_grid(loop: Any, *, settling: float = 0.02) -> np.ndarray:
 
     Parameters
     ----------
-    loop : python-control system
+    loop : python-control system, StateEquations or LinearSystem
         One input, one output, stable.
     settling : float
         The settling band, relative to the final value (0.02: 2 %).
@@ -129,6 +130,8 @@ def step_grid(loop: Any, *, settling: float = 0.02) -> np.ndarray:
     >>> round(step_metrics(loop, T=grid).peak_time, 2)  # pi / sqrt(3)
     1.81
     """
+    settling = check_settling(settling)
+    loop = channel(loop, None, None)  # one input, one output: a python-control system
     poles = np.asarray(pole_zero(loop).poles, dtype=complex)
     if poles.size and float(np.max(poles.real)) >= 0.0:
         worst = complex(max(poles, key=lambda p: (p.real, p.imag)))

@@ -35,7 +35,7 @@ import numpy as np
 import sympy
 
 from ..expr import TIME
-from ..numeric import NumericModel
+from ..numeric import NumericModel, check_real, finite_float, is_real
 from .signals import InputSpec, split_inputs
 
 if TYPE_CHECKING:
@@ -202,8 +202,11 @@ def constant_inputs(names: Sequence[str], u: InputSpec, start: float) -> dict[st
         spec = u.get(name)
         if isinstance(spec, bool) or spec is None:
             return None
-        if isinstance(spec, (int, float, np.integer, np.floating)):
-            values[name] = float(spec)
+        if is_real(spec):
+            try:
+                values[name] = check_real(spec, name)
+            except ValueError:  # not finite: the simulation names it
+                return None
             continue
         if not isinstance(spec, str):
             return None
@@ -214,7 +217,10 @@ def constant_inputs(names: Sequence[str], u: InputSpec, start: float) -> dict[st
         later = expression.xreplace({TIME: start + after})
         if later.free_symbols or not later.is_number:
             return None
-        values[name] = float(later)
+        number = finite_float(later)
+        if number is None:
+            return None
+        values[name] = number
     for name in derivatives:
         if name in u:
             return None

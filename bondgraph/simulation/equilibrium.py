@@ -9,7 +9,7 @@ import numpy as np
 
 from ..errors import BondGraphError, ParameterError
 from ..linear import LinearSystem
-from ..numeric import NumericModel, numeric_model
+from ..numeric import NumericModel, check_equations, check_numbers, describe, is_real, numeric_model
 from .signals import input_function, split_inputs
 from .solvers import initial_state, linear_numeric
 
@@ -70,24 +70,36 @@ def find_equilibrium(
     """
     from scipy.optimize import root
 
+    check_equations(eqs)
     if isinstance(eqs, LinearSystem):
+        if check_numbers(parameters, "parameters"):
+            raise ParameterError("parameters: a LinearSystem has numeric matrices; give StateEquations",
+                                 ["parameters"])
         model, name = linear_numeric(eqs), "linear system"
     else:
         model, name = numeric_model(eqs, parameters), eqs.model.name
     plain, derivatives = split_inputs(model.inputs)
+    where = f"model {name!r} equilibrium: u"
     if u is None:
-        values: Mapping[str, object] = {n: 0.0 for n in plain}
+        values: dict[str, object] = {n: 0.0 for n in plain}
     elif isinstance(u, Mapping):
-        values = u
+        values = dict(u)
+    elif len(plain) == 1:
+        values = {plain[0]: u}
     else:
-        values = {plain[0]: u} if len(plain) == 1 else u  # type: ignore[assignment]
-    if isinstance(values, Mapping):
-        bad = [k for k, v in values.items() if isinstance(v, bool) or not isinstance(v, (int, float))]
-        if bad:
-            raise ParameterError(
-                f"model {name!r} equilibrium: constant inputs only; {', '.join(bad)} are not numbers", bad
-            )
-        values = {**{d: 0.0 for d in derivatives}, **values}
+        raise ParameterError(
+            f"{where}: expected a mapping of the inputs ({', '.join(plain) or 'none'}) to numbers, "
+            f"found {describe(u)}",
+            list(plain),
+        )
+    bad = [str(k) for k, v in values.items() if not is_real(v)]
+    if bad:
+        raise ParameterError(
+            f"{where}: constant inputs only; expected numbers, found "
+            + ", ".join(f"{k}={describe(values[k])}" for k in values if str(k) in bad),
+            bad,
+        )
+    values = {**{d: 0.0 for d in derivatives}, **values}
     inputs = input_function(model.inputs, values, name)(0.0)  # type: ignore[arg-type]
     start = initial_state(model.states, guess, name)
 

@@ -3,10 +3,14 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from ..elements import FrozenMap
+from ..errors import ModelError
+from ..numeric import check_array, check_flag, check_integer, check_mapping, check_matrix, check_names, check_text
 
 if TYPE_CHECKING:
     import control
@@ -48,6 +52,12 @@ class SimulationResult:
         (accepted steps, -1 when the report times hide them); empty for the
         exact linear response.
 
+    The result is read-only: its arrays cannot be written, also after
+    pickling or copying it. The arguments are checked: ``x``, ``u`` and ``y``
+    must have one row per name and one column per time (else a
+    :class:`~bondgraph.errors.ModelError`), and hold real numbers (else a
+    :class:`~bondgraph.errors.ParameterError`).
+
     Examples
     --------
     >>> import numpy as np
@@ -73,10 +83,31 @@ class SimulationResult:
     stats: Mapping[str, int] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        for label in ("t", "x", "u", "y"):
-            array = np.array(getattr(self, label), dtype=float)
-            array.setflags(write=False)
-            object.__setattr__(self, label, array)
+        where = "SimulationResult"
+        t = np.array(check_array(self.t, f"{where} t"))  # a copy: the caller's array stays the caller's
+        if np.ndim(self.t) > 1:
+            raise ModelError(f"{where} t: expected one row of times, found shape {np.shape(self.t)}")
+        values: dict[str, object] = {"t": t}
+        for label, rows in (("states", "x"), ("inputs", "u"), ("outputs", "y")):
+            names = check_names(getattr(self, label), f"{where} {label}")
+            values[label] = names
+            values[rows] = check_matrix(
+                getattr(self, rows), f"{where} {rows}", (len(names), t.size), finite=False,
+                what=f" (one row per name of {label}, one column per time)",
+            )
+        for label in ("method", "method_reason", "message", "name"):
+            values[label] = check_text(getattr(self, label), f"{where} {label}", error=ModelError)
+        values["success"] = check_flag(self.success, f"{where} success")
+        stats = check_mapping(self.stats, f"{where} stats")
+        values["stats"] = FrozenMap({k: check_integer(v, f"{where} stats[{k!r}]") for k, v in stats.items()})
+        for label, value in values.items():
+            if isinstance(value, np.ndarray):
+                value.setflags(write=False)
+            object.__setattr__(self, label, value)
+
+    def __reduce__(self) -> tuple[type[SimulationResult], tuple[object, ...]]:
+        """Pickled as its fields: unpickling makes it again, read-only."""
+        return type(self), tuple(getattr(self, f.name) for f in fields(self))
 
     @property
     def names(self) -> tuple[str, ...]:

@@ -24,8 +24,9 @@ from typing import Any
 import numpy as np
 import sympy
 
-from ..errors import ParameterError
+from ..errors import BondGraphError, ParameterError
 from ..expr import TIME, parse_expression
+from ..numeric import check_array, check_real, describe, is_real
 
 __all__ = ["InputSpec", "Signal", "input_function", "split_inputs"]
 
@@ -62,22 +63,39 @@ def _constant(value: float) -> Callable[[float], float]:
 def _signal(name: str, spec: object, model: str) -> tuple[Callable[[float], float], sympy.Expr | None]:
     """A scalar function of time for one input, and its formula when given as text."""
     where = f"model {model!r} input {name!r}"
-    if isinstance(spec, bool):
-        raise ParameterError(
-            f"{where}: expected a number, a formula of t or a function, found {spec!r}", [name]
-        )
-    if isinstance(spec, (int, float, np.integer, np.floating)):
-        value = float(spec)
-        if not math.isfinite(value):
-            raise ParameterError(f"{where}: expected a finite number, found {value}", [name])
+    if is_real(spec):
+        value = check_real(spec, where, names=[name])
         return _constant(value), sympy.Float(value)
     if isinstance(spec, str):
         expression = _formula(spec, where)
         return _of_time(expression), expression
     if callable(spec):
-        return (lambda time: float(spec(time))), None
+        function = spec
+
+        def value_at(time: float) -> float:
+            try:
+                found = function(time)
+            except BondGraphError:
+                raise
+            except Exception as error:  # the caller's function: say which input, and when
+                raise ParameterError(
+                    f"{where}: the function failed at t = {time:.6g}: {type(error).__name__}: {error}", [name]
+                ) from error
+            if isinstance(found, np.ndarray) and found.size == 1:
+                found = found.reshape(-1)[0]
+            if not is_real(found):
+                raise ParameterError(
+                    f"{where}: expected the function to return a number, found {describe(found)} at t = {time:.6g}",
+                    [name],
+                )
+            try:
+                return float(found)
+            except OverflowError:  # an integer beyond the floats
+                return math.inf if found > 0 else -math.inf
+
+        return value_at, None
     raise ParameterError(
-        f"{where}: expected a number, a formula of t or a function, found {type(spec).__name__}", [name]
+        f"{where}: expected a number, a formula of t or a function, found {describe(spec)}", [name]
     )
 
 
@@ -139,10 +157,12 @@ def _vector_input(
     names: Sequence[str], plain: Sequence[str], u: Callable[[float], Any], model: str
 ) -> Callable[[float], np.ndarray]:
     def call(time: float) -> np.ndarray:
-        return np.atleast_1d(np.asarray(u(time), dtype=float)).reshape(-1)
+        return check_array(u(time), f"model {model!r}: the input function's value at t = {time:.6g}", finite=False)
 
     try:
         probe = call(0.0)
+    except ParameterError:
+        raise
     except Exception as error:  # the size is checked on the first call instead
         raise ParameterError(f"model {model!r}: the input function failed at t = 0: {error}") from error
     if probe.size == len(names):

@@ -35,7 +35,20 @@ import sympy
 from ..errors import BondGraphError, ParameterError
 from ..expr import TIME
 from ..linear import LinearSystem
-from ..numeric import NumericModel, numeric_model
+from ..numeric import (
+    NumericModel,
+    check_array,
+    check_equations,
+    check_flag,
+    check_numbers,
+    check_real,
+    check_times,
+    checked,
+    describe,
+    is_real,
+    numeric_model,
+    unchecked,
+)
 from .choice import (
     CONSERVATIVE_METHOD,
     CONSERVATIVE_RTOL,
@@ -63,72 +76,77 @@ def initial_state(states: Sequence[str], x0: object, model: str) -> np.ndarray:
     """The initial state as an array in the order of ``states``.
 
     ``x0`` is a mapping by name (missing states 0), one value per state, or
-    None (all 0); every value must be finite.
+    None (all 0); every value must be a finite number.
     """
+    where = f"model {model!r} initial state x0"
     if x0 is None:
         return np.zeros(len(states))
     if isinstance(x0, Mapping):
-        unknown = [str(k) for k in x0 if k not in states]
-        if unknown:
-            raise ParameterError(
-                f"model {model!r} initial state: {', '.join(unknown)} are not states; "
-                f"expected some of {', '.join(states)}",
-                unknown,
-            )
-        values = np.array([float(x0.get(s, 0.0)) for s in states])
-    else:
-        values = np.asarray(x0, dtype=float).reshape(-1)
-        if values.size != len(states):
-            raise ParameterError(
-                f"model {model!r} initial state: expected {len(states)} values "
-                f"({', '.join(states)}), found {values.size}",
-                list(states),
-            )
-    bad = [s for s, v in zip(states, values, strict=True) if not math.isfinite(v)]
-    if bad:
-        raise ParameterError(f"model {model!r} initial state: {', '.join(bad)} not finite", bad)
-    return values
+        values = check_numbers(x0, where, list(states), "among the states")
+        return np.array([values.get(s, 0.0) for s in states], dtype=float)
+    return check_array(x0, where, len(states), list(states))
+
+
+_END_OR_TIMES = "a positive, finite end time or at least 2 finite, increasing times"
 
 
 def _time_span(t: Any, t_eval: Any) -> tuple[float, float, np.ndarray | None]:
-    if np.ndim(t) == 0:
-        end = float(t)
-        if not math.isfinite(end) or end <= 0:
-            raise BondGraphError(f"t: expected a positive, finite end time, found {end}")
+    """``(start, end, report times or None)`` of the span ``t`` with the report times ``t_eval``."""
+    if t is None or isinstance(t, (str, bytes, Mapping)):
+        raise ParameterError(f"t: expected {_END_OR_TIMES}, found {describe(t)}", ["t"])
+    if is_real(t) or (isinstance(t, np.ndarray) and t.ndim == 0):
+        end = check_real(t, "t", "a positive, finite end time", lambda v: v > 0)
         start = 0.0
-        times = None if t_eval is None else np.asarray(t_eval, dtype=float).reshape(-1)
+        times = None
     else:
         if t_eval is not None:
-            raise BondGraphError("t_eval: the times are already given as the array t; give them once")
-        times = np.asarray(t, dtype=float).reshape(-1)
-        if times.size < 2 or not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
-            raise BondGraphError(
-                f"t: expected an end time or at least 2 finite, increasing times, found {times[:5]!r}"
-            )
+            raise ParameterError("t_eval: the times are already given as the array t; give them once", ["t_eval"])
+        times = check_times(t, "t", expected=_END_OR_TIMES)
         start, end = float(times[0]), float(times[-1])
-    if times is not None and (
-        times.size == 0 or not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0)
-        or times[0] < start or times[-1] > end
-    ):
-        raise BondGraphError(
-            f"t_eval: expected finite, increasing times within [{start:g}, {end:g}], found {times[:5]!r}"
-        )
+    if t_eval is not None:
+        within = f"finite, increasing times within [{start:g}, {end:g}]"
+        times = check_times(t_eval, "t_eval", least=1, expected=within)
+        if times[0] < start or times[-1] > end:
+            raise ParameterError(f"t_eval: expected {within}, found times from {times[0]:g} to {times[-1]:g}",
+                                 ["t_eval"])
     return start, end, times
 
 
+def _tolerances(
+    rtol: object, atol: object, max_step: object
+) -> tuple[float | None, float | np.ndarray | None, float]:
+    """The solver's tolerances and largest step, checked (``atol`` per state is checked later)."""
+    relative = None if rtol is None else check_real(rtol, "rtol", "a number between 0 and 1", lambda v: 0 < v < 1)
+    absolute: float | np.ndarray | None = None
+    if atol is not None:
+        expected = "a number of 0 or more, or one such number per state"
+        if is_real(atol) or (isinstance(atol, np.ndarray) and atol.ndim == 0):
+            absolute = check_real(atol, "atol", expected, lambda v: v >= 0)
+        else:
+            absolute = check_array(atol, "atol", expected=expected)
+            if np.any(absolute < 0):
+                raise ParameterError(f"atol: expected {expected}, found {absolute.tolist()}", ["atol"])
+    step = check_real(max_step, "max_step", "a positive number (or inf)", lambda v: v > 0, finite=False)
+    return relative, absolute, step
+
+
 def _finite_jacobian(model: NumericModel, time: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """The model's Jacobian, or forward differences of its rates where that is not finite (a kink)."""
+    """The model's Jacobian, or forward differences of its rates where that is not finite (a kink).
+
+    ``time``, ``x`` and ``u`` are finite, of the model's sizes: the model's own checks are skipped.
+    """
+    rhs = unchecked(model.rhs)
     with np.errstate(all="ignore"):  # a kink's 0/0 is replaced below
-        jacobian = model.jacobian(time, x, u)
+        jacobian = unchecked(model.jacobian)(time, x, u)
     if np.all(np.isfinite(jacobian.data if hasattr(jacobian, "tocsr") else jacobian)):  # sparse or dense
         return jacobian
-    base = model.rhs(time, x, u)
+    base = rhs(time, x, u)
     out = np.empty((x.size, x.size))
     for j in range(x.size):
         step = 1e-7 * (1.0 + abs(x[j]))
         shifted = np.array(x, dtype=float)
         shifted[j] += step
-        out[:, j] = (model.rhs(time, shifted, u) - base) / step
+        out[:, j] = (rhs(time, shifted, u) - base) / step
     return out
 
 
@@ -242,9 +260,20 @@ def simulate(
     >>> round(float(exact["C1.e"][-1]), 9) == round(1 - 2.718281828459045 ** -4, 9)
     True
     """
+    check_equations(eqs)
+    if method is not None and (not isinstance(method, str) or method not in (*_SOLVE_IVP_METHODS, "control")):
+        raise ParameterError(
+            f"method: expected one of {', '.join(_SOLVE_IVP_METHODS)}, control or None, found {describe(method)}",
+            ["method"],
+        )
+    rtol, atol, max_step = _tolerances(rtol, atol, max_step)
+    progress = check_flag(progress, "progress", optional=True)
+    parameters = check_numbers(parameters, "parameters")
+    _time_span(t, t_eval)  # refuses bad times before any work
     if isinstance(eqs, LinearSystem):
         if parameters:
-            raise BondGraphError("parameters: a LinearSystem has numeric matrices; give StateEquations")
+            raise ParameterError("parameters: a LinearSystem has numeric matrices; give StateEquations",
+                                 ["parameters"])
         if hasattr(eqs.A, "tocsr"):  # scipy.sparse, from sparse_linearize
             return _simulate_ivp(
                 linear_numeric(eqs), "linear system", t, x0, u, method or "BDF",
@@ -271,10 +300,6 @@ def simulate(
                 "linear, time-invariant, with inputs constant over the span: the exact response "
                 "(control.forced_response)", eqs.model.name,
             )
-    if method is not None and method not in _SOLVE_IVP_METHODS:
-        raise BondGraphError(
-            f"method: expected one of {', '.join((*_SOLVE_IVP_METHODS, 'control'))} or None, found {method!r}"
-        )
     model = numeric_model(eqs, parameters)
     lossless = not any(e.spec.is_resistor for e in eqs.model.elements)
     return _simulate_ivp(
@@ -296,13 +321,15 @@ def _equally_spaced(t: Any, t_eval: Any) -> bool:
 
 def _simulate_ivp(
     model: NumericModel, name: str, t: object, x0: object, u: InputSpec, method: str | None,
-    rtol: float | None, atol: object, t_eval: object, max_step: float, reason: str | None = None,
-    lossless: bool = False, progress: bool | None = None,
+    rtol: float | None, atol: float | np.ndarray | None, t_eval: object, max_step: float,
+    reason: str | None = None, lossless: bool = False, progress: bool | None = None,
 ) -> SimulationResult:
     from scipy.integrate import solve_ivp
 
     start, end, times = _time_span(t, t_eval)
     state = initial_state(model.states, x0, name)
+    if isinstance(atol, np.ndarray) and atol.size != state.size:
+        atol = check_array(atol, "atol", state.size, list(model.states))
     inputs = input_function(model.inputs, u, name)
     u0 = inputs(start)
     if not np.all(np.isfinite(u0)):
@@ -331,16 +358,27 @@ def _simulate_ivp(
     bar = progress_callback(start, end, progress, description=f"simulating {name} ({method})")
     tick = None if bar is None else bar.tick
 
-    def rate(time: float, x: np.ndarray) -> np.ndarray:
-        where["t"], where["x"] = time, x
-        if tick is not None:
-            tick(time)
+    rhs = unchecked(model.rhs)
+
+    def inputs_at(time: float) -> np.ndarray:
         u_now = inputs(time)
         if not np.all(np.isfinite(u_now)):
             bad_inputs = [n for n, v in zip(model.inputs, u_now, strict=True) if not math.isfinite(v)]
             raise ParameterError(f"model {name!r}: input {', '.join(bad_inputs)} is not finite at t = {time:.6g}",
                                  bad_inputs)
-        value = model.rhs(time, x, u_now)
+        return u_now
+
+    def finite(time: float, x: np.ndarray) -> np.ndarray:
+        if not np.all(np.isfinite(x)):
+            raise _NonFiniteError(time, [s for s, v in zip(model.states, x, strict=True) if not math.isfinite(v)])
+        return x
+
+    def rate(time: float, x: np.ndarray) -> np.ndarray:
+        where["t"], where["x"] = time, x
+        if tick is not None:
+            tick(time)
+        u_now = inputs_at(time)
+        value = rhs(time, finite(time, x), u_now)  # the arguments are checked here
         if not np.all(np.isfinite(value)):
             pairs = zip(model.states, x, value, strict=True)
             bad = [s for s, v, d in pairs if not (math.isfinite(v) and math.isfinite(d))]
@@ -349,7 +387,7 @@ def _simulate_ivp(
 
     options: dict[str, Any] = {"rtol": rtol, "atol": tolerance, "max_step": max_step, "t_eval": times}
     if method in _IMPLICIT:
-        options["jac"] = lambda time, x: _finite_jacobian(model, time, x, inputs(time))
+        options["jac"] = lambda time, x: _finite_jacobian(model, time, finite(time, x), inputs_at(time))
     completed = False
     try:
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
@@ -401,11 +439,21 @@ def linear_numeric(system: LinearSystem) -> NumericModel:
     a, b, c, d = (
         m if hasattr(m, "tocsr") else np.asarray(m, dtype=float) for m in (system.A, system.B, system.C, system.D)
     )
+    m = len(system.inputs)
+
+    def rhs(t: float, x: np.ndarray, u: np.ndarray | None) -> np.ndarray:
+        return np.asarray(a @ x + b @ (np.zeros(m) if u is None else u), dtype=float)
+
+    def output(t: float, x: np.ndarray, u: np.ndarray | None) -> np.ndarray:
+        return np.asarray(c @ x + d @ (np.zeros(m) if u is None else u), dtype=float)
+
+    label = (system.name, system.states, system.inputs)
     return NumericModel(
         states=system.states, inputs=system.inputs, outputs=system.outputs,
-        rhs=lambda t, x, u: a @ np.asarray(x, float) + b @ np.asarray(u, float).reshape(-1),
-        output=lambda t, x, u: c @ np.asarray(x, float) + d @ np.asarray(u, float).reshape(-1),
-        jacobian=lambda t, x, u: a,
+        rhs=checked(rhs, label, "rhs"),
+        output=checked(output, label, "output"),
+        jacobian=checked(lambda t, x, u: a, label, "jacobian"),
+        origin=(linear_numeric, (system,)),
     )
 
 
@@ -460,8 +508,8 @@ def _simulate_linear(
     start, end, times = _time_span(t, t_eval)
     grid = times if times is not None else np.linspace(start, end, _CONTROL_POINTS)
     steps = np.diff(grid)
-    if not np.allclose(steps, steps.mean(), rtol=1e-9, atol=0.0):
-        raise BondGraphError(
+    if steps.size and not np.allclose(steps, steps.mean(), rtol=1e-9, atol=0.0):
+        raise ParameterError(
             "method 'control': control.forced_response needs equally spaced times; "
             "give t as an end time or as numpy.linspace(...)"
         )
@@ -478,9 +526,13 @@ def _simulate_linear(
     plant = control.ss(np.asarray(system.A, float), b, np.asarray(system.C, float), d)
     if grid[0] > start:  # the state is given at the start of the span, not at the first report time
         state = _state_at(plant, start, float(grid[0]), steps, inputs, constant, full.shape[0], state)
-    response = control.forced_response(plant, grid, full, state, return_x=True, squeeze=False)
-    x = np.asarray(response.states, dtype=float).reshape(len(system.states), grid.size)
-    y = np.asarray(response.outputs, dtype=float).reshape(len(system.outputs), grid.size)
+    if grid.size == 1:  # one report time: the state there, and the outputs it gives
+        x = state.reshape(-1, 1)
+        y = np.asarray(plant.C, dtype=float) @ x + np.asarray(plant.D, dtype=float) @ full
+    else:
+        response = control.forced_response(plant, grid, full, state, return_x=True, squeeze=False)
+        x = np.asarray(response.states, dtype=float).reshape(len(system.states), grid.size)
+        y = np.asarray(response.outputs, dtype=float).reshape(len(system.outputs), grid.size)
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
         raise BondGraphError(f"model {name!r}: the linear response is not finite (unstable over the span?)")
     return SimulationResult(
@@ -549,14 +601,17 @@ def step_response(
     >>> round(float(r["C1.e"][-1]), 5)   # 3 (1 - exp(-4))
     2.94505
     """
+    check_equations(eqs)
     names = eqs.inputs
     plain, _ = split_inputs(names)
-    if input not in plain:
+    if not isinstance(input, str) or input not in plain:
+        shown = repr(input) if isinstance(input, str) else describe(input)
         raise ParameterError(
-            f"step_response: {input!r} is not an input; expected one of {', '.join(plain)}", [input]
+            f"step_response: {shown} is not an input; expected one of {', '.join(plain) or '(none)'}", [str(input)]
         )
     if "x0" in options:
-        raise BondGraphError("step_response starts from rest; use simulate() for another initial state")
-    u = {name: (float(amplitude) if name == input else 0.0) for name in plain}
+        raise ParameterError("step_response starts from rest; use simulate() for another initial state", ["x0"])
+    height = check_real(amplitude, "amplitude", "a finite number")
+    u = {name: (height if name == input else 0.0) for name in plain}
     return simulate(eqs, t, None, u, **options)
 

@@ -503,7 +503,9 @@ def linearize(
     Raises
     ------
     ParameterError
-        If a parameter has no value, or a value is not finite.
+        If a parameter has no value, a value is not a finite number (numpy's
+        count), ``at`` or ``parameters`` is not a mapping, or names something
+        the model does not have.
     """
     values: dict[sympy.Basic, float] = dict(parameter_values(eqs, parameters))
     extra = list(eqs.derivative_symbols)

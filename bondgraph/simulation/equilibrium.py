@@ -55,7 +55,10 @@ def find_equilibrium(
         If no equilibrium is found from the guess (the message gives the
         largest remaining rate).
     ParameterError
-        For an unknown or missing input, or an unknown state in ``guess``.
+        For an unknown or missing input, an input that is not a number, an
+        unknown state in ``guess`` or a value there that is not a finite number.
+    ModelError
+        If ``eqs`` is neither StateEquations nor a LinearSystem.
 
     Examples
     --------

@@ -230,9 +230,14 @@ def simulate(
 
     Raises
     ------
+    ModelError
+        If ``eqs`` is neither StateEquations nor a LinearSystem.
     ParameterError
-        For a missing or unknown input, an unknown state in ``x0``, a missing
-        input derivative, or a missing parameter value.
+        For an argument of the wrong type or value (the message names it and
+        says what was expected): times that are not positive, finite and
+        increasing, a state or input that is not a finite number, tolerances
+        out of range, a missing or unknown input, an unknown state in ``x0``,
+        a missing input derivative, or a missing parameter value.
     BondGraphError
         If the solver fails, or a state becomes infinite or NaN (the message
         says when and which), or ``method="control"`` is asked of a

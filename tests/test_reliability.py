@@ -57,3 +57,45 @@ def test_a_dependent_storage_behind_a_transformer_keeps_its_reflected_mass() -> 
 def test_derivation_arguments_are_checked_by_name(call, message: str) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(bgt.ModelError, match=message):
         call(bgt.load_model("rlc_series"))
+
+
+def test_an_inverted_linear_law_keeps_its_slope_at_zero() -> None:
+    # e = k f used the other way is f = e / k; written as the odd extension sign(e)|e|/k its
+    # derivative at e = 0 came out as 0, so A was 0 instead of -1/(k C) = -5
+    bg = bgt.BondGraph("inverted").add("V", "Se", input="u").add("J", "1")
+    bg.add("R", "R", law="k*f", params={"k": 2.0}).add("C", "C", value=0.1)
+    for tail, head in [("V", "J"), ("J", "R"), ("J", "C")]:
+        bg.connect(tail, head)
+    lin = bgt.derive_equations(bg).linearize()
+    np.testing.assert_allclose(lin.A, [[-5.0]], rtol=1e-12)
+    np.testing.assert_allclose(lin.B, [[0.5]], rtol=1e-12)
+
+
+def _local_law_model(shared: dict | None = None, **locals_: dict) -> bgt.BondGraph:
+    bg = bgt.BondGraph("locals", parameters=shared or {}).add("V", "Se", input="u").add("J", "1")
+    bg.add("C", "C", value=0.1)
+    for name, params in locals_.items():
+        bg.add(name, "R", law="k*f", params=params)
+        bg.connect("J", name)
+    for tail, head in [("V", "J"), ("J", "C")]:
+        bg.connect(tail, head)
+    return bg
+
+
+@pytest.mark.parametrize(
+    ("shared", "locals_", "message"),
+    [
+        ({"k": 3.0}, {"R": {"k": 2.0}}, r"local parameter 'k' = 2.0 differs from the shared parameter 'k' = 3.0"),
+        (None, {"R": {"k": 2.0, "C": 5.0}}, r"local parameter 'C' has the name of element 'C'"),
+        (None, {"R": {"k": 2.0}, "R2": {"k": 7.0}}, r"'R2': local parameter 'k' = 7.0 differs from .* 'R' \(2.0\)"),
+    ],
+)
+def test_a_local_parameter_that_would_take_another_value_is_refused(shared, locals_, message: str) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(bgt.ModelError, match=message):
+        bgt.derive_equations(_local_law_model(shared, **locals_))
+
+
+def test_a_local_parameter_equal_to_the_shared_one_is_the_same_parameter() -> None:
+    # two resistors k f in series on the 1-junction: e = 2 k f, so f = (u - q/C) / (2 k)
+    lin = bgt.derive_equations(_local_law_model({"k": 3.0}, R={"k": 3.0}, R2={"k": 3.0})).linearize()
+    np.testing.assert_allclose(lin.A, [[-1.0 / (2 * 3.0 * 0.1)]], rtol=1e-12)

@@ -164,6 +164,11 @@ def invert(law: sympy.Expr, x: sympy.Symbol, declared: bool = False) -> Inverse 
             return None
         _check_declared(law, x)
     target = sympy.Dummy("y", real=True)
+    # a root valid on the whole line first: the odd extension sign(y) r(|y|) of a smooth inverse
+    # (y/k for k*f) has a false kink at 0, where its derivative would come out as 0
+    for root in _roots(law, x, target):
+        if _checks_out(law, x, root, target):
+            return Inverse(root, target)
     if _is_odd(law, x):
         positive = sympy.Dummy("x", positive=True)
         level = sympy.Dummy("y", positive=True)
@@ -171,9 +176,6 @@ def invert(law: sympy.Expr, x: sympy.Symbol, declared: bool = False) -> Inverse 
             candidate = sympy.sign(target) * root.xreplace({level: sympy.Abs(target)})
             if _checks_out(law, x, candidate, target):
                 return Inverse(candidate, target)
-    for root in _roots(law, x, target):
-        if _checks_out(law, x, root, target):
-            return Inverse(root, target)
     return Inverse(None, target)
 
 

@@ -71,8 +71,10 @@ class SymbolTable:
                     "is a number: rename one of them"
                 )
         aux = {a.name for a in self.bg.aux_states}
+        numeric_elements = {e.name for e in self.bg.elements if isinstance(e.value, (int, float))}
+        local_values: dict[str, tuple[str, object]] = {}
         for element in self.bg.elements:
-            for key in element.params:
+            for key, value in element.params.items():
                 if key in self.inputs:
                     problems.append(
                         f"element {element.name!r}: local parameter {key!r} has the name of an input; rename one"
@@ -81,6 +83,25 @@ class SymbolTable:
                     problems.append(
                         f"element {element.name!r}: local parameter {key!r} has the name of an auxiliary state; "
                         "rename one"
+                    )
+                if not isinstance(value, (int, float)):
+                    continue  # an expression parameter is substituted into its own element only
+                shared = self.bg.parameters.get(key, value)
+                if key in self.bg.parameters and shared != value:
+                    problems.append(
+                        f"element {element.name!r}: local parameter {key!r} = {value!r} differs from the "
+                        f"shared parameter {key!r} = {shared!r}; rename one"
+                    )
+                if key in numeric_elements and key != element.name:
+                    problems.append(
+                        f"element {element.name!r}: local parameter {key!r} has the name of element {key!r}, "
+                        "whose value is a number (its parameter's symbol); rename one"
+                    )
+                first = local_values.setdefault(key, (element.name, value))
+                if first[1] != value:  # numeric local parameters share one symbol
+                    problems.append(
+                        f"element {element.name!r}: local parameter {key!r} = {value!r} differs from the one "
+                        f"of element {first[0]!r} ({first[1]!r}); rename one"
                     )
         for name in sorted(aux):
             if name in self.inputs:

@@ -99,3 +99,22 @@ def test_a_local_parameter_equal_to_the_shared_one_is_the_same_parameter() -> No
     # two resistors k f in series on the 1-junction: e = 2 k f, so f = (u - q/C) / (2 k)
     lin = bgt.derive_equations(_local_law_model({"k": 3.0}, R={"k": 3.0}, R2={"k": 3.0})).linearize()
     np.testing.assert_allclose(lin.A, [[-1.0 / (2 * 3.0 * 0.1)]], rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("call", "error", "message"),
+    [
+        (lambda: bgt.dump(None), bgt.ModelError, r"dump: expected a BondGraph"),
+        (lambda: bgt.load(None), bgt.ModelFileError, r"expected a file path"),
+        (lambda: bgt.load_model("x" * 5000), bgt.ModelFileError, r"no bundled model .*expected one of"),
+        (lambda: bgt.draw(None), bgt.ModelError, r"draw: expected a BondGraph"),
+        (lambda: bgt.symbolic_transfer_function(None), bgt.ModelError, r"eqs: expected StateEquations"),
+        (lambda: bgt.derive_equations(bgt.load_model("rlc_series"), coordinates=[1]), bgt.ModelError,
+         r"coordinates: expected 'energy' or 'coenergy'"),
+        (lambda: bgt.assign_causality(bgt.load_model("rlc_series"), fixed={1: 2}), bgt.ModelError,
+         r"fixed expected a mapping of element names to 'e' or 'f'"),
+    ],
+)
+def test_io_render_and_analysis_entry_points_check_what_they_are_given(call, error, message: str) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(error, match=message):
+        call()

@@ -11,7 +11,7 @@ from ..derive import budget
 from ..derive.equations import StateEquations
 from ..errors import ModelError
 from ..expr import TIME
-from ..numeric import parameter_values
+from ..numeric import check_equations, parameter_values
 from .channels import pick
 
 __all__ = ["s", "symbolic_transfer_function"]
@@ -82,6 +82,9 @@ def symbolic_transfer_function(
     >>> symbolic_transfer_function(eqs, values=True)
     2.0/(s + 4.0)
     """
+    check_equations(eqs, linear=False)
+    if not isinstance(values, (bool, Mapping)):
+        raise ModelError(f"values: expected True, False or a mapping of parameter values, found {values!r}")
     u = eqs.input_symbols[pick("input", input, list(eqs.inputs))]
     y_index = pick("output", output, list(eqs.outputs))
     clash = sorted({str(x) for x in (*eqs.parameters, *eqs.state_symbols) if str(x) == s.name})

@@ -286,7 +286,10 @@ def assign_causality(
     """
     check_model("assign_causality", bg)
     prefer = check_storages("assign_causality", bg, prefer)
-    if fixed is not None and not isinstance(fixed, Mapping):
+    if fixed is not None and (
+        not isinstance(fixed, Mapping)
+        or not all(isinstance(k, str) and v in (EFFORT, FLOW) for k, v in fixed.items())
+    ):
         raise ModelError(f"assign_causality: fixed expected a mapping of element names to 'e' or 'f', found {fixed!r}")
     bg = bg.validate().snapshot()
     solver = _Solver(bg)

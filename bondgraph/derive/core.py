@@ -200,7 +200,7 @@ class Substituted:
 
 def check_coordinates(coordinates: str) -> None:
     """Refuse anything but ``"energy"`` or ``"coenergy"`` state coordinates."""
-    if coordinates not in ("energy", "coenergy"):
+    if not isinstance(coordinates, str) or coordinates not in ("energy", "coenergy"):
         raise ModelError(f"coordinates: expected 'energy' or 'coenergy', found {coordinates!r}")
 
 

@@ -549,7 +549,7 @@ def _to_coenergy(
     out = []
     for symbol, expression in zip(symbols, rhs):
         converted = expression.xreplace(mapping)
-        out.append(sympy.expand(converted / scale[symbol][0]) if symbol in scale else converted)
+        out.append(budget.expand(converted / scale[symbol][0]) if symbol in scale else converted)
     return new_names, new_symbols, out, [y.xreplace(mapping) for y in ys], implicit
 
 

@@ -6,6 +6,7 @@ import math
 
 import yaml
 
+from ..derive.arguments import check_model
 from ..model import BondGraph
 from .schema import CONVENTION_VERSION
 from .yamlsafe import reads_as_text
@@ -37,6 +38,7 @@ def dump(bg: BondGraph) -> str:
     >>> dump(loads(dump(bg))) == dump(bg)
     True
     """
+    check_model("dump", bg)
     lines = [f"name: {_quote(bg.name)}"]
     if bg.description:
         lines.append(f"description: {_quote(bg.description)}")

@@ -39,6 +39,11 @@ def model_path(name: str) -> Path:
     >>> model_path("rlc_series").name
     'rlc_series.yaml'
     """
+    if not isinstance(name, str) or name not in model_names():
+        shown = repr(name) if len(repr(name)) <= 60 else repr(name)[:57] + "..."
+        raise ModelFileError(
+            f"no bundled model {shown}; expected one of {', '.join(model_names()) or '(none found)'}"
+        )
     for folder in _folders():
         candidate = folder / f"{name}.yaml"
         if candidate.is_file():

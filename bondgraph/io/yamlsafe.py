@@ -469,6 +469,8 @@ def _decode(data: bytes, where: str) -> str:
 
 def read_text(path: str | os.PathLike[str]) -> str:
     """The file's text; never reads more than MAX_FILE_BYTES + 1 bytes."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise ModelFileError(f"expected a file path (text or a pathlib.Path), found {type(path).__name__}")
     where = str(path)
     target = Path(path)
     try:

@@ -39,6 +39,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..derive.arguments import check_model
 from ..derive.causality import Causality
 from ..elements import DOMAINS
 from ..errors import ModelError
@@ -280,6 +281,7 @@ def draw(
     (1, '= 1.0')
     >>> plt.close(fig)
     """
+    check_model("draw", bg)
     fmt = None if path is None else _format(path)
     geometry = drawing_geometry(bg, causality, show_values=show_values)
     if ax is None:

@@ -26,6 +26,7 @@ import yaml
 from helpers import graph
 
 from bondgraph import (
+    AlgebraicLoopError,
     LinearSystem,
     ModelError,
     assign_causality,
@@ -433,3 +434,219 @@ def test_sparse_linear_simulation_matches_the_dense_one() -> None:
     exact = simulate(dense, 1.0, u=bump, method="Radau", t_eval=fast.t, rtol=1e-10, atol=1e-12, max_step=0.01)
     scale = np.max(np.abs(exact.x), axis=1, keepdims=True)
     assert np.max(np.abs(fast.x - exact.x) / scale) < 1e-4
+
+
+# -- models the sparse path once refused -------------------------------------------------------
+def branches_on_two_nodes(with_r1: bool = True):
+    # Two 0-junctions Z1, Z2 (efforts v1, v2) joined by four 1-junction branches; the half-arrows
+    # say how each branch sees the nodes:
+    #   B0, bare, both bonds out of it:              -v1 - v2 = 0, so v1 + v2 = 0; its flow g
+    #   B1 with I1, Z2 -> B1 -> Z1:                  e_I1 = v2 - v1; flow i1 = p1/I1
+    #   BR with R1, both node bonds out of it:       e_R1 = -(v1 + v2) = 0, so its flow is 0
+    #   B3 with Se1 (in), I3, R2, C1 and both node bonds out of it:
+    #       u - v1 - v2 - e_I3 - e_R2 - e_C1 = 0, so dp3/dt = u - R2 i3 - q/C1 (as v1 + v2 = 0)
+    return graph(
+        [("Z1", "0"), ("Z2", "0"), ("B0", "1"), ("B1", "1"), ("I1", "I", 0.5), ("B3", "1"), ("I3", "I", 2.0),
+         ("R2", "R", 4.0), ("C1", "C", 0.25), ("Se1", "Se", "u"), *([("BR", "1"), ("R1", "R", 3.0)] * with_r1)],
+        [("B0", "Z1"), ("B0", "Z2"), ("Z2", "B1"), ("B1", "Z1"), ("B1", "I1"), ("B3", "Z1"), ("B3", "Z2"),
+         ("B3", "I3"), ("B3", "R2"), ("B3", "C1"), ("Se1", "B3"),
+         *([("BR", "Z2"), ("BR", "Z1"), ("BR", "R1")] * with_r1)],
+    )
+
+
+@pytest.mark.parametrize("with_r1", [True, False], ids=["with R1", "without R1"])
+def test_an_inertia_that_a_ring_of_branches_holds_at_zero(with_r1: bool) -> None:
+    # The nodes' flow sums (every branch bond points into the nodes but B1 -> Z1 ... Z2 -> B1):
+    #   Z1: g + i1 + i3 + 0 = 0,  Z2: g - i1 + i3 + 0 = 0,  so i1 = 0 and g = -i3.
+    # I1 carries no flow: p1 = 0 (I1 is dependent), so dp1/dt = v2 - v1 = 0 and with v1 + v2 = 0
+    # both node efforts are 0. What is left is the series circuit of B3:
+    #   dp3/dt = u - (R2/I3) p3 - q/C1,  dq/dt = i3 = p3/I3
+    # R2 = 4, I3 = 2, C1 = 0.25: R2/I3 = 2, 1/C1 = 4, 1/I3 = 0.5; s^2 + 2 s + 2: -1 +- j.
+    # SCAP leaves I1 and I3 integral, and the loop of B0, Z1, Z2 comes out singular; with R1's
+    # branch in the ring, the loop's equations held I3's state with a coefficient x - x = 0, so
+    # the sparse path counted I3 among the storages the loop ties, made the wrong one (I3)
+    # dependent and refused the model.
+    bg = branches_on_two_nodes(with_r1)
+    outputs = ["I1.p", "I3.f", "C1.e", "R2.e", "Se1.f", "Z1.e", "Z2.e"]
+    fast = sparse_linearize(bg, outputs=outputs, dense=True)
+    check(
+        fast, ["I3.p", "C1.q"], ["u"], outputs,
+        A=[[-2.0, -4.0], [0.5, 0.0]],
+        B=[[1.0], [0.0]],
+        C=[[0.0, 0.0],   # I1.p = 0
+           [0.5, 0.0],   # i3 = p3/I3
+           [0.0, 4.0],   # q/C1
+           [2.0, 0.0],   # R2 i3 = R2 p3/I3
+           [0.5, 0.0],   # Se1 -> B3: the flow of B3
+           [0.0, 0.0],   # v1
+           [0.0, 0.0]],  # v2
+        D=np.zeros((7, 1)),
+    )
+    assert fast.notes == ()
+    slow = derive_equations(bg, outputs=outputs).linearize()
+    for key in "ABCD":
+        np.testing.assert_allclose(getattr(fast, key), getattr(slow, key), rtol=1e-12, atol=1e-12, err_msg=key)
+    np.testing.assert_allclose(sorted_eigenvalues(fast.A), [-1.0 - 1.0j, -1.0 + 1.0j], rtol=1e-12)
+
+
+def five_branches_on_two_nodes():
+    # C1, C3, I1, I2, I4, one branch each, between two nodes, with the half-arrows drawn at random
+    return graph(
+        [("Z1", "0"), ("Z2", "0"), ("O1", "1"), ("C1", "C", 1.0), ("O2", "1"), ("O3", "1"), ("I1", "I", 1.0),
+         ("I2", "I", 1.0), ("I4", "I", 1.0), ("O5", "1"), ("C3", "C", 1.0), ("O4", "1")],
+        [("O5", "Z2"), ("O5", "Z1"), ("C3", "O5"), ("O2", "Z2"), ("O3", "I2"), ("O4", "Z2"), ("O4", "I4"),
+         ("O4", "Z1"), ("O2", "C1"), ("Z2", "O1"), ("O2", "Z1"), ("O1", "I1"), ("Z1", "O3"), ("O3", "Z2"),
+         ("Z1", "O1")],
+    )
+
+
+def test_storages_tied_in_a_ring_of_branches_give_the_symbolic_paths_model() -> None:
+    # Found by the descriptor-system oracle (test_oracle.py): the symbolic path makes C3 and I2
+    # dependent (C3.q = -C1.q C3/C1, I2.p = 0) and keeps C1, I1, I4; the sparse path refused it.
+    bg = five_branches_on_two_nodes()
+    outputs = [f"{v}{n}" for n in range(1, 16) for v in "ef"] + ["C3.q", "I2.p"]
+    fast = sparse_linearize(bg, outputs=outputs, dense=True)
+    slow = derive_equations(bg, outputs=outputs).linearize()
+    assert fast.states == slow.states == ("C1.q", "I1.p", "I4.p")
+    for key in "ABCD":
+        np.testing.assert_allclose(getattr(fast, key), getattr(slow, key), rtol=1e-12, atol=1e-12, err_msg=key)
+    # the pencil of the graph has det(sE - A) of degree 3 with roots 0 and +-j (test_oracle.py)
+    np.testing.assert_allclose(sorted_eigenvalues(fast.A), [-1.0j, 0.0, 1.0j], atol=1e-12)
+
+
+def test_input_derivatives_come_in_the_order_the_symbolic_path_gives_them() -> None:
+    # F2 (input v) and F1 (input u) each drive the common flow of a 1-junction with an inertia,
+    # both joined at Z with R to ground. Each inertia is fixed by its source: p2 = L2 v, p1 = L1 u.
+    # Z: the flows v and u go into R: e_Z = R (u + v). The sources' efforts:
+    #   F1.e = e_Z + dp1/dt = R u + R v + L1 u',  F2.e = R u + R v + L2 v'
+    # The inputs are v, u in element order; their derivatives are named as the outputs need them,
+    # u' first (F1.e), on both paths. R = 1, L1 = 0.5, L2 = 2.
+    bg = graph(
+        [("F2", "Sf", "v"), ("w2", "1"), ("L2", "I", 2.0), ("F1", "Sf", "u"), ("w1", "1"), ("L1", "I", 0.5),
+         ("R", "R", 1.0), ("Z", "0")],
+        [("F2", "w2"), ("w2", "L2"), ("w2", "Z"), ("F1", "w1"), ("w1", "L1"), ("w1", "Z"), ("Z", "R")],
+    )
+    outputs = ["F1.e", "F2.e"]
+    fast = sparse_linearize(bg, outputs=outputs, dense=True)
+    check(
+        fast, [], ["v", "u", "u'", "v'"], outputs,
+        A=np.zeros((0, 0)), B=np.zeros((0, 4)), C=np.zeros((2, 0)),
+        D=[[1.0, 1.0, 0.5, 0.0],
+           [1.0, 1.0, 0.0, 2.0]],
+    )
+    slow = derive_equations(bg, outputs=outputs).linearize()
+    assert slow.inputs == fast.inputs
+    np.testing.assert_allclose(slow.D, fast.D, rtol=1e-12)
+
+
+# -- when the sparse algebra cannot decide --------------------------------------------------------
+def test_a_refusal_on_a_coefficient_that_may_be_rounding_is_derived_symbolically(monkeypatch, capfd) -> None:
+    # With the sums of before, which kept x - x as a coefficient 0, the ring of branches above is
+    # refused again, on that coefficient: the symbolic path decides, and the sparse algebra takes
+    # its causality.
+    import bondgraph.derive.sparse as sparse
+
+    def keeping_zeros(self: sparse.LinearForm, other: object) -> sparse.LinearForm:
+        out = sparse.LinearForm(self)
+        for key, value in sparse._form(other).items():
+            out[key] = out.get(key, 0.0) + value
+        return out
+
+    monkeypatch.setattr(sparse.LinearForm, "__add__", keeping_zeros)
+    monkeypatch.setattr(sparse.LinearForm, "__radd__", keeping_zeros)
+    monkeypatch.setattr(sparse, "_cancelled", lambda value, scale: False)
+    bg = branches_on_two_nodes()
+    outputs = ["I1.p", "I3.f", "C1.e"]
+    got = sparse_linearize(bg, outputs=outputs)
+    assert scipy.sparse.issparse(got.A)
+    (note,) = got.notes
+    assert note.startswith("sparse_linearize: SingularLoopError") and "may be rounding" in note
+    assert "causality of the symbolic derivation (dependent: I1)" in note
+    slow = derive_equations(bg, outputs=outputs).linearize()
+    for key in "ABCD":
+        np.testing.assert_allclose(cast(Any, getattr(got, key)).toarray(), getattr(slow, key), atol=1e-12)
+    # and where the sparse algebra cannot decide under that causality either, the symbolic matrices
+    monkeypatch.setattr(sparse, "_sparse_system", _undecided)
+    got = sparse_linearize(bg, outputs=outputs, dense=True)
+    assert got.notes == ("sparse_linearize: undecided on purpose; derived symbolically instead",)
+    assert (got.states, got.inputs, got.outputs) == (slow.states, slow.inputs, slow.outputs)
+    for key in "ABCD":
+        np.testing.assert_allclose(getattr(got, key), getattr(slow, key), atol=1e-12)
+    assert capfd.readouterr() == ("", "")
+
+
+def _undecided(*args: object) -> LinearSystem:
+    import bondgraph.derive.sparse as sparse
+
+    raise sparse._UndecidedError("undecided on purpose")
+
+
+def refused_models():
+    conflict = graph([("V", "Se", "u"), ("J", "0"), ("W", "Se", "w")], [("V", "J"), ("J", "W")])
+    # Se1 on O1, whose other bonds Z1 -> O1 -> Z2 a bare bond Z2 -> Z1 short-circuits
+    shorted = graph(
+        [("Z1", "0"), ("O1", "1"), ("Z2", "0"), ("Se1", "Se", "u")],
+        [("Z1", "O1"), ("O1", "Z2"), ("Z2", "Z1"), ("Se1", "O1")],
+    )
+    unknown = graph([("V", "Se", "u"), ("J", "1"), ("R1", "R", "k"), ("C1", "C", 1.0)],
+                    [("V", "J"), ("J", "R1"), ("J", "C1")])
+    return {"CausalConflictError": conflict, "AlgebraicLoopError": shorted, "ParameterError": unknown}
+
+
+@pytest.mark.parametrize("doubtful", [False, True], ids=["as found", "every coefficient doubtful"])
+@pytest.mark.parametrize("kind", ["CausalConflictError", "AlgebraicLoopError", "ParameterError"])
+def test_a_model_error_is_raised_and_not_derived_symbolically(kind: str, doubtful: bool, monkeypatch) -> None:
+    import bondgraph
+    import bondgraph.derive.sparse as sparse
+
+    if doubtful:  # a refusal is then never trusted: the symbolic path must refuse it too
+        monkeypatch.setattr(sparse, "_DOUBT", float("inf"))
+    with pytest.raises(getattr(bondgraph, kind)):
+        sparse_linearize(refused_models()[kind])
+
+
+def test_a_loop_singular_at_the_values_given_is_refused() -> None:
+    # Z1, Z2 share one effort e (the bare bond Z2 -> Z1); GY1 and GY2, r = 0.5 each, turn it into
+    # the flow e/r twice, and O1 needs f = e/r = e/r: a loop whose equations hold e - e = 0 for
+    # r1 = r2, so e is free. The symbolic path keeps r1, r2 as symbols and derives the model
+    # (test_oracle.py pins that); at these values no model exists.
+    bg = graph(
+        [("O1", "1"), ("Z1", "0"), ("Z2", "0"), ("GY1", "GY", 0.5), ("GY2", "GY", 0.5)],
+        [("Z1", "GY1"), ("GY1", "O1"), ("O1", "GY2"), ("GY2", "Z2"), ("Z2", "Z1")],
+    )
+    with pytest.raises(AlgebraicLoopError, match="singular algebraic loop"):
+        sparse_linearize(bg)
+
+
+def test_a_dependent_inertia_behind_a_capacitor_held_at_zero() -> None:
+    # Nodes Z1, Z2 (efforts v1, v2); bonds 1 Z2->O4, 2 O2->Z1, 3 O1->Z2, 4 I3->O4, 5 Z2->O3,
+    # 6 O4->Z1, 7 I1->O3, 8 Z1->O3, 9 I4->Z1, 10 O1->C1, 11 O2->Z2, 12 O1->Z1; every value 1.
+    #   O2, bare, both bonds out:           -v1 - v2 = 0, its flow g
+    #   O3 (I1), both node bonds in:        e7 = -(v1 + v2) = 0, so dp1/dt = 0; its flow f7 = -p1
+    #   O1 (C1), both node bonds out:       e10 = -(v1 + v2) = 0, so q1 = 0: C1 dependent, dq1/dt = 0
+    #   O4 (I3), Z2 -> O4 -> Z1:            e4 = v1 - v2 = 2 v1 = dp3/dt; its flow f4 = -p3
+    #   I4 on Z1:                           dp4/dt = v1, f9 = -p4
+    #   Z1: g - p3 + p1 - p4 + dq1/dt = 0,  Z2: g + p3 + p1 + dq1/dt = 0
+    # so p4 = -2 p3 (I4 dependent, fixed through C1's rate), g = -(p1 + p3); dp4/dt = -2 dp3/dt
+    # gives v1 = -4 v1: v1 = v2 = 0 and both states stay put, A = 0. The oracle's pencil agrees
+    # (det(sE - A) = c s^2, test_oracle.py), where the symbolic path refuses the model.
+    bg = graph(
+        [("C1", "C", 1.0), ("O2", "1"), ("O4", "1"), ("Z2", "0"), ("O3", "1"), ("I1", "I", 1.0), ("Z1", "0"),
+         ("O1", "1"), ("I4", "I", 1.0), ("I3", "I", 1.0)],
+        [("Z2", "O4"), ("O2", "Z1"), ("O1", "Z2"), ("I3", "O4"), ("Z2", "O3"), ("O4", "Z1"), ("I1", "O3"),
+         ("Z1", "O3"), ("I4", "Z1"), ("O1", "C1"), ("O2", "Z2"), ("O1", "Z1")],
+    )
+    outputs = ["I4.p", "C1.q", "Z1.e", "O2.f", "O3.f", "O4.f", "I4.f"]
+    check(
+        sparse_linearize(bg, outputs=outputs, dense=True),
+        ["I1.p", "I3.p"], [], outputs,
+        A=np.zeros((2, 2)), B=np.zeros((2, 0)),
+        C=[[0.0, -2.0],    # p4 = -2 p3
+           [0.0, 0.0],     # q1 = 0
+           [0.0, 0.0],     # v1 = 0
+           [-1.0, -1.0],   # g = -(p1 + p3)
+           [-1.0, 0.0],    # f7 = -p1
+           [0.0, -1.0],    # f4 = -p3
+           [0.0, 2.0]],    # f9 = -p4
+        D=np.zeros((7, 0)),
+    )

@@ -10,14 +10,16 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from collections.abc import Mapping, Sequence
+from dataclasses import replace
 from enum import Enum
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
 from ..elements import Element
-from ..errors import ModelError, ParameterError
+from ..errors import AlgebraicLoopError, BondGraphError, ModelError, ParameterError
 from ..expr import TIME
 from ..linear import LinearSystem
 from ..model import BondGraph
@@ -63,7 +65,16 @@ class LinearForm(dict):
     def __add__(self, other: object) -> LinearForm:
         out = LinearForm(self)
         for key, value in _form(other).items():
-            out[key] = out.get(key, 0.0) + value
+            old = out.get(key)
+            if old is None:
+                if value:
+                    out[key] = value
+                continue
+            new = old + value
+            if _cancelled(new, max(abs(old), abs(value))):
+                del out[key]
+            else:
+                out[key] = new
         return out
 
     __radd__ = __add__
@@ -79,6 +90,8 @@ class LinearForm(dict):
 
     def __mul__(self, other: object) -> LinearForm:
         factor = _scalar(other)
+        if not factor:
+            return LinearForm()
         return LinearForm({k: v * factor for k, v in self.items()})
 
     __rmul__ = __mul__
@@ -94,6 +107,32 @@ def _scalar(value: object) -> float:
 
 
 CONSTANT = 0
+
+# A sum whose magnitude is this small relative to its terms is what is left of terms that cancel
+# (x - x, or m * (1/m) - 1 in floats): zero, as the symbolic path finds it. Kept as a coefficient,
+# it would make a variable look present that is not (a loop unknown that has cancelled out of a
+# dependent storage's energy, a state that a singular loop does not tie, a rate that is not there).
+_CANCEL = 1e-12
+
+
+# Variables the substitution finds present only on coefficients this small relative to the largest
+# of their form make a refusal doubtful (see SparseAlgebra._present).
+_DOUBT = 1e-8
+
+
+def _cancelled(value: float, scale: float) -> bool:
+    return abs(value) <= _CANCEL * scale
+
+
+def _total(terms: Sequence[LinearForm]) -> LinearForm:
+    """The sum of ``terms``, without the coefficients that cancel (see :data:`_CANCEL`)."""
+    sums: dict[int, float] = {}
+    scales: dict[int, float] = {}
+    for term in terms:
+        for key, value in term.items():
+            sums[key] = sums.get(key, 0.0) + value
+            scales[key] = scales.get(key, 0.0) + abs(value)
+    return LinearForm({k: v for k, v in sums.items() if not _cancelled(v, scales[k])})
 
 
 def _form(value: object) -> LinearForm:
@@ -116,6 +155,7 @@ class SparseAlgebra:
         self.input_rates: dict[str, None] = {}
         self.records: list[Record] = [Record(Role.CONSTANT)]
         self._ids: dict[Record, int] = {Record(Role.CONSTANT): CONSTANT}
+        self.doubts: list[str] = []  # variables found present on a coefficient that may be rounding
         for name in states:
             self.variable(Role.STATE, name)
         for name in self.table.inputs:
@@ -134,15 +174,32 @@ class SparseAlgebra:
         records = self.records
         return [records[k].name for k in value if records[k].role in roles]
 
+    def _present(self, value: LinearForm, roles: tuple[Role, ...], each: bool = False) -> list:
+        """The names of ``roles`` in ``value``, noting a doubt where only tiny coefficients hold them.
+
+        The substitution decides on them (a dependent storage's energy that
+        still holds a rate or a loop unknown; with ``each``, every one of the
+        storages a singular loop ties); the symbolic path decides on exact
+        cancellation. A coefficient this far below the largest of its form may
+        be what rounding left of terms that cancel: if the model is then
+        refused, the refusal is not trusted (see :func:`sparse_linearize`).
+        """
+        found = [(self.records[k].name, abs(c)) for k, c in value.items() if self.records[k].role in roles]
+        if found:
+            top = max(abs(c) for c in value.values())
+            groups = [[item] for item in found] if each else [found]
+            for group in groups:
+                largest = max(c for _, c in group)
+                if largest <= _DOUBT * top:
+                    names = ", ".join(sorted(str(n) for n, _ in group))
+                    self.doubts.append(f"{names} with a coefficient of {largest:.3g} beside {top:.3g}")
+        return [name for name, _ in found]
+
     def zero(self) -> LinearForm:
         return LinearForm()
 
     def total(self, terms: list[LinearForm]) -> LinearForm:
-        out = LinearForm()
-        for term in terms:
-            for key, value in term.items():
-                out[key] = out.get(key, 0.0) + value
-        return out
+        return _total(terms)
 
     def parameter(self, element: Element) -> float:
         if element.name in self._numbers:
@@ -194,27 +251,35 @@ class SparseAlgebra:
         return set(self._names(value, Role.RATE))
 
     def time_derivative(self, value: LinearForm) -> LinearForm:
+        """``d(value)/dt``; the input derivatives it needs are noted in the inputs' order.
+
+        The symbolic path notes them in that order too (its ``input_derivatives``),
+        so both name the columns of ``u'`` alike.
+        """
         out = LinearForm()
+        needed = []
         for key, coefficient in value.items():
             role, name = self.records[key]
             if role is Role.STATE:
                 out[self.variable(Role.RATE, name)] = coefficient
             elif role is Role.INPUT:
-                self.input_rates.setdefault(str(name), None)
+                needed.append(key)
                 out[self.variable(Role.INPUT_RATE, name)] = coefficient
+        for key in sorted(needed):  # the inputs' ids follow their order (see __init__)
+            self.input_rates.setdefault(str(self.records[key].name), None)
         return out
 
     def has_derivatives(self, value: LinearForm) -> bool:
-        return bool(self._names(value, Role.RATE, Role.INPUT_RATE))
+        return bool(self._present(value, (Role.RATE, Role.INPUT_RATE)))
 
     def has_unknowns(self, value: LinearForm) -> bool:
-        return bool(self._names(value, Role.UNKNOWN))
+        return bool(self._present(value, (Role.UNKNOWN,)))
 
     def inputs_in(self, value: LinearForm) -> tuple[str, ...]:
         return tuple(self._names(value, Role.INPUT))
 
     def states_in(self, value: LinearForm) -> set[str]:
-        return {str(n) for n in self._names(value, Role.STATE)}
+        return {str(n) for n in self._present(value, (Role.STATE,), each=True)}
 
     def unknown(self, variable: object) -> LinearForm:
         return LinearForm({self.variable(Role.UNKNOWN, variable): 1.0})
@@ -274,7 +339,7 @@ class SparseAlgebra:
         scale = max(1.0, float(np.abs(matrix).max(initial=0.0)))
         if np.linalg.matrix_rank(matrix, tol=1e-12 * scale * len(keys)) < len(keys):
             raise singular(what, names)
-        inverse = np.linalg.inv(matrix)
+        inverse = _inverse(matrix)
         solution = [
             self.total([rests[j] * (-inverse[i, j]) for j in range(len(keys)) if inverse[i, j]])
             for i in range(len(keys))
@@ -285,6 +350,29 @@ class SparseAlgebra:
         self, residuals: list[LinearForm], unknowns: list[LinearForm], names: list[str]
     ) -> tuple[list[LinearForm], bool]:
         raise _NotLinearError(f"the algebraic loop in {', '.join(names)} is nonlinear")
+
+
+def _inverse(matrix: np.ndarray) -> np.ndarray:
+    """The inverse of a regular ``matrix``, with the entries that are zero to rounding set to zero.
+
+    The rows and columns are first scaled by powers of two (exactly) to a
+    largest entry near one, so that the rounding of the inverse is about
+    ``eps * ||S|| * ||S^-1||^2`` for the scaled matrix S whatever the units of
+    the unknowns. An entry below that is what LU left of an exact zero (a loop
+    whose solution does not depend on some of its equations): kept, it would
+    bring states, inputs or rates into the solution that the symbolic path,
+    cancelling exactly, does not have.
+    """
+    size = matrix.shape[0]
+    rows = np.exp2(-np.round(np.log2(np.abs(matrix).max(axis=1))))
+    scaled = matrix * rows[:, None]
+    columns = np.exp2(-np.round(np.log2(np.abs(scaled).max(axis=0))))
+    scaled = scaled * columns[None, :]
+    inverse = np.linalg.inv(scaled)
+    norm = float(np.abs(inverse).sum(axis=1).max())
+    noise = 16.0 * size * float(np.finfo(float).eps) * float(np.abs(scaled).sum(axis=1).max()) * norm * norm
+    inverse[np.abs(inverse) <= noise] = 0.0
+    return columns[:, None] * inverse * rows[None, :]
 
 
 def _positive(element: Element, value: float) -> float:
@@ -322,6 +410,15 @@ def sparse_linearize(
 ) -> LinearSystem:
     """``A, B, C, D`` of a linear model with numeric values, without sympy.
 
+    Every linear model that :func:`bondgraph.derive_equations` derives is
+    derived here too, with the same states, inputs, outputs and matrices. The
+    sparse algebra works in floating point: where its refusal of a model
+    turns on a coefficient so small that it may be rounding (a rate or a loop
+    unknown that should have cancelled), the model is derived symbolically
+    instead, ``derive_equations(...).linearize()``, and ``notes`` of the
+    result says so. A model the symbolic path refuses as well is refused with
+    its error.
+
     Parameters
     ----------
     bg : BondGraph
@@ -337,6 +434,8 @@ def sparse_linearize(
         :func:`bondgraph.derive_equations` and ``linearize`` for those).
     ParameterError
         If a parameter has no numeric value.
+    CausalConflictError, AlgebraicLoopError
+        As :func:`bondgraph.derive_equations`.
 
     Examples
     --------
@@ -358,9 +457,30 @@ def sparse_linearize(
     model = bg.validate().snapshot()
     wanted = list(outputs) if outputs is not None else list(model.outputs)
     try:
-        causality, chosen, found, _ = substitute_choosing(
-            model, causality, wanted, lambda states: SparseAlgebra(model, states)
-        )
+        return _sparse_system(model, wanted, causality, coordinates, dense)
+    except _UndecidedError as undecided:
+        return _symbolic_system(model, wanted, causality, coordinates, dense, undecided)
+
+
+class _UndecidedError(Exception):
+    """The sparse algebra refused a model on a decision that rounding may have made."""
+
+    def __init__(self, reason: str, error: BondGraphError | None = None) -> None:
+        super().__init__(reason)
+        self.error = error
+
+
+def _sparse_system(
+    model: BondGraph, wanted: list[str], causality: Causality | None, coordinates: str, dense: bool
+) -> LinearSystem:
+    made: list[SparseAlgebra] = []
+
+    def algebra_for(states: list[str]) -> SparseAlgebra:
+        made.append(SparseAlgebra(model, states))
+        return made[-1]
+
+    try:
+        causality, chosen, found, _ = substitute_choosing(model, causality, wanted, algebra_for)
         assert isinstance(chosen, SparseAlgebra)
         algebra = chosen
         states = list(found.states)
@@ -370,15 +490,27 @@ def sparse_linearize(
             f"model {model.name!r}: the sparse numeric path is for linear models ({error}); "
             "use derive_equations(...).linearize(at=...)"
         ) from None
+    except (AlgebraicLoopError, ModelError) as error:
+        doubts = [doubt for algebra in made for doubt in algebra.doubts]
+        if not doubts:
+            raise
+        raise _UndecidedError(
+            f"{type(error).__name__} ({error.message.splitlines()[0]}) found on {doubts[0]}, "
+            "which may be rounding",
+            error,
+        ) from error
     names = _coenergy_names(model, states) if coordinates == "coenergy" else states
     inputs = list(algebra.table.inputs)
     present = {key for form in (*found.rates, *found.outputs) for key in form}
-    derivative_inputs = [
-        n for n in inputs if n in algebra.input_rates and algebra.variable(Role.INPUT_RATE, n) in present
-    ]
+    derivative_inputs = [n for n in algebra.input_rates if algebra.variable(Role.INPUT_RATE, n) in present]
     columns = {algebra.variable(Role.INPUT, n): j for j, n in enumerate(inputs)}
     columns.update({algebra.variable(Role.INPUT_RATE, n): len(inputs) + j for j, n in enumerate(derivative_inputs)})
     index = {algebra.variable(Role.STATE, n): i for i, n in enumerate(states)}
+    left = sorted(
+        {str(algebra.records[k].name) for k in present if k != CONSTANT and k not in index and k not in columns}
+    )
+    if left:  # the substitution left loop unknowns or rates in the equations: not for this algebra
+        raise _UndecidedError(f"the sparse forms kept {', '.join(left)} unsolved")
     a, b = _matrices(found.rates, index, columns, scale, scale_rows=True)
     c, d = _matrices(found.outputs, index, columns, scale, scale_rows=False)
     if dense:
@@ -388,6 +520,59 @@ def sparse_linearize(
         states=tuple(names),
         inputs=tuple(inputs) + tuple(f"{n}'" for n in derivative_inputs),
         outputs=tuple(wanted),
+        name=model.name,
+    )
+
+
+def _symbolic_system(
+    model: BondGraph,
+    wanted: list[str],
+    causality: Causality | None,
+    coordinates: str,
+    dense: bool,
+    undecided: _UndecidedError,
+) -> LinearSystem:
+    """``derive_equations(...).linearize()`` of a model the sparse algebra could not decide.
+
+    The symbolic path cancels exactly. Where it refuses the model too, its
+    error is raised. Where it derives it, the sparse algebra gets one more
+    try under the causality the symbolic path used: a refusal there that
+    turns on no doubtful coefficient is the model's own (a loop singular at
+    these very values, which the symbolic path, working with the parameters
+    as symbols, does not see), and is raised.
+    """
+    import scipy.sparse as sp
+
+    from .equations import derive_equations
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            eqs = derive_equations(model, outputs=wanted, causality=causality, coordinates=coordinates)
+            symbolic = eqs.linearize()
+        except BondGraphError as error:
+            raise error from None
+    try:
+        again = _sparse_system(model, wanted, eqs.causality, coordinates, dense)
+    except _UndecidedError:
+        pass
+    else:
+        note = (
+            f"sparse_linearize: {undecided}; the causality of the symbolic derivation "
+            f"(dependent: {', '.join(eqs.causality.dependent) or 'none'}) was used instead"
+        )
+        return replace(again, notes=(*again.notes, note))
+    a, b, c, d = (np.array(getattr(symbolic, key), dtype=float) for key in "ABCD")
+    if not dense:
+        a, b, c, d = (sp.csr_array(m) for m in (a, b, c, d))
+    notes = [*symbolic.notes, *(f"derive_equations warned: {w.message}" for w in caught)]
+    notes.append(f"sparse_linearize: {undecided}; derived symbolically instead")
+    return LinearSystem(
+        A=a, B=b, C=c, D=d,
+        states=symbolic.states,
+        inputs=symbolic.inputs,
+        outputs=symbolic.outputs,
+        notes=tuple(notes),
         name=model.name,
     )
 

@@ -357,10 +357,12 @@ def finite_float(value: sympy.Basic) -> float | None:
 
 
 def bad_element_value(element: Element, value: float) -> str | None:
-    """Why ``value`` cannot be the parameter of a storage or resistor, or None if it can.
+    """Why ``value`` cannot be the parameter of a storage, resistor or two-port, or None if it can.
 
     A capacitance or inertia must be positive; a resistance must not be
-    negative (0 is no friction). An active element is written as a law.
+    negative (0 is no friction). An active element is written as a law. A
+    transformer or gyrator modulus must not be 0: it would cut the graph in
+    two, and the half that is not driven would have no equations.
     """
     if element.spec.is_storage and not value > 0.0:
         return f"element {element.name!r} ({element.kind}): expected a positive value, found {value:g}"
@@ -369,6 +371,8 @@ def bad_element_value(element: Element, value: float) -> str | None:
             f"element {element.name!r} ({element.kind}): expected a resistance of 0 or more, found {value:g} "
             "(write an active element as a law, e.g. law: \"-R*f\")"
         )
+    if element.spec.is_two_port and value == 0.0:
+        return f"element {element.name!r} ({element.kind}): expected a nonzero modulus, found 0"
     return None
 
 
@@ -383,7 +387,7 @@ def _check_element_values(eqs: StateEquations, values: Mapping[sympy.Symbol, flo
         number = finite_float(value)
         if number is None:
             problems.append(
-                f"element {name!r} ({element.kind}): its value {element.parameter!r} is not a finite "
+                f"element {name!r} ({element.kind}): its value {element.parameter!r} is not a finite real "
                 f"number with these parameters (found {sympy.sstr(value.evalf(6))})"
             )
             names.append(name)

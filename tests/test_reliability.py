@@ -118,3 +118,35 @@ def test_a_local_parameter_equal_to_the_shared_one_is_the_same_parameter() -> No
 def test_io_render_and_analysis_entry_points_check_what_they_are_given(call, error, message: str) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(error, match=message):
         call()
+
+
+def _transformer_model(modulus: object, capacitance: object = 1.0, **shared: float) -> bgt.BondGraph:
+    bg = bgt.BondGraph("tf", parameters=shared).add("V", "Se", input="u").add("J", "1")
+    bg.add("L", "I", value=1.0).add("T", "TF", modulus=modulus).add("K", "1")
+    bg.add("R", "R", value=2.0).add("C", "C", value=capacitance)
+    for tail, head in [("V", "J"), ("J", "L"), ("J", "T"), ("T", "K"), ("K", "R"), ("K", "C")]:
+        bg.connect(tail, head)
+    return bg
+
+
+@pytest.mark.parametrize(
+    ("model", "message"),
+    [
+        (lambda: _transformer_model(0.0), r"element 'T' \(TF\): expected a nonzero modulus, found 0"),
+        (lambda: _transformer_model("m", m=0.0), r"element 'T' \(TF\): expected a nonzero modulus, found 0"),
+        (lambda: _transformer_model(2.0, "1/k", k=0.0), r"element 'C' \(C\): its value '1/k' is not a finite"),
+        (lambda: _transformer_model("sqrt(k)", k=-1.0),
+         r"element 'T' \(TF\): its value 'sqrt\(k\)' is not a finite real"),
+    ],
+)
+def test_a_zero_modulus_or_a_storage_without_a_value_is_named(model, message: str) -> None:  # type: ignore[no-untyped-def]
+    # a zero modulus used to give A = 0 silently (the transformer cuts the graph), and a storage
+    # of 1/0 was reported as "a loop gain of exactly 1"
+    with pytest.raises(bgt.ParameterError, match=message):
+        bgt.derive_equations(model()).linearize()
+
+
+def test_a_transformer_modulus_gives_the_reflected_equations() -> None:
+    # p' = u - m e2, e2 = R m p / L + q / C; q' = m p / L  (L = C = 1, R = 2, m = 2)
+    lin = bgt.derive_equations(_transformer_model(2.0)).linearize()
+    np.testing.assert_allclose(lin.A, [[-8.0, -2.0], [2.0, 0.0]], rtol=1e-12)

@@ -387,7 +387,7 @@ def _check_element_values(eqs: StateEquations, values: Mapping[sympy.Symbol, flo
         number = finite_float(value)
         if number is None:
             problems.append(
-                f"element {name!r} ({element.kind}): its value {element.parameter!r} is not a finite real "
+                f"element {name!r} ({element.kind}): its value {element.parameter!r} is not a finite "
                 f"number with these parameters (found {sympy.sstr(value.evalf(6))})"
             )
             names.append(name)

@@ -136,7 +136,7 @@ def _transformer_model(modulus: object, capacitance: object = 1.0, **shared: flo
         (lambda: _transformer_model("m", m=0.0), r"element 'T' \(TF\): expected a nonzero modulus, found 0"),
         (lambda: _transformer_model(2.0, "1/k", k=0.0), r"element 'C' \(C\): its value '1/k' is not a finite"),
         (lambda: _transformer_model("sqrt(k)", k=-1.0),
-         r"element 'T' \(TF\): its value 'sqrt\(k\)' is not a finite real"),
+         r"element 'T' \(TF\): its value 'sqrt\(k\)' is not a finite number"),
     ],
 )
 def test_a_zero_modulus_or_a_storage_without_a_value_is_named(model, message: str) -> None:  # type: ignore[no-untyped-def]

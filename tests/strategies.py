@@ -17,19 +17,28 @@ shapes covered:
 
 Values of R, C and I are positive; TF and GY moduli may have either sign.
 Sources have no value, so each is driven by an input named after itself.
+
+The oracles that check the engine without using it live here too: the
+junction structure solved as one linear system (:func:`junction_system`,
+:func:`linear_model`) and the descriptor system ``E z' = A z + B u`` of a
+graph (:func:`pencil`, :func:`pencil_order`, :func:`finite_eigenvalues`,
+:func:`check_dynamics`), shared by ``test_structural_rank.py`` and
+``test_oracle.py``.
 """
 
 from __future__ import annotations
 
 import itertools
+import random
 from collections.abc import Sequence
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 from hypothesis import Phase, settings
 from hypothesis import strategies as st
 
-from bondgraph import BondGraph
+from bondgraph import BondGraph, LinearSystem
 
 
 def fixed(max_examples: int, shrink: bool = True) -> settings:
@@ -537,3 +546,308 @@ def linear_model(spec: GraphSpec, tolerance: float = 1e9) -> LinearModel | None:
         C=outputs[:, storages] * scale,
         D=outputs[:, sources],
     )
+
+
+# -- the descriptor-system oracle --------------------------------------------------------------------
+# A linear bond graph with numeric values is a linear DAE ``E z' = A z + B u`` in the effort and flow
+# of every bond and the state of every storage, assembled here from the laws of convention_version 1
+# (README.md "Conventions") without the engine: a 0-junction equal efforts and a signed flow sum of
+# zero, a 1-junction equal flows and a signed effort sum of zero, a TF (bond a in, b out)
+# ``e_a = m e_b, f_b = m f_a``, a GY ``e_a = r f_b, e_b = r f_a``, an R ``e = R f_in``, a C
+# ``dq/dt = f_in, e = q/C``, an I ``dp/dt = e, f_in = p/I``, an Se / Df a given effort and an Sf / De
+# a given flow (the flow along the bond, whichever way it points). Every end of a bond gives one
+# equation and each storage one more, so the pencil ``s E - A`` is square.
+
+PRIME = 2**61 - 1  # a Mersenne prime: the pencil's rational determinant, reduced modulo it
+S0 = 0.37 + 1.1j  # a generic point, off the real axis
+
+
+def s_points(count: int) -> list[complex]:
+    """``count`` generic points on a spiral around the origin, none on the real axis."""
+    return [(0.6 + 0.2 * k) * complex(np.exp(1j * (0.7 + 2.1 * k))) for k in range(count)]
+
+
+@dataclass(frozen=True)
+class Pencil:
+    """``s E - A`` of a linear bond graph, exact, and its inputs ``B``.
+
+    Unknowns: ``e_i = 2 i`` and ``f_i = 2 i + 1`` for bond i (0-based), then
+    one state per C and I in element order (named in ``states``). ``rows``
+    are the rows of ``A`` (sparse); ``dynamic[k]`` is the row
+    ``x_k' = A[row] z`` of the k-th storage, where ``E`` has its one entry,
+    and every other row reads ``0 = A[row] z + B[row] u``. ``owner`` names
+    the element of each row. ``sources`` pairs each Se and Sf, in element
+    order, with its row ``0 = e - u`` (``f - u``): the input named after the
+    source (:func:`build` drives each source by an input of its name).
+    """
+
+    rows: tuple[dict[int, Fraction], ...]
+    dynamic: tuple[int, ...]
+    owner: tuple[str, ...]
+    bonds: int
+    states: tuple[str, ...] = ()
+    sources: tuple[tuple[str, int], ...] = ()
+
+    @property
+    def size(self) -> int:
+        return len(self.rows)
+
+    @property
+    def storages(self) -> int:
+        return len(self.dynamic)
+
+    @property
+    def inputs(self) -> tuple[str, ...]:
+        return tuple(name for name, _ in self.sources)
+
+    def numeric(self) -> tuple[np.ndarray, np.ndarray]:
+        """``E`` and ``A`` as floats."""
+        A = np.zeros((self.size, self.size))
+        E = np.zeros((self.size, self.size))
+        for r, row in enumerate(self.rows):
+            for c, x in row.items():
+                A[r, c] += float(x)
+        for k, r in enumerate(self.dynamic):
+            E[r, 2 * self.bonds + k] = 1.0
+        return E, A
+
+    def input_matrix(self) -> np.ndarray:
+        """``B``: a source's row reads ``0 = e - u`` (or ``f - u``), so ``B`` holds -1 there."""
+        B = np.zeros((self.size, len(self.sources)))
+        for j, (_, r) in enumerate(self.sources):
+            B[r, j] = -1.0
+        return B
+
+    def column(self, output: str) -> int:
+        """The unknown an output names: ``eN`` / ``fN`` (bond N, 1-based) or a storage's ``X.q`` / ``X.p``."""
+        if output in self.states:
+            return 2 * self.bonds + self.states.index(output)
+        return 2 * (int(output[1:]) - 1) + (output[0] == "f")
+
+    def response(self, s: complex, outputs: Sequence[str]) -> np.ndarray:
+        """``G(s)``: each output's response to each input, ``(s E - A)^{-1} B`` at those unknowns."""
+        E, A = self.numeric()
+        z = np.linalg.solve(s * E - A, self.input_matrix().astype(complex))
+        return z[[self.column(name) for name in outputs], :]
+
+
+def pencil(spec: GraphSpec) -> Pencil:
+    """The laws of ``spec`` (convention_version 1) as a :class:`Pencil`, without the engine."""
+    kinds = spec.kinds()
+    values = {name: value for name, _, value in spec.elements}
+    at: dict[str, list[int]] = {name: [] for name in kinds}
+    for i, (tail, head) in enumerate(spec.bonds):
+        at[tail].append(i)
+        at[head].append(i)
+
+    def inward(i: int, name: str) -> Fraction:  # +1 if bond i points at name
+        return Fraction(1) if spec.bonds[i][1] == name else Fraction(-1)
+
+    def value(name: str) -> Fraction:
+        return Fraction(float(values[name]))  # type: ignore[arg-type]  # exact: a float is a dyadic rational
+
+    n = len(spec.bonds)
+    storages = [name for name, kind in kinds.items() if kind in ("C", "I")]
+    state = {name: 2 * n + k for k, name in enumerate(storages)}
+    rows: list[dict[int, Fraction]] = []
+    owner: list[str] = []
+    dynamic: dict[str, int] = {}
+    sources: list[tuple[str, int]] = []
+    one = Fraction(1)
+    for name, kind in kinds.items():
+        bonds = at[name]
+        if kind in ("0", "1"):
+            common, other = (0, 1) if kind == "0" else (1, 0)  # 0: efforts equal, 1: flows equal
+            rows += [{2 * bonds[0] + common: one, 2 * b + common: -one} for b in bonds[1:]]
+            rows.append({2 * b + other: inward(b, name) for b in bonds})
+        elif kind in ("TF", "GY"):
+            (a,) = [b for b in bonds if spec.bonds[b][1] == name]  # a points in
+            (b,) = [b for b in bonds if spec.bonds[b][0] == name]  # b points out
+            m = value(name)
+            if kind == "TF":  # e_a = m e_b, f_b = m f_a
+                rows += [{2 * a: one, 2 * b: -m}, {2 * b + 1: one, 2 * a + 1: -m}]
+            else:  # e_a = r f_b, e_b = r f_a
+                rows += [{2 * a: one, 2 * b + 1: -m}, {2 * b: one, 2 * a + 1: -m}]
+        else:
+            (i,) = bonds
+            e, f, sign = 2 * i, 2 * i + 1, inward(i, name)
+            if kind == "R":  # e = R f_in
+                rows.append({e: one, f: -value(name) * sign})
+            elif kind in ("Se", "Df"):  # the effort is given (zero in the homogeneous pencil)
+                if kind == "Se":
+                    sources.append((name, len(rows)))
+                rows.append({e: one})
+            elif kind in ("Sf", "De"):  # the flow is given
+                if kind == "Sf":
+                    sources.append((name, len(rows)))
+                rows.append({f: one})
+            elif kind == "C":  # e = q/C, dq/dt = f_in
+                rows.append({e: one, state[name]: -one / value(name)})
+                owner.append(name)
+                dynamic[name] = len(rows)
+                rows.append({f: sign})
+            elif kind == "I":  # f_in = p/I, dp/dt = e
+                rows.append({f: sign, state[name]: -one / value(name)})
+                owner.append(name)
+                dynamic[name] = len(rows)
+                rows.append({e: one})
+            else:
+                raise ValueError(f"pencil: a linear element with a numeric value expected, found {name!r} ({kind})")
+        owner += [name] * (len(rows) - len(owner))
+    assert len(rows) == 2 * n + len(storages), "every bond end gives one equation and every storage one more"
+    names = tuple(f"{name}.{'q' if kinds[name] == 'C' else 'p'}" for name in storages)
+    return Pencil(tuple(rows), tuple(dynamic[name] for name in storages), tuple(owner), n, names, tuple(sources))
+
+
+def _modular(x: Fraction) -> int:
+    return x.numerator % PRIME * pow(x.denominator % PRIME, -1, PRIME) % PRIME
+
+
+def _det_mod(matrix: list[list[int]]) -> int:
+    """The determinant modulo PRIME, by Gaussian elimination (rows are consumed)."""
+    det = 1
+    size = len(matrix)
+    for column in range(size):
+        pivot = next((r for r in range(column, size) if matrix[r][column]), None)
+        if pivot is None:
+            return 0
+        if pivot != column:
+            matrix[column], matrix[pivot] = matrix[pivot], matrix[column]
+            det = -det
+        top = matrix[column]
+        det = det * top[column] % PRIME
+        inverse = pow(top[column], -1, PRIME)
+        for r in range(column + 1, size):
+            row = matrix[r]
+            if row[column]:
+                factor = row[column] * inverse % PRIME
+                for c in range(column, size):
+                    if top[c]:
+                        row[c] = (row[c] - factor * top[c]) % PRIME
+    return det % PRIME
+
+
+def pencil_order(spec: GraphSpec | Pencil) -> int | None:
+    """``deg det(s E - A)``, or None when the pencil is singular (no model for arbitrary inputs).
+
+    Exact over the rationals up to the (negligible) chance that PRIME divides
+    the leading coefficient: ``det(s E - A)`` has degree at most the number n
+    of storages (the rank of E), so its values at ``s = 0 .. n`` decide it, and
+    the degree is the last k with a nonzero k-th forward difference at 0. A
+    numeric rank or eigenvalue count would have to tell the infinite
+    eigenvalues of a higher-index pencil (a storage tied to a source:
+    ``q = C u``) from large finite ones.
+
+    Examples
+    --------
+    >>> rlc = GraphSpec(
+    ...     (("V", "Se", None), ("J", "1", None), ("R1", "R", 2.0), ("L1", "I", 0.5), ("C1", "C", 0.1)),
+    ...     (("V", "J"), ("J", "R1"), ("J", "L1"), ("J", "C1")),
+    ... )
+    >>> pencil_order(rlc)
+    2
+    >>> across = GraphSpec((("V", "Se", None), ("J", "0", None), ("C1", "C", 1.0)), (("V", "J"), ("J", "C1")))
+    >>> pencil_order(across)  # q = C u: no dynamics
+    0
+    >>> two = GraphSpec((("V", "Se", None), ("J", "1", None), ("W", "Se", None)), (("V", "J"), ("J", "W")))
+    >>> pencil_order(two) is None  # the common flow is free
+    True
+    """
+    p = spec if isinstance(spec, Pencil) else pencil(spec)
+    base = [[0] * p.size for _ in range(p.size)]
+    for r, row in enumerate(p.rows):
+        for c, x in row.items():
+            base[r][c] = (base[r][c] - _modular(x)) % PRIME  # the rows of -A
+    samples = []
+    for s in range(p.storages + 1):
+        matrix = [list(row) for row in base]
+        for k, r in enumerate(p.dynamic):
+            column = 2 * p.bonds + k
+            matrix[r][column] = (matrix[r][column] + s) % PRIME
+        samples.append(_det_mod(matrix))
+    if not any(samples):
+        return None
+    degree = 0
+    differences = samples
+    for k in range(1, p.storages + 1):
+        differences = [(b - a) % PRIME for a, b in itertools.pairwise(differences)]
+        if differences[0]:
+            degree = k
+    return degree
+
+
+def finite_eigenvalues(spec: GraphSpec | Pencil, order: int) -> np.ndarray:
+    """The ``order`` finite generalized eigenvalues of ``(A, E)`` (QZ): the smallest in modulus.
+
+    The count comes from :func:`pencil_order`, so no threshold has to tell
+    an infinite eigenvalue, perturbed by rounding, from a large finite one.
+    """
+    import scipy.linalg
+
+    if order == 0:
+        return np.zeros(0, dtype=complex)
+    E, A = (spec if isinstance(spec, Pencil) else pencil(spec)).numeric()
+    alpha, beta = scipy.linalg.eig(A, E, right=False, homogeneous_eigvals=True)
+    modulus = np.abs(alpha) / np.maximum(np.abs(beta), 1e-300)
+    chosen = np.argsort(modulus)[:order]
+    return (alpha[chosen] / beta[chosen]).astype(complex)
+
+
+def states_determined(spec: GraphSpec) -> bool:
+    """For a singular pencil: whether its free directions leave every storage state alone.
+
+    The right kernel of ``s E - A`` at a generic ``s``, found by SVD. Where it
+    has no component on a state, the states are fixed and the free variables
+    are bond variables only (the common effort of a floating circuit, a flow
+    circulating in a ring of bare bonds): the bond variables have no unique
+    value, and the engine refuses the graph even when no output needs them.
+    """
+    p = pencil(spec)
+    E, A = p.numeric()
+    _, singular, vh = np.linalg.svd(S0 * E - A)
+    kernel = vh[singular <= 1e-9 * singular[0]]
+    return bool(np.all(np.abs(kernel[:, 2 * p.bonds :]) <= 1e-9))
+
+
+def revalued(spec: GraphSpec, seed: int) -> GraphSpec:
+    """``spec`` with generic values: R, C, I uniform in [0.5, 2], TF / GY moduli of either sign.
+
+    Generic values keep a loop of two-ports from having a gain of exactly one
+    (TF 2 and TF 0.5 in one ring), which makes the pencil singular at those
+    values only.
+    """
+    rng = random.Random(seed)
+    rows = []
+    for name, kind, value in spec.elements:
+        if kind in ("R", "C", "I"):
+            value = rng.uniform(0.5, 2.0)
+        elif kind in ("TF", "GY"):
+            value = rng.choice((-1.0, 1.0)) * rng.uniform(0.5, 2.0)
+        rows.append((name, kind, value))
+    return GraphSpec(tuple(rows), spec.bonds)
+
+
+def check_dynamics(spec: GraphSpec, order: int, system: LinearSystem, path: str, rtol: float = 1e-7) -> None:
+    """``system`` has ``order`` states and the finite spectrum of the pencil.
+
+    ``rtol`` bounds the spread of ``det(s E - A) / det(s I - A_engine)`` over a
+    few ``s``; eigenvalues, which move with the square root of a perturbation
+    where they are double, get ``1e-6`` at the default and more with it.
+    """
+    assert len(system.states) == order, f"{path}: {len(system.states)} states, the pencil {order}: {spec}"
+    if not order:
+        return
+    from scipy.optimize import linear_sum_assignment
+
+    found_A = np.asarray(system.A, dtype=float)
+    expected = finite_eigenvalues(spec, order)
+    found = np.linalg.eigvals(found_A)
+    cost = np.abs(expected[:, None] - found[None, :])
+    rows, columns = linear_sum_assignment(cost)
+    spread = 1e-6 * max(1.0, float(np.sqrt(rtol / 1e-7)))
+    assert np.all(cost[rows, columns] <= spread * (1.0 + np.abs(expected[rows]))), (path, spec, expected, found)
+    # det(s E - A) = c det(s I - A_engine): the same characteristic polynomial up to a constant
+    E, A = pencil(spec).numeric()
+    ratios = [np.linalg.det(s * E - A) / np.linalg.det(s * np.eye(order) - found_A) for s in s_points(order + 2)]
+    assert abs(ratios[0]) > 1e-12, (path, spec, ratios)
+    np.testing.assert_allclose(ratios, ratios[0], rtol=rtol, err_msg=f"{path}: det(sE - A) / det(sI - A): {spec}")

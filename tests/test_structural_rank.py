@@ -8,7 +8,9 @@ sum of zero, a TF (bond a in, b out) ``e_a = m e_b, f_b = m f_a``, a GY
 ``e_a = r f_b, e_b = r f_a``, an R ``e = R f_in``, a C ``dq/dt = f_in,
 e = q/C``, an I ``dp/dt = e, f_in = p/I``, an Se / Df a given effort and an
 Sf / De a given flow. Every end of a bond gives one equation and each storage
-one more, so the pencil ``s E - A`` is square.
+one more, so the pencil ``s E - A`` is square. It is assembled in
+``strategies.py`` (:func:`strategies.pencil`), which ``test_oracle.py`` shares
+to compare transfer functions as well.
 
 The oracle (:func:`pencil_order`) knows nothing of causality: the graph has a
 model for arbitrary inputs exactly when the pencil is regular
@@ -44,251 +46,32 @@ a capacitor a bare branch holds at zero voltage) and a shorted source.
 
 from __future__ import annotations
 
-import itertools
-import random
-from dataclasses import dataclass
-from fractions import Fraction
-
 import numpy as np
 import pytest
-import scipy.linalg
 from hypothesis import currently_in_test_context, event, given
 from hypothesis import strategies as st
-from scipy.optimize import linear_sum_assignment
-from strategies import GraphSpec, build, fixed, graph_specs, junction_ring, network_specs
+from strategies import (
+    GraphSpec,
+    build,
+    check_dynamics,
+    finite_eigenvalues,
+    fixed,
+    graph_specs,
+    junction_ring,
+    network_specs,
+    pencil,
+    pencil_order,
+    revalued,
+    states_determined,
+)
 from test_properties import CAPACITOR_LOOP, GY_LOOP, TIED_STORAGES
 
 from bondgraph import BondGraphError, LinearSystem, derive_equations, sparse_linearize
 
-PRIME = 2**61 - 1  # a Mersenne prime: the pencil's rational determinant, reduced modulo it
 KINDS = ("Se", "Sf", "R", "C", "I", "De", "Df")
-S0 = 0.37 + 1.1j  # a generic point, off the real axis
-
-
-def s_points(count: int) -> list[complex]:
-    """``count`` generic points on a spiral around the origin, none on the real axis."""
-    return [(0.6 + 0.2 * k) * complex(np.exp(1j * (0.7 + 2.1 * k))) for k in range(count)]
-
-
-# -- the pencil ---------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class Pencil:
-    """``s E - A`` of a linear bond graph, exact.
-
-    Unknowns: ``e_i = 2 i`` and ``f_i = 2 i + 1`` for bond i (0-based), then
-    one state per C and I in element order. ``rows`` are the rows of ``A``
-    (sparse); ``dynamic[k]`` is the row ``x_k' = A[row] z`` of the k-th
-    storage, where ``E`` has its one entry, and every other row reads
-    ``0 = A[row] z``. ``owner`` names the element of each row. Inputs do not
-    enter the pencil.
-    """
-
-    rows: tuple[dict[int, Fraction], ...]
-    dynamic: tuple[int, ...]
-    owner: tuple[str, ...]
-    bonds: int
-
-    @property
-    def size(self) -> int:
-        return len(self.rows)
-
-    @property
-    def storages(self) -> int:
-        return len(self.dynamic)
-
-    def numeric(self) -> tuple[np.ndarray, np.ndarray]:
-        """``E`` and ``A`` as floats."""
-        A = np.zeros((self.size, self.size))
-        E = np.zeros((self.size, self.size))
-        for r, row in enumerate(self.rows):
-            for c, x in row.items():
-                A[r, c] += float(x)
-        for k, r in enumerate(self.dynamic):
-            E[r, 2 * self.bonds + k] = 1.0
-        return E, A
-
-
-def pencil(spec: GraphSpec) -> Pencil:
-    """The laws of ``spec`` (convention_version 1) as a :class:`Pencil`, without the engine."""
-    kinds = spec.kinds()
-    values = {name: value for name, _, value in spec.elements}
-    at: dict[str, list[int]] = {name: [] for name in kinds}
-    for i, (tail, head) in enumerate(spec.bonds):
-        at[tail].append(i)
-        at[head].append(i)
-
-    def inward(i: int, name: str) -> Fraction:  # +1 if bond i points at name
-        return Fraction(1) if spec.bonds[i][1] == name else Fraction(-1)
-
-    def value(name: str) -> Fraction:
-        return Fraction(float(values[name]))  # type: ignore[arg-type]  # exact: a float is a dyadic rational
-
-    n = len(spec.bonds)
-    storages = [name for name, kind in kinds.items() if kind in ("C", "I")]
-    state = {name: 2 * n + k for k, name in enumerate(storages)}
-    rows: list[dict[int, Fraction]] = []
-    owner: list[str] = []
-    dynamic: dict[str, int] = {}
-    one = Fraction(1)
-    for name, kind in kinds.items():
-        bonds = at[name]
-        if kind in ("0", "1"):
-            common, other = (0, 1) if kind == "0" else (1, 0)  # 0: efforts equal, 1: flows equal
-            rows += [{2 * bonds[0] + common: one, 2 * b + common: -one} for b in bonds[1:]]
-            rows.append({2 * b + other: inward(b, name) for b in bonds})
-        elif kind in ("TF", "GY"):
-            (a,) = [b for b in bonds if spec.bonds[b][1] == name]  # a points in
-            (b,) = [b for b in bonds if spec.bonds[b][0] == name]  # b points out
-            m = value(name)
-            if kind == "TF":  # e_a = m e_b, f_b = m f_a
-                rows += [{2 * a: one, 2 * b: -m}, {2 * b + 1: one, 2 * a + 1: -m}]
-            else:  # e_a = r f_b, e_b = r f_a
-                rows += [{2 * a: one, 2 * b + 1: -m}, {2 * b: one, 2 * a + 1: -m}]
-        else:
-            (i,) = bonds
-            e, f, sign = 2 * i, 2 * i + 1, inward(i, name)
-            if kind == "R":  # e = R f_in
-                rows.append({e: one, f: -value(name) * sign})
-            elif kind in ("Se", "Df"):  # the effort is given (zero in the homogeneous pencil)
-                rows.append({e: one})
-            elif kind in ("Sf", "De"):  # the flow is given
-                rows.append({f: one})
-            elif kind == "C":  # e = q/C, dq/dt = f_in
-                rows.append({e: one, state[name]: -one / value(name)})
-                owner.append(name)
-                dynamic[name] = len(rows)
-                rows.append({f: sign})
-            elif kind == "I":  # f_in = p/I, dp/dt = e
-                rows.append({f: sign, state[name]: -one / value(name)})
-                owner.append(name)
-                dynamic[name] = len(rows)
-                rows.append({e: one})
-            else:
-                raise ValueError(f"pencil: a linear element with a numeric value expected, found {name!r} ({kind})")
-        owner += [name] * (len(rows) - len(owner))
-    assert len(rows) == 2 * n + len(storages), "every bond end gives one equation and every storage one more"
-    return Pencil(tuple(rows), tuple(dynamic[name] for name in storages), tuple(owner), n)
-
-
-def _modular(x: Fraction) -> int:
-    return x.numerator % PRIME * pow(x.denominator % PRIME, -1, PRIME) % PRIME
-
-
-def _det_mod(matrix: list[list[int]]) -> int:
-    """The determinant modulo PRIME, by Gaussian elimination (rows are consumed)."""
-    det = 1
-    size = len(matrix)
-    for column in range(size):
-        pivot = next((r for r in range(column, size) if matrix[r][column]), None)
-        if pivot is None:
-            return 0
-        if pivot != column:
-            matrix[column], matrix[pivot] = matrix[pivot], matrix[column]
-            det = -det
-        top = matrix[column]
-        det = det * top[column] % PRIME
-        inverse = pow(top[column], -1, PRIME)
-        for r in range(column + 1, size):
-            row = matrix[r]
-            if row[column]:
-                factor = row[column] * inverse % PRIME
-                for c in range(column, size):
-                    if top[c]:
-                        row[c] = (row[c] - factor * top[c]) % PRIME
-    return det % PRIME
-
-
-def pencil_order(spec: GraphSpec) -> int | None:
-    """``deg det(s E - A)``, or None when the pencil is singular (no model for arbitrary inputs).
-
-    Exact over the rationals up to the (negligible) chance that PRIME divides
-    the leading coefficient: ``det(s E - A)`` has degree at most the number n
-    of storages (the rank of E), so its values at ``s = 0 .. n`` decide it, and
-    the degree is the last k with a nonzero k-th forward difference at 0.
-
-    Examples
-    --------
-    >>> rlc = GraphSpec(
-    ...     (("V", "Se", None), ("J", "1", None), ("R1", "R", 2.0), ("L1", "I", 0.5), ("C1", "C", 0.1)),
-    ...     (("V", "J"), ("J", "R1"), ("J", "L1"), ("J", "C1")),
-    ... )
-    >>> pencil_order(rlc)
-    2
-    >>> across = GraphSpec((("V", "Se", None), ("J", "0", None), ("C1", "C", 1.0)), (("V", "J"), ("J", "C1")))
-    >>> pencil_order(across)  # q = C u: no dynamics
-    0
-    >>> two = GraphSpec((("V", "Se", None), ("J", "1", None), ("W", "Se", None)), (("V", "J"), ("J", "W")))
-    >>> pencil_order(two) is None  # the common flow is free
-    True
-    """
-    p = pencil(spec)
-    base = [[0] * p.size for _ in range(p.size)]
-    for r, row in enumerate(p.rows):
-        for c, x in row.items():
-            base[r][c] = (base[r][c] - _modular(x)) % PRIME  # the rows of -A
-    samples = []
-    for s in range(p.storages + 1):
-        matrix = [list(row) for row in base]
-        for k, r in enumerate(p.dynamic):
-            column = 2 * p.bonds + k
-            matrix[r][column] = (matrix[r][column] + s) % PRIME
-        samples.append(_det_mod(matrix))
-    if not any(samples):
-        return None
-    degree = 0
-    differences = samples
-    for k in range(1, p.storages + 1):
-        differences = [(b - a) % PRIME for a, b in itertools.pairwise(differences)]
-        if differences[0]:
-            degree = k
-    return degree
-
-
-def finite_eigenvalues(spec: GraphSpec, order: int) -> np.ndarray:
-    """The ``order`` finite generalized eigenvalues of ``(A, E)`` (QZ): the smallest in modulus.
-
-    The count comes from :func:`pencil_order`, so no threshold has to tell
-    an infinite eigenvalue, perturbed by rounding, from a large finite one.
-    """
-    if order == 0:
-        return np.zeros(0, dtype=complex)
-    E, A = pencil(spec).numeric()
-    alpha, beta = scipy.linalg.eig(A, E, right=False, homogeneous_eigvals=True)
-    modulus = np.abs(alpha) / np.maximum(np.abs(beta), 1e-300)
-    chosen = np.argsort(modulus)[:order]
-    return (alpha[chosen] / beta[chosen]).astype(complex)
-
-
-def states_determined(spec: GraphSpec) -> bool:
-    """For a singular pencil: whether its free directions leave every storage state alone.
-
-    The right kernel of ``s E - A`` at a generic ``s``, found by SVD. Where it
-    has no component on a state, the states are fixed and the free variables
-    are bond variables only (the common effort of a floating circuit, a flow
-    circulating in a ring of bare bonds): the bond variables have no unique
-    value, and the engine refuses the graph even when no output needs them.
-    """
-    p = pencil(spec)
-    E, A = p.numeric()
-    _, singular, vh = np.linalg.svd(S0 * E - A)
-    kernel = vh[singular <= 1e-9 * singular[0]]
-    return bool(np.all(np.abs(kernel[:, 2 * p.bonds :]) <= 1e-9))
 
 
 # -- the graphs -----------------------------------------------------------------------------------
-def revalued(spec: GraphSpec, seed: int) -> GraphSpec:
-    """``spec`` with generic values: R, C, I uniform in [0.5, 2], TF / GY moduli of either sign."""
-    rng = random.Random(seed)
-    rows = []
-    for name, kind, value in spec.elements:
-        if kind in ("R", "C", "I"):
-            value = rng.uniform(0.5, 2.0)
-        elif kind in ("TF", "GY"):
-            value = rng.choice((-1.0, 1.0)) * rng.uniform(0.5, 2.0)
-        rows.append((name, kind, value))
-    return GraphSpec(tuple(rows), spec.bonds)
-
-
 def tied_ring(spec: GraphSpec) -> bool:
     """Storages tied in a ring of junctions, decided without the engine.
 
@@ -310,24 +93,6 @@ def note(what: str) -> None:
 
 def bond_outputs(spec: GraphSpec) -> list[str]:
     return [f"{kind}{i + 1}" for i in range(len(spec.bonds)) for kind in "ef"]
-
-
-def check_dynamics(spec: GraphSpec, order: int, system: LinearSystem, path: str) -> None:
-    """``system`` has ``order`` states and the finite spectrum of the pencil."""
-    assert len(system.states) == order, f"{path}: {len(system.states)} states, the pencil {order}: {spec}"
-    if not order:
-        return
-    found_A = np.asarray(system.A, dtype=float)
-    expected = finite_eigenvalues(spec, order)
-    found = np.linalg.eigvals(found_A)
-    cost = np.abs(expected[:, None] - found[None, :])
-    rows, columns = linear_sum_assignment(cost)
-    assert np.all(cost[rows, columns] <= 1e-6 * (1.0 + np.abs(expected[rows]))), (path, spec, expected, found)
-    # det(s E - A) = c det(s I - A_engine): the same characteristic polynomial up to a constant
-    E, A = pencil(spec).numeric()
-    ratios = [np.linalg.det(s * E - A) / np.linalg.det(s * np.eye(order) - found_A) for s in s_points(order + 2)]
-    assert abs(ratios[0]) > 1e-12, (path, spec, ratios)
-    np.testing.assert_allclose(ratios, ratios[0], rtol=1e-7, err_msg=f"{path}: det(sE - A) / det(sI - A): {spec}")
 
 
 def derive(spec: GraphSpec, path: str, outputs: list[str] | None = None) -> LinearSystem:

@@ -29,6 +29,7 @@ from bondgraph import (
     AlgebraicLoopError,
     LinearSystem,
     ModelError,
+    ParameterError,
     assign_causality,
     derive_equations,
     load,
@@ -650,3 +651,31 @@ def test_a_dependent_inertia_behind_a_capacitor_held_at_zero() -> None:
            [0.0, 2.0]],    # f9 = -p4
         D=np.zeros((7, 0)),
     )
+
+
+@pytest.mark.parametrize("kind", ["TF", "GY"])
+@pytest.mark.parametrize("value", [0.0, "k"], ids=["0", "k = 0"])
+def test_a_two_port_of_modulus_zero_is_refused_on_both_paths(kind: str, value: object) -> None:
+    # TF: f_b = m f_a and e_a = m e_b, so m = 0 cuts the graph in two and e_b = e_a / m has no value;
+    # GY: f = e / r. The sparse path gave A = 0 (TF) or a ZeroDivisionError (GY).
+    bg = graph(
+        [("V", "Se", "u"), ("J", "1"), ("R1", "R", 1.0), ("T", kind, value), ("Z", "0" if kind == "TF" else "1"),
+         ("C1", "C", 0.5)],
+        [("V", "J"), ("J", "R1"), ("J", "T"), ("T", "Z"), ("Z", "C1")],
+    )
+    if value == "k":
+        bg.set_parameter("k", 0.0)
+    for derive in (lambda: sparse_linearize(bg), lambda: derive_equations(bg).linearize()):
+        with pytest.raises(ParameterError, match=f"element 'T' \\({kind}\\): expected a nonzero modulus, found 0"):
+            derive()
+
+
+def test_a_value_that_is_a_parameter_name() -> None:
+    # value: k with k = 2 (the sparse path raised AttributeError: a bare name replaced by its
+    # number is a float, not an expression). RC: dq/dt = (u - q/C)/R, R = 2, C = 0.5: A = -1.
+    bg = graph(
+        [("V", "Se", "u"), ("J", "1"), ("R1", "R", "k"), ("C1", "C", 0.5)], [("V", "J"), ("J", "R1"), ("J", "C1")]
+    )
+    bg.set_parameter("k", 2.0)
+    check(sparse_linearize(bg, dense=True), ["C1.q"], ["u"], [], A=[[-1.0]], B=[[0.5]], C=np.zeros((0, 1)),
+          D=np.zeros((0, 1)))

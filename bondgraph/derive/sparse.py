@@ -221,7 +221,10 @@ class SparseAlgebra:
         missing = sorted(str(s) for s, v in known.items() if v is None)
         if missing:
             raise ParameterError(f"element {element.name!r}: no numeric value for {', '.join(missing)}", missing)
-        number = complex(value.xreplace(known).evalf()) if value.xreplace(known).is_number else math.nan
+        import sympy
+
+        substituted = sympy.sympify(value.xreplace(known))  # a bare parameter name becomes a float
+        number = complex(substituted.evalf()) if substituted.is_number else math.nan
         if number.imag != 0.0 or not math.isfinite(number.real):
             raise ParameterError(
                 f"element {element.name!r} ({element.kind}): its value {raw!r} is not a finite number "
@@ -376,7 +379,7 @@ def _inverse(matrix: np.ndarray) -> np.ndarray:
 
 
 def _positive(element: Element, value: float) -> float:
-    """A storage's or resistor's parameter, refused when it cannot be one (see below)."""
+    """A storage's, resistor's or two-port's parameter, refused when it cannot be one (as numerically)."""
     if element.spec.is_storage and not value > 0.0:
         raise ParameterError(
             f"element {element.name!r} ({element.kind}): expected a positive value, found {value:g}",
@@ -387,6 +390,10 @@ def _positive(element: Element, value: float) -> float:
             f"element {element.name!r} ({element.kind}): expected a resistance of 0 or more, found {value:g} "
             "(write an active element as a law, e.g. law: \"-R*f\")",
             [element.name],
+        )
+    if element.spec.is_two_port and value == 0.0:  # TF: e_a = 0 e_b, f_b = f_a / 0; GY: f = e / 0
+        raise ParameterError(
+            f"element {element.name!r} ({element.kind}): expected a nonzero modulus, found 0", [element.name]
         )
     return value
 

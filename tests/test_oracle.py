@@ -97,9 +97,6 @@ KNOWN = (
     # values given (two gyrators of equal modulus in a ring) is derived there; the sparse path,
     # with the numbers, refuses it
     ("derived", "symbolic", "the pencil is singular"),
-    # the symbolic path refuses a dependent storage behind another whose energy is held at zero
-    # (its named rate stays in the first one's energy); the sparse path derives it
-    ("refused", "symbolic", "derivative causality behind another derivative causality"),
 )
 
 
@@ -385,19 +382,15 @@ HELD_CAPACITOR_RING = spec_of(
 )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the symbolic path refuses a dependent storage (I4) behind another held at zero (C1): "
-    "'derivative causality behind another derivative causality needs second derivatives'",
-)
 def test_a_storage_behind_a_capacitor_held_at_zero_is_derived_on_both_paths() -> None:
     check(HELD_CAPACITOR_RING)
 
 
-def test_the_sparse_path_derives_a_storage_behind_a_capacitor_held_at_zero() -> None:
+def test_both_paths_derive_a_storage_behind_a_capacitor_held_at_zero() -> None:
+    # C1 is held at zero, so its rate is 0 and I4 behind it needs no second derivative
     assert pencil_order(HELD_CAPACITOR_RING) == 2
     _, found = examine(HELD_CAPACITOR_RING)
-    assert [(d.kind, d.path) for d in found] == [("refused", "symbolic")] and all(map(known, found))
+    assert found == []
 
 
 # Two nodes, five branches of C1, C3, I1, I2, I4 with random half-arrows: SCAP left every storage

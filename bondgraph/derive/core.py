@@ -395,11 +395,14 @@ class _Substitution:
         return self._rate_of_dependent(element, energy)
 
     def _rate_of_dependent(self, element: Element, energy: Any) -> Any:
-        """A named rate for the storage, solved with the others once every state's rate is known."""
+        """The storage's rate: named, and solved with the others once every state's rate is known."""
         needed = self.algebra.inputs_in(energy)
         name = state_name(element)
         self.derivative_storages.append(DependentStorage(element.name, name, energy, needed))
-        self._dependent_rates[name] = self.algebra.time_derivative(energy)
+        rate = self.algebra.time_derivative(energy)
+        if not self.algebra.rates_in(rate):
+            return rate  # no state's rate in it (held at zero, or driven by inputs): nothing to solve
+        self._dependent_rates[name] = rate
         return self.algebra.rate(name)
 
     def resolve_deferred(self, pairs: list[tuple[Any, Any]]) -> list[tuple[Any, Any]]:

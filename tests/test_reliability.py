@@ -150,3 +150,16 @@ def test_a_transformer_modulus_gives_the_reflected_equations() -> None:
     # p' = u - m e2, e2 = R m p / L + q / C; q' = m p / L  (L = C = 1, R = 2, m = 2)
     lin = bgt.derive_equations(_transformer_model(2.0)).linearize()
     np.testing.assert_allclose(lin.A, [[-8.0, -2.0], [2.0, 0.0]], rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("call", "message"),
+    [
+        (lambda bg: bgt.sparse_linearize(None), r"sparse_linearize: expected a BondGraph"),
+        (lambda bg: bgt.sparse_linearize(bg, outputs=[None]), r"outputs expected names \(text\)"),
+        (lambda bg: bgt.sparse_linearize(bg, dense="yes"), r"dense expected True or False"),
+    ],
+)
+def test_sparse_linearize_checks_its_arguments(call, message: str) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(bgt.ModelError, match=message):
+        call(bgt.load_model("rlc_series"))

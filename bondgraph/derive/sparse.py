@@ -23,6 +23,7 @@ from ..errors import AlgebraicLoopError, BondGraphError, ModelError, ParameterEr
 from ..expr import TIME
 from ..linear import LinearSystem
 from ..model import BondGraph
+from .arguments import check_model, check_names
 from .causality import Causality
 from .core import check_coordinates, singular, substitute_choosing
 from .symbols import SymbolTable, coenergy_name
@@ -454,6 +455,15 @@ def sparse_linearize(
     >>> sparse_linearize(bg, dense=True).A
     array([[-4.]])
     """
+    check_model("sparse_linearize", bg)
+    if outputs is not None:
+        outputs = check_names("sparse_linearize", "outputs", outputs)
+    if causality is not None and not isinstance(causality, Causality):
+        raise ModelError(
+            f"sparse_linearize: causality expected a Causality from assign_causality, found {type(causality).__name__}"
+        )
+    if not isinstance(dense, bool):
+        raise ModelError(f"sparse_linearize: dense expected True or False, found {dense!r}")
     check_coordinates(coordinates)
     for element in bg.elements:
         if element.spec.modulated and element.spec.is_two_port:

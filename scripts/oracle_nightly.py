@@ -7,7 +7,9 @@ sparse path (``sparse_linearize(bg)``), and both are compared with the descripto
 exactly when the pencil is singular, the pencil's order and finite eigenvalues, and the transfer
 functions from every input to every bond variable and storage at three frequencies (see the
 docstring of tests/test_oracle.py). The graphs are split evenly over the families of
-tests/test_oracle.py (junction graphs, networks, storage rings).
+tests/test_oracle.py (junction graphs, networks, storage rings); half are derived in co-energy
+coordinates, and in half every other value is a model parameter. A result right to within 1000
+times the tolerance but not within it is listed as imprecise ("precision"), not as wrong.
 
 Usage::
 
@@ -69,13 +71,13 @@ def run_family(name: str, count: int, first_seed: int, generic: bool, limit: flo
         max_examples=count, deadline=None, database=None, phases=(Phase.generate,),
         suppress_health_check=list(HealthCheck),
     )
-    @given(STRATEGIES[name](), st.integers(0, 2**32 - 1), st.sampled_from(["energy", "coenergy"]))
-    def one(spec: GraphSpec, value_seed: int, coordinates: str) -> None:
+    @given(STRATEGIES[name](), st.integers(0, 2**32 - 1), st.sampled_from(["energy", "coenergy"]), st.booleans())
+    def one(spec: GraphSpec, value_seed: int, coordinates: str, named: bool) -> None:
         if generic:
             spec = revalued(spec, value_seed)
         signal.setitimer(signal.ITIMER_REAL, limit)
         try:
-            verdict, more = examine(spec, coordinates)
+            verdict, more = examine(spec, coordinates, named)
         except _SlowError:
             family.slow.append((spec, coordinates))
             family.outcomes["slower than the limit"] += 1

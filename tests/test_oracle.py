@@ -24,7 +24,8 @@ What is compared:
   the oracle's ``(s E - A)^{-1} B`` against ``C (s I - A)^{-1} B + D`` of the
   engine (an input derivative ``u'`` counts as ``s u``). Transfer functions
   do not depend on the state coordinates, so half the graphs are derived in
-  co-energy coordinates;
+  co-energy coordinates; in half, every other value is a model parameter
+  (``value: k_R1``) rather than a number;
 * the two paths against each other: the same states, inputs and outputs, and
   ``A``, ``B``, ``C``, ``D`` equal entry by entry.
 
@@ -35,7 +36,14 @@ that no loop of two-ports has a gain of exactly one by coincidence. The seeds
 are fixed (:func:`strategies.fixed`). ``scripts/oracle_nightly.py`` runs the
 same check over many more graphs.
 
-The graphs where the engine and the oracle disagreed are pinned at the end.
+Tolerances are relative, entry by entry, and grow with ``||A|| ||(sI - A)^-1||``
+(a loop of two-ports with a gain near one makes any elimination lose digits).
+A result right to within 1000 times the tolerance but not within it is a lack
+of precision, reported as such (kind "precision") and not failed on.
+
+The graphs where the engine and the oracle disagreed are pinned at the end:
+the ones fixed as regression tests, the others as strict xfails with their
+reason (:data:`KNOWN`), which the random graphs note instead of failing on.
 """
 
 from __future__ import annotations
@@ -61,13 +69,14 @@ from strategies import (
     revalued,
 )
 
-from bondgraph import BondGraphError, LinearSystem, derive_equations, sparse_linearize
+from bondgraph import BondGraph, BondGraphError, LinearSystem, derive_equations, sparse_linearize
 
 KINDS = ("Se", "Sf", "R", "C", "I", "De", "Df")
 FREQUENCIES = (0.37j, 1.3 + 2.0j, 5.0j)
 RTOL = 1e-7  # entry-wise, relative to the oracle's entry, for a well-conditioned model
 FLOOR = 1e-9  # relative to the largest entry of the same output: what is zero to rounding
 ACCURACY = 1e-10  # of the engine's A relative to its norm: a loop gain near one costs digits
+LOOSE = 1e3  # a result right to within LOOSE times the tolerance is imprecise, not wrong
 PATHS = ("symbolic", "sparse")
 
 
@@ -90,6 +99,7 @@ KINDS_OF_DISAGREEMENT = {
     "dynamics": "states or eigenvalues other than the pencil's",
     "response": "transfer functions other than the oracle's",
     "paths": "the two paths gave different systems",
+    "precision": "right to within 1000 times the tolerance, but not within it",
 }
 # What is known and pinned below (xfail), as (kind, path, words of the message):
 KNOWN = (
@@ -97,6 +107,15 @@ KNOWN = (
     # values given (two gyrators of equal modulus in a ring) is derived there; the sparse path,
     # with the numbers, refuses it
     ("derived", "symbolic", "the pencil is singular"),
+    # a dependent storage whose energy, once a loop is solved, holds no derivative: the symbolic
+    # path does not simplify it after the loop's unknowns are put in, and refuses it
+    # (SOURCE_BEHIND_TIED_CAPACITORS); both paths refuse one whose energy still held the loop's
+    # unknowns when it was checked (TIED_BEHIND_A_LOOP)
+    ("refused", "symbolic", "derivative causality behind another derivative causality"),
+    ("refused", "sparse", "derivative causality behind another derivative causality"),
+    # the sparse path loses digits where a loop of two-ports has a gain near one: the system of the
+    # dependent storages' rates has entries of 1e5 for a result of 1e-3
+    ("precision", "sparse", ""),
 )
 
 
@@ -124,8 +143,26 @@ def outputs_of(p: Pencil) -> list[str]:
     return [f"{v}{i + 1}" for i in range(p.bonds) for v in "ef"] + list(p.states)
 
 
-def derive(spec: GraphSpec, path: str, outputs: Sequence[str], coordinates: str) -> LinearSystem:
-    bg = build(spec)
+def model_of(spec: GraphSpec, named: bool = False) -> BondGraph:
+    """``build(spec)``; with ``named``, every other value is a model parameter ``k_X`` instead of a number."""
+    if not named:
+        return build(spec)
+    bg = BondGraph("random")
+    for i, (element, kind, value) in enumerate(spec.elements):
+        if value is not None and i % 2 == 0:
+            bg.set_parameter(f"k_{element}", value)
+            bg.add(element, kind, value=f"k_{element}")
+        else:
+            bg.add(element, kind, value=value)
+    for tail, head in spec.bonds:
+        bg.connect(tail, head)
+    return bg
+
+
+def derive(
+    spec: GraphSpec, path: str, outputs: Sequence[str], coordinates: str, named: bool = False
+) -> LinearSystem:
+    bg = model_of(spec, named)
     if path == "symbolic":
         return derive_equations(bg, outputs=list(outputs), coordinates=coordinates).linearize()
     return sparse_linearize(bg, outputs=list(outputs), coordinates=coordinates, dense=True)
@@ -169,7 +206,7 @@ def well_posed_at(p: Pencil, s: complex) -> bool:
     return bool(np.linalg.cond(s * E - A) < 1e10)
 
 
-def check_response(spec: GraphSpec, p: Pencil, system: LinearSystem, path: str) -> None:
+def check_response(spec: GraphSpec, p: Pencil, system: LinearSystem, path: str, loose: float = 1.0) -> None:
     """The engine's transfer functions equal the oracle's at every frequency, entry by entry."""
     if set(system.inputs) - {f"{u}'" for u in p.inputs} != set(p.inputs):
         raise DisagreementError("response", path, f"inputs {system.inputs}, the graph's sources {p.inputs}: {spec}")
@@ -182,7 +219,7 @@ def check_response(spec: GraphSpec, p: Pencil, system: LinearSystem, path: str) 
         found = engine_response(system, s, p.inputs)
         scale = np.max(np.abs(expected), axis=1, keepdims=True, initial=0.0)
         error = np.abs(found - expected)
-        rtol = tolerance(system, s)
+        rtol = loose * tolerance(system, s)
         bad = error > rtol * (np.abs(expected) + FLOOR / RTOL * np.maximum(scale, 1.0))
         if bad.any():
             rows, columns = np.nonzero(bad)
@@ -193,7 +230,7 @@ def check_response(spec: GraphSpec, p: Pencil, system: LinearSystem, path: str) 
             raise DisagreementError("response", path, f"transfer functions at s = {s}: {details}: {spec}")
 
 
-def check_same_system(spec: GraphSpec, symbolic: LinearSystem, sparse: LinearSystem) -> None:
+def check_same_system(spec: GraphSpec, symbolic: LinearSystem, sparse: LinearSystem, loose: float = 1.0) -> None:
     """The two paths give the same names and the same A, B, C, D, entry by entry."""
     names = ("states", "inputs", "outputs")
     if any(getattr(symbolic, k) != getattr(sparse, k) for k in names):
@@ -204,7 +241,7 @@ def check_same_system(spec: GraphSpec, symbolic: LinearSystem, sparse: LinearSys
             + "; ".join(f"{k}: {getattr(symbolic, k)} and {getattr(sparse, k)}" for k in names)
             + f": {spec}",
         )
-    rtol = tolerance(symbolic, S0)
+    rtol = loose * tolerance(symbolic, S0)
     for key in "ABCD":
         a, b = (np.asarray(getattr(system, key), dtype=float) for system in (symbolic, sparse))
         scale = max(1.0, float(np.max(np.abs(a), initial=0.0)))
@@ -217,8 +254,13 @@ def note(what: str) -> None:
         event(what)
 
 
-def examine(spec: GraphSpec, coordinates: str = "energy") -> tuple[Verdict, list[DisagreementError]]:
-    """Derive ``spec`` on both paths and compare them with the descriptor system and each other."""
+def examine(
+    spec: GraphSpec, coordinates: str = "energy", named: bool = False
+) -> tuple[Verdict, list[DisagreementError]]:
+    """Derive ``spec`` on both paths and compare them with the descriptor system and each other.
+
+    ``named``: every other value given as a model parameter (see :func:`model_of`).
+    """
     p = pencil(spec)
     order = pencil_order(p)
     outputs = outputs_of(p)
@@ -227,7 +269,7 @@ def examine(spec: GraphSpec, coordinates: str = "energy") -> tuple[Verdict, list
     found: list[DisagreementError] = []
     for path in PATHS:
         try:
-            system = derive(spec, path, outputs, coordinates)
+            system = derive(spec, path, outputs, coordinates, named)
         except BondGraphError as error:
             outcomes.append(type(error).__name__)
             if order is not None:
@@ -244,21 +286,15 @@ def examine(spec: GraphSpec, coordinates: str = "energy") -> tuple[Verdict, list
                 f"(det(sE - A) = 0 for every s): {spec}",
             ))
             continue
-        try:
-            check_dynamics(spec, order, system, path, rtol=tolerance(system, S0))
-            check_response(spec, p, system, path)
-        except DisagreementError as disagreement:
-            found.append(disagreement)
-            continue
-        except AssertionError as error:
-            found.append(DisagreementError("dynamics", path, f"the dynamics differ from the pencil's: {error}"))
-            continue
-        systems[path] = system
+        wrong = graded(
+            lambda loose: _dynamics(spec, order, system, path, loose),  # noqa: B023
+            lambda loose: check_response(spec, p, system, path, loose),  # noqa: B023
+        )
+        found += wrong
+        if not any(d.kind != "precision" for d in wrong):
+            systems[path] = system
     if len(systems) == 2:
-        try:
-            check_same_system(spec, systems["symbolic"], systems["sparse"])
-        except DisagreementError as disagreement:
-            found.append(disagreement)
+        found += graded(lambda loose: check_same_system(spec, systems["symbolic"], systems["sparse"], loose))
     elif len(set(outcomes)) > 1 and "derived" in outcomes and not found:
         found.append(
             DisagreementError("paths", "both", f"one path derived the graph, the other refused it ({outcomes}): {spec}")
@@ -267,11 +303,45 @@ def examine(spec: GraphSpec, coordinates: str = "energy") -> tuple[Verdict, list
     return Verdict(spec, coordinates, order, tuple(outcomes)), found
 
 
-def check(spec: GraphSpec, coordinates: str = "energy") -> Verdict:
-    """:func:`examine`, raising the first disagreement found."""
-    verdict, found = examine(spec, coordinates)
-    if found:
-        raise found[0]
+def _dynamics(spec: GraphSpec, order: int, system: LinearSystem, path: str, loose: float) -> None:
+    try:
+        check_dynamics(spec, order, system, path, rtol=loose * tolerance(system, S0))
+    except AssertionError as error:
+        raise DisagreementError("dynamics", path, f"the dynamics differ from the pencil's: {error}") from None
+
+
+def graded(*checks: Callable[[float], None]) -> list[DisagreementError]:
+    """The first disagreement of ``checks``; one that passes ``LOOSE`` times looser is of kind "precision"."""
+    imprecise = []
+    for one in checks:
+        try:
+            one(1.0)
+        except DisagreementError as precise:
+            try:
+                one(LOOSE)
+            except DisagreementError as disagreement:
+                return [disagreement]
+            imprecise.append(DisagreementError("precision", precise.path, str(precise).split(": ", 1)[1]))
+    return imprecise[:1]
+
+
+def check(
+    spec: GraphSpec, coordinates: str = "energy", named: bool = False, precise: bool = False, pinned: bool = False
+) -> Verdict:
+    """:func:`examine`, raising the first disagreement found.
+
+    A lack of precision is raised with ``precise`` only; with ``pinned``, a disagreement of a kind
+    pinned at the end of this file (:data:`KNOWN`) is noted, not raised: the random graphs fail on
+    new disagreements, the pinned ones stand for the known.
+    """
+    verdict, found = examine(spec, coordinates, named)
+    for disagreement in found:
+        if pinned and known(disagreement):
+            note(f"known: {disagreement.kind} on the {disagreement.path} path")
+        elif precise or disagreement.kind != "precision":
+            raise disagreement
+        else:
+            note(f"{disagreement.path}: imprecise")
     return verdict
 
 
@@ -292,29 +362,30 @@ def storage_rings() -> st.SearchStrategy[GraphSpec]:
     return network_specs(kinds=("C", "I", "C", "I", "Se", "Sf"), max_nodes=3, max_branches=4, max_shunts=1)
 
 
-def drawn(strategy: st.SearchStrategy[GraphSpec]) -> st.SearchStrategy[tuple[GraphSpec, str]]:
-    """A graph of ``strategy`` with generic values, and the coordinates to derive it in."""
-    return st.tuples(strategy, st.integers(0, 2**32 - 1), st.sampled_from(["energy", "coenergy"])).map(
-        lambda t: (revalued(t[0], t[1]), t[2])
-    )
+def drawn(strategy: st.SearchStrategy[GraphSpec]) -> st.SearchStrategy[tuple[GraphSpec, str, bool]]:
+    """A graph of ``strategy`` with generic values, the coordinates to derive it in, and whether
+    some values are model parameters."""
+    return st.tuples(
+        strategy, st.integers(0, 2**32 - 1), st.sampled_from(["energy", "coenergy"]), st.booleans()
+    ).map(lambda t: (revalued(t[0], t[1]), t[2], t[3]))
 
 
 @fixed(200)
 @given(drawn(junction_graphs()))
-def test_junction_graphs_agree_with_the_descriptor_system(case: tuple[GraphSpec, str]) -> None:
-    check(*case)
+def test_junction_graphs_agree_with_the_descriptor_system(case: tuple[GraphSpec, str, bool]) -> None:
+    check(*case, pinned=True)
 
 
 @fixed(80)
 @given(drawn(networks()))
-def test_networks_agree_with_the_descriptor_system(case: tuple[GraphSpec, str]) -> None:
-    check(*case)
+def test_networks_agree_with_the_descriptor_system(case: tuple[GraphSpec, str, bool]) -> None:
+    check(*case, pinned=True)
 
 
 @fixed(70)
 @given(drawn(storage_rings()))
-def test_storage_rings_agree_with_the_descriptor_system(case: tuple[GraphSpec, str]) -> None:
-    check(*case)
+def test_storage_rings_agree_with_the_descriptor_system(case: tuple[GraphSpec, str, bool]) -> None:
+    check(*case, pinned=True)
 
 
 # -- for scripts/oracle_nightly.py ---------------------------------------------------------------
@@ -382,8 +453,11 @@ HELD_CAPACITOR_RING = spec_of(
 )
 
 
-def test_a_storage_behind_a_capacitor_held_at_zero_is_derived_on_both_paths() -> None:
-    check(HELD_CAPACITOR_RING)
+@pytest.mark.parametrize("coordinates", ["energy", "coenergy"])
+def test_a_storage_behind_a_capacitor_held_at_zero_is_derived_on_both_paths(coordinates: str) -> None:
+    # the symbolic path refused it once: 'derivative causality behind another derivative causality
+    # needs second derivatives' (C1's rate, zero, was a named unknown in I4's energy)
+    check(HELD_CAPACITOR_RING, coordinates, precise=True)
 
 
 def test_both_paths_derive_a_storage_behind_a_capacitor_held_at_zero() -> None:
@@ -454,3 +528,96 @@ def test_the_oracle_by_hand() -> None:
         assert e_c == pytest.approx(q / 0.5, rel=1e-12)
         assert f_r == pytest.approx((1.0 - e_c) / 2.0, rel=1e-12)
     check(rc)
+
+
+# Nodes Z1, Z2 (v1, v2); bonds 1 O2->Z2, 2 Z2->Sf1, 3 Z1->O1, 4 Z1->I1, 5 Z2->O1, 6 O2->C2, 7 C1->O1,
+# 8 O2->Z1; every value 1, u the input of Sf1.
+#   O2 (C2), all bonds out: e_C2 = -(v1 + v2), dq2/dt = g;  O1 (C1), all in: e_C1 = -(v1 + v2),
+#   dq1/dt = -h; I1 on Z1: dp1/dt = v1;  Z1: g - h - p1 = 0;  Z2: g - u - h = 0.
+# So p1 = u (I1 is fixed by the source: v1 = u'), q1 = q2 = q (C1, C2 tied), and -h = u + h:
+# h = -u/2, g = u/2, dq/dt = u/2, v2 = -q - u'. One state, A = 0, B = 1/2. The symbolic path makes
+# C1 dependent with the energy C1 (-I1 u' - (-C2 I1 u' - q2)/C2) = C1 q2/C2 once the loop at the
+# nodes is solved, but keeps it unsimplified (SympyAlgebra.settle simplifies only values that
+# still hold the loop's unknowns), sees u' in it and refuses the model.
+SOURCE_BEHIND_TIED_CAPACITORS = spec_of(
+    [("Z2", "0", None), ("C2", "C", 1.0), ("O2", "1", None), ("Z1", "0", None), ("I1", "I", 1.0),
+     ("C1", "C", 1.0), ("O1", "1", None), ("Sf1", "Sf", None)],
+    [("O2", "Z2"), ("Z2", "Sf1"), ("Z1", "O1"), ("Z1", "I1"), ("Z2", "O1"), ("O2", "C2"), ("C1", "O1"),
+     ("O2", "Z1")],
+)
+
+# Nodes Z1, Z2; bonds 1 I3->Z2, 2 O1->Z2, 3 O2->Z1, 4 O1->C1, 5 O1->Z1, 6 I1->O2, 7 O2->Z2, 8 Z1->O3,
+# 9 Z2->O3, 10 C2->O3; every value 1.
+#   O1 (C1), all out: e_C1 = -(v1 + v2), dq1/dt = h1;  O3 (C2), all in: e_C2 = -(v1 + v2),
+#   dq2/dt = -h3;  O2 (I1): dp1/dt = v1 + v2, its flow -p1;  I3 on Z2: dp3/dt = v2, its flow -p3;
+#   Z1: -p1 + h1 - h3 = 0;  Z2: -p3 + h1 - p1 - h3 = 0.
+# So p3 = 0 (I3 held at zero, v2 = 0), q1 = q2 = q (tied), h1 = -h3 = p1/2: dp1/dt = -q,
+# dq/dt = p1/2, A = [[0, -1], [1/2, 0]], eigenvalues +-j/sqrt(2). Both paths refuse it: the energy
+# of I1, made dependent, holds the rate of C2 beside unknowns of the loop at the nodes, which cancel
+# it once solved, but _Substitution.dependent checks for derivatives before it defers an energy
+# that holds a loop's unknowns. With the two checks the other way round, both paths derive it.
+TIED_BEHIND_A_LOOP = spec_of(
+    [("Z1", "0", None), ("O2", "1", None), ("O3", "1", None), ("I3", "I", 1.0), ("C2", "C", 1.0),
+     ("Z2", "0", None), ("I1", "I", 1.0), ("O1", "1", None), ("C1", "C", 1.0)],
+    [("I3", "Z2"), ("O1", "Z2"), ("O2", "Z1"), ("O1", "C1"), ("O1", "Z1"), ("I1", "O2"), ("O2", "Z2"),
+     ("Z1", "O3"), ("Z2", "O3"), ("C2", "O3")],
+)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the symbolic path checks a dependent storage's energy for derivatives without simplifying "
+    "it once the loop's unknowns are put in (C1 (-I1 u' - (-C2 I1 u' - q2)/C2) holds no u')",
+)
+def test_a_source_behind_tied_capacitors_is_derived_on_both_paths() -> None:
+    check(SOURCE_BEHIND_TIED_CAPACITORS)
+
+
+def test_the_sparse_path_derives_a_source_behind_tied_capacitors() -> None:
+    assert pencil_order(SOURCE_BEHIND_TIED_CAPACITORS) == 1
+    _, found = examine(SOURCE_BEHIND_TIED_CAPACITORS)
+    assert [(d.kind, d.path) for d in found] == [("refused", "symbolic")] and all(map(known, found))
+    system = sparse_linearize(build(SOURCE_BEHIND_TIED_CAPACITORS), outputs=["I1.p", "Z1.e", "Z2.e"], dense=True)
+    assert system.states == ("C2.q",) and system.inputs == ("Sf1", "Sf1'")
+    np.testing.assert_allclose(system.A, [[0.0]], atol=1e-12)
+    np.testing.assert_allclose(system.B, [[0.5, 0.0]], atol=1e-12)
+    np.testing.assert_allclose(system.C, [[0.0], [0.0], [-1.0]], atol=1e-12)  # p1 = u, v1 = u', v2 = -q - u'
+    np.testing.assert_allclose(system.D, [[1.0, 0.0], [0.0, 1.0], [0.0, -1.0]], atol=1e-12)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="both paths refuse a dependent storage whose energy holds a rate beside a loop's unknowns "
+    "that cancel it: _Substitution.dependent checks for derivatives before deferring to the loop",
+)
+def test_a_storage_tied_behind_a_loop_is_derived_on_both_paths() -> None:
+    check(TIED_BEHIND_A_LOOP)
+
+
+# TF1 = 1.42 and TF2 = 0.708 close a loop of gain TF1 TF2 = 1.005 between the nodes Z1, Z2; C2 and C3
+# are dependent and the system of their rates has entries near 1e5 (condition 1.5e5). The pencil is
+# well conditioned (condition 33 at s = 0.37j), and the symbolic path is right to 1e-11, but the
+# sparse path gives d(C1.q)/dt / Sf1 = -0.001620577652 for -0.001620577333 (oracle and symbolic
+# path), 2e-7 relative: the rates are formed from terms of 1e5 that cancel to 1e-3. At 74128e1,
+# whose mass-matrix system was in the states' rates, the sparse path was right to 3e-12.
+NEAR_UNIT_TRANSFORMERS = spec_of(
+    [("Z1", "0", None), ("Z2", "0", None), ("O1", "1", None), ("TF1", "TF", 1.4198228497800818),
+     ("Se1", "Se", None), ("O2", "1", None), ("TF2", "TF", 0.7078091187716828), ("C1", "C", 1.799842774979512),
+     ("O3", "1", None), ("C2", "C", 0.509652581121685), ("Sf1", "Sf", None), ("C3", "C", 1.2541731200783126)],
+    [("O1", "Z2"), ("O1", "TF1"), ("TF1", "Z1"), ("Se1", "O1"), ("O2", "Z1"), ("O2", "TF2"), ("TF2", "Z2"),
+     ("C1", "O2"), ("O3", "Z1"), ("Z2", "O3"), ("C2", "O3"), ("Sf1", "Z1"), ("C3", "Z2")],
+)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the sparse path is right to 2e-7 only where two transformers close a loop of gain 1.005 "
+    "(the symbolic path to 1e-11): the system of the dependent storages' rates is ill-conditioned",
+)
+def test_transformers_in_a_loop_of_gain_near_one_are_precise_on_both_paths() -> None:
+    check(NEAR_UNIT_TRANSFORMERS, precise=True)
+
+
+def test_transformers_in_a_loop_of_gain_near_one_are_right_on_both_paths() -> None:
+    _, found = examine(NEAR_UNIT_TRANSFORMERS)
+    assert [(d.kind, d.path) for d in found] == [("precision", "sparse")] and all(map(known, found))

@@ -630,7 +630,7 @@ def test_a_dependent_inertia_behind_a_capacitor_held_at_zero() -> None:
     #   Z1: g - p3 + p1 - p4 + dq1/dt = 0,  Z2: g + p3 + p1 + dq1/dt = 0
     # so p4 = -2 p3 (I4 dependent, fixed through C1's rate), g = -(p1 + p3); dp4/dt = -2 dp3/dt
     # gives v1 = -4 v1: v1 = v2 = 0 and both states stay put, A = 0. The oracle's pencil agrees
-    # (det(sE - A) = c s^2, test_oracle.py), where the symbolic path refuses the model.
+    # (det(sE - A) = c s^2, test_oracle.py), and so does the symbolic path.
     bg = graph(
         [("C1", "C", 1.0), ("O2", "1"), ("O4", "1"), ("Z2", "0"), ("O3", "1"), ("I1", "I", 1.0), ("Z1", "0"),
          ("O1", "1"), ("I4", "I", 1.0), ("I3", "I", 1.0)],
@@ -651,6 +651,10 @@ def test_a_dependent_inertia_behind_a_capacitor_held_at_zero() -> None:
            [0.0, 2.0]],    # f9 = -p4
         D=np.zeros((7, 0)),
     )
+    fast, slow = sparse_linearize(bg, outputs=outputs, dense=True), derive_equations(bg, outputs=outputs).linearize()
+    assert fast.states == slow.states
+    for key in "ABCD":
+        np.testing.assert_allclose(getattr(fast, key), getattr(slow, key), rtol=1e-12, atol=1e-12, err_msg=key)
 
 
 @pytest.mark.parametrize("kind", ["TF", "GY"])

@@ -113,6 +113,9 @@ KNOWN = (
     # unknowns when it was checked (TIED_BEHIND_A_LOOP)
     ("refused", "symbolic", "derivative causality behind another derivative causality"),
     ("refused", "sparse", "derivative causality behind another derivative causality"),
+    # the symbolic path names an input's derivative when it meets the input in an expression it has
+    # not simplified, where its coefficient is zero; the sparse path when the coefficient is not
+    ("paths", "both", "order the input derivatives differently"),
     # the sparse path loses digits where a loop of two-ports has a gain near one: the system of the
     # dependent storages' rates has entries of 1e5 for a result of 1e-3
     ("precision", "sparse", ""),
@@ -231,9 +234,22 @@ def check_response(spec: GraphSpec, p: Pencil, system: LinearSystem, path: str, 
 
 
 def check_same_system(spec: GraphSpec, symbolic: LinearSystem, sparse: LinearSystem, loose: float = 1.0) -> None:
-    """The two paths give the same names and the same A, B, C, D, entry by entry."""
+    """The two paths give the same names and the same A, B, C, D, entry by entry.
+
+    Where they name the same inputs in another order, the matrices are compared with the sparse
+    path's columns put in the symbolic path's order first, and the order is reported after.
+    """
     names = ("states", "inputs", "outputs")
-    if any(getattr(symbolic, k) != getattr(sparse, k) for k in names):
+    reordered = None
+    columns = list(range(len(sparse.inputs)))
+    same_signals = (symbolic.states, symbolic.outputs) == (sparse.states, sparse.outputs)
+    if same_signals and symbolic.inputs != sparse.inputs and sorted(symbolic.inputs) == sorted(sparse.inputs):
+        columns = [sparse.inputs.index(name) for name in symbolic.inputs]
+        reordered = DisagreementError(
+            "paths", "both",
+            f"the paths order the input derivatives differently: {symbolic.inputs} and {sparse.inputs}: {spec}",
+        )
+    elif any(getattr(symbolic, k) != getattr(sparse, k) for k in names):
         raise DisagreementError(
             "paths",
             "both",
@@ -244,9 +260,13 @@ def check_same_system(spec: GraphSpec, symbolic: LinearSystem, sparse: LinearSys
     rtol = loose * tolerance(symbolic, S0)
     for key in "ABCD":
         a, b = (np.asarray(getattr(system, key), dtype=float) for system in (symbolic, sparse))
+        if key in "BD":
+            b = b[:, columns]
         scale = max(1.0, float(np.max(np.abs(a), initial=0.0)))
         if a.shape != b.shape or not np.allclose(a, b, rtol=rtol, atol=rtol * FLOOR / RTOL * scale):
             raise DisagreementError("paths", "both", f"{key}: symbolic {a.tolist()}, sparse {b.tolist()}: {spec}")
+    if reordered is not None:
+        raise reordered
 
 
 def note(what: str) -> None:
@@ -592,6 +612,28 @@ def test_the_sparse_path_derives_a_source_behind_tied_capacitors() -> None:
 )
 def test_a_storage_tied_behind_a_loop_is_derived_on_both_paths() -> None:
     check(TIED_BEHIND_A_LOOP)
+
+
+# Both paths derive the same model, but the symbolic path names the input derivatives Sf2', Sf1' and
+# the sparse path Sf1', Sf2': I1 is dependent with the energy I1 (-Sf1 + Sf2 - (2 I3 Sf2 + p3)/(2 I3)),
+# which is I1 (-Sf1 - p3/(2 I3)); the symbolic path differentiates it unsimplified and notes Sf2'
+# first (its coefficient there is 0), the sparse path notes it only where an output needs it.
+INPUT_CANCELLED_IN_A_RATE = spec_of(
+    [("O2", "1", None), ("O3", "1", None), ("Z1", "0", None), ("O1", "1", None), ("Sf2", "Sf", None),
+     ("I2", "I", 1.0), ("Z2", "0", None), ("Sf1", "Sf", None), ("I3", "I", 1.0), ("I1", "I", 1.0),
+     ("O4", "1", None)],
+    [("Z2", "O2"), ("Sf1", "O2"), ("O3", "Z1"), ("O4", "Z2"), ("I3", "Z1"), ("Z1", "O1"), ("Z1", "O4"),
+     ("Sf2", "O4"), ("O4", "I2"), ("Z1", "O2"), ("Z2", "O3"), ("Z2", "O1"), ("O1", "I1")],
+)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="the symbolic path orders the input derivatives as it meets the inputs in unsimplified "
+    "expressions, also where their coefficient is 0 (Sf2 in Sf2 - (2 I3 Sf2 + p3)/(2 I3))",
+)
+def test_an_input_that_cancels_in_a_rate_leaves_the_input_derivatives_in_one_order() -> None:
+    check(INPUT_CANCELLED_IN_A_RATE)
 
 
 # TF1 = 1.42 and TF2 = 0.708 close a loop of gain TF1 TF2 = 1.005 between the nodes Z1, Z2; C2 and C3

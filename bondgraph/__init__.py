@@ -60,6 +60,7 @@ if TYPE_CHECKING:
         symbolic_transfer_function,
         transfer_function,
     )
+    from .compose import Component, Port
     from .derive import (
         AlgebraicLoop,
         Causality,
@@ -77,6 +78,7 @@ if TYPE_CHECKING:
         DomainError,
         ModelError,
         ModelFileError,
+        OpenPortWarning,
         ParameterError,
         SingularityWarning,
     )
@@ -96,6 +98,8 @@ _LAZY: dict[str, str] = {
     "AlgebraicLoopError": ".errors",
     "AuxState": ".model",
     "Bond": ".model",
+    "Component": ".compose",
+    "Port": ".compose",
     "BondGraph": ".model",
     "BondGraphError": ".errors",
     "CausalConflictError": ".errors",
@@ -111,6 +115,7 @@ _LAZY: dict[str, str] = {
     "ParameterError": ".errors",
     "SimulationResult": ".simulation",
     "SingularityWarning": ".errors",
+    "OpenPortWarning": ".errors",
     "StateEquations": ".derive",
     "assign_causality": ".derive",
     "closed_loop": ".analysis",
@@ -142,7 +147,7 @@ _LAZY: dict[str, str] = {
 }
 
 #: The subpackages, imported on first use as attributes (``bondgraph.render.draw``).
-_SUBPACKAGES = ("analysis", "io", "render", "simulation")
+_SUBPACKAGES = ("analysis", "io", "library", "render", "simulation")
 
 __all__ = [
     "AlgebraicLoop",
@@ -153,6 +158,7 @@ __all__ = [
     "BondGraphError",
     "CausalConflictError",
     "Causality",
+    "Component",
     "DependentStorage",
     "DomainError",
     "Element",
@@ -161,7 +167,9 @@ __all__ = [
     "ModelError",
     "ModelFileError",
     "NumericModel",
+    "OpenPortWarning",
     "ParameterError",
+    "Port",
     "SimulationResult",
     "SingularityWarning",
     "StateEquations",

@@ -15,6 +15,9 @@
 
 Every message says what was expected, what was found, and where.
 
+``OpenPortWarning`` (a ``UserWarning``) says that ports of components are
+joined to nothing.
+
 ``SingularityWarning`` (a ``UserWarning``) says that derived equations have a
 state-dependent denominator that can vanish: the model is singular there.
 """
@@ -33,6 +36,7 @@ __all__ = [
     "ParameterError",
     "DomainError",
     "SingularityWarning",
+    "OpenPortWarning",
 ]
 
 
@@ -184,3 +188,21 @@ class SingularityWarning(UserWarning):
     def __init__(self, message: str, denominators: Sequence[str] = ()) -> None:
         super().__init__(message)
         self.denominators = tuple(denominators)
+
+
+class OpenPortWarning(UserWarning):
+    """Ports of the model's components are joined to no bond.
+
+    An open port adds nothing to its junction: at a 1-junction no effort, at
+    a 0-junction no flow, as if it were ended by a zero source. That is
+    sometimes meant (an unloaded shaft end) and often a forgotten bond.
+
+    Attributes
+    ----------
+    ports : tuple of str
+        The open ports (``"gear.out"``).
+    """
+
+    def __init__(self, message: str, ports: Sequence[str] = ()) -> None:
+        super().__init__(message)
+        self.ports = tuple(ports)

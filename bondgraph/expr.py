@@ -26,6 +26,7 @@ evaluating it.
 
 from __future__ import annotations
 
+import itertools
 import keyword
 import math
 import re
@@ -47,6 +48,7 @@ __all__ = [
     "TIME",
     "expression_names",
     "parse_expression",
+    "rename_names",
 ]
 
 #: The time symbol; ``t`` in an expression always means this.
@@ -629,7 +631,8 @@ class _Parser:
                 token.start,
                 "expected a name such as 'I8.p'",
             )
-        reserved = [part for part in name.split(".") if part in _RESERVED]
+        # after a '.', a keyword is a part of a hierarchical name (the port 'gear.in'), never read as one
+        reserved = [part for part in name.split(".")[:1] if part in _RESERVED]
         if reserved:
             inside = f" in {_quote(name)}" if reserved[0] != name else ""
             self.fail(
@@ -880,3 +883,27 @@ def expression_names(text: str, *, where: str = "") -> tuple[str, ...]:
     parser = _parser(text, None, None, where)
     parser.parse()
     return tuple(parser.used)
+
+
+def rename_names(text: str, rename: Callable[[str], str]) -> str:
+    """``text`` with every free name ``x`` written ``rename(x)``; all else kept as written.
+
+    Function names (a name followed by ``(``) and numbers are left alone, so
+    ``1e3`` and ``sin(x)`` stay what they are. The text is checked first,
+    exactly as by :func:`expression_names`.
+
+    Examples
+    --------
+    >>> rename_names("k*sin(w*t) + L.p/L + 1e3", lambda name: "motor." + name)
+    'motor.k*sin(motor.w*t) + motor.L.p/motor.L + 1e3'
+    """
+    free = set(expression_names(text))
+    tokens = _tokenize(text)
+    pieces: list[str] = []
+    written = 0
+    for token, after in itertools.pairwise(tokens):
+        if token.kind != "name" or after.kind == "(" or token.text not in free:
+            continue
+        pieces += [text[written : token.start], rename(token.text)]
+        written = token.start + len(token.text)
+    return "".join([*pieces, text[written:]])

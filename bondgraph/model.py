@@ -11,6 +11,7 @@ from types import MappingProxyType
 import networkx as nx
 import numpy as np
 
+from .compose import MAX_COMPONENT_DEPTH, MAX_FLAT_ELEMENTS, Component, Port, copy_component, unknown_overrides
 from .elements import DOMAINS, KINDS, Element, ElementKind, FrozenMap, kind_of
 from .errors import ModelError
 
@@ -151,6 +152,13 @@ class BondGraph:
         self._parameters: dict[str, float | str | None] = {}
         self._aux: list[AuxState] = []
         self._outputs: list[str] = []
+        self._components: dict[str, Component] = {}
+        self._ports: list[Port] = []
+        self._port_elements: dict[str, str] = {}  # "motor.shaft" -> "motor.Jm", for every port of a component
+        self._port_ends: dict[int, tuple[str, str]] = {}  # bond number -> its ends as written, ports included
+        self._inner_bonds: set[int] = set()  # bonds copied from components
+        self._origins: dict[str, str] = {}  # element -> "file line N" where it is defined
+        self.source: str | None = None  # how a model file names this graph as a component
         self._frozen = False
         self._shared = False  # a snapshot shares the networkx graph until the next change
         for key, value in (parameters or {}).items():
@@ -182,12 +190,8 @@ class BondGraph:
         """
         if self._frozen:
             return self
-        clone = BondGraph(self.name, description=self.description)
+        clone = self._clone()
         clone._graph = self._graph
-        clone._bonds = list(self._bonds)
-        clone._parameters = dict(self._parameters)
-        clone._aux = list(self._aux)
-        clone._outputs = list(self._outputs)
         clone._frozen = True
         self._shared = True
         return clone
@@ -209,13 +213,21 @@ class BondGraph:
             and self._parameters == other._parameters
             and self._aux == other._aux
             and self._outputs == other._outputs
+            and self._ports == other._ports
+            and self._port_ends == other._port_ends
+            and [(c.name, c.source, dict(c.parameters)) for c in self._components.values()]
+            == [(c.name, c.source, dict(c.parameters)) for c in other._components.values()]
         )
 
     # -- building -----------------------------------------------------------
     def set_parameter(self, name: str, value: float | str | None) -> BondGraph:
         """Set a shared parameter (a number, an expression text, or None: symbolic)."""
         self._changing()
-        problems = _check_name(name, "parameter") + _check_number(value, f"parameter {name!r}")
+        inherited = isinstance(name, str) and "." in name and name in self._parameters  # a component's
+        problems = [] if inherited else _check_name(name, "parameter")
+        if isinstance(name, str) and name in self._components:
+            problems.append(f"parameter {name!r}: the name is already used by a component")
+        problems += _check_number(value, f"parameter {name!r}")
         if problems:
             raise ModelError.collected(problems)
         self._parameters[name] = _plain(value)  # type: ignore[assignment]
@@ -299,6 +311,8 @@ class BondGraph:
             )
         if isinstance(name, str) and name in self._graph:
             problems.append(f"{where}: the name is already used by another element")
+        elif isinstance(name, str) and name in self._components:
+            problems.append(f"{where}: the name is already used by a component")
         value, modulus, monotone = _plain(value), _plain(modulus), _plain(monotone)  # type: ignore[assignment]
         problems += _check_number(value, f"{where} value")
         problems += _check_number(modulus, f"{where} modulus")
@@ -368,9 +382,14 @@ class BondGraph:
         problems = _check_text(tail, "bond tail") + _check_text(head, "bond head")
         if problems:
             raise ModelError.collected(problems)
+        labels = (tail, head)
+        problems = self._port_problems(tail, head)
+        if problems:
+            raise ModelError.collected(problems)
+        tail, head = (self._port_elements.get(end, end) for end in labels)
         for end in (tail, head):
             if end not in self._graph:
-                problems.append(f"bond {tail!r} -> {head!r}: unknown element {end!r}")
+                problems.append(f"bond {labels[0]!r} -> {labels[1]!r}: unknown element {end!r}")
         if tail == head:
             problems.append(f"bond {tail!r} -> {head!r}: a bond must join two different elements")
         elif self._graph.has_edge(tail, head) or self._graph.has_edge(head, tail):
@@ -383,7 +402,288 @@ class BondGraph:
         bond = Bond(len(self._bonds) + 1, tail, head)
         self._bonds.append(bond)
         self._graph.add_edge(tail, head, bond=bond)
+        if labels != (tail, head):
+            self._port_ends[bond.number] = labels
         return bond
+
+    def _port_problems(self, tail: str, head: str) -> list[str]:
+        """Why a bond ``tail -> head`` may not join the ports (or elements) it names."""
+        problems: list[str] = []
+        if not self._components:
+            return problems
+        where = f"bond {tail!r} -> {head!r}"
+        for end in (tail, head):
+            owner = self._components.get(end.split(".", 1)[0])
+            if owner is None:
+                continue
+            if end == owner.name or end.partition(".")[2] not in {p.name for p in owner.ports}:
+                ports = ", ".join(p.name for p in owner.ports) or "none"
+                problems.append(
+                    f"{where}: {end!r} is not a port of component {owner.name!r} ({owner.model.name}); "
+                    f"a bond reaches into a component only at a port: expected one of {ports}"
+                )
+                continue
+            used = next((n for n, ends in self._port_ends.items() if end in ends), None)
+            if used is not None:
+                problems.append(f"{where}: port {end!r} is already joined by bond {used}; a port takes one bond")
+            power = self.port(end).power
+            if (power == "in" and end != head) or (power == "out" and end != tail):
+                way = "into" if power == "in" else "out of"
+                problems.append(
+                    f"{where}: port {end!r} takes power {power} (the half-arrow points {way} component "
+                    f"{owner.name!r}); write the bond the other way round"
+                )
+        domains = [(end, self._domain_at(end)) for end in (tail, head)]
+        at_port = any(end in self._port_elements for end in (tail, head))
+        if at_port and all(domain is not None for _, domain in domains) and domains[0][1] != domains[1][1]:
+            (a, da), (b, db) = domains
+            problems.append(f"{where}: joins {a!r} ({da}) to {b!r} ({db}); expected two ends of one domain")
+        return problems
+
+    def _domain_at(self, end: str) -> str | None:
+        """The domain declared at a bond end: a port's, or a plain element's own."""
+        if end in self._port_elements:
+            return self.port(end).domain
+        if end in self._graph and not self.element(end).spec.is_two_port:  # a TF or GY joins two domains
+            return self.element(end).domain
+        return None
+
+    # -- components ---------------------------------------------------------
+    def add_component(
+        self,
+        name: str,
+        component: BondGraph,
+        *,
+        parameters: Mapping[str, float | str | None] | None = None,
+        source: str | None = None,
+        where: str | None = None,
+    ) -> BondGraph:
+        """Use ``component`` (a bond graph with ports) as a part of this one, under ``name``.
+
+        Its elements, parameters and auxiliary states are copied in under
+        hierarchical names (``motor.La``, ``motor.K``); bonds reach it at its
+        ports (``connect("E", "motor.v")``).
+
+        Parameters
+        ----------
+        name : str
+            The name of this use: a letter, then letters, digits or ``_``.
+        component : BondGraph
+            A graph with :attr:`ports` (see :meth:`expose`), from Python,
+            :func:`bondgraph.load` or :func:`bondgraph.library.component`.
+        parameters : mapping, optional
+            Values for some of the component's parameters: a number, None
+            (symbolic) or an expression in this graph's names (``"Kt"``).
+            Later, ``set_parameter("motor.K", ...)`` changes one as well.
+        source : str, optional
+            How a model file names the component (a library name or a path
+            relative to the file); :func:`bondgraph.dump` writes it. Default:
+            the component's own :attr:`source`.
+        where : str, optional
+            The file and line of this use, named in messages.
+
+        Raises
+        ------
+        ModelError
+            For a name already used, a graph without ports, an override of a
+            parameter the component does not have, or a model beyond the
+            limits of depth (:data:`~bondgraph.compose.MAX_COMPONENT_DEPTH`)
+            and size (:data:`~bondgraph.compose.MAX_FLAT_ELEMENTS`).
+
+        Examples
+        --------
+        A spring as a component, and a mass pulling on it:
+
+        >>> from bondgraph import BondGraph
+        >>> spring = BondGraph("spring", parameters={"k": 100.0}).add("J", "0").add("C", "C", value="1/k")
+        >>> _ = spring.connect("J", "C"); _ = spring.expose("end", "J", domain="translational", power="in")
+        >>> bg = BondGraph("oscillator").add("J", "1").add("m", "I", value=2.0)
+        >>> _ = bg.connect("J", "m")
+        >>> _ = bg.add_component("k1", spring, parameters={"k": 50.0}).connect("J", "k1.end")
+        >>> [e.name for e in bg.elements], dict(bg.parameters)
+        (['J', 'm', 'k1.J', 'k1.C'], {'k1.k': 50.0})
+        """
+        self._changing()
+        given = dict(parameters or {}) if parameters is None or isinstance(parameters, Mapping) else None
+        problems = _check_name(name, "component")
+        if not isinstance(component, BondGraph):
+            raise ModelError(
+                f"component {name!r:.60}: expected a BondGraph with ports, found "
+                f"{type(component).__name__} {component!r:.60}"
+            )
+        if given is None:
+            raise ModelError(
+                f"component {name!r:.60}: parameters: expected a mapping of the component's parameters to "
+                f"numbers or expressions, found {type(parameters).__name__} {parameters!r:.60}"
+            )
+        if source is not None and not isinstance(source, str):
+            problems.append(f"component {name!r:.60}: source: expected text, found {source!r:.60}")
+        if not problems:
+            problems += self._component_problems(name, component, given)
+        if problems:
+            raise ModelError.collected(problems)
+        made = copy_component(name, component, given)
+        for element in made.elements:
+            self._graph.add_node(element.name, element=element)
+        self._parameters.update(made.parameters)
+        for pair in made.bonds:
+            self._inner_bonds.add(self.connect(*pair).number)
+        self._aux += [AuxState(*aux) for aux in made.aux]
+        self._origins.update(made.origins)
+        self._port_elements.update(made.ports)
+        self._components[name] = Component(
+            name, component.snapshot(), FrozenMap(given), source if source is not None else component.source, where
+        )
+        return self
+
+    def _component_problems(self, name: str, component: BondGraph, given: Mapping[str, object]) -> list[str]:
+        where = f"component {name!r} ({component.name})"
+        problems = []
+        if name in self._graph or name in self._components or name in self._parameters:
+            problems.append(f"{where}: the name is already used in model {self.name!r}")
+        if not component.ports:
+            problems.append(f"{where}: expected a bond graph with ports (see expose), found one with none")
+        unknown = unknown_overrides(component, given)
+        if unknown:
+            known = ", ".join(component.parameters) or "none"
+            problems.append(
+                f"{where}: parameters {', '.join(map(repr, unknown))} are not parameters of the component; "
+                f"expected some of {known}"
+            )
+        for key, value in given.items():
+            if key not in unknown:
+                problems += _check_number(value, f"{where} parameter {key!r}")
+        if component.depth + 1 > MAX_COMPONENT_DEPTH:
+            problems.append(f"{where}: components nest deeper than {MAX_COMPONENT_DEPTH} levels")
+        if len(self) + len(component) > MAX_FLAT_ELEMENTS:
+            problems.append(
+                f"{where}: the model would have {len(self) + len(component)} elements once flattened; "
+                f"expected at most {MAX_FLAT_ELEMENTS}"
+            )
+        return problems
+
+    def expose(
+        self, name: str, at: str, *, domain: str | None = None, power: str | None = None
+    ) -> BondGraph:
+        """Declare a power port ``name`` at element ``at``: this graph can then be a component.
+
+        Parameters
+        ----------
+        name : str
+            The port's name; a model using this graph as ``motor`` bonds to
+            ``motor.<name>``.
+        at : str
+            A junction, a TF or GY whose other bond is inside, or a port of
+            an inner component (``"gear.in"``: the port passes up).
+        domain : str, optional
+            ``electrical``, ``rotational``, ``translational``, ``hydraulic``,
+            ``thermal`` or ``magnetic``.
+        power : str, optional
+            ``"in"`` (outside bonds point into this graph here) or ``"out"``.
+
+        Examples
+        --------
+        >>> from bondgraph import BondGraph
+        >>> load = BondGraph("load").add("J", "1").add("m", "I", value=1.0)
+        >>> _ = load.connect("J", "m")
+        >>> load.expose("rod", "J", domain="translational", power="in").ports
+        (Port(name='rod', at='J', domain='translational', power='in'),)
+        """
+        self._changing()
+        port = Port(name, at, domain, power)
+        problems = port.problems()
+        if not problems:
+            if any(p.name == name for p in self._ports):
+                problems.append(f"port {name!r}: the name is already used by another port")
+            if name in self._graph or name in self._components:
+                problems.append(f"port {name!r}: the name is already used by an element or component")
+            if at not in self._graph and at not in self._port_elements:
+                inner = ", ".join(self._port_elements) or "none"
+                problems.append(
+                    f"port {name!r}: at: expected an element of model {self.name!r} or a port of one of its "
+                    f"components ({inner}), found {at!r}"
+                )
+            elif at not in self._graph:
+                problems += [text for text in self._port_problems(at, at) if "already joined" in text]
+                inner_domain = self.port(at).domain
+                if domain is not None and inner_domain is not None and domain != inner_domain:
+                    problems.append(f"port {name!r} ({domain}) passes up port {at!r} of domain {inner_domain}")
+            elif "." in at:
+                problems.append(f"port {name!r}: at {at!r} is inside a component: expected one of its ports")
+        if problems:
+            raise ModelError.collected(problems)
+        self._ports.append(port)
+        return self
+
+    @property
+    def ports(self) -> tuple[Port, ...]:
+        """The power ports of this graph (see :meth:`expose`)."""
+        return tuple(self._ports)
+
+    @property
+    def components(self) -> tuple[Component, ...]:
+        """The components this graph uses, in the order they were added."""
+        return tuple(self._components.values())
+
+    @property
+    def origins(self) -> Mapping[str, str]:
+        """Where each element read from a file is defined: name -> ``"file line N"``."""
+        return MappingProxyType(self._origins)
+
+    @property
+    def port_ends(self) -> Mapping[int, tuple[str, str]]:
+        """The bonds that join ports: bond number -> its ends as written (``("E", "motor.v")``)."""
+        return MappingProxyType(self._port_ends)
+
+    @property
+    def ports_inside(self) -> Mapping[str, str]:
+        """Every port of the components used: label (``"motor.shaft"``) -> the element it joins."""
+        return MappingProxyType(self._port_elements)
+
+    @property
+    def inner_bonds(self) -> frozenset[int]:
+        """The numbers of the bonds copied from components."""
+        return frozenset(self._inner_bonds)
+
+    @property
+    def depth(self) -> int:
+        """How deep components nest in this graph: 0 for a flat one."""
+        return max((1 + c.model.depth for c in self._components.values()), default=0)
+
+    def note_origin(self, name: str, where: str) -> None:
+        """Record where element ``name`` is defined (``"model.yaml line 7"``), for messages."""
+        self._origins[name] = where
+
+    def port(self, label: str) -> Port:
+        """The port ``"motor.shaft"`` of a component (or ``"shaft"``, one of this graph's own)."""
+        if not isinstance(label, str):
+            raise ModelError(f"expected a port name (text), found {type(label).__name__} {label!r:.60}")
+        owner, _, rest = label.partition(".")
+        found = None
+        if owner in self._components and rest:
+            component = self._components[owner].model
+            found = next((p for p in component.ports if p.name == rest), None)
+        elif not rest:
+            found = next((p for p in self._ports if p.name == label), None)
+        if found is None:
+            raise ModelError(f"expected a port named {label!r:.60}; there is none")
+        return found
+
+    def port_element(self, name: str) -> str:
+        """The element an own port ``name`` joins (through inner components' ports)."""
+        port = self.port(name)
+        return self._port_elements.get(port.at, port.at)
+
+    def port_bond(self, label: str) -> Bond | None:
+        """The bond joined at port ``label`` (``"gear.out"``), or None if it is open."""
+        number = next((n for n, ends in self._port_ends.items() if label in ends), None)
+        return None if number is None else self._bonds[number - 1]
+
+    def open_ports(self) -> tuple[str, ...]:
+        """The ports of used components that no bond joins and no own port passes up."""
+        passed = {p.at for p in self._ports}
+        joined = {end for ends in self._port_ends.values() for end in ends}
+        return tuple(label for label in self._port_elements if label not in joined and label not in passed)
 
     def add_aux_state(self, name: str, bond: tuple[str, str], var: str = "f") -> BondGraph:
         """Add a state ``name`` whose rate is the flow (or effort) on ``bond``.
@@ -537,18 +837,34 @@ class BondGraph:
 
     def copy(self) -> BondGraph:
         """An independent copy that can be changed (also of a snapshot)."""
-        clone = BondGraph(self.name, description=self.description)
+        clone = self._clone()
         clone._graph = self._graph.copy()
-        clone._bonds = list(self._bonds)
-        clone._parameters = dict(self._parameters)
-        clone._aux = list(self._aux)
-        clone._outputs = list(self._outputs)
+        return clone
+
+    def _clone(self) -> BondGraph:
+        """A new graph with copies of everything but the networkx graph."""
+        clone = BondGraph(self.name, description=self.description)
+        for key in ("_bonds", "_aux", "_outputs", "_ports"):
+            setattr(clone, key, list(getattr(self, key)))
+        for key in ("_parameters", "_components", "_port_elements", "_port_ends", "_origins"):
+            setattr(clone, key, dict(getattr(self, key)))
+        clone._inner_bonds = set(self._inner_bonds)
+        clone.source = self.source
         return clone
 
     # -- validation ---------------------------------------------------------
     def problems(self) -> list[str]:
         """Every structural problem of the graph, as messages (empty if none)."""
         found: list[str] = []
+        open_ports = set(self.open_ports())
+        for use in self._components.values():
+            labels = [f"{use.name}.{p.name}" for p in use.ports]
+            if all(label in open_ports for label in labels):
+                at = f" ({use.where})" if use.where else ""
+                found.append(
+                    f"component {use.name!r} ({use.model.name}){at}: none of its ports "
+                    f"{', '.join(p.name for p in use.ports)} is joined to the model; expected at least one bond"
+                )
         for element in self.elements:
             spec = element.spec
             incoming = self._graph.in_degree(element.name)

@@ -18,15 +18,17 @@ sets the flow.
 
 from __future__ import annotations
 
+import warnings
 from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 from ..elements import EFFORT, FLOW, CausalRule, FrozenMap
 from ..elements import opposite as _opposite
-from ..errors import CausalConflictError, ModelError
+from ..errors import CausalConflictError, ModelError, OpenPortWarning
 from ..model import Bond, BondGraph
 from .arguments import check_model, check_storages
+from .located import located, locations
 
 __all__ = ["Causality", "Choice", "assign_causality", "causality_or_reason", "EFFORT", "FLOW"]
 
@@ -115,9 +117,10 @@ class Causality:
         lines = [f"order {self.order}: integral storages {', '.join(self.integral) or '(none)'}"]
         for name in self.dependent:
             via = " -> ".join(self.paths.get(name, ()))
-            lines.append(f"dependent storage {name} (derivative causality, set by {via})")
+            where = locations(self.model, name)
+            lines.append(f"dependent storage {name} (derivative causality, set by {via}) {where}".rstrip())
         for name in self.arbitrary:
-            lines.append(f"algebraic loop broken at {name}")
+            lines.append(f"algebraic loop broken at {name} {locations(self.model, name)}".rstrip())
         return "\n".join(lines)
 
     def __repr__(self) -> str:
@@ -240,6 +243,7 @@ def _common(common: str | None) -> str:
     return "common effort" if common == EFFORT else "common flow"
 
 
+@located
 def assign_causality(
     bg: BondGraph,
     *,
@@ -292,6 +296,7 @@ def assign_causality(
     ):
         raise ModelError(f"assign_causality: fixed expected a mapping of element names to 'e' or 'f', found {fixed!r}")
     bg = bg.validate().snapshot()
+    _warn_open_ports(bg)
     solver = _Solver(bg)
     fixed = dict(fixed or {})
     unknown = sorted(set(fixed) - set(solver.elements))
@@ -489,3 +494,19 @@ def causality_or_reason(
         return None, str(error)
     except ModelError as error:
         return None, f"causality not assigned: {error}"
+
+
+def _warn_open_ports(bg: BondGraph) -> None:
+    """An :class:`~bondgraph.errors.OpenPortWarning` when ports of the components are joined to nothing."""
+    found = bg.open_ports()
+    if found:
+        shown = ", ".join(found[:10]) + (f" and {len(found) - 10} more" if len(found) > 10 else "")
+        warnings.warn(
+            OpenPortWarning(
+                f"model {bg.name!r}: ports {shown} of its components are joined to no bond; an open port adds "
+                "nothing to its junction (no effort at a 1-junction, no flow at a 0-junction): bond it, or "
+                "end it with a source of value 0 to say so",
+                found,
+            ),
+            stacklevel=3,
+        )

@@ -710,6 +710,13 @@ class _Substitution:
                 return _DependentTarget(storage)
         base, _, var = name.rpartition(".")
         element = self.elements.get(base)
+        port_bond = self.model.port_bond(base) if element is None and var in ("e", "f") else None
+        if port_bond is not None:  # a component's port: the variable of the bond joined there
+            return Variable(var, port_bond.number)
+        if element is None and base in self.model.ports_inside:  # an open port: its junction's variable
+            element = self.elements[self.model.ports_inside[base]]
+            if not element.spec.is_junction:
+                return None
         if element is not None and var in ("e", "f"):
             bonds = self.model.bonds_of(base)
             if element.spec.is_one_port or element.spec.common == var:

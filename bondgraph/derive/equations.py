@@ -21,6 +21,7 @@ from .causality import Causality
 from .core import AlgebraicLoop, DependentStorage, check_coordinates, substitute_choosing
 from .derivatives import derivative
 from .domains import DomainGuard, domain_guards
+from .located import located, locations
 from .symbolic import SympyAlgebra
 from .symbols import coenergy_name
 
@@ -220,7 +221,7 @@ class StateEquations:
         """What the derivation did: order, dependent storages, loops."""
         lines = [f"{self.order} states ({self.coordinates} variables): {', '.join(self.states)}"]
         for dep in self.dependent:
-            lines.append(f"dependent storage {dep.name}: {dep}")
+            lines.append(f"dependent storage {dep.name}: {dep} {locations(self.model, dep.name)}".rstrip())
         for name in self.coupled:
             lines.append(
                 f"{name} made dependent: a loop of junctions ties it to other storages without "
@@ -231,7 +232,9 @@ class StateEquations:
             lines.append(f"rates {rates} solved from M r = phi with M = {sympy.sstr(self.mass_matrix)}")
         for loop in self.loops:
             how = "nonlinear, solved by Newton iteration for" if loop.implicit else "solved exactly for"
-            lines.append(f"algebraic loop at {', '.join(loop.elements)}: {how} {', '.join(loop.variables)}")
+            where = locations(self.model, " ".join(loop.elements))
+            line = f"algebraic loop at {', '.join(loop.elements)}: {how} {', '.join(loop.variables)} {where}"
+            lines.append(line.rstrip())
         for name in self.inverted:
             lines.append(f"law of {name} inverted numerically (strictly monotone, no closed-form inverse)")
         for name in self.kept_integral:
@@ -319,6 +322,7 @@ class StateEquations:
         )
 
 
+@located
 def derive_equations(
     bg: BondGraph,
     outputs: Sequence[str] | None = None,

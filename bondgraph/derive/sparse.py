@@ -26,6 +26,7 @@ from ..model import BondGraph
 from .arguments import check_model, check_names
 from .causality import Causality
 from .core import check_coordinates, singular, substitute_choosing
+from .located import located
 from .symbols import SymbolTable, coenergy_name
 
 if TYPE_CHECKING:
@@ -408,6 +409,7 @@ def _key(unknown: LinearForm) -> object:
     return key
 
 
+@located
 def sparse_linearize(
     bg: BondGraph,
     outputs: Sequence[str] | None = None,

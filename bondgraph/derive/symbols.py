@@ -151,11 +151,15 @@ class SymbolTable:
         names.update(local or {})
         expression = parse_expression(text, names=names, where=where)
         replacements = {
-            s: self._variable(s.name, where) if "." in s.name else self.parameter(s.name)
+            s: self.parameter(s.name) if self._is_parameter_name(s.name) else self._variable(s.name, where)
             for s in expression.free_symbols
             if isinstance(s, sympy.Symbol) and s.name not in names and s != TIME
         }
         return expression.xreplace(replacements) if replacements else expression
+
+    def _is_parameter_name(self, name: str) -> bool:
+        """Plain names are parameters; so are a component's (``motor.K``, ``motor.La``), which are dotted."""
+        return "." not in name or name in self.bg.parameters or name in self.bg
 
     def _variable(self, name: str, where: str) -> sympy.Expr:
         """A dotted name: the co-energy of an integral storage (``L.f`` = ``L.p/L``), else an error.
@@ -222,5 +226,5 @@ class SymbolTable:
 
 def _number_or_none(expression: sympy.Expr, values: Mapping[sympy.Symbol, float | None]) -> float | None:
     known = {s: v for s, v in values.items() if v is not None}
-    result = expression.xreplace(known)
+    result = sympy.sympify(expression.xreplace(known))  # a lone symbol becomes a float
     return float(result) if result.is_number else None

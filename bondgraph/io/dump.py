@@ -6,7 +6,9 @@ import math
 
 import yaml
 
+from ..compose import copy_component
 from ..derive.arguments import check_model
+from ..errors import ModelError
 from ..model import BondGraph
 from .schema import CONVENTION_VERSION
 from .yamlsafe import reads_as_text
@@ -39,14 +41,23 @@ def dump(bg: BondGraph) -> str:
     True
     """
     check_model("dump", bg)
+    inner = {c.name for c in bg.components}
+
+    def own(name: str) -> bool:
+        return name.split(".", 1)[0] not in inner
+
     lines = [f"name: {_quote(bg.name)}"]
     if bg.description:
         lines.append(f"description: {_quote(bg.description)}")
     lines.append(f"convention_version: {CONVENTION_VERSION}")
-    if bg.parameters:
-        lines.append("parameters: {" + ", ".join(f"{_name(k)}: {_quote(v)}" for k, v in bg.parameters.items()) + "}")
+    parameters = {k: v for k, v in bg.parameters.items() if own(k)}
+    if parameters:
+        lines.append("parameters: {" + ", ".join(f"{_name(k)}: {_quote(v)}" for k, v in parameters.items()) + "}")
+    if bg.components:
+        lines.append("components:")
+        lines.extend(_component_lines(bg))
     lines.append("elements:")
-    for element in bg.elements:
+    for element in (e for e in bg.elements if own(e.name)):
         fields = [f"name: {_name(element.name)}", f"type: {_quote(element.kind)}"]
         for key in ("value", "input", "law", "conductance_law", "modulus"):
             item = getattr(element, key)
@@ -61,15 +72,53 @@ def dump(bg: BondGraph) -> str:
             fields.append("params: {" + params + "}")
         lines.append("  - {" + ", ".join(fields) + "}")
     lines.append("bonds:")
-    lines.extend(f"  - [{_name(b.tail)}, {_name(b.head)}]" for b in bg.bonds)
-    if bg.aux_states:
+    for bond in bg.bonds:
+        if bond.number not in bg.inner_bonds:
+            tail, head = bg.port_ends.get(bond.number, (bond.tail, bond.head))
+            lines.append(f"  - [{_name(tail)}, {_name(head)}]")
+    if bg.ports:
+        lines.append("ports:")
+        for port in bg.ports:
+            fields = [f"name: {_name(port.name)}", f"at: {_name(port.at)}"]
+            fields += [f"{key}: {getattr(port, key)}" for key in ("domain", "power") if getattr(port, key)]
+            lines.append("  - {" + ", ".join(fields) + "}")
+    aux_states = [aux for aux in bg.aux_states if own(aux.name)]
+    if aux_states:
         lines.append("aux_states:")
-        for aux in bg.aux_states:
+        for aux in aux_states:
             tail, head = (_name(end) for end in aux.bond)
             lines.append(f"  - {{name: {_name(aux.name)}, rate: {{bond: [{tail}, {head}], var: {aux.var}}}}}")
     if bg.outputs:
         lines.append("outputs: [" + ", ".join(_quote(o) for o in bg.outputs) + "]")
     return "\n".join(lines) + "\n"
+
+
+def _component_lines(bg: BondGraph) -> list[str]:
+    """Each component as its use: the reference and the parameters that differ from its defaults."""
+    lines = []
+    elements = {e.name: e for e in bg.elements}
+    for use in bg.components:
+        if use.source is None:
+            raise ModelError(
+                f"dump: component {use.name!r} ({use.model.name}) was built in Python and has no file; "
+                "expected add_component(..., source='parts/motor.yaml') naming a file that holds it"
+            )
+        defaults = copy_component(use.name, use.model, {}).parameters
+        current = {key[len(use.name) + 1 :]: bg.parameters[key] for key in defaults}
+        overrides = {key: value for key, value in current.items() if value != defaults[use.name + "." + key]}
+        made = copy_component(use.name, use.model, overrides)
+        changed = [e.name for e in made.elements if elements.get(e.name) != e]
+        if changed:
+            raise ModelError(
+                f"dump: element {changed[0]!r} is not as component {use.name!r} ({use.source}) defines it "
+                "(changed with with_element?); a model file holds the component as its file says: change "
+                f"its parameters instead (set_parameter({use.name + '.' + changed[0].split('.', 1)[1]!r}, ...))"
+            )
+        fields = [f"name: {_name(use.name)}", f"model: {_quote(use.source)}"]
+        if overrides:
+            fields.append("parameters: {" + ", ".join(f"{_name(k)}: {_quote(v)}" for k, v in overrides.items()) + "}")
+        lines.append("  - {" + ", ".join(fields) + "}")
+    return lines
 
 
 def _name(name: str) -> str:

@@ -1,7 +1,8 @@
-"""The model files that ship with bondgraph (RLC circuit, DC motor, quarter car ...).
+"""The model files that ship with bondgraph (RLC circuit, DC motor, quarter car ...) and its components.
 
 They live in ``bondgraph/models`` of an installed package, or in ``models/``
-next to the package in a source checkout.
+next to the package in a source checkout; the component library (parts with
+power ports, see :mod:`bondgraph.library`) in their ``components`` folder.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from ..errors import ModelFileError
 from ..model import BondGraph
 from .schema import load
 
-__all__ = ["model_names", "model_path", "load_model"]
+__all__ = ["model_names", "model_path", "load_model", "component_names", "component_path"]
 
 
 def _folders() -> list[Path]:
@@ -62,3 +63,30 @@ def load_model(name: str) -> BondGraph:
     BondGraph('rlc_series', 5 elements, 4 bonds)
     """
     return load(model_path(name))
+
+
+def component_names() -> list[str]:
+    """Names of the library's components, sorted.
+
+    Examples
+    --------
+    >>> "dc_motor" in component_names()
+    True
+    """
+    return sorted({p.stem for folder in _folders() for p in (folder / "components").glob("*.yaml")})
+
+
+def component_path(name: str) -> Path:
+    """The file of library component ``name`` (``"dc_motor"``).
+
+    Examples
+    --------
+    >>> component_path("dc_motor").parent.name
+    'components'
+    """
+    for folder in _folders():
+        candidate = folder / "components" / f"{name}.yaml"
+        if isinstance(name, str) and name in component_names() and candidate.is_file():
+            return candidate
+    shown = repr(name) if len(repr(name)) <= 60 else repr(name)[:57] + "..."
+    raise ModelFileError(f"no library component {shown}; expected one of {', '.join(component_names()) or '(none)'}")

@@ -51,7 +51,7 @@ __all__ = ["Definition", "clashes", "is_plain_name"]
 _PLAIN = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 _BOND_VARIABLE = re.compile(r"([ef])([0-9]+)\Z")
 _KEYWORDS = frozenset(keyword.kwlist) | {"exec", "eval"}
-_KINDS = ("element", "parameter", "local parameter", "input", "auxiliary state", "output")
+_KINDS = ("element", "parameter", "local parameter", "input", "auxiliary state", "output", "component")
 # Kinds whose names are read as plain names in expressions (an element's name is read dotted, X.e).
 _READ_PLAIN = frozenset({"parameter", "local parameter", "input", "auxiliary state"})
 

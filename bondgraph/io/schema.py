@@ -31,6 +31,7 @@ from ..errors import BondGraphError, ModelFileError
 from ..expr import expression_names
 from ..model import BondGraph
 from .namespace import Definition, clashes, is_plain_name
+from .references import Loading, resolve
 from .yamlsafe import MAX_NAME_CHARS, Lines, clip, parse_document, read_text, short
 
 __all__ = ["CONVENTION_VERSION", "load", "loads"]
@@ -40,7 +41,9 @@ CONVENTION_VERSION = 1
 _MAX_LISTED = 50  # problems spelled out in one error message
 
 _TOP = {"name", "description", "convention_version", "parameters", "elements", "bonds",
-        "aux_states", "outputs", "expected", "notes"}
+        "aux_states", "outputs", "expected", "notes", "components", "ports"}
+_COMPONENT = {"name", "model", "parameters", "notes"}
+_PORT = {"name", "at", "domain", "power", "notes"}
 _ELEMENT = {"name", "type", "value", "input", "law", "conductance_law", "modulus", "params", "monotone", "domain",
             "notes"}
 _AUX = {"name", "rate", "notes"}
@@ -48,13 +51,17 @@ _RATE = {"bond", "var"}
 _EXPRESSION_FIELDS = ("value", "law", "conductance_law", "modulus")
 
 
-def load(path: str | os.PathLike[str]) -> BondGraph:
+def load(path: str | os.PathLike[str], *, allow_outside: bool = False) -> BondGraph:
     """Read a bond graph from a YAML model file.
 
     Parameters
     ----------
     path : str or path-like
         The model file (UTF-8 YAML, at most :data:`MAX_FILE_BYTES` bytes).
+    allow_outside : bool, optional
+        Let ``components:`` name files outside the model's folder (absolute
+        paths, ``..``, symbolic links out of it). Off by default, so that a
+        model file from elsewhere cannot make the loader read other files.
 
     Returns
     -------
@@ -79,11 +86,11 @@ def load(path: str | os.PathLike[str]) -> BondGraph:
     >>> load(folder / "lc.yaml")
     BondGraph('lc', 3 elements, 2 bonds)
     """
-    return loads(read_text(path), path=str(path))
+    text = read_text(path)
+    return _read(text, str(path), _top(str(path), allow_outside))
 
 
-
-def loads(text: str, path: str | None = None) -> BondGraph:
+def loads(text: str, path: str | None = None, *, allow_outside: bool = False) -> BondGraph:
     """Read a bond graph from YAML text (see :func:`load`).
 
     Parameters
@@ -91,7 +98,10 @@ def loads(text: str, path: str | None = None) -> BondGraph:
     text : str
         The model file's text (bytes are decoded as UTF-8).
     path : str, optional
-        The file the text came from, named in messages (``<text>`` if not given).
+        The file the text came from, named in messages (``<text>`` if not
+        given); paths of ``components:`` are relative to its folder.
+    allow_outside : bool, optional
+        As :func:`load`.
 
     Raises
     ------
@@ -118,16 +128,21 @@ def loads(text: str, path: str | None = None) -> BondGraph:
     bondgraph.errors.ModelFileError: bad.yaml line 1: element 'R1': unknown kind 'Q'; ...
     """
     where = path or "<text>"
+    return _read(text, where, _top(where, allow_outside))
+
+
+def _read(text: str, where: str, loading: Loading) -> BondGraph:
     lines = Lines()
     data = parse_document(text, where, lines)
-    return _Builder(data, lines, where).build()
+    return _Builder(data, lines, where, loading).build()
 
 
 # -- from plain data to a BondGraph --------------------------------------------------
 class _Builder:
     """Turns the top-level mapping into a BondGraph, collecting every problem."""
 
-    def __init__(self, data: dict[Any, Any], lines: Lines, where: str) -> None:
+    def __init__(self, data: dict[Any, Any], lines: Lines, where: str, loading: Loading) -> None:
+        self.loading = loading
         self.data = data
         self.lines = lines
         self.where = where
@@ -156,7 +171,9 @@ class _Builder:
     def build(self) -> BondGraph:
         bg = self.header()
         self.parameters(bg)
+        self.components(bg)
         self.elements(bg)
+        self.ports(bg)
         self.bonds(bg)
         self.structure(bg)
         aux = self.aux_states(bg)
@@ -325,6 +342,7 @@ class _Builder:
         ))
         if added:
             self.element_lines[name] = line or self.lines.root
+            bg.note_origin(name, f"{self.where} line {line or self.lines.root}")
             self.define_element(bg, name, item, params, line or self.lines.root)
         elif name not in bg:
             self.missing.add(name)
@@ -341,7 +359,7 @@ class _Builder:
                     line, f"bond {index + 1}: expected [from, to] or {{from: A, to: B}}, found {short(item)}"
                 )
                 continue
-            if any(end in self.missing for end in pair):
+            if any(end.split(".", 1)[0] in self.missing for end in pair):
                 self.refused.update(pair)  # the element's own problem says why
             elif not self.attempt(line, partial(bg.connect, *pair)):
                 self.refused.update(pair)
@@ -359,11 +377,105 @@ class _Builder:
         return pair[0], pair[1]
 
     def structure(self, bg: BondGraph) -> None:
-        """Port counts of the elements whose own entry and bonds were accepted."""
+        """Port counts of the elements whose own entry and bonds were accepted.
+
+        An element at one of the file's own ports may lack the bond from
+        outside: the model using this one as a component brings it.
+        """
+        at_ports = {bg.port_element(p.name) for p in bg.ports}
         for message in bg.problems():
             name = message.split("'")[1] if "'" in message else ""
-            if name not in self.refused:
-                self.problem(self.element_lines.get(name), message)
+            if name in self.refused or name in at_ports:
+                continue
+            owner = name.split(".", 1)[0]
+            if owner in self.component_lines and name in bg.origins:
+                message += f" (defined at {bg.origins[name]})"
+            self.problem(self.element_lines.get(name, self.component_lines.get(owner)), message)
+
+    def components(self, bg: BondGraph) -> None:
+        """Read and add each component of ``components:``, collecting the problems of all of them."""
+        self.component_lines: dict[str, int] = {}
+        items = self.section("components", list)
+        for index, item in enumerate(items):
+            line = self.at(items, index) or self.lines.root
+            if not isinstance(item, dict) or not isinstance(item.get("name"), str) or "model" not in item:
+                self.problem(
+                    line, f"component {index + 1}: expected {{name: motor, model: dc_motor}}, found {short(item)}"
+                )
+                continue
+            name = item["name"]
+            label = f"component {short(name)}"
+            for key in item:
+                if key not in _COMPONENT:
+                    self.problem(self.at(item, key, line),
+                                 f"{label}: unknown key {short(key)}; expected one of {', '.join(sorted(_COMPONENT))}")
+            overrides = item.get("parameters") or {}
+            if not isinstance(overrides, dict):
+                found = short(overrides)
+                where = self.at(item, "parameters", line)
+                self.problem(where, f"{label}: parameters: expected a mapping, found {found}")
+                continue
+            fine = [self.expression(v, f"{label} parameter {short(k)}", self.at(overrides, k, line))
+                    for k, v in overrides.items()]
+            if not self.name_ok(name, "component", line) or not all(fine):
+                continue
+            model = self.component_model(label, item["model"], self.at(item, "model", line) or line)
+            if model is None:
+                self.missing.add(name)
+                continue
+            self.names.append(Definition("component", name, line))
+            if self.attempt(line, partial(bg.add_component, name, model, parameters=overrides,
+                                          source=item["model"], where=f"{self.where} line {line}")):
+                self.component_lines[name] = line
+            else:
+                self.missing.add(name)
+
+    def component_model(self, label: str, text: object, line: int) -> BondGraph | None:
+        """The graph a ``model:`` reference names, read once per load; None after reporting why not."""
+        if not isinstance(text, str) or not text.strip():
+            self.problem(line, f"{label}: model: expected a library name or a path, found {short(text)}")
+            return None
+        found = resolve(text, self.where, self.loading)
+        if isinstance(found, str):
+            self.problem(line, f"{label}: {found}")
+            return None
+        cycle = self.loading.cycle(found)
+        if cycle is not None:
+            self.problem(line, f"{label}: the component uses itself: {cycle}; expected components that do not")
+            return None
+        if self.loading.too_deep():
+            self.problem(line, f"{label}: components nest deeper than {len(self.loading.stack)} levels")
+            return None
+        if found.key not in self.loading.cache:
+            try:
+                model = _read(read_text(found.file), str(found.file), self.loading.inside(found))
+            except ModelFileError as error:
+                for text_ in error.problems:
+                    self.problem(line, f"{label} ({found.shown}): {text_}")
+                return None
+            model.source = found.shown
+            self.loading.cache[found.key] = model.snapshot()
+        return self.loading.cache[found.key]
+
+    def ports(self, bg: BondGraph) -> None:
+        items = self.section("ports", list)
+        for index, item in enumerate(items):
+            line = self.at(items, index) or self.lines.root
+            if not (isinstance(item, dict) and isinstance(item.get("name"), str) and isinstance(item.get("at"), str)):
+                self.problem(
+                    line, f"port {index + 1}: expected {{name: shaft, at: J, domain: rotational}}, found {short(item)}"
+                )
+                continue
+            for key in item:
+                if key not in _PORT:
+                    allowed = ", ".join(sorted(_PORT))
+                    label = f"port {short(item['name'])}"
+                    where = self.at(item, key, line)
+                    self.problem(where, f"{label}: unknown key {short(key)}; expected one of {allowed}")
+            if item["at"].split(".", 1)[0] in self.missing:
+                continue
+            self.attempt(line, partial(bg.expose, item["name"], item["at"], domain=item.get("domain"),
+                                       power=item.get("power")))
 
     def define_element(
         self, bg: BondGraph, name: str, item: dict[Any, Any], params: dict[Any, Any], line: int
@@ -435,7 +547,8 @@ class _Builder:
                 continue
             for name in used:
                 owner = name.rpartition(".")[0]
-                if owner and owner not in bg and owner not in self.missing:
+                hidden = owner.split(".", 1)[0] in self.missing or owner in bg.ports_inside
+                if owner and owner not in bg and owner not in self.missing and not hidden:
                     self.problem(
                         line,
                         f"output {text!r}: {name!r} names element {owner!r}, which the model does not have",
@@ -449,3 +562,10 @@ class _Builder:
             self.problem(line, text)
             names.add(name)
         return names
+
+
+def _top(where: str, allow_outside: bool) -> Loading:
+    """The loading state of a top file (or text): its folder is the one components must stay in."""
+    real = os.path.realpath(where) if where != "<text>" else where
+    root = Path(where).parent if where != "<text>" else None
+    return Loading(root, allow_outside=bool(allow_outside), stack=(real,), shown=(Path(where).name,))

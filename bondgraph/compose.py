@@ -1,0 +1,185 @@
+"""Components: bond graphs used as parts of other bond graphs, joined at their power ports.
+
+A component is an ordinary :class:`~bondgraph.model.BondGraph` with
+:attr:`~bondgraph.model.BondGraph.ports`. Using it in a model
+(:meth:`~bondgraph.model.BondGraph.add_component`) copies its elements,
+bonds, parameters and auxiliary states into the model under hierarchical
+names (``motor.La``, parameter ``motor.K``, state ``motor.La.p``), so every
+stage after it (causality, equations, simulation) works on one flat graph;
+the model keeps the :class:`Component` record so that it is written back
+with its ``components:`` and drawn with a box per component.
+
+This module holds the records (:class:`Port`, :class:`Component`) and the
+copying itself; the graph calls it.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
+
+from .elements import DOMAINS, Element, FrozenMap
+from .expr import rename_names
+
+if TYPE_CHECKING:
+    from .model import BondGraph
+
+__all__ = [
+    "POWER_DIRECTIONS", "MAX_COMPONENT_DEPTH", "MAX_FLAT_ELEMENTS", "Port", "Component", "Copy", "copy_component",
+    "unknown_overrides",
+]
+
+POWER_DIRECTIONS = ("in", "out")
+#: Components within components within ... at most this deep.
+MAX_COMPONENT_DEPTH = 16
+#: A composed model flattens to at most this many elements.
+MAX_FLAT_ELEMENTS = 200_000
+
+_PLAIN = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
+
+
+@dataclass(frozen=True)
+class Port:
+    """A power port of a component: where a bond from outside attaches.
+
+    Attributes
+    ----------
+    name : str
+        The port's name (``shaft``); a using model bonds to ``motor.shaft``.
+    at : str
+        The element the outside bond joins (a junction, or a TF/GY whose
+        other bond is inside), or a port of an inner component (``gear.in``).
+    domain : str or None
+        ``electrical``, ``rotational``, ``translational``, ``hydraulic``,
+        ``thermal`` (or ``magnetic``); bonding two ports of different
+        domains is refused.
+    power : str or None
+        ``"in"``: the outside bond's half-arrow points into the component;
+        ``"out"``: it points out. None: either.
+    """
+
+    name: str
+    at: str
+    domain: str | None = None
+    power: str | None = None
+
+    def problems(self) -> list[str]:
+        """What is wrong with the record itself (not with where it attaches)."""
+        found = []
+        if not isinstance(self.name, str) or not _PLAIN.match(self.name):
+            found.append(f"port name {self.name!r:.60}: expected a letter followed by letters, digits or '_'")
+        if not isinstance(self.at, str) or not self.at:
+            found.append(f"port {self.name!r:.60}: at: expected an element name, found {self.at!r:.60}")
+        if self.domain is not None and self.domain not in DOMAINS:
+            found.append(
+                f"port {self.name!r:.60}: unknown domain {self.domain!r:.60}; expected one of {', '.join(DOMAINS)}"
+            )
+        if self.power is not None and self.power not in POWER_DIRECTIONS:
+            found.append(
+                f"port {self.name!r:.60}: power: expected 'in' (the half-arrow points into the component) or "
+                f"'out', found {self.power!r:.60}"
+            )
+        return found
+
+
+@dataclass(frozen=True)
+class Component:
+    """One use of a component in a model.
+
+    Attributes
+    ----------
+    name : str
+        The name of this use (``motor``): the prefix of its elements.
+    model : BondGraph
+        The component's own graph (a frozen snapshot), with its ports.
+    parameters : mapping
+        The overrides of its parameters given by the using model, as given
+        (a number, or an expression in the using model's names).
+    source : str or None
+        How a model file names it: a library name or a path relative to the
+        using file. None for a component built in Python.
+    where : str or None
+        The file and line of the use (``tilt.yaml line 5``), when loaded.
+    """
+
+    name: str
+    model: BondGraph
+    parameters: Mapping[str, float | str | None]
+    source: str | None = None
+    where: str | None = None
+
+    @property
+    def ports(self) -> tuple[Port, ...]:
+        return self.model.ports
+
+    def port(self, name: str) -> Port | None:
+        return next((p for p in self.model.ports if p.name == name), None)
+
+
+@dataclass(frozen=True)
+class Copy:
+    """What :func:`copy_component` makes of a component, ready to be added to a graph."""
+
+    parameters: dict[str, float | str | None]
+    elements: list[Element]
+    bonds: list[tuple[str, str]]
+    aux: list[tuple[str, tuple[str, str], str]]
+    origins: dict[str, str]
+    ports: dict[str, str]  # "motor.shaft" -> the flat element it joins ("motor.Jm")
+
+
+def copy_component(name: str, model: BondGraph, overrides: Mapping[str, float | str | None]) -> Copy:
+    """The elements, bonds and parameters of ``model`` renamed under ``name``.
+
+    Overrides replace the component's parameter values as given (they are
+    expressions in the using model's names, so they are not renamed); an
+    override that names no parameter of the component is the caller's to
+    refuse (see :func:`unknown_overrides`).
+
+    Examples
+    --------
+    >>> from bondgraph import BondGraph
+    >>> part = BondGraph("spring", parameters={"k": 2.0}).add("J", "0").add("C", "C", value="1/k")
+    >>> _ = part.connect("J", "C"); _ = part.expose("end", "J")
+    >>> made = copy_component("s", part, {"k": "k_top"})
+    >>> made.parameters, [e.name for e in made.elements], made.elements[1].value, made.ports
+    ({'s.k': 'k_top'}, ['s.J', 's.C'], '1/s.k', {'s.end': 's.J'})
+    """
+    prefix = name + "."
+
+    def rename(text: str) -> str:  # every name a component's expressions use is its own
+        return prefix + text
+
+    def expression(value: float | str | None, keep: frozenset[str] = frozenset()) -> float | str | None:
+        if not isinstance(value, str):
+            return value
+        return rename_names(value, lambda n: n if n in keep else rename(n))
+
+    parameters = {prefix + key: overrides[key] if key in overrides else expression(value)
+                  for key, value in model.parameters.items()}
+    elements = []
+    for element in model.elements:
+        keep = frozenset(element.spec.law_arguments.values())
+        elements.append(replace(
+            element,
+            name=prefix + element.name,
+            value=expression(element.value),
+            input=None if element.input is None else rename(element.input),
+            law=expression(element.law, keep),  # type: ignore[arg-type]
+            conductance_law=expression(element.conductance_law, keep),  # type: ignore[arg-type]
+            modulus=expression(element.modulus),  # type: ignore[arg-type]
+            params=FrozenMap({prefix + k: expression(v) for k, v in element.params.items()}),
+        ))
+    bonds = [(prefix + b.tail, prefix + b.head) for b in model.bonds]
+    aux = [(prefix + a.name, (prefix + a.bond[0], prefix + a.bond[1]), a.var) for a in model.aux_states]
+    origins = {prefix + key: text for key, text in model.origins.items()}
+    ports = {prefix + port.name: prefix + model.port_element(port.name) for port in model.ports}
+    return Copy(parameters, elements, bonds, aux, origins, ports)
+
+
+def unknown_overrides(model: BondGraph, overrides: Mapping[str, object]) -> list[str]:
+    """The override names that are no parameter of ``model``."""
+    return [key for key in overrides if key not in model.parameters]
+

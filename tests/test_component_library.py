@@ -2,7 +2,8 @@
 
 Every component is used in a small harness model that drives it with sources
 and terminates its ports with simple elements. The harness's numeric A, B,
-C, D are compared entry by entry with matrices written down by hand from the
+C, D (from the symbolic path, derive_equations(...).linearize(), and from
+sparse_linearize) are compared entry by entry with matrices written down by hand from the
 component's equations (each derivation is in the test's docstring), rows and
 columns found by state, input and output name.
 
@@ -43,13 +44,18 @@ def defaults(name: str) -> dict[str, float]:
 
 
 def linear(text: str, path: str | None = None):
-    """The harness model's linear system."""
+    """The harness model's linear system on both derivation paths: (symbolic, sparse)."""
     bg = bgt.loads(text, path=path)
-    return bgt.derive_equations(bg).linearize()
+    return bgt.derive_equations(bg).linearize(), bgt.sparse_linearize(bg, dense=True)
 
 
 def assert_matrices(lin, states, inputs, A, B, outputs=(), C=None, D=None, rtol=1e-9):
-    """Compare lin.A, B, C, D entry-wise with the hand matrices, rows/columns by name."""
+    """Compare lin.A, B, C, D entry-wise with the hand matrices, rows/columns by name
+    (each system in turn when ``lin`` is the pair that :func:`linear` returns)."""
+    if isinstance(lin, tuple):
+        for system in lin:
+            assert_matrices(system, states, inputs, A, B, outputs, C, D, rtol)
+        return
     assert sorted(lin.states) == sorted(states), lin.states
     assert sorted(lin.inputs) == sorted(inputs), lin.inputs
     s = [lin.states.index(x) for x in states]
@@ -157,11 +163,12 @@ def test_dc_motor_defaults_are_the_tilt_motor():
 
 
 def test_dc_motor_parameter_override_changes_the_matrix_as_the_formula_says():
-    lin = linear(DC_MOTOR.format(override=", parameters: {K: 0.05, Ra: 8.5}"))
+    both = linear(DC_MOTOR.format(override=", parameters: {K: 0.05, Ra: 8.5}"))
     A, B, C, D = dc_motor_expected(La=9.35e-3, Ra=8.5, K=0.05, Jr=1.6e-6, br=1.4e-6)
-    assert_matrices(lin, ["motor.La.p", "motor.Jr.p"], ["E", "TL"], A, B,
+    assert_matrices(both, ["motor.La.p", "motor.Jr.p"], ["E", "TL"], A, B,
                     ["motor.Jr.f", "motor.La.f", "motor.shaft.f", "motor.shaft.e"], C, D)
-    # the electrical time constant halves with Ra; the coupling follows K
+    # the electrical rate -Ra/La halves with Ra; the coupling K/La follows K
+    lin = both[0]
     assert lin.A[lin.states.index("motor.La.p"), lin.states.index("motor.La.p")] == pytest.approx(-8.5 / 9.35e-3)
     assert lin.A[lin.states.index("motor.Jr.p"), lin.states.index("motor.La.p")] == pytest.approx(0.05 / 9.35e-3)
 

@@ -17,6 +17,7 @@ e_a = m e_b, f_b = m f_a; GY: e_a = r f_b, e_b = r f_a. States are I.p
 from __future__ import annotations
 
 import math
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -44,9 +45,13 @@ def defaults(name: str) -> dict[str, float]:
 
 
 def linear(text: str, path: str | None = None):
-    """The harness model's linear system on both derivation paths: (symbolic, sparse)."""
+    """The harness model's linear system on both derivation paths: (symbolic, sparse).
+    Every port of every component is joined: an open port would be an error here."""
     bg = bgt.loads(text, path=path)
-    return bgt.derive_equations(bg).linearize(), bgt.sparse_linearize(bg, dense=True)
+    assert bg.open_ports() == ()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", bgt.OpenPortWarning)
+        return bgt.derive_equations(bg).linearize(), bgt.sparse_linearize(bg, dense=True)
 
 
 def assert_matrices(lin, states, inputs, A, B, outputs=(), C=None, D=None, rtol=1e-9):

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from .elements import DOMAINS, Element, FrozenMap
@@ -162,15 +162,18 @@ def copy_component(name: str, model: BondGraph, overrides: Mapping[str, float | 
     elements = []
     for element in model.elements:
         keep = frozenset(element.spec.law_arguments.values())
-        elements.append(replace(
-            element,
+        elements.append(Element(  # not dataclasses.replace: this runs for every element of every use
             name=prefix + element.name,
+            kind=element.kind,
             value=expression(element.value),
             input=None if element.input is None else rename(element.input),
             law=expression(element.law, keep),  # type: ignore[arg-type]
             conductance_law=expression(element.conductance_law, keep),  # type: ignore[arg-type]
             modulus=expression(element.modulus),  # type: ignore[arg-type]
-            params=FrozenMap({prefix + k: expression(v) for k, v in element.params.items()}),
+            params=FrozenMap({prefix + k: expression(v) for k, v in element.params.items()}) if element.params
+            else element.params,
+            monotone=element.monotone,
+            domain=element.domain,
         ))
     bonds = [(prefix + b.tail, prefix + b.head) for b in model.bonds]
     aux = [(prefix + a.name, (prefix + a.bond[0], prefix + a.bond[1]), a.var) for a in model.aux_states]

@@ -26,7 +26,6 @@ evaluating it.
 
 from __future__ import annotations
 
-import itertools
 import keyword
 import math
 import re
@@ -885,25 +884,27 @@ def expression_names(text: str, *, where: str = "") -> tuple[str, ...]:
     return tuple(parser.used)
 
 
+_WHOLE_NAME = re.compile(r"(?<![A-Za-z0-9_.])[A-Za-z_][A-Za-z0-9_.]*")
+_CALL = re.compile(r"\s*\(")
+
+
 def rename_names(text: str, rename: Callable[[str], str]) -> str:
     """``text`` with every free name ``x`` written ``rename(x)``; all else kept as written.
 
-    Function names (a name followed by ``(``) and numbers are left alone, so
-    ``1e3`` and ``sin(x)`` stay what they are. The text is checked first,
-    exactly as by :func:`expression_names`.
+    Function names (a name followed by ``(``), ``t``, ``pi`` and numbers are
+    left alone, so ``1e3`` and ``sin(x)`` stay what they are. The text is not
+    checked again: give it text that :func:`expression_names` accepts (a
+    model file's expressions are checked when the file is read).
 
     Examples
     --------
-    >>> rename_names("k*sin(w*t) + L.p/L + 1e3", lambda name: "motor." + name)
-    'motor.k*sin(motor.w*t) + motor.L.p/motor.L + 1e3'
+    >>> rename_names("k*sin (w*t) + L.p/L + 1.5e-3 + pi", lambda name: "motor." + name)
+    'motor.k*sin (motor.w*t) + motor.L.p/motor.L + 1.5e-3 + pi'
     """
-    free = set(expression_names(text))
-    tokens = _tokenize(text)
-    pieces: list[str] = []
-    written = 0
-    for token, after in itertools.pairwise(tokens):
-        if token.kind != "name" or after.kind == "(" or token.text not in free:
-            continue
-        pieces += [text[written : token.start], rename(token.text)]
-        written = token.start + len(token.text)
-    return "".join([*pieces, text[written:]])
+
+    def one(match: re.Match[str]) -> str:
+        name = match.group()
+        called = _CALL.match(text, match.end()) is not None
+        return name if called or name in ("t", "pi") else rename(name)
+
+    return _WHOLE_NAME.sub(one, text)

@@ -526,8 +526,11 @@ class BondGraph:
         for element in made.elements:
             self._graph.add_node(element.name, element=element)
         self._parameters.update(made.parameters)
-        for pair in made.bonds:
-            self._inner_bonds.add(self.connect(*pair).number)
+        for tail, head in made.bonds:  # the component's own bonds, checked when it was built
+            bond = Bond(len(self._bonds) + 1, tail, head)
+            self._bonds.append(bond)
+            self._graph.add_edge(tail, head, bond=bond)
+            self._inner_bonds.add(bond.number)
         self._aux += [AuxState(*aux) for aux in made.aux]
         self._origins.update(made.origins)
         self._port_elements.update(made.ports)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import os
 import pickle
+import re
 import warnings
 from pathlib import Path
 
@@ -432,3 +433,27 @@ def test_loading_reads_each_component_file_once(folder: Path, monkeypatch: pytes
     monkeypatch.setattr(schema, "read_text", lambda path: read.append(os.path.basename(path)) or original(path))
     load(folder / "top.yaml")
     assert sorted(read) == ["cell.yaml", "chain.yaml", "spring.yaml", "top.yaml"]
+
+
+def test_a_model_that_multiplies_out_is_refused_once_it_passes_the_size_limit(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Ten uses of ten uses of ... a spring: each level ten times the last, refused at the limit, each file read once."""
+    from bondgraph.io import schema
+
+    monkeypatch.setattr(bondgraph.model, "MAX_FLAT_ELEMENTS", 5000)
+    (tmp_path / "l0.yaml").write_text(SPRING.replace(", power: in", ""))
+    for level in range(1, 6):
+        uses = "".join(f"  - {{name: c{j}, model: l{level - 1}.yaml}}\n" for j in range(10))
+        bonds = "".join(f"  - [J, c{j}.end]\n" for j in range(10))
+        (tmp_path / f"l{level}.yaml").write_text(
+            f"components:\n{uses}elements: [{{name: J, type: '0'}}]\nbonds:\n{bonds}ports: [{{name: end, at: J}}]\n"
+        )
+    assert len(load(tmp_path / "l2.yaml")) == 211
+    read: list[str] = []
+    original = schema.read_text
+    monkeypatch.setattr(schema, "read_text", lambda path: read.append(os.path.basename(path)) or original(path))
+    problems = _problems(tmp_path / "l5.yaml")
+    assert re.search(r"component 'c2' \(l3\): the model would have 6333 elements once flattened; expected at most 5000",
+                     problems[0])
+    assert sorted(read) == [f"l{i}.yaml" for i in range(6)]

@@ -9,7 +9,7 @@ symbolic links pointing out of it are refused unless the caller allows it
 (``load(path, allow_outside=True)``), so that a model file downloaded from
 somewhere cannot make the loader read any file of the machine.
 
-Every file is read once per load (:class:`Loading` caches it), and a
+Every file is read once per load (:class:`Loading` keeps it, or its problems), and a
 component that uses itself, directly or through others, is refused with the
 chain of files named.
 """
@@ -47,11 +47,12 @@ class Loading:
     stack: tuple[str, ...] = ()
     shown: tuple[str, ...] = ()
     cache: dict[str, BondGraph] = field(default_factory=dict)
+    failed: dict[str, tuple[str, ...]] = field(default_factory=dict)  # a file's problems, reported once read
 
     def inside(self, reference: Reference) -> Loading:
         """The state while ``reference`` is read (it joins the chain of files)."""
         return Loading(self.root, self.allow_outside, (*self.stack, reference.key),
-                       (*self.shown, reference.shown), self.cache)
+                       (*self.shown, reference.shown), self.cache, self.failed)
 
     def cycle(self, reference: Reference) -> str | None:
         """The chain of files, when reading ``reference`` now would go round in a circle."""

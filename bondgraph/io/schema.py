@@ -446,15 +446,18 @@ class _Builder:
         if self.loading.too_deep():
             self.problem(line, f"{label}: components nest deeper than {len(self.loading.stack)} levels")
             return None
-        if found.key not in self.loading.cache:
+        if found.key not in self.loading.cache and found.key not in self.loading.failed:
             try:
                 model = _read(read_text(found.file), str(found.file), self.loading.inside(found))
             except ModelFileError as error:
-                for text_ in error.problems:
-                    self.problem(line, f"{label} ({found.shown}): {text_}")
-                return None
-            model.source = found.shown
-            self.loading.cache[found.key] = model.snapshot()
+                self.loading.failed[found.key] = error.problems
+            else:
+                model.source = found.shown
+                self.loading.cache[found.key] = model.snapshot()
+        if found.key in self.loading.failed:
+            for text_ in self.loading.failed[found.key]:
+                self.problem(line, f"{label} ({found.shown}): {text_}")
+            return None
         return self.loading.cache[found.key]
 
     def ports(self, bg: BondGraph) -> None:

@@ -438,7 +438,7 @@ def test_loading_reads_each_component_file_once(folder: Path, monkeypatch: pytes
 def test_a_model_that_multiplies_out_is_refused_once_it_passes_the_size_limit(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """Ten uses of ten uses of ... a spring: each level ten times the last, refused at the limit, each file read once."""
+    """Ten uses of ten uses of ... a spring: refused once past the size limit, each file read once."""
     from bondgraph.io import schema
 
     monkeypatch.setattr(bondgraph.model, "MAX_FLAT_ELEMENTS", 5000)

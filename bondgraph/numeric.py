@@ -13,6 +13,7 @@ import sympy
 
 from .derive.derivatives import at_kink, kink_note, kinks
 from .derive.equations import StateEquations
+from .derive.located import located
 from .elements import Element
 from .errors import AlgebraicLoopError, BondGraphError, DomainError, ModelError, ParameterError
 from .expr import TIME
@@ -489,6 +490,7 @@ def _to_float(value: sympy.Basic, where: str) -> float:
     return number
 
 
+@located
 def linearize(
     eqs: StateEquations,
     at: Mapping[str, float] | None = None,
@@ -693,6 +695,7 @@ def _lambdify(exprs: Sequence[sympy.Expr], t: sympy.Symbol, xs: Sequence[sympy.S
     return call
 
 
+@located
 def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = None) -> NumericModel:
     """Lambdify the state equations of ``eqs`` with numeric parameter values.
 

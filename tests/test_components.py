@@ -457,3 +457,27 @@ def test_a_model_that_multiplies_out_is_refused_once_it_passes_the_size_limit(
     assert re.search(r"component 'c2' \(l3\): the model would have 6333 elements once flattened; expected at most 5000",
                      problems[0])
     assert sorted(read) == [f"l{i}.yaml" for i in range(6)]
+
+
+def _readme_block(after: str, language: str) -> str:
+    text = (Path(__file__).resolve().parent.parent / "README.md").read_text(encoding="utf-8")
+    start = text.index(f"```{language}\n", text.index(after)) + len(language) + 4
+    return text[start : text.index("```", start)]
+
+
+def test_the_readmes_component_examples_run_as_written(capsys: pytest.CaptureFixture[str]) -> None:
+    exec(compile(_readme_block("The same in Python, with a part of your own", "python"), "README.md", "exec"), {})
+    assert capsys.readouterr().out.splitlines()[0] == "('motor.La.p', 'motor.Jr.p', 'shaft.C.q')"
+    shown = loads(_readme_block("## Models from components", "yaml"))
+    shipped = bondgraph.load_model("tilt_mechanism_components")
+    np.testing.assert_array_equal(derive_equations(shown).linearize().A, derive_equations(shipped).linearize().A)
+
+
+def test_numeric_errors_name_the_file_and_line_of_a_components_element(folder: Path) -> None:
+    bg = load(folder / "top.yaml").set_parameter("chain.c2.sp.k", 0.0)  # the spring's compliance 1/k
+    eqs = derive_equations(bg)
+    for attempt in (eqs.linearize, lambda: bondgraph.simulate(eqs, 1.0)):
+        with pytest.raises(bondgraph.ParameterError, match=r"element 'chain\.c2\.sp\.C' .*"
+                           r"\[chain\.c2\.sp\.C: spring\.yaml line 6, component sp at cell\.yaml line 5, "
+                           r"component c2 at chain\.yaml line 6, component chain at top\.yaml line 3\]"):
+            attempt()

@@ -284,6 +284,7 @@ class StateEquations:
 
         return equations_latex(self, **options)  # type: ignore[arg-type]
 
+    @located
     def linearize(
         self, at: Mapping[str, float] | None = None, parameters: Mapping[str, float] | None = None
     ) -> LinearSystem:
@@ -303,6 +304,7 @@ class StateEquations:
 
         return linearize(self, None, None)
 
+    @located
     def numeric(self, parameters: Mapping[str, float] | None = None) -> NumericModel:
         """A lambdified right-hand side for scipy and python-control.
 

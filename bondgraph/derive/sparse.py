@@ -325,6 +325,12 @@ class SparseAlgebra:
                 for factor in (f for f in forms if not set(f) - {CONSTANT}):
                     product = product * factor.get(CONSTANT, 0.0)
                 return product
+            if node.is_Pow and node.exp.is_Number:  # a power of parameters is a number (tank.V/tank.A)
+                base = walk(node.base)
+                value = base.get(CONSTANT, 0.0)
+                real = value > 0.0 or (node.exp.is_integer and (value != 0.0 or node.exp > 0))
+                if not set(base) - {CONSTANT} and real:
+                    return _form(value ** float(node.exp))
             return _nonlinear(text)
 
         return walk(expression)

@@ -549,6 +549,8 @@ class _Builder:
                 self.problem(line, error.message)
                 continue
             for name in used:
+                if name in bg.parameters or name in bg:
+                    continue  # a component's parameter (motor.K) or element
                 owner = name.rpartition(".")[0]
                 hidden = owner.split(".", 1)[0] in self.missing or owner in bg.ports_inside
                 if owner and owner not in bg and owner not in self.missing and not hidden:

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..derive.located import located
 from ..errors import BondGraphError, ParameterError
 from ..linear import LinearSystem
 from ..numeric import NumericModel, check_equations, check_numbers, describe, is_real, numeric_model
@@ -19,6 +20,7 @@ if TYPE_CHECKING:
 __all__ = ["find_equilibrium"]
 
 
+@located
 def find_equilibrium(
     eqs: StateEquations | LinearSystem,
     u: Mapping[str, float] | float | None = None,

@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import sympy
 
+from ..derive.located import located
 from ..errors import BondGraphError, ParameterError
 from ..expr import TIME
 from ..linear import LinearSystem
@@ -158,6 +159,7 @@ class _NonFiniteError(Exception):
         self.names = names
 
 
+@located
 def simulate(
     eqs: StateEquations | LinearSystem,
     t: float | Sequence[float] | np.ndarray,
@@ -566,6 +568,7 @@ def _state_at(
 
 
 # -- step response ------------------------------------------------------------
+@located
 def step_response(
     eqs: StateEquations | LinearSystem,
     input: str,

@@ -1,4 +1,4 @@
-"""The ``bondgraph`` command: check, equations, simulate, analyze, draw, reproduce.
+"""The ``bondgraph`` command: check, equations, simulate, analyze, draw, reproduce, models, components.
 
 This is the only module that prints. Errors from bondgraph become one line on
 stderr (several collected problems: one per line) and exit code 2
@@ -45,6 +45,7 @@ EXAMPLES = {
     "draw": "bondgraph draw rlc_series -o rlc.png",
     "reproduce": "bondgraph reproduce --format json",
     "models": "bondgraph models",
+    "components": "bondgraph components",
 }
 
 
@@ -581,12 +582,12 @@ def cmd_draw(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     bg, _ = _load(args.model)
     target = Path(args.output)
     if target.suffix == ".dot":
-        text = bgt.render.to_dot(bg)
+        text = bgt.render.to_dot(bg, flat=args.flat)
         bgt.io.files.write_atomically(target, lambda path: path.write_text(text, encoding="utf-8"))
     else:
         if target.suffix.lower() not in bgt.render.FORMATS:
             raise bgt.ParameterError(f"-o {args.output}: expected a {_suffixes([*bgt.render.FORMATS, '.dot'])} file")
-        bgt.render.release(bgt.render.draw(bg, path=target))
+        bgt.render.release(bgt.render.draw(bg, path=target, flat=args.flat))
     out(f"wrote {target}")
     return 0
 
@@ -610,6 +611,62 @@ def cmd_models(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     for name in bgt.model_names():
         out(f"{name:28} {bgt.model_path(name)}")
     return 0
+
+
+def _first_sentence(text: str, width: int = 72) -> str:
+    """The first sentence of ``text`` on one line, cut to ``width`` characters.
+
+    Examples
+    --------
+    >>> _first_sentence("Belt drive of the camera.  The 0-junction Jb ...")
+    'Belt drive of the camera.'
+    >>> _first_sentence("Open tank with vertical walls: the pressure at its bottom ...")
+    'Open tank with vertical walls'
+    """
+    words = " ".join(text.split())
+    sentence = re.split(r"(?<=[.:;])\s", words, maxsplit=1)[0].rstrip(":;") if words else "(no description)"
+    return sentence if len(sentence) <= width else sentence[: width - 3].rstrip() + "..."
+
+
+def _parameter_text(value: float | str | None) -> str:
+    if value is None:
+        return "symbolic"
+    return format(value, ".6g") if isinstance(value, (int, float)) else str(value)
+
+
+def _port_text(port: Any) -> str:
+    """``"shaft (rotational, power out)"``: a port of a library component as listed."""
+    power = {"in": "power in", "out": "power out"}.get(port.power or "", "power either way")
+    return f"{port.name} ({port.domain or 'any domain'}, {power})"
+
+
+def cmd_components(args: argparse.Namespace, out: Callable[[str], None]) -> int:
+    names = [args.name] if args.name else bgt.library.names()
+    for i, name in enumerate(names):
+        part = bgt.library.info(name)
+        ports = ", ".join(_port_text(p) for p in part.ports) or "none"
+        parameters = ", ".join(f"{k} = {_parameter_text(v)}" for k, v in part.parameters.items()) or "none"
+        if args.name:
+            out(f"{name} ({bgt.library.path(name)})")
+            for line in _wrapped(" ".join(part.description.split()) or "(no description)", "  "):
+                out(line)
+        else:
+            if i:
+                out("")
+            out(f"{name:24} {_first_sentence(part.description)}")
+        out(f"  ports: {ports}")
+        out(f"  parameters: {parameters}")
+    if not args.name:
+        out("")
+        out("use one in a model file under components: ({name: motor, model: dc_motor}); "
+            "`bondgraph components NAME` shows all of one")
+    return 0
+
+
+def _wrapped(text: str, indent: str) -> list[str]:
+    import textwrap
+
+    return textwrap.wrap(text, width=REPORT_WIDTH, initial_indent=indent, subsequent_indent=indent)
 
 
 def _progress(args: argparse.Namespace, text: str) -> None:
@@ -722,6 +779,9 @@ def build_parser() -> argparse.ArgumentParser:
     draw = command("draw", "draw the causal bond graph (.png, .svg, .pdf) or write Graphviz DOT (.dot)")
     draw.add_argument("model", help=model_help)
     draw.add_argument("-o", "--output", type=_file_name, required=True, metavar="FILE")
+    draw.add_argument("--flat", action="store_true",
+                      help="for a model made of components: draw every element of the flattened graph "
+                           "(by default each component is one box with its ports; in .dot, one cluster each)")
 
     reproduce = command("reproduce", "reproduce the numbers of the tilt-mechanism paper from its bond graphs")
     reproduce.add_argument("--format", choices=("text", "json"), default="text")
@@ -732,6 +792,9 @@ def build_parser() -> argparse.ArgumentParser:
                            help="leave out the notes (with them, each is wrapped under its row)")
 
     command("models", "list the bundled models")
+    components = command("components", "list the library's components (parts with power ports) for components:")
+    components.add_argument("name", nargs="?", default=None, metavar="NAME",
+                            help="show one component: its whole description, ports and parameters")
     return parser
 
 
@@ -751,6 +814,7 @@ COMMANDS = {
     "draw": cmd_draw,
     "reproduce": cmd_reproduce,
     "models": cmd_models,
+    "components": cmd_components,
 }
 
 

@@ -5,7 +5,12 @@
   :func:`drawing_geometry`), plain geometry with no plotting library; bonds
   between elements off each other's row and column are routed round a
   corner so that the marks at a junction stay apart, and
-  :func:`value_text` gives the parameter written beside a label;
+  :func:`value_text` gives the parameter written beside a label; a model
+  made of components is drawn at its top level, each component one box
+  with its ports on the edge (:class:`PortGeometry`), or flattened with
+  ``flat=True``;
+* :mod:`~bondgraph.render.hierarchy`: the levels of a model made of
+  components (its top level, the tree of its components);
 * :mod:`~bondgraph.render.plots`: that geometry, and time series, step and
   Bode plots, drawn with matplotlib (:func:`draw`, :func:`svg`,
   :func:`plot_time_series`, :func:`plot_step`, :func:`plot_bode`), written
@@ -13,7 +18,8 @@
   the only module that imports matplotlib, and only when one of them is
   called;
 * :mod:`~bondgraph.render.dot`: the causal bond graph as Graphviz DOT text
-  (:func:`to_dot`);
+  (:func:`to_dot`), at the top level or flattened with one cluster per
+  component;
 * :mod:`~bondgraph.render.latex`: state equations and matrices as LaTeX
   (:func:`equations_latex`, also ``StateEquations.latex()``).
 
@@ -34,7 +40,15 @@ Examples
 
 from .dot import to_dot
 from .latex import equations_latex
-from .layout import BondGeometry, DrawingGeometry, ElementGeometry, drawing_geometry, label_box, value_text
+from .layout import (
+    BondGeometry,
+    DrawingGeometry,
+    ElementGeometry,
+    PortGeometry,
+    drawing_geometry,
+    label_box,
+    value_text,
+)
 from .plots import FORMATS, draw, plot_bode, plot_step, plot_time_series, quantity_of, release, svg, units_of
 
 __all__ = [
@@ -42,6 +56,7 @@ __all__ = [
     "BondGeometry",
     "DrawingGeometry",
     "ElementGeometry",
+    "PortGeometry",
     "draw",
     "drawing_geometry",
     "equations_latex",

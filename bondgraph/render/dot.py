@@ -8,6 +8,10 @@ the element that receives the effort: ``arrowtail="tee"`` when that is the
 tail, ``arrowhead="teelnormal"`` when it is the head. Storages in derivative
 causality and resistors given an arbitrary causality are coloured orange.
 
+A model made of components is written at its top level (each component one
+``shape=box`` node, the ports named at the ends of its edges), or, with
+``flat=True``, flattened with one ``subgraph cluster_<name>`` per component.
+
 No Graphviz program is needed to make the text; render it with
 ``dot -Tsvg model.dot`` or any DOT viewer.
 
@@ -32,8 +36,12 @@ digraph "rl" {
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from ..derive.causality import Causality, causality_or_reason
-from ..model import BondGraph
+from ..elements import Element
+from ..model import Bond, BondGraph
+from .hierarchy import Cluster, clusters, owners, top_level
 from .layout import HIGHLIGHT, value_text
 
 __all__ = ["quote", "to_dot"]
@@ -52,7 +60,9 @@ def quote(text: str) -> str:
     return f'"{escaped}"'
 
 
-def to_dot(bg: BondGraph, causality: Causality | None = None, *, show_values: bool = False) -> str:
+def to_dot(
+    bg: BondGraph, causality: Causality | None = None, *, show_values: bool = False, flat: bool = False
+) -> str:
     """The causal bond graph ``bg`` as Graphviz DOT text.
 
     Parameters
@@ -66,6 +76,16 @@ def to_dot(bg: BondGraph, causality: Causality | None = None, *, show_values: bo
     show_values : bool
         Add each element's parameter to its label (``R:R1 = 2.0``, see
         :func:`~bondgraph.render.layout.value_text`).
+    flat : bool
+        For a model made of components: every element of the flattened
+        graph (``motor.La``), the elements of each component inside a
+        ``subgraph cluster_<name>`` labelled ``"motor : dc_motor"``
+        (``cluster_motor.gear`` within it for a component inside it). By
+        default such a model is written at its top level: its own elements,
+        each component as one box node (``shape=box``), and the bonds
+        between them, an end at a component labelled with its port
+        (``headlabel="v"``). A model without components is written the
+        same either way.
 
     Returns
     -------
@@ -99,20 +119,62 @@ def to_dot(bg: BondGraph, causality: Causality | None = None, *, show_values: bo
         '  node [shape=plaintext, fontname="Helvetica"];',
         '  edge [fontname="Helvetica", fontsize=10];',
     ]
-    for element in bg.elements:
+
+    def node(element: Element, indent: str = "  ") -> str:
         colour = f", fontcolor={quote(HIGHLIGHT)}" if element.name in marked else ""
         value = value_text(element) if show_values else ""
         label = f"{element.label()} {value}" if value else element.label()
-        lines.append(f"  {quote(element.name)} [label={quote(label)}{colour}];")
-    for bond in bg.bonds:
+        return f"{indent}{quote(element.name)} [label={quote(label)}{colour}];"
+
+    def edge(bond: Bond, tail: str, head: str, ports: tuple[str | None, str | None] = (None, None)) -> str:
         end = None if causality is None else causality.stroke[bond.number]
-        head = "teelnormal" if end == bond.head else "lnormal"
-        tail = "tee" if end == bond.tail else "none"
+        arrowhead = "teelnormal" if end == bond.head else "lnormal"
+        arrowtail = "tee" if end == bond.tail else "none"
         lit = {bond.tail, bond.head, f"bond {bond.number}"} & marked
         colour = f", color={quote(HIGHLIGHT)}" if lit else ""
-        lines.append(
-            f"  {quote(bond.tail)} -> {quote(bond.head)} [label={quote(str(bond.number))}, dir=both, "
-            f"arrowhead={quote(head)}, arrowtail={quote(tail)}{colour}];"
+        named = "".join(
+            f", {where}label={quote(port)}" for where, port in zip(("tail", "head"), ports, strict=True) if port
         )
+        return (
+            f"  {quote(tail)} -> {quote(head)} [label={quote(str(bond.number))}, dir=both, "
+            f"arrowhead={quote(arrowhead)}, arrowtail={quote(arrowtail)}{named}{colour}];"
+        )
+
+    if not bg.components:
+        lines += [node(element) for element in bg.elements]
+        lines += [edge(bond, bond.tail, bond.head) for bond in bg.bonds]
+    elif flat:
+        inside = set(owners(bg))
+        lines += [node(element) for element in bg.elements if element.name not in inside]
+        for cluster in clusters(bg):
+            lines += _cluster(bg, cluster, node, "  ")
+        lines += [edge(bond, bond.tail, bond.head) for bond in bg.bonds]
+    else:
+        level = top_level(bg)
+        inner_marked = {level.node_of(name) for name in marked if name in level.owner}
+        for item in level.nodes:
+            if item.component is None:
+                lines.append(node(bg.element(item.name)))
+                continue
+            colour = f", color={quote(HIGHLIGHT)}" if item.name in inner_marked else ""
+            title = f"{item.name} : {item.component.model.name}"
+            lines.append(f"  {quote(item.name)} [shape=box, label={quote(title)}{colour}];")
+        flat_bonds = bg.bonds
+        for bond in level.bonds:
+            lines.append(edge(flat_bonds[bond.number - 1], bond.tail, bond.head, (bond.tail_port, bond.head_port)))
     lines.append("}")
     return "\n".join(lines) + "\n"
+
+
+def _cluster(bg: BondGraph, cluster: Cluster, node: Callable[[Element, str], str], indent: str) -> list[str]:
+    """The ``subgraph cluster_<path>`` of one component: its own elements, then the components within it."""
+    lines = [
+        f"{indent}subgraph {quote('cluster_' + cluster.path)} {{",
+        f"{indent}  label={quote(cluster.label)};",
+        f'{indent}  style=rounded; color="gray50"; fontname="Helvetica";',
+    ]
+    lines += [node(bg.element(name), indent + "  ") for name in cluster.elements if name in bg]
+    for child in cluster.children:
+        lines += _cluster(bg, child, node, indent + "  ")
+    lines.append(f"{indent}}}")
+    return lines

@@ -21,6 +21,10 @@ Drawing conventions (as in the bond-graph literature and 20-sim):
   causality (the ones that break an algebraic loop) are drawn in orange;
   :attr:`DrawingGeometry.legend` says what the orange marks of a drawing
   mean;
+* a model made of components is drawn at its top level unless asked for
+  flat: each component one box, labelled ``motor : dc_motor``, with its
+  ports marked on the edge where their bonds meet it and named inside
+  (:class:`PortGeometry`);
 * a bond between elements that are not on one row or one column is drawn
   as an orthogonal polyline (an L or a Z) that leaves and enters the labels
   on a side, beside the other bonds of that side, so that the causal
@@ -44,15 +48,17 @@ from __future__ import annotations
 import math
 from collections import deque
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from itertools import pairwise
 
 import networkx as nx
 
+from ..compose import Component, Port
 from ..derive.causality import Causality, causality_or_reason
-from ..elements import KINDS, Element, kind_of
+from ..elements import Element, kind_of
 from ..errors import ModelError
-from ..model import BondGraph
+from ..model import Bond, BondGraph
+from .hierarchy import LevelBond, top_level
 
 __all__ = [
     "CHAR_WIDTH",
@@ -65,6 +71,9 @@ __all__ = [
     "BondGeometry",
     "DrawingGeometry",
     "ElementGeometry",
+    "PortGeometry",
+    "component_box",
+    "component_title",
     "drawing_geometry",
     "label_box",
     "layout",
@@ -190,14 +199,57 @@ def _grow(box: Box, by: float) -> Box:
     return (box[0] - by, box[1] - by, box[2] + by, box[3] + by)
 
 
+def _has(kind: str, flag: str) -> bool:
+    """True when ``kind`` is an element kind with ``flag`` (``is_driven``); a component's node has none."""
+    spec = kind_of(kind)
+    return spec is not None and bool(getattr(spec, flag))
+
+
+@dataclass(frozen=True)
+class _Node:
+    """A node to place: an element (its label box from its kind and name) or a component (its own box)."""
+
+    name: str
+    kind: str
+    size: Box | None = None  # a component's box around (0, 0)
+
+
+class _Sketch:
+    """What the layout places: nodes, the bonds between them, and the room each takes."""
+
+    def __init__(self, name: str, nodes: Sequence[_Node], bonds: Sequence[Bond], values: Mapping[str, str]) -> None:
+        self.name = name
+        self.elements = tuple(nodes)
+        self.bonds = tuple(bonds)
+        self.values = dict(values)
+        self.nodes = {n.name: n for n in nodes}
+        self._of: dict[str, list[Bond]] = {n.name: [] for n in nodes}
+        for bond in bonds:
+            self._of[bond.tail].append(bond)
+            if bond.head != bond.tail:
+                self._of[bond.head].append(bond)
+
+    @classmethod
+    def of(cls, bg: BondGraph, values: Mapping[str, str]) -> _Sketch:
+        return cls(bg.name, [_Node(e.name, e.kind) for e in bg.elements], bg.bonds, values)
+
+    def bonds_of(self, name: str) -> tuple[Bond, ...]:
+        return tuple(self._of[name])
+
+    def box(self, name: str, at: Point = (0.0, 0.0)) -> Box:
+        node = self.nodes[name]
+        if node.size is None:
+            return label_box(node.kind, name, at, value=self.values.get(name, ""))
+        x, y = at
+        x0, y0, x1, y1 = node.size
+        return _round_box((x + x0, y + y0, x + x1, y + y1))
+
+
 class _Placer:
     """Places the elements of one connected part of a graph, avoiding overlaps."""
 
-    def __init__(
-        self, bg: BondGraph, names: Sequence[str], column: float, values: Mapping[str, str] | None = None
-    ) -> None:
+    def __init__(self, bg: _Sketch, names: Sequence[str], column: float) -> None:
         self.bg = bg
-        self.values = values or {}
         self.names = list(names)
         self.index = {e.name: i for i, e in enumerate(bg.elements)}
         self.kind = {e.name: e.kind for e in bg.elements}
@@ -205,7 +257,7 @@ class _Placer:
         self.whole = nx.Graph()
         self.whole.add_nodes_from(self.names)
         for bond in bg.bonds:
-            if bond.tail in self.whole and bond.head in self.whole:
+            if bond.tail in self.whole and bond.head in self.whole and bond.tail != bond.head:
                 self.whole.add_edge(bond.tail, bond.head)
         self.structure = [n for n in self.names if self._is_structure(n)]
         self.pos: dict[str, Point] = {}
@@ -216,13 +268,13 @@ class _Placer:
 
     def _is_structure(self, name: str) -> bool:
         kind = self.kind[name]
-        return _is_junction(kind) or KINDS[kind].is_two_port or self.whole.degree(name) >= 2
+        return _is_junction(kind) or _has(kind, "is_two_port") or self.whole.degree(name) >= 2
 
     def _sorted(self, names: Iterable[str]) -> list[str]:
         return sorted(names, key=self.index.__getitem__)
 
     def _box(self, name: str, at: Point) -> Box:
-        return label_box(self.kind[name], name, at, value=self.values.get(name, ""))
+        return self.bg.box(name, at)
 
     def _free(self, name: str, at: Point) -> bool:
         box = _grow(self._box(name, at), _MARGIN)
@@ -258,7 +310,7 @@ class _Placer:
         return path[::-1]
 
     def _spine(self, core: nx.Graph) -> list[str]:
-        sources = [n for n in self.names if KINDS[self.kind[n]].is_driven]
+        sources = [n for n in self.names if _has(self.kind[n], "is_driven")]
         start = self.structure[0]
         for source in sources:
             linked = self._sorted(n for n in self.whole.neighbors(source) if n in core)
@@ -335,7 +387,7 @@ class _Placer:
         first, last = self.chain_ends.get(node, (False, False))
         dx, half = self.column, self.column / 2
         slots: list[Point] = []
-        source = KINDS[self.kind[port]].is_driven
+        source = _has(self.kind[port], "is_driven")
         if first and source:
             slots.append((x - dx, y))
         slots += [(x, y + side * ROW), (x, y - side * ROW)]
@@ -395,7 +447,7 @@ class _Placer:
         return self.pos
 
 
-def _parts(bg: BondGraph) -> list[list[str]]:
+def _parts(bg: _Sketch) -> list[list[str]]:
     """The connected parts of the graph, each in element order, in order of their first element."""
     order = [e.name for e in bg.elements]
     graph = nx.Graph()
@@ -411,9 +463,9 @@ def _parts(bg: BondGraph) -> list[list[str]]:
     return parts
 
 
-def _column(bg: BondGraph, values: Mapping[str, str]) -> float:
+def _column(bg: _Sketch) -> float:
     """Room for the widest right part of a label next to the widest left part, and a bond between."""
-    boxes = [label_box(e.kind, e.name, value=values.get(e.name, "")) for e in bg.elements]
+    boxes = [bg.box(e.name) for e in bg.elements]
     left = max((-b[0] for b in boxes), default=0.0)
     right = max((b[2] for b in boxes), default=0.0)
     return max(MIN_COLUMN, round(left + right + 0.7, 6))
@@ -462,22 +514,66 @@ def layout(bg: BondGraph, *, show_values: bool = False) -> dict[str, Point]:
     >>> layout(bg)
     {'E': (-1.6, 0.0), 'J': (0.0, 0.0), 'L': (0.0, 1.2), 'R': (0.0, -1.2)}
     """
-    values = _values(bg, show_values)
-    column = _column(bg, values)
+    return _place(_Sketch.of(bg, _values(bg, show_values)))
+
+
+def _place(sketch: _Sketch) -> dict[str, Point]:
+    """The positions of the nodes of ``sketch`` (see :func:`layout`)."""
+    column = _column(sketch)
     positions: dict[str, Point] = {}
     bottom = None
-    for part in _parts(bg):
-        placed = _Placer(bg, part, column, values).run()
-        boxes = [label_box(bg.element(n).kind, n, p, value=values.get(n, "")) for n, p in placed.items()]
+    for part in _parts(sketch):
+        placed = _Placer(sketch, part, column).run()
+        boxes = [sketch.box(n, p) for n, p in placed.items()]
         top = max(b[3] for b in boxes)
         shift = 0.0 if bottom is None else bottom - ROW - top
         for name, (x, y) in placed.items():
             positions[name] = (x, round(y + shift, 9))
         bottom = min(b[1] for b in boxes) + shift
-    return {e.name: positions[e.name] for e in bg.elements}
+    return {e.name: positions[e.name] for e in sketch.elements}
 
 
 # -- geometry ----------------------------------------------------------------
+@dataclass(frozen=True)
+class PortGeometry:
+    """A port of a component, marked on the edge of its box and named inside it.
+
+    Attributes
+    ----------
+    name : str
+        The port's name (``shaft``).
+    label : str
+        How a bond end names it (``motor.shaft``).
+    side : str
+        The edge of the box it is on: ``"N"``, ``"E"``, ``"S"`` or ``"W"``.
+    point : (float, float)
+        The mark on the edge, where the bond meets the box.
+    text_position : (float, float)
+        The anchor of its name, just inside the box.
+    align : str
+        How the name sits at ``text_position``: ``"left"``, ``"right"`` or
+        ``"center"`` (horizontally; always centred vertically).
+    box : (float, float, float, float)
+        The estimated room of its name.
+    domain, power : str or None
+        As the component declares them.
+    bond : int or None
+        The bond joined there, or None for a port that no bond of this
+        level joins (drawn as an open mark).
+    """
+
+    name: str
+    label: str
+    side: str
+    point: Point
+    text_position: Point
+    align: str
+    box: Box
+    domain: str | None
+    power: str | None
+    bond: int | None
+
+
 @dataclass(frozen=True)
 class ElementGeometry:
     """How one element is drawn.
@@ -501,6 +597,13 @@ class ElementGeometry:
     value : str
         The parameter written to the right of the label (``"= 2.0"``, see
         :func:`value_text`), or ``""`` when values are not shown.
+    model : str
+        For a component drawn as one box (the top level of a model made of
+        components): the component's model name (``dc_motor``); the label
+        is then ``"motor : dc_motor"``, the box is the drawn frame, and
+        ``kind`` is ``""``. ``""`` for an element.
+    ports : tuple of PortGeometry
+        A component's ports, marked on the edge of its box; empty for an element.
     """
 
     name: str
@@ -511,6 +614,20 @@ class ElementGeometry:
     box: Box
     highlight: bool
     value: str = ""
+    model: str = ""
+    ports: tuple[PortGeometry, ...] = ()
+
+    @property
+    def is_component(self) -> bool:
+        """True for a component drawn as one box."""
+        return bool(self.model)
+
+    def port(self, name: str) -> PortGeometry:
+        """The port ``name`` of a component's box."""
+        for item in self.ports:
+            if item.name == name:
+                return item
+        raise ModelError(f"expected a port named {name!r} on the box of {self.name!r}; there is none")
 
     @property
     def text(self) -> str:
@@ -605,6 +722,10 @@ class DrawingGeometry:
         Why there are no causal strokes (the causal conflict), or None.
     bounds : (float, float, float, float)
         ``(x0, y0, x1, y1)`` around everything drawn.
+    inside : tuple of (str, str)
+        ``(name, kind)`` of the elements in non-preferred causality that are
+        inside a component drawn as one box (the box is drawn orange, and
+        the legend names them); empty for a flat drawing.
     """
 
     name: str
@@ -613,6 +734,7 @@ class DrawingGeometry:
     causality: Causality | None
     conflict: str | None
     bounds: Box
+    inside: tuple[tuple[str, str], ...] = ()
 
     def element(self, name: str) -> ElementGeometry:
         """The geometry of element ``name``."""
@@ -636,7 +758,8 @@ class DrawingGeometry:
     @property
     def derivative(self) -> tuple[str, ...]:
         """The storages drawn in derivative causality (orange), in element order."""
-        return tuple(e.name for e in self.elements if e.highlight and KINDS[e.kind].is_storage)
+        own = [e.name for e in self.elements if e.highlight and _has(e.kind, "is_storage")]
+        return tuple(own + [name for name, kind in self.inside if _has(kind, "is_storage")])
 
     @property
     def legend(self) -> tuple[tuple[str, str], ...]:
@@ -647,7 +770,10 @@ class DrawingGeometry:
         loop); the explanation is :data:`LEGEND_TEXT` followed by the names
         (``"storage in derivative causality (...): I15"``).
         """
-        resistors = tuple(e.name for e in self.elements if e.highlight and KINDS[e.kind].is_resistor)
+        resistors = tuple(
+            [e.name for e in self.elements if e.highlight and _has(e.kind, "is_resistor")]
+            + [name for name, kind in self.inside if _has(kind, "is_resistor")]
+        )
         arbitrary = () if self.causality is None else self.causality.arbitrary
         bonds = tuple(a for a in arbitrary if a.startswith("bond "))
         found = (("derivative", self.derivative), ("resistor", resistors), ("bond", bonds))
@@ -694,14 +820,21 @@ def _bond_geometry(
     stroke_end: str | None,
     highlight: bool,
     pull: float = 0.0,
+    shift: float = 0.0,
 ) -> BondGeometry:
-    """A straight bond from label to label; ``pull`` keeps its ends further from the labels."""
+    """A straight bond from label to label; ``pull`` keeps its ends further from the labels.
+
+    ``shift`` moves the line sideways (to its right), for a second bond
+    between the same two nodes.
+    """
     (x0, y0), (x1, y1) = tail.position, head.position
     length = math.hypot(x1 - x0, y1 - y0) or 1.0
     ux, uy = (x1 - x0) / length, (y1 - y0) / length
     nx_, ny_ = -uy, ux  # the left of the line, seen from tail to head
-    cut0 = _exit(tail.box, tail.position, (ux, uy)) + GAP + pull
-    cut1 = _exit(head.box, head.position, (-ux, -uy)) + GAP + pull
+    if shift:
+        x0, y0, x1, y1 = x0 - shift * nx_, y0 - shift * ny_, x1 - shift * nx_, y1 - shift * ny_
+    cut0 = _exit(tail.box, (x0, y0), (ux, uy)) + _gap(tail) + pull
+    cut1 = _exit(head.box, (x1, y1), (-ux, -uy)) + _gap(head) + pull
     if cut0 + cut1 > 0.8 * length:  # labels too close: keep a visible piece of line
         scale = 0.8 * length / (cut0 + cut1)
         cut0, cut1 = cut0 * scale, cut1 * scale
@@ -771,17 +904,23 @@ def _side_of(p: Point, q: Point) -> str:
     return "N" if q[1] > p[1] else "S"
 
 
+def _gap(element: ElementGeometry) -> float:
+    """Room between a label and the end of a bond; more at a component's box, for the mark of its port."""
+    return GAP + PORT_ROOM if element.is_component else GAP
+
+
 def _anchor(element: ElementGeometry, side: str, offset: float) -> Point:
     """Where a bond leaving ``side`` of ``element``'s label, ``offset`` along that side, starts."""
     x, y = element.position
     x0, y0, x1, y1 = element.box
+    gap = _gap(element)
     if side == "E":
-        return (x1 + GAP, y + offset)
+        return (x1 + gap, y + offset)
     if side == "W":
-        return (x0 - GAP, y + offset)
+        return (x0 - gap, y + offset)
     if side == "N":
-        return (x + offset, y1 + GAP)
-    return (x + offset, y0 - GAP)
+        return (x + offset, y1 + gap)
+    return (x + offset, y0 - gap)
 
 
 def _segment_hits_box(p: Point, q: Point, box: Box) -> bool:
@@ -845,8 +984,9 @@ def _side_by_side(p: Point, q: Point, r: Point, s: Point) -> bool:
 class _Router:
     """Routes the bonds between elements that share no row or column, round the other bonds."""
 
-    def __init__(self, elements: Sequence[ElementGeometry]) -> None:
+    def __init__(self, elements: Sequence[ElementGeometry], steps: Mapping[str, float] | None = None) -> None:
         self.elements = list(elements)
+        self.steps = dict(steps or {})  # a component's box -> the spacing of bonds along its top and bottom
         self.used: dict[tuple[str, str], list[float]] = {}
         self.segments: list[tuple[Point, Point]] = []
         self.marks: list[tuple[Point, Point]] = []
@@ -872,8 +1012,20 @@ class _Router:
 
         Beside a junction's small label, one :data:`SPREAD` either way of
         the middle; along the top or bottom of a wider label, as far as its
-        text goes; on the left or right of a label, the middle only.
+        text goes; along the top or bottom of a component's box, every
+        ``steps`` (room for the port names) as far as the box goes; on the
+        left or right of a label or box, the middle only.
         """
+        if element.is_component and side in "NS":
+            step = self.steps.get(element.name, SPREAD)
+            half = (element.box[2] - element.box[0]) / 2 - step / 2
+            wanted = [0.0]
+            for k in range(1, 8):
+                if k * step > half:
+                    break
+                wanted += [toward * k * step, -toward * k * step]
+            taken = self.used.get((element.name, side), [])
+            return [o for o in wanted if all(abs(o - t) > 0.6 * step for t in taken)]
         if _is_junction(element.kind):
             step = SPREAD
         elif side in "NS":
@@ -1041,7 +1193,7 @@ def _routed_geometry(
 
 
 def drawing_geometry(
-    bg: BondGraph, causality: Causality | None = None, *, show_values: bool = False
+    bg: BondGraph, causality: Causality | None = None, *, show_values: bool = False, flat: bool = False
 ) -> DrawingGeometry:
     """The geometry of the causal bond-graph drawing of ``bg``, with no plotting library.
 
@@ -1056,6 +1208,14 @@ def drawing_geometry(
     show_values : bool
         Give each element its parameter (:func:`value_text`, in
         ``ElementGeometry.value``), with room for it to the right of the label.
+    flat : bool
+        For a model made of components: draw every element of the flattened
+        graph, with its hierarchical name (``motor.La``). By default such a
+        model is drawn at its top level: its own elements, and each
+        component as one box (:attr:`ElementGeometry.model`) labelled
+        ``"motor : dc_motor"`` with its ports marked and named on the edge
+        (:attr:`ElementGeometry.ports`), the bonds reaching them at the
+        ports. A model without components is drawn the same either way.
 
     Returns
     -------
@@ -1090,38 +1250,87 @@ def drawing_geometry(
     'I:L = 1.0'
     """
     causality, conflict = causality_or_reason(bg, causality)
-    positions = layout(bg, show_values=show_values)
-    values = _values(bg, show_values)
     marked: set[str] = set()
     if causality is not None:
         marked = set(causality.dependent) | set(causality.arbitrary)
-    elements = []
-    for element in bg.elements:
-        at = positions[element.name]
-        junction = _is_junction(element.kind)
-        value = "" if junction else values.get(element.name, "")
-        elements.append(
-            ElementGeometry(
-                name=element.name,
-                kind=element.kind,
-                label=element.kind if junction else element.label(),
-                sublabel=element.name if junction else "",
-                position=at,
-                box=label_box(element.kind, element.name, at, value=value),
-                highlight=element.name in marked and (element.spec.is_storage or element.spec.is_resistor),
-                value=value,
-            )
-        )
+    if flat or not bg.components:
+        return _flat_geometry(bg, causality, conflict, marked, show_values)
+    return _top_geometry(bg, causality, conflict, marked, show_values)
+
+
+def _is_marked(element: Element, marked: set[str]) -> bool:
+    return element.name in marked and (element.spec.is_storage or element.spec.is_resistor)
+
+
+def _element_geometry(element: Element, at: Point, value: str, marked: set[str]) -> ElementGeometry:
+    junction = _is_junction(element.kind)
+    value = "" if junction else value
+    return ElementGeometry(
+        name=element.name,
+        kind=element.kind,
+        label=element.kind if junction else element.label(),
+        sublabel=element.name if junction else "",
+        position=at,
+        box=label_box(element.kind, element.name, at, value=value),
+        highlight=_is_marked(element, marked),
+        value=value,
+    )
+
+
+def _flat_geometry(
+    bg: BondGraph, causality: Causality | None, conflict: str | None, marked: set[str], show_values: bool
+) -> DrawingGeometry:
+    """Every element of ``bg`` (components flattened, with their hierarchical names)."""
+    values = _values(bg, show_values)
+    sketch = _Sketch.of(bg, values)
+    positions = _place(sketch)
+    elements = [_element_geometry(e, positions[e.name], values.get(e.name, ""), marked) for e in bg.elements]
+    strokes = {b.number: None if causality is None else causality.stroke[b.number] for b in bg.bonds}
+    bonds = _draw_bonds(sketch.bonds, elements, strokes, marked)
+    return DrawingGeometry(
+        name=bg.name,
+        elements=tuple(elements),
+        bonds=tuple(bonds),
+        causality=causality,
+        conflict=conflict,
+        bounds=_bounds(elements, bonds),
+    )
+
+
+def _draw_bonds(
+    bonds: Sequence[Bond],
+    elements: Sequence[ElementGeometry],
+    strokes: Mapping[int, str | None],
+    marked: set[str],
+    steps: Mapping[str, float] | None = None,
+    loops: Mapping[int, bool | None] | None = None,
+) -> list[BondGeometry]:
+    """The geometry of ``bonds`` between the placed ``elements``, in bond order.
+
+    ``strokes`` gives each bond's stroke end (a node name, or None);
+    ``steps`` the spacing of the bonds along the top and bottom of a
+    component's box; ``loops`` the stroke end (at the head: True) of each
+    bond from a component's box to itself.
+    """
     by_name = {e.name: e for e in elements}
-    router = _Router(elements)
+    router = _Router(elements, steps or {})
     drawn: dict[int, BondGeometry] = {}
     corners = []
-    for bond in bg.bonds:
-        stroke_end = None if causality is None else causality.stroke[bond.number]
-        lit = f"bond {bond.number}" in marked or any(by_name[n].highlight for n in (bond.tail, bond.head))
+    pairs: dict[frozenset[str], int] = {}
+    for bond in bonds:
+        stroke_end = strokes[bond.number]
         tail, head = by_name[bond.tail], by_name[bond.head]
-        if _aligned(tail.position, head.position):
-            drawn[bond.number] = _bond_geometry(bond.number, tail, head, stroke_end, lit)
+        lit = f"bond {bond.number}" in marked or any(
+            e.highlight and not e.is_component for e in (tail, head)
+        )
+        if bond.tail == bond.head:
+            drawn[bond.number] = _loop_geometry(bond.number, tail, (loops or {}).get(bond.number), lit, router)
+            router.occupy(drawn[bond.number], tail, head)
+        elif _aligned(tail.position, head.position):
+            pair = frozenset((bond.tail, bond.head))
+            twin = pairs.get(pair, 0)
+            pairs[pair] = twin + 1
+            drawn[bond.number] = _bond_geometry(bond.number, tail, head, stroke_end, lit, shift=0.3 * twin)
             router.occupy(drawn[bond.number], tail, head)
         else:
             corners.append((bond, stroke_end, lit))
@@ -1135,7 +1344,199 @@ def drawing_geometry(
             geometry = _routed_geometry(bond.number, tail, head, points, stroke_end, lit, router)
         drawn[bond.number] = geometry
         router.occupy(geometry, tail, head)
-    bonds = [drawn[bond.number] for bond in bg.bonds]
+    return [drawn[bond.number] for bond in bonds]
+
+
+# -- components drawn as boxes ---------------------------------------------------------
+PORT_SIZE = 0.75  # size of the port names inside a component's box, relative to labels
+PORT_PAD = 0.06  # room between a component's box edge and the port names inside it
+PORT_ROOM = 0.07  # extra room between a component's box and the ends of its bonds, for the port marks
+PORT_MARK = 0.045  # half size of the mark of a port on the edge of a box
+_LOOP = 0.5  # how far a bond from a component's box back to itself rises above the box
+
+
+def _port_text_width(name: str) -> float:
+    return CHAR_WIDTH * PORT_SIZE * len(name)
+
+
+def component_title(component: Component) -> str:
+    """The label of a component's box: ``"motor : dc_motor"`` (the use, then the component's model)."""
+    return f"{component.name} : {component.model.name}"
+
+
+def component_box(component: Component) -> Box:
+    """The box of ``component`` centred at ``(0, 0)``: its title in the middle, room for port names round it.
+
+    The port names (in text :data:`PORT_SIZE` as large as the labels) go inside
+    the edges: on the left and right beside the title, at the top and the
+    bottom above and below it.
+
+    Examples
+    --------
+    >>> from bondgraph import BondGraph
+    >>> from bondgraph.compose import Component
+    >>> part = BondGraph("spring").add("J", "0").add("C", "C", value=1.0)
+    >>> _ = part.connect("J", "C"); _ = part.expose("end", "J")
+    >>> component_box(Component("s", part.snapshot(), {}))
+    (-0.99, -0.495, 0.99, 0.495)
+    """
+    names = [p.name for p in component.ports] or [""]
+    title = CHAR_WIDTH * len(component_title(component))
+    side = max(_port_text_width(n) for n in names) + 2 * PORT_PAD
+    half_width = max(title / 2 + side, 0.6)
+    half_height = TEXT_HEIGHT / 2 + PORT_SIZE * TEXT_HEIGHT + 2 * PORT_PAD
+    return _round_box((-half_width, -half_height, half_width, half_height))
+
+
+def _port_step(component: Component) -> float:
+    """How far apart bonds join the top or bottom of ``component``'s box: room for the port names."""
+    widest = max((_port_text_width(p.name) for p in component.ports), default=0.0)
+    return round(max(SPREAD, widest + 0.15), 9)
+
+
+def _loop_geometry(
+    number: int, element: ElementGeometry, stroke_at_head: bool | None, highlight: bool, router: _Router
+) -> BondGeometry:
+    """A bond from a component's box back to it (one port to another): a loop over its top."""
+    x = element.position[0]
+    top = element.box[3] + _gap(element)
+    step = router.steps.get(element.name, SPREAD) / 2
+    points = [(x - step, top), (x - step, top + _LOOP), (x + step, top + _LOOP), (x + step, top)]
+    barb, stroke = _ends(points, stroke_at_head)
+    stroke_end = None if stroke_at_head is None else element.name
+    number_at = (x, top + _LOOP + 0.16)
+    return _geometry(number, element, element, points, barb, stroke, stroke_end, number_at, highlight)
+
+
+def _edge_point(box: Box, point: Point) -> tuple[str, Point]:
+    """The side of ``box`` nearest ``point``, and ``point`` moved onto it."""
+    x0, y0, x1, y1 = box
+    x, y = min(max(point[0], x0), x1), min(max(point[1], y0), y1)
+    sides = {"W": abs(point[0] - x0), "E": abs(point[0] - x1), "S": abs(point[1] - y0), "N": abs(point[1] - y1)}
+    side = min(sides, key=lambda k: (sides[k], "NSEW".index(k)))
+    at = {"W": (x0, y), "E": (x1, y), "S": (x, y0), "N": (x, y1)}[side]
+    return side, _round_point(at)
+
+
+def _port_geometry(
+    element: ElementGeometry, port: Port, side: str, at: Point, bond: int | None
+) -> PortGeometry:
+    x0, y0, x1, y1 = element.box
+    width, height = _port_text_width(port.name), PORT_SIZE * TEXT_HEIGHT
+    x, y = at
+    if side in "WE":
+        left = x0 + PORT_PAD if side == "W" else x1 - PORT_PAD - width
+        anchor = (x0 + PORT_PAD, y) if side == "W" else (x1 - PORT_PAD, y)
+        align = "left" if side == "W" else "right"
+    else:
+        y = y1 - PORT_PAD - height / 2 if side == "N" else y0 + PORT_PAD + height / 2
+        left, anchor, align = x - width / 2, (x, y), "center"
+    box = (left, y - height / 2, left + width, y + height / 2)
+    return PortGeometry(
+        name=port.name,
+        label=f"{element.name}.{port.name}",
+        side=side,
+        point=_round_point(at),
+        text_position=_round_point(anchor),
+        align=align,
+        box=_round_box(box),
+        domain=port.domain,
+        power=port.power,
+        bond=bond,
+    )
+
+
+def _free_spots(element: ElementGeometry, step: float) -> list[tuple[str, Point]]:
+    """Places on the edge of a component's box for a port no bond joins: bottom, top, left, right."""
+    x, y = element.position
+    x0, y0, x1, y1 = element.box
+    half = (x1 - x0) / 2 - step / 2
+    offsets = [0.0] + [o for k in range(1, 8) if k * step <= half for o in (-k * step, k * step)]
+    spots = [("S", (x + o, y0)) for o in offsets] + [("N", (x + o, y1)) for o in offsets]
+    return [*spots, ("W", (x0, y)), ("E", (x1, y))]
+
+
+def _ports_of(
+    element: ElementGeometry, component: Component, bonds: Sequence[LevelBond], drawn: Mapping[int, BondGeometry]
+) -> tuple[PortGeometry, ...]:
+    """The ports of ``component`` on the edge of its box: where their bonds meet it, the others where free."""
+    step = _port_step(component)
+    placed: dict[str, PortGeometry] = {}
+    for bond in bonds:
+        geometry = drawn[bond.number]
+        ends = ((bond.tail, bond.tail_port, geometry.start), (bond.head, bond.head_port, geometry.end))
+        for end, port_name, point in ends:
+            port = component.port(port_name) if end == element.name and port_name else None
+            if port is None or port.name in placed:
+                continue
+            side, at = _edge_point(element.box, point)
+            placed[port.name] = _port_geometry(element, port, side, at, bond.number)
+    for port in component.ports:
+        if port.name in placed:
+            continue
+        for side, at in _free_spots(element, step):
+            near = [p for p in placed.values() if p.side == side]
+            room = step if side in "NS" else TEXT_HEIGHT
+            if all(math.hypot(at[0] - p.point[0], at[1] - p.point[1]) > 0.9 * room for p in near):
+                placed[port.name] = _port_geometry(element, port, side, at, None)
+                break
+        else:  # every spot taken: the bottom middle
+            placed[port.name] = _port_geometry(element, port, "S", (element.position[0], element.box[1]), None)
+    return tuple(placed[p.name] for p in component.ports)
+
+
+def _top_geometry(
+    bg: BondGraph, causality: Causality | None, conflict: str | None, marked: set[str], show_values: bool
+) -> DrawingGeometry:
+    """The top level of ``bg``: its own elements, and each component as one box with its ports."""
+    level = top_level(bg)
+    values = _values(bg, show_values)
+    nodes = [
+        _Node(n.name, n.kind) if n.component is None else _Node(n.name, n.kind, component_box(n.component))
+        for n in level.nodes
+    ]
+    sketch = _Sketch(bg.name, nodes, level.bonds, values)
+    positions = _place(sketch)
+    inside = [(e.name, e.kind) for e in bg.elements if e.name in level.owner and level.owner[e.name] != e.name]
+    lit_inside = {name for name, _ in inside if _is_marked(bg.element(name), marked)}
+    inner = bg.inner_bonds
+    lit_bonds = {  # the components with a bond inside in arbitrary causality
+        level.node_of(b.tail) for b in bg.bonds if b.number in inner and f"bond {b.number}" in marked
+    }
+    elements = []
+    for node in level.nodes:
+        at = positions[node.name]
+        if node.component is None:
+            elements.append(_element_geometry(bg.element(node.name), at, values.get(node.name, ""), marked))
+            continue
+        own = {name for name, _ in inside if level.owner[name] == node.name}
+        elements.append(
+            ElementGeometry(
+                name=node.name,
+                kind="",
+                label=component_title(node.component),
+                sublabel="",
+                position=at,
+                box=sketch.box(node.name, at),
+                highlight=bool(own & lit_inside) or node.name in lit_bonds,
+                model=node.component.model.name,
+            )
+        )
+    strokes: dict[int, str | None] = {}
+    loops: dict[int, bool | None] = {}
+    for bond in level.bonds:
+        end = None if causality is None else causality.stroke[bond.number]
+        strokes[bond.number] = None if end is None else level.node_of(end)
+        if bond.tail == bond.head:
+            loops[bond.number] = None if end is None else end == bg.bonds[bond.number - 1].head
+    steps = {n.name: _port_step(n.component) for n in level.nodes if n.component is not None}
+    bonds = _draw_bonds(level.bonds, elements, strokes, marked, steps, loops)
+    drawn = {b.number: b for b in bonds}
+    for i, element in enumerate(elements):
+        component = level.nodes[i].component
+        if component is not None:
+            ports = _ports_of(element, component, level.bonds, drawn)
+            elements[i] = replace(element, ports=ports)
     return DrawingGeometry(
         name=bg.name,
         elements=tuple(elements),
@@ -1143,6 +1544,7 @@ def drawing_geometry(
         causality=causality,
         conflict=conflict,
         bounds=_bounds(elements, bonds),
+        inside=tuple((name, kind) for name, kind in inside if name in lit_inside),
     )
 
 

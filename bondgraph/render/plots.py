@@ -45,7 +45,17 @@ from ..elements import DOMAINS
 from ..errors import ModelError
 from ..io.files import write_atomically
 from ..model import BondGraph
-from .layout import CHAR_WIDTH, HIGHLIGHT, SMALL, VALUE_SIZE, DrawingGeometry, drawing_geometry
+from .layout import (
+    CHAR_WIDTH,
+    HIGHLIGHT,
+    PORT_MARK,
+    PORT_SIZE,
+    SMALL,
+    VALUE_SIZE,
+    DrawingGeometry,
+    ElementGeometry,
+    drawing_geometry,
+)
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -173,6 +183,9 @@ def _render(geometry: DrawingGeometry, ax: Axes, *, show_numbers: bool, title: s
             )
     for element in geometry.elements:
         colour = HIGHLIGHT if element.highlight else "black"
+        if element.is_component:
+            _render_component(ax, element, size=size, width=width, colour=colour)
+            continue
         label = ax.text(*element.position, element.label, fontsize=size, color=colour, ha="center", va="center")
         if element.sublabel:
             x, y = element.position
@@ -205,6 +218,28 @@ def _render(geometry: DrawingGeometry, ax: Axes, *, show_numbers: bool, title: s
         )
 
 
+def _render_component(ax: Axes, element: ElementGeometry, *, size: float, width: float, colour: str) -> None:
+    """A component as one box: its frame, its title in the middle, its ports marked on the edge and named inside."""
+    from matplotlib.patches import Rectangle
+
+    x0, y0, x1, y1 = element.box
+    ax.add_patch(Rectangle(
+        (x0, y0), x1 - x0, y1 - y0, fill=True, facecolor="#f4f6fa", edgecolor=colour, linewidth=width * 1.2,
+        zorder=0.5,
+    ))
+    ax.text(*element.position, element.label, fontsize=size, color=colour, ha="center", va="center")
+    mark = PORT_MARK
+    for port in element.ports:
+        px, py = port.point
+        ax.add_patch(Rectangle(
+            (px - mark, py - mark), 2 * mark, 2 * mark, facecolor="white" if port.bond is None else colour,
+            edgecolor=colour, linewidth=width, zorder=3,
+        ))
+        ax.text(
+            *port.text_position, port.name, fontsize=PORT_SIZE * size, color="0.2", ha=port.align, va="center",
+        )
+
+
 def _figure(geometry: DrawingGeometry, title: str | None, legend: bool, *, managed: bool) -> tuple[Figure, Axes]:
     width, height, top, bottom = _size(geometry, title, legend)
     if managed:
@@ -227,6 +262,7 @@ def draw(
     title: str | None = None,
     show_values: bool = False,
     legend: bool = True,
+    flat: bool = False,
 ) -> Figure:
     """Draw the causal bond graph of ``bg`` with matplotlib.
 
@@ -258,6 +294,15 @@ def draw(
         was given an arbitrary causality), explain the orange marks in a
         legend below the drawing (a figure made here keeps room for it; in
         a given ``ax`` it goes just below the axes).
+    flat : bool
+        For a model made of components: draw the flattened graph, every
+        element with its hierarchical name (``motor.La``). By default such a
+        model is drawn at its top level: its own elements, and each
+        component as one box (``motor : dc_motor``) with its ports marked
+        and named on the edge (a filled mark where a bond joins, an open one
+        where none does); a box is orange when some element inside it is in
+        non-preferred causality, and the legend names it. A model without
+        components is drawn the same either way.
 
     Returns
     -------
@@ -283,7 +328,7 @@ def draw(
     """
     check_model("draw", bg)
     fmt = None if path is None else _format(path)
-    geometry = drawing_geometry(bg, causality, show_values=show_values)
+    geometry = drawing_geometry(bg, causality, show_values=show_values, flat=flat)
     if ax is None:
         figure, ax = _figure(geometry, title, legend, managed=True)
     else:
@@ -301,6 +346,7 @@ def svg(
     show_numbers: bool = True,
     show_values: bool = False,
     legend: bool = True,
+    flat: bool = False,
 ) -> str:
     """The causal bond-graph drawing of ``bg`` as SVG text.
 
@@ -319,7 +365,7 @@ def svg(
     >>> text.startswith("<?xml") and "<svg" in text and "= 1.0" in text
     True
     """
-    geometry = drawing_geometry(bg, causality, show_values=show_values)
+    geometry = drawing_geometry(bg, causality, show_values=show_values, flat=flat)
     figure, ax = _figure(geometry, None, legend, managed=False)
     _render(geometry, ax, show_numbers=show_numbers, title=None, legend=legend)
     out = io.StringIO()

@@ -49,3 +49,12 @@ def test_the_parts_model_dumps_with_its_components_and_reloads_to_the_same_equat
     assert "motor.La" not in text
     again = derive_equations(loads(text, path=str(model_path("tilt_mechanism_components")))).linearize()
     np.testing.assert_array_equal(again.A, derive_equations(load_model("tilt_mechanism_components")).linearize().A)
+
+
+def test_the_equations_are_written_in_the_parts_names() -> None:
+    """dp_La/dt = -(Ra/La) p_La - (K/Jr) p_Jr + E, with each part's name upright before its element's."""
+    text = derive_equations(load_model("tilt_mechanism_components")).latex(matrices=False)
+    first = text.splitlines()[1]
+    assert first.startswith(r"\dot{p}_{\mathrm{motor.}La} &= ")
+    assert r"- \frac{\mathrm{motor.}Ra}{\mathrm{motor.}La} p_{\mathrm{motor.}La}" in first
+    assert r"- \frac{\mathrm{motor.}K}{\mathrm{motor.}Jr} p_{\mathrm{motor.}Jr} + E" in first

@@ -14,18 +14,25 @@ if TYPE_CHECKING:
 __all__ = ["equations_latex", "symbol_names"]
 
 
+def _name(name: str) -> str:
+    """A name in LaTeX; a hierarchical one (``motor.R3``) with its components upright: motor.R_3."""
+    path, _, own = name.rpartition(".")
+    text = sympy.latex(sympy.Symbol(own))
+    return rf"\mathrm{{{path}.}}{text}" if path else text
+
+
 def _subscripted(name: str) -> str:
     base, _, var = name.rpartition(".")
     if not base:
-        return sympy.latex(sympy.Symbol(name))
-    return f"{var}_{{{sympy.latex(sympy.Symbol(base))}}}"
+        return _name(name)
+    return f"{var}_{{{_name(base)}}}"
 
 
 def _dotted(name: str) -> str:
     base, _, var = name.rpartition(".")
     if not base:
-        return r"\dot{" + sympy.latex(sympy.Symbol(name)) + "}"
-    return rf"\dot{{{var}}}_{{{sympy.latex(sympy.Symbol(base))}}}"
+        return r"\dot{" + _name(name) + "}"
+    return rf"\dot{{{var}}}_{{{_name(base)}}}"
 
 
 def _collected(expression: sympy.Expr, variables: list[sympy.Symbol], names: dict[sympy.Symbol, str]) -> str:
@@ -64,8 +71,9 @@ def _collected(expression: sympy.Expr, variables: list[sympy.Symbol], names: dic
 
 def symbol_names(eqs: StateEquations) -> dict[sympy.Symbol, str]:
     """LaTeX for every state, input and input-derivative symbol of ``eqs``."""
-    names = {s: _subscripted(s.name) for s in eqs.state_symbols}
-    names.update({s: sympy.latex(sympy.Symbol(s.name)) for s in eqs.input_symbols})
+    names = {s: _name(s.name) for s in eqs.parameters if "." in s.name}  # a component's (motor.K)
+    names.update({s: _subscripted(s.name) for s in eqs.state_symbols})
+    names.update({s: _name(s.name) for s in eqs.input_symbols})
     for symbol in eqs.derivative_symbols:
         names[symbol] = r"\dot{" + sympy.latex(sympy.Symbol(symbol.name.rstrip("'"))) + "}"
     return names

@@ -734,11 +734,6 @@ def test_output_on_an_in_port_in_a_model_file():
                     [[1 / (0.5 * Il)], [2 / (0.5 * Il)]], [[0.0], [0.0]])
 
 
-@pytest.mark.xfail(strict=True, raises=bgt.ModelFileError, reason=(
-    "the model file refuses an output expression that reads a component's parameter "
-    "('tank.Ct.q/tank.A': \"'tank.A' names element 'tank', which the model does not have\"); "
-    "derive_equations(bg, outputs=[...]) on the same graph accepts it"
-))
 def test_tank_level_output_in_a_model_file():
     """The level h = V/A of the tank (A = 2 given): C = 1/A."""
     text = TANK.format(override=", parameters: {A: 2.0}").replace("outputs: [tank.Ct.e, Rd.f]",

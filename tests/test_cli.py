@@ -600,6 +600,7 @@ FILES = ["", "x.jpg", "nosuch"]
 
 
 def bad_arguments():
+    yield ["components", "nosuch"]
     for v in ["nan", "inf", "-1", "1e308", "", "nosuch", "/no/such/dir/m.yaml"]:
         yield ["check", v]
         yield ["equations", v]

@@ -240,7 +240,7 @@ class TestRejections:
             ("for", r"'for' is a Python keyword"),
             ("eval", r"'eval' is a Python keyword"),
             ("exec + 1", r"'exec' is a Python keyword"),
-            ("I8.if", r"'if' in 'I8\.if' is a Python keyword"),
+            ("if.p", r"'if' in 'if\.p' is a Python keyword"),
             ("x.", r"name 'x\.' has an empty part"),
             ("a..b", r"name 'a\.\.b' has an empty part"),
             ("2x", r"malformed number '2x' at column 1.*write '2\*x'"),
@@ -506,3 +506,10 @@ def test_a_complex_constant_is_refused_where_it_is_written(text: str, found: str
 def test_real_constants_built_from_complex_steps_are_kept() -> None:
     assert parse_expression("sqrt(-1)**2") == -1
     assert parse_expression("acos(0.5)") == pytest.approx(float(sympy.pi / 3))
+
+
+def test_a_keyword_after_a_dot_is_part_of_a_hierarchical_name() -> None:
+    """A component's port may be called ``in`` (``gear.in.f``); only a name's first part is read as Python."""
+    expression = parse_expression("gear.in.f + 2*belt.if")
+    assert {s.name for s in expression.free_symbols} == {"gear.in.f", "belt.if"}
+    assert expression_names("gear.in.f") == ("gear.in.f",)

@@ -39,6 +39,7 @@ OUTCOMES: dict[str, str | type[Exception]] = {
     "rlc_series": "derives",
     "tilt_conventional": "derives",
     "tilt_mechanism": "derives",
+    "tilt_mechanism_components": "derives",
     "tilt_mechanism_paper": "derives",
     "tilt_mechanism_position": "derives",
     "tilt_mechanism_rigid": "derives",

@@ -28,6 +28,7 @@ from .symbols import coenergy_name
 if TYPE_CHECKING:
     from ..linear import LinearSystem
     from ..numeric import NumericModel
+    from .hamiltonian import PortHamiltonian
 
 __all__ = ["Jacobians", "StateEquations", "SymbolicMatrices", "derive_equations", "vanishing_denominators"]
 
@@ -313,6 +314,17 @@ class StateEquations:
         from ..numeric import numeric_model
 
         return numeric_model(self, parameters)
+
+    def port_hamiltonian(self) -> PortHamiltonian:
+        """The port-Hamiltonian form ``dx/dt = (J - R) dH/dx + G u``, ``y = G^T dH/dx``.
+
+        See :func:`bondgraph.derive.hamiltonian.port_hamiltonian`; a model
+        that has no such form (a nonlinear resistor law, an implicit
+        algebraic loop, ...) raises a ModelError that says why.
+        """
+        from .hamiltonian import port_hamiltonian
+
+        return port_hamiltonian(self)
 
     def _repr_latex_(self) -> str:
         return "$$" + self.latex() + "$$"

@@ -14,6 +14,13 @@ The method
     (``rtol = 1e-10`` unless the caller gives one).
     Any other model gets ``"RK45"``.
 
+The step of ``method="midpoint"``
+    The implicit midpoint rule takes fixed steps (see
+    :mod:`bondgraph.simulation.midpoint`): ``max_step`` when it is finite,
+    else :func:`midpoint_step`, a hundredth of the period of the fastest
+    eigenvalue of the Jacobian at the start (``2 pi / (100 max|lambda|)``),
+    and at most a hundredth of the span.
+
 The absolute tolerance
     ``rtol/100`` times each state's scale: the largest of its initial value,
     how far its rate from the initial state, with the inputs at 11 times
@@ -46,12 +53,15 @@ __all__ = [
     "CONSERVATIVE_RTOL",
     "DEFAULT_RTOL",
     "EXPLICIT_METHOD",
+    "MIDPOINT_METHOD",
+    "MIDPOINT_STEPS_PER_PERIOD",
     "STIFFNESS_SPAN",
     "STIFF_METHOD",
     "choose_method",
     "constant_inputs",
     "default_atol",
     "is_linear_time_invariant",
+    "midpoint_step",
 ]
 
 STIFFNESS_SPAN = 1e3
@@ -59,6 +69,10 @@ STIFFNESS_SPAN = 1e3
 EXPLICIT_METHOD = "RK45"
 STIFF_METHOD = "Radau"
 CONSERVATIVE_METHOD = "DOP853"
+MIDPOINT_METHOD = "midpoint"
+"""The implicit midpoint rule: fixed steps, symplectic, for energy-preserving simulation."""
+MIDPOINT_STEPS_PER_PERIOD = 100
+"""Default midpoint steps per period of the fastest eigenvalue."""
 DEFAULT_RTOL = 1e-8
 CONSERVATIVE_RTOL = 1e-10
 """A conservative model's energy drifts with the local errors: its default ``rtol`` is tighter."""
@@ -109,6 +123,32 @@ def choose_method(
             "keeps the energy"
         )
     return EXPLICIT_METHOD, f"not stiff: {facts}, at most {STIFFNESS_SPAN:g}"
+
+
+def midpoint_step(eigenvalues: np.ndarray | None, span: float) -> tuple[float, str]:
+    """The default fixed step of the midpoint rule, and why.
+
+    A hundredth of the period ``2 pi / max|lambda|`` of the fastest
+    eigenvalue at the start, and at most a hundredth of the span.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> step, why = midpoint_step(np.array([2j * np.pi, -2j * np.pi]), 10.0)
+    >>> round(step, 12), why
+    (0.01, 'period of the fastest eigenvalue (|lambda| = 6.283 1/s) / 100')
+    >>> midpoint_step(np.zeros(2), 5.0)
+    (0.05, 'span / 100')
+    """
+    fastest = 0.0 if eigenvalues is None or not eigenvalues.size else float(np.max(np.abs(eigenvalues)))
+    by_span = span / MIDPOINT_STEPS_PER_PERIOD
+    if fastest > 0 and math.isfinite(fastest):
+        by_mode = 2 * math.pi / fastest / MIDPOINT_STEPS_PER_PERIOD
+        if by_mode < by_span:
+            return by_mode, (
+                f"period of the fastest eigenvalue (|lambda| = {fastest:.4g} 1/s) / {MIDPOINT_STEPS_PER_PERIOD}"
+            )
+    return by_span, f"span / {MIDPOINT_STEPS_PER_PERIOD}"
 
 
 def default_atol(

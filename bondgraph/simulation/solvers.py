@@ -54,10 +54,12 @@ from .choice import (
     CONSERVATIVE_METHOD,
     CONSERVATIVE_RTOL,
     DEFAULT_RTOL,
+    MIDPOINT_METHOD,
     choose_method,
     constant_inputs,
     default_atol,
     is_linear_time_invariant,
+    midpoint_step,
 )
 from .progress import progress_callback
 from .result import SimulationResult
@@ -198,8 +200,11 @@ def simulate(
         given (a model without inputs takes none).
     method : str, optional
         ``"RK45"``, ``"RK23"``, ``"DOP853"``, ``"Radau"``, ``"BDF"``,
-        ``"LSODA"`` or ``"control"`` (exact linear response: only for linear,
-        time-invariant models). Default: the exact response for a linear,
+        ``"LSODA"``, ``"control"`` (exact linear response: only for linear,
+        time-invariant models) or ``"midpoint"`` (the implicit midpoint rule
+        with a fixed step: symplectic, it keeps the energy of a conservative
+        model with linear storages to round-off; see
+        :mod:`bondgraph.simulation.midpoint`). Default: the exact response for a linear,
         time-invariant model whose inputs are constant over the span, else
         chosen from the stiffness at the start (see
         :mod:`bondgraph.simulation.choice`).
@@ -216,7 +221,10 @@ def simulate(
         Default: the solver's own steps (1001 equally spaced times for
         ``"control"``).
     max_step : float
-        Largest step of the solver.
+        Largest step of the solver. For ``"midpoint"``, the fixed step (each
+        interval between report times is cut into equal steps no longer
+        than it); default a hundredth of the period of the fastest
+        eigenvalue at the start (see :func:`~bondgraph.simulation.choice.midpoint_step`).
     progress : bool or None
         A progress bar on stderr (simulated time out of the span) for a solve
         that takes longer than about a second: None (the default) shows it
@@ -268,9 +276,12 @@ def simulate(
     True
     """
     check_equations(eqs)
-    if method is not None and (not isinstance(method, str) or method not in (*_SOLVE_IVP_METHODS, "control")):
+    if method is not None and (
+        not isinstance(method, str) or method not in (*_SOLVE_IVP_METHODS, "control", MIDPOINT_METHOD)
+    ):
         raise ParameterError(
-            f"method: expected one of {', '.join(_SOLVE_IVP_METHODS)}, control or None, found {describe(method)}",
+            f"method: expected one of {', '.join(_SOLVE_IVP_METHODS)}, control, {MIDPOINT_METHOD} or None, "
+            f"found {describe(method)}",
             ["method"],
         )
     rtol, atol, max_step = _tolerances(rtol, atol, max_step)
@@ -281,6 +292,11 @@ def simulate(
         if parameters:
             raise ParameterError("parameters: a LinearSystem has numeric matrices; give StateEquations",
                                  ["parameters"])
+        if method == MIDPOINT_METHOD:
+            a, b, c, d = (np.asarray(m.toarray() if hasattr(m, "toarray") else m, dtype=float)
+                          for m in (eqs.A, eqs.B, eqs.C, eqs.D))
+            dense = LinearSystem(a, b, c, d, eqs.states, eqs.inputs, eqs.outputs)
+            return _simulate_midpoint(linear_numeric(dense), "linear system", t, x0, u, t_eval, max_step, dense)
         if hasattr(eqs.A, "tocsr"):  # scipy.sparse, from sparse_linearize
             return _simulate_ivp(
                 linear_numeric(eqs), "linear system", t, x0, u, method or "BDF",
@@ -294,6 +310,9 @@ def simulate(
         return _simulate_ivp(
             linear_numeric(eqs), "linear system", t, x0, u, method, rtol, atol, t_eval, max_step, progress=progress
         )
+    if method == MIDPOINT_METHOD:
+        linear = _exact_linear(eqs, parameters) if is_linear_time_invariant(eqs) else None
+        return _simulate_midpoint(numeric_model(eqs, parameters), eqs.model.name, t, x0, u, t_eval, max_step, linear)
     if method == "control":
         system, name = _exact_linear(eqs, parameters), eqs.model.name
         return _simulate_linear(system, t, x0, u, t_eval, "given by the caller", name)
@@ -312,6 +331,73 @@ def simulate(
     return _simulate_ivp(
         model, eqs.model.name, t, x0, u, method, rtol, atol, t_eval, max_step, lossless=lossless, progress=progress
     )
+
+
+def _simulate_midpoint(
+    model: NumericModel, name: str, t: object, x0: object, u: InputSpec, t_eval: object, max_step: float,
+    linear: LinearSystem | None,
+) -> SimulationResult:
+    """The implicit midpoint rule: one matrix per step for a linear model, else Newton at each step."""
+    from .midpoint import integrate_linear, integrate_newton, step_grid
+
+    start, end, times = _time_span(t, t_eval)
+    state = initial_state(model.states, x0, name)
+    inputs = input_function(model.inputs, u, name)
+    u0 = inputs(start)
+    if not np.all(np.isfinite(u0)):
+        raise ParameterError(f"model {name!r}: the inputs at t = {start:g} are not finite: {u0}")
+    if math.isfinite(max_step):
+        step, why = max_step, "max_step"
+    else:
+        if linear is not None:
+            dense = np.asarray(linear.A, dtype=float)
+        else:
+            start_jacobian: Any = _finite_jacobian(model, start, state, u0) if state.size else np.zeros((0, 0))
+            if hasattr(start_jacobian, "toarray"):
+                start_jacobian = start_jacobian.toarray()
+            dense = np.asarray(start_jacobian, dtype=float)
+        finite = dense.size > 0 and bool(np.all(np.isfinite(dense)))
+        step, why = midpoint_step(np.linalg.eigvals(dense) if finite else None, end - start)
+    report, counts = step_grid(start, end, times, step)
+    if not state.size:  # outputs of the inputs alone
+        return _result(model, name, report, np.zeros((0, report.size)), inputs, MIDPOINT_METHOD,
+                       "given by the caller; no states", True, "no states")
+    if linear is not None:
+        a, b = np.asarray(linear.A, dtype=float), np.asarray(linear.B, dtype=float)
+        offset = linear.inputs[-1:] == ("1",) and len(linear.inputs) == len(model.inputs) + 1
+        drive = (lambda time: np.append(inputs(time), 1.0)) if offset else inputs
+        held = constant_inputs(model.inputs, u, start) is not None
+        try:
+            solution = integrate_linear(a, b, state, start, report, counts, drive, constant=held)
+        except BondGraphError as error:
+            raise BondGraphError(f"model {name!r}: {error}") from None
+        how = "linear: one matrix (I - hA/2)^-1 (I + hA/2) per step"
+    else:
+        rhs = unchecked(model.rhs)
+
+        def jacobian(time: float, x: np.ndarray, u_now: np.ndarray) -> np.ndarray:
+            return _finite_jacobian(model, time, x, u_now)
+
+        def rate(time: float, x: np.ndarray, u_now: np.ndarray) -> np.ndarray:
+            if not np.all(np.isfinite(u_now)):
+                bad = [n for n, v in zip(model.inputs, u_now, strict=True) if not math.isfinite(v)]
+                raise ParameterError(f"model {name!r}: input {', '.join(bad)} is not finite at t = {time:.6g}", bad)
+            return rhs(time, x, u_now)
+
+        try:
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                solution = integrate_newton(rate, jacobian, state, start, report, counts, inputs, model.states)
+        except BondGraphError as error:
+            raise BondGraphError(f"model {name!r}: {error}") from None
+        how = "Newton's method with the model's Jacobian at each step"
+    if not np.all(np.isfinite(solution.x)):
+        raise BondGraphError(f"model {name!r}: the midpoint solution is not finite (unstable over the span?)")
+    reason = (
+        f"given by the caller: the implicit midpoint rule (symplectic), fixed step h = {step:.4g} ({why}); {how}"
+    )
+    stats = {"nfev": solution.nfev, "njev": solution.njev, "nlu": solution.nlu, "steps": solution.steps}
+    return _result(model, name, solution.t, solution.x, inputs, MIDPOINT_METHOD, reason, True,
+                   f"{solution.steps} midpoint steps", stats)
 
 
 def _equally_spaced(t: Any, t_eval: Any) -> bool:

@@ -92,6 +92,13 @@ def test_refusals_say_why() -> None:
         bg.connect(tail, head)
     with pytest.raises(ModelError, match="not linear in the co-energies"):
         _derive(bg).port_hamiltonian()
+    soft = BondGraph("soft").add("J", "0").add("C1", "C", value=1.0).add("R1", "R", law="f + f**5")
+    soft.connect("J", "C1")
+    soft.connect("J", "R1")  # the resistor's flow is the law's inverse, which has no closed form
+    implicit = _derive(soft)
+    assert implicit.algebraic
+    with pytest.raises(ModelError, match="solved numerically"):
+        implicit.port_hamiltonian()
     coenergy = derive_equations(load_model("rlc_series"), coordinates="coenergy")
     with pytest.raises(ModelError, match="co-energy variables"):
         coenergy.port_hamiltonian()

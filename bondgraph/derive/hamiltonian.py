@@ -38,6 +38,7 @@ import sympy
 
 from ..errors import ModelError
 from ..model import BondGraph
+from .equations import jacobian
 from .symbols import SymbolTable
 
 if TYPE_CHECKING:
@@ -146,8 +147,9 @@ def port_hamiltonian(eqs: StateEquations) -> PortHamiltonian:
     if eqs.algebraic:
         unknowns = ", ".join(str(z) for z in eqs.algebraic)
         raise ModelError(
-            f"{where}: the equations keep nonlinear algebraic loops implicit (unknowns {unknowns}), so the "
-            "rates are not explicit functions of the co-energies"
+            f"{where}: the equations keep unknowns that are solved numerically ({unknowns}: a nonlinear "
+            "algebraic loop, or a law inverted numerically), so the rates are no explicit functions of the "
+            "co-energies"
         )
     if eqs.derivative_symbols:
         raise ModelError(
@@ -187,7 +189,11 @@ def port_hamiltonian(eqs: StateEquations) -> PortHamiltonian:
             )
         energy += _energy(phi, parameter, constraint)
     H = sympy.expand(energy) if not any(i not in linear for i in storages) else energy
-    grad = [sympy.diff(H, xi) for xi in x]
+    if eqs.dependent:
+        terms = sympy.Add.make_args(H)
+        grad = [sympy.Add(*(sympy.diff(t, xi) for t in terms if xi in t.free_symbols)) for xi in x]
+    else:  # the derivative of the integral of a law is the law
+        grad = [coenergies.get(i, sympy.Integer(0)) for i in range(len(x))]
     z = [sympy.Dummy(f"e_{eqs.states[i]}", real=True) for i in range(len(x))]
     rates = [sympy.sympify(r) for r in eqs.rhs]
     if eqs.dependent:
@@ -199,8 +205,8 @@ def port_hamiltonian(eqs: StateEquations) -> PortHamiltonian:
     for a in (i for i in range(n) if i not in storages):  # no energy: its column is free, chosen skew
         for i in range(n):
             M[i, a] = -M[a, i] if i in storages else sympy.Integer(0)
-    J = sympy.ImmutableMatrix(n, n, lambda i, j: sympy.cancel((M[i, j] - M[j, i]) / 2))
-    R = sympy.ImmutableMatrix(n, n, lambda i, j: sympy.cancel(-(M[i, j] + M[j, i]) / 2))
+    J = sympy.ImmutableMatrix(n, n, lambda i, j: _half(M[i, j] - M[j, i]))
+    R = sympy.ImmutableMatrix(n, n, lambda i, j: _half(-(M[i, j] + M[j, i])))
     return PortHamiltonian(
         states=eqs.states,
         inputs=eqs.inputs,
@@ -215,6 +221,10 @@ def port_hamiltonian(eqs: StateEquations) -> PortHamiltonian:
         parameters=eqs.parameters,
         equations=eqs,
     )
+
+
+def _half(value: sympy.Expr) -> sympy.Expr:
+    return sympy.Integer(0) if value == 0 else sympy.cancel(value / 2)
 
 
 def _coenergy_law(
@@ -303,12 +313,14 @@ def _coefficients(
     variables = set(zs) | set(u)
     M = sympy.zeros(n, n)
     G = sympy.zeros(n, len(u))
-    for row, rate in enumerate(rates):
-        rate = sympy.expand(rate)
-        for i in storages:
-            M[row, i] = sympy.cancel(sympy.diff(rate, z[i]))
-        for k, uk in enumerate(u):
-            G[row, k] = sympy.cancel(sympy.diff(rate, uk))
+    expanded = [sympy.expand(rate) for rate in rates]
+    derivatives = jacobian(expanded, [*zs, *u])  # term by term: cheap for the linear terms
+    for (row, column), value in derivatives.todok().items():
+        if column < len(zs):
+            M[row, storages[column]] = sympy.cancel(value)
+        else:
+            G[row, column - len(zs)] = sympy.cancel(value)
+    for row, rate in enumerate(expanded):
         coefficients = [M[row, i] for i in storages] + list(G.row(row))
         if any(c.free_symbols & variables for c in coefficients):
             raise ModelError(

@@ -73,6 +73,7 @@ __all__ = ["initial_state", "linear_numeric", "simulate", "step_response"]
 _SOLVE_IVP_METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA")
 _IMPLICIT = ("Radau", "BDF", "LSODA")
 _CONTROL_POINTS = 1001
+_MIDPOINT_DENSE_LIMIT = 2000
 
 
 def initial_state(states: Sequence[str], x0: object, model: str) -> np.ndarray:
@@ -293,6 +294,11 @@ def simulate(
             raise ParameterError("parameters: a LinearSystem has numeric matrices; give StateEquations",
                                  ["parameters"])
         if method == MIDPOINT_METHOD:
+            if hasattr(eqs.A, "tocsr") and eqs.A.shape[0] > _MIDPOINT_DENSE_LIMIT:
+                raise ParameterError(
+                    f"method 'midpoint': the sparse linear system has {eqs.A.shape[0]} states, more than the "
+                    f"{_MIDPOINT_DENSE_LIMIT} its dense step matrices take; use method='BDF'", ["method"],
+                )
             a, b, c, d = (np.asarray(m.toarray() if hasattr(m, "toarray") else m, dtype=float)
                           for m in (eqs.A, eqs.B, eqs.C, eqs.D))
             dense = LinearSystem(a, b, c, d, eqs.states, eqs.inputs, eqs.outputs)

@@ -82,6 +82,7 @@ if TYPE_CHECKING:
         ParameterError,
         SingularityWarning,
     )
+    from .export import export
     from .expr import parse_expression
     from .io import dump, load, load_model, loads, model_names, model_path
     from .linear import LinearSystem
@@ -123,6 +124,7 @@ _LAZY: dict[str, str] = {
     "derive_equations": ".derive",
     "draw": ".render",
     "dump": ".io",
+    "export": ".export",
     "find_equilibrium": ".simulation",
     "frequency_response": ".analysis",
     "gain": ".analysis",
@@ -179,6 +181,7 @@ __all__ = [
     "derive_equations",
     "draw",
     "dump",
+    "export",
     "find_equilibrium",
     "frequency_response",
     "gain",

@@ -31,6 +31,7 @@ ALLOWED: dict[str, set[str]] = {
     "simulation": {"derive", "elements", "errors", "expr", "linear", "model", "numeric"},
     "analysis": {"derive", "elements", "errors", "expr", "linear", "model", "numeric", "simulation"},
     "render": {"compose", "derive", "elements", "errors", "expr", "io", "linear", "model"},
+    "export": {"compose", "derive", "elements", "errors", "expr", "io", "linear", "model", "numeric"},
     "cli": {"__init__"},
     "tilt": {"__init__"},
     "__init__": set(),

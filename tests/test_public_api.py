@@ -51,6 +51,7 @@ EXPECTED = {
     "derive_equations",
     "draw",
     "dump",
+    "export",
     "find_equilibrium",
     "frequency_response",
     "gain",

@@ -1,0 +1,131 @@
+"""``export``: one entry point for every target, checked before anything is written."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from ..derive.equations import StateEquations
+from ..errors import ParameterError
+from ..io.files import write_atomically
+from ..numeric import check_equations, check_text, describe
+from .plan import prepare
+
+__all__ = ["TARGETS", "export"]
+
+#: The targets and the file suffixes that choose them.
+TARGETS = {"c": (".c", ".h"), "python": (".py",), "fmu": (".fmu",), "modelica": (".mo",)}
+_WHAT = {"c": "export to C", "python": "export to Python", "fmu": "export an FMU", "modelica": "export to Modelica"}
+
+
+def export(
+    eqs: StateEquations,
+    path: str | os.PathLike[str],
+    *,
+    to: str | None = None,
+    kind: str = "me",
+    step: float | None = None,
+) -> tuple[Path, ...]:
+    """Write ``eqs`` as standalone code or an FMU, and return the path(s) written.
+
+    The command line is meant to be
+    ``bondgraph export MODEL --to c|python|fmu|modelica [--kind me|cs] -o FILE``,
+    a call of this function with the derived equations of ``MODEL``.
+
+    Parameters
+    ----------
+    eqs : StateEquations
+        From :func:`~bondgraph.derive_equations`. Every parameter needs a
+        value: it becomes the default of a parameter that stays tunable at
+        run time.
+    path : str or path-like
+        The file to write. ``to="c"`` writes a ``.c`` and a ``.h`` of the
+        same stem, side by side, whichever of the two is named.
+    to : {"c", "python", "fmu", "modelica"}, optional
+        The target; by default chosen from the suffix (``.c``/``.h``,
+        ``.py``, ``.fmu``, ``.mo``).
+    kind : {"me", "cs"}
+        For an FMU: Model Exchange (the importer integrates) or
+        Co-Simulation (a fixed-step RK4 inside the FMU).
+    step : float, optional
+        For a Co-Simulation FMU: the largest internal RK4 step. Default:
+        a tenth of the time constant of the fastest eigenvalue at the
+        origin, at most 1e-3.
+
+    Returns
+    -------
+    tuple of Path
+        The files written (the ``.h`` and the ``.c`` for C; one file otherwise).
+
+    Raises
+    ------
+    ParameterError
+        A parameter has no value, or ``to``, ``kind`` or ``step`` is not one
+        that is offered.
+    ModelError
+        The equations need the time derivative of an input (``u'``), hold a
+        function the target cannot write, or no C compiler is found for an FMU.
+    BondGraphError
+        The file cannot be written. Nothing is written unless every check
+        passed and the code was generated (and, for an FMU, compiled); an
+        existing file is replaced only on success.
+
+    Examples
+    --------
+    >>> import bondgraph as bgt, tempfile, pathlib
+    >>> eqs = bgt.derive_equations(bgt.load_model("rlc_series"))
+    >>> folder = pathlib.Path(tempfile.mkdtemp())
+    >>> [p.name for p in bgt.export(eqs, folder / "rlc.py")]
+    ['rlc.py']
+    >>> [p.name for p in bgt.export(eqs, folder / "rlc.c")]
+    ['rlc.h', 'rlc.c']
+    """
+    check_equations(eqs, linear=False)
+    target = Path(os.fspath(path)) if isinstance(path, (str, os.PathLike)) else None
+    if target is None:
+        raise ParameterError(f"export: path: expected a file name, found {describe(path)}", ["path"])
+    chosen = _target(target, to)
+    kind = check_text(kind, "export: kind", "'me' or 'cs'")
+    if kind not in ("me", "cs"):
+        raise ParameterError(f"export: kind: expected 'me' (Model Exchange) or 'cs' (Co-Simulation), found {kind!r}",
+                             ["kind"])
+    plan = prepare(eqs, _WHAT[chosen])
+    files: dict[Path, bytes]
+    if chosen == "c":
+        from .c import c_sources
+
+        header, source = target.with_suffix(".h"), target.with_suffix(".c")
+        h_text, c_text = c_sources(plan, header.name)
+        files = {header: h_text.encode(), source: c_text.encode()}
+    elif chosen == "python":
+        from .python import python_module
+
+        files = {target: python_module(plan).encode()}
+    elif chosen == "modelica":
+        from .modelica import modelica_model
+
+        files = {target: modelica_model(plan, target.stem).encode()}
+    else:
+        from .fmu import build_fmu
+
+        files = {target: build_fmu(eqs, plan, kind, step)}
+    for file, data in files.items():
+        write_atomically(file, lambda temporary, data=data: temporary.write_bytes(data))  # type: ignore[misc]
+    return tuple(files)
+
+
+def _target(path: Path, to: str | None) -> str:
+    if to is not None:
+        to = check_text(to, "export: to", "one of 'c', 'python', 'fmu', 'modelica'")
+        if to not in TARGETS:
+            raise ParameterError(f"export: to: expected one of {', '.join(map(repr, TARGETS))}, found {to!r}", ["to"])
+        return to
+    suffix = path.suffix.lower()
+    for name, suffixes in TARGETS.items():
+        if suffix in suffixes:
+            return name
+    raise ParameterError(
+        f"export: {path}: cannot tell the target from the suffix {suffix or '(none)'!r}; use .c, .h, .py, .fmu "
+        "or .mo, or give to='c', 'python', 'fmu' or 'modelica'",
+        ["to"],
+    )

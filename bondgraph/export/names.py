@@ -1,0 +1,88 @@
+"""Names of the engine (``I2.p``, ``motor.La.p``) spelt as identifiers of a target language.
+
+Every character that an identifier cannot hold becomes ``_``, a leading digit
+gets a ``_`` before it, a keyword of the target gets a ``_`` after it, and a
+name that would then meet another one gets ``_2``, ``_3``, ...: the same
+names always give the same identifiers, and the originals are kept beside
+them (in comments, name tables and the FMU's model description).
+
+Examples
+--------
+>>> identifiers(["I2.p", "I2_p", "motor.La.p", "int", "2x"], C_KEYWORDS)
+{'I2.p': 'I2_p', 'I2_p': 'I2_p_2', 'motor.La.p': 'motor_La_p', 'int': 'int_', '2x': '_2x'}
+"""
+
+from __future__ import annotations
+
+import keyword
+import re
+from collections.abc import Iterable, Mapping
+
+__all__ = ["C_KEYWORDS", "MODELICA_KEYWORDS", "PYTHON_KEYWORDS", "identifier", "identifiers"]
+
+
+def _words(text: str) -> frozenset[str]:
+    return frozenset(text.split())
+
+
+#: C99 keywords, names of the C library and of the generated code that a name must not take.
+C_KEYWORDS = _words("""
+auto break case char const continue default do double else enum extern float for goto if inline int long
+register restrict return short signed sizeof static struct switch typedef union unsigned void volatile while
+_Bool _Complex _Imaginary asm bool true false NULL main sin cos tan asin acos atan atan2 sinh cosh tanh exp log
+log10 sqrt cbrt pow fabs fmin fmax floor ceil isfinite isnan INFINITY NAN abs t x u p z y
+""")
+
+#: Modelica keywords and the names of the built-in functions the equations use.
+MODELICA_KEYWORDS = _words("""
+algorithm and annotation assert block break class connect connector constant constrainedby der discrete each
+else elseif elsewhen encapsulated end enumeration equation expandable extends external false final flow for
+function if import impure in initial inner input loop model not operator or outer output package parameter
+partial protected public pure record redeclare replaceable return stream then true type when while within time
+Real Integer Boolean String sin cos tan asin acos atan atan2 sinh cosh tanh exp log log10 sqrt abs sign min max
+noEvent smooth pre
+""")
+
+#: Python keywords and the names of the generated module.
+PYTHON_KEYWORDS = frozenset([*keyword.kwlist, "numpy", "math", "functools", "t", "x", "u", "p", "z"])
+
+_NOT_IDENTIFIER = re.compile(r"[^0-9A-Za-z_]")
+
+
+def identifier(name: str, keywords: Iterable[str] = C_KEYWORDS) -> str:
+    """``name`` as an identifier (ASCII letters, digits and ``_``), not a keyword of ``keywords``.
+
+    >>> identifier("motor.La.p"), identifier("for", PYTHON_KEYWORDS), identifier("K1.q - K2.q")
+    ('motor_La_p', 'for_', 'K1_q___K2_q')
+    """
+    text = _NOT_IDENTIFIER.sub("_", name) or "_"
+    if text[0].isdigit():
+        text = "_" + text
+    if text in set(keywords):
+        text += "_"
+    return text
+
+
+def identifiers(
+    names: Iterable[str], keywords: Iterable[str] = C_KEYWORDS, taken: Iterable[str] = ()
+) -> dict[str, str]:
+    """One distinct identifier for each of ``names`` (in their order), none of them in ``taken``."""
+    words = frozenset(keywords)
+    used = {t.lower() for t in taken}
+    found: dict[str, str] = {}
+    for name in names:
+        if name in found:
+            continue
+        base = identifier(name, words)
+        candidate, number = base, 1
+        while candidate.lower() in used:  # case-blind: file systems and some linkers ignore case
+            number += 1
+            candidate = f"{base}_{number}"
+        used.add(candidate.lower())
+        found[name] = candidate
+    return found
+
+
+def invert(mapping: Mapping[str, str]) -> dict[str, str]:
+    """Identifier -> original name."""
+    return {v: k for k, v in mapping.items()}

@@ -167,15 +167,19 @@ def port_hamiltonian(eqs: StateEquations) -> PortHamiltonian:
     energy = sympy.Integer(0)
     for i in storages:
         element = model.element(eqs.states[i].rsplit(".", 1)[0])
-        phi, parameter = _coenergy_law(table, element.name, model, where)
-        coenergies[i] = phi.xreplace({_argument(phi, parameter): x[i]}) if parameter is None else x[i] / parameter
-        if parameter is not None:
+        law, parameter = _storage_law(table, element.name, model, where)
+        if law is not None:
+            phi, argument = law
+            coenergies[i] = phi.xreplace({argument: x[i]})
+        else:
+            assert parameter is not None
+            coenergies[i] = x[i] / parameter
             linear[i] = parameter
-        energy += _energy(phi, parameter, x[i])
+        energy += _energy(law, parameter, x[i])
     for dependent in eqs.dependent:
         element = model.element(dependent.name)
-        phi, parameter = _coenergy_law(table, element.name, model, where)
-        if parameter is None:
+        law, parameter = _storage_law(table, element.name, model, where)
+        if law is not None:
             raise ModelError(
                 f"{where}: the dependent storage {element.name!r} has the nonlinear law {element.law!r}; "
                 "its energy is then no quadratic form of the states, and the rates are not read as linear in "
@@ -187,7 +191,7 @@ def port_hamiltonian(eqs: StateEquations) -> PortHamiltonian:
                 f"{where}: the dependent storage {element.name!r} is fixed by an input ({dependent}); its energy "
                 "is then no function of the states alone"
             )
-        energy += _energy(phi, parameter, constraint)
+        energy += _energy(None, parameter, constraint)
     H = sympy.expand(energy) if not any(i not in linear for i in storages) else energy
     if eqs.dependent:
         terms = sympy.Add.make_args(H)
@@ -227,32 +231,34 @@ def _half(value: sympy.Expr) -> sympy.Expr:
     return sympy.Integer(0) if value == 0 else sympy.cancel(value / 2)
 
 
-def _coenergy_law(
+def _storage_law(
     table: SymbolTable, element_name: str, model: BondGraph, where: str
-) -> tuple[sympy.Expr, sympy.Expr | None]:
-    """The storage's law ``phi`` (in a Dummy argument) and None, or ``1`` and its parameter (linear law)."""
+) -> tuple[tuple[sympy.Expr, sympy.Symbol] | None, sympy.Expr | None]:
+    """``((law, its argument), None)`` for a storage with a law, ``(None, parameter)`` for a linear one."""
     element = model.element(element_name)
     if element.law is not None:
-        law, _ = table.law(element, "law")
-        return law, None
+        return table.law(element, "law"), None
     parameter = table.value_of(element)
     if parameter is None:
         raise ModelError(f"{where}: element {element.name!r} ({element.kind}) has no value")
-    return sympy.Integer(1), parameter
+    return None, parameter
 
 
-def _argument(law: sympy.Expr, parameter: sympy.Expr | None) -> sympy.Symbol:
-    dummies = [s for s in law.free_symbols if isinstance(s, sympy.Dummy)]
-    return dummies[0] if dummies else sympy.Dummy("unused")
+def _energy(
+    law: tuple[sympy.Expr, sympy.Symbol] | None, parameter: sympy.Expr | None, at: sympy.Expr
+) -> sympy.Expr:
+    """The integral of the co-energy over the energy variable from 0 to ``at``.
 
-
-def _energy(law: sympy.Expr, parameter: sympy.Expr | None, at: sympy.Expr) -> sympy.Expr:
-    """The integral of the co-energy over the energy variable from 0 to ``at``."""
-    if parameter is not None:
+    ``at**2 / (2 parameter)`` for a linear law; for a nonlinear one, sympy's
+    integral of the law (left unevaluated if sympy finds no closed form: its
+    gradient is still the law).
+    """
+    if law is None:
+        assert parameter is not None
         return at**2 / (2 * parameter)
-    argument = _argument(law, None)
+    phi, argument = law
     s = sympy.Dummy("s", real=True)
-    return sympy.integrate(law.xreplace({argument: s}), (s, 0, at))
+    return sympy.integrate(phi.xreplace({argument: s}), (s, 0, at))
 
 
 def _in_gradient(

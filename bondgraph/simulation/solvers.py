@@ -3,8 +3,10 @@
 :func:`simulate` integrates ``dx/dt = f(t, x, u)`` of a
 :class:`~bondgraph.StateEquations` with :func:`scipy.integrate.solve_ivp`, or
 computes the exact response of a linear model with
-:func:`control.forced_response`. :func:`step_response` is the usual step
-test. The inputs are read by :mod:`bondgraph.simulation.signals`.
+:func:`control.forced_response`, or takes fixed steps of the implicit
+midpoint rule (``method="midpoint"``, :mod:`bondgraph.simulation.midpoint`),
+which keeps the energy of a conservative model. :func:`step_response` is the
+usual step test. The inputs are read by :mod:`bondgraph.simulation.signals`.
 
 The choice of the method and of the absolute tolerance when the caller gives
 none is described in :mod:`bondgraph.simulation.choice`; the choice and its
@@ -233,7 +235,7 @@ def simulate(
         after 1 s of wall time, so a short simulation writes nothing, and
         costs one clock reading per evaluation of the right-hand side until
         then. The exact linear response (``"control"``) takes one call and
-        shows none. The results are the same either way.
+        shows none, and so does ``"midpoint"``. The results are the same either way.
 
     Returns
     -------

@@ -156,6 +156,7 @@ class BondGraph:
         self._ports: list[Port] = []
         self._port_elements: dict[str, str] = {}  # "motor.shaft" -> "motor.Jm", for every port of a component
         self._port_ends: dict[int, tuple[str, str]] = {}  # bond number -> its ends as written, ports included
+        self._joined: dict[str, int] = {}  # port label -> the bond joined there
         self._inner_bonds: set[int] = set()  # bonds copied from components
         self._origins: dict[str, str] = {}  # element -> "file line N" where it is defined
         self.source: str | None = None  # how a model file names this graph as a component
@@ -404,6 +405,7 @@ class BondGraph:
         self._graph.add_edge(tail, head, bond=bond)
         if labels != (tail, head):
             self._port_ends[bond.number] = labels
+            self._joined.update((label, bond.number) for label in labels if label in self._port_elements)
         return bond
 
     def _port_problems(self, tail: str, head: str) -> list[str]:
@@ -423,7 +425,7 @@ class BondGraph:
                     f"a bond reaches into a component only at a port: expected one of {ports}"
                 )
                 continue
-            used = next((n for n, ends in self._port_ends.items() if end in ends), None)
+            used = self._joined.get(end)
             if used is not None:
                 problems.append(f"{where}: port {end!r} is already joined by bond {used}; a port takes one bond")
             power = self.port(end).power
@@ -679,13 +681,13 @@ class BondGraph:
 
     def port_bond(self, label: str) -> Bond | None:
         """The bond joined at port ``label`` (``"gear.out"``), or None if it is open."""
-        number = next((n for n, ends in self._port_ends.items() if label in ends), None)
+        number = self._joined.get(label) if isinstance(label, str) else None
         return None if number is None else self._bonds[number - 1]
 
     def open_ports(self) -> tuple[str, ...]:
         """The ports of used components that no bond joins and no own port passes up."""
         passed = {p.at for p in self._ports}
-        joined = {end for ends in self._port_ends.values() for end in ends}
+        joined = self._joined
         return tuple(label for label in self._port_elements if label not in joined and label not in passed)
 
     def add_aux_state(self, name: str, bond: tuple[str, str], var: str = "f") -> BondGraph:
@@ -750,8 +752,8 @@ class BondGraph:
 
     @property
     def parameters(self) -> Mapping[str, float | str | None]:
-        """The shared parameters."""
-        return MappingProxyType(dict(self._parameters))
+        """The shared parameters (a read-only view: a snapshot's never changes)."""
+        return MappingProxyType(self._parameters)
 
     @property
     def aux_states(self) -> tuple[AuxState, ...]:
@@ -849,7 +851,7 @@ class BondGraph:
         clone = BondGraph(self.name, description=self.description)
         for key in ("_bonds", "_aux", "_outputs", "_ports"):
             setattr(clone, key, list(getattr(self, key)))
-        for key in ("_parameters", "_components", "_port_elements", "_port_ends", "_origins"):
+        for key in ("_parameters", "_components", "_port_elements", "_port_ends", "_joined", "_origins"):
             setattr(clone, key, dict(getattr(self, key)))
         clone._inner_bonds = set(self._inner_bonds)
         clone.source = self.source

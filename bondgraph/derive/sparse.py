@@ -209,6 +209,9 @@ class SparseAlgebra:
         raw = element.parameter
         if isinstance(raw, str) and _PLAIN_NUMBER.fullmatch(raw.strip()) and math.isfinite(float(raw)):
             raw = float(raw)
+        shared = self.table.bg.parameters.get(raw) if isinstance(raw, str) else None
+        if isinstance(shared, (int, float)) and not isinstance(shared, bool):
+            raw = shared  # the element's value names a numeric parameter (a component's: motor.La)
         if isinstance(raw, (int, float)):
             self._numbers[element.name] = _positive(element, float(raw))
             return float(raw)

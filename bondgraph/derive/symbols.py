@@ -62,16 +62,16 @@ class SymbolTable:
                     f"element {element.name!r}: its name is its parameter's symbol, "
                     f"but {element.name!r} is also an {taken[element.name]}"
                 )
+        numeric_elements = {e.name for e in self.bg.elements if isinstance(e.value, (int, float))}
         for name in self.bg.parameters:
             if name in self.inputs:
                 problems.append(f"parameter {name!r} has the same name as an input")
-            elif any(e.name == name and isinstance(e.value, (int, float)) for e in self.bg.elements):
+            elif name in numeric_elements:
                 problems.append(
                     f"parameter {name!r} has the same name as element {name!r}, whose value "
                     "is a number: rename one of them"
                 )
         aux = {a.name for a in self.bg.aux_states}
-        numeric_elements = {e.name for e in self.bg.elements if isinstance(e.value, (int, float))}
         local_values: dict[str, tuple[str, object]] = {}
         for element in self.bg.elements:
             for key, value in element.params.items():

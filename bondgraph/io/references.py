@@ -48,11 +48,12 @@ class Loading:
     shown: tuple[str, ...] = ()
     cache: dict[str, BondGraph] = field(default_factory=dict)
     failed: dict[str, tuple[str, ...]] = field(default_factory=dict)  # a file's problems, reported once read
+    resolved: dict[tuple[str, str], Reference | str] = field(default_factory=dict)  # (text, folder): once
 
     def inside(self, reference: Reference) -> Loading:
         """The state while ``reference`` is read (it joins the chain of files)."""
         return Loading(self.root, self.allow_outside, (*self.stack, reference.key),
-                       (*self.shown, reference.shown), self.cache, self.failed)
+                       (*self.shown, reference.shown), self.cache, self.failed, self.resolved)
 
     def cycle(self, reference: Reference) -> str | None:
         """The chain of files, when reading ``reference`` now would go round in a circle."""
@@ -67,6 +68,13 @@ class Loading:
 
 def resolve(text: str, using: str, loading: Loading) -> Reference | str:
     """The file ``text`` names, seen from the file ``using``; or why it is refused (a message)."""
+    key = (text, str(Path(using).parent))
+    if key not in loading.resolved:
+        loading.resolved[key] = _resolve(text, using, loading)
+    return loading.resolved[key]
+
+
+def _resolve(text: str, using: str, loading: Loading) -> Reference | str:
     from .library import component_names, component_path, model_names, model_path
 
     if "/" not in text and "\\" not in text and not text.endswith((".yaml", ".yml")):

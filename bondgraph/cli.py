@@ -684,7 +684,7 @@ _CLI_TERMS: tuple[tuple[str, str], ...] = (
     (r"give u=\{[^}]*\}", "give each with --input NAME=EXPR (a number or a formula of t)"),
     (r"name one with (input|output)=\.\.\.", r"name one with --\1 NAME"),
     (r"method='control'", "--method control"),
-    (r"\bmethod: expected one of (.*?),? control or None\b", r"--method: expected one of \1, control (or no --method)"),
+    (r"\bmethod: expected one of (.*?),? or None\b", r"--method: expected one of \1 (or no --method)"),
     (r"use a solve_ivp method, or simulate eqs\.linearize\(at=\.\.\.\) for small deviations",
      "use a solve_ivp method (leave --method out)"),
     (r"but inputs were given: .*", "but --input was given"),
@@ -759,7 +759,8 @@ def build_parser() -> argparse.ArgumentParser:
                           help="an input as a number or a formula of t; repeat the option for each input")
     simulate.add_argument("--outputs", action="append", metavar="NAMES", help=outputs_help)
     simulate.add_argument("--coordinates", choices=("energy", "coenergy"), default="energy")
-    simulate.add_argument("--method", default=None, help="solve_ivp method (default: chosen by stiffness)")
+    simulate.add_argument("--method", default=None,
+                          help="solve_ivp method, control or midpoint (default: chosen by stiffness)")
     simulate.add_argument("--csv", type=_file_name, metavar="FILE", help="write the time series as CSV")
     simulate.add_argument("--plot", type=_file_name, metavar="FILE",
                           help="plot the time series of the --outputs, else of the states (.png, .svg or .pdf)")

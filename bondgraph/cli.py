@@ -46,6 +46,7 @@ EXAMPLES = {
     "reproduce": "bondgraph reproduce --format json",
     "models": "bondgraph models",
     "components": "bondgraph components",
+    "export": "bondgraph export rlc_series --to fmu --kind cs -o rlc.fmu",
 }
 
 
@@ -578,6 +579,13 @@ def step_lines(metrics: Any, settling: float) -> list[tuple[str, str]]:
             ("rise time", rise_text), ("steady state", f"{steady:.6g}")]
 
 
+def cmd_export(args: argparse.Namespace, out: Callable[[str], None]) -> int:
+    eqs, _ = _equations(args)
+    written = bgt.export(eqs, args.file, to=args.to, kind=args.kind, step=args.step)
+    out("wrote " + ", ".join(str(path) for path in written))
+    return 0
+
+
 def cmd_draw(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     bg, _ = _load(args.model)
     target = Path(args.output)
@@ -684,6 +692,7 @@ _CLI_TERMS: tuple[tuple[str, str], ...] = (
     (r"give u=\{[^}]*\}", "give each with --input NAME=EXPR (a number or a formula of t)"),
     (r"name one with (input|output)=\.\.\.", r"name one with --\1 NAME"),
     (r"method='control'", "--method control"),
+    (r"or give to='c', 'python', 'fmu' or 'modelica'", "or give --to c, python, fmu or modelica"),
     (r"\bmethod: expected one of (.*?),? or None\b", r"--method: expected one of \1 (or no --method)"),
     (r"use a solve_ivp method, or simulate eqs\.linearize\(at=\.\.\.\) for small deviations",
      "use a solve_ivp method (leave --method out)"),
@@ -792,6 +801,19 @@ def build_parser() -> argparse.ArgumentParser:
     reproduce.add_argument("--no-notes", action="store_true",
                            help="leave out the notes (with them, each is wrapped under its row)")
 
+    export = command("export", "write the state equations as C, a Python module, an FMI 2.0 FMU or Modelica")
+    export.add_argument("model", help=model_help)
+    export.add_argument("-o", "--output", dest="file", type=_file_name, required=True, metavar="FILE",
+                        help="the file to write (.c/.h, .py, .fmu or .mo)")
+    export.add_argument("--to", choices=("c", "python", "fmu", "modelica"), default=None,
+                        help="the target (default: from the suffix of -o)")
+    export.add_argument("--kind", choices=("me", "cs"), default="me",
+                        help="for an FMU: Model Exchange (me) or Co-Simulation with RK4 inside (cs)")
+    export.add_argument("--step", type=_positive, default=None, metavar="H",
+                        help="for a Co-Simulation FMU: the largest internal step, s")
+    export.add_argument("--outputs", action="append", metavar="NAMES", help=outputs_help)
+    export.add_argument("--coordinates", choices=("energy", "coenergy"), default="energy")
+
     command("models", "list the bundled models")
     components = command("components", "list the library's components (parts with power ports) for components:")
     components.add_argument("name", nargs="?", default=None, metavar="NAME",
@@ -816,6 +838,7 @@ COMMANDS = {
     "reproduce": cmd_reproduce,
     "models": cmd_models,
     "components": cmd_components,
+    "export": cmd_export,
 }
 
 
@@ -833,6 +856,8 @@ def _refuse_overwriting_the_model(args: argparse.Namespace) -> None:
     outputs = [getattr(args, name, None) for name in _OUTPUT_OPTIONS]
     if args.command == "draw":
         outputs.append(args.output)
+    if args.command == "export":
+        outputs.append(args.file)
     bgt.io.files.refuse_overwriting([o for o in outputs if isinstance(o, str)], [source])
 
 

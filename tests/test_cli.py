@@ -601,6 +601,9 @@ FILES = ["", "x.jpg", "nosuch"]
 
 def bad_arguments():
     yield ["components", "nosuch"]
+    yield ["export", "rlc_series", "-o", "rlc.txt"]
+    yield ["export", "rlc_series", "-o", "rlc.fmu", "--kind", "both"]
+    yield ["export", "nosuch", "-o", "x.py"]
     for v in ["nan", "inf", "-1", "1e308", "", "nosuch", "/no/such/dir/m.yaml"]:
         yield ["check", v]
         yield ["equations", v]
@@ -655,3 +658,24 @@ def test_bad_argument_values_are_exit_2_and_one_line(argv, capsys, tmp_path, mon
 
 def test_the_loop_covers_every_command():
     assert {argv[0] for argv in BAD_ARGUMENTS} == set(EXAMPLES)
+
+
+def test_export_writes_each_target_and_names_what_it_wrote(tmp_path, capsys):
+    for name in ("rlc.py", "rlc.c", "rlc.mo"):
+        code, out, err = run(["export", "rlc_series", "-o", str(tmp_path / name)], capsys)
+        assert code == 0 and err == "" and out.startswith("wrote ")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["rlc.c", "rlc.h", "rlc.mo", "rlc.py"]
+    assert "der(L1.p)" in (tmp_path / "rlc.mo").read_text() or "der(" in (tmp_path / "rlc.mo").read_text()
+
+
+def test_export_refuses_an_unknown_suffix_in_the_commands_terms(tmp_path, capsys):
+    code, _, err = run(["export", "rlc_series", "-o", str(tmp_path / "rlc.txt")], capsys)
+    assert code == 2 and "--to c, python, fmu or modelica" in err and "to='c'" not in err
+    assert not list(tmp_path.iterdir())
+
+
+def test_export_never_overwrites_the_model_file(tmp_path, capsys):
+    model = tmp_path / "m.py"
+    model.write_text(Path(bondgraph.model_path("rlc_series")).read_text())
+    code, _, err = run(["export", str(model), "-o", str(model)], capsys)
+    assert code == 2 and "would overwrite the input file" in err

@@ -37,6 +37,9 @@ from ..model import BondGraph
 __all__ = ["locations", "located", "defined_at"]
 
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(?:\.[A-Za-z_][A-Za-z0-9_]*)+")
+_PART = r"[A-Za-z_][A-Za-z0-9_.]*"
+# what a message is about: a quoted name ('motor.Jr'), or the elements of a causal path (a -> b <- c)
+_NAMED = re.compile(rf"'({_PART})'|((?:{_PART} (?:->|<-) )+{_PART})")
 _F = TypeVar("_F", bound=Callable[..., Any])
 
 
@@ -57,10 +60,16 @@ def defined_at(model: BondGraph, name: str) -> str | None:
     return ", ".join([_short(model.origins[name]), *reversed(uses)])
 
 
-def locations(model: BondGraph, text: str) -> str:
-    """The bracketed origins of the component elements ``text`` names ("" when it names none)."""
+def locations(model: BondGraph, text: str, *, everywhere: bool = True) -> str:
+    """The bracketed origins of the component elements ``text`` names ("" when it names none).
+
+    With ``everywhere=False`` only the names a message is about count: quoted
+    ones and those of a causal path, not a list of what was expected.
+    """
     if not model.components:
         return ""
+    if not everywhere:
+        text = " ".join(m.group(1) or m.group(2) for m in _NAMED.finditer(text))
     found: dict[str, str] = {}
     for match in _NAME.finditer(text):
         for name in _candidates(match.group()):
@@ -94,7 +103,7 @@ def located(function: _F) -> _F:
 def _annotate(error: BondGraphError, model: BondGraph) -> None:
     if getattr(error, "_located", False):
         return
-    note = locations(model, error.message)
+    note = locations(model, error.message, everywhere=False)
     if not note:
         return
     error.message = f"{error.message} {note}"
@@ -104,7 +113,7 @@ def _annotate(error: BondGraphError, model: BondGraph) -> None:
 
 
 def _with(model: BondGraph, text: str) -> str:
-    note = locations(model, text)
+    note = locations(model, text, everywhere=False)
     return f"{text} {note}" if note else text
 
 

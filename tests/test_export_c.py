@@ -145,3 +145,27 @@ def test_a_result_that_is_not_finite_gives_its_return_code(compiled: Compiled) -
     _, x, u = next(points(compiled, 1))
     code, _ = compiled.call("rhs", 0.0, x + 1.0, u, zeros)  # every parameter 0: the equations divide by 0
     assert code in (1, 2)
+
+
+def test_two_loops_and_no_inputs(tmp_path: Path) -> None:
+    """A capacitor discharged through two branches, each a linear and a cubic resistor in series: two
+    unknowns solved together by Newton, and a model without inputs (u may be NULL)."""
+    bg = bgt.BondGraph("two_loops").add("J0", "0").add("C1", "C", value=1.0)
+    bg.add("J1", "1").add("R1", "R", value=1.0).add("Rn", "R", law="a*f**3", params={"a": 1.0})
+    bg.add("J3", "1").add("R3", "R", value=2.0).add("Rm", "R", law="b*f**3", params={"b": 0.5})
+    for tail, head in [("J0", "C1"), ("J0", "J1"), ("J1", "R1"), ("J1", "Rn"), ("J0", "J3"), ("J3", "R3"),
+                       ("J3", "Rm")]:
+        bg.connect(tail, head)
+    eqs = bgt.derive_equations(bg, outputs=["Rn.f", "Rm.f"])
+    assert len(eqs.algebraic) == 2 and eqs.inputs == ()
+    compiled = Compiled(eqs, tmp_path)
+    model = eqs.numeric()
+    for q in (0.5, 2.0, -3.0, 10.0):
+        x = np.array([q])
+        for what, want in (("rhs", model.rhs(0.0, x)), ("outputs", model.output(0.0, x)),
+                           ("jacobian", model.jacobian(0.0, x).reshape(-1))):
+            code, got = compiled.call(what, 0.0, x, np.zeros(0))
+            assert code == 0
+            close(got, want)
+    code, z = compiled.call("solve_loops", 0.0, np.array([2.0]), np.zeros(0))
+    assert code == 0 and z[0] == pytest.approx(1.0, rel=1e-12)  # 2 = i + i^3 at i = 1

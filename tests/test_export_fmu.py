@@ -6,6 +6,7 @@ import functools
 import shutil
 import xml.etree.ElementTree as ET
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -13,6 +14,8 @@ import pytest
 from test_export_c import MODELS, equations
 
 import bondgraph as bgt
+from bondgraph.export.compiler import shared_suffix
+from bondgraph.export.fmu import platform_folder
 
 fmpy = pytest.importorskip("fmpy", reason="fmpy (the test extra) simulates the FMUs")
 validation = pytest.importorskip("fmpy.validation")
@@ -27,25 +30,34 @@ CASES = {
 }
 
 
-@pytest.fixture(scope="module", params=[(name, kind) for name in MODELS for kind in ("me", "cs")],
-                ids=lambda case: f"{case[0]}-{case[1]}")
-def fmu(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> tuple[str, str, Path]:
-    name, kind = request.param
-    eqs = equations(name)
-    step = 2e-4 if kind == "cs" and name != "tilt_mechanism" else None
-    (path,) = bgt.export(eqs, tmp_path_factory.mktemp(name) / f"{name}.fmu", kind=kind, step=step)
-    return name, kind, path
+CASES_AND_KINDS = [pytest.param(name, kind, id=f"{name}-{kind}") for name in MODELS for kind in ("me", "cs")]
 
 
-def test_the_fmu_is_valid(fmu: tuple[str, str, Path]) -> None:
-    name, kind, path = fmu
+@pytest.fixture(scope="module")
+def fmu(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str, str], Path]:
+    """``fmu(name, kind)``: the model's FMU, exported and compiled once for the module."""
+    folder = tmp_path_factory.mktemp("fmus")
+    built: dict[tuple[str, str], Path] = {}
+
+    def get(name: str, kind: str) -> Path:
+        if (name, kind) not in built:
+            step = 2e-4 if kind == "cs" and name != "tilt_mechanism" else None
+            (built[name, kind],) = bgt.export(equations(name), folder / f"{name}-{kind}.fmu", kind=kind, step=step)
+        return built[name, kind]
+
+    return get
+
+
+@pytest.mark.parametrize(("name", "kind"), CASES_AND_KINDS)
+def test_the_fmu_is_valid(fmu: Callable[[str, str], Path], name: str, kind: str) -> None:
+    path = fmu(name, kind)
     assert validation.validate_fmu(str(path)) == []
     description = fmpy.read_model_description(str(path), validate=True)
     identifier = description.coSimulation.modelIdentifier if kind == "cs" else description.modelExchange.modelIdentifier
     assert identifier == name
     with zipfile.ZipFile(path) as archive:
         members = set(archive.namelist())
-    assert f"binaries/linux64/{name}.so" in members
+    assert f"binaries/{platform_folder()}/{name}{shared_suffix()}" in members
     assert {f"sources/{name}_model.c", f"sources/{name}_model.h", f"sources/{name}_fmi2.c"} <= members
 
 
@@ -63,8 +75,9 @@ def reference(name: str) -> bgt.SimulationResult:
     return bgt.simulate(eqs, grid, x0=x0, u=inputs or None, method="DOP853", rtol=1e-12, atol=1e-14)
 
 
-def test_the_fmu_simulates_as_the_engine(fmu: tuple[str, str, Path]) -> None:
-    name, kind, path = fmu
+@pytest.mark.parametrize(("name", "kind"), CASES_AND_KINDS)
+def test_the_fmu_simulates_as_the_engine(fmu: Callable[[str, str], Path], name: str, kind: str) -> None:
+    path = fmu(name, kind)
     eqs = equations(name)
     span, x0, inputs = CASES[name]
     grid = np.linspace(0.0, span, 41)
@@ -84,11 +97,9 @@ def test_the_fmu_simulates_as_the_engine(fmu: tuple[str, str, Path]) -> None:
         assert error < 1e-6, f"{name} ({kind}) {variable}: relative error {error:.3g}"
 
 
-def test_the_description_keeps_the_engine_names_units_and_values(fmu: tuple[str, str, Path]) -> None:
-    name, kind, path = fmu
-    if kind != "me" or name != "tilt_mechanism":
-        pytest.skip("one model is enough")
-    eqs = equations(name)
+def test_the_description_keeps_the_engine_names_and_values(fmu: Callable[[str, str], Path]) -> None:
+    path = fmu("tilt_mechanism", "me")
+    eqs = equations("tilt_mechanism")
     with zipfile.ZipFile(path) as archive:
         root = ET.fromstring(archive.read("modelDescription.xml"))
     variables = {v.get("name"): v for v in root.iter("ScalarVariable")}
@@ -104,10 +115,8 @@ def test_the_description_keeps_the_engine_names_units_and_values(fmu: tuple[str,
         assert float(v.find("Real").get("start")) == value
 
 
-def test_the_description_gives_the_units_of_the_domains(fmu: tuple[str, str, Path]) -> None:
-    name, kind, path = fmu
-    if kind != "cs" or name != "cubic_loop":
-        pytest.skip("one model is enough")
+def test_the_description_gives_the_units_of_the_domains(fmu: Callable[[str, str], Path]) -> None:
+    path = fmu("cubic_loop", "cs")
     with zipfile.ZipFile(path) as archive:
         root = ET.fromstring(archive.read("modelDescription.xml"))
     units = {v.get("name"): v.find("Real").get("unit") for v in root.iter("ScalarVariable")}
@@ -117,11 +126,10 @@ def test_the_description_gives_the_units_of_the_domains(fmu: tuple[str, str, Pat
     assert "(C: L1_p)" in next(v for v in root.iter("ScalarVariable") if v.get("name") == "L1.p").get("description")
 
 
-def test_a_tuned_parameter_changes_the_simulation(fmu: tuple[str, str, Path]) -> None:
-    name, kind, path = fmu
-    if name != "pendulum":
-        pytest.skip("one model is enough")
-    eqs = equations(name)
+@pytest.mark.parametrize("kind", ["me", "cs"])
+def test_a_tuned_parameter_changes_the_simulation(fmu: Callable[[str, str], Path], kind: str) -> None:
+    path = fmu("pendulum", kind)
+    eqs = equations("pendulum")
     grid = np.linspace(0.0, 1.0, 21)
     want = bgt.simulate(eqs, grid, x0={"theta": 0.5}, parameters={"g": 1.62}, method="DOP853", rtol=1e-12,
                         atol=1e-14)

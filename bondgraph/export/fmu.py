@@ -5,7 +5,9 @@ for a derivative) under the flat naming convention; the C identifier each
 one has in the sources is in its description. Value references follow the
 layout of the glue's buffer: states, derivatives, inputs, outputs,
 parameters. A state that is also an output (``theta``) is one variable with
-causality ``output``. Parameters are tunable.
+causality ``output``. Parameters are tunable. The FMU declares no event
+indicators: a law that switches (``heaviside(t - 1)``, ``sign(f)``) is
+integrated as it stands, without telling the importer where it switches.
 """
 
 from __future__ import annotations

@@ -70,6 +70,7 @@ if TYPE_CHECKING:
         derive_equations,
         sparse_linearize,
     )
+    from .derive.hamiltonian import PortHamiltonian
     from .elements import KINDS, Element
     from .errors import (
         AlgebraicLoopError,
@@ -101,6 +102,7 @@ _LAZY: dict[str, str] = {
     "Bond": ".model",
     "Component": ".compose",
     "Port": ".compose",
+    "PortHamiltonian": ".derive.hamiltonian",
     "BondGraph": ".model",
     "BondGraphError": ".errors",
     "CausalConflictError": ".errors",
@@ -172,6 +174,7 @@ __all__ = [
     "OpenPortWarning",
     "ParameterError",
     "Port",
+    "PortHamiltonian",
     "SimulationResult",
     "SingularityWarning",
     "StateEquations",

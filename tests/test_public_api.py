@@ -42,6 +42,7 @@ EXPECTED = {
     "OpenPortWarning",
     "ParameterError",
     "Port",
+    "PortHamiltonian",
     "SimulationResult",
     "SingularityWarning",
     "StateEquations",

@@ -1,0 +1,399 @@
+"""Fitting a bond graph's parameters to measured time series.
+
+:func:`fit` adjusts parameters within bounds so that the simulated outputs
+match measured ones in the least-squares sense
+(:func:`scipy.optimize.least_squares`, trust-region reflective). The
+Jacobian of the residuals is the output sensitivities ``dy/dp`` of
+:mod:`bondgraph.studies.sensitivity`, integrated with the response itself,
+so no finite differences are taken. The standard errors come from that
+Jacobian at the solution, ``cov = s^2 (J^T J)^-1`` with
+``s^2 = RSS / (m - k)``, and the confidence intervals from Student's t.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..derive.equations import StateEquations
+from ..errors import BondGraphError, ModelError, ParameterError
+from ..numeric import check_array, check_names, check_real, check_times, describe
+from .sensitivity import Compiled, check_bounds, check_sensitivity_model, compile_sensitivities
+
+__all__ = ["FitResult", "fit"]
+
+_TIME_COLUMNS = ("t", "time")
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    out = np.array(array, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class FitResult:
+    """Parameters estimated from measured outputs.
+
+    Attributes
+    ----------
+    parameters, outputs : tuple of str
+    estimates : mapping of str to float
+    standard_errors : mapping of str to float
+        From ``cov = s^2 (J^T J)^-1`` at the solution; infinite for a
+        parameter the data do not determine (``J^T J`` singular).
+    confidence_intervals : mapping of str to (float, float)
+        ``estimate -/+ t(level, m - k) * standard error``.
+    level : float
+        Of the confidence intervals (0.95).
+    covariance : numpy.ndarray
+        ``(k, k)``, in the order of ``parameters``.
+    t : numpy.ndarray
+        The data's times.
+    residuals : numpy.ndarray
+        Simulated minus measured outputs at the solution, ``(n_t, n_y)``,
+        NaN where the data had none.
+    rss : float
+        The sum of the squared (weighted) residuals.
+    dof : int
+        Degrees of freedom, ``m - k`` (data points less parameters).
+    success : bool
+    status : int
+        :func:`scipy.optimize.least_squares`'s status (``> 0``: converged).
+    message : str
+    nfev, njev : int
+        Evaluations of the residuals (simulations) and of the Jacobian.
+    at_bounds : tuple of str
+        Parameters that ended on one of their bounds (their intervals then
+        mean little).
+    """
+
+    parameters: tuple[str, ...]
+    outputs: tuple[str, ...]
+    estimates: Mapping[str, float]
+    standard_errors: Mapping[str, float]
+    confidence_intervals: Mapping[str, tuple[float, float]]
+    level: float
+    covariance: np.ndarray
+    t: np.ndarray
+    residuals: np.ndarray
+    rss: float
+    dof: int
+    success: bool
+    status: int
+    message: str
+    nfev: int
+    njev: int
+    at_bounds: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        for name in ("covariance", "t", "residuals"):
+            object.__setattr__(self, name, _frozen(getattr(self, name)))
+        for name in ("estimates", "standard_errors", "confidence_intervals"):
+            object.__setattr__(self, name, dict(getattr(self, name)))
+
+    @property
+    def correlation(self) -> np.ndarray:
+        """The correlation matrix of the estimates (NaN where a standard error is 0 or infinite)."""
+        se = np.sqrt(np.diag(self.covariance))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            out = self.covariance / np.outer(se, se)
+        return np.where(np.isfinite(out), out, np.nan)
+
+    def summary(self) -> str:
+        """One line per parameter: estimate, standard error, interval."""
+        lines = [f"fit of {', '.join(self.outputs)}: rss {self.rss:.4g}, {self.dof} degrees of freedom, "
+                 f"{self.message}"]
+        for name in self.parameters:
+            low, high = self.confidence_intervals[name]
+            note = " (at a bound)" if name in self.at_bounds else ""
+            lines.append(f"  {name} = {self.estimates[name]:.6g} +/- {self.standard_errors[name]:.3g}  "
+                         f"{round(100 * self.level)} % interval [{low:.6g}, {high:.6g}]{note}")
+        return "\n".join(lines)
+
+    def __repr__(self) -> str:
+        shown = ", ".join(f"{k}={v:.6g}" for k, v in self.estimates.items())
+        return f"FitResult({shown}, success={self.success})"
+
+
+# -- the data ---------------------------------------------------------------------------------------
+def _read_data(
+    eqs: StateEquations, data: object, outputs: object, t: object, where: str
+) -> tuple[np.ndarray, tuple[str, ...], np.ndarray]:
+    """``times, outputs, values (n_t, n_y)`` from a DataFrame, a mapping or arrays; NaN marks no datum."""
+    model_outputs = tuple(eqs.outputs)
+    wanted = None if outputs is None else ((outputs,) if isinstance(outputs, str)
+                                           else check_names(outputs, f"{where}: outputs"))
+    if wanted is not None:
+        unknown = [n for n in wanted if n not in model_outputs]
+        if unknown:
+            raise ModelError(
+                f"{where}: {', '.join(unknown)} {'is' if len(unknown) == 1 else 'are'} not an output of model "
+                f"{eqs.model.name!r}; its outputs are {', '.join(model_outputs) or '(none)'}"
+            )
+        if not wanted:
+            raise ModelError(f"{where}: outputs: expected at least one output name, found none")
+    columns: dict[str, np.ndarray]
+    if hasattr(data, "columns") and hasattr(data, "index"):  # a pandas DataFrame
+        frame: Any = data
+        names = [str(c) for c in frame.columns]
+        time_column = next((c for c in frame.columns if str(c).lower() in _TIME_COLUMNS), None)
+        if t is not None:
+            raise ParameterError(f"{where}: t: the times are in the DataFrame (a column t or time, or its index); "
+                                 "give them once", ["t"])
+        if time_column is not None:
+            raw_times: Any = frame[time_column].to_numpy()
+            names = [n for n in names if n != str(time_column)]
+        else:
+            raw_times = np.asarray(frame.index)
+        times = check_times(raw_times, f"{where}: data times",
+                            expected="at least 2 finite, increasing times (a column t or time, or the index)")
+        columns = {str(c): frame[c].to_numpy() for c in frame.columns if str(c) in names}
+    elif isinstance(data, Mapping):
+        if t is None:
+            raise ParameterError(f"{where}: t: expected the times of the data, found None", ["t"])
+        times = check_times(t, f"{where}: t")
+        columns = {str(k): v for k, v in data.items()}
+        names = list(columns)
+    else:
+        if t is None:
+            raise ParameterError(f"{where}: t: expected the times of the data (or a DataFrame with them), "
+                                 f"found None", ["t"])
+        times = check_times(t, f"{where}: t")
+        rows = wanted if wanted is not None else model_outputs
+        try:
+            array = np.asarray(data, dtype=float)
+        except (TypeError, ValueError):
+            raise ParameterError(f"{where}: data: expected a DataFrame, a mapping of output names to values or "
+                                 f"an array, found {describe(data)}", ["data"]) from None
+        if array.ndim == 1:
+            array = array.reshape(-1, 1)
+        if array.ndim != 2 or array.shape != (times.size, len(rows)):
+            raise ParameterError(
+                f"{where}: data: expected shape ({times.size}, {len(rows)}): one row per time and one column per "
+                f"output ({', '.join(rows)}), found shape {array.shape}", ["data"],
+            )
+        columns = {name: array[:, j] for j, name in enumerate(rows)}
+        names = list(rows)
+    if wanted is None:
+        strangers = [n for n in names if n not in model_outputs]
+        if strangers:
+            raise ModelError(
+                f"{where}: data column(s) {', '.join(strangers)} {'is' if len(strangers) == 1 else 'are'} not "
+                f"an output of model {eqs.model.name!r} (its outputs are {', '.join(model_outputs)}); name the "
+                "outputs to fit with outputs=[...], or derive the equations with those outputs"
+            )
+        wanted = tuple(names)
+    missing = [n for n in wanted if n not in columns]
+    if missing:
+        raise ModelError(
+            f"{where}: the data have no column for output(s) {', '.join(missing)}; their columns are "
+            f"{', '.join(names) or '(none)'}"
+        )
+    values = np.empty((times.size, len(wanted)))
+    for j, name in enumerate(wanted):
+        column = check_array(columns[name], f"{where}: data[{name!r}]", times.size, finite=False)
+        if np.any(np.isinf(column)):
+            raise ParameterError(f"{where}: data[{name!r}]: expected finite values (NaN for none), found inf", [name])
+        if not np.any(np.isfinite(column)):
+            raise ParameterError(f"{where}: data[{name!r}]: no values (all NaN)", [name])
+        values[:, j] = column
+    return times, tuple(wanted), values
+
+
+def _weights(sigma: object, outputs: tuple[str, ...], where: str) -> np.ndarray:
+    """One positive weight ``1/sigma`` per output."""
+    if sigma is None:
+        return np.ones(len(outputs))
+    if isinstance(sigma, Mapping):
+        unknown = [k for k in sigma if k not in outputs]
+        missing = [k for k in outputs if k not in sigma]
+        if unknown or missing:
+            raise ParameterError(
+                f"{where}: sigma: expected one value for each fitted output ({', '.join(outputs)})"
+                + (f"; {', '.join(map(str, unknown))} not fitted" if unknown else "")
+                + (f"; none for {', '.join(missing)}" if missing else ""), [*map(str, unknown), *missing],
+            )
+        values = [sigma[k] for k in outputs]
+    else:
+        values = [sigma] * len(outputs)
+    return np.array([1.0 / check_real(v, f"{where}: sigma[{name!r}]", "a positive number", lambda s: s > 0)
+                     for name, v in zip(outputs, values, strict=True)])
+
+
+def _initial(
+    compiled: Compiled, boxes: Mapping[str, tuple[float, float]], initial: object, where: str
+) -> np.ndarray:
+    """The starting point: given, else the model's value when inside the bounds, else the middle."""
+    names = list(boxes)
+    given: dict[str, float] = {}
+    if initial is not None:
+        if not isinstance(initial, Mapping):
+            raise ParameterError(f"{where}: initial: expected a mapping of the fitted parameters to values, found "
+                                 f"{describe(initial)}", ["initial"])
+        unknown = [k for k in initial if k not in boxes]
+        if unknown:
+            raise ParameterError(f"{where}: initial: {', '.join(map(str, unknown))} not among the fitted parameters "
+                                 f"({', '.join(names)})", [str(k) for k in unknown])
+        given = {k: check_real(v, f"{where}: initial[{k!r}]", names=[k]) for k, v in initial.items()}
+    start = []
+    for name, value in zip(names, compiled.nominal, strict=True):
+        low, high = boxes[name]
+        if name in given:
+            if not low <= given[name] <= high:
+                raise ParameterError(f"{where}: initial[{name!r}] = {given[name]:g} is outside its bounds "
+                                     f"({low:g}, {high:g})", [name])
+            start.append(given[name])
+        elif low < value < high:
+            start.append(float(value))
+        else:
+            start.append(0.5 * (low + high))
+    return np.array(start)
+
+
+# -- the fit ----------------------------------------------------------------------------------------
+def fit(
+    eqs: StateEquations,
+    data: Any,
+    parameters: Mapping[str, tuple[float, float]],
+    outputs: Sequence[str] | None = None,
+    *,
+    u: Any = None,
+    t: Sequence[float] | np.ndarray | None = None,
+    x0: Mapping[str, float] | Sequence[float] | np.ndarray | None = None,
+    initial: Mapping[str, float] | None = None,
+    sigma: float | Mapping[str, float] | None = None,
+    values: Mapping[str, float] | None = None,
+    level: float = 0.95,
+    rtol: float = 1e-9,
+) -> FitResult:
+    """Estimate ``parameters`` from measured outputs by least squares.
+
+    Parameters
+    ----------
+    eqs : StateEquations
+    data : pandas.DataFrame, mapping or array
+        The measurements: a DataFrame with a time column (``t`` or
+        ``time``) or a time index and one column per output; or a mapping
+        of output names to values with ``t``; or an array ``(n_t, n_y)``
+        (or ``(n_t,)``) in the order of ``outputs`` with ``t``. NaN marks a
+        missing value.
+    parameters : mapping of str to (float, float)
+        The parameters to estimate, each with its bounds ``lower < upper``.
+    outputs : sequence of str, optional
+        The outputs to fit; default every column of the data (each must
+        then be an output of ``eqs``). With ``outputs`` given, other columns
+        are left alone.
+    u : inputs, as for :func:`bondgraph.simulate` (those of the experiment).
+    t : array_like, optional
+        The times, when ``data`` is not a DataFrame.
+    x0 : the initial state at t = 0 (or at the first time, if earlier); default 0.
+    initial : mapping of str to float, optional
+        Starting values; default the model's values (the middle of the
+        bounds for a value outside them).
+    sigma : float or mapping of str to float, optional
+        The measurement noise of each output, which weighs its residuals
+        (needed when outputs of different units are fitted together).
+    values : mapping of str to float, optional
+        Values of the other parameters that replace the model's own.
+    level : float
+        Of the confidence intervals (default 0.95).
+    rtol : float
+        Relative tolerance of each simulation (default 1e-9).
+
+    Raises
+    ------
+    ModelError
+        Data columns that are not outputs, outputs without a column (named),
+        implicit algebraic loops, input derivatives.
+    ParameterError
+        Unknown parameters, bounds with lower >= upper, a starting value
+        outside its bounds, bad data, times or noise levels. All checked
+        before any simulation.
+    """
+    from scipy.optimize import least_squares
+    from scipy.stats import t as student
+
+    from ..simulation.signals import input_function
+    from ..simulation.solvers import initial_state
+
+    where = "fit"
+    eqs = check_sensitivity_model(eqs, where)
+    boxes = check_bounds(eqs, parameters, where)
+    times, fitted, measured = _read_data(eqs, data, outputs, t, where)
+    weights = _weights(sigma, fitted, where)
+    level = check_real(level, f"{where}: level", "a number between 0 and 1", lambda v: 0 < v < 1)
+    rtol = check_real(rtol, f"{where}: rtol", "a number between 0 and 1", lambda v: 0 < v < 1)
+    compiled = compile_sensitivities(eqs, list(boxes), list(fitted), values, where=where)
+    start = _initial(compiled, boxes, initial, where)
+    for j, name in enumerate(boxes):  # each bound, the others at the start: a negative resistance is named
+        for bound in boxes[name]:
+            corner = start.copy()
+            corner[j] = bound
+            compiled.check_values(corner, where)
+    state = initial_state(eqs.states, x0, eqs.model.name)
+    inputs = input_function(eqs.inputs, u, eqs.model.name)
+    mask = np.isfinite(measured)
+    count, k = int(mask.sum()), len(boxes)
+    if count <= k:
+        raise ParameterError(f"{where}: {count} data values for {k} parameters: expected more values than "
+                             "parameters", ["data"])
+    span = (min(0.0, float(times[0])), float(times[-1]))
+    lower = np.array([b[0] for b in boxes.values()])
+    upper = np.array([b[1] for b in boxes.values()])
+    scale = np.where(start != 0.0, np.abs(start), upper - lower)  # the optimizer sees values of order 1
+    cache: dict[str, Any] = {}
+
+    def solved(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        p = np.clip(theta * scale, lower, upper)
+        if cache.get("p") is None or not np.array_equal(cache["p"], p):
+            found = compiled.solve(p, times, span, state, inputs, rtol=rtol)
+            y, dy = found[3], found[4]
+            assert dy is not None
+            cache.update(p=p.copy(), y=y, dy=dy)
+        return cache["y"], cache["dy"]
+
+    def residual(theta: np.ndarray) -> np.ndarray:
+        y, _ = solved(theta)
+        return ((y - measured) * weights)[mask]
+
+    def jacobian(theta: np.ndarray) -> np.ndarray:
+        _, dy = solved(theta)
+        return (dy * weights[None, :, None] * scale[None, None, :])[mask]
+
+    try:
+        solution = least_squares(residual, start / scale, jac=jacobian, bounds=(lower / scale, upper / scale),
+                                 method="trf", x_scale=1.0)
+    except BondGraphError as error:
+        raise BondGraphError(f"{where}: a simulation failed during the fit: {error.message}") from None
+    estimate = np.clip(solution.x * scale, lower, upper)
+    y, dy = solved(estimate / scale)
+    r = ((y - measured) * weights)[mask]
+    jac = (dy * weights[None, :, None])[mask]  # by the parameters themselves
+    rss = float(r @ r)
+    dof = count - k
+    s2 = rss / dof
+    normal = jac.T @ jac
+    singular = np.linalg.matrix_rank(normal) < k  # a parameter the data do not determine
+    covariance = np.full((k, k), np.inf) if singular else s2 * np.linalg.inv(normal)
+    se = np.sqrt(np.abs(np.diag(covariance)))
+    quantile = float(student.ppf(0.5 + level / 2, dof))
+    names = list(boxes)
+    residuals = np.where(mask, y - measured, np.nan)
+    at_bounds = tuple(name for name, active in zip(names, solution.active_mask, strict=True) if active != 0)
+    return FitResult(
+        parameters=tuple(names), outputs=fitted,
+        estimates={n: float(v) for n, v in zip(names, estimate, strict=True)},
+        standard_errors={n: float(v) for n, v in zip(names, se, strict=True)},
+        confidence_intervals={
+            n: (float(v - quantile * e), float(v + quantile * e)) if math.isfinite(e) else (-math.inf, math.inf)
+            for n, v, e in zip(names, estimate, se, strict=True)
+        },
+        level=level, covariance=covariance, t=times, residuals=residuals, rss=rss, dof=dof,
+        success=bool(solution.success), status=int(solution.status), message=str(solution.message),
+        nfev=int(solution.nfev), njev=int(solution.njev or 0), at_bounds=at_bounds,
+    )

@@ -335,18 +335,32 @@ def test_messages_quote_long_input_only_in_part() -> None:
 
 # -- one name defined many times -----------------------------------------------------------------------
 def test_a_name_defined_many_times_is_checked_in_linear_time() -> None:
-    """4500 sources driven by one input (near the node limit): one name defined alike 4500 times, quickly."""
-    count = 4500
-    lines = ["elements:", "  - {name: J, type: '0'}"]
-    lines += [f"  - {{name: V{i}, type: Se, input: u}}" for i in range(count)]
-    lines += ["  - {name: R, type: R, law: 'k*f', params: {k: 2.0}}", "bonds:", "  - [J, R]"]
-    lines += [f"  - [V{i}, J]" for i in range(count)]
-    text = "\n".join(lines) + "\n"
-    start = time.process_time()
-    bg = loads(text)
-    assert time.process_time() - start < SECONDS
-    assert len(bg) == count + 2
-    start = time.process_time()
-    with pytest.raises(ModelFileError, match="output 'u' clashes with input 'u' of element 'V0' \\(line 3\\)"):
-        loads(text + "outputs: [" + ", ".join(["u"] * count) + "]\n")
-    assert time.process_time() - start < SECONDS
+    """4500 sources driven by one input (near the node limit): one name defined alike 4500 times, quickly.
+
+    Linear time is told by the growth from 1500 to 4500 definitions (3 times the work: about 3 times
+    the time; a comparison of every pair would take 9 times), not by a bound that a loaded machine misses.
+    """
+
+    def text_of(count: int) -> str:
+        lines = ["elements:", "  - {name: J, type: '0'}"]
+        lines += [f"  - {{name: V{i}, type: Se, input: u}}" for i in range(count)]
+        lines += ["  - {name: R, type: R, law: 'k*f', params: {k: 2.0}}", "bonds:", "  - [J, R]"]
+        lines += [f"  - [V{i}, J]" for i in range(count)]
+        return "\n".join(lines) + "\n"
+
+    def seconds(text: str, clashing: bool) -> float:
+        start = time.process_time()
+        if clashing:
+            with pytest.raises(ModelFileError, match="output 'u' clashes with input 'u' of element 'V0' \\(line 3\\)"):
+                loads(text)
+        else:
+            assert len(loads(text)) == text.count("type: Se") + 2
+        return time.process_time() - start
+
+    for clashing in (False, True):
+        small, large = (text_of(n) + ("outputs: [" + ", ".join(["u"] * n) + "]\n" if clashing else "")
+                        for n in (1500, 4500))
+        seconds(small, clashing)  # warm
+        growth = seconds(large, clashing) / seconds(small, clashing)
+        assert growth < 5.0, f"4500 definitions took {growth:.1f} times as long as 1500"
+        assert seconds(large, clashing) < 3 * SECONDS

@@ -1,0 +1,15 @@
+"""Studies of a model over many parameter values: sweeps and Monte Carlo, serial, in processes or on Dask.
+
+- :mod:`~bondgraph.studies.sweep`: :func:`sweep` (a grid) and :func:`monte_carlo` (drawn parameter sets);
+- :mod:`~bondgraph.studies.plan`: the parameter sets and the shared settings, checked before any run;
+- :mod:`~bondgraph.studies.runs`: a chunk of runs, compiled once per process;
+- :mod:`~bondgraph.studies.executors`: serial, a process pool, an Executor, a Dask Client;
+- :mod:`~bondgraph.studies.dataset`: the ``xarray.Dataset`` of the results.
+
+xarray is needed for the results; dask only when a Client or a scheduler
+address is given.
+"""
+
+from .sweep import monte_carlo, sweep
+
+__all__ = ["monte_carlo", "sweep"]

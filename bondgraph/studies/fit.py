@@ -297,7 +297,9 @@ def fit(
         bounds for a value outside them).
     sigma : float or mapping of str to float, optional
         The measurement noise of each output, which weighs its residuals
-        (needed when outputs of different units are fitted together).
+        (needed when outputs of different units are fitted together). The
+        standard errors are scaled by the spread of the weighted residuals
+        either way, ``s^2 = RSS / (m - k)``.
     values : mapping of str to float, optional
         Values of the other parameters that replace the model's own.
     level : float

@@ -245,6 +245,19 @@ def test_an_interrupt_returns_the_runs_done_so_far(pendulum: bgt.StateEquations)
     assert all(e.startswith("not run") for e in ds["error"].values[3:])
 
 
+def test_an_interrupt_stops_a_process_pool_too(pendulum: bgt.StateEquations) -> None:
+    def interrupt(done: int, total: int) -> None:
+        if done >= 10:
+            raise KeyboardInterrupt
+
+    ds = sweep(pendulum, {"l": np.linspace(0.5, 2.0, 60)}, t=np.linspace(0.0, 0.5, 6), x0={"theta": 0.5},
+               executor="processes", progress=interrupt)
+    assert ds.attrs["complete"] is False and 10 <= ds.attrs["runs_done"] < 60
+    done = ds["error"].values == ""
+    assert done.sum() == ds.attrs["runs_done"]
+    assert np.isfinite(ds["theta"].values[done]).all() and np.isnan(ds["theta"].values[~done]).all()
+
+
 # -- refusals before any run -----------------------------------------------------------------------------
 @pytest.mark.parametrize(
     ("grid", "options", "message"),

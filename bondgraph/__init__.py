@@ -91,6 +91,7 @@ if TYPE_CHECKING:
     from .numeric import NumericModel
     from .render import draw
     from .simulation import SimulationResult, find_equilibrium, simulate, step_response
+    from .studies import FitResult, Sensitivity, SobolIndices, fit, monte_carlo, sensitivity, sobol, sweep
 
 __version__ = "0.1.0"
 
@@ -103,6 +104,14 @@ _LAZY: dict[str, str] = {
     "Component": ".compose",
     "Port": ".compose",
     "PortHamiltonian": ".derive.hamiltonian",
+    "FitResult": ".studies",
+    "Sensitivity": ".studies",
+    "SobolIndices": ".studies",
+    "fit": ".studies",
+    "monte_carlo": ".studies",
+    "sensitivity": ".studies",
+    "sobol": ".studies",
+    "sweep": ".studies",
     "BondGraph": ".model",
     "BondGraphError": ".errors",
     "CausalConflictError": ".errors",
@@ -151,7 +160,7 @@ _LAZY: dict[str, str] = {
 }
 
 #: The subpackages, imported on first use as attributes (``bondgraph.render.draw``).
-_SUBPACKAGES = ("analysis", "io", "library", "render", "simulation")
+_SUBPACKAGES = ("analysis", "io", "library", "render", "simulation", "studies")
 
 __all__ = [
     "AlgebraicLoop",
@@ -166,6 +175,7 @@ __all__ = [
     "DependentStorage",
     "DomainError",
     "Element",
+    "FitResult",
     "KINDS",
     "LinearSystem",
     "ModelError",
@@ -175,8 +185,10 @@ __all__ = [
     "ParameterError",
     "Port",
     "PortHamiltonian",
+    "Sensitivity",
     "SimulationResult",
     "SingularityWarning",
+    "SobolIndices",
     "StateEquations",
     "assign_causality",
     "closed_loop",
@@ -186,6 +198,7 @@ __all__ = [
     "dump",
     "export",
     "find_equilibrium",
+    "fit",
     "frequency_response",
     "gain",
     "gain_for_damping",
@@ -194,16 +207,20 @@ __all__ = [
     "loads",
     "model_names",
     "model_path",
+    "monte_carlo",
     "parse_expression",
     "pd",
     "pole_zero",
     "relative_error",
+    "sensitivity",
     "simulate",
+    "sobol",
     "sparse_linearize",
     "stability",
     "step_grid",
     "step_metrics",
     "step_response",
+    "sweep",
     "symbolic_transfer_function",
     "transfer_function",
 ]

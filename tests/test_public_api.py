@@ -34,6 +34,7 @@ EXPECTED = {
     "DependentStorage",
     "DomainError",
     "Element",
+    "FitResult",
     "KINDS",
     "LinearSystem",
     "ModelError",
@@ -43,8 +44,10 @@ EXPECTED = {
     "ParameterError",
     "Port",
     "PortHamiltonian",
+    "Sensitivity",
     "SimulationResult",
     "SingularityWarning",
+    "SobolIndices",
     "StateEquations",
     "assign_causality",
     "closed_loop",
@@ -54,6 +57,7 @@ EXPECTED = {
     "dump",
     "export",
     "find_equilibrium",
+    "fit",
     "frequency_response",
     "gain",
     "gain_for_damping",
@@ -62,21 +66,25 @@ EXPECTED = {
     "loads",
     "model_names",
     "model_path",
+    "monte_carlo",
     "parse_expression",
     "pd",
     "pole_zero",
     "relative_error",
+    "sensitivity",
     "simulate",
+    "sobol",
     "sparse_linearize",
     "stability",
     "step_grid",
     "step_metrics",
     "step_response",
+    "sweep",
     "symbolic_transfer_function",
     "transfer_function",
 }
 
-HEAVY = ("scipy", "control", "matplotlib", "pandas", "bondgraph.tilt")
+HEAVY = ("scipy", "control", "matplotlib", "pandas", "xarray", "dask", "distributed", "bondgraph.tilt")
 
 
 def run(code: str) -> object:

@@ -47,6 +47,8 @@ EXAMPLES = {
     "models": "bondgraph models",
     "components": "bondgraph components",
     "export": "bondgraph export rlc_series --to fmu --kind cs -o rlc.fmu",
+    "sweep": "bondgraph sweep rlc_series --param R1=1:5:9 --t 5 --input u_V=1 --outputs C1.e --out sweep.nc",
+    "fit": "bondgraph fit rlc_series measured.csv --param R1=0.1:10 --input u_V=1",
 }
 
 
@@ -586,6 +588,104 @@ def cmd_export(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     return 0
 
 
+def _grid(items: Sequence[str] | None) -> dict[str, np.ndarray]:
+    """``--param NAME=START:STOP:COUNT`` (evenly spaced) or ``NAME=V1;V2;...``, each repeated for a parameter."""
+    grid: dict[str, np.ndarray] = {}
+    for item in items or ():
+        name, sep, text = item.partition("=")
+        where = f"--param {item!r}"
+        if not sep or not name.strip() or not text.strip():
+            raise bgt.ParameterError(f"{where}: expected NAME=START:STOP:COUNT or NAME=V1;V2;...")
+        if ":" in text:
+            parts = text.split(":")
+            if len(parts) != 3:
+                raise bgt.ParameterError(f"{where}: expected START:STOP:COUNT, found {text!r}")
+            start, stop = (_number(p, where) for p in parts[:2])
+            count = _number(parts[2], where)
+            if count != int(count) or count < 1:
+                raise bgt.ParameterError(f"{where}: expected a whole COUNT of 1 or more, found {parts[2]!r}")
+            grid[name.strip()] = np.linspace(start, stop, int(count))
+        else:
+            grid[name.strip()] = np.array([_number(v, where) for v in text.split(";")])
+    if not grid:
+        raise bgt.ParameterError("expected at least one --param NAME=START:STOP:COUNT to sweep")
+    return grid
+
+
+def _executor(text: str | None) -> object:
+    if text is None or text in ("serial", "processes"):
+        return text
+    if text.startswith(("dask://", "tcp://")):
+        return text
+    raise bgt.ParameterError(f"--executor {text!r}: expected serial, processes or dask://HOST:PORT")
+
+
+def cmd_sweep(args: argparse.Namespace, out: Callable[[str], None]) -> int:
+    eqs, _ = _equations(args)
+    grid = _grid(args.param)
+    inputs = _pairs(args.input, "--input", _signal)
+    metrics = _listed(args.metric, "--metric", "metric names") or None
+    if args.out is not None and Path(args.out).suffix.lower() not in (".nc", ".csv"):
+        raise bgt.ParameterError(f"--out {args.out}: expected a .nc (netCDF) or .csv file")
+    times = np.linspace(0.0, args.t, args.points)
+    _progress(args, f"sweeping {int(np.prod([len(v) for v in grid.values()]))} runs ...")
+    study = bgt.sweep(eqs, grid, times, u=inputs or None, outputs=list(eqs.outputs) or None, metrics=metrics,
+                      executor=_executor(args.executor), progress=False if args.quiet else None)
+    if args.out is not None:
+        target = Path(args.out)
+        if target.suffix.lower() == ".nc":
+            stored = study.copy()  # netCDF attributes are numbers or text: lists and mappings go as JSON
+            stored.attrs = {k: int(v) if isinstance(v, bool) else v if isinstance(v, (str, int, float))
+                            else json.dumps(v, default=str) for k, v in study.attrs.items()}
+            bgt.io.files.write_atomically(target, lambda path: stored.to_netcdf(path, engine="scipy"))
+        else:
+            runs = set(study["error"].dims) | {"time"}  # one row per run and time; states and modes left out
+            kept = [v for v in study.data_vars if set(study[v].dims) <= runs]
+            frame = study[kept].to_dataframe().reset_index()
+            bgt.io.files.write_atomically(target, lambda path: frame.to_csv(path, index=False))
+        out(f"wrote {target}")
+    failed = int(study.attrs.get("failed", 0))
+    out(f"{eqs.model.name}: {study.attrs.get('runs_done', '?')} runs, {failed} failed"
+        + ("" if study.attrs.get("complete", True) else " (interrupted: the runs done so far)"))
+    for name in eqs.outputs:
+        if name in study and "time" in study[name].dims:
+            final = study[name].isel(time=-1)
+            out(f"  {name} at t = {args.t:g}: from {float(final.min()):.6g} to {float(final.max()):.6g}")
+    for name in metrics or ():
+        if name in study:
+            out(f"  {name}: from {float(study[name].min()):.6g} to {float(study[name].max()):.6g}")
+    return 0
+
+
+def cmd_fit(args: argparse.Namespace, out: Callable[[str], None]) -> int:
+    import pandas
+
+    eqs, _ = _equations(args)
+    bounds: dict[str, tuple[float, float]] = {}
+    for item in args.param or ():
+        name, sep, text = item.partition("=")
+        low, colon, high = text.partition(":")
+        if not sep or not colon or not name.strip():
+            raise bgt.ParameterError(f"--param {item!r}: expected NAME=LOWER:UPPER")
+        where = f"--param {name.strip()!r}"
+        bounds[name.strip()] = (_number(low, where), _number(high, where))
+    if not bounds:
+        raise bgt.ParameterError("expected at least one --param NAME=LOWER:UPPER to fit")
+    try:
+        data = pandas.read_csv(args.data)
+    except (OSError, ValueError) as error:
+        raise bgt.ModelFileError(f"{args.data}: expected a CSV file with a t or time column, found {error}") from None
+    inputs = _pairs(args.input, "--input", _signal)
+    outputs = [c for c in data.columns if c not in ("t", "time")]
+    wanted = _listed(args.outputs) or outputs
+    missing = [name for name in wanted if name not in eqs.outputs]
+    if missing:
+        eqs = bgt.derive_equations(eqs.model, outputs=[*eqs.outputs, *missing])
+    result = bgt.fit(eqs, data, bounds, outputs=wanted, u=inputs or None)
+    out(result.summary())
+    return 0
+
+
 def cmd_draw(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     bg, _ = _load(args.model)
     target = Path(args.output)
@@ -814,6 +914,28 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("--outputs", action="append", metavar="NAMES", help=outputs_help)
     export.add_argument("--coordinates", choices=("energy", "coenergy"), default="energy")
 
+    sweep = command("sweep", "simulate over a grid of parameter values (runs on one core, a process pool or Dask)")
+    sweep.add_argument("model", help=model_help)
+    sweep.add_argument("--param", action="append", metavar="NAME=START:STOP:COUNT",
+                       help="a parameter and its values (or NAME=V1;V2;...); repeat for a grid")
+    sweep.add_argument("--t", type=_positive, required=True, metavar="END", help="end time, s")
+    sweep.add_argument("--points", type=int, default=201, help="time points from 0 to END (default 201)")
+    sweep.add_argument("--input", action="append", metavar="NAME=EXPR", help="an input, as for simulate")
+    sweep.add_argument("--outputs", action="append", metavar="NAMES", help=outputs_help)
+    sweep.add_argument("--metric", action="append", metavar="NAME",
+                       help="a step metric per run (settling_time, overshoot, rise_time, peak_time, steady_state)")
+    sweep.add_argument("--executor", default=None, metavar="WHERE",
+                       help="serial, processes (the default for many runs) or dask://HOST:PORT")
+    sweep.add_argument("--out", type=_file_name, metavar="FILE", help="write the results (.nc netCDF or .csv)")
+
+    fit = command("fit", "fit parameters to measured outputs (a CSV with a t column and one column per output)")
+    fit.add_argument("model", help=model_help)
+    fit.add_argument("data", help="the measurements: a CSV file with a t (or time) column")
+    fit.add_argument("--param", action="append", metavar="NAME=LOWER:UPPER", help="a parameter to fit and its bounds")
+    fit.add_argument("--input", action="append", metavar="NAME=EXPR", help="an input of the experiment")
+    fit.add_argument("--outputs", action="append", metavar="NAMES",
+                     help="the columns to fit (default: every column but the time)")
+
     command("models", "list the bundled models")
     components = command("components", "list the library's components (parts with power ports) for components:")
     components.add_argument("name", nargs="?", default=None, metavar="NAME",
@@ -839,10 +961,12 @@ COMMANDS = {
     "models": cmd_models,
     "components": cmd_components,
     "export": cmd_export,
+    "sweep": cmd_sweep,
+    "fit": cmd_fit,
 }
 
 
-_OUTPUT_OPTIONS = ("csv", "plot", "bode", "step")
+_OUTPUT_OPTIONS = ("csv", "plot", "bode", "step", "out")
 
 
 def _refuse_overwriting_the_model(args: argparse.Namespace) -> None:

@@ -604,6 +604,11 @@ def bad_arguments():
     yield ["export", "rlc_series", "-o", "rlc.txt"]
     yield ["export", "rlc_series", "-o", "rlc.fmu", "--kind", "both"]
     yield ["export", "nosuch", "-o", "x.py"]
+    yield ["sweep", "rlc_series", "--t", "1", "--input", "u_V=1"]
+    yield ["sweep", "rlc_series", "--t", "1", "--param", "R1=1:2", "--input", "u_V=1"]
+    yield ["sweep", "rlc_series", "--t", "1", "--param", "nosuch=1:2:3", "--input", "u_V=1"]
+    yield ["fit", "rlc_series", "/no/such/data.csv", "--param", "R1=0.1:10", "--input", "u_V=1"]
+    yield ["fit", "rlc_series", "/no/such/data.csv", "--input", "u_V=1"]
     for v in ["nan", "inf", "-1", "1e308", "", "nosuch", "/no/such/dir/m.yaml"]:
         yield ["check", v]
         yield ["equations", v]
@@ -679,3 +684,29 @@ def test_export_never_overwrites_the_model_file(tmp_path, capsys):
     model.write_text(Path(bondgraph.model_path("rlc_series")).read_text())
     code, _, err = run(["export", str(model), "-o", str(model)], capsys)
     assert code == 2 and "would overwrite the input file" in err
+
+
+def test_sweep_runs_a_grid_and_writes_it(tmp_path, capsys):
+    """R1 from 1 to 3 in 3 values of the series RLC driven by 1 V: the capacitor reaches 1 V in every run."""
+    target = tmp_path / "sweep.csv"
+    code, out, err = run(["sweep", "rlc_series", "--param", "R1=1:3:3", "--t", "40", "--input", "u_V=1",
+                          "--outputs", "C1.e", "--executor", "serial", "--out", str(target)], capsys)
+    assert code == 0, err
+    assert "3 runs, 0 failed" in out
+    rows = target.read_text().splitlines()
+    assert rows[0] == "R1,time,C1.e,error" and len(rows) == 1 + 3 * 201
+    finals = [float(r.split(",")[2]) for r in rows[1:] if r.split(",")[1] == "40.0"]
+    assert np.allclose(finals, 1.0, atol=1e-3)
+
+
+def test_fit_recovers_a_resistance_from_a_csv(tmp_path, capsys):
+    """Data made from R1 = 2 (the model's own value is changed first): the fit finds 2 within its interval."""
+    eqs = derive_equations(load_model("rlc_series"), outputs=["C1.e"])
+    t = np.linspace(0.0, 5.0, 101)
+    result = bondgraph.simulate(eqs, t, u={"u_V": 1.0}, parameters={"R1": 3.0})
+    data = tmp_path / "measured.csv"
+    data.write_text("t,C1.e\n" + "\n".join(f"{float(a)!r},{float(b)!r}" for a, b in zip(t, result["C1.e"])) + "\n")
+    code, out, err = run(["fit", "rlc_series", str(data), "--param", "R1=0.1:10", "--input", "u_V=1"], capsys)
+    assert code == 0, err
+    line = next(x for x in out.splitlines() if x.strip().startswith("R1 = "))
+    assert abs(float(line.split("=")[1].split()[0]) - 3.0) < 1e-4

@@ -16,6 +16,7 @@ e_a = m e_b, f_b = m f_a; GY: e_a = r f_b, e_b = r f_a. States are I.p
 
 from __future__ import annotations
 
+import itertools
 import math
 import warnings
 from pathlib import Path
@@ -466,7 +467,7 @@ def test_transmission_line_segments_into_a_resistor(segments):
     RL = 50.0
     names = [f"s{j}" for j in range(1, segments + 1)]
     components = "\n".join(f"  - {{name: {s}, model: transmission_line_segment}}" for s in names)
-    chain = ", ".join(f"[{a}.out, {b}.in]" for a, b in zip(names, names[1:]))
+    chain = ", ".join(f"[{a}.out, {b}.in]" for a, b in itertools.pairwise(names))
     bonds = f"[u, {names[0]}.in], " + (chain + ", " if chain else "") + f"[{names[-1]}.out, RL]"
     text = f"""
 name: line
@@ -528,8 +529,8 @@ def test_hydraulic_tank_with_a_drain(override):
 
 def test_pipe_between_two_pressures():
     """(rho l/a) dQ/dt = P1 - P2 - Rf Q: dp/dt = -Rf a/(rho l) p + P1 - P2; Q = p a/(rho l)."""
-    rho, l, a, Rf = (defaults("pipe")[x] for x in ("rho", "l", "a", "Rf"))
-    inertance = rho * l / a
+    rho, length, a, Rf = (defaults("pipe")[x] for x in ("rho", "l", "a", "Rf"))
+    inertance = rho * length / a
     text = """
 name: pipe_harness
 components: [{name: pipe, model: pipe}]
@@ -546,9 +547,9 @@ outputs: [pipe.If.f, pipe.Rf.e]
 def test_pipe_fills_a_tank():
     """Pressure P1 drives the pipe into the tank: dp/dt = P1 - Rf p/If - V/Ct,
     dV/dt = p/If, with If = rho l/a and Ct = A/(rho g)."""
-    rho, l, a, Rf = (defaults("pipe")[x] for x in ("rho", "l", "a", "Rf"))
+    rho, length, a, Rf = (defaults("pipe")[x] for x in ("rho", "l", "a", "Rf"))
     t = defaults("hydraulic_tank")
-    inertance = rho * l / a
+    inertance = rho * length / a
     Ct = t["A"] / (t["rho"] * t["g"])
     text = """
 name: pipe_into_tank

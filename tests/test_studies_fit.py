@@ -7,8 +7,8 @@ import pytest
 
 import bondgraph as bgt
 from bondgraph.errors import ModelError, ParameterError
-from bondgraph.studies import sensitivity as sensitivity_module
-from bondgraph.studies.fit import FitResult, fit
+from bondgraph.studies import sensitivities as sensitivity_module
+from bondgraph.studies.fitting import FitResult, fit
 
 TRUE = {"R12": 0.002, "R16": 0.00305, "R3": 17.0}  # the model's own values (Table II of the paper)
 STEP = {"E": 12.0}

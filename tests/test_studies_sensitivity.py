@@ -9,7 +9,7 @@ import pytest
 
 import bondgraph as bgt
 from bondgraph.errors import ModelError, ParameterError
-from bondgraph.studies.sensitivity import Sensitivity, sensitivity, sobol
+from bondgraph.studies.sensitivities import Sensitivity, sensitivity, sobol
 
 
 def _value(eqs: bgt.StateEquations, name: str) -> float:

@@ -5,15 +5,15 @@
 - :mod:`~bondgraph.studies.runs`: a chunk of runs, compiled once per process;
 - :mod:`~bondgraph.studies.executors`: serial, a process pool, an Executor, a Dask Client;
 - :mod:`~bondgraph.studies.dataset`: the ``xarray.Dataset`` of the results;
-- :mod:`~bondgraph.studies.sensitivity`: :func:`sensitivity` (forward sensitivity equations) and :func:`sobol`;
-- :mod:`~bondgraph.studies.fit`: :func:`fit` (least squares against measured outputs).
+- :mod:`~bondgraph.studies.sensitivities`: :func:`sensitivity` (forward sensitivity equations) and :func:`sobol`;
+- :mod:`~bondgraph.studies.fitting`: :func:`fit` (least squares against measured outputs).
 
 xarray is needed for the results; dask only when a Client or a scheduler
 address is given.
 """
 
-from .fit import FitResult, fit
-from .sensitivity import Sensitivity, SobolIndices, sensitivity, sobol
+from .fitting import FitResult, fit
+from .sensitivities import Sensitivity, SobolIndices, sensitivity, sobol
 from .sweep import monte_carlo, sweep
 
 __all__ = ["monte_carlo", "sweep", "sensitivity", "Sensitivity", "sobol", "SobolIndices", "fit", "FitResult"]

@@ -4,7 +4,7 @@
 match measured ones in the least-squares sense
 (:func:`scipy.optimize.least_squares`, trust-region reflective). The
 Jacobian of the residuals is the output sensitivities ``dy/dp`` of
-:mod:`bondgraph.studies.sensitivity`, integrated with the response itself,
+:mod:`bondgraph.studies.sensitivities`, integrated with the response itself,
 so no finite differences are taken. The standard errors come from that
 Jacobian at the solution, ``cov = s^2 (J^T J)^-1`` with
 ``s^2 = RSS / (m - k)``, and the confidence intervals from Student's t.
@@ -22,7 +22,7 @@ import numpy as np
 from ..derive.equations import StateEquations
 from ..errors import BondGraphError, ModelError, ParameterError
 from ..numeric import check_array, check_names, check_real, check_times, describe
-from .sensitivity import Compiled, check_bounds, check_sensitivity_model, compile_sensitivities
+from .sensitivities import Compiled, check_bounds, check_sensitivity_model, compile_sensitivities
 
 __all__ = ["FitResult", "fit"]
 

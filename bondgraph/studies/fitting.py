@@ -22,17 +22,11 @@ import numpy as np
 from ..derive.equations import StateEquations
 from ..errors import BondGraphError, ModelError, ParameterError
 from ..numeric import check_array, check_names, check_real, check_times, describe
-from .sensitivities import Compiled, check_bounds, check_sensitivity_model, compile_sensitivities
+from .sensitivities import Compiled, check_bounds, check_sensitivity_model, compile_sensitivities, frozen_array
 
 __all__ = ["FitResult", "fit"]
 
 _TIME_COLUMNS = ("t", "time")
-
-
-def _frozen(array: np.ndarray) -> np.ndarray:
-    out = np.array(array, dtype=float)
-    out.setflags(write=False)
-    return out
 
 
 @dataclass(frozen=True, eq=False)
@@ -92,7 +86,7 @@ class FitResult:
 
     def __post_init__(self) -> None:
         for name in ("covariance", "t", "residuals"):
-            object.__setattr__(self, name, _frozen(getattr(self, name)))
+            object.__setattr__(self, name, frozen_array(getattr(self, name)))
         for name in ("estimates", "standard_errors", "confidence_intervals"):
             object.__setattr__(self, name, dict(getattr(self, name)))
 

@@ -348,7 +348,8 @@ def time_span(t: object, where: str) -> tuple[tuple[float, float], np.ndarray]:
 
 
 # -- the result -------------------------------------------------------------------------------------
-def _frozen(array: np.ndarray) -> np.ndarray:
+def frozen_array(array: np.ndarray) -> np.ndarray:
+    """``array`` as a read-only float array (the results are immutable)."""
     out = np.array(array, dtype=float)
     out.setflags(write=False)
     return out
@@ -392,7 +393,7 @@ class Sensitivity:
 
     def __post_init__(self) -> None:
         for name in ("t", "x", "S", "y", "dy"):
-            object.__setattr__(self, name, _frozen(getattr(self, name)))
+            object.__setattr__(self, name, frozen_array(getattr(self, name)))
         object.__setattr__(self, "values", dict(self.values))
 
     def state(self, state: str, parameter: str) -> np.ndarray:

@@ -258,6 +258,30 @@ def test_an_interrupt_stops_a_process_pool_too(pendulum: bgt.StateEquations) -> 
     assert np.isfinite(ds["theta"].values[done]).all() and np.isnan(ds["theta"].values[~done]).all()
 
 
+def test_a_lost_worker_returns_the_runs_done_so_far(pendulum: bgt.StateEquations) -> None:
+    """A pool whose worker dies under the third chunk: the runs of the chunks done are kept, marked incomplete."""
+    from concurrent.futures import ThreadPoolExecutor
+    from concurrent.futures.process import BrokenProcessPool
+
+    class Dying(ThreadPoolExecutor):
+        submitted = 0
+
+        def submit(self, fn, /, *args, **kwargs):  # type: ignore[no-untyped-def,override]
+            Dying.submitted += 1
+            if Dying.submitted == 3:
+                def die() -> None:
+                    raise BrokenProcessPool("a child process terminated abruptly")
+                return super().submit(die)
+            return super().submit(fn, *args, **kwargs)
+
+    with Dying(max_workers=1) as pool, pytest.warns(RuntimeWarning, match="a worker of the study was lost"):
+        ds = sweep(pendulum, {"l": np.linspace(0.5, 2.0, 40)}, t=np.linspace(0.0, 0.5, 6), x0={"theta": 0.5},
+                   executor=pool)
+    done = ds["error"].values == ""
+    assert ds.attrs["complete"] is False and 0 < done.sum() == ds.attrs["runs_done"] < 40
+    assert np.isfinite(ds["theta"].values[done]).all() and np.isnan(ds["theta"].values[~done]).all()
+
+
 # -- refusals before any run -----------------------------------------------------------------------------
 @pytest.mark.parametrize(
     ("grid", "options", "message"),

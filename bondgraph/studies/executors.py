@@ -28,6 +28,7 @@ import os
 import pickle
 import signal
 import sys
+import warnings
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -175,6 +176,8 @@ def _ignore_interrupts(token: str, payload: bytes) -> None:
 
 
 _PAYLOADS: dict[str, bytes] = {}
+#: What a pool or a cluster raises when a worker dies under a chunk (by name: dask is optional).
+_LOST_WORKER = frozenset({"BrokenProcessPool", "BrokenExecutor", "KilledWorker", "CommClosedError"})
 
 
 def _pooled(token: str, start: int, values: np.ndarray) -> Chunk:
@@ -239,7 +242,17 @@ def _gather(
     finished = False
     try:
         for future in completed(list(futures)):
-            chunk = future.result()
+            try:
+                chunk = future.result()
+            except Exception as error:  # a run's own failure is in its chunk: this is the worker itself
+                if type(error).__name__ not in _LOST_WORKER:
+                    raise
+                warnings.warn(
+                    f"a worker of the study was lost ({type(error).__name__}: {error}); the runs done so far "
+                    "are returned, marked incomplete (attrs['complete'] is False)",
+                    RuntimeWarning, stacklevel=2,
+                )
+                return collector.outcome(False, label)
             collector.add(chunk, values, names)
             bar.advance(chunk.done)
         finished = True

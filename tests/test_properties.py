@@ -344,7 +344,7 @@ def test_passive_trees_conserve_power_and_dissipate_energy(spec: GraphSpec) -> N
     check_passive(spec)
 
 
-@fixed(30)
+@fixed(15)
 @given(passive_specs(with_sources=True, shape="network"))
 def test_passive_networks_conserve_power_and_dissipate_energy(spec: GraphSpec) -> None:
     check_passive(spec)

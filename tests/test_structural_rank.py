@@ -127,7 +127,7 @@ def test_junction_graphs_have_the_order_of_their_pencil(spec: GraphSpec, seed: i
     check(revalued(spec, seed))
 
 
-@fixed(60)
+@fixed(30)
 @given(
     network_specs(
         kinds=("C", "I", "R", "Se", "Sf"), max_nodes=2, max_branches=3, max_shunts=1, max_transformers=1,

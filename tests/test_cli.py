@@ -670,7 +670,8 @@ def test_export_writes_each_target_and_names_what_it_wrote(tmp_path, capsys):
         code, out, err = run(["export", "rlc_series", "-o", str(tmp_path / name)], capsys)
         assert code == 0 and err == "" and out.startswith("wrote ")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["rlc.c", "rlc.h", "rlc.mo", "rlc.py"]
-    assert "der(L1.p)" in (tmp_path / "rlc.mo").read_text() or "der(" in (tmp_path / "rlc.mo").read_text()
+    modelica = (tmp_path / "rlc.mo").read_text()  # the series RLC: L dp/dt = u - R p/L - q/C, dq/dt = p/L
+    assert "der(L1_p) = u_V - L1_p*R1/L1 - C1_q/C1;" in modelica and "der(C1_q) = L1_p/L1;" in modelica
 
 
 def test_export_refuses_an_unknown_suffix_in_the_commands_terms(tmp_path, capsys):

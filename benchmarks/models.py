@@ -24,6 +24,8 @@ __all__ = [
     "chain",
     "chain_storage_names",
     "chain_values",
+    "coupled_loops",
+    "cubic_chain",
     "compliance_value",
     "inertia_value",
     "mesh",
@@ -245,4 +247,68 @@ def mesh(rows: int, cols: int) -> BondGraph:
                 edge(f"h_{i}_{j}", f"Lh_{i}_{j}", f"Rh_{i}_{j}", f"n_{i}_{j}", f"n_{i}_{j + 1}")
             if i + 1 < rows:
                 edge(f"v_{i}_{j}", f"Lv_{i}_{j}", f"Rv_{i}_{j}", f"n_{i}_{j}", f"n_{i + 1}_{j}")
+    return bg
+
+
+def cubic_chain(n: int) -> BondGraph:
+    """``chain(n)`` with every compliance a hardening spring: ``e = k q + k3 q**3``.
+
+    The structure, names, bond directions and the inertias and resistors are
+    those of :func:`chain`; compliance ``C{k}`` gets the law
+    ``k*q + k3*q**3`` with ``k = 1 / (0.5 + 0.01 k)`` (the stiffness of the
+    linear chain's compliance) and ``k3 = 0.5``. The model is nonlinear; at
+    ``q = 0`` its linearization is ``chain(n)``'s.
+
+    Examples
+    --------
+    >>> cubic_chain(2).element("C2").law
+    'k*q + k3*q**3'
+    """
+    bg = chain(n)
+    for element in list(bg.elements):
+        if element.kind == "C":
+            stiffness = 1.0 / float(element.value)  # type: ignore[arg-type]
+            bg = bg.with_element(element.name, value=None, law="k*q + k3*q**3",
+                                 params={"k": stiffness, "k3": 0.5})
+    return bg
+
+
+def coupled_loops(loops: int) -> BondGraph:
+    """A resistive ladder between two capacitors: ``loops`` coupled algebraic loop unknowns.
+
+    An effort source ``E`` (input ``u``) drives a 1-junction ``src`` with an
+    inductor ``L`` and a resistor ``R0``, into node ``n0`` (a 0-junction with
+    capacitor ``Ca``). From there ``loops + 1`` sections follow, each a
+    1-junction ``j{i}`` with a series resistor ``Rs{i}`` and then a node
+    ``n{i}`` (0-junction) with a shunt resistor ``Rp{i}``; the last node also
+    carries capacitor ``Cb``. The capacitors fix the efforts of ``n0`` and of
+    the last node; the ``loops`` nodes between them have efforts that no
+    storage fixes, so the resistors' causality is a free choice and the
+    ladder's equations form one strongly connected set: ``loops`` algebraic
+    loop unknowns, solved together. Every value is a number attached to its
+    own parameter symbol (as in :func:`chain`), so the derivation works with
+    symbolic resistances. States: ``L.p``, ``Ca.q``, ``Cb.q``.
+
+    Examples
+    --------
+    >>> bg = coupled_loops(4)
+    >>> sum(e.kind == "R" for e in bg.elements)
+    11
+    """
+    if not isinstance(loops, int) or isinstance(loops, bool) or loops < 1:
+        raise ValueError(f"coupled_loops(loops): expected a whole number >= 1, found {loops!r}")
+    bg = BondGraph(f"loops{loops}", description=f"resistive ladder with {loops} coupled loop unknowns")
+    bg.add("E", "Se", input="u").add("src", "1").add("L", "I", value=1.0).add("R0", "R", value=0.5)
+    bg.add("n0", "0").add("Ca", "C", value=0.5)
+    for a, b in (("E", "src"), ("src", "L"), ("src", "R0"), ("src", "n0"), ("n0", "Ca")):
+        bg.connect(a, b)
+    previous = "n0"
+    for i in range(1, loops + 2):
+        bg.add(f"j{i}", "1").add(f"Rs{i}", "R", value=1.0 + 0.1 * i)
+        bg.add(f"n{i}", "0").add(f"Rp{i}", "R", value=2.0 + 0.1 * i)
+        for a, b in ((previous, f"j{i}"), (f"j{i}", f"Rs{i}"), (f"j{i}", f"n{i}"), (f"n{i}", f"Rp{i}")):
+            bg.connect(a, b)
+        previous = f"n{i}"
+    bg.add("Cb", "C", value=0.25)
+    bg.connect(previous, "Cb")
     return bg

@@ -52,6 +52,7 @@ from benchmarks.common import (
     machine_report,
     predict,
     run_worker,
+    spawn_worker,
     table,
     targets_table,
     timed,
@@ -217,12 +218,13 @@ WORKERS: dict[str, Callable[..., None]] = {
 
 # -- the parent: sizes, skipping, tables ---------------------------------------------------
 def spawn(kind: str, n: int, timeout: float, skip: Sequence[str] = (), cols: int | None = None) -> RunResult:
-    command = [sys.executable, str(Path(__file__).resolve()), "--worker", kind, "--n", str(n)]
+    """Run one worker of this script (``kind`` at size ``n``) in a fresh process."""
+    options: dict[str, object] = {"n": n}
     if cols is not None:
-        command += ["--cols", str(cols)]
+        options["cols"] = cols
     if skip:
-        command += ["--skip", ",".join(skip)]
-    return run_worker(command, timeout, env={"PYTHONPATH": str(ROOT)})
+        options["skip"] = ",".join(skip)
+    return spawn_worker(Path(__file__).resolve(), kind, timeout, **options)
 
 
 def repeats_for(n: int) -> int:

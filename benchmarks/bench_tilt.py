@@ -116,6 +116,26 @@ def per_call(function: Callable[[float, np.ndarray, np.ndarray], np.ndarray], x:
     return min(loops) / calls
 
 
+RHS_STATE = (0.1, 20.0, 0.5)
+"""Where one right-hand side call is timed: motor current, motor speed, load speed."""
+
+
+def rhs_call_times(rhs: Callable[[float, np.ndarray, np.ndarray], np.ndarray], calls: int,
+                   repeats: int) -> dict[str, tuple[float, float]]:
+    """Seconds per call of ``rhs`` and of the hand-written right-hand side, by clock.
+
+    Both are called at :data:`RHS_STATE` with the step input; the result maps
+    ``"wall"`` and ``"cpu"`` to ``(rhs seconds per call, hand-written seconds per call)``.
+    """
+    hand = hand_rhs_function()
+    x, u = np.array(RHS_STATE), np.array([STEP])
+    np.testing.assert_allclose(rhs(0.0, x, u), hand(0.0, x, u), rtol=1e-9)
+    times: dict[str, tuple[float, float]] = {}
+    for clock, timer in (("wall", time.perf_counter), ("cpu", time.process_time)):
+        times[clock] = (per_call(rhs, x, u, calls, repeats, timer), per_call(hand, x, u, calls, repeats, timer))
+    return times
+
+
 def check_against_hand(eqs: Any) -> float:
     """Largest relative difference between the engine's A, B and the hand-written ones."""
     system = eqs.linearize()
@@ -224,15 +244,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     print(table(["what", "wall ms", "cpu ms", "note"], shown))
     print("\n" + final_value_check(eqs_co))
 
-    model = eqs_co.numeric()
-    hand = hand_rhs_function()
-    x = np.array([0.1, 20.0, 0.5])
-    u = np.array([STEP])
-    np.testing.assert_allclose(model.rhs(0.0, x, u), hand(0.0, x, u), rtol=1e-9)
-    per: dict[str, tuple[float, float]] = {}
-    for clock, timer in (("wall", time.perf_counter), ("cpu", time.process_time)):
-        per[clock] = (per_call(model.rhs, x, u, args.calls, args.repeats, timer),
-                      per_call(hand, x, u, args.calls, args.repeats, timer))
+    per = rhs_call_times(eqs_co.numeric().rhs, args.calls, args.repeats)
     print(f"\n## one right-hand side call: best of {args.repeats} loops of {args.calls}\n")
     print(table(["right-hand side", "wall us per call", "cpu us per call"],
                 [["eqs.numeric().rhs(t, x, u) (lambdified)", *(f"{per[c][0] * 1e6:.2f}" for c in per)],

@@ -13,6 +13,7 @@ import json
 import math
 import os
 import platform
+import re
 import resource
 import subprocess
 import sys
@@ -27,10 +28,15 @@ PREFIX = "RESULT "
 
 
 # -- inside a worker ------------------------------------------------------------
+def peak_memory_bytes() -> int:
+    """Peak resident memory of this process so far, in bytes (``ru_maxrss``: KB on Linux, bytes on macOS)."""
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return int(peak) if sys.platform == "darwin" else int(peak) * 1024
+
+
 def peak_memory_mb() -> float:
     """Peak resident memory of this process so far, in MB (``ru_maxrss``)."""
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    return peak / 1024.0 if sys.platform != "darwin" else peak / 2**20
+    return peak_memory_bytes() / 2**20
 
 
 def emit(phase: str, seconds: float | None, cpu: float | None = None, **extra: Any) -> None:
@@ -75,6 +81,26 @@ class RunResult:
         return self.cpu if which == "cpu" else self.seconds
 
 
+EXCEPTION_LINE = re.compile(r"^[A-Za-z_][\w.]*(Error|Exception|Exit|Interrupt)\b")
+
+
+def error_line(stderr: str, returncode: int) -> str:
+    """The line of a worker's stderr that names its exception (else its last line, else the exit code).
+
+    Examples
+    --------
+    >>> error_line("Traceback ...\\nValueError: bad n\\n  - detail\\n", 1)
+    'ValueError: bad n'
+    >>> error_line("", -9)
+    'exit -9'
+    """
+    lines = [line for line in stderr.strip().splitlines() if line.strip()]
+    named = [line for line in lines if EXCEPTION_LINE.match(line)]
+    if named:
+        return named[-1]
+    return lines[-1] if lines else f"exit {returncode}"
+
+
 def run_worker(
     command: Sequence[str],
     timeout: float,
@@ -103,8 +129,7 @@ def run_worker(
         out, err = process.communicate()
         status = "timeout"
     if status == "ok" and process.returncode != 0:
-        lines = [line for line in err.strip().splitlines() if line.strip()]
-        status = f"error: {(lines[-1] if lines else f'exit {process.returncode}')[:200]}"
+        status = f"error: {error_line(err, process.returncode)[:200]}"
     seconds: dict[str, float] = {}
     cpu: dict[str, float] = {}
     extra: dict[str, dict[str, Any]] = {}
@@ -124,6 +149,19 @@ def run_worker(
         if record:
             extra[phase] = record
     return RunResult(seconds, extra, peak, status, cpu)
+
+
+def spawn_worker(script: Path, kind: str, timeout: float, **options: object) -> RunResult:
+    """Run ``python script --worker kind --option value ...`` with the repository on the path.
+
+    Every benchmark script has a hidden ``--worker`` entry point; this runs
+    one worker of ``script`` in a fresh interpreter and collects what it
+    reported within ``timeout`` seconds (see :func:`run_worker`).
+    """
+    command = [sys.executable, str(script), "--worker", kind]
+    for name, value in options.items():
+        command += [f"--{name.replace('_', '-')}", str(value)]
+    return run_worker(command, timeout, env={"PYTHONPATH": str(ROOT)})
 
 
 def best_of(runs: Iterable[RunResult]) -> RunResult:
@@ -252,16 +290,30 @@ def package_versions(names: Iterable[str]) -> dict[str, str]:
     return found
 
 
+def load_average() -> tuple[float, float, float]:
+    """The 1, 5 and 15 minute load averages (NaN where the system does not report them)."""
+    return os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
+
+
+def load_text(load: Sequence[float]) -> str:
+    """``load average (1, 5, 15 min): a b c``."""
+    return f"load average (1, 5, 15 min): {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}"
+
+
+BENCHMARK_PACKAGES = ("numpy", "sympy", "networkx", "scipy", "control", "PyYAML")
+"""The packages whose versions every benchmark report gives."""
+
+
 def machine_report() -> str:
     """nproc, CPU, RAM, load, Python and package versions, date: one block of text."""
     memory = memory_gb()
-    load = os.getloadavg() if hasattr(os, "getloadavg") else (math.nan,) * 3
-    versions = package_versions(["numpy", "sympy", "networkx", "scipy", "control", "PyYAML"])
+    load = load_average()
+    versions = package_versions(BENCHMARK_PACKAGES)
     lines = [
         f"date: {time.strftime('%Y-%m-%d %H:%M:%S %Z')}",
         f"machine: {os.cpu_count()} CPUs ({cpu_model()}), "
         + (f"{memory:.1f} GB RAM" if memory else "RAM unknown"),
-        f"load average (1, 5, 15 min): {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}",
+        load_text(load),
         f"python: {platform.python_version()} ({sys.executable})",
         "packages: " + ", ".join(f"{k} {v}" for k, v in versions.items()),
     ]

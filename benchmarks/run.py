@@ -66,6 +66,8 @@ PEERS_N = 200
 REPEAT_BELOW = 10.0
 """Seconds: in full mode a measurement that took less is repeated (best of 3)."""
 KB = 1024
+RHS_CALLS, RHS_REPEATS = 5000, 5
+"""Target 12's right-hand side timing: the best of 5 loops of 5000 calls (each clock)."""
 NUMERIC_PHASES = ("build", "causality", "linearize")
 PHASE_LABELS = {"build": "build", "causality": "causality", "linearize": "A, B"}
 PEERS_COMMAND = "python benchmarks/compare_peers.py --sizes 10,20,50,100,200 --timeout 900 --json peers.json"
@@ -203,7 +205,7 @@ def worker_tilt(calls: int) -> None:
     eqs = bondgraph.derive_equations(bondgraph.load(bench_tilt.MODEL), coordinates="coenergy")
     result = timed("simulate", lambda: bondgraph.simulate(eqs, bench_tilt.END, u={"E": bench_tilt.STEP}))
     emit("facts", None, method=str(result.method), points=len(result.t))
-    per = bench_tilt.rhs_call_times(eqs.numeric().rhs, calls, 7)
+    per = bench_tilt.rhs_call_times(eqs.numeric().rhs, calls, RHS_REPEATS)
     emit("rhs_lambdified", per["wall"][0], per["cpu"][0])
     emit("rhs_hand", per["wall"][1], per["cpu"][1])
 
@@ -274,7 +276,7 @@ def plan(full: bool) -> list[Job]:
         Job("cubic", f"cubic chain N={SYMBOLIC_N}: derive + simulate", (10,), HERE, "cubic", {"n": SYMBOLIC_N}),
         Job("linear_simulation", f"linear chain N={SYMBOLIC_N}: simulate / exact", (11,), HERE,
             "linear_simulation", {"n": SYMBOLIC_N}),
-        Job("tilt", "tilt mechanism", (12,), HERE, "tilt", {"n": 20_000}),
+        Job("tilt", "tilt mechanism", (12,), HERE, "tilt", {"n": RHS_CALLS}),
         Job("import", "import bondgraph", (13,), HERE, "import"),
     ]
     if not full:
@@ -340,7 +342,7 @@ def measure(job: Job, timeout: float, repeat: bool) -> Measurement:
 
 def progress(started: float, job: Job, measurement: Measurement) -> None:
     """One line on stderr: the job, what its best run reported, and the time so far."""
-    times = {}
+    times: dict[str, float] = {}
     for run in measurement.runs:
         for phase, seconds in run.cpu.items():
             times[phase] = min(seconds, times.get(phase, math.inf))
@@ -641,10 +643,25 @@ def timed_out_at(rows: Sequence[Sequence[str]], column: int) -> str | None:
     return next((row[0] for row in rows if row[column].strip() == "timeout"), None)
 
 
-def peer_rows(data: Mapping[str, Any] | None, clock: str, timeout: float, n: int = PEERS_N) -> list[Row]:
+def read_peers(path: Path | None) -> Mapping[str, Any] | str | None:
+    """compare_peers.py's JSON at ``path`` (None without a path), or why it could not be read."""
+    if path is None:
+        return None
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError) as error:
+        return f"could not read {path}: {error}"
+    if not isinstance(data, dict) or "header" not in data or "rows" not in data:
+        return f"{path} is not the JSON of compare_peers.py --json (no header and rows)"
+    return data
+
+
+def peer_rows(data: Mapping[str, Any] | str | None, clock: str, timeout: float, n: int = PEERS_N) -> list[Row]:
     """Target 14: each peer's time over this project's at N=``n``, from compare_peers.py's JSON."""
     if data is None:
         return [Row(14, "14. peers: derive equations", failure=f"not run ({PEERS_COMMAND})")]
+    if isinstance(data, str):
+        return [Row(14, "14. peers: derive equations", text=data)]
     columns = peer_columns(data["header"])
     own_label = "this project"
     row = next((r for r in data["rows"] if str(r[0]) == str(n)), None)
@@ -686,11 +703,11 @@ def peer_ratio_text(cell: str, own: Mapping[str, float] | None, clock: str, time
 
 # -- the whole report ---------------------------------------------------------------------------
 def all_rows(results: Mapping[str, Measurement], clock: str, full: bool,
-             peers: Mapping[str, Any] | None, peers_timeout: float) -> list[Row]:
-    """Every row of the report, in target order; target 2 and 14 only in full mode."""
+             peers: Mapping[str, Any] | str | None, peers_timeout: float) -> list[Row]:
+    """Every row of the report, in target order; target 2 only in full mode, 14 in full mode or when given."""
     rows = Rows(results, clock)
     out = numeric_rows(rows, full) + symbolic_rows(rows) + simulation_rows(rows)
-    if full:
+    if full or peers is not None:
         out += peer_rows(peers, clock, peers_timeout)
     return out
 
@@ -787,7 +804,7 @@ def report(args: argparse.Namespace) -> int:
     facts = machine_facts()
     only = parse_only(args.only)
     results = run_jobs(selected(plan(args.full), only), args.timeout, repeat=args.full)
-    peers = json.loads(args.peers_json.read_text()) if args.peers_json else None
+    peers = read_peers(args.peers_json)
     rows = [row for row in all_rows(results, args.clock, args.full, peers, args.peers_timeout)
             if only is None or row.number in only]
     facts["load_end"] = list(load_average())

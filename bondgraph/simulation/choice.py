@@ -30,19 +30,30 @@ The absolute tolerance
     below ``1e8``). The scale is floored at ``1e-6`` of the
     largest one, and never larger than ``1e6`` times the largest initial value
     or 1: a nearly singular Jacobian cannot make the tolerance absurd.
+
+Large models
+    From :data:`SPARSE_STATES` states on, a model compiled on a tape gives
+    its Jacobian as a scipy.sparse matrix, and a dense eigen-decomposition
+    (seconds at a thousand states) is avoided where a sparse computation gives
+    the same decision: the fastest decay rate is first bounded by the
+    Gershgorin discs (``max_i (-a_ii + sum_j!=i |a_ij|)``, by rows and by
+    columns); only when the bound makes the model stiff are the eigenvalues
+    computed. The largest ``|lambda|`` comes from ARPACK, the condition number
+    from the largest singular values of the matrix and of its inverse (a
+    sparse LU), and the steady states from that LU.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import sympy
 
 from ..expr import TIME
-from ..numeric import NumericModel, check_real, finite_float, is_real
+from ..numeric import NumericModel, affine_by_tape, check_real, finite_float, is_real
 from .signals import InputSpec, split_inputs
 
 if TYPE_CHECKING:
@@ -55,6 +66,7 @@ __all__ = [
     "EXPLICIT_METHOD",
     "MIDPOINT_METHOD",
     "MIDPOINT_STEPS_PER_PERIOD",
+    "SPARSE_STATES",
     "STIFFNESS_SPAN",
     "STIFF_METHOD",
     "choose_method",
@@ -62,6 +74,7 @@ __all__ = [
     "default_atol",
     "is_linear_time_invariant",
     "midpoint_step",
+    "start_eigenvalues",
 ]
 
 STIFFNESS_SPAN = 1e3
@@ -77,6 +90,9 @@ DEFAULT_RTOL = 1e-8
 CONSERVATIVE_RTOL = 1e-10
 """A conservative model's energy drifts with the local errors: its default ``rtol`` is tighter."""
 
+SPARSE_STATES = 200
+"""From this many states on, a sparse Jacobian is kept sparse for the choices and the solver."""
+
 _CONDITION_LIMIT = 1e8
 _SCALE_FLOOR = 1e-6
 _SCALE_CAP = 1e6
@@ -89,8 +105,9 @@ def choose_method(
 
     Parameters
     ----------
-    jacobian : ndarray
-        ``d(dx/dt)/dx`` at the initial state (dense).
+    jacobian : ndarray or scipy.sparse matrix
+        ``d(dx/dt)/dx`` at the initial state; a sparse one has its decay rate
+        bounded first (see the module docstring).
     span : float
         The length of the time span.
     lossless : bool
@@ -106,15 +123,22 @@ def choose_method(
     >>> choose_method(np.array([[0.0, 1.0], [-9.0, 0.0]]), 10.0, lossless=True)[0]
     'DOP853'
     """
-    if jacobian.size == 0:
+    if jacobian.shape[0] == 0:
         return EXPLICIT_METHOD, "no states"
-    if not np.all(np.isfinite(jacobian)):
+    if not _finite(jacobian):
         return STIFF_METHOD, "the Jacobian at the start is not finite; using an implicit method"
-    if eigenvalues is None:
-        eigenvalues = np.linalg.eigvals(jacobian)
-    fastest = float(np.max(-eigenvalues.real, initial=0.0))
+    bound = _decay_bound(jacobian) if eigenvalues is None and _is_sparse(jacobian) else None
+    if bound is not None and bound * span <= STIFFNESS_SPAN:
+        fastest, which = bound, "at most "
+    else:
+        if eigenvalues is None:
+            eigenvalues = np.linalg.eigvals(_dense(jacobian))
+        fastest, which = float(np.max(-eigenvalues.real, initial=0.0)), ""
     product = fastest * span
-    facts = f"fastest decay rate {fastest:.4g} 1/s over {span:.4g} s: max(-Re lambda)*T = {product:.3g}"
+    facts = (
+        f"fastest decay rate {which}{fastest:.4g} 1/s over {span:.4g} s: "
+        f"max(-Re lambda)*T {'<' if which else ''}= {product:.3g}"
+    )
     if product > STIFFNESS_SPAN:
         return STIFF_METHOD, f"stiff: {facts} exceeds {STIFFNESS_SPAN:g}"
     if lossless:
@@ -172,14 +196,15 @@ def default_atol(
     ['2e-08', '1.6e-10']
     """
     span = end - start
-    dense = np.asarray(jacobian.toarray() if hasattr(jacobian, "toarray") else jacobian, dtype=float)
+    if not _is_sparse(jacobian):
+        jacobian = np.asarray(jacobian, dtype=float)
     scale = np.abs(x0).astype(float)
-    trusted = dense.size > 0 and bool(np.all(np.isfinite(dense)))
+    trusted = jacobian.shape[0] > 0 and _finite(jacobian)
     if trusted and eigenvalues is None:
-        eigenvalues = np.linalg.eigvals(dense)
+        eigenvalues = start_eigenvalues(jacobian)
     largest = float(np.max(np.abs(eigenvalues), initial=0.0)) if trusted and eigenvalues is not None else 0.0
     reacts = span if largest * span <= 1.0 else 1.0 / largest
-    regular = trusted and np.linalg.cond(dense) < _CONDITION_LIMIT
+    solve = _regular_solver(jacobian) if trusted else None
     for time in np.linspace(start, end, 11):  # the inputs along the span, from the initial state
         u = inputs(time)
         if not np.all(np.isfinite(u)):
@@ -188,8 +213,8 @@ def default_atol(
         if not np.all(np.isfinite(rate)):
             continue
         scale = np.maximum(scale, np.abs(rate) * reacts)
-        if regular:
-            scale = np.maximum(scale, np.abs(x0 - np.linalg.solve(dense, rate)))
+        if solve is not None:
+            scale = np.maximum(scale, np.abs(x0 - solve(rate)))
     nominal = max(1.0, float(np.max(np.abs(x0), initial=0.0)))
     scale = np.minimum(scale, _SCALE_CAP * nominal)
     top = float(np.max(scale, initial=0.0))
@@ -198,8 +223,88 @@ def default_atol(
     return 1e-2 * rtol * np.maximum(scale, _SCALE_FLOOR * top)
 
 
+def _is_sparse(matrix: Any) -> bool:
+    return hasattr(matrix, "tocsr")
+
+
+def _dense(matrix: Any) -> np.ndarray:
+    return np.asarray(matrix.toarray() if _is_sparse(matrix) else matrix, dtype=float)
+
+
+def _finite(matrix: Any) -> bool:
+    return bool(np.all(np.isfinite(matrix.data if _is_sparse(matrix) else matrix)))
+
+
+def _start_vector(n: int) -> np.ndarray:
+    """ARPACK's first vector: fixed, so that a run gives the same tolerances as the one before."""
+    return np.random.default_rng(0).standard_normal(n)
+
+
+def start_eigenvalues(jacobian: Any) -> np.ndarray:
+    """The eigenvalues of the start Jacobian that the choices read.
+
+    All of them for a dense Jacobian; for a sparse one (a large model), the
+    one of largest magnitude, by ARPACK (all of them, densely, if it does not
+    converge). :func:`choose_method` bounds the decay rate of a sparse
+    Jacobian itself.
+    """
+    if not _is_sparse(jacobian):
+        return np.linalg.eigvals(np.asarray(jacobian, dtype=float))
+    from scipy.sparse.linalg import ArpackError, ArpackNoConvergence, eigs
+
+    n = jacobian.shape[0]
+    if n < 4 or jacobian.nnz == 0:
+        return np.linalg.eigvals(_dense(jacobian))
+    try:
+        return np.asarray(eigs(jacobian.astype(float), k=1, which="LM", v0=_start_vector(n),
+                               return_eigenvectors=False))
+    except (ArpackError, ArpackNoConvergence):
+        return np.linalg.eigvals(_dense(jacobian))
+
+
+def _decay_bound(jacobian: Any) -> float:
+    """An upper bound of ``max(-Re lambda, 0)``: the Gershgorin discs by rows and by columns."""
+    matrix = jacobian.tocsr()
+    diagonal = matrix.diagonal()
+    magnitudes = abs(matrix)
+    by_rows = np.asarray(magnitudes.sum(axis=1)).reshape(-1) - np.abs(diagonal)
+    by_cols = np.asarray(magnitudes.sum(axis=0)).reshape(-1) - np.abs(diagonal)
+    bound = min(float(np.max(-diagonal + by_rows)), float(np.max(-diagonal + by_cols)))
+    return max(bound, 0.0)
+
+
+def _regular_solver(jacobian: Any) -> Callable[[np.ndarray], np.ndarray] | None:
+    """``r -> J^-1 r`` when the condition number of ``J`` is below the limit, else None."""
+    if not _is_sparse(jacobian) or jacobian.shape[0] < 4:
+        dense = _dense(jacobian)
+        if np.linalg.cond(dense) >= _CONDITION_LIMIT:
+            return None
+        return lambda rate: np.linalg.solve(dense, rate)
+    from scipy.sparse.linalg import ArpackError, ArpackNoConvergence, LinearOperator, splu, svds
+
+    matrix = jacobian.tocsc().astype(float)
+    try:
+        factors = splu(matrix)
+    except RuntimeError:  # exactly singular
+        return None
+    inverse = LinearOperator(matrix.shape, matvec=factors.solve, dtype=float,
+                             rmatvec=lambda r: factors.solve(r, trans="T"))
+    start = _start_vector(matrix.shape[0])
+    try:
+        largest = svds(matrix, k=1, v0=start, return_singular_vectors=False)[0]
+        inverse_largest = svds(inverse, k=1, v0=start, return_singular_vectors=False)[0]
+    except (ArpackError, ArpackNoConvergence):
+        return _regular_solver(_dense(jacobian))
+    if not largest * inverse_largest < _CONDITION_LIMIT:
+        return None
+    return lambda rate: factors.solve(np.asarray(rate, dtype=float))
+
+
 def is_linear_time_invariant(eqs: StateEquations) -> bool:
     """True when the rates and outputs are affine in the states and inputs, with constant coefficients."""
+    verdict = affine_by_tape(eqs)  # no symbolic Jacobian for a model the tape holds
+    if verdict is not None:
+        return verdict
     if eqs.algebraic or any(e.has(TIME) for e in (*eqs.rhs, *eqs.output_rhs)):
         return False
     variables = {*eqs.state_symbols, *eqs.input_symbols, *eqs.derivative_symbols}

@@ -50,6 +50,9 @@ from ..numeric import (
     describe,
     is_real,
     numeric_model,
+    parameter_values,
+    sparse_jacobian_of,
+    tape_linearization,
     unchecked,
 )
 from .choice import (
@@ -57,11 +60,13 @@ from .choice import (
     CONSERVATIVE_RTOL,
     DEFAULT_RTOL,
     MIDPOINT_METHOD,
+    SPARSE_STATES,
     choose_method,
     constant_inputs,
     default_atol,
     is_linear_time_invariant,
     midpoint_step,
+    start_eigenvalues,
 )
 from .progress import progress_callback
 from .result import SimulationResult
@@ -134,6 +139,28 @@ def _tolerances(
                 raise ParameterError(f"atol: expected {expected}, found {absolute.tolist()}", ["atol"])
     step = check_real(max_step, "max_step", "a positive number (or inf)", lambda v: v > 0, finite=False)
     return relative, absolute, step
+
+
+def _solver_jacobian(model: NumericModel) -> Callable[[float, np.ndarray, np.ndarray], Any]:
+    """The Jacobian the solver and the choices use: sparse for a large model that has one.
+
+    Where a sparse one is not finite (a kink), the dense forward differences
+    of :func:`_finite_jacobian` replace it.
+    """
+    sparse = sparse_jacobian_of(model)
+    if sparse is None or len(model.states) < SPARSE_STATES:
+        return lambda time, x, u: _finite_jacobian(model, time, x, u)
+
+    def jacobian(time: float, x: np.ndarray, u: np.ndarray) -> Any:
+        with np.errstate(all="ignore"):
+            matrix = sparse(time, x, u)
+        return matrix if _all_finite(matrix) else _finite_jacobian(model, time, x, u)
+
+    return jacobian
+
+
+def _all_finite(matrix: Any) -> bool:
+    return bool(np.all(np.isfinite(matrix.data if hasattr(matrix, "tocsr") else matrix)))
 
 
 def _finite_jacobian(model: NumericModel, time: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -435,16 +462,17 @@ def _simulate_ivp(
     u0 = inputs(start)
     if not np.all(np.isfinite(u0)):
         raise ParameterError(f"model {name!r}: the inputs at t = {start:g} are not finite: {u0}")
-    jacobian0 = _finite_jacobian(model, start, state, u0) if state.size else np.zeros((0, 0))
+    slope = _solver_jacobian(model)
+    jacobian0: Any = slope(start, state, u0) if state.size else np.zeros((0, 0))
+    sparse = hasattr(jacobian0, "tocsr")
     chosen = method is None
     eigenvalues = None  # of the start Jacobian, computed once for the method and the tolerance
-    dense = np.zeros((0, 0))
-    if chosen or atol is None:
-        dense = jacobian0.toarray() if hasattr(jacobian0, "toarray") else jacobian0  # type: ignore[union-attr]
-        if dense.size and np.all(np.isfinite(dense)):
-            eigenvalues = np.linalg.eigvals(dense)
-    if method is None:
-        method, reason = choose_method(dense, end - start, lossless, eigenvalues)
+    if not sparse:
+        jacobian0 = np.asarray(jacobian0, dtype=float)
+    if (chosen or atol is None) and jacobian0.shape[0] and _all_finite(jacobian0):
+        eigenvalues = start_eigenvalues(jacobian0)
+    if method is None:  # a sparse Jacobian's decay rate is bounded there, not read off its largest eigenvalue
+        method, reason = choose_method(jacobian0, end - start, lossless, None if sparse else eigenvalues)
     elif reason is None:
         reason = "given by the caller"
     if not state.size:  # outputs of the inputs alone
@@ -488,7 +516,7 @@ def _simulate_ivp(
 
     options: dict[str, Any] = {"rtol": rtol, "atol": tolerance, "max_step": max_step, "t_eval": times}
     if method in _IMPLICIT:
-        options["jac"] = lambda time, x: _finite_jacobian(model, time, finite(time, x), inputs_at(time))
+        options["jac"] = lambda time, x: slope(time, finite(time, x), inputs_at(time))
     completed = False
     try:
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
@@ -574,6 +602,31 @@ def _exact_linear(eqs: StateEquations, parameters: Mapping[str, float] | None) -
                         f"the {label} equation of {name} is {sympy.sstr(expr)}; use a solve_ivp method, "
                         "or simulate eqs.linearize(at=...) for small deviations"
                     )
+    system, f0, y0 = _matrices_and_offsets(eqs, parameters, values)
+    if not (np.any(f0) or np.any(y0)):
+        return system
+    return LinearSystem(
+        system.A, np.column_stack([system.B, f0]), system.C, np.column_stack([system.D, y0]),
+        system.states, (*system.inputs, "1"), system.outputs,
+    )
+
+
+def _matrices_and_offsets(
+    eqs: StateEquations, parameters: Mapping[str, float] | None, values: Mapping[sympy.Basic, float | None]
+) -> tuple[LinearSystem, np.ndarray, np.ndarray]:
+    """The linear system of an affine model and its rates and outputs at the zero state and inputs.
+
+    From the tape when the model has one (no symbolic Jacobian, no
+    substitution row by row), else from ``eqs.linearize``.
+    """
+    fast = tape_linearization(eqs, parameter_values(eqs, parameters)) if is_linear_time_invariant(eqs) else None
+    if fast is not None:
+        a, b, c, d, f0, y0 = fast
+        inputs = eqs.inputs + tuple(s.name for s in eqs.derivative_symbols)
+        point = {name: 0.0 for name in (*eqs.states, *inputs)}
+        system = LinearSystem(A=a, B=b, C=c, D=d, states=eqs.states, inputs=inputs, outputs=eqs.outputs,
+                              operating_point=point, name=eqs.model.name)
+        return system, f0, y0
     system = eqs.linearize(parameters=parameters) if parameters else eqs.linearize()
     zero: dict[sympy.Basic, float | None] = {
         s: 0.0 for s in (*eqs.state_symbols, *eqs.input_symbols, *eqs.derivative_symbols)
@@ -581,12 +634,7 @@ def _exact_linear(eqs: StateEquations, parameters: Mapping[str, float] | None) -
     known = {**{s: v for s, v in values.items() if v is not None}, **zero}
     f0 = np.array([float(e.xreplace(known)) for e in eqs.rhs])
     y0 = np.array([float(e.xreplace(known)) for e in eqs.output_rhs])
-    if not (np.any(f0) or np.any(y0)):
-        return system
-    return LinearSystem(
-        system.A, np.column_stack([system.B, f0]), system.C, np.column_stack([system.D, y0]),
-        system.states, (*system.inputs, "1"), system.outputs,
-    )
+    return system, f0, y0
 
 
 def _is_linear(expr: sympy.Expr, variables: Sequence[sympy.Symbol]) -> bool:

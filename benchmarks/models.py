@@ -22,6 +22,7 @@ from bondgraph import BondGraph
 __all__ = [
     "LOAD_RESISTANCE",
     "chain",
+    "chain_arrays",
     "chain_storage_names",
     "chain_values",
     "coupled_loops",
@@ -312,3 +313,48 @@ def coupled_loops(loops: int) -> BondGraph:
     bg.add("Cb", "C", value=0.25)
     bg.connect(previous, "Cb")
     return bg
+
+
+def chain_arrays(n: int) -> BondGraph:
+    """``chain(n)``, built in one call of :meth:`BondGraph.from_arrays`.
+
+    The same model (``chain_arrays(n).same_as(chain(n))``): the elements and
+    bonds in the same order, with the same values. It is the way to build a
+    chain of a million storages in seconds.
+
+    Examples
+    --------
+    >>> chain_arrays(5).same_as(chain(5))
+    True
+    """
+    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+        raise ValueError(f"chain_arrays(n): expected a whole number n >= 1, found {n!r}")
+    names, kinds, values, tails, heads = ["E"], ["Se"], [None], [], []
+    inputs: list[str | None] = ["u"]
+    previous = 0
+    for k in range(1, n + 1):
+        junction = len(names)
+        odd = k % 2 == 1
+        if odd:
+            names += [f"s{k}", f"I{k}", f"R{k}"]
+            kinds += ["1", "I", "R"]
+            values += [None, inertia_value(k), resistance_value(k)]
+            tails += [previous, junction, junction]
+            heads += [junction, junction + 1, junction + 2]
+        else:
+            names += [f"s{k}", f"C{k}"]
+            kinds += ["0", "C"]
+            values += [None, compliance_value(k)]
+            tails += [previous, junction]
+            heads += [junction, junction + 1]
+        previous = junction
+    names.append("RL")
+    kinds.append("R")
+    values.append(LOAD_RESISTANCE)
+    tails.append(previous)
+    heads.append(len(names) - 1)
+    inputs += [None] * (len(names) - 1)
+    return BondGraph.from_arrays(
+        names, kinds, tails, heads, values=values, inputs=inputs, name=f"chain{n}",
+        description=f"ladder of {n} alternating I and C storages",
+    )

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from types import MappingProxyType
 
@@ -162,8 +162,99 @@ class BondGraph:
         self.source: str | None = None  # how a model file names this graph as a component
         self._frozen = False
         self._shared = False  # a snapshot shares the networkx graph until the next change
+        self._elements: tuple[Element, ...] | None = None  # the elements in order, until the next change
+        self._bond_tuple: tuple[Bond, ...] | None = None
+        self._valid = False  # validate() found no problem since the last change
         for key, value in (parameters or {}).items():
             self.set_parameter(key, value)
+
+    @classmethod
+    def from_arrays(
+        cls,
+        names: Sequence[str],
+        kinds: Sequence[str | int],
+        tails: Sequence[str | int],
+        heads: Sequence[str | int],
+        *,
+        values: Sequence[float | str | None] | np.ndarray | None = None,
+        inputs: Sequence[str | None] | None = None,
+        name: str = "model",
+        description: str = "",
+        parameters: Mapping[str, float | str | None] | None = None,
+    ) -> BondGraph:
+        """A bond graph from columns: the fast way to build a large generated model.
+
+        The result is the graph that :meth:`add` (for each element, in order)
+        and :meth:`connect` (for each bond, in order) would build, but every
+        entry is checked in one pass and the graph is made in bulk. Elements
+        given this way have a kind, a value and an input; give laws, local
+        parameters or domains with :meth:`with_element` afterwards, or build
+        those elements with :meth:`add`.
+
+        Parameters
+        ----------
+        names : sequence of str
+            Element names, unique.
+        kinds : sequence of str
+            One kind per element (``"Se"``, ``"1"``, ``"I"`` ...).
+        tails, heads : sequence of str or int
+            One entry per bond: the element the half-arrow leaves and the one
+            it points at, by name or by position in ``names``.
+        values : sequence or numpy array, optional
+            One per element: a number, a parameter name or expression, or
+            None. In a float array, NaN stands for no value (a junction's).
+        inputs : sequence of str or None, optional
+            One per element: the input that drives a source, or None.
+        name, description, parameters
+            As for :class:`BondGraph`.
+
+        Raises
+        ------
+        ModelError
+            Listing the problems found (up to 20), each named by position and
+            element or bond; no graph is made.
+
+        Examples
+        --------
+        >>> from bondgraph import BondGraph
+        >>> bg = BondGraph.from_arrays(
+        ...     ["V", "J", "R1", "L1"], ["Se", "1", "R", "I"], [0, 1, 1], [1, 2, 3],
+        ...     values=[None, None, 2.0, 0.5], inputs=["u", None, None, None], name="rl")
+        >>> bg
+        BondGraph('rl', 4 elements, 3 bonds)
+        >>> [str(b) for b in bg.bonds]
+        ['bond 1 (V -> J)', 'bond 2 (J -> R1)', 'bond 3 (J -> L1)']
+        """
+        from .bulk import from_arrays
+
+        return from_arrays(
+            names, kinds, tails, heads, values=values, inputs=inputs, name=name, description=description,
+            parameters=parameters,
+        )
+
+    def _fill(self, elements: Sequence[Element], ends: Sequence[tuple[str, str]]) -> None:
+        """Put checked elements and bonds into an empty graph, in bulk.
+
+        ``add_nodes_from`` and ``add_edges_from`` cost about ten
+        microseconds per element here, more than everything else a large
+        model's build does; the graph's adjacency (networkx's documented
+        dict-of-dicts layout) is written directly instead.
+        """
+        self._changing()
+        graph = nx.DiGraph()
+        graph._node = {e.name: {"element": e} for e in elements}
+        succ: dict[str, dict[str, dict[str, Bond]]] = {e.name: {} for e in elements}
+        pred: dict[str, dict[str, dict[str, Bond]]] = {e.name: {} for e in elements}
+        new, set_dict = object.__new__, object.__setattr__
+        bonds = []
+        for number, (tail, head) in enumerate(ends, 1):
+            bond = new(Bond)
+            set_dict(bond, "__dict__", {"number": number, "tail": tail, "head": head})
+            succ[tail][head] = pred[head][tail] = {"bond": bond}
+            bonds.append(bond)
+        graph._succ = graph._adj = succ
+        graph._pred = pred
+        self._graph, self._bonds = graph, bonds
 
     def _changing(self) -> None:
         """Called before every change: refuse it on a snapshot, else stop sharing."""
@@ -172,6 +263,8 @@ class BondGraph:
                 f"model {self.name!r} is a frozen snapshot (the model a result was derived from); "
                 "expected a change to a BondGraph you built, found one to a snapshot: use .copy()"
             )
+        self._elements = self._bond_tuple = None
+        self._valid = False
         if self._shared:
             self._graph = self._graph.copy()
             self._shared = False
@@ -194,6 +287,7 @@ class BondGraph:
         clone = self._clone()
         clone._graph = self._graph
         clone._frozen = True
+        clone._elements, clone._bond_tuple, clone._valid = self._elements, self._bond_tuple, self._valid
         self._shared = True
         return clone
 
@@ -743,12 +837,16 @@ class BondGraph:
     @property
     def elements(self) -> tuple[Element, ...]:
         """The elements, in insertion order."""
-        return tuple(data["element"] for _, data in self._graph.nodes(data=True))
+        if self._elements is None:
+            self._elements = tuple(element for _, element in self._graph.nodes(data="element"))
+        return self._elements
 
     @property
     def bonds(self) -> tuple[Bond, ...]:
         """The bonds, in number order."""
-        return tuple(self._bonds)
+        if self._bond_tuple is None:
+            self._bond_tuple = tuple(self._bonds)
+        return self._bond_tuple
 
     @property
     def parameters(self) -> Mapping[str, float | str | None]:
@@ -870,10 +968,11 @@ class BondGraph:
                     f"component {use.name!r} ({use.model.name}){at}: none of its ports "
                     f"{', '.join(p.name for p in use.ports)} is joined to the model; expected at least one bond"
                 )
+        ins, outs = dict(self._graph.in_degree()), dict(self._graph.out_degree())
         for element in self.elements:
-            spec = element.spec
-            incoming = self._graph.in_degree(element.name)
-            outgoing = self._graph.out_degree(element.name)
+            spec = KINDS[element.kind]
+            incoming = ins[element.name]
+            outgoing = outs[element.name]
             total = incoming + outgoing
             where = f"element {element.name!r} ({element.kind})"
             if spec.is_junction and total < 2:
@@ -889,9 +988,12 @@ class BondGraph:
 
     def validate(self) -> BondGraph:
         """Raise :class:`ModelError` listing every structural problem; return self if none."""
+        if self._valid:
+            return self
         found = self.problems()
         if found:
             raise ModelError.collected(found)
+        self._valid = True
         return self
 
 

@@ -23,8 +23,9 @@ ALLOWED: dict[str, set[str]] = {
     "expr": {"errors"},
     "compose": {"elements", "errors", "expr"},
     "model": {"compose", "elements", "errors"},
+    "bulk": {"elements", "errors"},
     "linear": {"errors"},
-    "derive": {"elements", "errors", "expr", "linear", "model"},
+    "derive": {"bulk", "elements", "errors", "expr", "linear", "model"},
     "numeric": {"derive", "elements", "errors", "expr", "linear", "model"},
     "io": {"compose", "derive", "elements", "errors", "expr", "model"},
     "library": {"compose", "io", "model"},
@@ -43,7 +44,8 @@ ALLOWED: dict[str, set[str]] = {
 #: ``bg._repr_svg_()``) and the lazy public surface.
 LAZY: dict[str, set[str]] = {
     "derive": {"numeric", "render"},
-    "model": {"render"},
+    "model": {"bulk", "render"},
+    "bulk": {"model"},
     "cli": {"tilt"},
     "__init__": set(ALLOWED) - {"cli", "tilt", "__init__"},
 }

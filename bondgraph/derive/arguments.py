@@ -40,6 +40,8 @@ def check_names(where: str, argument: str, names: Any) -> list[str]:
 def check_storages(where: str, bg: BondGraph, prefer: Any) -> list[str]:
     """``prefer`` as a list of the model's storage elements; else a ModelError naming the others."""
     names = check_names(where, "prefer", prefer)
+    if not names:
+        return names
     storages = {e.name for e in bg.elements if e.spec.is_storage}
     unknown = [n for n in names if n not in storages]
     if unknown:

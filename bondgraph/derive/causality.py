@@ -23,6 +23,7 @@ from collections import deque
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
+from ..bulk import paused_collector
 from ..elements import EFFORT, FLOW, CausalRule, FrozenMap
 from ..elements import opposite as _opposite
 from ..errors import CausalConflictError, ModelError, OpenPortWarning
@@ -147,14 +148,32 @@ class _Solver:
         self.bonds = bg.bonds
         self.elements = {e.name: e for e in bg.elements}
         self.at: dict[str, list[int]] = {name: [] for name in self.elements}
-        for i, bond in enumerate(self.bonds):
-            self.at[bond.tail].append(i)
-            self.at[bond.head].append(i)
+        self.ends = [(bond.tail, bond.head) for bond in self.bonds]
+        at = self.at
+        for i, (tail, head) in enumerate(self.ends):
+            at[tail].append(i)
+            at[head].append(i)
         self.setter: list[str | None] = [None] * len(self.bonds)
         self.cause: list[tuple[str, int | None]] = [("", None)] * len(self.bonds)
         self.count: dict[str, list[int]] = {name: [0, 0] for name in self.elements}  # [#E, #F]
         self.fixed: dict[str, str] = {}
         self.trail: list[int] = []
+        # what each element's rule needs, read once from the element table
+        self.single: dict[str, str] = {}  # junction -> the role of its single bond
+        self.two_port: dict[str, CausalRule] = {}
+        self.one_port: set[str] = set()
+        specs = {e.kind: e.spec for e in self.elements.values()}
+        singles = {kind: _opposite(spec.common or EFFORT) for kind, spec in specs.items() if spec.is_junction}
+        two_ports = {k: s.rule for k, s in specs.items() if s.rule in (CausalRule.TRANSFORMER, CausalRule.GYRATOR)}
+        one_ports = {kind for kind, spec in specs.items() if spec.ports == 1}
+        for name, element in self.elements.items():
+            kind = element.kind
+            if kind in singles:
+                self.single[name] = singles[kind]
+            elif kind in two_ports:
+                self.two_port[name] = two_ports[kind]
+            elif kind in one_ports:
+                self.one_port.add(name)
 
     def role(self, i: int, name: str) -> str | None:
         setter = self.setter[i]
@@ -165,57 +184,69 @@ class _Solver:
     def assign(self, i: int, name: str, role: str, cause: tuple[str, int | None]) -> None:
         """Give bond ``i`` the causality in which ``name`` has ``role``; propagate."""
         queue: deque[tuple[int, str, str, tuple[str, int | None]]] = deque([(i, name, role, cause)])
+        setter, ends, count, trail, implied = self.setter, self.ends, self.count, self.trail, self._implied
         while queue:
             j, who, what, why = queue.popleft()
-            current = self.role(j, who)
+            current = setter[j]
             if current is not None:
-                if current != what:
+                if (current == who) != (what == EFFORT):
                     raise _ConflictError(who, (j,), "its bond is already given the other causality")
                 continue
-            bond = self.bonds[j]
-            self.setter[j] = who if what == EFFORT else bond.other(who)
+            tail, head = ends[j]
+            other = head if who == tail else tail
+            by = who if what == EFFORT else other
+            setter[j] = by
             self.cause[j] = why
-            self.trail.append(j)
-            for end in (bond.tail, bond.head):
-                self.count[end][0 if self.role(j, end) == EFFORT else 1] += 1
-            for end in (bond.tail, bond.head):
-                queue.extend(self._implied(end, j))
+            trail.append(j)
+            count[tail][0 if by == tail else 1] += 1
+            count[head][0 if by == head else 1] += 1
+            queue.extend(implied(tail, j))
+            queue.extend(implied(head, j))
 
     def _implied(self, name: str, trigger: int) -> list[tuple[int, str, str, tuple[str, int | None]]]:
-        element = self.elements[name]
-        rule = element.spec.rule
-        n_e, n_f = self.count[name]
-        bonds = self.at[name]
-        free = len(bonds) - n_e - n_f
-        why = (name, trigger)
-        if element.spec.is_junction:
-            single = _opposite(element.spec.common or EFFORT)
+        single = self.single.get(name)
+        if single is not None:
+            n_e, n_f = self.count[name]
+            bonds = self.at[name]
+            free = len(bonds) - n_e - n_f
             n_single = n_f if single == FLOW else n_e
             if n_single > 1:
                 clash = [j for j in bonds if self.role(j, name) == single]
-                raise _ConflictError(name, clash, f"more than one bond sets the {_common(element.spec.common)}")
-            if free == 0 and n_single == 0:
-                raise _ConflictError(name, bonds, f"no bond sets the {_common(element.spec.common)}")
-            if free and n_single == 1:
-                return [(j, name, _opposite(single), why) for j in bonds if self.setter[j] is None]
-            if free == 1 and n_single == 0:
-                return [(j, name, single, why) for j in bonds if self.setter[j] is None]
+                common = self.elements[name].spec.common
+                raise _ConflictError(name, clash, f"more than one bond sets the {_common(common)}")
+            if free == 0:
+                if n_single == 0:
+                    common = self.elements[name].spec.common
+                    raise _ConflictError(name, bonds, f"no bond sets the {_common(common)}")
+                return []
+            why = (name, trigger)
+            setter = self.setter
+            if n_single == 1:
+                other = _opposite(single)
+                return [(j, name, other, why) for j in bonds if setter[j] is None]
+            if free == 1:
+                return [(j, name, single, why) for j in bonds if setter[j] is None]
             return []
-        if rule in (CausalRule.TRANSFORMER, CausalRule.GYRATOR) and free == 1:
+        rule = self.two_port.get(name)
+        if rule is not None:
+            bonds = self.at[name]
+            setter = self.setter
+            if sum(setter[j] is None for j in bonds) != 1:
+                return []
             known = self.role(trigger, name)
             assert known is not None
             wanted = _opposite(known) if rule is CausalRule.TRANSFORMER else known
-            return [(j, name, wanted, why) for j in bonds if self.setter[j] is None]
-        if element.spec.ports == 1 and name in self.fixed and self.role(trigger, name) != self.fixed[name]:
+            return [(j, name, wanted, (name, trigger)) for j in bonds if setter[j] is None]
+        if name in self.fixed and name in self.one_port and self.role(trigger, name) != self.fixed[name]:
             raise _ConflictError(name, (trigger,), "its bond is forced into the opposite of its fixed causality")
         return []
 
     def undo(self, mark: int) -> None:
         while len(self.trail) > mark:
             j = self.trail.pop()
-            bond = self.bonds[j]
-            for end in (bond.tail, bond.head):
-                self.count[end][0 if self.role(j, end) == EFFORT else 1] -= 1
+            by = self.setter[j]
+            for end in self.ends[j]:
+                self.count[end][0 if by == end else 1] -= 1
             self.setter[j] = None
 
     def trial(self, i: int, name: str, role: str, cause: tuple[str, int | None]) -> bool:
@@ -297,37 +328,45 @@ def assign_causality(
         raise ModelError(f"assign_causality: fixed expected a mapping of element names to 'e' or 'f', found {fixed!r}")
     bg = bg.validate().snapshot()
     _warn_open_ports(bg)
+    with paused_collector():
+        return _assign(bg, prefer, fixed)
+
+
+def _assign(bg: BondGraph, prefer: Sequence[str], fixed: Mapping[str, str] | None) -> Causality:
     solver = _Solver(bg)
     fixed = dict(fixed or {})
     unknown = sorted(set(fixed) - set(solver.elements))
     if unknown:
         raise ModelError(f"fixed causality given for unknown element(s) {', '.join(unknown)}")
-    for element in bg.elements:
-        role = element.spec.fixed_role
-        if role is not None:
-            solver.fixed[element.name] = role
+    kinds = {e.kind: e.spec for e in bg.elements}
+    fixed_roles = {kind: spec.fixed_role for kind, spec in kinds.items() if spec.fixed_role is not None}
+    sources = [e.name for e in bg.elements if e.kind in fixed_roles]
+    for name in sources:
+        solver.fixed[name] = fixed_roles[solver.elements[name].kind]
     solver.fixed.update(fixed)
 
-    for element in bg.elements:  # steps 1 and 2: sources, then fixed laws
-        if element.spec.fixed_role is not None:
-            _fix(solver, element.name)
+    for name in sources:  # steps 1 and 2: sources, then fixed laws
+        _fix(solver, name)
     for name in fixed:
         _fix(solver, name)
 
-    storages = [e.name for e in bg.elements if e.spec.is_storage]
-    storage_set = set(storages)
+    integral_roles = {kind: spec.integral_role or EFFORT for kind, spec in kinds.items() if spec.is_storage}
+    resistors = {kind for kind, spec in kinds.items() if spec.is_resistor}
+    storages = [e.name for e in bg.elements if e.kind in integral_roles]
+    role_of = {name: integral_roles[solver.elements[name].kind] for name in storages}
     preferred_set = set(prefer)
-    ranked = [n for n in prefer if n in storage_set] + [n for n in storages if n not in preferred_set]
-    decisions = [(solver.at[n][0], n, _integral_role(solver, n), False) for n in ranked]  # step 3
-    decisions += [(solver.at[e.name][0], e.name, EFFORT, True) for e in bg.elements if e.spec.is_resistor]  # step 4
-    decisions += [(i, b.tail, EFFORT, True) for i, b in enumerate(solver.bonds)]  # step 5
+    ranked = [n for n in prefer if n in role_of] + [n for n in storages if n not in preferred_set]
+    at = solver.at
+    decisions = [(at[n][0], n, role_of[n], False) for n in ranked]  # step 3
+    decisions += [(at[e.name][0], e.name, EFFORT, True) for e in bg.elements if e.kind in resistors]  # step 4
+    decisions += [(i, tail, EFFORT, True) for i, (tail, _) in enumerate(solver.ends)]  # step 5
     chosen = _choose(solver, decisions)
 
     integral, dependent = [], []
     paths: dict[str, tuple[str, ...]] = {}
     for name in storages:
-        (i,) = solver.at[name]
-        if solver.role(i, name) == _integral_role(solver, name):
+        (i,) = at[name]
+        if (solver.setter[i] == name) == (role_of[name] == EFFORT):
             integral.append(name)
         else:
             dependent.append(name)
@@ -336,16 +375,17 @@ def assign_causality(
     for position in chosen:
         i, name, _, counts = decisions[position]
         if counts:
-            at_resistor = solver.elements[name].spec.is_resistor and solver.at[name] == [i]
+            at_resistor = solver.elements[name].kind in resistors and at[name] == [i]
             choice = Choice(i + 1, name if at_resistor else None)
             choices.append(choice)
             paths[choice.label] = (name,)
 
-    setter = {b.number: solver.setter[i] for i, b in enumerate(solver.bonds)}
+    setter = dict(enumerate(solver.setter, 1))
+    stroke = {n: (head if by == tail else tail) for (n, by), (tail, head) in zip(setter.items(), solver.ends)}
     return Causality(
         model=bg,
-        effort_setter=FrozenMap(dict(setter)),
-        stroke=FrozenMap({n: solver.bonds[n - 1].other(s) for n, s in setter.items()}),  # type: ignore[arg-type]
+        effort_setter=FrozenMap(setter),
+        stroke=FrozenMap(stroke),
         integral=tuple(integral),
         dependent=tuple(dependent),
         choices=tuple(choices),
@@ -355,12 +395,6 @@ def assign_causality(
 
 
 MAX_BACKTRACKS = 10_000
-
-
-def _integral_role(solver: _Solver, name: str) -> str:
-    role = solver.elements[name].spec.integral_role
-    assert role is not None
-    return role
 
 
 def _choose(solver: _Solver, decisions: list[tuple[int, str, str, bool]]) -> list[int]:

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
+from ..bulk import paused_collector
 from ..elements import Element
 from ..errors import AlgebraicLoopError, BondGraphError, ModelError, ParameterError
 from ..expr import TIME
@@ -25,9 +26,10 @@ from ..linear import LinearSystem
 from ..model import BondGraph
 from .arguments import check_model, check_names
 from .causality import Causality
-from .core import check_coordinates, singular, substitute_choosing
+from .core import causality_of, check_coordinates, singular, substitute_choosing
 from .located import located
-from .symbols import SymbolTable, coenergy_name
+from .structure import structure_system
+from .symbols import SymbolTable, coenergy_name, state_name
 
 if TYPE_CHECKING:
     import scipy.sparse as sp
@@ -501,6 +503,11 @@ class _UndecidedError(Exception):
 def _sparse_system(
     model: BondGraph, wanted: list[str], causality: Causality | None, coordinates: str, dense: bool
 ) -> LinearSystem:
+    fast = _from_structure(model, wanted, causality, coordinates)
+    if fast is not None:
+        if dense:
+            fast = replace(fast, **{key: getattr(fast, key).toarray() for key in "ABCD"})
+        return fast
     made: list[SparseAlgebra] = []
 
     def algebra_for(states: list[str]) -> SparseAlgebra:
@@ -550,6 +557,22 @@ def _sparse_system(
         outputs=tuple(wanted),
         name=model.name,
     )
+
+
+def _from_structure(
+    model: BondGraph, wanted: list[str], causality: Causality | None, coordinates: str
+) -> LinearSystem | None:
+    """The system from the junction structure in one sparse solve, where that applies (else None)."""
+    assigned = causality_of(model, causality)
+    if assigned.dependent or assigned.choices:
+        return None
+    by_name = {e.name: e for e in model.elements}
+    states = [state_name(by_name[n]) for n in assigned.integral]
+    try:
+        with paused_collector():
+            return structure_system(model, assigned, wanted, coordinates, SparseAlgebra(model, states))
+    except _NotLinearError:
+        return None
 
 
 def _symbolic_system(

@@ -355,6 +355,12 @@ def parameter_values(
 
 def finite_float(value: sympy.Basic) -> float | None:
     """``value`` as a finite real float, or None (infinite, NaN, complex, or overflowing)."""
+    if isinstance(value, (sympy.Float, sympy.Rational)):  # the common case, without evalf
+        try:
+            real = float(value)
+        except OverflowError:
+            return None
+        return real if math.isfinite(real) else None
     try:
         number = complex(sympy.sympify(value).evalf())
     except (TypeError, ValueError, OverflowError):

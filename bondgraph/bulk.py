@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import gc
 import math
+import re
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from typing import TYPE_CHECKING
@@ -94,7 +95,10 @@ def _from_arrays(
     specs = _specs(names, kinds, problems)
     column_values = _values(values, count)
     column_inputs: list[str | None] = list(inputs) if inputs is not None else [None] * count
-    elements = [] if problems else _elements(names, specs, column_values, column_inputs, problems, _check_number)
+    elements = (
+        [] if problems
+        else _elements(names, specs, column_values, column_inputs, problems, _check_number, _check_name)
+    )
     ends = _ends(names, tails, heads, problems)
     if problems:
         shown = problems[:_MAX_PROBLEMS]
@@ -113,10 +117,9 @@ def _length(column: object, label: str) -> int:
 
 def _name_problems(names: list[str], check: object) -> list[str]:
     problems: list[str] = []
-    for position, item in enumerate(names):
-        found = check(item, f"element {position}")  # type: ignore[operator]
-        if found:
-            problems += found
+    if not _all_plain_names(names):
+        for position, item in enumerate(names):
+            problems += check(item, f"element {position}")  # type: ignore[operator]
     if not problems and len(set(names)) != len(names):
         seen: set[str] = set()
         twice = [n for n in names if n in seen or seen.add(n)]  # type: ignore[func-returns-value]
@@ -127,19 +130,31 @@ def _name_problems(names: list[str], check: object) -> list[str]:
     return problems
 
 
+def _all_plain_names(names: list[str]) -> bool:
+    """True when every name is a letter then letters, digits or ``_``, and none is reserved (one regex)."""
+    if not all(type(n) is str for n in names):
+        return False
+    from .model import _NAME, _RESERVED
+
+    joined = "\n".join(names)
+    lines = _NAME.pattern.removesuffix("\\Z")
+    return bool(re.fullmatch(f"(?:{lines}\n)*{lines}", joined)) and not _RESERVED.intersection(names)
+
+
 def _specs(names: list[str], kinds: Sequence[str | int], problems: list[str]) -> list[ElementKind]:
-    table: dict[object, ElementKind | None] = {}
-    specs: list[ElementKind] = []
-    for position, kind in enumerate(kinds):
-        key = kind if isinstance(kind, (str, int)) and not isinstance(kind, bool) else repr(kind)
-        spec = table.get(key) if key in table else table.setdefault(key, kind_of(kind))
-        if spec is None:
-            problems.append(
-                f"element {position} ({names[position]!r}): unknown kind {kind!r}; expected one of {', '.join(KINDS)}"
-            )
-        else:
-            specs.append(spec)
-    return specs
+    try:
+        table = {kind: kind_of(kind) for kind in set(kinds)}
+        specs = [table[kind] for kind in kinds]
+    except TypeError:  # an unhashable kind: found below, by position
+        specs = [kind_of(kind) for kind in kinds]
+    if None in specs:
+        for position, (kind, spec) in enumerate(zip(kinds, specs)):
+            if spec is None:
+                problems.append(
+                    f"element {position} ({names[position]!r}): unknown kind {kind!r}; "
+                    f"expected one of {', '.join(KINDS)}"
+                )
+    return specs  # type: ignore[return-value]
 
 
 def _values(values: Sequence[float | str | None] | np.ndarray | None, count: int) -> list[object]:
@@ -158,29 +173,41 @@ def _elements(
     inputs: list[str | None],
     problems: list[str],
     check_number: object,
+    check_name: object,
 ) -> list[Element]:
-    checked: set[tuple[str, bool, bool]] = set()
+    templates: dict[tuple[str, bool, bool], dict[str, object]] = {}
     made: list[Element] = []
     new, set_dict = object.__new__, object.__setattr__
     for position, (element_name, spec, value, driver) in enumerate(zip(names, specs, values, inputs)):
-        where = f"element {position} ({element_name!r})"
         if value is not None and not (type(value) is float and math.isfinite(value)):
-            found = check_number(value, f"{where} value")  # type: ignore[operator]
+            found = check_number(value, f"element {position} ({element_name!r}) value")  # type: ignore[operator]
             if found:
                 problems += found
                 continue
-        if driver is not None and not (isinstance(driver, str) and driver.isidentifier()):
-            problems.append(f"{where}: input: expected a name (letters, digits, '_'), found {driver!r:.60}")
-            continue
+        if driver is not None:
+            found = check_name(driver, f"element {position} ({element_name!r}) input")  # type: ignore[operator]
+            if found:
+                problems += found
+                continue
         shape = (spec.name, value is not None, driver is not None)
-        if shape not in checked:
+        template = templates.get(shape)
+        if template is None:
+            where = f"element {position} ({element_name!r})"
             found = _field_problems(where, spec, value, driver)
             if found:
                 problems += found
                 continue
-            checked.add(shape)
+            template = templates[shape] = _template(spec, value is not None, driver is not None)
+        fields = template.copy()
+        fields["name"] = element_name
+        if value is not None:
+            fields[spec.parameter_field] = value
+        if driver is not None:
+            fields["input"] = driver
+        elif spec.is_driven and value is None:
+            fields["input"] = element_name  # a source with neither value nor input: driven by its name
         element = new(Element)
-        set_dict(element, "__dict__", _fields(element_name, spec, value, driver))
+        set_dict(element, "__dict__", fields)
         made.append(element)
     return made
 
@@ -195,20 +222,15 @@ def _field_problems(where: str, spec: ElementKind, value: object, driver: object
     return problems
 
 
-def _fields(element_name: str, spec: ElementKind, value: object, driver: str | None) -> dict[str, object]:
-    """The fields of the element, with the defaults :meth:`BondGraph.add` gives."""
-    modulus = None
-    if spec.is_driven and value is None and driver is None:
-        driver = element_name
-    if spec.parameter_field == "modulus":
-        modulus, value = value, None
+def _template(spec: ElementKind, valued: bool, driven: bool) -> dict[str, object]:
+    """The fields every element of this kind and shape has, with the defaults :meth:`BondGraph.add` gives."""
     law = conductance_law = None
-    if value is None and modulus is None:
+    if not valued or spec.parameter_field == "modulus":  # as add(): the value moves to the modulus
         law = spec.default_laws.get("law")
         conductance_law = spec.default_laws.get("conductance_law")
     return {
-        "name": element_name, "kind": spec.name, "value": value, "input": driver, "law": law,
-        "conductance_law": conductance_law, "modulus": modulus, "params": _NO_PARAMS, "monotone": False,
+        "name": None, "kind": spec.name, "value": None, "input": None, "law": law,
+        "conductance_law": conductance_law, "modulus": None, "params": _NO_PARAMS, "monotone": False,
         "domain": None,
     }
 

@@ -255,6 +255,7 @@ class BondGraph:
         graph._succ = graph._adj = succ
         graph._pred = pred
         self._graph, self._bonds = graph, bonds
+        self._elements = tuple(elements)
 
     def _changing(self) -> None:
         """Called before every change: refuse it on a snapshot, else stop sharing."""
@@ -969,21 +970,17 @@ class BondGraph:
                     f"{', '.join(p.name for p in use.ports)} is joined to the model; expected at least one bond"
                 )
         ins, outs = dict(self._graph.in_degree()), dict(self._graph.out_degree())
+        ports = {kind: spec.ports for kind, spec in KINDS.items()}
         for element in self.elements:
-            spec = KINDS[element.kind]
             incoming = ins[element.name]
             outgoing = outs[element.name]
-            total = incoming + outgoing
-            where = f"element {element.name!r} ({element.kind})"
-            if spec.is_junction and total < 2:
-                found.append(f"{where}: a junction needs at least 2 bonds, found {total}")
-            elif spec.is_one_port and total != 1:
-                found.append(f"{where}: a 1-port needs exactly 1 bond, found {total}")
-            elif spec.is_two_port and (incoming, outgoing) != (1, 1):
-                found.append(
-                    f"{where}: a two-port needs exactly one bond in and one bond out "
-                    f"(power through it), found {incoming} in and {outgoing} out"
-                )
+            count = ports[element.kind]
+            if count is None:
+                bad = incoming + outgoing < 2
+            else:
+                bad = incoming + outgoing != 1 if count == 1 else count == 2 and (incoming, outgoing) != (1, 1)
+            if bad:
+                found.append(_degree_problem(element, incoming, outgoing))
         return found
 
     def validate(self) -> BondGraph:
@@ -995,6 +992,21 @@ class BondGraph:
             raise ModelError.collected(found)
         self._valid = True
         return self
+
+
+def _degree_problem(element: Element, incoming: int, outgoing: int) -> str:
+    """Why ``element`` has the wrong number of bonds for its kind."""
+    spec = element.spec
+    where = f"element {element.name!r} ({element.kind})"
+    total = incoming + outgoing
+    if spec.is_junction:
+        return f"{where}: a junction needs at least 2 bonds, found {total}"
+    if spec.is_one_port:
+        return f"{where}: a 1-port needs exactly 1 bond, found {total}"
+    return (
+        f"{where}: a two-port needs exactly one bond in and one bond out "
+        f"(power through it), found {incoming} in and {outgoing} out"
+    )
 
 
 def _check_name(name: object, what: str) -> list[str]:

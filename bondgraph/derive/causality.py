@@ -185,6 +185,7 @@ class _Solver:
         """Give bond ``i`` the causality in which ``name`` has ``role``; propagate."""
         queue: deque[tuple[int, str, str, tuple[str, int | None]]] = deque([(i, name, role, cause)])
         setter, ends, count, trail, implied = self.setter, self.ends, self.count, self.trail, self._implied
+        single, two_port, fixed = self.single, self.two_port, self.fixed  # the ends whose rule may imply more
         while queue:
             j, who, what, why = queue.popleft()
             current = setter[j]
@@ -200,8 +201,10 @@ class _Solver:
             trail.append(j)
             count[tail][0 if by == tail else 1] += 1
             count[head][0 if by == head else 1] += 1
-            queue.extend(implied(tail, j))
-            queue.extend(implied(head, j))
+            if tail in single or tail in two_port or tail in fixed:
+                queue.extend(implied(tail, j))
+            if head in single or head in two_port or head in fixed:
+                queue.extend(implied(head, j))
 
     def _implied(self, name: str, trigger: int) -> list[tuple[int, str, str, tuple[str, int | None]]]:
         single = self.single.get(name)

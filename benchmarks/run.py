@@ -279,8 +279,6 @@ def plan(full: bool) -> list[Job]:
         Job("tilt", "tilt mechanism", (12,), HERE, "tilt", {"n": RHS_CALLS}),
         Job("import", "import bondgraph", (13,), HERE, "import"),
     ]
-    if not full:
-        jobs = [job for job in jobs if job.key != f"numeric-{LARGE_N}"]
     return jobs
 
 

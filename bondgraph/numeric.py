@@ -394,15 +394,19 @@ def _check_element_values(eqs: StateEquations, values: Mapping[sympy.Symbol, flo
     """Capacitances, inertias and resistances must be positive: refuse any other by name."""
     problems, names = [], []
     for name, expression in eqs.element_values.items():
-        value = sympy.sympify(sympy.sympify(expression).xreplace(values))
-        if not value.is_number:
-            continue
+        if isinstance(expression, sympy.Symbol) and expression in values:  # a parameter: its number
+            value: Any = values[expression]
+            number: float | None = value if math.isfinite(value) else None
+        else:
+            value = sympy.sympify(sympy.sympify(expression).xreplace(values))
+            if not value.is_number:
+                continue
+            number = finite_float(value)
         element = eqs.model.element(name)
-        number = finite_float(value)
         if number is None:
             problems.append(
                 f"element {name!r} ({element.kind}): its value {element.parameter!r} is not a finite "
-                f"number with these parameters (found {sympy.sstr(value.evalf(6))})"
+                f"number with these parameters (found {sympy.sstr(sympy.sympify(value).evalf(6))})"
             )
             names.append(name)
             continue

@@ -256,21 +256,35 @@ def cubic_chain(n: int) -> BondGraph:
 
     The structure, names, bond directions and the inertias and resistors are
     those of :func:`chain`; compliance ``C{k}`` gets the law
-    ``k*q + k3*q**3`` with ``k = 1 / (0.5 + 0.01 k)`` (the stiffness of the
-    linear chain's compliance) and ``k3 = 0.5``. The model is nonlinear; at
-    ``q = 0`` its linearization is ``chain(n)``'s.
+    ``k*q + 0.5*q**3`` with its stiffness ``k = 1 / (0.5 + 0.01 k)`` (that of
+    the linear chain's compliance) written as a number, since local
+    parameters of one name must have one value in a model. The model is
+    nonlinear; at ``q = 0`` its linearization is ``chain(n)``'s.
 
     Examples
     --------
     >>> cubic_chain(2).element("C2").law
-    'k*q + k3*q**3'
+    '1.923076923076923*q + 0.5*q**3'
     """
-    bg = chain(n)
-    for element in list(bg.elements):
-        if element.kind == "C":
-            stiffness = 1.0 / float(element.value)  # type: ignore[arg-type]
-            bg = bg.with_element(element.name, value=None, law="k*q + k3*q**3",
-                                 params={"k": stiffness, "k3": 0.5})
+    if not isinstance(n, int) or isinstance(n, bool) or n < 1:
+        raise ValueError(f"cubic_chain(n): expected a whole number n >= 1, found {n!r}")
+    bg = BondGraph(f"cubic_chain{n}", description=f"ladder of {n} storages with hardening springs")
+    bg.add("E", "Se", input="u")
+    previous = "E"
+    for k in range(1, n + 1):
+        junction = f"s{k}"
+        bg.add(junction, "1" if k % 2 else "0")
+        bg.connect(previous, junction)
+        if k % 2:
+            bg.add(f"I{k}", "I", value=inertia_value(k)).add(f"R{k}", "R", value=resistance_value(k))
+            bg.connect(junction, f"I{k}")
+            bg.connect(junction, f"R{k}")
+        else:
+            bg.add(f"C{k}", "C", law=f"{1.0 / compliance_value(k)!r}*q + 0.5*q**3")
+            bg.connect(junction, f"C{k}")
+        previous = junction
+    bg.add("RL", "R", value=LOAD_RESISTANCE)
+    bg.connect(previous, "RL")
     return bg
 
 

@@ -170,3 +170,15 @@ def test_generator_examples_run() -> None:
     for module in (benchmarks.models, benchmarks.common):
         failures, _ = doctest.testmod(module, optionflags=doctest.NORMALIZE_WHITESPACE)
         assert failures == 0, module.__name__
+
+
+def test_cubic_chain_of_four_has_the_hand_written_right_hand_side() -> None:
+    from benchmarks.models import cubic_chain
+
+    model = bondgraph.derive_equations(cubic_chain(4)).numeric()
+    assert tuple(model.states) == ("I1.p", "C2.q", "I3.p", "C4.q")
+    p1, q2, p3, q4, u = 0.3, -0.7, 1.1, 0.4, 2.0
+    e2 = q2 / C2 + 0.5 * q2**3  # the springs' stiffnesses are the linear chain's 1/C
+    e4 = q4 / C4 + 0.5 * q4**3
+    expected = [u - R1 * p1 / I1 - e2, p1 / I1 - p3 / I3, e2 - R3 * p3 / I3 - e4, p3 / I3 - e4 / RL]
+    np.testing.assert_allclose(model.rhs(0.0, np.array([p1, q2, p3, q4]), np.array([u])), expected, rtol=1e-13)

@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import math
 import re
+from collections import Counter
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
+from operator import attrgetter
 from types import MappingProxyType
 
 import networkx as nx
@@ -969,7 +971,8 @@ class BondGraph:
                     f"component {use.name!r} ({use.model.name}){at}: none of its ports "
                     f"{', '.join(p.name for p in use.ports)} is joined to the model; expected at least one bond"
                 )
-        ins, outs = dict(self._graph.in_degree()), dict(self._graph.out_degree())
+        outs = Counter(map(attrgetter("tail"), self._bonds))
+        ins = Counter(map(attrgetter("head"), self._bonds))
         ports = {kind: spec.ports for kind, spec in KINDS.items()}
         for element in self.elements:
             incoming = ins[element.name]

@@ -20,8 +20,9 @@ from __future__ import annotations
 
 import warnings
 from collections import deque
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from operator import attrgetter
 
 from ..bulk import paused_collector
 from ..elements import EFFORT, FLOW, CausalRule, FrozenMap
@@ -31,7 +32,7 @@ from ..model import Bond, BondGraph
 from .arguments import check_model, check_storages
 from .located import located, locations
 
-__all__ = ["Causality", "Choice", "assign_causality", "causality_or_reason", "EFFORT", "FLOW"]
+__all__ = ["BondMap", "Causality", "Choice", "assign_causality", "causality_or_reason", "EFFORT", "FLOW"]
 
 
 @dataclass(frozen=True)
@@ -132,6 +133,55 @@ class Causality:
         )
 
 
+class BondMap(Mapping[int, str]):
+    """Bond number -> element name for bonds ``1 .. n``, held as one tuple of names.
+
+    A dict of a million bonds costs about a hundred bytes an entry; this costs
+    eight. It reads like the dict it stands for (``c.stroke[3]``,
+    ``dict(c.effort_setter)``) and compares equal to one with the same items.
+    """
+
+    __slots__ = ("_names",)
+
+    def __init__(self, names: Sequence[str]) -> None:
+        self._names = tuple(names)
+
+    def __getitem__(self, number: int) -> str:
+        index = getattr(number, "__index__", None)
+        position = index() if index is not None else 0
+        if 1 <= position <= len(self._names):
+            return self._names[position - 1]
+        raise KeyError(number)
+
+    def __contains__(self, number: object) -> bool:
+        index = getattr(number, "__index__", None)
+        return index is not None and 1 <= index() <= len(self._names)
+
+    def __iter__(self) -> Iterator[int]:
+        return iter(range(1, len(self._names) + 1))
+
+    def __len__(self) -> int:
+        return len(self._names)
+
+    def values(self) -> tuple[str, ...]:  # type: ignore[override]
+        """The names, in bond order."""
+        return self._names
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, BondMap):
+            return self._names == other._names
+        return isinstance(other, Mapping) and dict(self.items()) == dict(other.items())
+
+    def __hash__(self) -> int:
+        return hash(self._names)
+
+    def __reduce__(self) -> tuple[type, tuple[tuple[str, ...]]]:
+        return BondMap, (self._names,)
+
+    def __repr__(self) -> str:
+        return repr(dict(self.items()))
+
+
 class _ConflictError(Exception):
     def __init__(self, at: str, bonds: Sequence[int], reason: str) -> None:
         super().__init__(reason)
@@ -148,7 +198,7 @@ class _Solver:
         self.bonds = bg.bonds
         self.elements = {e.name: e for e in bg.elements}
         self.at: dict[str, list[int]] = {name: [] for name in self.elements}
-        self.ends = [(bond.tail, bond.head) for bond in self.bonds]
+        self.ends: list[tuple[str, str]] = list(map(attrgetter("tail", "head"), self.bonds))
         at = self.at
         for i, (tail, head) in enumerate(self.ends):
             at[tail].append(i)
@@ -383,12 +433,11 @@ def _assign(bg: BondGraph, prefer: Sequence[str], fixed: Mapping[str, str] | Non
             choices.append(choice)
             paths[choice.label] = (name,)
 
-    setter = dict(enumerate(solver.setter, 1))
-    stroke = {n: (head if by == tail else tail) for (n, by), (tail, head) in zip(setter.items(), solver.ends)}
+    setter = solver.setter
     return Causality(
         model=bg,
-        effort_setter=FrozenMap(setter),
-        stroke=FrozenMap(stroke),
+        effort_setter=BondMap(setter),  # type: ignore[arg-type]
+        stroke=BondMap([head if by == tail else tail for by, (tail, head) in zip(setter, solver.ends)]),
         integral=tuple(integral),
         dependent=tuple(dependent),
         choices=tuple(choices),

@@ -152,7 +152,7 @@ class _NotLinearError(Exception):
 class SparseAlgebra:
     """Values as sparse linear forms with numeric coefficients."""
 
-    def __init__(self, model: BondGraph, states: Sequence[str]) -> None:
+    def __init__(self, model: BondGraph, states: Sequence[str], *, record_states: bool = True) -> None:
         self.table = SymbolTable.of(model, list(states), symbolic=False)
         self.state_names = set(states)
         self._numbers: dict[str, float] = {}
@@ -160,7 +160,7 @@ class SparseAlgebra:
         self.records: list[Record] = [Record(Role.CONSTANT)]
         self._ids: dict[Record, int] = {Record(Role.CONSTANT): CONSTANT}
         self.doubts: list[str] = []  # variables found present on a coefficient that may be rounding
-        for name in states:
+        for name in states if record_states else ():  # the states first: their ids follow their order
             self.variable(Role.STATE, name)
         for name in self.table.inputs:
             self.variable(Role.INPUT, name)
@@ -566,13 +566,14 @@ def _from_structure(
     assigned = causality_of(model, causality)
     if assigned.dependent or assigned.choices:
         return None
-    by_name = {e.name: e for e in model.elements}
-    states = [state_name(by_name[n]) for n in assigned.integral]
-    try:
-        with paused_collector():
-            return structure_system(model, assigned, wanted, coordinates, SparseAlgebra(model, states))
-    except _NotLinearError:
-        return None
+    with paused_collector():
+        by_name = {e.name: e for e in model.elements}
+        states = [state_name(by_name[n]) for n in assigned.integral]
+        try:
+            algebra = SparseAlgebra(model, states, record_states=False)
+            return structure_system(model, assigned, wanted, coordinates, algebra, states)
+        except _NotLinearError:
+            return None
 
 
 def _symbolic_system(

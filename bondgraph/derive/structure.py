@@ -19,6 +19,7 @@ derives.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from operator import attrgetter
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -34,8 +35,8 @@ from ..elements import (
 )
 from ..linear import LinearSystem
 from ..model import BondGraph
-from .causality import Causality
-from .symbols import coenergy_name, state_name
+from .causality import BondMap, Causality
+from .symbols import coenergy_name
 
 if TYPE_CHECKING:
     import scipy.sparse as sp
@@ -61,6 +62,7 @@ def structure_system(
     outputs: Sequence[str],
     coordinates: str,
     algebra: SparseAlgebra,
+    states: Sequence[str],
 ) -> LinearSystem | None:
     """The linear system of ``model`` from its junction structure, or None where this does not apply.
 
@@ -78,6 +80,8 @@ def structure_system(
     algebra : SparseAlgebra
         Gives the elements' numeric parameters (checked as the ordered
         substitution checks them) and the inputs in their order.
+    states : sequence of str
+        The state of each storage in ``causality.integral`` (``C2.q``).
 
     Returns
     -------
@@ -89,11 +93,12 @@ def structure_system(
     if causality.dependent or causality.choices or model.aux_states:
         return None
     elements = model.elements
-    for element in elements:
-        spec = element.spec
-        if not isinstance(spec.law, _HANDLED) or spec.modulated or element.law or element.conductance_law:
-            return None
-    system = _System(model, causality, algebra)
+    specs = {e.kind: e.spec for e in elements}
+    if any(not isinstance(spec.law, _HANDLED) or spec.modulated for spec in specs.values()):
+        return None
+    if any(e.law is not None or e.conductance_law is not None for e in elements):
+        return None
+    system = _System(model, causality, algebra, states)
     rows = system.output_rows(outputs)
     if rows is None:
         return None
@@ -106,18 +111,20 @@ def structure_system(
 class _System:
     """The bond variables (effort of bond i: 2i, flow: 2i + 1) and the row that computes each."""
 
-    def __init__(self, model: BondGraph, causality: Causality, algebra: SparseAlgebra) -> None:
+    def __init__(self, model: BondGraph, causality: Causality, algebra: SparseAlgebra, states: Sequence[str]) -> None:
         self.model = model
         self.algebra = algebra
         self.elements = model.elements
         self.position = {e.name: k for k, e in enumerate(self.elements)}
         bonds = model.bonds
         self.size = 2 * len(bonds)
-        setter = causality.effort_setter
         position = self.position
-        tails = np.fromiter((position[b.tail] for b in bonds), dtype=np.int64, count=len(bonds))
-        heads = np.fromiter((position[b.head] for b in bonds), dtype=np.int64, count=len(bonds))
-        by_tail = np.fromiter((setter[b.number] == b.tail for b in bonds), dtype=bool, count=len(bonds))
+        tail_names = list(map(attrgetter("tail"), bonds))
+        tails = np.array([position[n] for n in tail_names], dtype=np.int64)
+        heads = np.array([position[n] for n in map(attrgetter("head"), bonds)], dtype=np.int64)
+        setters = causality.effort_setter
+        by_name = setters.values() if isinstance(setters, BondMap) else [setters[b.number] for b in bonds]
+        by_tail = np.array([a == b for a, b in zip(by_name, tail_names)], dtype=bool)
         numbers = np.arange(len(bonds))
         # every port: element, bond, sign (+1 where the half-arrow points at it), sets the effort
         self.port_element = np.concatenate([tails, heads])
@@ -129,6 +136,7 @@ class _System:
             setattr(self, key, getattr(self, key)[order])
         self.first_port = np.searchsorted(self.port_element, np.arange(len(self.elements)))
         self.states = list(causality.integral)
+        self.state_names = list(states)
         self.state_column = {name: j for j, name in enumerate(self.states)}
         self.inputs = list(algebra.table.inputs)
         self.input_column = {name: j for j, name in enumerate(self.inputs)}
@@ -138,9 +146,6 @@ class _System:
         self.triplets: dict[str, tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]]] = {
             key: ([], [], []) for key in ("L", "X", "U")
         }
-
-    def state_name(self, storage: str) -> str:
-        return state_name(self.elements[self.position[storage]])
 
     # -- writing the rows -----------------------------------------------------------------
     def add(self, key: str, rows: Sequence | np.ndarray, columns: Sequence | np.ndarray,
@@ -155,8 +160,11 @@ class _System:
         return np.flatnonzero(kind_mask[self.port_element])
 
     def write_rows(self) -> None:
-        laws = [e.spec.law for e in self.elements]
-        law_type = np.array([_HANDLED.index(type(law)) for law in laws], dtype=np.int64)
+        kinds = {e.kind: e.spec for e in self.elements}
+        law_of = {kind: spec.law for kind, spec in kinds.items()}
+        type_of = {kind: _HANDLED.index(type(law)) for kind, law in law_of.items()}
+        laws = [law_of[e.kind] for e in self.elements]
+        law_type = np.array([type_of[e.kind] for e in self.elements], dtype=np.int64)
         marks = {kind: law_type == _HANDLED.index(kind) for kind in _HANDLED}
         self._junctions(laws, marks[JunctionLaw])
         self._storages(marks[StorageLaw])
@@ -296,7 +304,7 @@ class _System:
     def output_rows(self, outputs: Sequence[str]) -> list[tuple[str, int]] | None:
         """For each output, ``("state", column)`` or ``("variable", index)``; None if one is not plain."""
         found: list[tuple[str, int]] = []
-        state_names = {self.state_name(name): name for name in self.states}
+        state_names = dict(zip(self.state_names, self.states))
         for text in outputs:
             if text in state_names:
                 found.append(("state", self.state_column[state_names[text]]))
@@ -339,7 +347,7 @@ class _System:
         outs = sp.vstack(output_rows, format="csr") if output_rows else sp.csr_array((0, width))
         a, b = rates[:, :n], rates[:, n:]
         c, d = outs[:, :n], outs[:, n:]
-        names = [self.state_name(s) for s in self.states]
+        names = list(self.state_names)
         if coordinates == "coenergy":
             scale = self.storage_parameter[order]
             a = sp.diags_array(1.0 / scale) @ a @ sp.diags_array(scale)

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 
 from ..bulk import paused_collector
-from ..elements import Element
+from ..elements import KINDS, Element
 from ..errors import AlgebraicLoopError, BondGraphError, ModelError, ParameterError
 from ..expr import TIME
 from ..linear import LinearSystem
@@ -29,7 +29,7 @@ from .causality import Causality
 from .core import causality_of, check_coordinates, singular, substitute_choosing
 from .located import located
 from .structure import structure_system
-from .symbols import SymbolTable, coenergy_name, state_name
+from .symbols import SymbolTable, coenergy_name
 
 if TYPE_CHECKING:
     import scipy.sparse as sp
@@ -567,8 +567,7 @@ def _from_structure(
     if assigned.dependent or assigned.choices:
         return None
     with paused_collector():
-        by_name = {e.name: e for e in model.elements}
-        states = [state_name(by_name[n]) for n in assigned.integral]
+        states = [KINDS[model.element(name).kind].state_name(name) for name in assigned.integral]
         try:
             algebra = SparseAlgebra(model, states, record_states=False)
             return structure_system(model, assigned, wanted, coordinates, algebra, states)

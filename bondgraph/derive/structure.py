@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..elements import (
+    KINDS,
     DetectorLaw,
     GyratorLaw,
     JunctionLaw,
@@ -93,8 +94,8 @@ def structure_system(
     if causality.dependent or causality.choices or model.aux_states:
         return None
     elements = model.elements
-    specs = {e.kind: e.spec for e in elements}
-    if any(not isinstance(spec.law, _HANDLED) or spec.modulated for spec in specs.values()):
+    specs = [KINDS[kind] for kind in set(map(attrgetter("kind"), elements))]
+    if any(not isinstance(spec.law, _HANDLED) or spec.modulated for spec in specs):
         return None
     if any(e.law is not None or e.conductance_law is not None for e in elements):
         return None
@@ -160,8 +161,7 @@ class _System:
         return np.flatnonzero(kind_mask[self.port_element])
 
     def write_rows(self) -> None:
-        kinds = {e.kind: e.spec for e in self.elements}
-        law_of = {kind: spec.law for kind, spec in kinds.items()}
+        law_of = {kind: KINDS[kind].law for kind in set(map(attrgetter("kind"), self.elements))}
         type_of = {kind: _HANDLED.index(type(law)) for kind, law in law_of.items()}
         laws = [law_of[e.kind] for e in self.elements]
         law_type = np.array([type_of[e.kind] for e in self.elements], dtype=np.int64)

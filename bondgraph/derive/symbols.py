@@ -52,28 +52,28 @@ class SymbolTable:
         return table
 
     def _check_clashes(self) -> None:
-        taken: dict[str, str] = {}
         problems = []
+        bg = self.bg
+
+        def numeric_element(name: str) -> bool:  # its name is its parameter's symbol
+            return name in bg and isinstance(bg.element(name).value, (int, float))
+
         for name in self.inputs:
-            taken[name] = "input"
-        for element in self.bg.elements:
-            if isinstance(element.value, (int, float)) and element.name in taken:
+            if numeric_element(name):
                 problems.append(
-                    f"element {element.name!r}: its name is its parameter's symbol, "
-                    f"but {element.name!r} is also an {taken[element.name]}"
+                    f"element {name!r}: its name is its parameter's symbol, but {name!r} is also an input"
                 )
-        numeric_elements = {e.name for e in self.bg.elements if isinstance(e.value, (int, float))}
         for name in self.bg.parameters:
             if name in self.inputs:
                 problems.append(f"parameter {name!r} has the same name as an input")
-            elif name in numeric_elements:
+            elif numeric_element(name):
                 problems.append(
                     f"parameter {name!r} has the same name as element {name!r}, whose value "
                     "is a number: rename one of them"
                 )
         aux = {a.name for a in self.bg.aux_states}
         local_values: dict[str, tuple[str, object]] = {}
-        for element in self.bg.elements:
+        for element in (e for e in self.bg.elements if e.params):
             for key, value in element.params.items():
                 if key in self.inputs:
                     problems.append(
@@ -92,7 +92,7 @@ class SymbolTable:
                         f"element {element.name!r}: local parameter {key!r} = {value!r} differs from the "
                         f"shared parameter {key!r} = {shared!r}; rename one"
                     )
-                if key in numeric_elements and key != element.name:
+                if key != element.name and numeric_element(key):
                     problems.append(
                         f"element {element.name!r}: local parameter {key!r} has the name of element {key!r}, "
                         "whose value is a number (its parameter's symbol); rename one"
@@ -108,7 +108,7 @@ class SymbolTable:
                 problems.append(f"auxiliary state {name!r} has the name of an input; rename one")
             if name in self.bg.parameters:
                 problems.append(f"auxiliary state {name!r} has the name of a parameter; rename one")
-            if any(e.name == name and isinstance(e.value, (int, float)) for e in self.bg.elements):
+            if numeric_element(name):
                 problems.append(
                     f"auxiliary state {name!r} has the name of element {name!r}, whose value is a number "
                     "(its parameter's symbol); rename one"

@@ -258,6 +258,29 @@ def test_models_built_in_python_are_still_refused_by_the_derivation() -> None:
         derive_equations(bg)
 
 
+@pytest.mark.parametrize(
+    ("change", "words"),
+    [
+        (lambda bg: bg.add("u", "R", value=1.0), "its name is its parameter's symbol, but 'u' is also an input"),
+        (lambda bg: bg.set_parameter("u", 2.0), "parameter 'u' has the same name as an input"),
+        (lambda bg: bg.set_parameter("C", 2.0), "parameter 'C' has the same name as element 'C'"),
+        (lambda bg: bg.add("R2", "R", law="C*f", params={"C": 3.0}), "local parameter 'C' has the name of element 'C'"),
+        (lambda bg: bg.add("R2", "R", law="k*f", params={"k": 3.0}), "local parameter 'k' = 3.0 differs from the one"),
+    ],
+)
+def test_names_that_clash_in_a_model_built_in_python_are_refused(change, words: str) -> None:
+    bg = BondGraph("py").add("V", "Se", input="u").add("J", "1").add("C", "C", value=0.1)
+    bg.add("R", "R", law="k*f", params={"k": 2.0})
+    change(bg)
+    for tail, head in (("V", "J"), ("J", "C"), ("J", "R")):
+        bg.connect(tail, head)
+    for extra in ("u", "R2"):
+        if extra in bg:
+            bg.connect("J", extra)
+    with pytest.raises(ModelError, match=re.escape(words)):
+        derive_equations(bg)
+
+
 def test_clashes_is_a_function_of_the_definitions() -> None:
     found = clashes(
         [Definition("auxiliary state", "x", 4), Definition("parameter", "x", 2), Definition("output", "x", 9)],

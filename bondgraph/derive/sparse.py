@@ -432,7 +432,13 @@ def sparse_linearize(
     """``A, B, C, D`` of a linear model with numeric values, without sympy.
 
     Every linear model that :func:`bondgraph.derive_equations` derives is
-    derived here too, with the same states, inputs, outputs and matrices. The
+    derived here too, with the same states, inputs, outputs and matrices.
+    When every storage is integral, there is no algebraic loop and the
+    outputs are states or bond variables, the bond variables' equations are
+    written into one sparse matrix and summed along the causal paths with
+    ``scipy.sparse`` products (:mod:`bondgraph.derive.structure`): a chain of
+    a million storages takes seconds. Other models go through the ordered
+    causal substitution in sparse linear forms. The
     sparse algebra works in floating point: where its refusal of a model
     turns on a coefficient so small that it may be rounding (a rate or a loop
     unknown that should have cancelled), the model is derived symbolically

@@ -234,27 +234,34 @@ class _Solver:
     def assign(self, i: int, name: str, role: str, cause: tuple[str, int | None]) -> None:
         """Give bond ``i`` the causality in which ``name`` has ``role``; propagate."""
         queue: deque[tuple[int, str, str, tuple[str, int | None]]] = deque([(i, name, role, cause)])
-        setter, ends, count, trail, implied = self.setter, self.ends, self.count, self.trail, self._implied
+        setter, ends, count, cause, implied = self.setter, self.ends, self.count, self.cause, self._implied
         single, two_port, fixed = self.single, self.two_port, self.fixed  # the ends whose rule may imply more
+        push, pop, extend = self.trail.append, queue.popleft, queue.extend
         while queue:
-            j, who, what, why = queue.popleft()
+            j, who, what, why = pop()
             current = setter[j]
             if current is not None:
                 if (current == who) != (what == EFFORT):
                     raise _ConflictError(who, (j,), "its bond is already given the other causality")
                 continue
             tail, head = ends[j]
-            other = head if who == tail else tail
-            by = who if what == EFFORT else other
+            if what == EFFORT:
+                by = who
+            else:
+                by = head if who == tail else tail
             setter[j] = by
-            self.cause[j] = why
-            trail.append(j)
-            count[tail][0 if by == tail else 1] += 1
-            count[head][0 if by == head else 1] += 1
+            cause[j] = why
+            push(j)
+            if by == tail:
+                count[tail][0] += 1
+                count[head][1] += 1
+            else:
+                count[tail][1] += 1
+                count[head][0] += 1
             if tail in single or tail in two_port or tail in fixed:
-                queue.extend(implied(tail, j))
+                extend(implied(tail, j))
             if head in single or head in two_port or head in fixed:
-                queue.extend(implied(head, j))
+                extend(implied(head, j))
 
     def _implied(self, name: str, trigger: int) -> list[tuple[int, str, str, tuple[str, int | None]]]:
         single = self.single.get(name)

@@ -168,3 +168,12 @@ def test_random_trees_agree_with_the_symbolic_path(spec) -> None:
         except BondGraphError:
             return
         assert_same(sparse_linearize(bg, dense=True), symbolic)
+
+
+def test_causal_paths_longer_than_the_limit_are_left_to_the_substitution(monkeypatch) -> None:
+    import bondgraph.derive.structure as structure
+
+    bg = chain(6)
+    monkeypatch.setattr(structure, "MAX_CAUSAL_DEPTH", 1)  # the ladder's paths are longer than one step
+    assert sparse_path._from_structure(bg.snapshot(), [], None, "energy") is None
+    np.testing.assert_allclose(sparse_linearize(bg, dense=True).A, expected_chain_a(6), rtol=1e-13, atol=1e-15)

@@ -175,9 +175,9 @@ def _elements(
     check_number: object,
     check_name: object,
 ) -> list[Element]:
-    templates: dict[tuple[str, bool, bool], dict[str, object]] = {}
+    templates: dict[tuple[str, bool, bool], tuple[tuple[str, object], ...]] = {}
     made: list[Element] = []
-    new, set_dict = object.__new__, object.__setattr__
+    new, set_field = object.__new__, object.__setattr__
     for position, (element_name, spec, value, driver) in enumerate(zip(names, specs, values, inputs)):
         if value is not None and not (type(value) is float and math.isfinite(value)):
             found = check_number(value, f"element {position} ({element_name!r}) value")  # type: ignore[operator]
@@ -198,16 +198,16 @@ def _elements(
                 problems += found
                 continue
             template = templates[shape] = _template(spec, value is not None, driver is not None)
-        fields = template.copy()
-        fields["name"] = element_name
-        if value is not None:
-            fields[spec.parameter_field] = value
-        if driver is not None:
-            fields["input"] = driver
-        elif spec.is_driven and value is None:
-            fields["input"] = element_name  # a source with neither value nor input: driven by its name
         element = new(Element)
-        set_dict(element, "__dict__", fields)
+        set_field(element, "name", element_name)
+        for key, item in template:
+            set_field(element, key, item)
+        if value is not None:
+            set_field(element, spec.parameter_field, value)
+        if driver is not None:
+            set_field(element, "input", driver)
+        elif spec.is_driven and value is None:
+            set_field(element, "input", element_name)  # a source with neither value nor input: driven by its name
         made.append(element)
     return made
 
@@ -222,17 +222,17 @@ def _field_problems(where: str, spec: ElementKind, value: object, driver: object
     return problems
 
 
-def _template(spec: ElementKind, valued: bool, driven: bool) -> dict[str, object]:
-    """The fields every element of this kind and shape has, with the defaults :meth:`BondGraph.add` gives."""
-    law = conductance_law = None
+def _template(spec: ElementKind, valued: bool, driven: bool) -> tuple[tuple[str, object], ...]:
+    """The fields every element of this kind and shape has, with the defaults :meth:`BondGraph.add` gives.
+
+    Fields left at their dataclass default (None, False) are not set: the
+    element reads them from its class, which keeps a million elements a third
+    of the size and quicker to make.
+    """
+    fields: list[tuple[str, object]] = [("kind", spec.name), ("params", _NO_PARAMS)]
     if not valued or spec.parameter_field == "modulus":  # as add(): the value moves to the modulus
-        law = spec.default_laws.get("law")
-        conductance_law = spec.default_laws.get("conductance_law")
-    return {
-        "name": None, "kind": spec.name, "value": None, "input": None, "law": law,
-        "conductance_law": conductance_law, "modulus": None, "params": _NO_PARAMS, "monotone": False,
-        "domain": None,
-    }
+        fields += [(key, law) for key, law in spec.default_laws.items() if law is not None]
+    return tuple(fields)
 
 
 def _ends(

@@ -247,11 +247,13 @@ class BondGraph:
         graph._node = {e.name: {"element": e} for e in elements}
         succ: dict[str, dict[str, dict[str, Bond]]] = {e.name: {} for e in elements}
         pred: dict[str, dict[str, dict[str, Bond]]] = {e.name: {} for e in elements}
-        new, set_dict = object.__new__, object.__setattr__
+        new, set_field = object.__new__, object.__setattr__
         bonds = []
         for number, (tail, head) in enumerate(ends, 1):
             bond = new(Bond)
-            set_dict(bond, "__dict__", {"number": number, "tail": tail, "head": head})
+            set_field(bond, "number", number)
+            set_field(bond, "tail", tail)
+            set_field(bond, "head", head)
             succ[tail][head] = pred[head][tail] = {"bond": bond}
             bonds.append(bond)
         graph._succ = graph._adj = succ

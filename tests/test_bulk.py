@@ -153,3 +153,14 @@ def test_the_collector_is_restored_after_a_bulk_stage_even_when_it_fails() -> No
         assert not gc.isenabled()  # it was off before: it stays off
     finally:
         gc.enable()
+
+
+def test_a_graph_from_columns_survives_pickling_and_copying() -> None:
+    import copy
+    import pickle
+
+    bg = chain_arrays(9)
+    for clone in (pickle.loads(pickle.dumps(bg)), copy.deepcopy(bg), bg.copy()):
+        assert clone.same_as(chain(9))
+    assert hash(bg.snapshot()) == hash(chain(9).snapshot())
+    assert bg.with_element("R1", value=0.7).element("R1") == chain(9).with_element("R1", value=0.7).element("R1")

@@ -1,4 +1,4 @@
-"""Numbers out of symbolic state equations: linear systems and lambdified models."""
+"""Numbers out of symbolic state equations: linear systems and compiled models (a tape or lambdify)."""
 
 from __future__ import annotations
 
@@ -597,7 +597,7 @@ def _loop_values(
 
 @dataclass(frozen=True, eq=False)
 class NumericModel:
-    """Lambdified state equations.
+    """Compiled state equations.
 
     Attributes
     ----------
@@ -884,10 +884,10 @@ class _Program:
         self.size = len(graph.kinds)
         self.roots = np.array(roots, dtype=int)
         self.groups: list[tuple[Any, np.ndarray, np.ndarray, np.ndarray]] = []
-        for (_, _), rows in sorted(grouped.items(), key=lambda item: item[0][0]):
+        for _, rows in sorted(grouped.items(), key=lambda item: item[0][0]):  # by level, stably
             table = np.array(rows, dtype=int)
             kind = graph.kinds[rows[0][0]]
-            second = table[:, 2] if table.shape[1] > 2 else table[:, 1]
+            second = table[:, 2] if table.shape[1] > 2 else table[:, 1]  # a function's second is its first
             self.groups.append((kind, table[:, 0], table[:, 1], second))
 
     @staticmethod
@@ -1140,7 +1140,15 @@ def tape_linearization(
 
 @located
 def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = None) -> NumericModel:
-    """Lambdify the state equations of ``eqs`` with numeric parameter values.
+    """Compile the state equations of ``eqs`` with numeric parameter values.
+
+    Equations made of sums, products, powers and the elementary functions
+    (with ``abs`` and ``sign``), without algebraic loops, are compiled on a
+    tape: every distinct subexpression once, evaluated by a few numpy calls
+    over all the rows, with a sparse Jacobian carried forward on the same
+    tape (:func:`sparse_jacobian_of` gives it; ``jacobian`` gives it dense).
+    A model of a thousand storages compiles in a fraction of a second. Other
+    equations are lambdified.
 
     Nonlinear algebraic loops without a closed form (``eqs.algebraic``) are
     solved by Newton iteration inside every call, started from zero each

@@ -234,7 +234,7 @@ class _Solver:
     def assign(self, i: int, name: str, role: str, cause: tuple[str, int | None]) -> None:
         """Give bond ``i`` the causality in which ``name`` has ``role``; propagate."""
         queue: deque[tuple[int, str, str, tuple[str, int | None]]] = deque([(i, name, role, cause)])
-        setter, ends, count, cause, implied = self.setter, self.ends, self.count, self.cause, self._implied
+        setter, ends, count, causes, implied = self.setter, self.ends, self.count, self.cause, self._implied
         single, two_port, fixed = self.single, self.two_port, self.fixed  # the ends whose rule may imply more
         push, pop, extend = self.trail.append, queue.popleft, queue.extend
         while queue:
@@ -245,12 +245,9 @@ class _Solver:
                     raise _ConflictError(who, (j,), "its bond is already given the other causality")
                 continue
             tail, head = ends[j]
-            if what == EFFORT:
-                by = who
-            else:
-                by = head if who == tail else tail
+            by = who if what == EFFORT else head if who == tail else tail
             setter[j] = by
-            cause[j] = why
+            causes[j] = why
             push(j)
             if by == tail:
                 count[tail][0] += 1

@@ -850,21 +850,24 @@ class _Graph:
         return slots[0]
 
     def _operation(self, kind: Any, arguments: tuple[int, ...]) -> int:
-        level = 1 + max(self.levels[a] for a in arguments)
-        depends = frozenset().union(*(self.depends[a] for a in arguments))
-        return self._append(kind, arguments, level, depends, self._linearity_of(kind, arguments))
+        first, second = arguments[0], arguments[-1]  # one argument: the same twice
+        levels, depends, linearity = self.levels, self.depends, self.linearity
+        level = 1 + max(levels[first], levels[second])
+        below = depends[first] | depends[second]
+        return self._append(kind, arguments, level, below,
+                            self._linearity_of(kind, linearity[first], linearity[second]))
 
-    def _linearity_of(self, kind: Any, arguments: tuple[int, ...]) -> int:
-        parts = [self.linearity[a] for a in arguments]
-        if max(parts) == _CONSTANT:
+    @staticmethod
+    def _linearity_of(kind: Any, first: int, second: int) -> int:
+        if first == second == _CONSTANT:
             return _CONSTANT
-        if kind == _ADD:
-            return max(parts)
-        if kind == _MUL:
-            if _UNDECIDED in parts:
+        if kind is _ADD:
+            return max(first, second)
+        if kind is _MUL:
+            if _UNDECIDED in (first, second):
                 return _UNDECIDED
-            return max(parts) if min(parts) == _CONSTANT else _NONLINEAR
-        if kind == _POWER and parts[0] == _UNDECIDED:
+            return max(first, second) if min(first, second) == _CONSTANT else _NONLINEAR
+        if kind is _POWER and first == _UNDECIDED:
             return _UNDECIDED
         if isinstance(kind, _Unary) and kind.kink:
             return _UNDECIDED

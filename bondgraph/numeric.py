@@ -22,6 +22,7 @@ from .expr import TIME
 from .linear import LinearSystem
 
 __all__ = [
+    "TAPE_STATES",
     "NumericModel",
     "ParametricModel",
     "affine_by_tape",
@@ -937,6 +938,11 @@ class _Program:
 
 _SEED_BUDGET = 4_000_000  # nodes times directions carried forward at once
 
+#: From this many states on, :func:`numeric_model` compiles on the tape. Below it, lambdify's
+#: straight-line code is two to three times quicker per call (the tilt mechanism's right-hand
+#: side: about 24 us against 62 us), and its compile time is still small.
+TAPE_STATES = 64
+
 
 class _SparseDerivative:
     """``d(roots)/d(columns)`` of a program, its pattern from the graph and its columns coloured."""
@@ -1145,13 +1151,13 @@ def tape_linearization(
 def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = None) -> NumericModel:
     """Compile the state equations of ``eqs`` with numeric parameter values.
 
-    Equations made of sums, products, powers and the elementary functions
-    (with ``abs`` and ``sign``), without algebraic loops, are compiled on a
-    tape: every distinct subexpression once, evaluated by a few numpy calls
+    Equations of :data:`TAPE_STATES` states or more made of sums, products,
+    powers and the elementary functions (with ``abs`` and ``sign``), without
+    algebraic loops, are compiled on a tape: every distinct subexpression once, evaluated by a few numpy calls
     over all the rows, with a sparse Jacobian carried forward on the same
     tape (:func:`sparse_jacobian_of` gives it; ``jacobian`` gives it dense).
     A model of a thousand storages compiles in a fraction of a second. Other
-    equations are lambdified.
+    equations, and smaller models, are lambdified.
 
     Nonlinear algebraic loops without a closed form (``eqs.algebraic``) are
     solved by Newton iteration inside every call, started from zero each
@@ -1180,7 +1186,7 @@ def _numeric_model(eqs: StateEquations, values: Mapping[sympy.Symbol, float]) ->
     us = list(eqs.input_symbols) + list(eqs.derivative_symbols)
     zs = list(eqs.algebraic)
     names = eqs.inputs + tuple(s.name for s in eqs.derivative_symbols)
-    tape = _tape_of(eqs)
+    tape = _tape_of(eqs) if len(xs) >= TAPE_STATES else None
     if tape is not None:
         check = _DomainCheck(eqs, values, xs, us, lambda time, state, inputs: inputs)
         fast = _TapeFunctions(tape, values)

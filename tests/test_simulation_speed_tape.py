@@ -55,6 +55,12 @@ def equations(which: str) -> bondgraph.StateEquations:
 MODELS = ["hardening_chain6", "chain6", *BUNDLED]
 
 
+@pytest.fixture(autouse=True)
+def every_model_on_the_tape(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Compile the small models here on the tape too (by default they are lambdified)."""
+    monkeypatch.setattr(bondgraph.numeric, "TAPE_STATES", 0)
+
+
 def points(eqs: bondgraph.StateEquations, count: int = 4) -> list[tuple[float, np.ndarray, np.ndarray]]:
     rng = np.random.default_rng(7)
     width = len(eqs.input_symbols) + len(eqs.derivative_symbols)
@@ -259,3 +265,12 @@ def test_an_rc_step_on_the_tape_is_the_closed_form() -> None:
     steady = (np.sin(w * times) - w * tau * np.cos(w * times)) / (1 + (w * tau) ** 2)
     exact = steady + w * tau / (1 + (w * tau) ** 2) * np.exp(-times / tau)
     np.testing.assert_allclose(result["C1.e"], exact, rtol=1e-6, atol=1e-8)
+
+
+
+def test_small_models_are_lambdified_and_large_ones_compiled_on_the_tape(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(bondgraph.numeric, "TAPE_STATES", 40)
+    small = bondgraph.derive_equations(hardening_chain(39)).numeric()
+    large = bondgraph.derive_equations(hardening_chain(40)).numeric()
+    assert sparse_jacobian_of(small) is None  # lambdified: quicker per call for a few states
+    assert sparse_jacobian_of(large) is not None

@@ -31,10 +31,12 @@ __all__ = [
     "affordable",
     "bounded",
     "cancel",
+    "coefficient",
     "expand",
     "expanded_terms",
     "factor",
     "identically_singular",
+    "is_monomial",
     "simplify",
     "tree_size",
 ]
@@ -68,6 +70,9 @@ def expanded_terms(expression: sympy.Basic, limit: int = TERMS) -> int:
         total = 0
         denominators = 1
         for arg in expression.args:
+            if is_monomial(arg):
+                total += 1  # its numerator and denominator are one term each
+                continue
             numerator, denominator = sympy.fraction(arg)
             total += expanded_terms(numerator, limit)
             denominators = min(limit + 1, denominators * expanded_terms(denominator, limit))
@@ -118,9 +123,43 @@ def simplify(expression: Expr) -> Expr:
 
 def factor(expression: Expr) -> Expr:
     """``sympy.factor`` under the budget, and only with few distinct symbols."""
+    if is_monomial(expression):
+        return expression  # what sympy.factor gives for it, without its polynomial machinery
     if len(expression.free_symbols) > SYMBOLS or not affordable(expression, FACTOR_NODES, FACTOR_TERMS):
         return expression
     return sympy.factor(expression)
+
+
+def is_monomial(expression: sympy.Basic) -> bool:
+    """True for a rational or float number, or its product with integer powers of symbols (``-3 R/L**2``)."""
+    return all(_is_monomial_factor(f) for f in sympy.Mul.make_args(expression))
+
+
+def coefficient(term: sympy.Expr, symbol: sympy.Symbol) -> sympy.Expr | None:
+    """``term / symbol`` when ``symbol`` is a factor of the product ``term`` and nowhere else in it.
+
+    The other factors of a monomial are already in sympy's canonical order,
+    so they are put together again without flattening them anew (other
+    products are flattened: a number times a sum distributes). None when
+    ``symbol`` is not such a factor (``symbol**2``, ``sin(symbol)``).
+    """
+    factors = sympy.Mul.make_args(term)
+    if symbol not in factors:
+        return None
+    others = tuple(f for f in factors if f != symbol)
+    if len(others) != len(factors) - 1 or any(symbol in f.free_symbols for f in others):
+        return None
+    if not term.is_Mul:
+        return sympy.Integer(1)
+    if is_monomial(term):
+        return term._new_rawargs(*others)
+    return sympy.Mul(*others)
+
+
+def _is_monomial_factor(factor: sympy.Basic) -> bool:
+    if factor.is_Rational or factor.is_Float or factor.is_Symbol:
+        return True
+    return bool(factor.is_Pow and factor.base.is_Symbol and factor.exp.is_Integer)
 
 
 def identically_singular(matrix: sympy.Matrix) -> bool:

@@ -96,8 +96,8 @@ def _row_derivatives(row: sympy.Expr, columns: Set[sympy.Basic]) -> dict[sympy.B
     found: dict[sympy.Basic, list[sympy.Expr]] = {}
     for term in sympy.Add.make_args(row):
         for symbol in term.free_symbols & columns:
-            coefficient, rest = term.as_independent(symbol, as_Add=False)
-            found.setdefault(symbol, []).append(coefficient if rest == symbol else derivative(term, symbol))
+            coefficient = budget.coefficient(term, symbol)
+            found.setdefault(symbol, []).append(derivative(term, symbol) if coefficient is None else coefficient)
     return {symbol: sympy.Add(*parts) for symbol, parts in found.items()}
 
 

@@ -14,6 +14,8 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import sympy
+from sympy.polys.matrices import DomainMatrix
+from sympy.polys.monomials import monomial_min
 from sympy.polys.solvers import PolyNonlinearError
 from sympy.solvers.solveset import NonlinearError
 
@@ -29,7 +31,7 @@ from .domains import LawOrigin, restricted_nodes
 from .inverse import Inverse, NotMonotoneError, invert
 from .symbols import SymbolTable
 
-__all__ = ["SympyAlgebra"]
+__all__ = ["SympyAlgebra", "fraction_free_solution"]
 
 _NONLINEAR = (NonlinearError, PolyNonlinearError)
 _CHEAP_SOLVE_OPS = 80  # residuals larger than this are not given to sympy.solve
@@ -263,12 +265,14 @@ class SympyAlgebra:
             ) from None
         if identically_singular(matrix):
             raise singular(what, names)
-        solution = matrix.LUsolve(vector)
         if len(unknowns) <= _SMALL_SYSTEM:
-            return [budget.cancel(x) for x in solution], matrix
+            return [budget.cancel(x) for x in matrix.LUsolve(vector)], matrix
+        fraction_free = fraction_free_solution(matrix, vector)
+        if fraction_free is not None:
+            return fraction_free, matrix
         # Elimination without cancelling the rational functions it builds: cancelling is what
         # costs (minutes for four coupled loops), and the uncancelled form evaluates stably.
-        return list(solution), matrix
+        return list(matrix.LUsolve(vector)), matrix
 
     def solve_nonlinear(
         self, residuals: list[sympy.Expr], unknowns: list[sympy.Expr], names: list[str]
@@ -285,3 +289,54 @@ class SympyAlgebra:
         named = dict(zip(unknowns, symbols))
         self._add_implicit(tuple(symbols), tuple(r.xreplace(named) for r in residuals))
         return symbols, True
+
+
+def fraction_free_solution(matrix: sympy.Matrix, vector: sympy.Matrix) -> list[sympy.Expr] | None:
+    """The solution of ``matrix x = vector`` as polynomials over one common denominator.
+
+    Each row is first multiplied by the denominators of its entries, so that
+    every entry is a polynomial with integer coefficients; fraction-free
+    (Bareiss) elimination then divides exactly at each step, and its
+    numerators and denominator stay polynomials of the size of a
+    determinant, where Gaussian elimination nests fractions in fractions
+    (a tree ten times larger with each coupled loop). None when an entry is
+    not a rational function of symbols with rational coefficients (floats,
+    ``sin(theta)``, ``sqrt(2)``): those are left to Gaussian elimination.
+
+    ``matrix`` must be square and regular.
+    """
+    augmented = DomainMatrix.from_Matrix(matrix.row_join(vector))
+    if not _exact_rational(augmented.domain):
+        return None
+    _, polynomial = augmented.clear_denoms_rowwise(convert=True)
+    n = matrix.cols
+    numerators, denominator = polynomial[:, :n].solve_den(polynomial[:, n:])
+    ring = polynomial.domain
+    tops = [numerators[i, 0].element for i in range(n)]
+    if ring.is_PolynomialRing:
+        denominator, *tops = _without_common_monomial([denominator, *tops])
+    common = ring.to_sympy(denominator)
+    return [ring.to_sympy(top) / common for top in tops]
+
+
+def _without_common_monomial(polynomials: list[Any]) -> list[Any]:
+    """``polynomials`` (sparse, of one ring) divided by the monomial that all their terms share.
+
+    Clearing each row's denominators multiplies it by parameters that the
+    elimination then carries into every term (``Ca**3*Cb**3*Rp4**3 ...``).
+    """
+    monomials = [m for p in polynomials for m in p.itermonoms()]
+    common = monomial_min(*monomials) if monomials else ()
+    if not any(common):
+        return polynomials
+    one = polynomials[0].ring.domain.one
+    return [p.quo_term((common, one)) for p in polynomials]
+
+
+def _exact_rational(domain: Any) -> bool:
+    """True for the rationals and the polynomials or rational functions over them in plain symbols."""
+    if domain.is_ZZ or domain.is_QQ:
+        return True
+    if not (domain.is_PolynomialRing or domain.is_FractionField):
+        return False
+    return (domain.domain.is_ZZ or domain.domain.is_QQ) and all(g.is_Symbol for g in domain.symbols)

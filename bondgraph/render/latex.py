@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import sympy
+from sympy.printing.latex import LatexPrinter
 
 from ..derive import budget
 
@@ -35,38 +37,105 @@ def _dotted(name: str) -> str:
     return rf"\dot{{{var}}}_{{{_name(base)}}}"
 
 
-def _collected(expression: sympy.Expr, variables: list[sympy.Symbol], names: dict[sympy.Symbol, str]) -> str:
-    """``a x + b u`` with each coefficient factored, in the order of ``variables``.
+def _collected(
+    expression: sympy.Expr,
+    positions: dict[sympy.Symbol, int],
+    write: Callable[[sympy.Expr], str],
+    factor: Callable[[sympy.Expr], sympy.Expr],
+) -> str:
+    """``a x + b u`` with each coefficient factored, in the order of ``positions``.
+
+    ``write`` gives the LaTeX of an expression in the model's names.
 
     An expression too large to expand and factor within the budget of
-    :mod:`bondgraph.derive.budget` is written as it stands.
+    :mod:`bondgraph.derive.budget` is written as it stands, and so is one
+    that is not a sum of the variables times coefficients.
     """
     if not budget.affordable(expression):
-        return sympy.latex(expression, symbol_names=names)
-    expanded = sympy.expand(expression)
-    present = expanded.free_symbols
-    variables = [v for v in variables if v in present]
-    if not variables or (not expanded.is_Add and not expanded.is_Mul and not expanded.is_Symbol):
-        return sympy.latex(expression, symbol_names=names)
-    parts = sympy.collect(expanded, variables, evaluate=False)
-    if any(key != 1 and key not in variables for key in parts):
-        return sympy.latex(expression, symbol_names=names)
+        return write(expression)
+    parts = _linear_parts(expression, positions)
+    if parts is None:
+        parts = _collected_parts(expression, positions)
+    if parts is None:
+        return write(expression)
+    keys = sorted((key for key in parts if key != 1), key=positions.__getitem__)
     text = ""
-    for key in [v for v in variables if v in parts] + ([sympy.Integer(1)] if 1 in parts else []):
-        coefficient = budget.factor(parts[key])
+    for key in keys + ([sympy.Integer(1)] if 1 in parts else []):
+        coefficient = factor(parts[key])
         negative = coefficient.could_extract_minus_sign()
         magnitude = -coefficient if negative else coefficient
         if key == 1:
-            term = sympy.latex(magnitude, symbol_names=names)
+            term = write(magnitude)
         elif magnitude == 1:
-            term = names.get(key, sympy.latex(key))
+            term = write(key)
         else:
-            factor = sympy.latex(magnitude, symbol_names=names)
+            factor_text = write(magnitude)
             if magnitude.is_Add:
-                factor = rf"\left({factor}\right)"
-            term = f"{factor} {names.get(key, sympy.latex(key))}"
+                factor_text = rf"\left({factor_text}\right)"
+            term = f"{factor_text} {write(key)}"
         text += (" - " if negative else " + ") + term if text else ("- " if negative else "") + term
     return text or "0"
+
+
+def _collected_parts(
+    expression: sympy.Expr, positions: dict[sympy.Symbol, int]
+) -> dict[sympy.Expr, sympy.Expr] | None:
+    """The coefficient of each variable (and of 1) in ``expand(expression)``, by ``sympy.collect``.
+
+    None when the expanded form holds no variable, is not a sum or product,
+    or holds a variable otherwise than to the first power.
+    """
+    expanded = sympy.expand(expression)
+    variables = sorted(expanded.free_symbols & positions.keys(), key=positions.__getitem__)
+    if not variables or (not expanded.is_Add and not expanded.is_Mul and not expanded.is_Symbol):
+        return None
+    parts = sympy.collect(expanded, variables, evaluate=False)
+    if any(key != 1 and key not in positions for key in parts):
+        return None
+    return parts
+
+
+def _linear_parts(
+    expression: sympy.Expr, positions: dict[sympy.Symbol, int]
+) -> dict[sympy.Expr, sympy.Expr] | None:
+    """What :func:`_collected_parts` gives, found without sympy for a sum of plain monomials.
+
+    A sum of products of numbers and integer powers of symbols is its own
+    expansion, and ``sympy.collect`` files each of its terms under the first
+    variable (in the order of ``positions``) that the term holds. Done here
+    in one pass over the terms when each term holds that variable to the
+    first power; None otherwise, for sympy to decide.
+    """
+    if not (expression.is_Add or expression.is_Mul or expression.is_Symbol):
+        return None
+    found: dict[sympy.Expr, list[sympy.Expr]] = {}
+    for term in sympy.Add.make_args(expression):
+        if not budget.is_monomial(term):
+            return None
+        factors = sympy.Mul.make_args(term)
+        held = [f for f in factors if (f.base if f.is_Pow else f) in positions]
+        if not held:
+            found.setdefault(sympy.Integer(1), []).append(term)
+            continue
+        first = min(held, key=lambda f: positions[f.base if f.is_Pow else f])
+        if first.is_Pow:
+            return None  # collected under a power of the variable: not a linear form
+        found.setdefault(first, []).append(budget.coefficient(term, first))
+    if len(found) == 1 and 1 in found:
+        return None  # no variable
+    return {key: sympy.Add(*terms) for key, terms in found.items()}
+
+
+def _memoized(operation: Callable[[sympy.Expr], sympy.Expr]) -> Callable[[sympy.Expr], sympy.Expr]:
+    """``operation`` computed once per distinct expression (A repeats the equations' coefficients)."""
+    done: dict[sympy.Expr, sympy.Expr] = {}
+
+    def once(expression: sympy.Expr) -> sympy.Expr:
+        if expression not in done:
+            done[expression] = operation(expression)
+        return done[expression]
+
+    return once
 
 
 def symbol_names(eqs: StateEquations) -> dict[sympy.Symbol, str]:
@@ -83,22 +152,28 @@ DENSE_LIMIT = 12
 """Matrices with more rows or columns than this are written as their nonzero entries."""
 
 
-def _matrix(name: str, matrix: sympy.Matrix, names: dict[sympy.Symbol, str]) -> str:
-    """One row of the ``aligned`` block: ``A &= [...]``, or the nonzero entries of a large matrix."""
+def _matrix(
+    name: str,
+    matrix: sympy.Matrix,
+    names: dict[sympy.Symbol, str],
+    write: Callable[[sympy.Expr], str],
+    factor: Callable[[sympy.Expr], sympy.Expr],
+) -> str:
+    """One row of the ``aligned`` block: ``A &= [...]``, or the nonzero entries of a large matrix.
+
+    The entries are factored for reading; a large matrix's are visited
+    through its nonzero entries only.
+    """
     if max(matrix.shape) <= DENSE_LIMIT:
-        return f"{name} &= " + sympy.latex(matrix, symbol_names=names, mat_delim="[")
-    entries = [
-        f"{name}_{{{i + 1},{j + 1}}} = {sympy.latex(matrix[i, j], symbol_names=names)}"
-        for i in range(matrix.rows)
-        for j in range(matrix.cols)
-        if matrix[i, j] != 0
-    ]
+        return f"{name} &= " + sympy.latex(matrix.applyfunc(factor), symbol_names=names, mat_delim="[")
+    factored = ((i, j, factor(value)) for (i, j), value in sorted(matrix.todok().items()))
+    entries = [f"{name}_{{{i + 1},{j + 1}}} = {write(value)}" for i, j, value in factored if value != 0]
     shape = f"{name} &\\in \\mathbb{{R}}^{{{matrix.rows} \\times {matrix.cols}}}"
     return shape + " \\text{ with nonzero entries } " + (",\\ ".join(entries) or "(none)")
 
 
 def _jacobians(eqs: StateEquations) -> dict[str, sympy.Matrix]:
-    """The A, B, C, D blocks that exist, from the equations' own Jacobians, factored for reading."""
+    """The A, B, C, D blocks that exist, from the equations' own Jacobians."""
     jac = eqs.jacobians
     has_inputs = bool(eqs.input_symbols or eqs.derivative_symbols)
     wanted = {
@@ -107,7 +182,26 @@ def _jacobians(eqs: StateEquations) -> dict[str, sympy.Matrix]:
         "C": eqs.order > 0 and len(eqs.output_rhs) > 0,
         "D": has_inputs and len(eqs.output_rhs) > 0,
     }
-    return {key: getattr(jac, key).applyfunc(budget.factor) for key, keep in wanted.items() if keep}
+    return {key: getattr(jac, key) for key, keep in wanted.items() if keep}
+
+
+class _Printer(LatexPrinter):
+    """sympy's LaTeX printer with the model's names, spelling each symbol once.
+
+    One printer writes the whole block: a large model prints the same
+    symbols thousands of times, and building a printer or splitting a name
+    into its sub- and superscripts each time is most of the cost.
+    """
+
+    def __init__(self, names: dict[sympy.Symbol, str]) -> None:
+        super().__init__({"symbol_names": names})
+        self._spelt: dict[tuple[sympy.Symbol, str], str] = {}
+
+    def _print_Symbol(self, expr: sympy.Symbol, style: str = "plain") -> str:
+        key = (expr, style)
+        if key not in self._spelt:
+            self._spelt[key] = super()._print_Symbol(expr, style)
+        return self._spelt[key]
 
 
 def equations_latex(eqs: StateEquations, *, matrices: bool = True, standalone: bool = False) -> str:
@@ -167,16 +261,19 @@ def equations_latex(eqs: StateEquations, *, matrices: bool = True, standalone: b
     True
     """
     names = symbol_names(eqs)
+    write = _Printer(names).doprint
     variables = [*eqs.state_symbols, *eqs.input_symbols, *eqs.derivative_symbols]
+    positions = {symbol: k for k, symbol in enumerate(variables)}
+    factor = _memoized(budget.factor)  # A holds the coefficients of the equations again
     rows = [
-        rf"{_dotted(s.name)} &= {_collected(rhs, variables, names)}"
+        rf"{_dotted(s.name)} &= {_collected(rhs, positions, write, factor)}"
         for s, rhs in zip(eqs.state_symbols, eqs.rhs)
     ]
     for name, expression in zip(eqs.outputs, eqs.output_rhs):
-        rows.append(f"{_subscripted(name)} &= {_collected(expression, variables, names)}")
-    rows.extend(f"0 &= {sympy.latex(g, symbol_names=names)}" for g in eqs.residuals)
+        rows.append(f"{_subscripted(name)} &= {_collected(expression, positions, write, factor)}")
+    rows.extend(f"0 &= {write(g)}" for g in eqs.residuals)
     if matrices:
-        rows.extend(_matrix(key, value, names) for key, value in _jacobians(eqs).items())
+        rows.extend(_matrix(key, value, names, write, factor) for key, value in _jacobians(eqs).items())
     aligned = "\\begin{aligned}\n" + " \\\\\n".join(rows) + "\n\\end{aligned}"
     if not standalone:
         return aligned

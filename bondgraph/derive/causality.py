@@ -255,9 +255,12 @@ class _Solver:
             else:
                 count[tail][1] += 1
                 count[head][0] += 1
-            if tail in single or tail in two_port or tail in fixed:
+            # a junction or two-port whose own rule set this bond has already given its other bonds
+            # their roles (queued): asking it again finds nothing new, so only the far end is asked
+            own = who if why[1] is not None and why[0] == who else None
+            if tail != own and (tail in single or tail in two_port or tail in fixed):
                 extend(implied(tail, j))
-            if head in single or head in two_port or head in fixed:
+            if head != own and (head in single or head in two_port or head in fixed):
                 extend(implied(head, j))
 
     def _implied(self, name: str, trigger: int) -> list[tuple[int, str, str, tuple[str, int | None]]]:

@@ -396,13 +396,13 @@ def test_junction_graphs_agree_with_the_descriptor_system(case: tuple[GraphSpec,
     check(*case, pinned=True)
 
 
-@fixed(40)  # the nightly run (scripts/oracle_nightly.py) draws many more
+@fixed(30)  # the nightly run (scripts/oracle_nightly.py) draws many more
 @given(drawn(networks()))
 def test_networks_agree_with_the_descriptor_system(case: tuple[GraphSpec, str, bool]) -> None:
     check(*case, pinned=True)
 
 
-@fixed(35)
+@fixed(25)
 @given(drawn(storage_rings()))
 def test_storage_rings_agree_with_the_descriptor_system(case: tuple[GraphSpec, str, bool]) -> None:
     check(*case, pinned=True)

@@ -17,6 +17,8 @@ BondGraph('mesh2x2', 27 elements, 27 bonds)
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from bondgraph import BondGraph
 
 __all__ = [
@@ -133,22 +135,23 @@ def chain(n: int, *, symbolic: bool = True) -> BondGraph:
     def value_of(name: str) -> float | str:
         return values[name] if symbolic else repr(values[name])
 
+    return _ladder(bg, n, lambda name: {"value": value_of(name)})
+
+
+def _ladder(bg: BondGraph, n: int, fields: Callable[[str], dict[str, object]]) -> BondGraph:
+    """Add the ladder of :func:`chain` to ``bg``; ``fields(name)`` gives each storage's and resistor's fields."""
     bg.add("E", "Se", input="u")
     previous = "E"
     for k in range(1, n + 1):
         junction = f"s{k}"
         bg.add(junction, "1" if k % 2 else "0")
         bg.connect(previous, junction)
-        if k % 2:
-            bg.add(f"I{k}", "I", value=value_of(f"I{k}"))
-            bg.add(f"R{k}", "R", value=value_of(f"R{k}"))
-            bg.connect(junction, f"I{k}")
-            bg.connect(junction, f"R{k}")
-        else:
-            bg.add(f"C{k}", "C", value=value_of(f"C{k}"))
-            bg.connect(junction, f"C{k}")
+        ports = [(f"I{k}", "I"), (f"R{k}", "R")] if k % 2 else [(f"C{k}", "C")]
+        for name, kind in ports:
+            bg.add(name, kind, **fields(name))
+            bg.connect(junction, name)
         previous = junction
-    bg.add("RL", "R", value=value_of("RL"))
+    bg.add("RL", "R", **fields("RL"))
     bg.connect(previous, "RL")
     return bg
 
@@ -269,23 +272,14 @@ def cubic_chain(n: int) -> BondGraph:
     if not isinstance(n, int) or isinstance(n, bool) or n < 1:
         raise ValueError(f"cubic_chain(n): expected a whole number n >= 1, found {n!r}")
     bg = BondGraph(f"cubic_chain{n}", description=f"ladder of {n} storages with hardening springs")
-    bg.add("E", "Se", input="u")
-    previous = "E"
-    for k in range(1, n + 1):
-        junction = f"s{k}"
-        bg.add(junction, "1" if k % 2 else "0")
-        bg.connect(previous, junction)
-        if k % 2:
-            bg.add(f"I{k}", "I", value=inertia_value(k)).add(f"R{k}", "R", value=resistance_value(k))
-            bg.connect(junction, f"I{k}")
-            bg.connect(junction, f"R{k}")
-        else:
-            bg.add(f"C{k}", "C", law=f"{1.0 / compliance_value(k)!r}*q + 0.5*q**3")
-            bg.connect(junction, f"C{k}")
-        previous = junction
-    bg.add("RL", "R", value=LOAD_RESISTANCE)
-    bg.connect(previous, "RL")
-    return bg
+    values = chain_values(n)
+
+    def fields(name: str) -> dict[str, object]:
+        if name.startswith("C"):
+            return {"law": f"{1.0 / values[name]!r}*q + 0.5*q**3"}
+        return {"value": values[name]}
+
+    return _ladder(bg, n, fields)
 
 
 def coupled_loops(loops: int) -> BondGraph:

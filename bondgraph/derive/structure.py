@@ -135,7 +135,6 @@ class _System:
         order = np.argsort(self.port_element, kind="stable")
         for key in ("port_element", "port_bond", "port_sign", "port_sets_effort"):
             setattr(self, key, getattr(self, key)[order])
-        self.first_port = np.searchsorted(self.port_element, np.arange(len(self.elements)))
         self.states = list(causality.integral)
         self.state_names = list(states)
         self.state_column = {name: j for j, name in enumerate(self.states)}

@@ -432,7 +432,8 @@ def test_sparse_linear_simulation_matches_the_dense_one() -> None:
     bump = {"u_vr": "heaviside(t) - heaviside(t - 0.05)"}
     fast = simulate(lin, 1.0, u=bump, max_step=0.01)
     assert fast.method == "BDF"
-    exact = simulate(dense, 1.0, u=bump, method="Radau", t_eval=fast.t, rtol=1e-10, atol=1e-12, max_step=0.01)
+    # an explicit method at tight tolerances as the reference: independent of BDF, and a seventh of Radau's time
+    exact = simulate(dense, 1.0, u=bump, method="DOP853", t_eval=fast.t, rtol=1e-10, atol=1e-12, max_step=0.01)
     scale = np.max(np.abs(exact.x), axis=1, keepdims=True)
     assert np.max(np.abs(fast.x - exact.x) / scale) < 1e-4
 

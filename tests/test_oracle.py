@@ -390,7 +390,7 @@ def drawn(strategy: st.SearchStrategy[GraphSpec]) -> st.SearchStrategy[tuple[Gra
     ).map(lambda t: (revalued(t[0], t[1]), t[2], t[3]))
 
 
-@fixed(200)
+@fixed(140)  # the nightly run (scripts/oracle_nightly.py) draws many more
 @given(drawn(junction_graphs()))
 def test_junction_graphs_agree_with_the_descriptor_system(case: tuple[GraphSpec, str, bool]) -> None:
     check(*case, pinned=True)

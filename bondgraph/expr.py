@@ -47,6 +47,7 @@ __all__ = [
     "TIME",
     "expression_names",
     "parse_expression",
+    "parse_expression_names",
     "rename_names",
 ]
 
@@ -291,6 +292,13 @@ def _approximate(expr: sympy.Expr) -> sympy.Expr | None:
     return approx if approx.is_number else None
 
 
+def _complex_value(approx: sympy.Expr) -> complex:
+    """``complex(approx)``; a rational or float is read directly, without the evalf that sympy's conversion runs."""
+    if isinstance(approx, (sympy.Rational, sympy.Float)):
+        return complex(float(approx))
+    return complex(approx)
+
+
 def _log10_magnitude(approx: sympy.Expr) -> float | None:
     """``log10`` of the larger of the real and imaginary parts, or None."""
     if approx.is_Number:
@@ -524,13 +532,13 @@ class _Parser:
                 exponent.start,
                 "expected a numeric or symbolic exponent",
             )
-        if magnitude > math.log10(MAX_EXPONENT) + 1.0 or abs(complex(approx)) > MAX_EXPONENT:
+        if magnitude > math.log10(MAX_EXPONENT) + 1.0 or abs(_complex_value(approx)) > MAX_EXPONENT:
             self.fail(
                 f"the exponent {self.piece(exponent)} is too large",
                 exponent.start,
                 f"expected an exponent of at most {MAX_EXPONENT} in absolute value",
             )
-        return complex(approx)
+        return _complex_value(approx)
 
     def check_constant_power(self, base: _Value, power: complex, whole: _Value) -> None:
         """Refuse ``a ** b`` of two constants whose result would be huge or tiny."""
@@ -550,7 +558,7 @@ class _Parser:
             return
         size = power.real * magnitude
         if power.imag and approx is not None:
-            base_value = complex(approx)
+            base_value = _complex_value(approx)
             size -= power.imag * math.atan2(base_value.imag, base_value.real) / math.log(10.0)
         if abs(size) > _MAX_POWER_LOG10:
             self.fail(
@@ -772,7 +780,7 @@ class _Parser:
                 f"expected a finite argument below 1e{int(_MAX_VALUE_LOG10)}",
             )
         if function in _GROWING:
-            self.check_growth(function, arg, complex(approx))
+            self.check_growth(function, arg, _complex_value(approx))
 
 
 def _parser(
@@ -849,6 +857,43 @@ def parse_expression(
     bondgraph.errors.ModelFileError: the exponent '100000' is too large at column 4 of '2**100000'; ...
     """
     return _parser(text, names, allowed, where).parse().expr
+
+
+def parse_expression_names(
+    text: str,
+    *,
+    names: Mapping[str, sympy.Basic] | None = None,
+    where: str = "",
+) -> tuple[sympy.Expr, tuple[str, ...]]:
+    """Parse a formula as :func:`parse_expression` does, and list its names as :func:`expression_names` does.
+
+    One parse gives both, for a caller that decides from the names written
+    whether the expression suits it.
+
+    Parameters
+    ----------
+    text : str
+        The formula.
+    names : mapping of str to sympy.Basic, optional
+        Objects to use for names, as for :func:`parse_expression`.
+    where : str, optional
+        Where the text comes from, for error messages.
+
+    Returns
+    -------
+    tuple
+        The expression, and each free name the text writes, once, in order of
+        first use (``t``, ``pi`` and function names left out; names found in
+        ``names`` included).
+
+    Examples
+    --------
+    >>> parse_expression_names("k*q + I8.p/I8 + sin(t)")
+    (k*q + sin(t) + I8.p/I8, ('k', 'q', 'I8.p', 'I8'))
+    """
+    parser = _parser(text, names, None, where)
+    expression = parser.parse().expr
+    return expression, tuple(parser.used)
 
 
 def expression_names(text: str, *, where: str = "") -> tuple[str, ...]:

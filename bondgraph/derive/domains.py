@@ -104,22 +104,23 @@ def restricted_nodes(
     >>> restricted_nodes(sympy.sqrt(e) + sympy.sqrt(sympy.Abs(e) / k), {e})
     [(sqrt(e), e, 'x >= 0')]
     """
-    found = []
-    for node in sorted(expression.atoms(sympy.Pow, *_FUNCTION_DOMAINS), key=sympy.default_sort_key):
-        if isinstance(node, sympy.Pow):
-            base, exponent = node.as_base_exp()
-            if exponent.is_integer is not False or not exponent.is_real:
-                continue
-            if exponent.is_Rational and exponent.q % 2 == 1:  # odd roots are real everywhere
-                continue
-            candidate = (node, base, "x >= 0")
-        elif type(node) in _FUNCTION_DOMAINS:
-            candidate = (node, node.args[0], _FUNCTION_DOMAINS[type(node)])
-        else:
-            continue
-        if not _always_inside(candidate[1], candidate[2], variables):
-            found.append(candidate)
-    return found
+    candidates = [c for c in map(_restriction, expression.atoms(sympy.Pow, *_FUNCTION_DOMAINS)) if c is not None]
+    candidates.sort(key=lambda candidate: sympy.default_sort_key(candidate[0]))
+    return [c for c in candidates if not _always_inside(c[1], c[2], variables)]
+
+
+def _restriction(node: sympy.Expr) -> tuple[sympy.Expr, sympy.Expr, str] | None:
+    """``(node, argument, condition)`` if ``node`` is a power or function whose domain is restricted."""
+    if isinstance(node, sympy.Pow):
+        base, exponent = node.as_base_exp()
+        if exponent.is_integer is not False or not exponent.is_real:
+            return None
+        if exponent.is_Rational and exponent.q % 2 == 1:  # odd roots are real everywhere
+            return None
+        return node, base, "x >= 0"
+    if type(node) in _FUNCTION_DOMAINS:
+        return node, node.args[0], _FUNCTION_DOMAINS[type(node)]
+    return None
 
 
 def _always_inside(argument: sympy.Expr, condition: str, variables: Collection[sympy.Basic]) -> bool:

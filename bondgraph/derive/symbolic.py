@@ -141,8 +141,16 @@ class SympyAlgebra:
         return self.table.states[name]
 
     def apply(self, element: Element, law_field: str, argument: sympy.Expr) -> sympy.Expr:
+        origin = LawOrigin(element.name, str(getattr(element, law_field)))
+        if isinstance(argument, sympy.Symbol) and (element.name, law_field) not in self._laws:
+            # a law at a state, parsed with the state in place: its expression is built once, not twice
+            value = self.table.law_at(element, law_field, argument)
+            if value is not None:
+                for node, _, _ in restricted_nodes(value, {argument}):
+                    self.origins.setdefault(node, origin)
+                return value
         law, symbol = self.law(element, law_field)
-        self._note_origins(law, symbol, argument, LawOrigin(element.name, str(getattr(element, law_field))))
+        self._note_origins(law, symbol, argument, origin)
         return law.xreplace({symbol: argument})
 
     def _note_origins(self, law: sympy.Expr, symbol: sympy.Symbol, argument: sympy.Expr, origin: LawOrigin) -> None:

@@ -10,7 +10,7 @@ import sympy
 
 from ..elements import Element
 from ..errors import ModelError
-from ..expr import TIME, parse_expression
+from ..expr import TIME, parse_expression_names
 from ..model import BondGraph
 
 __all__ = ["SymbolTable", "state_name", "coenergy_name"]
@@ -145,11 +145,26 @@ class SymbolTable:
         params: Mapping[str, float | str] | None = None,
     ) -> sympy.Expr:
         """Parse ``text``; unknown names become (symbolic) parameters."""
+        expression, _, names = self._parse(text, where, local, params)
+        return self._resolve(expression, names, where)
+
+    def _parse(
+        self,
+        text: str,
+        where: str,
+        local: Mapping[str, sympy.Basic] | None,
+        params: Mapping[str, float | str] | None,
+    ) -> tuple[sympy.Expr, tuple[str, ...], dict[str, sympy.Basic]]:
+        """``text`` parsed with the known names; also the names it writes, and the names known."""
         names = dict(self.names)
         for key, raw in (params or {}).items():
             names[key] = self._local_parameter(key, raw, where)
         names.update(local or {})
-        expression = parse_expression(text, names=names, where=where)
+        expression, used = parse_expression_names(text, names=names, where=where)
+        return expression, used, names
+
+    def _resolve(self, expression: sympy.Expr, names: Mapping[str, sympy.Basic], where: str) -> sympy.Expr:
+        """``expression`` with each symbol ``names`` does not hold made a parameter or a co-energy."""
         replacements = {
             s: self.parameter(s.name) if self._is_parameter_name(s.name) else self._variable(s.name, where)
             for s in expression.free_symbols
@@ -222,6 +237,25 @@ class SymbolTable:
             text, f"element {element.name!r} law", local={variable: symbol}, params=element.params
         )
         return expression, symbol
+
+    def law_at(self, element: Element, law_field: str, argument: sympy.Symbol) -> sympy.Expr | None:
+        """The element's law ``law_field`` parsed with ``argument`` for its variable, or None.
+
+        This is :meth:`law` with its symbol then replaced by ``argument``, in
+        one parse instead of two constructions of the expression, for a symbol
+        (a state) that can enter the law only where its variable is written.
+        None when it might enter elsewhere too: through a name with a dot (a
+        state, or an integral storage's co-energy, whose laws may hold it), or
+        through a local parameter given as an expression.
+        """
+        if not all(isinstance(raw, (int, float)) for raw in element.params.values()):
+            return None
+        variable = element.spec.law_arguments[law_field]
+        where = f"element {element.name!r} law"
+        expression, used, names = self._parse(getattr(element, law_field), where, {variable: argument}, element.params)
+        if any("." in name for name in used):
+            return None
+        return self._resolve(expression, names, where)
 
 
 def _number_or_none(expression: sympy.Expr, values: Mapping[sympy.Symbol, float | None]) -> float | None:

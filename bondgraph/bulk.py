@@ -99,14 +99,32 @@ def _from_arrays(
         [] if problems
         else _elements(names, specs, column_values, column_inputs, problems, _check_number, _check_name)
     )
-    ends = _ends(names, tails, heads, problems)
+    ends, positions = _ends(names, tails, heads, problems)
     if problems:
         shown = problems[:_MAX_PROBLEMS]
         if len(problems) > _MAX_PROBLEMS:
             shown.append(f"... and {len(problems) - _MAX_PROBLEMS} more")
         raise ModelError.collected(shown)
-    bg._fill(elements, ends)
+    bg._fill(elements, ends, positions)
+    bg._valid = _degrees_fit(specs, *positions)
     return bg
+
+
+def _degrees_fit(specs: list[ElementKind], tails: np.ndarray, heads: np.ndarray) -> bool:
+    """True when every element has the bonds its kind needs (what :meth:`BondGraph.validate` checks).
+
+    A graph that fails is still built, as :meth:`BondGraph.add` would
+    build it: :meth:`BondGraph.validate` names the problems when it is used.
+    """
+    count = len(specs)
+    outgoing = np.bincount(tails, minlength=count)
+    incoming = np.bincount(heads, minlength=count)
+    ports = np.array([-1 if spec.ports is None else spec.ports for spec in specs], dtype=np.int64)
+    total = outgoing + incoming
+    bad = (ports == -1) & (total < 2)
+    bad |= (ports == 1) & (total != 1)
+    bad |= (ports == 2) & ((incoming != 1) | (outgoing != 1))
+    return not bad.any()
 
 
 def _length(column: object, label: str) -> int:
@@ -147,7 +165,7 @@ def _specs(names: list[str], kinds: Sequence[str | int], problems: list[str]) ->
         specs = [table[kind] for kind in kinds]
     except TypeError:  # an unhashable kind: found below, by position
         specs = [kind_of(kind) for kind in kinds]
-    if None in specs:
+    if any(spec is None for spec in specs):
         for position, (kind, spec) in enumerate(zip(kinds, specs)):
             if spec is None:
                 problems.append(
@@ -175,11 +193,11 @@ def _elements(
     check_number: object,
     check_name: object,
 ) -> list[Element]:
-    templates: dict[tuple[str, bool, bool], tuple[tuple[str, object], ...]] = {}
+    templates: dict[tuple[str, bool, bool], tuple[tuple[tuple[str, object], ...], str | None, bool]] = {}
     made: list[Element] = []
-    new, set_field = object.__new__, object.__setattr__
+    new, set_field, isfinite = object.__new__, object.__setattr__, math.isfinite
     for position, (element_name, spec, value, driver) in enumerate(zip(names, specs, values, inputs)):
-        if value is not None and not (type(value) is float and math.isfinite(value)):
+        if value is not None and not (type(value) is float and isfinite(value)):
             found = check_number(value, f"element {position} ({element_name!r}) value")  # type: ignore[operator]
             if found:
                 problems += found
@@ -190,23 +208,24 @@ def _elements(
                 problems += found
                 continue
         shape = (spec.name, value is not None, driver is not None)
-        template = templates.get(shape)
-        if template is None:
+        known = templates.get(shape)
+        if known is None:
             where = f"element {position} ({element_name!r})"
             found = _field_problems(where, spec, value, driver)
             if found:
                 problems += found
                 continue
-            template = templates[shape] = _template(spec, value is not None, driver is not None)
+            known = templates[shape] = _template(spec, value is not None, driver is not None)
+        fields, value_field, drives_itself = known
         element = new(Element)
         set_field(element, "name", element_name)
-        for key, item in template:
+        for key, item in fields:
             set_field(element, key, item)
         if value is not None:
-            set_field(element, spec.parameter_field, value)
+            set_field(element, value_field, value)  # type: ignore[arg-type]
         if driver is not None:
             set_field(element, "input", driver)
-        elif spec.is_driven and value is None:
+        elif drives_itself:
             set_field(element, "input", element_name)  # a source with neither value nor input: driven by its name
         made.append(element)
     return made
@@ -222,8 +241,11 @@ def _field_problems(where: str, spec: ElementKind, value: object, driver: object
     return problems
 
 
-def _template(spec: ElementKind, valued: bool, driven: bool) -> tuple[tuple[str, object], ...]:
-    """The fields every element of this kind and shape has, with the defaults :meth:`BondGraph.add` gives.
+def _template(
+    spec: ElementKind, valued: bool, driven: bool
+) -> tuple[tuple[tuple[str, object], ...], str | None, bool]:
+    """The fields every element of this kind and shape has, with the defaults :meth:`BondGraph.add` gives;
+    the field its value goes in; and whether it is a source driven by its own name (no value, no input).
 
     Fields left at their dataclass default (None, False) are not set: the
     element reads them from its class, which keeps a million elements a third
@@ -232,13 +254,14 @@ def _template(spec: ElementKind, valued: bool, driven: bool) -> tuple[tuple[str,
     fields: list[tuple[str, object]] = [("kind", spec.name), ("params", _NO_PARAMS)]
     if not valued or spec.parameter_field == "modulus":  # as add(): the value moves to the modulus
         fields += [(key, law) for key, law in spec.default_laws.items() if law is not None]
-    return tuple(fields)
+    drives_itself = spec.is_driven and not valued and not driven
+    return tuple(fields), spec.parameter_field if valued else None, drives_itself
 
 
 def _ends(
     names: list[str], tails: Sequence[str | int], heads: Sequence[str | int], problems: list[str]
-) -> list[tuple[str, str]]:
-    """The bonds' ends by name, after checking them all at once (positions as integer arrays)."""
+) -> tuple[list[tuple[str, str]], tuple[np.ndarray, np.ndarray]]:
+    """The bonds' ends by name and by position, after checking them all at once."""
     count = len(names)
     raw = (_as_list(tails), _as_list(heads))
     ends = [_positions(column, names) for column in raw]
@@ -254,7 +277,7 @@ def _ends(
         problems.append(f"bond {position + 1} ({names[tail[position]]!r} -> {names[head[position]]!r}): "
                         "a bond must join two different elements")
     if problems:
-        return []
+        return [], (tail, head)
     low, high = np.minimum(tail, head), np.maximum(tail, head)
     keys = low * count + high
     order = np.argsort(keys, kind="stable")
@@ -263,7 +286,7 @@ def _ends(
         a, b = names[tail[position]], names[head[position]]
         problems.append(f"bond {position + 1} ({a!r} -> {b!r}): {a!r} and {b!r} are already bonded; "
                         "insert a 0- or 1-junction")
-    return list(zip([names[i] for i in tail.tolist()], [names[i] for i in head.tolist()]))
+    return list(zip([names[i] for i in tail.tolist()], [names[i] for i in head.tolist()])), (tail, head)
 
 
 def _positions(column: list[str | int], names: list[str]) -> np.ndarray:

@@ -166,6 +166,7 @@ class BondGraph:
         self._shared = False  # a snapshot shares the networkx graph until the next change
         self._elements: tuple[Element, ...] | None = None  # the elements in order, until the next change
         self._bond_tuple: tuple[Bond, ...] | None = None
+        self._end_positions: tuple[np.ndarray, np.ndarray] | None = None  # see end_positions()
         self._valid = False  # validate() found no problem since the last change
         for key, value in (parameters or {}).items():
             self.set_parameter(key, value)
@@ -234,7 +235,10 @@ class BondGraph:
             parameters=parameters,
         )
 
-    def _fill(self, elements: Sequence[Element], ends: Sequence[tuple[str, str]]) -> None:
+    def _fill(
+        self, elements: Sequence[Element], ends: Sequence[tuple[str, str]],
+        positions: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> None:
         """Put checked elements and bonds into an empty graph, in bulk.
 
         ``add_nodes_from`` and ``add_edges_from`` cost about ten
@@ -260,6 +264,7 @@ class BondGraph:
         graph._pred = pred
         self._graph, self._bonds = graph, bonds
         self._elements = tuple(elements)
+        self._end_positions = positions
 
     def _changing(self) -> None:
         """Called before every change: refuse it on a snapshot, else stop sharing."""
@@ -268,7 +273,7 @@ class BondGraph:
                 f"model {self.name!r} is a frozen snapshot (the model a result was derived from); "
                 "expected a change to a BondGraph you built, found one to a snapshot: use .copy()"
             )
-        self._elements = self._bond_tuple = None
+        self._elements = self._bond_tuple = self._end_positions = None
         self._valid = False
         if self._shared:
             self._graph = self._graph.copy()
@@ -293,6 +298,7 @@ class BondGraph:
         clone._graph = self._graph
         clone._frozen = True
         clone._elements, clone._bond_tuple, clone._valid = self._elements, self._bond_tuple, self._valid
+        clone._end_positions = self._end_positions
         self._shared = True
         return clone
 
@@ -853,6 +859,31 @@ class BondGraph:
             self._bond_tuple = tuple(self._bonds)
         return self._bond_tuple
 
+    def end_positions(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each bond's tail and head as positions in :attr:`elements`: two read-only integer arrays.
+
+        Bond ``k`` (numbered from 1) joins ``elements[tails[k - 1]]`` to
+        ``elements[heads[k - 1]]``. This is the graph in the form array code
+        wants (an incidence matrix, a sparse system); it is kept until the
+        next change.
+
+        Examples
+        --------
+        >>> bg = BondGraph().add("V", "Se").add("J", "1").add("R", "R", value=2.0)
+        >>> _ = bg.connect("V", "J"), bg.connect("J", "R")
+        >>> tails, heads = bg.end_positions()
+        >>> tails.tolist(), heads.tolist()
+        ([0, 1], [1, 2])
+        """
+        if self._end_positions is None:
+            index = {element.name: position for position, element in enumerate(self.elements)}
+            tails = np.fromiter((index[b.tail] for b in self._bonds), dtype=np.int64, count=len(self._bonds))
+            heads = np.fromiter((index[b.head] for b in self._bonds), dtype=np.int64, count=len(self._bonds))
+            self._end_positions = (tails, heads)
+        for column in self._end_positions:
+            column.flags.writeable = False
+        return self._end_positions
+
     @property
     def parameters(self) -> Mapping[str, float | str | None]:
         """The shared parameters (a read-only view: a snapshot's never changes)."""
@@ -873,8 +904,9 @@ class BondGraph:
 
     def element(self, name: str) -> Element:
         """The element called ``name``."""
-        if isinstance(name, str) and name in self._graph:
-            return self._graph.nodes[name]["element"]
+        node = self._graph._node.get(name) if isinstance(name, str) else None
+        if node is not None:
+            return node["element"]
         shown = repr(name) if isinstance(name, str) else f"{type(name).__name__} {name!r:.60}"
         raise ModelError(f"expected an element named {shown}; there is none")
 

@@ -91,6 +91,10 @@ def test_random_graphs_from_columns_equal_the_ones_built_element_by_element(spec
     made = BondGraph.from_arrays(name="random", **columns(bg))
     assert made.same_as(bg)
     assert [e.spec.name for e in made.elements] == [e.spec.name for e in bg.elements]
+    for graph in (made, bg):  # the positions given to from_arrays, and the ones found from the names
+        tails, heads = graph.end_positions()
+        assert [graph.elements[t].name for t in tails] == [b.tail for b in graph.bonds]
+        assert [graph.elements[h].name for h in heads] == [b.head for b in graph.bonds]
 
 
 def test_the_generated_chain_equals_the_one_built_by_add_and_gets_the_same_causality() -> None:
@@ -139,6 +143,36 @@ def test_a_structural_problem_is_found_by_validate_as_for_any_graph() -> None:
     bg = make(tails=[0, 1, 1], heads=[1, 2, 3], names=["V", "J", "R1", "L1", "C1"])
     with pytest.raises(ModelError, match="element 'C1' \\(C\\): a 1-port needs exactly 1 bond, found 0"):
         bg.validate()
+
+
+@pytest.mark.parametrize(
+    ("tails", "heads", "words"),
+    [
+        ([0, 1, 1, 2], [1, 2, 3, 4], "element 'R1' (R): a 1-port needs exactly 1 bond, found 2"),
+        ([0, 1, 1, 1, 5], [1, 2, 3, 4, 1], "element 'T' (TF): a two-port needs exactly one bond in and one bond out"),
+        ([0, 2, 3, 4], [2, 3, 4, 1], "element 'K' (1): a junction needs at least 2 bonds, found 1"),
+    ],
+)
+def test_every_element_with_the_wrong_bonds_for_its_kind_is_named_by_validate(tails, heads, words) -> None:
+    names, kinds = ["V", "K", "R1", "L1", "C1", "T"], ["Se", "1", "R", "I", "C", "TF"]
+    values = [None, None, 2.0, 0.5, 0.1, 3.0]
+    bg = BondGraph.from_arrays(names, kinds, tails, heads, values=values)
+    with pytest.raises(ModelError) as caught:
+        bg.validate()
+    assert words in str(caught.value)
+
+
+def test_end_positions_follow_the_changes_and_are_read_only() -> None:
+    bg = make()
+    tails, heads = bg.end_positions()
+    assert (tails.tolist(), heads.tolist()) == ([0, 1, 1, 1], [1, 2, 3, 4])
+    with pytest.raises(ValueError):
+        tails[0] = 3
+    frozen = bg.snapshot()
+    bg.add("R2", "R", value=1.0)
+    bg.connect("J", "R2")
+    assert bg.end_positions()[1].tolist() == [1, 2, 3, 4, 5]
+    assert frozen.end_positions()[1].tolist() == [1, 2, 3, 4]
 
 
 def test_the_collector_is_restored_after_a_bulk_stage_even_when_it_fails() -> None:

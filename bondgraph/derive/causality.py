@@ -19,14 +19,14 @@ sets the flow.
 from __future__ import annotations
 
 import warnings
-from collections import deque
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from operator import attrgetter
 
+import numpy as np
+
 from ..bulk import paused_collector
-from ..elements import EFFORT, FLOW, CausalRule, FrozenMap
-from ..elements import opposite as _opposite
+from ..elements import EFFORT, FLOW, KINDS, CausalRule, ElementKind, FrozenMap
 from ..errors import CausalConflictError, ModelError, OpenPortWarning
 from ..model import Bond, BondGraph
 from .arguments import check_model, check_storages
@@ -190,144 +190,211 @@ class _ConflictError(Exception):
         self.reason = reason
 
 
+_PLAIN, _SINGLE_FLOW, _SINGLE_EFFORT, _TRANSFORMER, _GYRATOR, _FIXED = range(6)
+"""What an element's rule does when one of its bonds is given a causality.
+
+A junction has exactly one bond on which it does not set the effort
+(``_SINGLE_FLOW``, a 0-junction) or exactly one on which it does
+(``_SINGLE_EFFORT``, a 1-junction); a transformer passes the causality on, a
+gyrator turns it round; a one-port of fixed causality refuses the other one;
+any other element implies nothing.
+"""
+_NONE = -1
+
+
 class _Solver:
-    """Bond roles with per-element counters and an undo trail."""
+    """SCAP's bookkeeping on integers: elements and bonds by position, an undo trail.
+
+    ``setter[j]`` is the position of the element that sets the effort of
+    bond ``j`` (``_NONE`` while it is free); ``efforts[x]`` and ``flows[x]``
+    count the bonds of element ``x`` on which it sets the effort and the
+    flow. The bonds of element ``x`` are ``adjacent[first[x]:first[x + 1]]``.
+    """
 
     def __init__(self, bg: BondGraph) -> None:
         self.bg = bg
-        self.bonds = bg.bonds
-        self.elements = {e.name: e for e in bg.elements}
-        self.at: dict[str, list[int]] = {name: [] for name in self.elements}
-        self.ends: list[tuple[str, str]] = list(map(attrgetter("tail", "head"), self.bonds))
-        at = self.at
-        for i, (tail, head) in enumerate(self.ends):
-            at[tail].append(i)
-            at[head].append(i)
-        self.setter: list[str | None] = [None] * len(self.bonds)
-        self.cause: list[tuple[str, int | None]] = [("", None)] * len(self.bonds)
-        self.count: dict[str, list[int]] = {name: [0, 0] for name in self.elements}  # [#E, #F]
-        self.fixed: dict[str, str] = {}
+        elements = bg.elements
+        self.names: list[str] = list(map(attrgetter("name"), elements))
+        self.kinds: list[str] = list(map(attrgetter("kind"), elements))
+        self.specs = {kind: KINDS[kind] for kind in set(self.kinds)}
+        tail_array, head_array = bg.end_positions()
+        count, n_bonds = len(elements), len(tail_array)
+        self.tails: list[int] = tail_array.tolist()
+        self.heads: list[int] = head_array.tolist()
+        ends = np.empty(2 * n_bonds, dtype=np.int64)
+        ends[0::2], ends[1::2] = tail_array, head_array
+        self.adjacent: list[int] = (np.argsort(ends, kind="stable") >> 1).tolist()
+        first = np.zeros(count + 1, dtype=np.int64)
+        np.cumsum(np.bincount(ends, minlength=count), out=first[1:])
+        self.first: list[int] = first.tolist()
+        self.setter = [_NONE] * n_bonds
+        self.cause_by = [_NONE] * n_bonds  # the element whose choice or rule set the bond
+        self.cause_from = [_NONE] * n_bonds  # the bond whose causality implied it
+        self.efforts = [0] * count
+        self.flows = [0] * count
+        self.fixed: dict[int, str] = {}
         self.trail: list[int] = []
-        # what each element's rule needs, read once from the element table
-        self.single: dict[str, str] = {}  # junction -> the role of its single bond
-        self.two_port: dict[str, CausalRule] = {}
-        self.one_port: set[str] = set()
-        specs = {e.kind: e.spec for e in self.elements.values()}
-        singles = {kind: _opposite(spec.common or EFFORT) for kind, spec in specs.items() if spec.is_junction}
-        two_ports = {k: s.rule for k, s in specs.items() if s.rule in (CausalRule.TRANSFORMER, CausalRule.GYRATOR)}
-        one_ports = {kind for kind, spec in specs.items() if spec.ports == 1}
-        for name, element in self.elements.items():
-            kind = element.kind
-            if kind in singles:
-                self.single[name] = singles[kind]
-            elif kind in two_ports:
-                self.two_port[name] = two_ports[kind]
-            elif kind in one_ports:
-                self.one_port.add(name)
+        codes = {kind: _code(spec) for kind, spec in self.specs.items()}
+        self.code = bytearray(map(codes.__getitem__, self.kinds))
+        self.tables = (
+            self.setter, self.tails, self.heads, self.code, self.first, self.adjacent,
+            self.efforts, self.flows, self.cause_by, self.cause_from, self.trail.append,
+        )
 
-    def role(self, i: int, name: str) -> str | None:
-        setter = self.setter[i]
-        if setter is None:
+    def index(self, names: Sequence[str]) -> list[int]:
+        """The positions of ``names`` (a few: a dict of all names is built for them)."""
+        if not names:
+            return []
+        position = {name: i for i, name in enumerate(self.names)}
+        return [position[name] for name in names]
+
+    def fix(self, x: int, role: str) -> None:
+        """Element ``x`` takes only causality ``role`` on its bond."""
+        self.fixed[x] = role
+        if self.code[x] == _PLAIN and self.first[x + 1] - self.first[x] == 1:
+            self.code[x] = _FIXED
+
+    def other(self, j: int, x: int) -> int:
+        """The element at the other end of bond ``j`` from ``x``."""
+        tail = self.tails[j]
+        return self.heads[j] if tail == x else tail
+
+    def role(self, j: int, x: int) -> str | None:
+        by = self.setter[j]
+        if by == _NONE:
             return None
-        return EFFORT if setter == name else FLOW
+        return EFFORT if by == x else FLOW
 
-    def assign(self, i: int, name: str, role: str, cause: tuple[str, int | None]) -> None:
-        """Give bond ``i`` the causality in which ``name`` has ``role``; propagate."""
-        queue: deque[tuple[int, str, str, tuple[str, int | None]]] = deque([(i, name, role, cause)])
-        setter, ends, count, causes, implied = self.setter, self.ends, self.count, self.cause, self._implied
-        single, two_port, fixed = self.single, self.two_port, self.fixed  # the ends whose rule may imply more
-        push, pop, extend = self.trail.append, queue.popleft, queue.extend
-        while queue:
-            j, who, what, why = pop()
+    def assign(self, i: int, by: int, who: int, trigger: int = _NONE) -> None:
+        """Let element ``by`` set the effort on bond ``i`` (decided by ``who``); propagate."""
+        queue = [(i, by, who, trigger)]
+        setter, tails, heads, code, first, adjacent, efforts, flows, cause_by, cause_from, push = self.tables
+        implied, extend, add = self._implied, queue.extend, queue.append
+        position = 0
+        while position < len(queue):
+            j, by, who, trigger = queue[position]
+            position += 1
             current = setter[j]
-            if current is not None:
-                if (current == who) != (what == EFFORT):
-                    raise _ConflictError(who, (j,), "its bond is already given the other causality")
+            if current != _NONE:
+                if current != by:
+                    raise _ConflictError(self.names[who], (j,), "its bond is already given the other causality")
                 continue
-            tail, head = ends[j]
-            by = who if what == EFFORT else head if who == tail else tail
+            tail, head = tails[j], heads[j]
             setter[j] = by
-            causes[j] = why
+            cause_by[j] = who
+            cause_from[j] = trigger
             push(j)
             if by == tail:
-                count[tail][0] += 1
-                count[head][1] += 1
+                efforts[tail] += 1
+                flows[head] += 1
             else:
-                count[tail][1] += 1
-                count[head][0] += 1
+                flows[tail] += 1
+                efforts[head] += 1
             # a junction or two-port whose own rule set this bond has already given its other bonds
             # their roles (queued): asking it again finds nothing new, so only the far end is asked
-            own = who if why[1] is not None and why[0] == who else None
-            if tail != own and (tail in single or tail in two_port or tail in fixed):
-                extend(implied(tail, j))
-            if head != own and (head in single or head in two_port or head in fixed):
-                extend(implied(head, j))
+            own = who if trigger != _NONE else _NONE
+            for end in (tail, head):
+                kind = code[end]
+                if not kind or end == own:
+                    continue
+                if kind > _SINGLE_EFFORT:
+                    extend(implied(end, j))
+                    continue
+                # a junction: the common rule, inline because it is most of the work
+                low, high = first[end], first[end + 1]
+                single = flows[end] if kind == _SINGLE_FLOW else efforts[end]
+                free = high - low - efforts[end] - flows[end]
+                if single > 1 or not free or (not single and free > 1):
+                    if single > 1 or not (free or single):
+                        implied(end, j)  # raises the junction's conflict
+                    continue
+                # the remaining bonds take the other role than the single one, or the last bond takes it
+                if (kind == _SINGLE_FLOW) == (single == 1):
+                    for k in adjacent[low:high]:
+                        if setter[k] == _NONE:
+                            add((k, end, end, j))
+                else:
+                    for k in adjacent[low:high]:
+                        if setter[k] == _NONE:
+                            add((k, heads[k] if tails[k] == end else tails[k], end, j))
 
-    def _implied(self, name: str, trigger: int) -> list[tuple[int, str, str, tuple[str, int | None]]]:
-        single = self.single.get(name)
-        if single is not None:
-            n_e, n_f = self.count[name]
-            bonds = self.at[name]
-            free = len(bonds) - n_e - n_f
-            n_single = n_f if single == FLOW else n_e
+    def _implied(self, x: int, trigger: int) -> list[tuple[int, int, int, int]]:
+        code, setter = self.code[x], self.setter
+        bonds = self.adjacent[self.first[x]:self.first[x + 1]]
+        if code in (_SINGLE_FLOW, _SINGLE_EFFORT):
+            n_single = self.flows[x] if code == _SINGLE_FLOW else self.efforts[x]
+            free = len(bonds) - self.efforts[x] - self.flows[x]
             if n_single > 1:
-                clash = [j for j in bonds if self.role(j, name) == single]
-                common = self.elements[name].spec.common
-                raise _ConflictError(name, clash, f"more than one bond sets the {_common(common)}")
+                single = FLOW if code == _SINGLE_FLOW else EFFORT
+                clash = [j for j in bonds if self.role(j, x) == single]
+                raise _ConflictError(self.names[x], clash, f"more than one bond sets the {self._common(x)}")
             if free == 0:
                 if n_single == 0:
-                    common = self.elements[name].spec.common
-                    raise _ConflictError(name, bonds, f"no bond sets the {_common(common)}")
+                    raise _ConflictError(self.names[x], bonds, f"no bond sets the {self._common(x)}")
                 return []
-            why = (name, trigger)
-            setter = self.setter
-            if n_single == 1:
-                other = _opposite(single)
-                return [(j, name, other, why) for j in bonds if setter[j] is None]
-            if free == 1:
-                return [(j, name, single, why) for j in bonds if setter[j] is None]
-            return []
-        rule = self.two_port.get(name)
-        if rule is not None:
-            bonds = self.at[name]
-            setter = self.setter
-            if sum(setter[j] is None for j in bonds) != 1:
+            if n_single == 0 and free > 1:
                 return []
-            known = self.role(trigger, name)
-            assert known is not None
-            wanted = _opposite(known) if rule is CausalRule.TRANSFORMER else known
-            return [(j, name, wanted, (name, trigger)) for j in bonds if setter[j] is None]
-        if name in self.fixed and name in self.one_port and self.role(trigger, name) != self.fixed[name]:
-            raise _ConflictError(name, (trigger,), "its bond is forced into the opposite of its fixed causality")
+            # the remaining bonds take the other role than the single one, or the last bond takes it
+            sets_effort = (code == _SINGLE_FLOW) == (n_single == 1)
+            tails, heads = self.tails, self.heads
+            return [
+                (j, x if sets_effort else heads[j] if tails[j] == x else tails[j], x, trigger)
+                for j in bonds if setter[j] == _NONE
+            ]
+        if code in (_TRANSFORMER, _GYRATOR):
+            free_bonds = [j for j in bonds if setter[j] == _NONE]
+            if len(free_bonds) != 1:
+                return []
+            (j,) = free_bonds
+            sets_effort = (setter[trigger] == x) == (code == _GYRATOR)
+            return [(j, x if sets_effort else self.other(j, x), x, trigger)]
+        if self.role(trigger, x) != self.fixed[x]:
+            reason = "its bond is forced into the opposite of its fixed causality"
+            raise _ConflictError(self.names[x], (trigger,), reason)
         return []
 
-    def undo(self, mark: int) -> None:
-        while len(self.trail) > mark:
-            j = self.trail.pop()
-            by = self.setter[j]
-            for end in self.ends[j]:
-                self.count[end][0 if by == end else 1] -= 1
-            self.setter[j] = None
+    def _common(self, x: int) -> str:
+        return _common(self.bg.element(self.names[x]).spec.common)
 
-    def trial(self, i: int, name: str, role: str, cause: tuple[str, int | None]) -> bool:
+    def undo(self, mark: int) -> None:
+        trail, setter, tails, heads = self.trail, self.setter, self.tails, self.heads
+        efforts, flows = self.efforts, self.flows
+        while len(trail) > mark:
+            j = trail.pop()
+            tail, head = tails[j], heads[j]
+            if setter[j] == tail:
+                efforts[tail] -= 1
+                flows[head] -= 1
+            else:
+                flows[tail] -= 1
+                efforts[head] -= 1
+            setter[j] = _NONE
+
+    def trial(self, i: int, by: int, who: int) -> bool:
         mark = len(self.trail)
         try:
-            self.assign(i, name, role, cause)
+            self.assign(i, by, who)
         except _ConflictError:
             self.undo(mark)
             return False
         return True
 
-    def origin(self, i: int | None) -> list[str]:
+    def origin(self, i: int) -> list[str]:
         """The chain of elements whose choices forced bond ``i``, origin first."""
         chain: list[str] = []
         seen: set[int] = set()
-        while i is not None and i not in seen:
+        while i != _NONE and i not in seen:
             seen.add(i)
-            who, i = self.cause[i]
-            if who and (not chain or chain[-1] != who):
-                chain.append(who)
+            who, i = self.cause_by[i], self.cause_from[i]
+            if who != _NONE and (not chain or chain[-1] != self.names[who]):
+                chain.append(self.names[who])
         return chain[::-1]
+
+
+def _code(spec: ElementKind) -> int:
+    if spec.is_junction:
+        return _SINGLE_FLOW if (spec.common or EFFORT) == EFFORT else _SINGLE_EFFORT
+    return {CausalRule.TRANSFORMER: _TRANSFORMER, CausalRule.GYRATOR: _GYRATOR}.get(spec.rule, _PLAIN)
 
 
 def _common(common: str | None) -> str:
@@ -394,57 +461,57 @@ def assign_causality(
 
 def _assign(bg: BondGraph, prefer: Sequence[str], fixed: Mapping[str, str] | None) -> Causality:
     solver = _Solver(bg)
+    names, kinds, specs = solver.names, solver.kinds, solver.specs
     fixed = dict(fixed or {})
-    unknown = sorted(set(fixed) - set(solver.elements))
+    unknown = sorted(set(fixed) - set(names)) if fixed else []
     if unknown:
         raise ModelError(f"fixed causality given for unknown element(s) {', '.join(unknown)}")
-    kinds = {e.kind: e.spec for e in bg.elements}
-    fixed_roles = {kind: spec.fixed_role for kind, spec in kinds.items() if spec.fixed_role is not None}
-    sources = [e.name for e in bg.elements if e.kind in fixed_roles]
-    for name in sources:
-        solver.fixed[name] = fixed_roles[solver.elements[name].kind]
-    solver.fixed.update(fixed)
+    fixed_roles = {kind: spec.fixed_role for kind, spec in specs.items() if spec.fixed_role is not None}
+    sources = [x for x, kind in enumerate(kinds) if kind in fixed_roles]
+    for x in sources:
+        solver.fix(x, fixed_roles[kinds[x]])
+    chosen_fixed = solver.index(list(fixed))
+    for x, role in zip(chosen_fixed, fixed.values()):
+        solver.fix(x, role)
 
-    for name in sources:  # steps 1 and 2: sources, then fixed laws
-        _fix(solver, name)
-    for name in fixed:
-        _fix(solver, name)
+    for x in sources + chosen_fixed:  # steps 1 and 2: sources, then fixed laws
+        _fix(solver, x)
 
-    integral_roles = {kind: spec.integral_role or EFFORT for kind, spec in kinds.items() if spec.is_storage}
-    resistors = {kind for kind, spec in kinds.items() if spec.is_resistor}
-    storages = [e.name for e in bg.elements if e.kind in integral_roles]
-    role_of = {name: integral_roles[solver.elements[name].kind] for name in storages}
-    preferred_set = set(prefer)
-    ranked = [n for n in prefer if n in role_of] + [n for n in storages if n not in preferred_set]
-    at = solver.at
-    decisions = [(at[n][0], n, role_of[n], False) for n in ranked]  # step 3
-    decisions += [(at[e.name][0], e.name, EFFORT, True) for e in bg.elements if e.kind in resistors]  # step 4
-    decisions += [(i, tail, EFFORT, True) for i, (tail, _) in enumerate(solver.ends)]  # step 5
+    integral_roles = {kind: spec.integral_role or EFFORT for kind, spec in specs.items() if spec.is_storage}
+    resistor_kinds = {kind for kind, spec in specs.items() if spec.is_resistor}
+    storages = [x for x, kind in enumerate(kinds) if kind in integral_roles]
+    prefers_effort = {x: integral_roles[kinds[x]] == EFFORT for x in storages}
+    preferred = [x for x in solver.index(prefer) if x in prefers_effort]
+    ranked = preferred + [x for x in storages if x not in set(preferred)] if preferred else storages
+    resistors = [x for x, kind in enumerate(kinds) if kind in resistor_kinds]
+    decisions = _Decisions(solver, ranked, [prefers_effort[x] for x in ranked], resistors)
     chosen = _choose(solver, decisions)
 
+    setter, first, adjacent = solver.setter, solver.first, solver.adjacent
     integral, dependent = [], []
     paths: dict[str, tuple[str, ...]] = {}
-    for name in storages:
-        (i,) = at[name]
-        if (solver.setter[i] == name) == (role_of[name] == EFFORT):
-            integral.append(name)
+    for x in storages:
+        i = adjacent[first[x]]
+        if (setter[i] == x) == prefers_effort[x]:
+            integral.append(names[x])
         else:
-            dependent.append(name)
-            paths[name] = (*solver.origin(i), name)
+            dependent.append(names[x])
+            paths[names[x]] = (*solver.origin(i), names[x])
+    is_resistor = set(resistors)
     choices = []
     for position in chosen:
-        i, name, _, counts = decisions[position]
-        if counts:
-            at_resistor = solver.elements[name].kind in resistors and at[name] == [i]
-            choice = Choice(i + 1, name if at_resistor else None)
+        if position >= decisions.storages:
+            i, x, _ = decisions.at(position)
+            at_resistor = x in is_resistor and adjacent[first[x]] == i
+            choice = Choice(i + 1, names[x] if at_resistor else None)
             choices.append(choice)
-            paths[choice.label] = (name,)
+            paths[choice.label] = (names[x],)
 
-    setter = solver.setter
+    tails, heads = solver.tails, solver.heads
     return Causality(
         model=bg,
-        effort_setter=BondMap(setter),  # type: ignore[arg-type]
-        stroke=BondMap([head if by == tail else tail for by, (tail, head) in zip(setter, solver.ends)]),
+        effort_setter=BondMap([names[x] for x in setter]),
+        stroke=BondMap([names[h if x == t else t] for x, t, h in zip(setter, tails, heads)]),
         integral=tuple(integral),
         dependent=tuple(dependent),
         choices=tuple(choices),
@@ -453,10 +520,39 @@ def _assign(bg: BondGraph, prefer: Sequence[str], fixed: Mapping[str, str] | Non
     )
 
 
+class _Decisions:
+    """SCAP's free choices in order: storages (step 3), resistors (step 4), then every bond (step 5).
+
+    Decision ``p`` offers a bond (``bonds[p]``, or bond ``p - len(bonds)``
+    in step 5) to an element, which sets its
+    effort in the preferred option: integral causality for a storage,
+    resistance causality for a resistor, the tail for a bond.
+    """
+
+    def __init__(self, solver: _Solver, storages: list[int], prefers_effort: list[bool], resistors: list[int]) -> None:
+        self.solver = solver
+        self.elements = storages + resistors
+        self.prefers_effort = prefers_effort + [True] * len(resistors)
+        first, adjacent = solver.first, solver.adjacent
+        self.bonds = [adjacent[first[x]] for x in self.elements]
+        self.storages = len(storages)
+        self.total = len(self.elements) + len(solver.tails)
+
+    def at(self, position: int) -> tuple[int, int, int]:
+        """Decision ``position``: its bond, its element, and the element that sets the effort if preferred."""
+        known = len(self.bonds)
+        if position >= known:
+            i = position - known
+            tail = self.solver.tails[i]
+            return i, tail, tail
+        i, x = self.bonds[position], self.elements[position]
+        return i, x, x if self.prefers_effort[position] else self.solver.other(i, x)
+
+
 MAX_BACKTRACKS = 10_000
 
 
-def _choose(solver: _Solver, decisions: list[tuple[int, str, str, bool]]) -> list[int]:
+def _choose(solver: _Solver, decisions: _Decisions) -> list[int]:
     """Make the free choices of SCAP in order, backtracking when one leads to a dead end.
 
     Each decision offers its preferred role first. Propagation almost always
@@ -466,14 +562,22 @@ def _choose(solver: _Solver, decisions: list[tuple[int, str, str, bool]]) -> lis
     """
     stack: list[tuple[int, int, int]] = []  # (position, option taken, trail mark)
     position, first_option, backtracks = 0, 0, 0
-    while position < len(decisions):
-        i, name, preferred, _ = decisions[position]
-        if solver.setter[i] is not None and first_option == 0:
-            position += 1
-            continue
+    setter, known, total = solver.setter, decisions.bonds, decisions.total
+    offered = len(known)
+    while position < total:
+        if first_option == 0:
+            if position >= offered:  # step 5: on to the next free bond, if any
+                try:
+                    position = offered + setter.index(_NONE, position - offered)
+                except ValueError:
+                    break
+            elif setter[known[position]] != _NONE:
+                position += 1
+                continue
+        i, x, by = decisions.at(position)
         for option in range(first_option, 2):
             mark = len(solver.trail)
-            if solver.trial(i, name, preferred if option == 0 else _opposite(preferred), (name, None)):
+            if solver.trial(i, by if option == 0 else solver.other(i, by), x):
                 stack.append((position, option, mark))
                 position, first_option = position + 1, 0
                 break
@@ -486,13 +590,13 @@ def _choose(solver: _Solver, decisions: list[tuple[int, str, str, bool]]) -> lis
                     position, first_option = previous, 1
                     break
             else:
-                raise _dead_end(solver, name, "no assignment of the free choices satisfies every junction")
+                raise _dead_end(solver.names[x], "no assignment of the free choices satisfies every junction")
             if backtracks > MAX_BACKTRACKS:
-                raise _dead_end(solver, name, f"no causality found after {MAX_BACKTRACKS} backtracks")
+                raise _dead_end(solver.names[x], f"no causality found after {MAX_BACKTRACKS} backtracks")
     return [p for p, _, _ in stack]
 
 
-def _dead_end(solver: _Solver, name: str, reason: str) -> CausalConflictError:
+def _dead_end(name: str, reason: str) -> CausalConflictError:
     return CausalConflictError(
         f"causal conflict near {name!r}: {reason}; the junction structure over-constrains the bonds "
         "(a loop of junctions with no storage or resistor to take the remaining causality); "
@@ -503,18 +607,18 @@ def _dead_end(solver: _Solver, name: str, reason: str) -> CausalConflictError:
     )
 
 
-def _fix(solver: _Solver, name: str) -> None:
-    (i,) = solver.at[name]
-    role = solver.fixed[name]
+def _fix(solver: _Solver, x: int) -> None:
+    i = solver.adjacent[solver.first[x]]
+    by = x if solver.fixed[x] == EFFORT else solver.other(i, x)
     try:
-        solver.assign(i, name, role, (name, None))
+        solver.assign(i, by, x)
     except _ConflictError as conflict:
-        raise _conflict_error(solver, conflict, name) from None
+        raise _conflict_error(solver, conflict, solver.names[x]) from None
 
 
 def _conflict_error(solver: _Solver, conflict: _ConflictError, newcomer: str) -> CausalConflictError:
-    at = conflict.at
-    if solver.elements[at].spec.is_one_port:  # a fixed element forced the wrong way
+    at, element = conflict.at, solver.bg.element
+    if element(at).spec.is_one_port:  # a fixed element forced the wrong way
         chain = solver.origin(conflict.bonds[0])
         left, junction, right = chain, (chain[-1] if chain else at), [at]
     else:
@@ -525,7 +629,7 @@ def _conflict_error(solver: _Solver, conflict: _ConflictError, newcomer: str) ->
         left, junction, right = [*left, at], at, right
     path = " -> ".join(left) + " <- " + " <- ".join(reversed(right))
     origins = list(dict.fromkeys([left[0], right[0]]))
-    hint = _hint({solver.elements[n].spec.rule for n in origins}, set(left + right), solver)
+    hint = _hint({element(n).spec.rule for n in origins}, set(left + right), solver.bg)
     return CausalConflictError(
         f"causal conflict at {junction!r}: {conflict.reason} (causal path {path}); "
         f"the fixed causalities of {' and '.join(repr(o) for o in origins)} contradict each other. {hint}",
@@ -535,8 +639,8 @@ def _conflict_error(solver: _Solver, conflict: _ConflictError, newcomer: str) ->
     )
 
 
-def _hint(rules: set[CausalRule], on_path: set[str], solver: _Solver) -> str:
-    through_gyrator = any(solver.elements[n].spec.rule is CausalRule.GYRATOR for n in on_path)
+def _hint(rules: set[CausalRule], on_path: set[str], bg: BondGraph) -> str:
+    through_gyrator = any(bg.element(n).spec.rule is CausalRule.GYRATOR for n in on_path)
     note = " (an effort source behind a gyrator acts as a flow source, and back)" if through_gyrator else ""
     return _advice(rules) + note
 

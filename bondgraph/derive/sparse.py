@@ -573,12 +573,19 @@ def _from_structure(
     if assigned.dependent or assigned.choices:
         return None
     with paused_collector():
-        states = [KINDS[model.element(name).kind].state_name(name) for name in assigned.integral]
+        states = _state_names(model, assigned.integral)
         try:
             algebra = SparseAlgebra(model, states, record_states=False)
             return structure_system(model, assigned, wanted, coordinates, algebra, states)
         except _NotLinearError:
             return None
+
+
+def _state_names(model: BondGraph, integral: Sequence[str]) -> list[str]:
+    """The state of each storage in ``integral`` (which lists storages in element order)."""
+    chosen = set(integral)
+    kinds = [e.kind for e in model.elements if e.name in chosen]
+    return [KINDS[kind].state_name(name) for kind, name in zip(kinds, integral)]
 
 
 def _symbolic_system(

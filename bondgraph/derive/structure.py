@@ -19,7 +19,8 @@ derives.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from operator import attrgetter
+from functools import cached_property
+from operator import attrgetter, eq
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -112,20 +113,22 @@ def structure_system(
 class _System:
     """The bond variables (effort of bond i: 2i, flow: 2i + 1) and the row that computes each."""
 
+    @cached_property
+    def position(self) -> dict[str, int]:
+        """Element name -> its position in :attr:`elements` (for the few lookups by name)."""
+        return {e.name: k for k, e in enumerate(self.elements)}
+
     def __init__(self, model: BondGraph, causality: Causality, algebra: SparseAlgebra, states: Sequence[str]) -> None:
         self.model = model
         self.algebra = algebra
         self.elements = model.elements
-        self.position = {e.name: k for k, e in enumerate(self.elements)}
         bonds = model.bonds
         self.size = 2 * len(bonds)
-        position = self.position
+        tails, heads = model.end_positions()
         tail_names = list(map(attrgetter("tail"), bonds))
-        tails = np.array([position[n] for n in tail_names], dtype=np.int64)
-        heads = np.array([position[n] for n in map(attrgetter("head"), bonds)], dtype=np.int64)
         setters = causality.effort_setter
         by_name = setters.values() if isinstance(setters, BondMap) else [setters[b.number] for b in bonds]
-        by_tail = np.array([a == b for a, b in zip(by_name, tail_names)], dtype=bool)
+        by_tail = np.fromiter(map(eq, by_name, tail_names), dtype=bool, count=len(bonds))
         numbers = np.arange(len(bonds))
         # every port: element, bond, sign (+1 where the half-arrow points at it), sets the effort
         self.port_element = np.concatenate([tails, heads])

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import math
 import numbers
 import threading
@@ -681,6 +682,22 @@ def _numeric_model_of(*values: Any) -> NumericModel:
     return NumericModel(*values)
 
 
+_FLOAT = np.dtype(float)
+_SUMMED = 32  # up to this many values, a Python sum tells finiteness quicker than np.isfinite
+
+
+def _all_finite(vector: np.ndarray) -> bool:
+    """Whether every value of the flat float array ``vector`` is finite.
+
+    A short one is summed first: any infinite or NaN term makes the sum
+    infinite or NaN, and the sum of finite terms is finite unless it
+    overflows. Only when the sum is not finite does numpy look at each value.
+    """
+    if vector.size <= _SUMMED and math.isfinite(sum(vector.tolist())):
+        return True
+    return bool(np.isfinite(vector).all())
+
+
 def checked(
     function: Callable[..., np.ndarray], model: tuple[str, Sequence[str], Sequence[str]], what: str
 ) -> Callable[..., np.ndarray]:
@@ -690,19 +707,28 @@ def checked(
     ``x`` one finite value per state, ``u`` one finite value per input or
     None (every input 0; for a model without inputs ``u`` is ignored), else
     a ParameterError names the argument.
+
+    An argument that is already what the check would make of it (a float
+    array of one axis and the right length, with finite values) is passed on
+    as it is after a few cheap tests; any other goes through
+    :func:`check_array`, which converts it or refuses it.
     """
     name, states, inputs = model[0], list(model[1]), list(model[2])
     n, m = len(states), len(inputs)
+    state_shape, input_shape = (n,), (m,)
     where = f"model {name!r} {what}"
+    isfinite, array = math.isfinite, np.ndarray
+    # Up to _SUMMED values a finite sum is enough (see _all_finite): an overflow only costs the full check.
+    summed = max(n, m) <= _SUMMED
 
     def call(time: float, state: np.ndarray, u: np.ndarray | None = None) -> np.ndarray:
-        if type(time) is not float or not math.isfinite(time):
+        if type(time) is not float or not isfinite(time):
             time = check_real(time, f"{where}: t", "a finite time")
-        if not (type(state) is np.ndarray and state.shape == (n,) and state.dtype == np.float64
-                and np.isfinite(state).all()):
+        if not (type(state) is array and state.shape == state_shape and state.dtype is _FLOAT
+                and (isfinite(sum(state.tolist())) if summed else _all_finite(state))):
             state = check_array(state, f"{where}: x", n, states)
-        if u is not None and not (type(u) is np.ndarray and u.shape == (m,) and u.dtype == np.float64
-                                  and np.isfinite(u).all()):
+        if u is not None and not (type(u) is array and u.shape == input_shape and u.dtype is _FLOAT
+                                  and (isfinite(sum(u.tolist())) if summed else _all_finite(u))):
             if m:
                 u = check_array(u, f"{where}: u", m, inputs)
             else:  # a model without inputs ignores them
@@ -726,18 +752,48 @@ def _lambdify(exprs: Sequence[sympy.Expr], t: sympy.Symbol, xs: Sequence[sympy.S
     mapping: dict[sympy.Basic, sympy.Basic] = {s: x[i, 0] for i, s in enumerate(xs)}
     mapping.update({s: u[i, 0] for i, s in enumerate(us)})
     body = [sympy.sympify(e).xreplace(mapping) for e in exprs]
-    function: Any = sympy.lambdify((t, x, u), body, modules="numpy", cse=True)
+    function: Any = sympy.lambdify((t, x, u), body, modules="numpy", cse=True, printer=_column_printer())
+    no_inputs = np.zeros(max(len(us), 1))
+    no_inputs.setflags(write=False)  # shared by every call without inputs
+    ignores_inputs, flat = not us, len(shape) == 1
 
     def call(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
-        xv = np.asarray(state, dtype=float).reshape(-1, 1)
-        if inputs is None or len(us) == 0:
-            uv = np.zeros((max(len(us), 1), 1))
-        else:
-            uv = np.asarray(inputs, float).reshape(-1, 1)
-        result = function(time, xv, uv)
-        return np.array(result, dtype=float).reshape(shape)
+        if not (type(state) is np.ndarray and state.dtype is _FLOAT and state.ndim == 1):
+            state = np.asarray(state, dtype=float).reshape(-1)
+        if inputs is None or ignores_inputs:
+            inputs = no_inputs
+        elif not (type(inputs) is np.ndarray and inputs.dtype is _FLOAT and inputs.ndim == 1):
+            inputs = np.asarray(inputs, dtype=float).reshape(-1)
+        result = np.array(function(time, state, inputs), dtype=float)
+        return result if flat else result.reshape(shape)  # a list of len(exprs) numbers: flat already
 
     return call
+
+
+def _column_printer() -> Any:
+    """numpy's printer for lambdify (its settings there), printing an element ``x[i, 0]`` of a column as ``x[i]``.
+
+    The compiled functions then index the flat arrays they are given, without
+    a reshape per call; the expressions, and so the order of operations, are
+    the same as with the default printer.
+    """
+    return _column_printer_class()(
+        {"fully_qualified_modules": False, "inline": True, "allow_unknown_functions": True, "user_functions": {}}
+    )
+
+
+@functools.cache
+def _column_printer_class() -> type:
+    from sympy.printing.numpy import NumPyPrinter
+    from sympy.printing.precedence import PRECEDENCE
+
+    class ColumnPrinter(NumPyPrinter):
+        def _print_MatrixElement(self, expr: Any) -> str:
+            if expr.parent.shape[1] != 1:
+                return str(super()._print_MatrixElement(expr))
+            return f"{self.parenthesize(expr.parent, PRECEDENCE['Atom'], strict=True)}[{self._print(expr.i)}]"
+
+    return ColumnPrinter
 
 
 # -- the tape: every row at once, in a few numpy calls ---------------------------------------------
@@ -1291,6 +1347,8 @@ class _DomainCheck:
 
     def wrap(self, function: Callable[..., np.ndarray], rows: Sequence[str]) -> Callable[..., np.ndarray]:
         guarded, singular = bool(self.guards), bool(self._denominators)
+        if not (guarded or singular):
+            return self._wrap_plain(function, rows)
 
         def call(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
             if singular:
@@ -1300,7 +1358,20 @@ class _DomainCheck:
                     result = function(time, state, inputs)
             else:
                 result = function(time, state, inputs)
-            if np.isfinite(result).all():
+            if _all_finite(result):
+                return result
+            raise self.error(time, state, inputs, result, rows)
+
+        return call
+
+    def _wrap_plain(self, function: Callable[..., np.ndarray], rows: Sequence[str]) -> Callable[..., np.ndarray]:
+        """:meth:`wrap` for equations without laws that may leave their domain and without singular points."""
+
+        isfinite, summed = math.isfinite, len(rows) <= _SUMMED
+
+        def call(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
+            result = function(time, state, inputs)
+            if (summed and isfinite(sum(result.tolist()))) or _all_finite(result):  # see _all_finite
                 return result
             raise self.error(time, state, inputs, result, rows)
 

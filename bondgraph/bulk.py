@@ -13,7 +13,7 @@ from __future__ import annotations
 import gc
 import math
 import re
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from typing import TYPE_CHECKING
 
@@ -150,7 +150,7 @@ def _name_problems(names: list[str], check: object) -> list[str]:
 
 def _all_plain_names(names: list[str]) -> bool:
     """True when every name is a letter then letters, digits or ``_``, and none is reserved (one regex)."""
-    if not all(type(n) is str for n in names):
+    if not _only(names, str):
         return False
     from .model import _NAME, _RESERVED
 
@@ -181,7 +181,14 @@ def _values(values: Sequence[float | str | None] | np.ndarray | None, count: int
         return [None] * count
     if isinstance(values, np.ndarray) and values.dtype.kind == "f":
         return [None if math.isnan(v) else v for v in values.tolist()]
+    if _only(values, float, int, str, type(None)):
+        return list(values)
     return [v.item() if isinstance(v, (np.integer, np.floating)) else v for v in values]
+
+
+def _only(column: Iterable[object], *types: type) -> bool:
+    """True when every entry's type is one of ``types`` exactly (subclasses, bool among them, are not)."""
+    return set(map(type, column)) <= set(types)
 
 
 def _elements(
@@ -292,7 +299,7 @@ def _ends(
 def _positions(column: list[str | int], names: list[str]) -> np.ndarray:
     """Each end as a position in ``names``; -1 where it names no element."""
     count = len(names)
-    if all(type(e) is int for e in column):
+    if _only(column, int):
         found = np.asarray(column, dtype=np.int64)
         found[(found < 0) | (found >= count)] = -1
         return found

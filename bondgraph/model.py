@@ -149,7 +149,7 @@ class BondGraph:
             raise ModelError.collected(problems)
         self.name = name
         self.description = description
-        self._graph = nx.DiGraph()
+        self._networkx: nx.DiGraph | None = nx.DiGraph()  # None: made from the columns when first read
         self._bonds: list[Bond] = []
         self._parameters: dict[str, float | str | None] = {}
         self._aux: list[AuxState] = []
@@ -237,20 +237,17 @@ class BondGraph:
 
     def _fill(
         self, elements: Sequence[Element], ends: Sequence[tuple[str, str]],
-        positions: tuple[np.ndarray, np.ndarray] | None = None,
+        positions: tuple[np.ndarray, np.ndarray],
     ) -> None:
-        """Put checked elements and bonds into an empty graph, in bulk.
+        """Take checked elements and bonds in bulk; the networkx graph is made when it is first read.
 
-        ``add_nodes_from`` and ``add_edges_from`` cost about ten
-        microseconds per element here, more than everything else a large
-        model's build does; the graph's adjacency (networkx's documented
-        dict-of-dicts layout) is written directly instead.
+        The numeric path (causality, the junction structure, sparse A, B)
+        reads only the element and bond columns and their positions. A
+        networkx graph costs about two kilobytes per storage and most of a
+        large model's build time, so it is made from these columns only when
+        something asks for it (a lookup by name, a change, a drawing).
         """
         self._changing()
-        graph = nx.DiGraph()
-        graph._node = {e.name: {"element": e} for e in elements}
-        succ: dict[str, dict[str, dict[str, Bond]]] = {e.name: {} for e in elements}
-        pred: dict[str, dict[str, dict[str, Bond]]] = {e.name: {} for e in elements}
         new, set_field = object.__new__, object.__setattr__
         bonds = []
         for number, (tail, head) in enumerate(ends, 1):
@@ -258,13 +255,24 @@ class BondGraph:
             set_field(bond, "number", number)
             set_field(bond, "tail", tail)
             set_field(bond, "head", head)
-            succ[tail][head] = pred[head][tail] = {"bond": bond}
             bonds.append(bond)
-        graph._succ = graph._adj = succ
-        graph._pred = pred
-        self._graph, self._bonds = graph, bonds
+        self._bonds = bonds
         self._elements = tuple(elements)
         self._end_positions = positions
+        self._networkx = None
+
+    @property
+    def _graph(self) -> nx.DiGraph:
+        """The networkx graph (made here from the columns of a graph built in bulk)."""
+        graph = self._networkx
+        if graph is None:
+            assert self._elements is not None and self._end_positions is not None
+            graph = self._networkx = _networkx_graph(self._elements, self._bonds, self._end_positions)
+        return graph
+
+    @_graph.setter
+    def _graph(self, graph: nx.DiGraph) -> None:
+        self._networkx = graph
 
     def _changing(self) -> None:
         """Called before every change: refuse it on a snapshot, else stop sharing."""
@@ -273,10 +281,11 @@ class BondGraph:
                 f"model {self.name!r} is a frozen snapshot (the model a result was derived from); "
                 "expected a change to a BondGraph you built, found one to a snapshot: use .copy()"
             )
+        graph = self._graph  # a graph built in bulk is made now: the change goes through networkx
         self._elements = self._bond_tuple = self._end_positions = None
         self._valid = False
         if self._shared:
-            self._graph = self._graph.copy()
+            self._graph = graph.copy()
             self._shared = False
 
     def snapshot(self) -> BondGraph:
@@ -295,7 +304,7 @@ class BondGraph:
         if self._frozen:
             return self
         clone = self._clone()
-        clone._graph = self._graph
+        clone._networkx = self._networkx  # shared; or None, and each makes it from the same columns
         clone._frozen = True
         clone._elements, clone._bond_tuple, clone._valid = self._elements, self._bond_tuple, self._valid
         clone._end_positions = self._end_positions
@@ -942,7 +951,7 @@ class BondGraph:
         return iter(self.elements)
 
     def __len__(self) -> int:
-        return self._graph.number_of_nodes()
+        return len(self.elements)
 
     def __repr__(self) -> str:
         return f"BondGraph({self.name!r}, {len(self)} elements, {len(self._bonds)} bonds)"
@@ -1105,3 +1114,26 @@ def _check_fields(where: str, spec: ElementKind, *given: object) -> list[str]:
     if law is not None and conductance_law is not None:
         problems.append(f"{where}: give either law or conductance_law, not both")
     return problems
+
+
+def _networkx_graph(
+    elements: Sequence[Element], bonds: Sequence[Bond], positions: tuple[np.ndarray, np.ndarray]
+) -> nx.DiGraph:
+    """The graph :meth:`BondGraph.add` and :meth:`BondGraph.connect` would make, written in bulk.
+
+    ``add_nodes_from`` and ``add_edges_from`` cost about ten microseconds
+    per element; networkx's documented dict-of-dicts layout is written
+    directly instead, reaching each element's adjacency by position rather
+    than by name (in a graph of millions of names, every lookup by name is a
+    cache miss).
+    """
+    names = [e.name for e in elements]
+    graph = nx.DiGraph()
+    graph._node = dict(zip(names, [{"element": e} for e in elements]))
+    succ: list[dict[str, dict[str, Bond]]] = [{} for _ in names]
+    pred: list[dict[str, dict[str, Bond]]] = [{} for _ in names]
+    for bond, at_tail, at_head in zip(bonds, positions[0].tolist(), positions[1].tolist()):
+        succ[at_tail][bond.head] = pred[at_head][bond.tail] = {"bond": bond}
+    graph._succ = graph._adj = dict(zip(names, succ))
+    graph._pred = dict(zip(names, pred))
+    return graph

@@ -162,6 +162,22 @@ def test_every_element_with_the_wrong_bonds_for_its_kind_is_named_by_validate(ta
     assert words in str(caught.value)
 
 
+def test_the_networkx_graph_is_made_only_when_read_and_is_the_one_add_and_connect_make() -> None:
+    fast, slow = chain_arrays(9), chain(9)
+    frozen = fast.snapshot()
+    system = sparse_linearize(fast, causality=assign_causality(fast))
+    assert system.A.shape == (9, 9)
+    assert fast._networkx is None and frozen._networkx is None  # the numeric path reads the columns only
+    for made in (fast.graph, frozen.graph):
+        assert list(made.nodes(data=True)) == list(slow.graph.nodes(data=True))
+        assert list(made.edges(data=True)) == list(slow.graph.edges(data=True))
+        assert list(made.pred["s3"]) == list(slow.graph.pred["s3"])
+    fast.add("Rx", "R", value=1.0)
+    fast.connect("s9", "Rx")
+    assert len(fast.bonds_of("s9")) == len(slow.bonds_of("s9")) + 1
+    assert len(frozen.bonds_of("s9")) == len(slow.bonds_of("s9"))
+
+
 def test_end_positions_follow_the_changes_and_are_read_only() -> None:
     bg = make()
     tails, heads = bg.end_positions()

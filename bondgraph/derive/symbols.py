@@ -55,8 +55,13 @@ class SymbolTable:
         problems = []
         bg = self.bg
 
-        def numeric_element(name: str) -> bool:  # its name is its parameter's symbol
-            return name in bg and isinstance(bg.element(name).value, (int, float))
+        # elements whose name is their parameter's symbol, among the names that can clash (one pass)
+        candidates = set(self.inputs).union(bg.parameters)
+        candidates.update(key for e in bg.elements if e.params for key in e.params)
+        numeric = {
+            e.name for e in bg.elements if e.name in candidates and isinstance(e.value, (int, float))
+        } if candidates else set()
+        numeric_element = numeric.__contains__
 
         for name in self.inputs:
             if numeric_element(name):

@@ -109,6 +109,9 @@ class LawContext(Protocol):
 
     def total(self, terms: list[Any]) -> Any: ...
 
+    def negative(self, value: Any) -> Any:
+        """``-1 * value``."""
+
     def state(self, element: Element) -> Any: ...
 
     def apply(self, element: Element, law_field: str, argument: Any) -> Any: ...
@@ -266,9 +269,14 @@ class JunctionLaw:
             return [Variable(self.common, single.bond)], lambda v: v[0]
         others = [p for p in ports if p.bond != target.bond]
         own = next(p.sign for p in ports if p.bond == target.bond)
-        return [Variable(target.var, p.bond) for p in others], lambda v: -own * ctx.total(
-            [p.sign * x for p, x in zip(others, v)]
+        return [Variable(target.var, p.bond) for p in others], lambda v: _signed(
+            -own, ctx.total([_signed(p.sign, x, ctx) for p, x in zip(others, v)]), ctx
         )
+
+
+def _signed(sign: int, value: Any, ctx: LawContext) -> Any:
+    """``sign * value`` for a sign of 1 or -1."""
+    return sign * value if sign > 0 else ctx.negative(value)
 
 
 @dataclass(frozen=True)

@@ -1,10 +1,16 @@
-"""A storage's law parsed at its state in one pass: the same equations, origins and checks as before."""
+"""The fast paths of the symbolic derivation: a law parsed at its state, a sum negated term by term.
+
+Each gives the equations, origins and checks the general path gives.
+"""
+
+import random
 
 import pytest
 import sympy
 
 from bondgraph import BondGraph, derive_equations
 from bondgraph.derive.domains import LawOrigin, restricted_nodes
+from bondgraph.derive.symbolic import SympyAlgebra
 from bondgraph.derive.symbols import SymbolTable
 from bondgraph.errors import ModelFileError
 from bondgraph.expr import _complex_value, parse_expression, parse_expression_names
@@ -157,3 +163,50 @@ def test_a_spring_in_integral_causality_has_its_law_parsed_once_at_its_state(mon
     assert two_step == []
     derive_equations(hardening_ladder("2.0*q + 0.1*I1.p"))
     assert two_step == ["C2"]
+
+
+def test_a_spring_with_an_offset_gives_the_rates_written_by_hand():
+    # the junctions subtract the spring's effort: its sum is negated term by term, constant first
+    q = S("C2.q")
+    eqs = derive_equations(hardening_ladder("0.25 + 2.0*q - 0.5*q**3"))
+    assert list(eqs.rhs) == ladder_rates(sympy.Float(0.25) + sympy.Float(2.0) * q - sympy.Float(0.5) * q**3)
+
+
+def sums():
+    """Sums of every kind of term a derivation meets, and some it should leave to sympy."""
+    x, y, z, k = S("x"), S("y"), S("z"), S("k")
+    plain = sympy.Symbol("w")
+    fixed = [
+        x + 2, x - sympy.Float(2.5), 2 * x + 3 * y, -x - y, x * y - sympy.Float(3.0) * z,
+        sympy.sqrt(2) * x + 1, 2**x - 1, 1 / sympy.sqrt(2) + x, sympy.sin(x) - sympy.Abs(y),
+        sympy.Min(x, y) + 1, x / 2 - y / 3, sympy.Float(-1.0) * x + sympy.Float(1.0) * y,
+        sympy.oo + x, x + sympy.I, x * (y + 1) + z, sympy.Mul(2, x + y, evaluate=False) + z,
+        sympy.Add(x, x, evaluate=False), k * x**3 / (1 + y**2) - sympy.exp(-x) + plain,
+        sympy.Rational(-7, 3) + x * y * z - sympy.Float(1e-300) * x**2, sympy.pi + x, sympy.E * x - y,
+    ]
+    generator = random.Random(7)
+    atoms = [x, y, z, k, plain, sympy.Integer(3), sympy.Rational(1, 2), sympy.Float(0.1), sympy.Float(-2.5)]
+    unary = [sympy.sin, sympy.sqrt, sympy.Abs, lambda a: a**2, lambda a: a**-1, lambda a: -a]
+    drawn = []
+    while len(drawn) < 300:
+        expr = generator.choice(atoms)
+        for _ in range(generator.randint(1, 6)):
+            other = generator.choice(atoms)
+            step = generator.randrange(4)
+            if step == 0:
+                expr = expr + other
+            elif step == 1:
+                expr = expr - other * generator.choice(atoms)
+            elif step == 2:
+                expr = expr * other
+            else:
+                expr = generator.choice(unary)(expr) + other
+        if expr.is_Add:
+            drawn.append(expr)
+    return fixed + drawn
+
+
+def test_a_negated_sum_is_the_one_sympy_forms():
+    algebra = SympyAlgebra(hardening_ladder().validate(), [])
+    for total in sums():
+        assert sympy.srepr(algebra.negative(total)) == sympy.srepr(-1 * total), total

@@ -355,6 +355,7 @@ class _Substitution:
         self._deferred: list[tuple[Element, Any, Any]] = []
         self._dependent_rates: dict[str, Any] = {}  # energy variable -> d/dt of its constraint
         self._rate_values: dict[str, Any] = {}  # state or dependent energy variable -> its rate
+        self._negative: Callable[[Any], Any] | None = getattr(algebra, "negative", None)
 
     # -- the context of the element laws ----------------------------------------
     def parameter(self, element: Element) -> Any:
@@ -368,6 +369,10 @@ class _Substitution:
 
     def total(self, terms: list[Any]) -> Any:
         return self.algebra.total(terms)
+
+    def negative(self, value: Any) -> Any:
+        """``-1 * value``, by the algebra's ``negative`` when it has one (a faster way to the same value)."""
+        return -1 * value if self._negative is None else self._negative(value)
 
     def state(self, element: Element) -> Any:
         return self.algebra.state(state_name(element))

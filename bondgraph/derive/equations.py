@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, NamedTuple
 
 import sympy
 
+from ..bulk import paused_collector
 from ..elements import FrozenMap
 from ..errors import ModelError, SingularityWarning
 from ..expr import TIME
@@ -392,15 +393,16 @@ def derive_equations(
     prefer = check_storages("derive_equations", bg, prefer)
     model = bg.validate().snapshot()
     wanted = check_names("derive_equations", "outputs", outputs) if outputs is not None else list(model.outputs)
-    eqs = _derive(model, wanted, causality, coordinates, prefer)
-    if eqs.singular_where and causality is None and not prefer:
-        # Another choice of dependent storages may keep the equations regular everywhere
-        # (an inertia behind a modulated transformer): try each dependent storage as integral.
-        for storage in eqs.causality.dependent:
-            other = _derive(model, wanted, None, coordinates, (storage,))
-            if not other.singular_where:
-                eqs = dataclasses.replace(other, kept_integral=(storage,))
-                break
+    with paused_collector():  # sympy's expressions hold no reference cycles for it to find
+        eqs = _derive(model, wanted, causality, coordinates, prefer)
+        if eqs.singular_where and causality is None and not prefer:
+            # Another choice of dependent storages may keep the equations regular everywhere
+            # (an inertia behind a modulated transformer): try each dependent storage as integral.
+            for storage in eqs.causality.dependent:
+                other = _derive(model, wanted, None, coordinates, (storage,))
+                if not other.singular_where:
+                    eqs = dataclasses.replace(other, kept_integral=(storage,))
+                    break
     if eqs.singular_where:
         shown = ", ".join(_short(sympy.sstr(d)) for d in eqs.singular_where)
         warnings.warn(
@@ -453,7 +455,7 @@ def _derive(
         input_symbols=tuple(algebra.table.inputs.values()),
         rhs=sympy.ImmutableMatrix(rhs) if rhs else _EMPTY,
         output_rhs=sympy.ImmutableMatrix(ys) if ys else _EMPTY,
-        parameters=FrozenMap(_used_parameters(algebra, rhs + ys + residuals)),
+        parameters=FrozenMap(_used_parameters(algebra, used)),
         coordinates=coordinates,
         dependent=found.dependent,
         loops=found.loops,
@@ -571,9 +573,7 @@ def _to_coenergy(
     return new_names, new_symbols, out, [y.xreplace(mapping) for y in ys], implicit
 
 
-def _used_parameters(algebra: SympyAlgebra, expressions: list[sympy.Expr]) -> dict[sympy.Symbol, float | None]:
-    used: set[sympy.Symbol] = set()
-    for expression in expressions:
-        used |= {s for s in expression.free_symbols if isinstance(s, sympy.Symbol)}
+def _used_parameters(algebra: SympyAlgebra, used: set[sympy.Basic]) -> dict[sympy.Symbol, float | None]:
+    """The parameters among the symbols ``used`` by the equations, with their values, in the table's order."""
     values = algebra.table.values
     return {s: values[s] for s in values if s in used}

@@ -14,6 +14,8 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import sympy
+from sympy.core.add import _addsort
+from sympy.core.parameters import global_parameters
 from sympy.polys.matrices import DomainMatrix
 from sympy.polys.monomials import monomial_min
 from sympy.polys.solvers import PolyNonlinearError
@@ -115,6 +117,11 @@ class SympyAlgebra:
 
     def total(self, terms: list[sympy.Expr]) -> sympy.Expr:
         return sympy.Add(*terms)
+
+    def negative(self, value: sympy.Expr) -> sympy.Expr:
+        """``-1 * value``; a sum is negated term by term, without sympy building it twice (same result)."""
+        negated = _negated_sum(value) if value.is_Add else None
+        return -1 * value if negated is None else negated
 
     def parameter(self, element: Element) -> sympy.Expr:
         if element.name not in self._parameters:
@@ -297,6 +304,46 @@ class SympyAlgebra:
         named = dict(zip(unknowns, symbols))
         self._add_implicit(tuple(symbols), tuple(r.xreplace(named) for r in residuals))
         return symbols, True
+
+
+def _negated_sum(total: sympy.Add) -> sympy.Expr | None:
+    """``-1 * total`` for a sum of plain terms, or None for sympy to form.
+
+    sympy distributes the ``-1`` over the terms and adds the negated terms
+    again: that sum splits each into its coefficient and the rest, builds
+    the product anew and sorts. Here each term is built once, as that sum
+    builds it (``-c`` times the rest), and the terms are sorted as it sorts
+    them; a sum holding anything else (infinities, terms that repeat, sums
+    or numeric powers among its terms) is left to sympy.
+    """
+    if not (total.is_commutative and global_parameters.evaluate and global_parameters.distribute):
+        return None
+    constant: sympy.Expr = sympy.S.Zero
+    terms: list[sympy.Expr] = []
+    rests: set[sympy.Expr] = set()
+    for term in total.args:
+        if term.is_Number:
+            if not (term.is_Rational or term.is_Float) or constant is not sympy.S.Zero:
+                return None
+            constant = -term
+            continue
+        coefficient, rest = term.as_coeff_Mul()
+        if not (coefficient.is_Rational or coefficient.is_Float) or rest in rests:
+            return None
+        if rest.is_Add or rest.is_Order or rest.is_Number or (rest.is_Pow and rest.base.is_Number):
+            return None
+        rests.add(rest)
+        coefficient = -coefficient
+        if coefficient is sympy.S.One:
+            terms.append(rest)
+        elif rest.is_Mul:
+            terms.append(rest._new_rawargs(coefficient, *rest.args))
+        else:
+            terms.append(sympy.Mul(coefficient, rest))
+    _addsort(terms)
+    if constant is not sympy.S.Zero:
+        terms.insert(0, constant)
+    return sympy.Add._exec_constructor_postprocessors(sympy.Add._from_args(terms, True))
 
 
 def fraction_free_solution(matrix: sympy.Matrix, vector: sympy.Matrix) -> list[sympy.Expr] | None:

@@ -19,6 +19,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+import numpy as np
+
 from bondgraph import BondGraph
 
 __all__ = [
@@ -282,6 +284,25 @@ def cubic_chain(n: int) -> BondGraph:
     return _ladder(bg, n, fields)
 
 
+def _chain_ends(n: int, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """The bonds of ``chain_arrays(n)`` (``count`` elements) as position arrays, cell by cell.
+
+    Cell ``k`` starts with its junction at position ``1 + 3 (k // 2) + 2 ((k - 1) // 2)``
+    (odd cells hold three elements, even cells two); its bonds run from the
+    previous junction (or the source) to it, then from it to its storage, and
+    in odd cells to its resistor.
+    """
+    k = np.arange(1, n + 1)
+    junction = 1 + 3 * (k // 2) + 2 * ((k - 1) // 2)
+    previous = np.concatenate([[0], junction[:-1]])
+    cell_tails = np.stack([previous, junction, junction], axis=1)
+    cell_heads = np.stack([junction, junction + 1, junction + 2], axis=1)
+    used = np.stack([np.ones(n, bool), np.ones(n, bool), k % 2 == 1], axis=1)
+    tails = np.append(cell_tails[used], junction[-1])
+    heads = np.append(cell_heads[used], count - 1)
+    return tails, heads
+
+
 def coupled_loops(loops: int) -> BondGraph:
     """A resistive ladder between two capacitors: ``loops`` coupled algebraic loop unknowns.
 
@@ -337,31 +358,21 @@ def chain_arrays(n: int) -> BondGraph:
     """
     if not isinstance(n, int) or isinstance(n, bool) or n < 1:
         raise ValueError(f"chain_arrays(n): expected a whole number n >= 1, found {n!r}")
-    names, kinds, values, tails, heads = ["E"], ["Se"], [None], [], []
-    inputs: list[str | None] = ["u"]
-    previous = 0
+    names, kinds, values = ["E"], ["Se"], [None]
     for k in range(1, n + 1):
-        junction = len(names)
-        odd = k % 2 == 1
-        if odd:
+        if k % 2 == 1:
             names += [f"s{k}", f"I{k}", f"R{k}"]
             kinds += ["1", "I", "R"]
             values += [None, inertia_value(k), resistance_value(k)]
-            tails += [previous, junction, junction]
-            heads += [junction, junction + 1, junction + 2]
         else:
             names += [f"s{k}", f"C{k}"]
             kinds += ["0", "C"]
             values += [None, compliance_value(k)]
-            tails += [previous, junction]
-            heads += [junction, junction + 1]
-        previous = junction
     names.append("RL")
     kinds.append("R")
     values.append(LOAD_RESISTANCE)
-    tails.append(previous)
-    heads.append(len(names) - 1)
-    inputs += [None] * (len(names) - 1)
+    inputs: list[str | None] = ["u"] + [None] * (len(names) - 1)
+    tails, heads = _chain_ends(n, len(names))
     return BondGraph.from_arrays(
         names, kinds, tails, heads, values=values, inputs=inputs, name=f"chain{n}",
         description=f"ladder of {n} alternating I and C storages",

@@ -15,7 +15,7 @@ import math
 import re
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -28,6 +28,7 @@ if TYPE_CHECKING:
 __all__ = ["from_arrays", "paused_collector"]
 
 _MAX_PROBLEMS = 20
+T = TypeVar("T")
 _NO_PARAMS = FrozenMap()
 
 
@@ -90,14 +91,12 @@ def _from_arrays(
         problems.append(f"bonds: expected as many tails as heads, found {len(tails)} and {len(heads)}")
     if problems:
         raise ModelError.collected(problems)
-    names = list(names)
+    names = _as_list(names)
     problems += _name_problems(names, _check_name)
     specs = _specs(names, kinds, problems)
-    column_values = _values(values, count)
-    column_inputs: list[str | None] = list(inputs) if inputs is not None else [None] * count
-    elements = (
-        [] if problems
-        else _elements(names, specs, column_values, column_inputs, problems, _check_number, _check_name)
+    elements = [] if problems else _elements(
+        names, specs, _values(values, count), _as_list(inputs) if inputs is not None else [None] * count,
+        problems, _check_number, _check_name,
     )
     ends, positions = _ends(names, tails, heads, problems)
     if problems:
@@ -105,8 +104,10 @@ def _from_arrays(
         if len(problems) > _MAX_PROBLEMS:
             shown.append(f"... and {len(problems) - _MAX_PROBLEMS} more")
         raise ModelError.collected(shown)
+    valid = _degrees_fit(specs, *positions)
+    del specs  # a large model's peak memory is reached in _fill: nothing not needed is kept for it
     bg._fill(elements, ends, positions)
-    bg._valid = _degrees_fit(specs, *positions)
+    bg._valid = valid
     return bg
 
 
@@ -181,8 +182,8 @@ def _values(values: Sequence[float | str | None] | np.ndarray | None, count: int
         return [None] * count
     if isinstance(values, np.ndarray) and values.dtype.kind == "f":
         return [None if math.isnan(v) else v for v in values.tolist()]
-    if _only(values, float, int, str, type(None)):
-        return list(values)
+    if not isinstance(values, np.ndarray) and _only(values, float, int, str, type(None)):
+        return _as_list(values)
     return [v.item() if isinstance(v, (np.integer, np.floating)) else v for v in values]
 
 
@@ -267,24 +268,24 @@ def _template(
 
 def _ends(
     names: list[str], tails: Sequence[str | int], heads: Sequence[str | int], problems: list[str]
-) -> tuple[list[tuple[str, str]], tuple[np.ndarray, np.ndarray]]:
-    """The bonds' ends by name and by position, after checking them all at once."""
+) -> tuple[tuple[list[str], list[str]], tuple[np.ndarray, np.ndarray]]:
+    """The bonds' tails and heads by name and by position, after checking them all at once."""
     count = len(names)
-    raw = (_as_list(tails), _as_list(heads))
-    ends = [_positions(column, names) for column in raw]
-    tail, head = ends
+    raw = (_as_column(tails), _as_column(heads))
+    tail, head = (_positions(column, names) for column in raw)
     unknown = np.flatnonzero((tail < 0) | (head < 0))
     for position in unknown[:_MAX_PROBLEMS]:
-        bad = raw[0][position] if tail[position] < 0 else raw[1][position]
+        given = (_entry(raw[0], position), _entry(raw[1], position))
+        bad = given[0] if tail[position] < 0 else given[1]
         problems.append(
-            f"bond {position + 1} ({raw[0][position]!r} -> {raw[1][position]!r}): unknown element {bad!r}; "
+            f"bond {position + 1} ({given[0]!r} -> {given[1]!r}): unknown element {bad!r}; "
             f"expected a name or a position below {count}"
         )
     for position in np.flatnonzero(tail == head)[:_MAX_PROBLEMS]:
         problems.append(f"bond {position + 1} ({names[tail[position]]!r} -> {names[head[position]]!r}): "
                         "a bond must join two different elements")
     if problems:
-        return [], (tail, head)
+        return ([], []), (tail, head)
     low, high = np.minimum(tail, head), np.maximum(tail, head)
     keys = low * count + high
     order = np.argsort(keys, kind="stable")
@@ -293,12 +294,16 @@ def _ends(
         a, b = names[tail[position]], names[head[position]]
         problems.append(f"bond {position + 1} ({a!r} -> {b!r}): {a!r} and {b!r} are already bonded; "
                         "insert a 0- or 1-junction")
-    return list(zip([names[i] for i in tail.tolist()], [names[i] for i in head.tolist()])), (tail, head)
+    return ([names[i] for i in tail.tolist()], [names[i] for i in head.tolist()]), (tail, head)
 
 
-def _positions(column: list[str | int], names: list[str]) -> np.ndarray:
+def _positions(column: list[str | int] | np.ndarray, names: list[str]) -> np.ndarray:
     """Each end as a position in ``names``; -1 where it names no element."""
     count = len(names)
+    if isinstance(column, np.ndarray):  # integers (other arrays are given as lists)
+        found = column.astype(np.int64)
+        found[(found < 0) | (found >= count)] = -1
+        return found
     if _only(column, int):
         found = np.asarray(column, dtype=np.int64)
         found[(found < 0) | (found >= count)] = -1
@@ -310,5 +315,18 @@ def _positions(column: list[str | int], names: list[str]) -> np.ndarray:
     )
 
 
-def _as_list(column: Sequence[str | int]) -> list[str | int]:
-    return column.tolist() if isinstance(column, np.ndarray) else list(column)
+def _as_list(column: Sequence[T]) -> list[T]:
+    """``column`` itself when it is a list (it is only read), else a list of its entries."""
+    return column if type(column) is list else list(column)
+
+
+def _as_column(column: Sequence[str | int]) -> list[str | int] | np.ndarray:
+    """An integer array as it is (no Python number per bond); anything else as a list."""
+    if isinstance(column, np.ndarray):
+        return column if column.dtype.kind in "iu" and column.ndim == 1 else column.tolist()
+    return list(column)
+
+
+def _entry(column: list[str | int] | np.ndarray, position: int) -> str | int:
+    item = column[position]
+    return item.item() if isinstance(item, np.generic) else item

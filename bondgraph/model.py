@@ -23,7 +23,7 @@ _NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 _RESERVED = frozenset({"t", "pi", "s"})
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Bond:
     """A bond, numbered from 1 in the order it was connected.
 
@@ -236,7 +236,7 @@ class BondGraph:
         )
 
     def _fill(
-        self, elements: Sequence[Element], ends: Sequence[tuple[str, str]],
+        self, elements: Sequence[Element], ends: tuple[Sequence[str], Sequence[str]],
         positions: tuple[np.ndarray, np.ndarray],
     ) -> None:
         """Take checked elements and bonds in bulk; the networkx graph is made when it is first read.
@@ -250,7 +250,7 @@ class BondGraph:
         self._changing()
         new, set_field = object.__new__, object.__setattr__
         bonds = []
-        for number, (tail, head) in enumerate(ends, 1):
+        for number, tail, head in zip(range(1, len(ends[0]) + 1), *ends):
             bond = new(Bond)
             set_field(bond, "number", number)
             set_field(bond, "tail", tail)

@@ -172,6 +172,31 @@ def test_a_spring_with_an_offset_gives_the_rates_written_by_hand():
     assert list(eqs.rhs) == ladder_rates(sympy.Float(0.25) + sympy.Float(2.0) * q - sympy.Float(0.5) * q**3)
 
 
+def drawn_expressions(count, kind, seed=7):
+    """``count`` expressions of sympy class ``kind`` drawn from sums, products, functions and powers."""
+    x, y, z, k, w = S("x"), S("y"), S("z"), S("k"), sympy.Symbol("w")
+    generator = random.Random(seed)
+    atoms = [x, y, z, k, w, sympy.Integer(3), sympy.Rational(1, 2), sympy.Float(0.1), sympy.Float(-2.5)]
+    unary = [sympy.sin, sympy.sqrt, sympy.Abs, sympy.exp, lambda a: a**2, lambda a: a**-1, lambda a: -a]
+    drawn = []
+    while len(drawn) < count:
+        expr = generator.choice(atoms)
+        for _ in range(generator.randint(1, 6)):
+            other = generator.choice(atoms)
+            step = generator.randrange(4)
+            if step == 0:
+                expr = expr + other
+            elif step == 1:
+                expr = expr - other * generator.choice(atoms)
+            elif step == 2:
+                expr = expr * other
+            else:
+                expr = generator.choice(unary)(expr) * other
+        if isinstance(expr, kind):
+            drawn.append(expr)
+    return drawn
+
+
 def sums():
     """Sums of every kind of term a derivation meets, and some it should leave to sympy."""
     x, y, z, k = S("x"), S("y"), S("z"), S("k")
@@ -184,29 +209,27 @@ def sums():
         sympy.Add(x, x, evaluate=False), k * x**3 / (1 + y**2) - sympy.exp(-x) + plain,
         sympy.Rational(-7, 3) + x * y * z - sympy.Float(1e-300) * x**2, sympy.pi + x, sympy.E * x - y,
     ]
-    generator = random.Random(7)
-    atoms = [x, y, z, k, plain, sympy.Integer(3), sympy.Rational(1, 2), sympy.Float(0.1), sympy.Float(-2.5)]
-    unary = [sympy.sin, sympy.sqrt, sympy.Abs, lambda a: a**2, lambda a: a**-1, lambda a: -a]
-    drawn = []
-    while len(drawn) < 300:
-        expr = generator.choice(atoms)
-        for _ in range(generator.randint(1, 6)):
-            other = generator.choice(atoms)
-            step = generator.randrange(4)
-            if step == 0:
-                expr = expr + other
-            elif step == 1:
-                expr = expr - other * generator.choice(atoms)
-            elif step == 2:
-                expr = expr * other
-            else:
-                expr = generator.choice(unary)(expr) + other
-        if expr.is_Add:
-            drawn.append(expr)
-    return fixed + drawn
+    return fixed + drawn_expressions(300, sympy.Add)
 
 
 def test_a_negated_sum_is_the_one_sympy_forms():
     algebra = SympyAlgebra(hardening_ladder().validate(), [])
     for total in sums():
         assert sympy.srepr(algebra.negative(total)) == sympy.srepr(-1 * total), total
+
+
+def products():
+    """Products of every kind of factor a derivation meets, and some it should leave to sympy."""
+    x, y, k = S("x"), S("y"), S("k")
+    fixed = [
+        2 * x, -x, sympy.Float(-1.5) * x * y, sympy.Float(2.0) * x**3, k * x / y, x * sympy.sin(y),
+        sympy.sqrt(2) * x, 2**x * y, sympy.I * x, sympy.oo * x, -sympy.Rational(3, 4) * x * (x + y),
+        sympy.Mul(2, x + y, evaluate=False), sympy.exp(x) * y, sympy.Abs(x) / k, (-2) ** x * y, sympy.E * x,
+    ]
+    return fixed + drawn_expressions(300, sympy.Mul, seed=11)
+
+
+def test_a_negated_product_is_the_one_sympy_forms():
+    algebra = SympyAlgebra(hardening_ladder().validate(), [])
+    for product in products():
+        assert sympy.srepr(algebra.negative(product)) == sympy.srepr(-1 * product), product

@@ -119,8 +119,8 @@ class SympyAlgebra:
         return sympy.Add(*terms)
 
     def negative(self, value: sympy.Expr) -> sympy.Expr:
-        """``-1 * value``; a sum is negated term by term, without sympy building it twice (same result)."""
-        negated = _negated_sum(value) if value.is_Add else None
+        """``-1 * value``: a sum negated term by term and a product by its coefficient, as sympy would."""
+        negated = _negated_sum(value) if value.is_Add else _negated_product(value) if value.is_Mul else None
         return -1 * value if negated is None else negated
 
     def parameter(self, element: Element) -> sympy.Expr:
@@ -344,6 +344,26 @@ def _negated_sum(total: sympy.Add) -> sympy.Expr | None:
     if constant is not sympy.S.Zero:
         terms.insert(0, constant)
     return sympy.Add._exec_constructor_postprocessors(sympy.Add._from_args(terms, True))
+
+
+def _negated_product(product: sympy.Mul) -> sympy.Expr | None:
+    """``-1 * product`` for a product of plain factors, or None for sympy to form.
+
+    sympy multiplies the factors anew with ``-1``, which for plain factors
+    (symbols, functions, powers of anything but a number) only negates the
+    coefficient: what the product's own negation does without multiplying.
+    """
+    if not (product.is_commutative and global_parameters.evaluate and global_parameters.distribute):
+        return None
+    coefficient, rest = product.as_coeff_Mul()
+    if not (coefficient.is_Rational or coefficient.is_Float):
+        return None
+    for factor in sympy.Mul.make_args(rest):
+        if factor.is_Number or factor.is_Add or factor.is_Order or factor is sympy.I:
+            return None
+        if factor.is_Pow and factor.base.is_Number:
+            return None
+    return -product
 
 
 def fraction_free_solution(matrix: sympy.Matrix, vector: sympy.Matrix) -> list[sympy.Expr] | None:

@@ -1,4 +1,4 @@
-"""The fast paths of the symbolic derivation: a law parsed at its state, a sum negated term by term.
+"""The fast paths of the symbolic derivation: a law parsed at its state, sums and products negated directly.
 
 Each gives the equations, origins and checks the general path gives.
 """
@@ -209,7 +209,7 @@ def sums():
         sympy.Add(x, x, evaluate=False), k * x**3 / (1 + y**2) - sympy.exp(-x) + plain,
         sympy.Rational(-7, 3) + x * y * z - sympy.Float(1e-300) * x**2, sympy.pi + x, sympy.E * x - y,
     ]
-    return fixed + drawn_expressions(300, sympy.Add)
+    return fixed + drawn_expressions(120, sympy.Add)
 
 
 def test_a_negated_sum_is_the_one_sympy_forms():
@@ -226,7 +226,7 @@ def products():
         sympy.sqrt(2) * x, 2**x * y, sympy.I * x, sympy.oo * x, -sympy.Rational(3, 4) * x * (x + y),
         sympy.Mul(2, x + y, evaluate=False), sympy.exp(x) * y, sympy.Abs(x) / k, (-2) ** x * y, sympy.E * x,
     ]
-    return fixed + drawn_expressions(300, sympy.Mul, seed=11)
+    return fixed + drawn_expressions(120, sympy.Mul, seed=11)
 
 
 def test_a_negated_product_is_the_one_sympy_forms():

@@ -98,7 +98,7 @@ def _from_arrays(
         names, specs, _values(values, count), _as_list(inputs) if inputs is not None else [None] * count,
         problems, _check_number, _check_name,
     )
-    ends, positions = _ends(names, tails, heads, problems)
+    positions = _ends(names, tails, heads, problems)
     if problems:
         shown = problems[:_MAX_PROBLEMS]
         if len(problems) > _MAX_PROBLEMS:
@@ -106,7 +106,7 @@ def _from_arrays(
         raise ModelError.collected(shown)
     valid = _degrees_fit(specs, *positions)
     del specs  # a large model's peak memory is reached in _fill: nothing not needed is kept for it
-    bg._fill(elements, ends, positions)
+    bg._fill(elements, positions)
     bg._valid = valid
     return bg
 
@@ -268,8 +268,8 @@ def _template(
 
 def _ends(
     names: list[str], tails: Sequence[str | int], heads: Sequence[str | int], problems: list[str]
-) -> tuple[tuple[list[str], list[str]], tuple[np.ndarray, np.ndarray]]:
-    """The bonds' tails and heads by name and by position, after checking them all at once."""
+) -> tuple[np.ndarray, np.ndarray]:
+    """The bonds' tails and heads as positions, after checking them all at once."""
     count = len(names)
     raw = (_as_column(tails), _as_column(heads))
     tail, head = (_positions(column, names) for column in raw)
@@ -285,7 +285,7 @@ def _ends(
         problems.append(f"bond {position + 1} ({names[tail[position]]!r} -> {names[head[position]]!r}): "
                         "a bond must join two different elements")
     if problems:
-        return ([], []), (tail, head)
+        return tail, head
     low, high = np.minimum(tail, head), np.maximum(tail, head)
     keys = low * count + high
     order = np.argsort(keys, kind="stable")
@@ -294,7 +294,7 @@ def _ends(
         a, b = names[tail[position]], names[head[position]]
         problems.append(f"bond {position + 1} ({a!r} -> {b!r}): {a!r} and {b!r} are already bonded; "
                         "insert a 0- or 1-junction")
-    return ([names[i] for i in tail.tolist()], [names[i] for i in head.tolist()]), (tail, head)
+    return tail, head
 
 
 def _positions(column: list[str | int] | np.ndarray, names: list[str]) -> np.ndarray:

@@ -150,7 +150,7 @@ class BondGraph:
         self.name = name
         self.description = description
         self._networkx: nx.DiGraph | None = nx.DiGraph()  # None: made from the columns when first read
-        self._bonds: list[Bond] = []
+        self._bond_list: list[Bond] | None = []  # None: made from the columns when first read
         self._parameters: dict[str, float | str | None] = {}
         self._aux: list[AuxState] = []
         self._outputs: list[str] = []
@@ -235,31 +235,34 @@ class BondGraph:
             parameters=parameters,
         )
 
-    def _fill(
-        self, elements: Sequence[Element], ends: tuple[Sequence[str], Sequence[str]],
-        positions: tuple[np.ndarray, np.ndarray],
-    ) -> None:
+    def _fill(self, elements: Sequence[Element], positions: tuple[np.ndarray, np.ndarray]) -> None:
         """Take checked elements and bonds in bulk; the networkx graph is made when it is first read.
 
         The numeric path (causality, the junction structure, sparse A, B)
-        reads only the element and bond columns and their positions. A
-        networkx graph costs about two kilobytes per storage and most of a
-        large model's build time, so it is made from these columns only when
-        something asks for it (a lookup by name, a change, a drawing).
+        reads only the elements and the bonds' end positions. A networkx
+        graph costs about two kilobytes per storage and most of a large
+        model's build time, and the bond records another 0.3, so both are
+        made from the positions only when something asks for them (a lookup
+        by name, a change, a drawing).
         """
         self._changing()
-        new, set_field = object.__new__, object.__setattr__
-        bonds = []
-        for number, tail, head in zip(range(1, len(ends[0]) + 1), *ends):
-            bond = new(Bond)
-            set_field(bond, "number", number)
-            set_field(bond, "tail", tail)
-            set_field(bond, "head", head)
-            bonds.append(bond)
-        self._bonds = bonds
         self._elements = tuple(elements)
         self._end_positions = positions
+        self._bond_list = None
         self._networkx = None
+
+    @property
+    def _bonds(self) -> list[Bond]:
+        """The bonds in number order (made here from the positions of a graph built in bulk)."""
+        bonds = self._bond_list
+        if bonds is None:
+            assert self._elements is not None and self._end_positions is not None
+            bonds = self._bond_list = _bonds_at(self._elements, self._end_positions)
+        return bonds
+
+    @_bonds.setter
+    def _bonds(self, bonds: list[Bond]) -> None:
+        self._bond_list = bonds
 
     @property
     def _graph(self) -> nx.DiGraph:
@@ -282,6 +285,7 @@ class BondGraph:
                 "expected a change to a BondGraph you built, found one to a snapshot: use .copy()"
             )
         graph = self._graph  # a graph built in bulk is made now: the change goes through networkx
+        _ = self._bonds  # and so are its bonds, before the positions they are made from are dropped
         self._elements = self._bond_tuple = self._end_positions = None
         self._valid = False
         if self._shared:
@@ -311,6 +315,14 @@ class BondGraph:
         self._shared = True
         return clone
 
+    def _same_bonds(self, other: BondGraph) -> bool:
+        """The bonds are the same (of two graphs with the same elements); compared as positions while in bulk."""
+        if self._bond_list is None and other._bond_list is None:
+            mine, theirs = self._end_positions, other._end_positions
+            assert mine is not None and theirs is not None
+            return mine is theirs or all(np.array_equal(a, b) for a, b in zip(mine, theirs))
+        return self._bonds == other._bonds
+
     @property
     def frozen(self) -> bool:
         """True for a snapshot, which cannot be changed."""
@@ -324,7 +336,7 @@ class BondGraph:
             self.name == other.name
             and self.description == other.description
             and self.elements == other.elements
-            and self._bonds == other._bonds
+            and self._same_bonds(other)
             and self._parameters == other._parameters
             and self._aux == other._aux
             and self._outputs == other._outputs
@@ -954,7 +966,8 @@ class BondGraph:
         return len(self.elements)
 
     def __repr__(self) -> str:
-        return f"BondGraph({self.name!r}, {len(self)} elements, {len(self._bonds)} bonds)"
+        count = len(self._bond_list) if self._bond_list is not None else len(self.end_positions()[0])
+        return f"BondGraph({self.name!r}, {len(self)} elements, {count} bonds)"
 
     def _repr_svg_(self) -> str:
         """The causal bond-graph drawing, for notebooks."""
@@ -993,7 +1006,11 @@ class BondGraph:
     def _clone(self) -> BondGraph:
         """A new graph with copies of everything but the networkx graph."""
         clone = BondGraph(self.name, description=self.description)
-        for key in ("_bonds", "_aux", "_outputs", "_ports"):
+        if self._bond_list is None:  # still columns: share them (they are never changed)
+            clone._bond_list, clone._elements, clone._end_positions = None, self._elements, self._end_positions
+        else:
+            clone._bond_list = list(self._bond_list)
+        for key in ("_aux", "_outputs", "_ports"):
             setattr(clone, key, list(getattr(self, key)))
         for key in ("_parameters", "_components", "_port_elements", "_port_ends", "_joined", "_origins"):
             setattr(clone, key, dict(getattr(self, key)))
@@ -1137,3 +1154,17 @@ def _networkx_graph(
     graph._succ = graph._adj = dict(zip(names, succ))
     graph._pred = dict(zip(names, pred))
     return graph
+
+
+def _bonds_at(elements: Sequence[Element], positions: tuple[np.ndarray, np.ndarray]) -> list[Bond]:
+    """Bond records numbered from 1, their ends named from the positions in ``elements``."""
+    names = [e.name for e in elements]
+    new, set_field = object.__new__, object.__setattr__
+    bonds = []
+    for number, tail, head in zip(range(1, len(positions[0]) + 1), positions[0].tolist(), positions[1].tolist()):
+        bond = new(Bond)
+        set_field(bond, "number", number)
+        set_field(bond, "tail", names[tail])
+        set_field(bond, "head", names[head])
+        bonds.append(bond)
+    return bonds

@@ -162,12 +162,15 @@ def test_every_element_with_the_wrong_bonds_for_its_kind_is_named_by_validate(ta
     assert words in str(caught.value)
 
 
-def test_the_networkx_graph_is_made_only_when_read_and_is_the_one_add_and_connect_make() -> None:
+def test_the_graph_and_its_bonds_are_made_only_when_read_and_are_the_ones_add_and_connect_make() -> None:
     fast, slow = chain_arrays(9), chain(9)
     frozen = fast.snapshot()
     system = sparse_linearize(fast, causality=assign_causality(fast))
     assert system.A.shape == (9, 9)
     assert fast._networkx is None and frozen._networkx is None  # the numeric path reads the columns only
+    assert fast._bond_list is None and frozen._bond_list is None
+    assert repr(fast) == repr(slow) and fast._bond_list is None
+    assert fast.bonds == slow.bonds and frozen.bonds == slow.bonds
     for made in (fast.graph, frozen.graph):
         assert list(made.nodes(data=True)) == list(slow.graph.nodes(data=True))
         assert list(made.edges(data=True)) == list(slow.graph.edges(data=True))

@@ -122,18 +122,19 @@ class _System:
         self.model = model
         self.algebra = algebra
         self.elements = model.elements
-        bonds = model.bonds
-        self.size = 2 * len(bonds)
         tails, heads = model.end_positions()
-        tail_names = list(map(attrgetter("tail"), bonds))
+        count = len(tails)
+        self.size = 2 * count
+        names = list(map(attrgetter("name"), self.elements))
+        tail_names = map(names.__getitem__, tails.tolist())
         setters = causality.effort_setter
-        by_name = setters.values() if isinstance(setters, BondMap) else [setters[b.number] for b in bonds]
-        by_tail = np.fromiter(map(eq, by_name, tail_names), dtype=bool, count=len(bonds))
-        numbers = np.arange(len(bonds))
+        by_name = setters.values() if isinstance(setters, BondMap) else [setters[b] for b in range(1, count + 1)]
+        by_tail = np.fromiter(map(eq, by_name, tail_names), dtype=bool, count=count)
+        numbers = np.arange(count)
         # every port: element, bond, sign (+1 where the half-arrow points at it), sets the effort
         self.port_element = np.concatenate([tails, heads])
         self.port_bond = np.concatenate([numbers, numbers])
-        self.port_sign = np.concatenate([-np.ones(len(bonds)), np.ones(len(bonds))])
+        self.port_sign = np.concatenate([-np.ones(count), np.ones(count)])
         self.port_sets_effort = np.concatenate([by_tail, ~by_tail])
         order = np.argsort(self.port_element, kind="stable")
         for key in ("port_element", "port_bond", "port_sign", "port_sets_effort"):

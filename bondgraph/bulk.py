@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
-from .elements import KINDS, Element, ElementKind, FrozenMap, kind_of
+from .elements import KINDS, Element, ElementKind, kind_of
 from .errors import ModelError
 
 if TYPE_CHECKING:
@@ -29,7 +29,6 @@ __all__ = ["from_arrays", "paused_collector"]
 
 _MAX_PROBLEMS = 20
 T = TypeVar("T")
-_NO_PARAMS = FrozenMap()
 
 
 @contextmanager
@@ -259,7 +258,7 @@ def _template(
     element reads them from its class, which keeps a million elements a third
     of the size and quicker to make.
     """
-    fields: list[tuple[str, object]] = [("kind", spec.name), ("params", _NO_PARAMS)]
+    fields: list[tuple[str, object]] = [("kind", spec.name)]
     if not valued or spec.parameter_field == "modulus":  # as add(): the value moves to the modulus
         fields += [(key, law) for key, law in spec.default_laws.items() if law is not None]
     drives_itself = spec.is_driven and not valued and not driven

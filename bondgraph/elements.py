@@ -560,7 +560,7 @@ class Element:
     law: str | None = None
     conductance_law: str | None = None
     modulus: str | None = None
-    params: Mapping[str, float | str] = field(default_factory=lambda: FrozenMap())
+    params: Mapping[str, float | str] = FrozenMap()  # read-only, so one empty map serves every element
     monotone: bool = False
     domain: str | None = None
 

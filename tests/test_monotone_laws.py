@@ -7,6 +7,7 @@ numpy's own root finders on the law itself, never taken from the engine.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 import pytest
@@ -33,19 +34,21 @@ def tank(law: str, *, capacitance: float = 2.0, conductance: bool = False) -> Bo
 POINTS = (-3.0, -0.7, 0.0, 0.4, 2.5, 8.0)
 
 
-def rate(bg: BondGraph, q: float) -> float:
+def rates(bg: BondGraph) -> Callable[[float], float]:
+    """dq/dt of the tank at charge q, from one derivation."""
     eqs = derive_equations(bg)
     assert eqs.states == ("C1.q",)
-    return float(eqs.numeric().rhs(0.0, np.array([q]))[0])
+    rhs = eqs.numeric().rhs
+    return lambda q: float(rhs(0.0, np.array([q]))[0])
 
 
 def test_an_orifice_drains_and_fills_with_the_right_sign() -> None:
     """e = k f |f|: f = sign(e) sqrt(|e|/k), for flow out and back in."""
     bg = tank("k*f*abs(f)", capacitance=2.0)
-    bg = bg.with_element("R1", params={"k": 0.5})
+    rate = rates(bg.with_element("R1", params={"k": 0.5}))
     for q in POINTS:
         e = q / 2.0
-        assert rate(bg, q) == pytest.approx(-math.copysign(math.sqrt(abs(e) / 0.5), e), abs=1e-12)
+        assert rate(q) == pytest.approx(-math.copysign(math.sqrt(abs(e) / 0.5), e), abs=1e-12)
 
 
 def test_the_orifice_tank_empties_as_the_closed_form_says() -> None:
@@ -71,8 +74,9 @@ def test_strictly_monotone_resistor_laws_invert_for_both_signs(law: str, flow_of
     bg = tank(law, capacitance=1.0)
     eqs = derive_equations(bg)
     assert eqs.order == 1 and eqs.causality.integral == ("C1",)
+    rate = rates(bg)
     for q in POINTS:
-        f = -rate(bg, q)
+        f = -rate(q)
         if flow_of is None:  # no closed form: the flow must satisfy the law itself
             assert f + f**5 == pytest.approx(q, abs=1e-10)
         else:
@@ -181,10 +185,10 @@ def test_a_law_declared_monotone_is_inverted_where_sympy_cannot_show_it() -> Non
 
     with pytest.raises(Exception, match="R1"):
         derive_equations(declared_tank(WIGGLY, monotone=False))
-    bg = declared_tank(WIGGLY, monotone=True)
+    rate = rates(declared_tank(WIGGLY, monotone=True))
     for q in POINTS:
         flow = brentq(lambda f, q=q: f + f * math.exp(-f * f) / 4 - q / 2.0, -20.0, 20.0, xtol=1e-14)
-        assert rate(bg, q) == pytest.approx(-flow, abs=1e-10)
+        assert rate(q) == pytest.approx(-flow, abs=1e-10)
 
 
 def test_a_monotone_declaration_that_samples_contradict_is_refused() -> None:

@@ -1,6 +1,9 @@
 """The command line, in-process (main(argv) -> int) and once as the installed script."""
 
+import contextlib
+import functools
 import html
+import io
 import json
 import re
 import shlex
@@ -21,6 +24,15 @@ def run(argv, capsys):
     code = main(argv)
     captured = capsys.readouterr()
     return code, captured.out, captured.err
+
+
+@functools.cache
+def reproduced(*options: str) -> tuple[int, str]:
+    """The exit code and output of ``bondgraph reproduce OPTIONS``, run once per options (it takes seconds)."""
+    printed = io.StringIO()
+    with contextlib.redirect_stdout(printed):
+        code = main(["reproduce", *options])
+    return code, printed.getvalue()
 
 
 def step_metrics_printed(out):
@@ -232,14 +244,14 @@ def test_analyze_the_neutral_example(capsys, tmp_path):
 
 
 def test_reproduce_json_and_text(capsys):
-    code, out, _ = run(["reproduce", "--format", "json"], capsys)
+    code, out = reproduced("--format", "json")
     assert code == 0
     rows = json.loads(out)
     assert rows[0]["quantity"] == "gear ratio N = N1 N2 (sec. 2.1)" and rows[0]["paper"] == 36.0009
     pair = next(r for r in rows if r["quantity"] == "bond graph: eigenvalue pair (sec. 3.2)")
     assert pair["paper"] == [-1731.09481, 621.594]
     assert [round(x, 4) for x in pair["engine"]] == [-1731.0948, 621.594]
-    code, out, _ = run(["reproduce", "--no-notes", "--k-theta", "10"], capsys)
+    code, out = reproduced("--no-notes", "--k-theta", "10")
     lines = out.splitlines()
     assert code == 0 and lines[0] == "Tilt mechanism, bond graph of Fig. 10 (co-energy variables):"
     assert lines[4].startswith("  eigenvalues: -1731.094810-621.594016j")
@@ -312,15 +324,15 @@ def test_several_problems_are_one_per_line(capsys, tmp_path):
 
 
 def test_reproduce_fits_a_100_column_terminal(capsys):
-    for argv in (["reproduce"], ["reproduce", "--no-notes"]):
-        code, out, _ = run(argv, capsys)
+    for options in ((), ("--no-notes", "--k-theta", "10")):
+        code, out = reproduced(*options)
         assert code == 0
         long = [line for line in out.splitlines() if len(line) > 100]
         assert not long, long[:3]
 
 
 def test_reproduce_notes_are_under_their_rows(capsys):
-    code, out, _ = run(["reproduce"], capsys)
+    code, out = reproduced()
     text = " ".join(line.strip() for line in out.splitlines())
     assert code == 0 and "the printed 36.0009 drops a 0 (no effect on any result)" in text
 

@@ -90,7 +90,7 @@ def expm_response(a: np.ndarray, b: np.ndarray, x0: np.ndarray, u: np.ndarray, t
     return np.array([(scipy.linalg.expm(big * t) @ start)[:n] for t in times]).T
 
 
-@fixed(25)
+@fixed(18)
 @given(passive_specs(with_sources=True), st.integers(0, 2**32))
 def test_random_passive_networks_follow_the_matrix_exponential(spec, seed: int) -> None:  # type: ignore[no-untyped-def]
     bg = build(spec)

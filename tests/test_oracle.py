@@ -390,19 +390,19 @@ def drawn(strategy: st.SearchStrategy[GraphSpec]) -> st.SearchStrategy[tuple[Gra
     ).map(lambda t: (revalued(t[0], t[1]), t[2], t[3]))
 
 
-@fixed(140)  # the nightly run (scripts/oracle_nightly.py) draws many more
+@fixed(100)  # the nightly run (scripts/oracle_nightly.py) draws many more
 @given(drawn(junction_graphs()))
 def test_junction_graphs_agree_with_the_descriptor_system(case: tuple[GraphSpec, str, bool]) -> None:
     check(*case, pinned=True)
 
 
-@fixed(30)  # the nightly run (scripts/oracle_nightly.py) draws many more
+@fixed(20)  # the nightly run (scripts/oracle_nightly.py) draws many more
 @given(drawn(networks()))
 def test_networks_agree_with_the_descriptor_system(case: tuple[GraphSpec, str, bool]) -> None:
     check(*case, pinned=True)
 
 
-@fixed(25)
+@fixed(18)
 @given(drawn(storage_rings()))
 def test_storage_rings_agree_with_the_descriptor_system(case: tuple[GraphSpec, str, bool]) -> None:
     check(*case, pinned=True)

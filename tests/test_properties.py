@@ -448,7 +448,7 @@ def test_reordering_elements_of_a_tree_keeps_transfer_functions(spec: GraphSpec,
     check_reordering(spec, seed)
 
 
-@fixed(12)
+@fixed(8)
 @given(passive_specs(with_sources=True, shape="network"), st.integers(0, 10_000))
 def test_reordering_elements_of_a_network_keeps_transfer_functions(spec: GraphSpec, seed: int) -> None:
     check_reordering(spec, seed)

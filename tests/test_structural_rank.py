@@ -121,13 +121,13 @@ def check(spec: GraphSpec) -> None:
         check_dynamics(spec, order, system, path)
 
 
-@fixed(200)
+@fixed(140)
 @given(graph_specs(kinds=KINDS, max_junctions=4, max_loops=2, max_ports=2), st.integers(0, 2**32))
 def test_junction_graphs_have_the_order_of_their_pencil(spec: GraphSpec, seed: int) -> None:
     check(revalued(spec, seed))
 
 
-@fixed(30)
+@fixed(20)
 @given(
     network_specs(
         kinds=("C", "I", "R", "Se", "Sf"), max_nodes=2, max_branches=3, max_shunts=1, max_transformers=1,

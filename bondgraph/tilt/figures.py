@@ -232,8 +232,11 @@ def paper_figures(directory: str | os.PathLike[str], reproduction: Reproduction 
 
     Examples
     --------
+    Drawing the six figures takes several seconds, so the test suite runs
+    this example in ``tests/test_tilt_figures.py`` rather than here:
+
     >>> import tempfile
-    >>> with tempfile.TemporaryDirectory() as folder:
+    >>> with tempfile.TemporaryDirectory() as folder:  # doctest: +SKIP
     ...     paths = paper_figures(folder)
     ...     [p.name for p in paths][::5], all(p.read_bytes()[1:4] == b"PNG" for p in paths)
     (['fig06_gain_conventional.png', 'fig17_pd_comparison.png'], True)

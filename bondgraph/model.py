@@ -963,7 +963,8 @@ class BondGraph:
         return iter(self.elements)
 
     def __len__(self) -> int:
-        return len(self.elements)
+        graph = self._networkx  # a graph being built asks its length after every add: O(1) either way
+        return graph.number_of_nodes() if graph is not None else len(self.elements)
 
     def __repr__(self) -> str:
         count = len(self._bond_list) if self._bond_list is not None else len(self.end_positions()[0])

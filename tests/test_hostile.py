@@ -7,6 +7,7 @@ couple of hundred megabytes while being refused.
 
 from __future__ import annotations
 
+import gc
 import json
 import os
 import subprocess
@@ -349,18 +350,30 @@ def test_a_name_defined_many_times_is_checked_in_linear_time() -> None:
         return "\n".join(lines) + "\n"
 
     def seconds(text: str, clashing: bool) -> float:
-        start = time.process_time()
-        if clashing:
-            with pytest.raises(ModelFileError, match="output 'u' clashes with input 'u' of element 'V0' \\(line 3\\)"):
-                loads(text)
-        else:
-            assert len(loads(text)) == text.count("type: Se") + 2
-        return time.process_time() - start
+        """The best of two runs, with the cycle collector off: its passes cost what the whole
+        process holds (everything earlier tests left alive), not what this load does. The first
+        run also warms the caches."""
+        times = []
+        for _ in range(2):
+            gc.collect()
+            gc.disable()
+            try:
+                start = time.process_time()
+                if clashing:
+                    match = "output 'u' clashes with input 'u' of element 'V0' \\(line 3\\)"
+                    with pytest.raises(ModelFileError, match=match):
+                        loads(text)
+                else:
+                    assert len(loads(text)) == text.count("type: Se") + 2
+                times.append(time.process_time() - start)
+            finally:
+                gc.enable()
+        return min(times)
 
     for clashing in (False, True):
         small, large = (text_of(n) + ("outputs: [" + ", ".join(["u"] * n) + "]\n" if clashing else "")
                         for n in (1500, 4500))
-        seconds(small, clashing)  # warm
-        growth = seconds(large, clashing) / seconds(small, clashing)
+        fast, slow = seconds(small, clashing), seconds(large, clashing)  # the first of each run warms
+        growth = slow / fast
         assert growth < 5.0, f"4500 definitions took {growth:.1f} times as long as 1500"
-        assert seconds(large, clashing) < 3 * SECONDS
+        assert slow < 3 * SECONDS

@@ -307,7 +307,7 @@ class BondGraph:
         """
         if self._frozen:
             return self
-        clone = self._clone()
+        clone = self._clone(share_columns=True)
         clone._networkx = self._networkx  # shared; or None, and each makes it from the same columns
         clone._frozen = True
         clone._elements, clone._bond_tuple, clone._valid = self._elements, self._bond_tuple, self._valid
@@ -1004,13 +1004,19 @@ class BondGraph:
         clone._graph = self._graph.copy()
         return clone
 
-    def _clone(self) -> BondGraph:
-        """A new graph with copies of everything but the networkx graph."""
+    def _clone(self, share_columns: bool = False) -> BondGraph:
+        """A new graph with copies of everything but the networkx graph.
+
+        ``share_columns`` (for a snapshot, which never changes): a graph still
+        held as columns gives the clone the same columns instead of its bond
+        records. A copy that can change gets the records, since its networkx
+        graph may then be changed in place.
+        """
         clone = BondGraph(self.name, description=self.description)
-        if self._bond_list is None:  # still columns: share them (they are never changed)
+        if share_columns and self._bond_list is None:
             clone._bond_list, clone._elements, clone._end_positions = None, self._elements, self._end_positions
         else:
-            clone._bond_list = list(self._bond_list)
+            clone._bond_list = list(self._bonds)
         for key in ("_aux", "_outputs", "_ports"):
             setattr(clone, key, list(getattr(self, key)))
         for key in ("_parameters", "_components", "_port_elements", "_port_ends", "_joined", "_origins"):

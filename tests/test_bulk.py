@@ -181,6 +181,18 @@ def test_the_graph_and_its_bonds_are_made_only_when_read_and_are_the_ones_add_an
     assert len(frozen.bonds_of("s9")) == len(slow.bonds_of("s9"))
 
 
+def test_a_changed_copy_of_a_graph_from_columns_has_the_changed_element_everywhere() -> None:
+    changed = make().with_element("R1", value=4.0)  # nothing read from the graph before
+    assert [e.value for e in changed.elements] == [None, None, 4.0, 0.5, 0.1]
+    assert changed.element("R1").value == 4.0
+    # dp/dt = u - (R/L) p - q/C, dq/dt = p/L with R = 4, L = 0.5, C = 0.1
+    np.testing.assert_allclose(sparse_linearize(changed, dense=True).A, [[-8.0, -10.0], [2.0, 0.0]])
+    grown = make().copy()
+    grown.add("R2", "R", value=1.0)
+    grown.connect("J", "R2")
+    assert len(grown.elements) == 6 and grown.end_positions()[1].tolist() == [1, 2, 3, 4, 5]
+
+
 def test_end_positions_follow_the_changes_and_are_read_only() -> None:
     bg = make()
     tails, heads = bg.end_positions()

@@ -306,7 +306,7 @@ class _Solver:
                 free = high - low - efforts[end] - flows[end]
                 if single > 1 or not free or (not single and free > 1):
                     if single > 1 or not (free or single):
-                        implied(end, j)  # raises the junction's conflict
+                        raise self._junction_conflict(end)
                     continue
                 # the remaining bonds take the other role than the single one, or the last bond takes it
                 if (kind == _SINGLE_FLOW) == (single == 1):
@@ -318,29 +318,20 @@ class _Solver:
                         if setter[k] == _NONE:
                             add((k, heads[k] if tails[k] == end else tails[k], end, j))
 
+    def _junction_conflict(self, x: int) -> _ConflictError:
+        """Why junction ``x`` cannot take the causality its bonds now have (more than one, or no, single bond)."""
+        code = self.code[x]
+        bonds = self.adjacent[self.first[x]:self.first[x + 1]]
+        single = FLOW if code == _SINGLE_FLOW else EFFORT
+        clash = [j for j in bonds if self.role(j, x) == single]
+        if clash:
+            return _ConflictError(self.names[x], clash, f"more than one bond sets the {self._common(x)}")
+        return _ConflictError(self.names[x], bonds, f"no bond sets the {self._common(x)}")
+
     def _implied(self, x: int, trigger: int) -> list[tuple[int, int, int, int]]:
+        """What the rule of two-port or fixed one-port ``x`` implies now that bond ``trigger`` is set."""
         code, setter = self.code[x], self.setter
         bonds = self.adjacent[self.first[x]:self.first[x + 1]]
-        if code in (_SINGLE_FLOW, _SINGLE_EFFORT):
-            n_single = self.flows[x] if code == _SINGLE_FLOW else self.efforts[x]
-            free = len(bonds) - self.efforts[x] - self.flows[x]
-            if n_single > 1:
-                single = FLOW if code == _SINGLE_FLOW else EFFORT
-                clash = [j for j in bonds if self.role(j, x) == single]
-                raise _ConflictError(self.names[x], clash, f"more than one bond sets the {self._common(x)}")
-            if free == 0:
-                if n_single == 0:
-                    raise _ConflictError(self.names[x], bonds, f"no bond sets the {self._common(x)}")
-                return []
-            if n_single == 0 and free > 1:
-                return []
-            # the remaining bonds take the other role than the single one, or the last bond takes it
-            sets_effort = (code == _SINGLE_FLOW) == (n_single == 1)
-            tails, heads = self.tails, self.heads
-            return [
-                (j, x if sets_effort else heads[j] if tails[j] == x else tails[j], x, trigger)
-                for j in bonds if setter[j] == _NONE
-            ]
         if code in (_TRANSFORMER, _GYRATOR):
             free_bonds = [j for j in bonds if setter[j] == _NONE]
             if len(free_bonds) != 1:

@@ -356,7 +356,7 @@ def cmd_simulate(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     _progress(args, f"done ({len(result.t)} points, {result.method})")
     table = result.to_table()
     if args.csv:
-        _write_csv(Path(args.csv), table)
+        _write_csv(Path(args.csv), table, eqs.model.files)
     if plot is not None:
         # The variables asked for with --outputs, else the states.
         names = list(result.outputs) if _listed(args.outputs) else list(result.states)
@@ -449,7 +449,7 @@ def _simulation_title(model: str, inputs: dict[str, str], x0: dict[str, float]) 
     return f"{model}: free response"
 
 
-def _write_csv(path: Path, table: dict[str, np.ndarray]) -> None:
+def _write_csv(path: Path, table: dict[str, np.ndarray], inputs: Sequence[Path]) -> None:
     names = list(table)
     rows = np.column_stack([table[n] for n in names])
 
@@ -459,7 +459,7 @@ def _write_csv(path: Path, table: dict[str, np.ndarray]) -> None:
             for row in rows:
                 handle.write(",".join(_number_text(v, ".12g", "") for v in row) + "\n")
 
-    bgt.io.files.write_atomically(path, write)
+    bgt.io.files.write_atomically(path, write, inputs=inputs)
 
 
 def _hidden_modes(lin: bgt.LinearSystem, source: str, target: str) -> list[complex]:
@@ -637,12 +637,14 @@ def cmd_sweep(args: argparse.Namespace, out: Callable[[str], None]) -> int:
             stored = study.copy()  # netCDF attributes are numbers or text: lists and mappings go as JSON
             stored.attrs = {k: int(v) if isinstance(v, bool) else v if isinstance(v, (str, int, float))
                             else json.dumps(v, default=str) for k, v in study.attrs.items()}
-            bgt.io.files.write_atomically(target, lambda path: stored.to_netcdf(path, engine="scipy"))
+            bgt.io.files.write_atomically(target, lambda path: stored.to_netcdf(path, engine="scipy"),
+                                          inputs=eqs.model.files)
         else:
             runs = set(study["error"].dims) | {"time"}  # one row per run and time; states and modes left out
             kept = [v for v in study.data_vars if set(study[v].dims) <= runs]
             frame = study[kept].to_dataframe().reset_index()
-            bgt.io.files.write_atomically(target, lambda path: frame.to_csv(path, index=False))
+            bgt.io.files.write_atomically(target, lambda path: frame.to_csv(path, index=False),
+                                          inputs=eqs.model.files)
         out(f"wrote {target}")
     failed = int(study.attrs.get("failed", 0))
     out(f"{eqs.model.name}: {study.attrs.get('runs_done', '?')} runs, {failed} failed"
@@ -691,7 +693,7 @@ def cmd_draw(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     target = Path(args.output)
     if target.suffix == ".dot":
         text = bgt.render.to_dot(bg, flat=args.flat)
-        bgt.io.files.write_atomically(target, lambda path: path.write_text(text, encoding="utf-8"))
+        bgt.io.files.write_atomically(target, lambda path: path.write_text(text, encoding="utf-8"), inputs=bg.files)
     else:
         if target.suffix.lower() not in bgt.render.FORMATS:
             raise bgt.ParameterError(f"-o {args.output}: expected a {_suffixes([*bgt.render.FORMATS, '.dot'])} file")
@@ -966,23 +968,36 @@ COMMANDS = {
 }
 
 
+#: The options that name a file the command writes (besides ``-o`` of draw and export).
 _OUTPUT_OPTIONS = ("csv", "plot", "bode", "step", "out")
 
 
-def _refuse_overwriting_the_model(args: argparse.Namespace) -> None:
-    """An output file that is the model file itself (a bundled model too) is refused before anything runs."""
-    model = getattr(args, "model", None)
-    if model is None:
-        return
-    source = _model_argument(model)
-    if not source.exists():
-        return
+def _refuse_overwriting_inputs(args: argparse.Namespace) -> None:
+    """Every file the command writes, checked against every file it reads, before anything runs.
+
+    The outputs are the file options (``--csv``, ``--plot``, ``--bode``,
+    ``--step``, ``--out``, ``-o``); the inputs are the model file (a bundled
+    model too), every component file it uses (the model is read to find
+    them) and the data file of ``fit``. An output that is one of them, also
+    through a symbolic link, that is the same file as another output, or
+    that is not a regular file or a new one is refused (see
+    :mod:`bondgraph.io.files`). The writes check again, and an export checks
+    the ``.h`` beside a ``.c`` before it generates any code.
+    """
     outputs = [getattr(args, name, None) for name in _OUTPUT_OPTIONS]
     if args.command == "draw":
         outputs.append(args.output)
     if args.command == "export":
         outputs.append(args.file)
-    bgt.io.files.refuse_overwriting([o for o in outputs if isinstance(o, str)], [source])
+    outputs = [output for output in outputs if isinstance(output, str)]
+    model = getattr(args, "model", None)
+    if not outputs or model is None:
+        return
+    inputs = [args.data] if isinstance(getattr(args, "data", None), str) else []
+    if _model_argument(model).exists():
+        bg, source = _load(model)
+        inputs += [source, *bg.files]
+    bgt.io.files.refuse_overwriting(outputs, inputs)
 
 
 class _Warnings:
@@ -1035,7 +1050,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         with warnings.catch_warnings():
             warnings.simplefilter("default")
             warnings.showwarning = collected.show
-            _refuse_overwriting_the_model(args)
+            _refuse_overwriting_inputs(args)
             code = COMMANDS[args.command](args, print)
         succeeded = True
         return code

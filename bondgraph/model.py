@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
+import os
 import re
 from collections import Counter
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, replace
 from operator import attrgetter
+from pathlib import Path
 from types import MappingProxyType
 
 import networkx as nx
@@ -162,6 +164,7 @@ class BondGraph:
         self._inner_bonds: set[int] = set()  # bonds copied from components
         self._origins: dict[str, str] = {}  # element -> "file line N" where it is defined
         self.source: str | None = None  # how a model file names this graph as a component
+        self._files: tuple[Path, ...] = ()  # the files this graph itself was read from (see files)
         self._frozen = False
         self._shared = False  # a snapshot shares the networkx graph until the next change
         self._elements: tuple[Element, ...] | None = None  # the elements in order, until the next change
@@ -277,13 +280,16 @@ class BondGraph:
     def _graph(self, graph: nx.DiGraph) -> None:
         self._networkx = graph
 
-    def _changing(self) -> None:
-        """Called before every change: refuse it on a snapshot, else stop sharing."""
+    def _refuse_if_frozen(self) -> None:
         if self._frozen:
             raise ModelError(
                 f"model {self.name!r} is a frozen snapshot (the model a result was derived from); "
                 "expected a change to a BondGraph you built, found one to a snapshot: use .copy()"
             )
+
+    def _changing(self) -> None:
+        """Called before every change: refuse it on a snapshot, else stop sharing."""
+        self._refuse_if_frozen()
         graph = self._graph  # a graph built in bulk is made now: the change goes through networkx
         _ = self._bonds  # and so are its bonds, before the positions they are made from are dropped
         self._elements = self._bond_tuple = self._end_positions = None
@@ -606,7 +612,9 @@ class BondGraph:
         source : str, optional
             How a model file names the component (a library name or a path
             relative to the file); :func:`bondgraph.dump` writes it. Default:
-            the component's own :attr:`source`.
+            the component's own :attr:`source`. It is text only: the files
+            the component was read from are its :attr:`files`, which become
+            this graph's too.
         where : str, optional
             The file and line of this use, named in messages.
 
@@ -784,6 +792,40 @@ class BondGraph:
     def note_origin(self, name: str, where: str) -> None:
         """Record where element ``name`` is defined (``"model.yaml line 7"``), for messages."""
         self._origins[name] = where
+
+    @property
+    def files(self) -> tuple[Path, ...]:
+        """The files this graph was read from: its model file, then every component file, resolved.
+
+        Absolute paths with symbolic links resolved, each once: the file
+        :func:`bondgraph.load` read, then the files of the components it
+        uses, nested ones too (a library component's file as well).
+        :func:`bondgraph.export` and the ``bondgraph`` command never write
+        over any of them. A graph built in Python has none of its own; it
+        has those of the components it uses that were read from files
+        (:meth:`add_component` takes them from the component graph, not from
+        its ``source`` text, which only says how a model file names it).
+        Snapshots and copies keep them.
+
+        Examples
+        --------
+        >>> import bondgraph as bgt
+        >>> bgt.load_model("rlc_series").files[0].name
+        'rlc_series.yaml'
+        >>> bgt.BondGraph("built").files
+        ()
+        """
+        found = dict.fromkeys(self._files)
+        for use in self._components.values():
+            found.update(dict.fromkeys(use.model.files))
+        return tuple(found)
+
+    def note_file(self, path: str | os.PathLike[str]) -> None:
+        """Record that this graph was read from file ``path`` (see :attr:`files`); the loader calls it."""
+        self._refuse_if_frozen()
+        real = Path(os.path.realpath(path))
+        if real not in self._files:
+            self._files += (real,)
 
     def port(self, label: str) -> Port:
         """The port ``"motor.shaft"`` of a component (or ``"shaft"``, one of this graph's own)."""
@@ -1023,6 +1065,7 @@ class BondGraph:
             setattr(clone, key, dict(getattr(self, key)))
         clone._inner_bonds = set(self._inner_bonds)
         clone.source = self.source
+        clone._files = self._files
         return clone
 
     # -- validation ---------------------------------------------------------

@@ -136,15 +136,13 @@ def test_every_file_the_command_writes_goes_through_the_atomic_writer(
 ) -> None:
     """With the writer replaced by one that only records, no command leaves a file."""
     import bondgraph.io.files
-    import bondgraph.render.plots
 
     seen: list[str] = []
 
-    def record(path: object, write: object) -> None:
-        seen.append(Path(str(path)).name)
+    def record(files: dict[object, object], inputs: object = ()) -> None:
+        seen.extend(Path(str(path)).name for path in files)
 
-    monkeypatch.setattr(bondgraph.io.files, "write_atomically", record)
-    monkeypatch.setattr(bondgraph.render.plots, "write_atomically", record)
+    monkeypatch.setattr(bondgraph.io.files, "write_files", record)
     monkeypatch.chdir(tmp_path)
     commands = [
         ["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--csv", "t.csv", "--plot", "t.svg"],
@@ -163,7 +161,8 @@ def test_the_paper_figures_go_through_the_atomic_writer(tmp_path: Path, monkeypa
     import bondgraph.tilt.figures
 
     seen: list[str] = []
-    monkeypatch.setattr(bondgraph.io.files, "write_atomically", lambda path, write: seen.append(Path(path).name))
+    monkeypatch.setattr(bondgraph.io.files, "write_files",
+                        lambda files, inputs=(): seen.extend(Path(p).name for p in files))
     folder = tmp_path / "figures"
     written = bondgraph.tilt.figures.paper_figures(folder)
     assert sorted(seen) == sorted(p.name for p in written) and len(seen) == 6

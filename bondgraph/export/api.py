@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..derive.equations import StateEquations
 from ..errors import ParameterError
-from ..io.files import write_atomically
+from ..io.files import refuse_overwriting, write_files
 from ..numeric import check_equations, check_text, describe
 from .plan import prepare
 
@@ -40,7 +40,10 @@ def export(
         run time.
     path : str or path-like
         The file to write. ``to="c"`` writes a ``.c`` and a ``.h`` of the
-        same stem, side by side, whichever of the two is named.
+        same stem, side by side, whichever of the two is named. No file
+        written may be one the model was read from (its model file or a
+        component file, :attr:`~bondgraph.BondGraph.files`, also through a
+        symbolic link), or anything but a regular file or a new one.
     to : {"c", "python", "fmu", "modelica"}, optional
         The target; by default chosen from the suffix (``.c``/``.h``,
         ``.py``, ``.fmu``, ``.mo``).
@@ -61,14 +64,18 @@ def export(
     ------
     ParameterError
         A parameter has no value, or ``to``, ``kind`` or ``step`` is not one
-        that is offered.
+        that is offered; or a file to write is refused (one the model was
+        read from, a directory, a device, a FIFO, a name with a NUL
+        character or too long for the file system), before any code is
+        generated.
     ModelError
         The equations need the time derivative of an input (``u'``), hold a
         function the target cannot write, or no C compiler is found for an FMU.
     BondGraphError
-        The file cannot be written. Nothing is written unless every check
-        passed and the code was generated (and, for an FMU, compiled); an
-        existing file is replaced only on success.
+        A file cannot be written. Nothing is written unless every check
+        passed and the code was generated (and, for an FMU, compiled), and
+        the files are written all or nothing: the ``.h`` and the ``.c`` of
+        a C export both, or neither (see :func:`bondgraph.io.files.write_files`).
 
     Examples
     --------
@@ -81,20 +88,29 @@ def export(
     ['rlc.h', 'rlc.c']
     """
     check_equations(eqs, linear=False)
-    target = Path(os.fspath(path)) if isinstance(path, (str, os.PathLike)) else None
-    if target is None:
+    text = os.fspath(path) if isinstance(path, (str, os.PathLike)) else None
+    if not isinstance(text, str):
         raise ParameterError(f"export: path: expected a file name, found {describe(path)}", ["path"])
+    target = Path(text)
     chosen = _target(target, to)
     kind = check_text(kind, "export: kind", "'me' or 'cs'")
     if kind not in ("me", "cs"):
         raise ParameterError(f"export: kind: expected 'me' (Model Exchange) or 'cs' (Co-Simulation), found {kind!r}",
                              ["kind"])
+    inputs = eqs.model.files
+    paths = _paths(text, chosen)
+    try:
+        refuse_overwriting(paths, inputs)  # before the code is generated (an FMU compiled)
+    except ParameterError as error:
+        if len(paths) == 1:
+            raise
+        raise ParameterError(f"{error} (an export to C writes a .h and a .c of one name)", ["path"]) from None
     plan = prepare(eqs, _WHAT[chosen])
     files: dict[Path, bytes]
     if chosen == "c":
         from .c import c_sources
 
-        header, source = target.with_suffix(".h"), target.with_suffix(".c")
+        header, source = paths
         h_text, c_text = c_sources(plan, header.name)
         files = {header: h_text.encode(), source: c_text.encode()}
     elif chosen == "python":
@@ -109,9 +125,15 @@ def export(
         from .fmu import build_fmu
 
         files = {target: build_fmu(eqs, plan, kind, step)}
-    for file, data in files.items():
-        write_atomically(file, lambda temporary, data=data: temporary.write_bytes(data))  # type: ignore[misc]
-    return tuple(files)
+    return write_files(files, inputs=inputs)  # checked again: all or nothing, never over an input
+
+
+def _paths(text: str, chosen: str) -> tuple[Path, ...]:
+    """The files an export to ``chosen`` writes: for C the ``.h`` and the ``.c`` beside it."""
+    path = Path(text)
+    if text.endswith(tuple(filter(None, (os.sep, os.altsep)))) or path.name in ("", ".", ".."):
+        raise ParameterError(f"export: path: expected a file name, found the folder name {text!r}", ["path"])
+    return (path.with_suffix(".h"), path.with_suffix(".c")) if chosen == "c" else (path,)
 
 
 def _target(path: Path, to: str | None) -> str:

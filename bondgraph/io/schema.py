@@ -66,6 +66,9 @@ def load(path: str | os.PathLike[str], *, allow_outside: bool = False) -> BondGr
     Returns
     -------
     BondGraph
+        It remembers the files it was read from, this one and every
+        component file (:attr:`~bondgraph.BondGraph.files`), so that no
+        export or command writes over them.
 
     Raises
     ------
@@ -87,7 +90,9 @@ def load(path: str | os.PathLike[str], *, allow_outside: bool = False) -> BondGr
     BondGraph('lc', 3 elements, 2 bonds)
     """
     text = read_text(path)
-    return _read(text, str(path), _top(str(path), allow_outside))
+    bg = _read(text, str(path), _top(str(path), allow_outside))
+    bg.note_file(path)
+    return bg
 
 
 def loads(text: str, path: str | None = None, *, allow_outside: bool = False) -> BondGraph:
@@ -99,7 +104,9 @@ def loads(text: str, path: str | None = None, *, allow_outside: bool = False) ->
         The model file's text (bytes are decoded as UTF-8).
     path : str, optional
         The file the text came from, named in messages (``<text>`` if not
-        given); paths of ``components:`` are relative to its folder.
+        given); paths of ``components:`` are relative to its folder. It is
+        not read, so it is not among the graph's
+        :attr:`~bondgraph.BondGraph.files`; the component files read are.
     allow_outside : bool, optional
         As :func:`load`.
 
@@ -453,6 +460,7 @@ class _Builder:
                 self.loading.failed[found.key] = error.problems
             else:
                 model.source = found.shown
+                model.note_file(found.file)
                 self.loading.cache[found.key] = model.snapshot()
         if found.key in self.loading.failed:
             for text_ in self.loading.failed[found.key]:

@@ -43,7 +43,7 @@ from ..derive.arguments import check_model
 from ..derive.causality import Causality
 from ..elements import DOMAINS
 from ..errors import ModelError
-from ..io.files import write_atomically
+from ..io.files import refuse_overwriting, write_atomically
 from ..model import BondGraph
 from .layout import (
     CHAR_WIDTH,
@@ -102,8 +102,11 @@ def _save_options(fmt: str | None) -> dict[str, Any]:
     return {"metadata": {"Date": None, "Creator": None}}
 
 
-def _write(figure: Any, target: str | os.PathLike[str] | io.StringIO | io.BytesIO, fmt: str, **options: Any) -> None:
-    """Save ``figure`` in format ``fmt``, with text kept as text."""
+def _write(
+    figure: Any, target: str | os.PathLike[str] | io.StringIO | io.BytesIO, fmt: str,
+    inputs: Sequence[Path] = (), **options: Any,
+) -> None:
+    """Save ``figure`` in format ``fmt``, with text kept as text; a file never over one of ``inputs``."""
     import matplotlib
 
     # text stays <text> in SVG and TrueType text in PDF; the same picture gives the same SVG
@@ -112,7 +115,8 @@ def _write(figure: Any, target: str | os.PathLike[str] | io.StringIO | io.BytesI
             figure.savefig(target, format=fmt, **_save_options(fmt), **options)
         else:  # complete or not at all: a failed save leaves no truncated picture
             write_atomically(target, lambda path: figure.savefig(os.fspath(path), format=fmt,
-                                                                 **_save_options(fmt), **options))
+                                                                 **_save_options(fmt), **options),
+                             inputs=inputs)
 
 
 def _headless() -> bool:
@@ -280,7 +284,8 @@ def draw(
         the graph.
     path : str or path, optional
         Also save the figure there; the suffix (``.png``, ``.svg`` or
-        ``.pdf``) gives the format.
+        ``.pdf``) gives the format. It may not be one of the files the
+        model was read from (:attr:`~bondgraph.BondGraph.files`).
     show_numbers : bool
         Write the bond numbers near the middle of the bonds.
     title : str, optional
@@ -313,6 +318,9 @@ def draw(
     ModelError
         For a ``path`` with another suffix (nothing is drawn), or a
         causality of another model.
+    ParameterError
+        For a ``path`` that is one of the model's files, or not a regular
+        file or a new one (nothing is drawn).
 
     Examples
     --------
@@ -328,6 +336,8 @@ def draw(
     """
     check_model("draw", bg)
     fmt = None if path is None else _format(path)
+    if path is not None:
+        refuse_overwriting([path], bg.files)  # before anything is drawn
     geometry = drawing_geometry(bg, causality, show_values=show_values, flat=flat)
     if ax is None:
         figure, ax = _figure(geometry, title, legend, managed=True)
@@ -335,7 +345,7 @@ def draw(
         figure = ax.figure  # type: ignore[assignment]
     _render(geometry, ax, show_numbers=show_numbers, title=title, legend=legend)
     if path is not None and fmt is not None:
-        _write(figure, path, fmt)
+        _write(figure, path, fmt, inputs=bg.files)  # never over the model file or a component file
     return figure
 
 

@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .constants import PAPER_STEP
+from .plants import PLANT_OF
 from .reproduction import reproduce
 from .results import Loop, Reproduction
 
@@ -171,7 +172,7 @@ def _zoom(ax: Axes, loops: Sequence[Loop], fast: Sequence[Loop]) -> None:
     ax.grid(True, alpha=0.3)
 
 
-def _draw(figure: PaperFigure, reproduction: Reproduction, path: Path) -> Path:
+def _draw(figure: PaperFigure, reproduction: Reproduction, path: Path, inputs: Sequence[Path]) -> Path:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -208,7 +209,8 @@ def _draw(figure: PaperFigure, reproduction: Reproduction, path: Path) -> Path:
                frameon=False)
     import bondgraph
 
-    bondgraph.io.files.write_atomically(path, lambda temporary: fig.savefig(temporary, format="png"))
+    bondgraph.io.files.write_atomically(path, lambda temporary: fig.savefig(temporary, format="png"),
+                                        inputs=inputs)
     return path
 
 
@@ -220,7 +222,9 @@ def paper_figures(directory: str | os.PathLike[str], reproduction: Reproduction 
     directory : path
         Created if missing. The files are named as in :data:`FIGURES`
         (``fig06_gain_conventional.png``, ..., ``fig17_pd_comparison.png``);
-        existing ones are replaced.
+        existing ones are replaced. All six are checked before any is drawn
+        (see :mod:`bondgraph.io.files`): none may be a bundled model file
+        (through a symbolic link), a directory, a device or a FIFO.
     reproduction : Reproduction, optional
         The result of :func:`bondgraph.tilt.reproduce` to draw (its K_θ and
         settling band); default: ``reproduce()``.
@@ -241,8 +245,13 @@ def paper_figures(directory: str | os.PathLike[str], reproduction: Reproduction 
     ...     [p.name for p in paths][::5], all(p.read_bytes()[1:4] == b"PNG" for p in paths)
     (['fig06_gain_conventional.png', 'fig17_pd_comparison.png'], True)
     """
+    import bondgraph
+
     _agg()
     folder = Path(directory)
     folder.mkdir(parents=True, exist_ok=True)
+    paths = [folder / figure.file for figure in FIGURES]
+    inputs = [bondgraph.model_path(model) for model, _ in PLANT_OF.values()]
+    bondgraph.io.files.refuse_overwriting(paths, inputs)
     result = reproduction if reproduction is not None else reproduce()
-    return [_draw(figure, result, folder / figure.file) for figure in FIGURES]
+    return [_draw(figure, result, path, inputs) for figure, path in zip(FIGURES, paths)]

@@ -311,9 +311,10 @@ def _kind(mode: int) -> str:
 def _refused(shown: str, text: str, error: OSError) -> ParameterError:
     """The error for a path the system refuses to look at (too long, a loop of links, not in a folder)."""
     if error.errno == errno.ENAMETOOLONG:
+        longest = max((len(os.fsencode(part)) for part in Path(text).parts), default=0)
+        size = f"a name of {longest} bytes" if longest > 255 else f"a path of {len(os.fsencode(text))} bytes"
         return ParameterError(
-            f"{shown}: expected a file name the file system can hold, found one too long for it "
-            f"({len(text)} characters)"
+            f"{shown}: expected a file name the file system can hold, found one too long for it ({size})"
         )
     if error.errno == errno.ELOOP:
         return ParameterError(f"{shown}: expected a file, found a loop of symbolic links")

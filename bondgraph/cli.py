@@ -972,7 +972,7 @@ COMMANDS = {
 _OUTPUT_OPTIONS = ("csv", "plot", "bode", "step", "out")
 
 
-def _refuse_overwriting_inputs(args: argparse.Namespace) -> None:
+def _refuse_overwriting_the_model(args: argparse.Namespace) -> None:
     """Every file the command writes, checked against every file it reads, before anything runs.
 
     The outputs are the file options (``--csv``, ``--plot``, ``--bode``,
@@ -1050,7 +1050,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         with warnings.catch_warnings():
             warnings.simplefilter("default")
             warnings.showwarning = collected.show
-            _refuse_overwriting_inputs(args)
+            _refuse_overwriting_the_model(args)
             code = COMMANDS[args.command](args, print)
         succeeded = True
         return code

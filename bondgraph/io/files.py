@@ -38,11 +38,11 @@ Examples
 't,x\\n0,1\\n'
 >>> [p.name for p in write_files({folder / "m.h": b"/* h */", folder / "m.c": b"/* c */"})]
 ['m.h', 'm.c']
->>> write_files({folder / "copy.csv": b"t\\n"}, inputs=[folder / "out.csv", folder / "copy.csv"])
+>>> write_files({folder / "new.csv": b"t\\n", folder / "out.csv": b"t\\n"}, inputs=[folder / "out.csv"])
 Traceback (most recent call last):
 ...
-bondgraph.errors.ParameterError: .../copy.csv: the output would overwrite the input file .../copy.csv; ...
->>> sorted(p.name for p in folder.iterdir())
+bondgraph.errors.ParameterError: .../out.csv: the output would overwrite the input file .../out.csv; ...
+>>> sorted(p.name for p in folder.iterdir())  # nothing written, not even new.csv
 ['m.c', 'm.h', 'out.csv']
 """
 
@@ -117,18 +117,17 @@ def write_files(files: Mapping[_Name, Content], *, inputs: Iterable[str | os.Pat
     """
     if not isinstance(files, Mapping):
         raise ParameterError(f"write_files: expected a mapping of paths to contents, found {short(files, 60)}")
-    items = list(files.items())
-    for path, content in items:
+    targets = _targets(list(files), inputs)
+    contents = list(files.values())
+    for target, content in zip(targets, contents):
         if not isinstance(content, bytes) and not callable(content):
             raise ParameterError(
-                f"{_shown(os.fspath(path)) if isinstance(path, (str, os.PathLike)) else short(path, 60)}: "
-                f"expected bytes or a function that writes the file, found {short(content, 60)}"
+                f"{target.shown}: expected bytes or a function that writes the file, found {short(content, 60)}"
             )
-    targets = _targets([path for path, _ in items], inputs)
     temporaries: dict[int, Path] = {}
     backups: dict[int, Path] = {}
     try:
-        for i, (target, (_, content)) in enumerate(zip(targets, items)):
+        for i, (target, content) in enumerate(zip(targets, contents)):
             temporaries[i] = _temporary(target)
             _fill(temporaries[i], content, target)
         if len(targets) > 1:  # one rename replaces one file atomically; a set keeps the old files until it is in

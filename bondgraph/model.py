@@ -281,6 +281,7 @@ class BondGraph:
         self._networkx = graph
 
     def _refuse_if_frozen(self) -> None:
+        """Raise on a snapshot: what a result was derived from never changes."""
         if self._frozen:
             raise ModelError(
                 f"model {self.name!r} is a frozen snapshot (the model a result was derived from); "

@@ -11,8 +11,8 @@
   :func:`compare_expected`);
 * :mod:`~bondgraph.io.library` finds the bundled models (:func:`model_names`,
   :func:`model_path`, :func:`load_model`);
-* :mod:`~bondgraph.io.files` writes output files completely or not at all,
-  never over an input file.
+* :mod:`~bondgraph.io.files` writes output files, one or a set, completely
+  or not at all, never over an input file and only as regular files.
 
 Examples
 --------

@@ -33,7 +33,7 @@ ALLOWED: dict[str, set[str]] = {
     "analysis": {"derive", "elements", "errors", "expr", "linear", "model", "numeric", "simulation"},
     "render": {"compose", "derive", "elements", "errors", "expr", "io", "linear", "model"},
     "export": {"compose", "derive", "elements", "errors", "expr", "io", "linear", "model", "numeric"},
-    "studies": {"analysis", "derive", "elements", "errors", "expr", "linear", "model", "numeric", "simulation"},
+    "studies": {"analysis", "derive", "elements", "errors", "expr", "io", "linear", "model", "numeric", "simulation"},
     "cli": {"__init__"},
     "tilt": {"__init__"},
     "__init__": set(),

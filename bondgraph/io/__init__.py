@@ -12,7 +12,9 @@
 * :mod:`~bondgraph.io.library` finds the bundled models (:func:`model_names`,
   :func:`model_path`, :func:`load_model`);
 * :mod:`~bondgraph.io.files` writes output files completely or not at all,
-  never over an input file.
+  never over an input file;
+* :mod:`~bondgraph.io.reading` reads a file a user names: a regular file only
+  (never a pipe or a device), within a size limit (model and data files).
 
 Examples
 --------

@@ -8,7 +8,8 @@ A model file may come from anyone, so it is read defensively:
   anything is built from it. Nothing in a file is ever executed.
 * Aliases (``*name``) may repeat a scalar only; an alias of a list or mapping
   is refused, so a few lines cannot expand into billions of nodes.
-* A file may hold at most :data:`MAX_FILE_BYTES` bytes (no more than that is
+* A file must be a regular file (never a pipe or a device) of at most
+  :data:`MAX_FILE_BYTES` bytes (no more than that is
   ever read), :data:`MAX_NODES` YAML nodes, nesting :data:`MAX_DEPTH` deep,
   and no line or single scalar longer than :data:`MAX_TEXT_CHARS` characters;
   names are at most :data:`MAX_NAME_CHARS` characters.
@@ -40,14 +41,13 @@ from __future__ import annotations
 
 import os
 import re
-import stat
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any, NoReturn
 
 import yaml
 
 from ..errors import ModelFileError
+from .reading import decode_utf8, read_limited
 
 __all__ = [
     "MAX_DEPTH",
@@ -427,7 +427,7 @@ def parse_document(text: object, where: str, lines: Lines) -> dict[str, Any]:
             raise ModelFileError(
                 f"{where} line 1: expected at most {MAX_FILE_BYTES} bytes, found {len(text)}", path=where, line=1
             )
-        text = _decode(bytes(text), where)
+        text = decode_utf8(bytes(text), where)
     if not isinstance(text, str):
         raise ModelFileError(f"{where}: expected the model as text, found {type(text).__name__}", path=where)
     _check_text(text, where)
@@ -454,40 +454,6 @@ def parse_document(text: object, where: str, lines: Lines) -> dict[str, Any]:
     return data
 
 
-def _decode(data: bytes, where: str) -> str:
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as error:
-        line = data.count(b"\n", 0, error.start) + 1
-        raise ModelFileError(
-            f"{where} line {line}: expected UTF-8 text, "
-            f"found byte 0x{data[error.start]:02x} ({error.reason})",
-            path=where,
-            line=line,
-        ) from None
-
-
 def read_text(path: str | os.PathLike[str]) -> str:
-    """The file's text; never reads more than MAX_FILE_BYTES + 1 bytes."""
-    if not isinstance(path, (str, os.PathLike)):
-        raise ModelFileError(f"expected a file path (text or a pathlib.Path), found {type(path).__name__}")
-    where = str(path)
-    target = Path(path)
-    try:
-        if target.is_dir():
-            raise ModelFileError(f"{where}: expected a model file, found a directory", path=where)
-        if target.exists() and not stat.S_ISREG(target.stat().st_mode):
-            # a FIFO or a device would block or never end: refused without opening it
-            raise ModelFileError(f"{where}: expected a regular model file, found a pipe or device", path=where)
-        with target.open("rb") as stream:
-            data = stream.read(MAX_FILE_BYTES + 1)
-    except OSError as error:
-        raise ModelFileError(f"{where}: cannot read the file ({error.strerror})", path=where) from None
-    if len(data) > MAX_FILE_BYTES:
-        raise ModelFileError(
-            f"{where} line 1: expected a model file of at most {MAX_FILE_BYTES} bytes, found more",
-            path=where,
-            line=1,
-        )
-    return _decode(data, where)
-
+    """The file's text; never reads more than MAX_FILE_BYTES + 1 bytes (see :func:`~.reading.read_limited`)."""
+    return decode_utf8(read_limited(path, MAX_FILE_BYTES, "model file"), str(path))

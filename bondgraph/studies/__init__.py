@@ -6,14 +6,16 @@
 - :mod:`~bondgraph.studies.executors`: serial, a process pool, an Executor, a Dask Client;
 - :mod:`~bondgraph.studies.dataset`: the ``xarray.Dataset`` of the results;
 - :mod:`~bondgraph.studies.sensitivities`: :func:`sensitivity` (forward sensitivity equations) and :func:`sobol`;
-- :mod:`~bondgraph.studies.fitting`: :func:`fit` (least squares against measured outputs).
+- :mod:`~bondgraph.studies.fitting`: :func:`fit` (least squares against measured outputs) and
+  :func:`read_data` (measurements from a CSV file).
 
 xarray is needed for the results; dask only when a Client or a scheduler
 address is given.
 """
 
-from .fitting import FitResult, fit
+from .fitting import FitResult, fit, read_data
 from .sensitivities import Sensitivity, SobolIndices, sensitivity, sobol
 from .sweep import monte_carlo, sweep
 
-__all__ = ["monte_carlo", "sweep", "sensitivity", "Sensitivity", "sobol", "SobolIndices", "fit", "FitResult"]
+__all__ = ["monte_carlo", "sweep", "sensitivity", "Sensitivity", "sobol", "SobolIndices", "fit", "FitResult",
+           "read_data"]

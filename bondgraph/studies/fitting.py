@@ -8,25 +8,39 @@ Jacobian of the residuals is the output sensitivities ``dy/dp`` of
 so no finite differences are taken. The standard errors come from that
 Jacobian at the solution, ``cov = s^2 (J^T J)^-1`` with
 ``s^2 = RSS / (m - k)``, and the confidence intervals from Student's t.
+
+The measurements come as a DataFrame, a mapping or an array, or from a CSV
+file read by :func:`read_data` (a regular file of at most
+:data:`MAX_DATA_BYTES` bytes, every cell a number or empty). One rule,
+:func:`time_column`, says which column holds the times, for a DataFrame and
+a file alike.
 """
 
 from __future__ import annotations
 
+import array
+import csv
+import io
 import math
-from collections.abc import Mapping, Sequence
+import os
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from ..derive.equations import StateEquations
-from ..errors import BondGraphError, ModelError, ParameterError
-from ..numeric import check_array, check_names, check_real, check_times, describe
+from ..errors import BondGraphError, ModelError, ModelFileError, ParameterError
+from ..io.reading import decode_utf8, read_limited
+from ..numeric import check_array, check_integer, check_names, check_real, check_times, describe, is_real
 from .sensitivities import Compiled, check_bounds, check_sensitivity_model, compile_sensitivities, frozen_array
 
-__all__ = ["FitResult", "fit"]
+__all__ = ["MAX_DATA_BYTES", "TIME_COLUMNS", "FitResult", "fit", "read_data", "time_column"]
 
-_TIME_COLUMNS = ("t", "time")
+#: The names of a time column, in any case (``t``, ``T``, ``time``, ``Time``).
+TIME_COLUMNS = ("t", "time")
+#: The largest data file :func:`read_data` reads (20 MB, about a million rows of a few columns).
+MAX_DATA_BYTES = 20_000_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,6 +129,182 @@ class FitResult:
 
 
 # -- the data ---------------------------------------------------------------------------------------
+def time_column(columns: Iterable[Any], where: str = "data") -> Any:
+    """The one of ``columns`` that holds the times, or None: the column named ``t`` or ``time``, in any case.
+
+    Raises
+    ------
+    ParameterError
+        When two columns are both named so (``t`` and ``Time``).
+
+    Examples
+    --------
+    >>> time_column(["T", "C1.e"]), time_column(["C1.e", "Time"]), time_column(["C1.e"])
+    ('T', 'Time', None)
+    """
+    found = [c for c in columns if str(c).strip().lower() in TIME_COLUMNS]
+    if len(found) > 1:
+        raise ParameterError(
+            f"{where}: the columns {', '.join(repr(str(c)) for c in found)} are all named as times (t or time, "
+            "in any case); expected one time column", [str(c) for c in found],
+        )
+    return found[0] if found else None
+
+
+def read_data(path: str | os.PathLike[str], *, max_bytes: int = MAX_DATA_BYTES) -> Any:
+    """Measurements from a CSV file, as a ``pandas.DataFrame`` for :func:`fit`.
+
+    The first line names the columns: a time column (``t`` or ``time``, in
+    any case, see :func:`time_column`) and one column per output. Every other
+    line holds one number per column, or nothing where a value is missing
+    (NaN); blank lines are skipped.
+
+    Parameters
+    ----------
+    path : str or path-like
+        A regular file (a FIFO or a device is refused without being opened)
+        of UTF-8 text.
+    max_bytes : int
+        The largest file read, :data:`MAX_DATA_BYTES` (20 MB) unless raised.
+
+    Raises
+    ------
+    ModelFileError
+        Naming the file, and the line and column where that applies: a file
+        that cannot be read, is not a regular file or is larger than
+        ``max_bytes``; no time column; a column named twice or not at all; a
+        line with too many or too few cells; a cell that is not a finite
+        number.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "measured.csv"
+    >>> _ = path.write_text("T,C1.e\\n0,0\\n0.5,\\n1,0.6\\n")
+    >>> read_data(path)
+         T  C1.e
+    0  0.0   0.0
+    1  0.5   NaN
+    2  1.0   0.6
+    >>> _ = path.write_text("t,C1.e\\n0,0\\n0.5,abc\\n")
+    >>> read_data(path)
+    Traceback (most recent call last):
+    ...
+    bondgraph.errors.ModelFileError: ...measured.csv line 3, column 'C1.e': expected a number, found 'abc'
+    """
+    import pandas
+
+    limit = check_integer(max_bytes, "max_bytes", "a positive number of bytes", lambda v: v > 0)
+    where = str(path)
+    text = decode_utf8(read_limited(path, limit, "data file"), where)
+    reader = csv.reader(io.StringIO(text, newline=""), strict=True)
+    names: list[str] | None = None
+    columns: list[array.array[float]] = []
+    try:
+        for row in reader:
+            if not row or (len(row) == 1 and not row[0].strip()):
+                continue  # a blank line
+            if names is None:
+                names = _header(row, where, reader.line_num)
+                columns = [array.array("d") for _ in names]
+                continue
+            line = reader.line_num
+            if len(row) != len(names):
+                raise ModelFileError(
+                    f"{where} line {line}: expected {len(names)} cells ({', '.join(names)}), found {len(row)}",
+                    path=where, line=line,
+                )
+            for name, column, cell in zip(names, columns, row, strict=True):
+                try:
+                    value = float(cell)
+                except ValueError:  # empty, or not a number
+                    value = _cell(cell, where, line, name)
+                if value - value != 0.0:  # NaN or an infinity
+                    value = _cell(cell, where, line, name)
+                column.append(value)
+    except csv.Error as error:
+        raise ModelFileError(f"{where} line {reader.line_num}: expected CSV, found {error}", path=where,
+                             line=reader.line_num) from None
+    if names is None:
+        raise ModelFileError(f"{where}: expected a line naming the columns (t and the outputs), found an empty file",
+                             path=where, line=1)
+    return pandas.DataFrame({name: np.frombuffer(column, dtype=float) if len(column) else np.zeros(0)
+                             for name, column in zip(names, columns, strict=True)}, columns=names)
+
+
+def _header(row: list[str], where: str, line: int) -> list[str]:
+    """The column names of a data file's first line: each named once, and one of them the time."""
+    names = [cell.strip() for cell in row]
+    empty = [i + 1 for i, name in enumerate(names) if not name]
+    if empty:
+        raise ModelFileError(f"{where} line {line}: column {empty[0]} has no name; expected a name for each column",
+                             path=where, line=line)
+    twice = sorted({name for name in names if names.count(name) > 1})
+    if twice:
+        raise ModelFileError(f"{where} line {line}: the column {twice[0]!r} is named twice; expected each once",
+                             path=where, line=line)
+    try:
+        found = time_column(names, where)
+    except ParameterError as error:
+        raise ModelFileError(f"{where} line {line}: {error.message.removeprefix(where + ': ')}", path=where,
+                             line=line) from None
+    if found is None:
+        raise ModelFileError(
+            f"{where} line {line}: expected a time column named t or time, found the columns "
+            f"{', '.join(repr(n) for n in names)}", path=where, line=line,
+        )
+    return names
+
+
+def _cell(text: str, where: str, line: int, column: str) -> float:
+    """One cell of a data file: a finite number, or NaN for an empty cell or one that says nan."""
+    cell = text.strip()
+    if not cell:
+        return math.nan
+    try:
+        value = float(cell)
+    except ValueError:
+        value = None
+    if value is None or math.isinf(value):
+        shown = cell if len(cell) <= 40 else cell[:37] + "..."
+        expected = "a finite number" if value is not None else "a number"
+        raise ModelFileError(f"{where} line {line}, column {column!r}: expected {expected}, found {shown!r}",
+                             path=where, line=line)
+    return value
+
+
+def _numbers(values: Any, argument: str, times: np.ndarray | None = None) -> Any:
+    """A column of a DataFrame, with None read as NaN; a cell that is not a number is named by its row (and time).
+
+    Text that reads as a number is refused too (with a hint), but the cell
+    named is the first one that does not read as a number, if there is one.
+    """
+    raw = np.asarray(values)
+    if raw.dtype.kind != "O" or raw.ndim != 1:
+        return raw
+    unreadable = text = None
+    for row, value in enumerate(raw.tolist()):
+        if is_real(value) or value is None:
+            continue
+        if isinstance(value, str):
+            try:
+                float(value)
+            except ValueError:
+                unreadable = (row, value)
+                break
+            text = text or (row, value)
+        else:
+            unreadable = (row, value)
+            break
+    bad = unreadable or text
+    if bad is None:
+        return np.array([math.nan if v is None else v for v in raw.tolist()], dtype=float)
+    row, value = bad
+    at = f"row {row}" + ("" if times is None or row >= times.size else f" (time {times[row]:g})")
+    hint = "" if unreadable else " (a number written as text: convert the column, e.g. with pandas.to_numeric)"
+    raise ParameterError(f"{argument}: {at}: expected a number, found {describe(value)}{hint}", [argument])
+
+
 def _read_data(
     eqs: StateEquations, data: object, outputs: object, t: object, where: str
 ) -> tuple[np.ndarray, tuple[str, ...], np.ndarray]:
@@ -131,22 +321,27 @@ def _read_data(
             )
         if not wanted:
             raise ModelError(f"{where}: outputs: expected at least one output name, found none")
+        twice = [n for i, n in enumerate(wanted) if n in wanted[:i]]
+        if twice:
+            raise ParameterError(f"{where}: outputs: {twice[0]!r} is named twice; expected each output once",
+                                 [twice[0]])
     columns: dict[str, np.ndarray]
     if hasattr(data, "columns") and hasattr(data, "index"):  # a pandas DataFrame
         frame: Any = data
         names = [str(c) for c in frame.columns]
-        time_column = next((c for c in frame.columns if str(c).lower() in _TIME_COLUMNS), None)
+        times_in = time_column(frame.columns, f"{where}: data")
         if t is not None:
             raise ParameterError(f"{where}: t: the times are in the DataFrame (a column t or time, or its index); "
                                  "give them once", ["t"])
-        if time_column is not None:
-            raw_times: Any = frame[time_column].to_numpy()
-            names = [n for n in names if n != str(time_column)]
+        if times_in is not None:
+            raw_times: Any = _numbers(frame[times_in].to_numpy(), f"{where}: data[{str(times_in)!r}]")
+            names = [n for n in names if n != str(times_in)]
         else:
             raw_times = np.asarray(frame.index)
         times = check_times(raw_times, f"{where}: data times",
                             expected="at least 2 finite, increasing times (a column t or time, or the index)")
-        columns = {str(c): frame[c].to_numpy() for c in frame.columns if str(c) in names}
+        columns = {str(c): _numbers(frame[c].to_numpy(), f"{where}: data[{str(c)!r}]", times)
+                   for c in frame.columns if str(c) in names}
     elif isinstance(data, Mapping):
         if t is None:
             raise ParameterError(f"{where}: t: expected the times of the data, found None", ["t"])

@@ -227,9 +227,11 @@ def check_array(
             array = np.array([v if abs(v) < 1e308 else (math.inf if v > 0 else -math.inf) for v in array.reshape(-1)],
                              dtype=float).reshape(array.shape)
     elif array.dtype.kind not in "iuf":
+        first = array.reshape(-1)[0] if array.size else None
+        shown = first.item() if isinstance(first, np.generic) else first
         raise ParameterError(
             f"{argument}: expected {wanted}, found an array of {array.dtype}"
-            + (f" ({describe(value)})" if array.ndim == 0 else ""),
+            + (f" ({describe(value)})" if array.ndim == 0 else f" (first {describe(shown)})" if array.size else ""),
             list(names or [argument]),
         )
     array = np.asarray(array, dtype=float)
@@ -246,8 +248,9 @@ def check_array(
         bad = np.nonzero(~np.isfinite(flat))[0]
         named = names is not None and len(names) == flat.size
         labels = [names[int(i)] if named else str(i) for i in bad]  # type: ignore[index]
-        which = ", ".join(f"{label} = {flat[i]}" for label, i in zip(labels, bad, strict=True))
-        raise ParameterError(f"{argument}: expected finite numbers, found {which}", labels)
+        which = ", ".join(f"{label} = {flat[i]}" for label, i in zip(labels[:5], bad[:5], strict=True))
+        more = f" ... ({bad.size} in all)" if bad.size > 5 else ""
+        raise ParameterError(f"{argument}: expected finite numbers, found {which}{more}", labels)
     return flat
 
 

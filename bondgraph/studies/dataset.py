@@ -8,7 +8,8 @@
 The run dims are the swept parameters of a full grid, or ``"run"`` (zipped
 grids, Monte Carlo), with the parameter values as coordinates along it.
 Attributes: the model's name, the values of the parameters not swept, the
-bondgraph version, whether every run ran (``complete``), how many failed.
+bondgraph version, whether every run ran (``complete``), whether the study was
+stopped by an interrupt (``interrupted``: Ctrl-C), how many failed.
 """
 
 from __future__ import annotations
@@ -66,6 +67,7 @@ def to_dataset(task: Task, plan: Plan, outcome: Outcome, kind: str, extra: Mappi
         "runs_done": int(outcome.ran.sum()),
         "failed": failed,
         "complete": bool(outcome.complete and outcome.ran.all()),
+        "interrupted": bool(outcome.interrupted),
         "executor": outcome.executor,
         "method": task.method or ("exact (matrix exponential)" if task.exact else "chosen per run as simulate does"),
         **dict(extra or {}),

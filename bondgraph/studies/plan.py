@@ -20,8 +20,8 @@ import numpy as np
 import sympy
 
 from ..derive.equations import StateEquations
-from ..errors import ParameterError
-from ..numeric import bad_element_value, check_equations, check_real, check_times, describe, is_real
+from ..errors import BondGraphError, ParameterError
+from ..numeric import bad_element_value, check_array, check_equations, check_real, check_times, describe, is_real
 from ..simulation.choice import MIDPOINT_METHOD, constant_inputs, is_linear_time_invariant
 from ..simulation.signals import InputSpec, input_function
 from ..simulation.solvers import _tolerances, initial_state
@@ -189,15 +189,59 @@ def plan_grid(eqs: StateEquations, grid: object, zipped: bool) -> Plan:
 
 
 def _sampler(name: str, distribution: object) -> Callable[[np.random.Generator, int], np.ndarray]:
+    """A function ``(generator, k) -> k values`` drawing parameter ``name``, which checks what it is given.
+
+    A distribution's ``rvs`` (or the function given) must return ``k`` real,
+    finite numbers, as an array of shape ``(k,)``: text, complex numbers,
+    booleans, another shape, NaN or an infinity are refused, naming the
+    parameter and what was returned, and so is a sampler that raises.
+    """
+    argument = f"distributions[{name!r}]"
     rvs = getattr(distribution, "rvs", None)
     if callable(rvs):
-        return lambda rng, n: np.asarray(rvs(size=n, random_state=rng), dtype=float).reshape(-1)
-    if callable(distribution):
-        return lambda rng, n: np.asarray(distribution(rng, n), dtype=float).reshape(-1)
-    raise ParameterError(
-        f"distributions[{name!r}]: expected a scipy.stats distribution (with .rvs) or a function "
-        f"(generator, n) -> n values, found {describe(distribution)}", [name],
-    )
+        def draw(rng: np.random.Generator, n: int) -> object:
+            return rvs(size=n, random_state=rng)
+    elif callable(distribution):
+        draw = distribution
+    else:
+        raise ParameterError(
+            f"{argument}: expected a scipy.stats distribution (with .rvs) or a function "
+            f"(generator, n) -> n values, found {describe(distribution)}", [name],
+        )
+
+    def sample(rng: np.random.Generator, n: int) -> np.ndarray:
+        try:
+            returned = draw(rng, n)
+        except BondGraphError:
+            raise
+        except Exception as error:  # the caller's sampler: say which one, and what went wrong
+            raise ParameterError(f"{argument}: drawing {n} values raised {type(error).__name__}: {error}",
+                                 [name]) from None
+        return _drawn(returned, n, argument, name)
+
+    return sample
+
+
+def _drawn(returned: object, n: int, argument: str, name: str) -> np.ndarray:
+    """What a sampler returned, as ``n`` real, finite numbers; else a ParameterError saying what it was."""
+    expected = f"{n} real, finite number{'s' if n != 1 else ''} (an array of shape ({n},))"
+    given: Any = returned
+    try:
+        shape = np.shape(given)
+    except (TypeError, ValueError):  # ragged nested lists
+        shape = None
+    if shape != (n,) or isinstance(returned, (str, bytes)):
+        plain = shape is None or not shape or isinstance(returned, np.ndarray)  # describe gives an array's shape
+        found = describe(returned) if plain else f"{describe(returned)} of shape {shape}"
+        raise ParameterError(f"{argument}: expected {expected}, found {found}", [name])
+    values = check_array(returned, argument, n, [name], finite=False, expected=expected)
+    bad = np.flatnonzero(~np.isfinite(values))
+    if bad.size:
+        raise ParameterError(
+            f"{argument}: expected {expected}, found {values[bad[0]]} (draw {int(bad[0])} of {n}; "
+            f"{bad.size} not finite)", [name],
+        )
+    return values
 
 
 def plan_samples(
@@ -231,24 +275,13 @@ def plan_samples(
         raise ParameterError(f"seed: expected an integer, a numpy Generator or None, found {describe(seed)}",
                              ["seed"]) from None
 
-    def draw(k: int) -> np.ndarray:
-        columns = []
-        for name, sample in zip(names, samplers):
-            column = sample(rng, k)
-            if column.size != k:
-                raise ParameterError(f"distributions[{name!r}]: expected {k} values, found {column.size}", [name])
-            columns.append(column)
-        return np.column_stack(columns)
+    def draw(k: int) -> np.ndarray:  # each sampler's k values are checked as it returns them
+        return np.column_stack([sample(rng, k) for sample in samplers])
 
     values = draw(count)
     rounds = 0
     while True:
         bad, reasons = element_problems(eqs, names, values, fixed)
-        for j, name in enumerate(names):
-            odd = ~np.isfinite(values[:, j])
-            if odd.any():
-                bad |= odd
-                reasons.setdefault(name, f"{int(odd.sum())} sample(s) of {name} are not finite numbers")
         if not bad.any():
             break
         if not truncate:

@@ -113,10 +113,13 @@ def sweep(
     executor : "serial", "processes", concurrent.futures.Executor, dask.distributed.Client or str
         Where the runs go (see :mod:`bondgraph.studies.executors`); a string
         ``"tcp://host:port"`` or ``"dask://host:port"`` connects to that Dask
-        scheduler (within ``timeout`` seconds, else an error). Default: a
+        scheduler (within ``timeout`` seconds, else an error; an address that
+        is not of that form is refused before any connection). Default: a
         process pool for more than 8 runs, else this process; the exact
         response of a linear model without ``metrics`` (batched, thousands of
-        runs a second) always runs in this process.
+        runs a second), and a study with an input that cannot be pickled
+        (a lambda), always run in this process. A pool or an Executor named
+        explicitly refuses such an input, by name, before any run.
     fail_fast : bool
         Raise at the first failed run. Otherwise a failed run is recorded
         (NaN values, its message in variable ``error``) and the study goes on.
@@ -129,8 +132,10 @@ def sweep(
     -------
     xarray.Dataset
         Interrupted (Ctrl-C, or a ``KeyboardInterrupt`` from ``progress``), it
-        holds the runs done so far, ``attrs["complete"]`` is False and the
-        runs not done have error ``"not run ..."``.
+        holds the runs done so far, ``attrs["complete"]`` is False,
+        ``attrs["interrupted"]`` is True and the runs not done have error
+        ``"not run ..."``. A worker lost under its chunk also leaves
+        ``complete`` False (with ``interrupted`` False, and a RuntimeWarning).
 
     Raises
     ------

@@ -21,14 +21,15 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from .elements import DOMAINS, Element, FrozenMap
-from .expr import rename_names
+from .errors import ModelFileError
+from .expr import expression_names, rename_names
 
 if TYPE_CHECKING:
     from .model import BondGraph
 
 __all__ = [
     "POWER_DIRECTIONS", "MAX_COMPONENT_DEPTH", "MAX_FLAT_ELEMENTS", "Port", "Component", "Copy", "copy_component",
-    "unknown_overrides",
+    "unknown_override_names", "unknown_overrides",
 ]
 
 POWER_DIRECTIONS = ("in", "out")
@@ -186,3 +187,38 @@ def unknown_overrides(model: BondGraph, overrides: Mapping[str, object]) -> list
     """The override names that are no parameter of ``model``."""
     return [key for key in overrides if key not in model.parameters]
 
+
+def unknown_override_names(using: BondGraph, overrides: Mapping[str, object]) -> dict[str, tuple[str, ...]]:
+    """For each override given as an expression, the names in it that the using model does not define.
+
+    An override is written in the names of the model that uses the component
+    (``K: "2*Kt"``): its parameters (its own and its components', such as
+    ``gear.ratio``), its elements and its inputs; ``t`` and ``pi`` are not
+    names. A name the model does not define would become a parameter without
+    a value, and the component's parameter with it, so it is refused where the
+    override is written.
+
+    Examples
+    --------
+    >>> from bondgraph import BondGraph
+    >>> top = BondGraph("top", parameters={"Kt": 0.1})
+    >>> unknown_override_names(top, {"K": "2*Kt", "Ra": "Rt + 1", "La": 0.01})
+    {'Ra': ('Rt',)}
+    """
+    known = set(using.parameters)
+    for element in using.elements:
+        known.add(element.name)
+        if element.input is not None:
+            known.add(element.input)
+    found: dict[str, tuple[str, ...]] = {}
+    for key, value in overrides.items():
+        if not isinstance(value, str):
+            continue
+        try:
+            names = expression_names(value)
+        except ModelFileError:  # not an expression: refused on its own, where it is read
+            continue
+        unknown = tuple(name for name in names if name not in known)
+        if unknown:
+            found[key] = unknown
+    return found

@@ -11,12 +11,16 @@ somewhere cannot make the loader read any file of the machine.
 
 Every file is read once per load (:class:`Loading` keeps it, or its problems), and a
 component that uses itself, directly or through others, is refused with the
-chain of files named.
+chain of files named; so are components nested deeper than
+:data:`~bondgraph.compose.MAX_COMPONENT_DEPTH` levels (:meth:`Loading.nesting`
+gives the whole chain). A reference with a control character (a NUL byte,
+written ``"\\0"`` in YAML) is refused before any file is looked at.
 """
 
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -26,7 +30,10 @@ from ..compose import MAX_COMPONENT_DEPTH
 if TYPE_CHECKING:
     from ..model import BondGraph
 
-__all__ = ["Loading", "Reference", "resolve"]
+__all__ = ["Loading", "Reference", "Use", "resolve"]
+
+_CONTROL = re.compile("[\x00-\x1f\x7f]")
+_SHOWN = 120  # characters of one reference in the chain of a nesting too deep
 
 
 @dataclass(frozen=True)
@@ -49,11 +56,12 @@ class Loading:
     cache: dict[str, BondGraph] = field(default_factory=dict)
     failed: dict[str, tuple[str, ...]] = field(default_factory=dict)  # a file's problems, reported once read
     resolved: dict[tuple[str, str], Reference | str] = field(default_factory=dict)  # (text, folder): once
+    uses: tuple[Use, ...] = ()  # how the file being read was reached from the top file
 
-    def inside(self, reference: Reference) -> Loading:
-        """The state while ``reference`` is read (it joins the chain of files)."""
+    def inside(self, reference: Reference, use: Use) -> Loading:
+        """The state while ``reference`` is read, reached by ``use`` (both join the chains)."""
         return Loading(self.root, self.allow_outside, (*self.stack, reference.key),
-                       (*self.shown, reference.shown), self.cache, self.failed, self.resolved)
+                       (*self.shown, reference.shown), self.cache, self.failed, self.resolved, (*self.uses, use))
 
     def cycle(self, reference: Reference) -> str | None:
         """The chain of files, when reading ``reference`` now would go round in a circle."""
@@ -63,7 +71,31 @@ class Loading:
         return " -> ".join((*self.shown[start:], reference.shown))
 
     def too_deep(self) -> bool:
-        return len(self.stack) >= MAX_COMPONENT_DEPTH
+        """Whether a component used by the file being read would nest deeper than the limit.
+
+        The top file is level 0, so a component it uses is at level 1, as
+        :attr:`~bondgraph.model.BondGraph.depth` counts.
+        """
+        return len(self.stack) > MAX_COMPONENT_DEPTH
+
+    def nesting(self, use: Use) -> str:
+        """The whole chain of components from the top file to ``use`` (the use one level too deep)."""
+        return " -> ".join(str(link) for link in (*self.uses, use))
+
+
+@dataclass(frozen=True)
+class Use:
+    """One link of a chain of components: file ``where`` uses ``reference`` as ``component`` on ``line``."""
+
+    where: str
+    line: int
+    component: str
+    reference: str
+
+    def __str__(self) -> str:
+        """``"top.yaml line 5 component 'motor' (parts/motor.yaml)"``."""
+        shown = self.reference if len(self.reference) <= _SHOWN else self.reference[: _SHOWN - 3] + "..."
+        return f"{self.where} line {self.line} component {self.component} ({shown})"
 
 
 def resolve(text: str, using: str, loading: Loading) -> Reference | str:
@@ -77,6 +109,12 @@ def resolve(text: str, using: str, loading: Loading) -> Reference | str:
 def _resolve(text: str, using: str, loading: Loading) -> Reference | str:
     from .library import component_names, component_path, model_names, model_path
 
+    control = _CONTROL.search(text)
+    if control is not None:
+        return (
+            f"model {text!r}: expected a library name or a path, found the control character "
+            f"{control.group()!r} in it"
+        )
     if "/" not in text and "\\" not in text and not text.endswith((".yaml", ".yml")):
         if text in component_names():
             path = component_path(text)

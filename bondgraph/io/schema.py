@@ -26,12 +26,13 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
+from ..compose import MAX_COMPONENT_DEPTH, unknown_override_names
 from ..elements import DOMAINS, kind_of
 from ..errors import BondGraphError, ModelFileError
 from ..expr import expression_names
 from ..model import BondGraph
 from .namespace import Definition, clashes, is_plain_name
-from .references import Loading, resolve
+from .references import Loading, Use, resolve
 from .yamlsafe import MAX_NAME_CHARS, Lines, clip, parse_document, read_text, short
 
 __all__ = ["CONVENTION_VERSION", "load", "loads"]
@@ -131,6 +132,23 @@ def loads(text: str, path: str | None = None, *, allow_outside: bool = False) ->
     return _read(text, where, _top(where, allow_outside))
 
 
+class _TooDeepError(ModelFileError):
+    """Components nested past :data:`~bondgraph.compose.MAX_COMPONENT_DEPTH`: raised at once, with the whole chain.
+
+    It passes through every level up to the top file unchanged, so that its
+    message names every link of the chain instead of being cut short under
+    one prefix per level. It names the top file and the line of its first link.
+    """
+
+    def __init__(self, loading: Loading, use: Use) -> None:
+        first = loading.uses[0] if loading.uses else use
+        message = (
+            f"{first.where} line {first.line}: components nest deeper than {MAX_COMPONENT_DEPTH} levels "
+            f"(expected at most {MAX_COMPONENT_DEPTH}): {loading.nesting(use)}"
+        )
+        super().__init__(message, path=first.where, line=first.line)
+
+
 def _read(text: str, where: str, loading: Loading) -> BondGraph:
     lines = Lines()
     data = parse_document(text, where, lines)
@@ -151,6 +169,7 @@ class _Builder:
         self.refused: set[str] = set()  # elements not added, or with a bond not added
         self.missing: set[str] = set()  # elements refused, their problems already reported
         self.names: list[Definition] = []  # every name the file defines, for the one namespace
+        self.overrides: list[tuple[str, dict[Any, Any], int]] = []  # each component's overrides, and its line
 
     def problem(self, line: int | None, text: str) -> None:
         self.problems.append((line or self.lines.root, text))
@@ -178,6 +197,7 @@ class _Builder:
         self.structure(bg)
         aux = self.aux_states(bg)
         self.outputs(bg)
+        self.override_names(bg)
         clashing = self.namespace(bg)
         for name, pair, var, line in aux:
             if name not in clashing:
@@ -427,8 +447,23 @@ class _Builder:
             if self.attempt(line, partial(bg.add_component, name, model, parameters=overrides,
                                           source=item["model"], where=f"{self.where} line {line}")):
                 self.component_lines[name] = line
+                self.overrides.append((name, overrides, line))
             else:
                 self.missing.add(name)
+
+    def override_names(self, bg: BondGraph) -> None:
+        """Every name an override expression uses is one the file defines (once all of them are read)."""
+        for name, overrides, line in self.overrides:
+            for key, unknown in unknown_override_names(bg, overrides).items():
+                unknown = tuple(n for n in unknown if n.split(".", 1)[0] not in self.missing)  # reported already
+                if not unknown:
+                    continue
+                listed = ", ".join(repr(n) for n in unknown)
+                self.problem(
+                    self.at(overrides, key, line),
+                    f"component {short(name)} parameter {short(key)}: {short(overrides[key])} names {listed}, "
+                    f"which model {bg.name!r} does not define; expected its parameters, elements or inputs",
+                )
 
     def component_model(self, label: str, text: object, line: int) -> BondGraph | None:
         """The graph a ``model:`` reference names, read once per load; None after reporting why not."""
@@ -443,12 +478,14 @@ class _Builder:
         if cycle is not None:
             self.problem(line, f"{label}: the component uses itself: {cycle}; expected components that do not")
             return None
+        use = Use(self.where, line, label.removeprefix("component "), found.shown)
         if self.loading.too_deep():
-            self.problem(line, f"{label}: components nest deeper than {len(self.loading.stack)} levels")
-            return None
+            raise _TooDeepError(self.loading, use)
         if found.key not in self.loading.cache and found.key not in self.loading.failed:
             try:
-                model = _read(read_text(found.file), str(found.file), self.loading.inside(found))
+                model = _read(read_text(found.file), str(found.file), self.loading.inside(found, use))
+            except _TooDeepError:
+                raise  # the whole chain, once, from the top: not one prefix per level
             except ModelFileError as error:
                 self.loading.failed[found.key] = error.problems
             else:

@@ -120,8 +120,21 @@ def short(value: object, limit: int = _QUOTED) -> str:
 
 
 def clip(text: str) -> str:
-    """``text``, cut to the length of one problem message."""
-    return text if len(text) <= _MAX_MESSAGE else text[: _MAX_MESSAGE - 3] + "..."
+    """``text``, cut to the length of one problem message: its middle goes, its start and its end stay.
+
+    A message's start says where (the file and line), its end what is wrong;
+    the middle of a long one is a chain of components or a long value.
+
+    Examples
+    --------
+    >>> text = clip("top.yaml line 3: " + "component 'a' (a.yaml): " * 40 + "element 'R': unknown kind 'Q'")
+    >>> len(text) <= 400, text.startswith("top.yaml line 3: "), text.endswith("element 'R': unknown kind 'Q'")
+    (True, True, True)
+    """
+    if len(text) <= _MAX_MESSAGE:
+        return text
+    head = 2 * _MAX_MESSAGE // 3
+    return text[:head] + " ... " + text[len(text) - (_MAX_MESSAGE - head - 5):]
 
 
 def _line_at(text: str, offset: int) -> int:

@@ -120,13 +120,36 @@ def _listed(values: Sequence[str] | None, option: str = "", expected: str = "nam
 
 
 def _pairs(items: Sequence[str] | None, what: str, parse: Callable[[str, str], Any]) -> dict[str, Any]:
+    """``NAME=VALUE`` items of option ``what``, each value parsed; a name given twice is refused."""
     out: dict[str, Any] = {}
+    written: dict[str, str] = {}
     for item in _listed(items, what, "NAME=VALUE"):
         name, sep, value = item.partition("=")
         if not sep or not name.strip():
             raise bgt.ParameterError(f"{what} {item!r}: expected NAME=VALUE")
+        _once(name.strip(), item, written, what)
         out[name.strip()] = parse(value.strip(), f"{what} {name.strip()!r}")
     return out
+
+
+def _once(name: str, item: str, written: dict[str, str], option: str) -> None:
+    """Record that ``item`` of ``option`` gives ``name``; refuse it if an earlier item gave it already.
+
+    Examples
+    --------
+    >>> written = {}
+    >>> _once("R1", "R1=1:2:3", written, "--param")
+    >>> _once("R1", "R1=4:5:2", written, "--param")
+    Traceback (most recent call last):
+    ...
+    bondgraph.errors.ParameterError: --param 'R1=4:5:2': R1 is given twice (also --param 'R1=1:2:3'); ...
+    """
+    if name in written:
+        raise bgt.ParameterError(
+            f"{option} {item!r}: {name} is given twice (also {option} {written[name]!r}); give each name once",
+            [name],
+        )
+    written[name] = item
 
 
 def _number(text: str, where: str) -> float:
@@ -154,6 +177,17 @@ def _file_name(text: str, what: str = "file") -> str:
 def _folder_name(text: str) -> str:
     """A folder option's value: not empty."""
     return _file_name(text, "folder")
+
+
+def _points(text: str) -> int:
+    """A number of time points: a whole number of at least 2 (the start and the end)."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"expected a whole number of time points, 2 or more, found {text!r}")
+    return value
 
 
 def _positive(text: str) -> float:
@@ -588,14 +622,19 @@ def cmd_export(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     return 0
 
 
-def _grid(items: Sequence[str] | None) -> dict[str, np.ndarray]:
-    """``--param NAME=START:STOP:COUNT`` (evenly spaced) or ``NAME=V1;V2;...``, each repeated for a parameter."""
+def _grid(items: Sequence[str] | None) -> tuple[dict[str, np.ndarray], dict[str, str]]:
+    """``--param NAME=START:STOP:COUNT`` (evenly spaced) or ``NAME=V1;V2;...``, each repeated for a parameter.
+
+    Also each name's item as written, for messages. A name given twice is refused.
+    """
     grid: dict[str, np.ndarray] = {}
+    written: dict[str, str] = {}
     for item in items or ():
         name, sep, text = item.partition("=")
         where = f"--param {item!r}"
         if not sep or not name.strip() or not text.strip():
             raise bgt.ParameterError(f"{where}: expected NAME=START:STOP:COUNT or NAME=V1;V2;...")
+        _once(name.strip(), item, written, "--param")
         if ":" in text:
             parts = text.split(":")
             if len(parts) != 3:
@@ -609,28 +648,69 @@ def _grid(items: Sequence[str] | None) -> dict[str, np.ndarray]:
             grid[name.strip()] = np.array([_number(v, where) for v in text.split(";")])
     if not grid:
         raise bgt.ParameterError("expected at least one --param NAME=START:STOP:COUNT to sweep")
-    return grid
+    return grid, written
+
+
+def _bounds(items: Sequence[str] | None) -> tuple[dict[str, tuple[float, float]], dict[str, str]]:
+    """``--param NAME=LOWER:UPPER`` of ``fit``, with LOWER below UPPER; also each name's item as written."""
+    bounds: dict[str, tuple[float, float]] = {}
+    written: dict[str, str] = {}
+    for item in items or ():
+        name, sep, text = item.partition("=")
+        low, colon, high = text.partition(":")
+        where = f"--param {item!r}"
+        if not sep or not colon or not name.strip():
+            raise bgt.ParameterError(f"{where}: expected NAME=LOWER:UPPER")
+        _once(name.strip(), item, written, "--param")
+        lower, upper = _number(low, where), _number(high, where)
+        if not lower < upper:
+            raise bgt.ParameterError(f"{where}: expected LOWER below UPPER, found {lower:g} and {upper:g}")
+        bounds[name.strip()] = (lower, upper)
+    if not bounds:
+        raise bgt.ParameterError("expected at least one --param NAME=LOWER:UPPER to fit")
+    return bounds, written
+
+
+def _known_parameters(eqs: bgt.StateEquations, written: dict[str, str]) -> None:
+    """Each ``--param`` names a parameter of the model (the library's rule, with the option in the message)."""
+    for name, item in written.items():
+        bgt.studies.sensitivities.parameter_symbols(eqs, [name], f"--param {item!r}")
 
 
 def _executor(text: str | None) -> object:
+    """``--executor``: serial, processes, or a Dask scheduler's address (checked before any connection)."""
     if text is None or text in ("serial", "processes"):
         return text
-    if text.startswith(("dask://", "tcp://")):
+    if "://" in text:
+        bgt.studies.executors.scheduler_address(text, "--executor")
         return text
     raise bgt.ParameterError(f"--executor {text!r}: expected serial, processes or dask://HOST:PORT")
 
 
+def _metrics(values: Sequence[str] | None) -> list[str] | None:
+    """``--metric`` names, each a step metric a study records."""
+    names = _listed(values, "--metric", "metric names")
+    known = bgt.studies.plan.METRICS
+    for name in names:
+        if name not in known:
+            raise bgt.ParameterError(f"--metric {name!r}: expected one of {', '.join(known)}", [name])
+    return names or None
+
+
 def cmd_sweep(args: argparse.Namespace, out: Callable[[str], None]) -> int:
-    eqs, _ = _equations(args)
-    grid = _grid(args.param)
+    """Sweep; interrupted (Ctrl-C), the runs done so far are written all the same and the exit code is 130."""
+    grid, written = _grid(args.param)
     inputs = _pairs(args.input, "--input", _signal)
-    metrics = _listed(args.metric, "--metric", "metric names") or None
+    metrics = _metrics(args.metric)
+    executor = _executor(args.executor)
     if args.out is not None and Path(args.out).suffix.lower() not in (".nc", ".csv"):
         raise bgt.ParameterError(f"--out {args.out}: expected a .nc (netCDF) or .csv file")
+    eqs, _ = _equations(args)
+    _known_parameters(eqs, written)
     times = np.linspace(0.0, args.t, args.points)
     _progress(args, f"sweeping {int(np.prod([len(v) for v in grid.values()]))} runs ...")
     study = bgt.sweep(eqs, grid, times, u=inputs or None, outputs=list(eqs.outputs) or None, metrics=metrics,
-                      executor=_executor(args.executor), progress=False if args.quiet else None)
+                      executor=executor, progress=False if args.quiet else None)
     if args.out is not None:
         target = Path(args.out)
         if target.suffix.lower() == ".nc":
@@ -645,8 +725,11 @@ def cmd_sweep(args: argparse.Namespace, out: Callable[[str], None]) -> int:
             bgt.io.files.write_atomically(target, lambda path: frame.to_csv(path, index=False))
         out(f"wrote {target}")
     failed = int(study.attrs.get("failed", 0))
-    out(f"{eqs.model.name}: {study.attrs.get('runs_done', '?')} runs, {failed} failed"
-        + ("" if study.attrs.get("complete", True) else " (interrupted: the runs done so far)"))
+    interrupted = bool(study.attrs.get("interrupted", False))
+    stopped = "" if study.attrs.get("complete", True) else (
+        " (interrupted: the runs done so far)" if interrupted else " (a worker was lost: the runs done so far)")
+    out(f"{eqs.model.name}: {study.attrs.get('runs_done', '?')} of {study.attrs.get('runs', '?')} runs, "
+        f"{failed} failed{stopped}")
     for name in eqs.outputs:
         if name in study and "time" in study[name].dims:
             final = study[name].isel(time=-1)
@@ -654,33 +737,45 @@ def cmd_sweep(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     for name in metrics or ():
         if name in study:
             out(f"  {name}: from {float(study[name].min()):.6g} to {float(study[name].max()):.6g}")
+    if interrupted:
+        print(f"bondgraph sweep: interrupted after {study.attrs.get('runs_done', 0)} of "
+              f"{study.attrs.get('runs', '?')} runs" + (f"; {args.out} holds them" if args.out else ""),
+              file=sys.stderr)
+        return INTERRUPTED
     return 0
 
 
 def cmd_fit(args: argparse.Namespace, out: Callable[[str], None]) -> int:
-    import pandas
-
-    eqs, _ = _equations(args)
-    bounds: dict[str, tuple[float, float]] = {}
-    for item in args.param or ():
-        name, sep, text = item.partition("=")
-        low, colon, high = text.partition(":")
-        if not sep or not colon or not name.strip():
-            raise bgt.ParameterError(f"--param {item!r}: expected NAME=LOWER:UPPER")
-        where = f"--param {name.strip()!r}"
-        bounds[name.strip()] = (_number(low, where), _number(high, where))
-    if not bounds:
-        raise bgt.ParameterError("expected at least one --param NAME=LOWER:UPPER to fit")
-    try:
-        data = pandas.read_csv(args.data)
-    except (OSError, ValueError) as error:
-        raise bgt.ModelFileError(f"{args.data}: expected a CSV file with a t or time column, found {error}") from None
+    bounds, written = _bounds(args.param)
     inputs = _pairs(args.input, "--input", _signal)
-    outputs = [c for c in data.columns if c not in ("t", "time")]
-    wanted = _listed(args.outputs) or outputs
+    data = bgt.studies.read_data(args.data)
+    time = bgt.studies.fitting.time_column(data.columns, args.data)
+    columns = [str(c) for c in data.columns if c != time]
+    wanted = _listed(args.outputs, "--outputs")
+    for i, name in enumerate(wanted):
+        if name in wanted[:i]:
+            raise bgt.ParameterError(f"--outputs {name!r}: the output is given twice; give each once", [name])
+        if name not in columns:
+            raise bgt.ParameterError(
+                f"--outputs {name!r}: the data file {args.data} has no column {name!r}; its columns are "
+                f"{', '.join(repr(str(c)) for c in data.columns)}", [name],
+            )
+    wanted = wanted or columns
+    if not wanted:
+        raise bgt.ModelFileError(f"{args.data}: expected a column of measured outputs besides the time {time!r}, "
+                                 "found none", path=args.data)
+    eqs, _ = _equations(args)
+    _known_parameters(eqs, written)
     missing = [name for name in wanted if name not in eqs.outputs]
     if missing:
-        eqs = bgt.derive_equations(eqs.model, outputs=[*eqs.outputs, *missing])
+        try:
+            eqs = bgt.derive_equations(eqs.model, outputs=[*eqs.outputs, *missing])
+        except bgt.BondGraphError as error:
+            raise bgt.ParameterError(
+                f"{args.data}: the column(s) {', '.join(repr(c) for c in missing)} are no output of model "
+                f"{eqs.model.name!r} and cannot be derived as outputs ({error}); name the columns to fit with "
+                "--outputs", missing,
+            ) from None
     result = bgt.fit(eqs, data, bounds, outputs=wanted, u=inputs or None)
     out(result.summary())
     return 0
@@ -782,6 +877,9 @@ def _progress(args: argparse.Namespace, text: str) -> None:
     if not getattr(args, "quiet", False) and sys.stderr.isatty():
         print(text, file=sys.stderr, flush=True)
 
+
+#: The exit code of an interrupted command (128 + SIGINT, as a shell reports it).
+INTERRUPTED = 130
 
 #: The width ``bondgraph reproduce`` fits its table into (a 100-column terminal).
 REPORT_WIDTH = 100
@@ -919,7 +1017,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--param", action="append", metavar="NAME=START:STOP:COUNT",
                        help="a parameter and its values (or NAME=V1;V2;...); repeat for a grid")
     sweep.add_argument("--t", type=_positive, required=True, metavar="END", help="end time, s")
-    sweep.add_argument("--points", type=int, default=201, help="time points from 0 to END (default 201)")
+    sweep.add_argument("--points", type=_points, default=201, help="time points from 0 to END (default 201)")
     sweep.add_argument("--input", action="append", metavar="NAME=EXPR", help="an input, as for simulate")
     sweep.add_argument("--outputs", action="append", metavar="NAMES", help=outputs_help)
     sweep.add_argument("--metric", action="append", metavar="NAME",
@@ -930,7 +1028,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     fit = command("fit", "fit parameters to measured outputs (a CSV with a t column and one column per output)")
     fit.add_argument("model", help=model_help)
-    fit.add_argument("data", help="the measurements: a CSV file with a t (or time) column")
+    fit.add_argument("data", help="the measurements: a CSV file (at most 20 MB) with a t or time column "
+                                  "(in any case) and one column per output")
     fit.add_argument("--param", action="append", metavar="NAME=LOWER:UPPER", help="a parameter to fit and its bounds")
     fit.add_argument("--input", action="append", metavar="NAME=EXPR", help="an input of the experiment")
     fit.add_argument("--outputs", action="append", metavar="NAMES",
@@ -1057,7 +1156,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     except KeyboardInterrupt:
         print(f"bondgraph {args.command}: interrupted", file=sys.stderr)
-        return 130
+        return INTERRUPTED
     except Exception as error:  # a failure bondgraph did not foresee: still one line, never a traceback
         _fail(args, collected)
         text = " ".join(str(error).split()) or "(no message)"

@@ -179,14 +179,20 @@ def _folder_name(text: str) -> str:
     return _file_name(text, "folder")
 
 
+#: The most values one option may ask the command line to make: ``--points``, a ``--param`` COUNT.
+MAX_VALUES = 1_000_000
+
+
 def _points(text: str) -> int:
-    """A number of time points: a whole number of at least 2 (the start and the end)."""
+    """A number of time points: a whole number from 2 (the start and the end) to :data:`MAX_VALUES`."""
     try:
         value = int(text)
     except ValueError:
         value = 0
-    if value < 2:
-        raise argparse.ArgumentTypeError(f"expected a whole number of time points, 2 or more, found {text!r}")
+    if not 2 <= value <= MAX_VALUES:
+        raise argparse.ArgumentTypeError(
+            f"expected a whole number of time points, from 2 to {MAX_VALUES}, found {text!r}"
+        )
     return value
 
 
@@ -641,8 +647,10 @@ def _grid(items: Sequence[str] | None) -> tuple[dict[str, np.ndarray], dict[str,
                 raise bgt.ParameterError(f"{where}: expected START:STOP:COUNT, found {text!r}")
             start, stop = (_number(p, where) for p in parts[:2])
             count = _number(parts[2], where)
-            if count != int(count) or count < 1:
-                raise bgt.ParameterError(f"{where}: expected a whole COUNT of 1 or more, found {parts[2]!r}")
+            if count != int(count) or not 1 <= count <= MAX_VALUES:
+                raise bgt.ParameterError(
+                    f"{where}: expected a whole COUNT from 1 to {MAX_VALUES}, found {parts[2]!r}"
+                )
             grid[name.strip()] = np.linspace(start, stop, int(count))
         else:
             grid[name.strip()] = np.array([_number(v, where) for v in text.split(";")])
@@ -1017,7 +1025,8 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--param", action="append", metavar="NAME=START:STOP:COUNT",
                        help="a parameter and its values (or NAME=V1;V2;...); repeat for a grid")
     sweep.add_argument("--t", type=_positive, required=True, metavar="END", help="end time, s")
-    sweep.add_argument("--points", type=_points, default=201, help="time points from 0 to END (default 201)")
+    sweep.add_argument("--points", type=_points, default=201,
+                       help=f"time points from 0 to END (default 201, at most {MAX_VALUES})")
     sweep.add_argument("--input", action="append", metavar="NAME=EXPR", help="an input, as for simulate")
     sweep.add_argument("--outputs", action="append", metavar="NAMES", help=outputs_help)
     sweep.add_argument("--metric", action="append", metavar="NAME",

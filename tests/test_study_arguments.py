@@ -171,10 +171,11 @@ def test_an_interrupted_pool_ends_its_workers_at_once(rlc):
     def stop(done: int, total: int) -> None:
         raise KeyboardInterrupt
 
+    before = set(multiprocessing.active_children())
     study = sweep(rlc, {"R1": np.linspace(1.0, 2.0, 64)}, 50.0, u={"u_V": "sin(t)"}, executor="processes",
                   progress=stop)
     assert study.attrs["interrupted"] is True and 0 < study.attrs["runs_done"] < 64
-    assert multiprocessing.active_children() == []
+    assert set(multiprocessing.active_children()) - before == set()
 
 
 # -- measured data -------------------------------------------------------------------------------------

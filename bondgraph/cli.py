@@ -706,7 +706,11 @@ def _metrics(values: Sequence[str] | None) -> list[str] | None:
 
 
 def cmd_sweep(args: argparse.Namespace, out: Callable[[str], None]) -> int:
-    """Sweep; interrupted (Ctrl-C), the runs done so far are written all the same and the exit code is 130."""
+    """Sweep; stopped early, the runs done so far are written all the same.
+
+    The exit code is then 130 after an interrupt (Ctrl-C), 2 after a worker
+    was lost (each with one line on stderr saying how many runs were done).
+    """
     grid, written = _grid(args.param)
     inputs = _pairs(args.input, "--input", _signal)
     metrics = _metrics(args.metric)
@@ -745,11 +749,14 @@ def cmd_sweep(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     for name in metrics or ():
         if name in study:
             out(f"  {name}: from {float(study[name].min()):.6g} to {float(study[name].max()):.6g}")
-    if interrupted:
-        print(f"bondgraph sweep: interrupted after {study.attrs.get('runs_done', 0)} of "
-              f"{study.attrs.get('runs', '?')} runs" + (f"; {args.out} holds them" if args.out else ""),
-              file=sys.stderr)
-        return INTERRUPTED
+    if not study.attrs.get("complete", True):
+        held = f"; {args.out} holds them" if args.out else ""
+        done = f"{study.attrs.get('runs_done', 0)} of {study.attrs.get('runs', '?')} runs"
+        if interrupted:
+            print(f"bondgraph sweep: interrupted after {done}{held}", file=sys.stderr)
+            return INTERRUPTED
+        print(f"bondgraph sweep: a worker of the study was lost after {done}{held}", file=sys.stderr)
+        return 2
     return 0
 
 

@@ -257,3 +257,26 @@ def test_an_interrupted_sweep_writes_the_runs_done_and_exits_130(tmp_path):
         errors = study["error"].values
         assert (errors[:done] == "").all() and all(str(e).startswith("not run") for e in errors[done:])
         assert np.isfinite(study["C1.e"].values[:done]).all() and np.isnan(study["C1.e"].values[done:]).all()
+
+
+def test_a_sweep_that_lost_a_worker_writes_its_runs_and_exits_2(tmp_path, capsys, monkeypatch):
+    """A study that came back incomplete without an interrupt (a worker died): written, and an error."""
+    xarray = pytest.importorskip("xarray")
+    real = bondgraph.sweep
+
+    def losing(*args: object, **kwargs: object) -> object:
+        def stop(done: int, total: int) -> None:
+            raise KeyboardInterrupt
+
+        study = real(*args, **{**kwargs, "progress": stop})
+        study.attrs["interrupted"] = False  # what a lost worker leaves: incomplete, not interrupted
+        return study
+
+    monkeypatch.setattr(bondgraph, "sweep", losing)
+    target = tmp_path / "partial.nc"
+    code, out, err = run(["sweep", "rlc_series", "--t", "1", "--input", "u_V=sin(t)", "--executor", "serial",
+                          "--quiet", "--param", "R1=1:2:3", "--out", str(target)], capsys)
+    assert code == 2 and "(a worker was lost: the runs done so far)" in out
+    assert err == f"bondgraph sweep: a worker of the study was lost after 1 of 3 runs; {target} holds them\n"
+    with xarray.open_dataset(target, engine="scipy") as study:
+        assert study.attrs["runs_done"] == 1 and study.attrs["complete"] == 0

@@ -57,6 +57,7 @@ def one_volt(t: float) -> float:  # a function pickle can send: defined at the t
         ("ws://host:0", r"found '0'"),
         ("tcp://127.0.0.1:8786/x", r"found '8786/x'"),
         ("udp://127.0.0.1:8786", r"found the scheme 'udp'"),
+        ("DASK://127.0.0.1:8786", r"found the scheme 'DASK'"),
     ],
 )
 def test_a_malformed_address_is_refused_before_any_connection(rlc, monkeypatch, address, message):
@@ -75,7 +76,7 @@ def test_the_address_parser_reads_the_forms_a_scheduler_has():
     read = executors.scheduler_address
     assert read("dask://127.0.0.1:8786") == "tcp://127.0.0.1:8786"
     assert read("tcp://scheduler.example.org:8786") == "tcp://scheduler.example.org:8786"
-    assert read("TCP://localhost:1") == "tcp://localhost:1"
+    assert read("tcp://localhost:1") == "tcp://localhost:1"
     assert read("ws://[::1]:65535") == "ws://[::1]:65535"
     with pytest.raises(ParameterError, match=r"--executor 'x://y': expected a Dask scheduler address"):
         read("x://y", "--executor")

@@ -111,11 +111,11 @@ def scheduler_address(address: str, argument: str = "executor") -> str:
     """
     where = f"{argument} {address!r}"
     scheme, separator, rest = address.partition("://")
-    kind = scheme.lower()
+    kind = scheme  # as dask spells them: in lower case
     if not separator or kind not in SCHEMES:
         found = f"the scheme {scheme!r}" if separator else "no scheme"
         hint = ("; a TLS or in-process scheduler needs a dask.distributed.Client of your own, passed as the executor"
-                if kind in ("tls", "inproc") else "")
+                if kind.lower() in ("tls", "inproc") else "")
         raise ParameterError(f"{where}: expected a Dask scheduler address {_ADDRESS}, found {found}{hint}",
                              [argument])
     if rest.startswith("["):  # [IPv6]:port

@@ -90,6 +90,69 @@ def _check_number(value: object, where: str) -> list[str]:
     return []
 
 
+#: The longest model name, in characters. A name is a title: every export keeps it whole (in the
+#: Python module, the C name table, the FMU's model description), and the identifiers and file names
+#: made from it are shortened on their own (see :func:`bondgraph.export.names.model_identifier`).
+MAX_MODEL_NAME_CHARS = 256
+
+# What no export can carry: the C0 controls (TAB, LF and CR apart), DEL, the C1 controls (U+0085,
+# YAML's "\N", among them), lone surrogates and the 66 non-characters of Unicode.
+_NON_CHARACTERS = "\ufdd0-\ufdef" + "".join(chr(plane + 0xFFFE) + chr(plane + 0xFFFF)
+                                             for plane in range(0, 0x110000, 0x10000))
+_NEVER = "\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f\ud800-\udfff" + _NON_CHARACTERS
+_REFUSED_IN_TEXT = re.compile(f"[{_NEVER}]")
+_REFUSED_IN_NAME = re.compile(f"[{_NEVER}\t\n\r\u2028\u2029]")
+
+
+def _character(char: str) -> str:
+    """One character as a message names it: ``U+0085 (a C1 control character)``."""
+    code = ord(char)
+    kind = (
+        "NUL" if code == 0
+        else "a tab" if char == "\t"
+        else "a line break" if char in "\n\r"
+        else "a C0 control character" if code < 0x20
+        else "DEL" if code == 0x7F
+        else "a C1 control character" if code < 0xA0
+        else "a line separator" if code == 0x2028
+        else "a paragraph separator" if code == 0x2029
+        else "a lone surrogate" if 0xD800 <= code <= 0xDFFF
+        else "a non-character"
+    )
+    return f"U+{code:04X} ({kind})"
+
+
+def model_text_problem(text: str, what: str, *, one_line: bool) -> str | None:
+    r"""Why ``text`` cannot be the model's name (``one_line``) or description; None if it can.
+
+    Every export carries both: as a C string and a C comment, a Python string,
+    an XML attribute and a Modelica string. None of them can hold NUL, the C0
+    and C1 control characters, DEL, a lone surrogate or a non-character
+    (U+FFFE, U+FFFF, ...); a description may hold TAB and line breaks, a name
+    neither (nor U+2028 or U+2029), and a name is at most
+    :data:`MAX_MODEL_NAME_CHARS` characters.
+
+    Examples
+    --------
+    >>> model_text_problem("RLC circuit \\ 2", "model name", one_line=True) is None
+    True
+    >>> print(model_text_problem("RLC\ncircuit", "model name", one_line=True))
+    model name 'RLC\ncircuit': expected one line of printable text, found U+000A (a line break) at character 4
+    >>> print(model_text_problem("two\nlines\x85", "model description", one_line=False))
+    model description 'two\nlines\x85': expected printable text (TAB and line breaks are kept),
+    found U+0085 (a C1 control character) at character 10
+    """
+    found = (_REFUSED_IN_NAME if one_line else _REFUSED_IN_TEXT).search(text)
+    shown = repr(text) if len(text) <= 60 else repr(text[:57]) + "..."
+    if found is not None:
+        expected = "one line of printable text" if one_line else "printable text (TAB and line breaks are kept)"
+        return (f"{what} {shown}: expected {expected}, found {_character(found.group())} "
+                f"at character {found.start() + 1}")
+    if one_line and len(text) > MAX_MODEL_NAME_CHARS:
+        return f"{what} {shown}: expected at most {MAX_MODEL_NAME_CHARS} characters, found {len(text)}"
+    return None
+
+
 def _check_text(value: object, where: str) -> list[str]:
     """``value`` must be a string: a name or a bond end."""
     if isinstance(value, str):
@@ -140,6 +203,10 @@ class BondGraph:
         problems = _check_text(name, "model name")
         if not isinstance(description, str):
             problems.append(f"model description: expected text, found {type(description).__name__} {description!r:.60}")
+        for text, what in ((name, "model name"), (description, "model description")):
+            problem = model_text_problem(text, what, one_line=what == "model name") if isinstance(text, str) else None
+            if problem:
+                problems.append(problem)
         if parameters is not None and not isinstance(parameters, Mapping):
             problems.append(
                 f"model parameters: expected a mapping of names to numbers, expressions or None, found "

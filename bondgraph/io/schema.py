@@ -29,7 +29,7 @@ from typing import Any
 from ..elements import DOMAINS, kind_of
 from ..errors import BondGraphError, ModelFileError
 from ..expr import expression_names
-from ..model import BondGraph
+from ..model import BondGraph, model_text_problem
 from .namespace import Definition, clashes, is_plain_name
 from .references import Loading, resolve
 from .yamlsafe import MAX_NAME_CHARS, Lines, clip, parse_document, read_text, short
@@ -213,15 +213,21 @@ class _Builder:
                 self.at(data, "convention_version"),
                 f"convention_version: expected {CONVENTION_VERSION}, found {short(version)}",
             )
-        name = data.get("name", Path(self.where).stem if self.where != "<text>" else "model")
+        stem = Path(self.where).stem if self.where != "<text>" else "model"
+        name = data.get("name", stem if model_text_problem(stem, "", one_line=True) is None else "model")
         description = data.get("description", "")
         for key, item in (("name", name), ("description", description), ("notes", data.get("notes", ""))):
             if not isinstance(item, str) and item is not None:
                 self.problem(self.at(data, key), f"{key}: expected text, found {short(item)}")
-        return BondGraph(
-            name if isinstance(name, str) else "model",
-            description=description if isinstance(description, str) else "",
-        )
+        kept = {"name": "model", "description": ""}  # in place of text refused, to read on
+        for key, item in (("name", name), ("description", description)):
+            if isinstance(item, str):
+                problem = model_text_problem(item, key, one_line=key == "name")
+                if problem is None:
+                    kept[key] = item
+                else:
+                    self.problem(self.at(data, key), problem)
+        return BondGraph(kept["name"], description=kept["description"])
 
     def section(self, key: str, kind: type, required: bool = False) -> Any:
         if key not in self.data:

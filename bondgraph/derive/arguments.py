@@ -12,7 +12,7 @@ from typing import Any
 from ..errors import ModelError
 from ..model import BondGraph
 
-__all__ = ["check_model", "check_names", "check_storages"]
+__all__ = ["check_distinct", "check_model", "check_names", "check_storages"]
 
 
 def _found(value: Any) -> str:
@@ -34,6 +34,24 @@ def check_names(where: str, argument: str, names: Any) -> list[str]:
     odd = [n for n in names if not isinstance(n, str)]
     if odd:
         raise ModelError(f"{where}: {argument} expected names (text), found {_found(odd[0])} among them")
+    return list(names)
+
+
+def check_distinct(where: str, argument: str, names: Sequence[str]) -> list[str]:
+    """``names`` as a list when no name is given twice; else a ModelError naming the first repeated one.
+
+    >>> check_distinct("derive_equations", "outputs", ["C1.e", "L1.f", "C1.e"])
+    Traceback (most recent call last):
+    ...
+    bondgraph.errors.ModelError: derive_equations: outputs expected each name once, found 'C1.e' 2 times
+    """
+    seen: dict[str, int] = {}
+    for name in names:
+        seen[name] = seen.get(name, 0) + 1
+    repeated = [name for name, count in seen.items() if count > 1]
+    if repeated:
+        raise ModelError(f"{where}: {argument} expected each name once, found "
+                         + ", ".join(f"{name!r} {seen[name]} times" for name in repeated))
     return list(names)
 
 

@@ -17,7 +17,7 @@ from ..errors import ModelError, SingularityWarning
 from ..expr import TIME
 from ..model import BondGraph
 from . import budget
-from .arguments import check_model, check_names, check_storages
+from .arguments import check_distinct, check_model, check_names, check_storages
 from .causality import Causality
 from .core import AlgebraicLoop, DependentStorage, check_coordinates, substitute_choosing
 from .derivatives import derivative
@@ -393,6 +393,7 @@ def derive_equations(
     prefer = check_storages("derive_equations", bg, prefer)
     model = bg.validate().snapshot()
     wanted = check_names("derive_equations", "outputs", outputs) if outputs is not None else list(model.outputs)
+    check_distinct("derive_equations", "outputs" if outputs is not None else "the model's outputs", wanted)
     with paused_collector():  # sympy's expressions hold no reference cycles for it to find
         eqs = _derive(model, wanted, causality, coordinates, prefer)
         if eqs.singular_where and causality is None and not prefer:

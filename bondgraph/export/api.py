@@ -10,6 +10,7 @@ from ..errors import ParameterError
 from ..io.files import write_atomically
 from ..numeric import check_equations, check_text, describe
 from .plan import prepare
+from .text import c_include_problem
 
 __all__ = ["TARGETS", "export"]
 
@@ -60,10 +61,15 @@ def export(
     Raises
     ------
     ParameterError
-        A parameter has no value, or ``to``, ``kind`` or ``step`` is not one
-        that is offered.
+        A parameter has no value; ``to``, ``kind`` or ``step`` is not one
+        that is offered (a Co-Simulation step is at least
+        :data:`~bondgraph.export.fmu.MIN_STEP`); or, for C, the header's
+        file name cannot stand in ``#include "..."`` (a quote, a backslash,
+        ``??``, a control character).
     ModelError
-        The equations need the time derivative of an input (``u'``), hold a
+        The model's name or description holds what no target can carry
+        (control characters, see :func:`bondgraph.model.model_text_problem`),
+        the equations need the time derivative of an input (``u'``), hold a
         function the target cannot write, or no C compiler is found for an FMU.
     BondGraphError
         The file cannot be written. Nothing is written unless every check
@@ -85,6 +91,14 @@ def export(
     if target is None:
         raise ParameterError(f"export: path: expected a file name, found {describe(path)}", ["path"])
     chosen = _target(target, to)
+    if chosen == "c":
+        if not target.name:
+            raise ParameterError(f"export: path: expected a file name, found {str(target)[:200]!r}", ["path"])
+        header = target.with_suffix(".h").name
+        found = c_include_problem(header)
+        if found:
+            raise ParameterError(f"export: path: {str(target)[:200]!r}: expected a name the C source can include "
+                                 f"as #include \"...\", found {found} in {header!r}", ["path"])
     kind = check_text(kind, "export: kind", "'me' or 'cs'")
     if kind not in ("me", "cs"):
         raise ParameterError(f"export: kind: expected 'me' (Model Exchange) or 'cs' (Co-Simulation), found {kind!r}",

@@ -42,8 +42,11 @@ def shared_suffix() -> str:
 
 def compile_shared(compiler: Sequence[str], sources: Sequence[Path], output: Path, what: str,
                    include: Sequence[Path] = ()) -> None:
-    """Compile ``sources`` (C99) into the shared library ``output``; a ModelError carries the compiler's words."""
-    command = [*compiler, "-std=c99", "-O2", "-shared", "-fPIC", "-fvisibility=default",
+    """Compile ``sources`` (C99, ``-pedantic``) into the shared library ``output``.
+
+    A ModelError carries the compiler's words when it fails.
+    """
+    command = [*compiler, "-std=c99", "-pedantic", "-O2", "-shared", "-fPIC", "-fvisibility=default",
                *(f"-I{folder}" for folder in include), "-o", str(output), *map(str, sources), "-lm"]
     try:
         done = subprocess.run(command, capture_output=True, text=True, timeout=300, check=False)

@@ -30,11 +30,20 @@ from .compiler import compile_shared, find_compiler, shared_suffix
 from .fmi2 import DECLARATIONS, GLUE
 from .names import C_KEYWORDS
 from .plan import Plan, Quantity
+from .text import c_comment, c_string, fill, xml_attribute
 from .units import unit_of
 
-__all__ = ["build_fmu", "model_description", "platform_folder"]
+__all__ = ["MAX_STEPS_PER_CALL", "MIN_STEP", "build_fmu", "model_description", "platform_folder"]
 
 _DEFAULT_STEP = 1e-3
+
+#: The smallest internal step of a Co-Simulation FMU: one unit of model time in at most 1e12 RK4 steps.
+#: (A step of 1e-300 would never move a time of order 1 in double precision.)
+MIN_STEP = 1e-12
+
+#: The most internal steps one call of ``fmi2DoStep`` takes; a communication step that needs more is
+#: refused by the FMU with ``fmi2Error``.
+MAX_STEPS_PER_CALL = 100_000_000
 
 
 def platform_folder() -> str:
@@ -50,9 +59,24 @@ def platform_folder() -> str:
 
 
 def internal_step(eqs: StateEquations, step: float | None) -> float:
-    """The largest RK4 step of a Co-Simulation FMU: ``step``, or a tenth of the fastest time constant."""
+    """The largest RK4 step of a Co-Simulation FMU: ``step``, or a tenth of the fastest time constant.
+
+    Raises
+    ------
+    ParameterError
+        When ``step`` is not a positive finite number of at least
+        :data:`MIN_STEP`.
+    ModelError
+        When no ``step`` is given and the fastest time constant of the
+        model would need a default step below :data:`MIN_STEP`.
+    """
     if step is not None:
-        return check_real(step, "export: step", "a positive step", lambda v: v > 0)
+        value = check_real(step, "export: step", "a positive step", lambda v: v > 0)
+        if value < MIN_STEP:
+            raise ParameterError(
+                f"export: step: expected an internal step of at least {MIN_STEP:g} (at most {1 / MIN_STEP:.0e} RK4 "
+                f"steps per unit of time), found {value!r}", ["step"])
+        return value
     try:
         eigenvalues = eqs.linearize().eigenvalues()
     except (BondGraphError, ArithmeticError, ValueError):
@@ -60,7 +84,13 @@ def internal_step(eqs: StateEquations, step: float | None) -> float:
     fastest = max((abs(complex(v)) for v in eigenvalues), default=0.0)
     if not math.isfinite(fastest) or fastest <= 0.0:
         return _DEFAULT_STEP
-    return min(_DEFAULT_STEP, 0.1 / fastest)
+    chosen = min(_DEFAULT_STEP, 0.1 / fastest)
+    if chosen < MIN_STEP:
+        raise ModelError(
+            f"model {eqs.model.name!r}: cannot export a Co-Simulation FMU: its fastest eigenvalue ({fastest:.3g}) "
+            f"needs internal steps of {chosen:.3g}, below the smallest of {MIN_STEP:g}; export a Model Exchange FMU "
+            "(kind='me'), whose importer chooses the steps, or give step= explicitly")
+    return chosen
 
 
 def _derivative_unit(eqs: StateEquations, name: str) -> str | None:
@@ -81,7 +111,7 @@ def model_description(eqs: StateEquations, plan: Plan, kind: str, guid: str, sou
         "fmiVersion": "2.0",
         "modelName": plan.name,
         "guid": guid,
-        "description": " ".join(plan.description.split()) or f"the bond graph {plan.name}",
+        "description": plan.description or f"the bond graph {plan.name}",
         "generationTool": "bondgraph",
         "variableNamingConvention": "flat",
         "numberOfEventIndicators": "0",
@@ -166,6 +196,9 @@ def model_description(eqs: StateEquations, plan: Plan, kind: str, guid: str, sou
         block = ET.SubElement(structure, "InitialUnknowns")
         for k in initial:
             ET.SubElement(block, "Unknown", {"index": str(k)})
+    for node in root.iter():  # every name, unit and description: checked as XML 1.0 text
+        for key, text in node.attrib.items():
+            xml_attribute(text, f"{node.tag} {key}")
     ET.indent(root)
     return b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
 
@@ -183,9 +216,9 @@ def build_fmu(eqs: StateEquations, plan: Plan, kind: str, step: float | None) ->
     header, source = c_sources(plan, header_name)
     digest = hashlib.sha256("\0".join([kind, header, source, repr(max_step)]).encode()).hexdigest()
     guid = "{" + str(uuid.uuid5(uuid.NAMESPACE_URL, "bondgraph:" + digest)) + "}"
-    glue = (GLUE.replace("@HEADER@", header_name).replace("@GUID@", guid).replace("@P@", plan.ident)
-            .replace("@U@", plan.ident.upper()).replace("@NAME@", plan.name.replace("*/", "* /").replace('"', "'"))
-            .replace("@MAX_STEP@", repr(max_step)))
+    glue = fill(GLUE, {"HEADER": header_name, "GUID": guid, "P": plan.ident, "U": plan.ident.upper(),
+                       "NAME_COMMENT": c_comment(plan.name), "NAME_STRING": c_string(plan.name),
+                       "MAX_STEP": repr(max_step), "MAX_STEPS_PER_CALL": f"{MAX_STEPS_PER_CALL:.1f}"})
     glue_name = f"{plan.ident}_fmi2.c"
     texts = {header_name: header, source_name: source, "bondgraph_fmi2.h": DECLARATIONS, glue_name: glue}
     description = model_description(eqs, plan, kind, guid, [source_name, glue_name], max_step)

@@ -14,11 +14,13 @@ Examples
 
 from __future__ import annotations
 
+import hashlib
 import keyword
 import re
 from collections.abc import Iterable, Mapping
 
-__all__ = ["C_KEYWORDS", "MODELICA_KEYWORDS", "PYTHON_KEYWORDS", "identifier", "identifiers"]
+__all__ = ["C_KEYWORDS", "MAX_MODEL_IDENTIFIER", "MODELICA_KEYWORDS", "PYTHON_KEYWORDS", "identifier",
+           "identifiers", "model_identifier"]
 
 
 def _words(text: str) -> frozenset[str]:
@@ -61,6 +63,36 @@ def identifier(name: str, keywords: Iterable[str] = C_KEYWORDS) -> str:
     if text in set(keywords):
         text += "_"
     return text
+
+
+#: The longest identifier made from a model's name (the FMU names its files and functions after it).
+MAX_MODEL_IDENTIFIER = 40
+_HASHED = 8  # hex digits of the name's SHA-256 that end a shortened identifier
+
+
+def model_identifier(name: str, keywords: Iterable[str] = C_KEYWORDS) -> str:
+    """The identifier of a model named ``name``: the prefix of its C functions, its FMU's modelIdentifier.
+
+    It is :func:`identifier` of the name, without leading underscores (C
+    reserves them: a model ``_MATH`` would take ``<math.h>``'s guard
+    ``_MATH_H``), after ``model_`` when it would start with a digit or be
+    empty, and at most :data:`MAX_MODEL_IDENTIFIER` characters: a longer one
+    keeps its first 31 and ends in ``_`` and 8 hex digits of the SHA-256 of
+    the whole name, so that it stays short, stable and tells long names apart.
+
+    >>> model_identifier("rlc"), model_identifier("2 stage"), model_identifier("_MATH"), model_identifier("π")
+    ('rlc', 'model_2_stage', 'MATH', 'model')
+    >>> len(model_identifier("x" * 3000)), model_identifier("x" * 3000)[:32]
+    (40, 'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx_')
+    """
+    words = frozenset(keywords)
+    text = identifier(name, ()).lstrip("_")
+    if not text or text[0].isdigit():
+        text = "model_" + text if text else "model"
+    if len(text) > MAX_MODEL_IDENTIFIER:
+        digest = hashlib.sha256(name.encode("utf-8", "surrogatepass")).hexdigest()[:_HASHED]
+        text = text[: MAX_MODEL_IDENTIFIER - _HASHED - 1] + "_" + digest
+    return text + "_" if text in words else text
 
 
 def identifiers(

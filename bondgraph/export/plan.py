@@ -10,8 +10,9 @@ import sympy
 from ..derive.equations import StateEquations
 from ..errors import ModelError
 from ..expr import TIME
+from ..model import model_text_problem
 from ..numeric import check_equations, parameter_values
-from .names import identifier, identifiers
+from .names import identifiers, model_identifier
 from .units import unit_of
 
 __all__ = ["Plan", "Quantity", "prepare"]
@@ -73,12 +74,21 @@ def prepare(eqs: StateEquations, what: str) -> Plan:
     Raises
     ------
     ModelError
-        When the equations need the time derivative of an input, or hold a
+        When the model's name or description holds a character that no
+        target can carry (see :func:`bondgraph.model.model_text_problem`),
+        the equations need the time derivative of an input, or hold a
         symbol that is neither a state, an input, a parameter nor time.
     ParameterError
         When a parameter has no value (an export needs every default).
     """
     check_equations(eqs, linear=False)
+    model = eqs.model
+    for text, label in ((model.name, "model name"), (model.description, "model description")):
+        # BondGraph() checked both; this catches a name set afterwards (bg.name = ...)
+        problem = (model_text_problem(text, label, one_line=label == "model name") if isinstance(text, str)
+                   else f"{label}: expected text, found {type(text).__name__}")
+        if problem:
+            raise ModelError(f"cannot {what}: {problem}")
     if eqs.input_derivatives or eqs.derivative_symbols:
         raise ModelError(
             f"model {eqs.model.name!r}: cannot {what}: the equations need the time derivative of "
@@ -94,10 +104,9 @@ def prepare(eqs: StateEquations, what: str) -> Plan:
         raise ModelError(f"model {eqs.model.name!r}: cannot {what}: the equations hold {', '.join(stray)}, "
                          "which is neither a state, an input nor a parameter")
     jac = eqs.jacobians
-    model = eqs.model
     return Plan(
         name=model.name,
-        ident=identifier(model.name or "model"),
+        ident=model_identifier(model.name),
         description=model.description,
         states=tuple(Quantity(n, s, unit_of(model, n)) for n, s in zip(eqs.states, eqs.state_symbols)),
         inputs=tuple(Quantity(n, s, _input_unit(eqs, n)) for n, s in zip(eqs.inputs, eqs.input_symbols)),

@@ -3,24 +3,63 @@
 The symbols become entries of flat arrays (``x[i]`` states, ``u[i]`` inputs,
 ``p[i]`` parameters, ``z[i]`` loop unknowns, and ``t`` time), ``sympy.cse``
 pulls out the subexpressions shared by the rows of one function, and a
-sympy code printer (C99 or NumPy) writes each line.
+sympy code printer (:class:`C99Printer`, or NumPy's) writes each line.
+
+Constants are numbers in the code: sympy's C printer writes π as ``M_PI``,
+``sqrt(2)`` as ``M_SQRT2``, ``log(2)`` as ``M_LN2`` (macros of POSIX's
+``math.h`` that neither C99 nor Modelica defines, and that a parameter of the
+same name would capture) and EulerGamma as a declaration; :class:`C99Printer`
+writes each of them as a literal of 17 significant digits, which is the
+double nearest the constant.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from typing import Any
 
 import sympy
+from sympy.printing.c import C99CodePrinter, get_math_macros
 from sympy.printing.codeprinter import CodePrinter
 
 from ..errors import ModelError
 from ..expr import TIME
 from .plan import Plan
 
-__all__ = ["Printed", "array_symbols", "print_rows"]
+__all__ = ["C99Printer", "Printed", "array_symbols", "constant_literal", "print_rows"]
 
 #: The names of the arrays in generated code, in the order of the plan's groups.
 ARRAYS = {"states": "x", "inputs": "u", "parameters": "p", "unknowns": "z"}
+
+
+#: The constant expressions that sympy's C printers write as macros of math.h (M_PI, M_SQRT1_2, ...).
+_MACRO_CONSTANTS = frozenset(get_math_macros())
+
+
+def constant_literal(value: sympy.Expr) -> str:
+    """A constant as a C (and Modelica) literal: 17 significant digits, always with a point or an exponent.
+
+    >>> constant_literal(sympy.pi), constant_literal(sympy.sqrt(2) / 2), constant_literal(sympy.Integer(3))
+    ('3.1415926535897931', '0.70710678118654757', '3.0')
+    """
+    text = format(float(value), ".17g")
+    return text if any(c in text for c in ".en") else text + ".0"
+
+
+class C99Printer(C99CodePrinter):
+    """sympy's C99 printer, with every constant written as a literal (see the module's text).
+
+    >>> C99Printer({"strict": True}).doprint(sympy.pi * sympy.Symbol("x") + sympy.log(2) + sympy.EulerGamma)
+    '3.1415926535897931*x + 0.57721566490153287 + 0.69314718055994529'
+    """
+
+    def __init__(self, settings: dict[str, Any] | None = None) -> None:
+        super().__init__({**(settings or {}), "math_macros": {}})
+
+    def _print(self, expr: Any, **kwargs: Any) -> str:
+        if isinstance(expr, sympy.NumberSymbol) or (isinstance(expr, sympy.Basic) and expr in _MACRO_CONSTANTS):
+            return constant_literal(expr)
+        return str(super()._print(expr, **kwargs))
 
 
 def array_symbols(plan: Plan) -> dict[sympy.Basic, sympy.Basic]:

@@ -9,13 +9,14 @@ names to values. A loop that Newton cannot solve raises ``LoopError``.
 
 from __future__ import annotations
 
-import textwrap
+from collections.abc import Iterable
 
 import sympy
 from sympy.printing.numpy import NumPyPrinter
 
 from .plan import Plan
 from .printing import Printed, array_symbols, print_rows
+from .text import python_string
 
 __all__ = ["python_module"]
 
@@ -27,6 +28,12 @@ def _function(name: str, printed: Printed, size: tuple[int, ...], places: list[t
     body += [f"    out[{', '.join(map(str, place))}] = {code}" for place, code in zip(places, printed.rows)]
     body.append("    return out")
     return f"def {name}(t, x, u, p, z):\n" + "\n".join(body) + "\n"
+
+
+def _strings(texts: Iterable[str]) -> str:
+    """A tuple of Python string literals."""
+    items = [python_string(t) for t in texts]
+    return "(" + ", ".join(items) + ("," if len(items) == 1 else "") + ")"
 
 
 def _entries(matrix: sympy.Matrix) -> tuple[list[sympy.Expr], list[tuple[int, ...]]]:
@@ -58,29 +65,29 @@ def python_module(plan: Plan) -> str:
             function("_fz", _entries(plan.fz)[0], (n, k), _entries(plan.fz)[1], "d(rhs)/dz."),
         ]
     imports = sorted({module for module in printer.module_imports if module != "numpy"} | {"math"})
-    description = plan.description.strip().replace('"""', "'''").replace("\\", "\\\\")
+    units = {q.name: q.unit for g in (plan.states, plan.inputs, plan.outputs) for q in g if q.unit}
     header = [
-        f'"""{plan.name}: state equations of a bond graph, exported by bondgraph. Needs numpy only.',
+        '"""State equations of a bond graph, exported by bondgraph. Needs numpy only.',
         "",
-        *textwrap.wrap(" ".join(description.split()), 100),
-        *([""] if description else []),
-        "rhs(t, x, u=None, p=None), outputs(...), jacobian(...) (the total d(rhs)/dx through the",
-        "algebraic loops) and solve_loops(...). x in the order of STATES, u of INPUTS; p an array in",
-        "the order of PARAMETERS or a mapping of parameter names to values (default: the model's).",
+        "MODEL is the model's name and DESCRIPTION its description. rhs(t, x, u=None, p=None),",
+        "outputs(...), jacobian(...) (the total d(rhs)/dx through the algebraic loops) and",
+        "solve_loops(...). x in the order of STATES, u of INPUTS; p an array in the order of",
+        "PARAMETERS or a mapping of parameter names to values (default: the model's).",
         '"""',
         "",
         *(f"import {m}" for m in imports),
         "",
         "import numpy",
         "",
-        f"MODEL = {plan.name!r}",
-        f"STATES = {tuple(q.name for q in plan.states)!r}",
-        f"INPUTS = {tuple(q.name for q in plan.inputs)!r}",
-        f"OUTPUTS = {tuple(q.name for q in plan.outputs)!r}",
-        f"UNKNOWNS = {tuple(q.name for q in plan.unknowns)!r}",
+        f"MODEL = {python_string(plan.name)}",
+        f"DESCRIPTION = {python_string(plan.description)}",
+        f"STATES = {_strings(q.name for q in plan.states)}",
+        f"INPUTS = {_strings(q.name for q in plan.inputs)}",
+        f"OUTPUTS = {_strings(q.name for q in plan.outputs)}",
+        f"UNKNOWNS = {_strings(q.name for q in plan.unknowns)}",
         "#: The parameters and the model's values, in the order of the array p.",
-        f"PARAMETERS = {{{', '.join(f'{q.name!r}: {float(q.value)!r}' for q in plan.parameters)}}}",  # type: ignore[arg-type]
-        f"UNITS = {({q.name: q.unit for g in (plan.states, plan.inputs, plan.outputs) for q in g if q.unit})!r}",
+        f"PARAMETERS = {{{', '.join(f'{python_string(q.name)}: {float(q.value)!r}' for q in plan.parameters)}}}",  # type: ignore[arg-type]
+        f"UNITS = {{{', '.join(f'{python_string(k)}: {python_string(v)}' for k, v in units.items())}}}",
         "",
         "",
         "",

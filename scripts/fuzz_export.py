@@ -17,7 +17,8 @@ surrogate, a non-character, a line break in the name, a name longer than
 
 * the C of all the cases of a batch compiles in one call of
   ``gcc -std=c99 -pedantic -Wall -Wextra -Werror`` and each links into a
-  shared library;
+  shared library; the C sources inside the FMUs compile as strictly (the
+  engine itself builds an FMU with ``-std=c99 -pedantic -O2``);
 * the Python modules import, and their ``MODEL``, ``DESCRIPTION`` and
   ``PARAMETERS`` hold the text as given;
 * each library's ``<model>_model_name`` and ``<model>_parameter_names``
@@ -52,6 +53,7 @@ import subprocess
 import sys
 import tempfile
 import time
+import zipfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -279,6 +281,18 @@ def check_batch(batch: Sequence[Case], folder: Path, tally: dict[str, int] | Non
                           env=sandbox_env(folder), timeout=600, check=False)
     if done.returncode != 0:
         return [*findings, f"the C of the batch does not compile:\n{done.stderr[-3000:]}"]
+    glue = []  # the C sources inside the FMUs, checked as strictly (the engine built them with -O2)
+    for job in jobs:
+        with zipfile.ZipFile(job["fmu"]) as archive:
+            for member in archive.namelist():
+                if member.startswith("sources/"):
+                    archive.extract(member, Path(job["folder"]) / "fmu")
+                    if member.endswith(".c"):
+                        glue.append(str(Path(job["folder"], "fmu", member).relative_to(folder)))
+    checked = subprocess.run([compiler, *flags, "-fsyntax-only", *glue], cwd=folder, capture_output=True, text=True,
+                             env=sandbox_env(folder), timeout=600, check=False)
+    if checked.returncode != 0:
+        return [*findings, f"the C sources of the FMUs do not compile:\n{checked.stderr[-3000:]}"]
     for job in jobs:
         linked = subprocess.run([compiler, "-shared", "-o", job["c"], f"m{job['index']}.o", "-lm"], cwd=folder,
                                 capture_output=True, text=True, env=sandbox_env(folder), timeout=600, check=False)

@@ -94,11 +94,11 @@ def export(
     if chosen == "c":
         if not target.name:
             raise ParameterError(f"export: path: expected a file name, found {str(target)[:200]!r}", ["path"])
-        header = target.with_suffix(".h").name
-        found = c_include_problem(header)
+        included = target.with_suffix(".h").name
+        found = c_include_problem(included)
         if found:
             raise ParameterError(f"export: path: {str(target)[:200]!r}: expected a name the C source can include "
-                                 f"as #include \"...\", found {found} in {header!r}", ["path"])
+                                 f"as #include \"...\", found {found} in {included!r}", ["path"])
     kind = check_text(kind, "export: kind", "'me' or 'cs'")
     if kind not in ("me", "cs"):
         raise ParameterError(f"export: kind: expected 'me' (Model Exchange) or 'cs' (Co-Simulation), found {kind!r}",

@@ -6,6 +6,9 @@ parameters ``p`` (``<model>_parameter_defaults`` holds the model's values;
 change a copy to tune them at run time), and returns ``<MODEL>_OK`` (0),
 ``<MODEL>_LOOP_FAILED`` (1: Newton found no solution of an algebraic loop)
 or ``<MODEL>_NOT_FINITE`` (2: a result is not finite, a law left its domain).
+``<model>_model_name`` and the name tables (``<model>_state_names``, ...)
+hold the names as given, as C strings; comments show them in printable
+ASCII (see :mod:`bondgraph.export.text`).
 """
 
 from __future__ import annotations

@@ -5,6 +5,9 @@ The module has ``rhs(t, x, u, p)``, ``outputs(t, x, u, p)``,
 may be left out (inputs 0, the model's parameter values), and ``p`` may be
 an array in the order of ``PARAMETERS`` or a mapping of some parameter
 names to values. A loop that Newton cannot solve raises ``LoopError``.
+The model's name and description are ``MODEL`` and ``DESCRIPTION``: like
+every name, they are written as string literals only, never into the
+module's docstring or a comment.
 """
 
 from __future__ import annotations
@@ -16,7 +19,7 @@ from sympy.printing.numpy import NumPyPrinter
 
 from .plan import Plan
 from .printing import Printed, array_symbols, print_rows
-from .text import python_string
+from .text import fill, python_string
 
 __all__ = ["python_module"]
 
@@ -92,7 +95,7 @@ def python_module(plan: Plan) -> str:
         "",
         "",
     ]
-    return "\n".join(header) + "\n\n".join(blocks) + "\n\n" + _RUNTIME.replace("@LOOPS@", "True" if k else "False")
+    return "\n".join(header) + "\n\n".join(blocks) + "\n\n" + fill(_RUNTIME, {"LOOPS": "True" if k else "False"})
 
 
 _RUNTIME = r'''_HAS_LOOPS = @LOOPS@

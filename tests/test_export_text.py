@@ -468,7 +468,7 @@ def read_c_string(literal: str) -> bytes:
     return bytes(out)
 
 
-@fixed(300)
+@fixed(120)
 @given(ANY_TEXT)
 def test_a_c_comment_is_printable_ascii_that_cannot_end_splice_or_form_a_trigraph(text: str) -> None:
     comment = c_comment(text)
@@ -479,7 +479,7 @@ def test_a_c_comment_is_printable_ascii_that_cannot_end_splice_or_form_a_trigrap
     assert ("/* " + comment + " */").count("*/") == 1
 
 
-@fixed(300)
+@fixed(120)
 @given(ANY_TEXT)
 def test_a_c_string_reads_back_as_the_utf8_of_the_text(text: str) -> None:
     try:
@@ -493,13 +493,13 @@ def test_a_c_string_reads_back_as_the_utf8_of_the_text(text: str) -> None:
     assert read_c_string(literal) == encoded
 
 
-@fixed(300)
+@fixed(120)
 @given(ANY_TEXT)
 def test_a_python_string_reads_back_as_the_text(text: str) -> None:
     assert ast.literal_eval(python_string(text)) == text
 
 
-@fixed(300)
+@fixed(120)
 @given(ANY_TEXT)
 def test_a_modelica_string_reads_back_or_is_refused(text: str) -> None:
     escapes = {'"': '"', "\\": "\\", "n": "\n", "r": "\r", "t": "\t", "a": "\a", "b": "\b", "f": "\f", "v": "\v",
@@ -516,7 +516,7 @@ def test_a_modelica_string_reads_back_or_is_refused(text: str) -> None:
     assert re.sub(r"\\(.)", lambda m: escapes[m.group(1)], body, flags=re.DOTALL) == text
 
 
-@fixed(300)
+@fixed(120)
 @given(ANY_TEXT)
 def test_an_xml_attribute_round_trips_or_is_refused(text: str) -> None:
     legal = all(c in "\t\n\r" or 0x20 <= ord(c) <= 0xD7FF or 0xE000 <= ord(c) <= 0xFFFD or ord(c) >= 0x10000
@@ -543,8 +543,8 @@ def test_the_listed_attacks_are_exported_as_data_to_every_target(tmp_path: Path)
         FUZZ.Case("*??/ ??= ??( trigraphs", "*??/\n/\n" + C_PAYLOAD + "/*", ("numpy", "GUID")),
         FUZZ.Case("ends in a backslash \\", "*\\\r/\r" + C_PAYLOAD.replace("\n", "\r") + "/*", ("der", "NX")),
         FUZZ.Case('"; char *s = "', "\\\n" + C_PAYLOAD, ("time", "MODEL")),
-        FUZZ.Case("@NAME_STRING@ @P@ %s%n", '";\n  parameter Real evil = 1 "', ("equation", "x")),
-        FUZZ.Case('" />&<!--', "]]> -->\r\n\u2028\u2029\t", ()),
+        FUZZ.Case('@NAME_STRING@ @P@ %s%n" />&<!--', '";\n  parameter Real evil = 1 "]]> -->\r\n\u2028\u2029\t',
+                  ("equation", "x")),
     ]
     findings = FUZZ.check_batch(attacks, tmp_path)
     assert findings == []

@@ -798,6 +798,7 @@ _CLI_TERMS: tuple[tuple[str, str], ...] = (
      "use a solve_ivp method (leave --method out)"),
     (r"but inputs were given: .*", "but --input was given"),
     (r"\(see eqs\.report\(\)\)", "(see `bondgraph equations` of the model)"),
+    (r"\bexport: step: ", "--step: "),
 )
 
 #: For ``analyze``, whose ``--input`` and ``--output`` name one channel.

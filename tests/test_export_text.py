@@ -396,6 +396,14 @@ def test_a_co_simulation_step_below_the_smallest_is_refused(tmp_path: Path) -> N
     assert list(tmp_path.iterdir()) == []
 
 
+def test_the_command_line_refuses_the_step_naming_its_flag(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from bondgraph.cli import main
+
+    code = main(["export", "rlc_series", "-o", str(tmp_path / "m.fmu"), "--kind", "cs", "--step", "1e-300"])
+    assert code == 2 and list(tmp_path.iterdir()) == []
+    assert "bondgraph export: --step: expected an internal step of at least 1e-12" in capsys.readouterr().err
+
+
 @pytest.fixture(scope="module")
 def co_simulation(tmp_path_factory: pytest.TempPathFactory) -> Path:
     if GCC is None or importlib.util.find_spec("fmpy") is None:

@@ -537,6 +537,26 @@ def test_an_xml_attribute_round_trips_or_is_refused(text: str) -> None:
     assert node.get("d") == text
 
 
+@needs_rumoca
+def test_modelica_compares_reals_without_equality() -> None:
+    """Modelica refuses == and <> on Reals outside functions (MLS 3.5): written as ordered comparisons."""
+    import rumoca
+    import sympy
+
+    from bondgraph.export.modelica import ModelicaPrinter
+
+    x = sympy.Symbol("x")
+    printer = ModelicaPrinter({"strict": True})
+    equal = printer.doprint(sympy.Piecewise((1.0, sympy.Eq(x, 2)), (0.0, True)))
+    other = printer.doprint(sympy.Piecewise((1.0, sympy.Ne(x, 2)), (0.0, True)))
+    assert equal == "(if (x >= 2 and x <= 2) then 1.0 else 0.0)"
+    assert other == "(if (x < 2 or x > 2) then 1.0 else 0.0)"
+    source = (f"model M\n  Real x(start = 2.0, fixed = true);\n  Real a;\n  Real b;\nequation\n  der(x) = 0;\n"
+              f"  a = {equal};\n  b = {other};\nend M;\n")
+    result = rumoca.Session().loads(source, model="M").simulate((0.0, 1.0), dt=0.5)
+    assert (result["a"][-1], result["b"][-1]) == (1.0, 0.0)
+
+
 def test_the_modelica_model_name_is_spelt_by_the_identifier_speller() -> None:
     assert model_identifier("model", MODELICA_KEYWORDS) == "model_"
     assert model_identifier("2 stage", MODELICA_KEYWORDS) == "model_2_stage"

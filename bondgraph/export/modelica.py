@@ -73,6 +73,15 @@ class ModelicaPrinter(C99Printer):
     def _print_Or(self, expr: sympy.Or) -> str:
         return "(" + " or ".join(self._print(a) for a in expr.args) + ")"
 
+    def _print_Relational(self, expr: sympy.core.relational.Relational) -> str:
+        """Modelica compares Reals with ``<``, ``<=``, ``>``, ``>=`` only (no ``==``, and ``<>`` for ``!=``)."""
+        if expr.rel_op in ("==", "!="):
+            a, b = (self.parenthesize(arg, sympy.printing.precedence.PRECEDENCE["Relational"]) for arg in expr.args)
+            if expr.rel_op == "==":
+                return f"({a} >= {b} and {a} <= {b})"
+            return f"({a} < {b} or {a} > {b})"
+        return str(super()._print_Relational(expr))
+
     def _print_Not(self, expr: sympy.Not) -> str:
         return f"(not {self._print(expr.args[0])})"
 

@@ -10,6 +10,7 @@ from ..errors import ParameterError
 from ..io.files import refuse_overwriting, write_files
 from ..numeric import check_equations, check_text, describe
 from .plan import prepare
+from .text import c_include_problem
 
 __all__ = ["TARGETS", "export"]
 
@@ -63,13 +64,18 @@ def export(
     Raises
     ------
     ParameterError
-        A parameter has no value, or ``to``, ``kind`` or ``step`` is not one
-        that is offered; or a file to write is refused (one the model was
-        read from, a directory, a device, a FIFO, a name with a NUL
+        A parameter has no value; ``to``, ``kind`` or ``step`` is not one
+        that is offered (a Co-Simulation step is at least
+        :data:`~bondgraph.export.fmu.MIN_STEP`); for C, the header's file
+        name cannot stand in ``#include "..."`` (a quote, a backslash,
+        ``??``, a control character); or a file to write is refused (one the
+        model was read from, a directory, a device, a FIFO, a name with a NUL
         character or too long for the file system), before any code is
         generated.
     ModelError
-        The equations need the time derivative of an input (``u'``), hold a
+        The model's name or description holds what no target can carry
+        (control characters, see :func:`bondgraph.model.model_text_problem`),
+        the equations need the time derivative of an input (``u'``), hold a
         function the target cannot write, or no C compiler is found for an FMU.
     BondGraphError
         A file cannot be written. Nothing is written unless every check
@@ -99,6 +105,11 @@ def export(
                              ["kind"])
     inputs = eqs.model.files
     paths = _paths(text, chosen)
+    if chosen == "c":
+        found = c_include_problem(paths[0].name)
+        if found:
+            raise ParameterError(f"export: path: {str(target)[:200]!r}: expected a name the C source can include "
+                                 f"as #include \"...\", found {found} in {paths[0].name!r}", ["path"])
     try:
         refuse_overwriting(paths, inputs)  # before the code is generated (an FMU compiled)
     except ParameterError as error:

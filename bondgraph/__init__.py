@@ -75,6 +75,7 @@ if TYPE_CHECKING:
     from .errors import (
         AlgebraicLoopError,
         BondGraphError,
+        BudgetError,
         CausalConflictError,
         DomainError,
         ModelError,
@@ -114,6 +115,7 @@ _LAZY: dict[str, str] = {
     "sweep": ".studies",
     "BondGraph": ".model",
     "BondGraphError": ".errors",
+    "BudgetError": ".errors",
     "CausalConflictError": ".errors",
     "Causality": ".derive",
     "DependentStorage": ".derive",
@@ -169,6 +171,7 @@ __all__ = [
     "Bond",
     "BondGraph",
     "BondGraphError",
+    "BudgetError",
     "CausalConflictError",
     "Causality",
     "Component",

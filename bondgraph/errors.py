@@ -9,9 +9,11 @@
     ├── CausalConflictError          sources or fixed laws that contradict each other
     ├── AlgebraicLoopError           an algebraic loop that cannot be solved
     ├── ParameterError               missing or non-finite numeric values
-    └── DomainError                  equations evaluated where they are not defined:
-                                     a law outside its domain (sqrt of a negative),
-                                     a division by zero, an overflow
+    ├── DomainError                  equations evaluated where they are not defined:
+    │                                a law outside its domain (sqrt of a negative),
+    │                                a division by zero, an overflow
+    └── BudgetError                  a simulation or study past its budget of steps
+                                     or memory (max_steps=, max_memory=)
 
 Every message says what was expected, what was found, and where.
 
@@ -35,6 +37,7 @@ __all__ = [
     "AlgebraicLoopError",
     "ParameterError",
     "DomainError",
+    "BudgetError",
     "SingularityWarning",
     "OpenPortWarning",
 ]
@@ -174,6 +177,38 @@ class DomainError(BondGraphError):
         self.law = law
         self.value = value
         self.time = time
+
+
+class BudgetError(BondGraphError):
+    """A simulation or a study would go past its budget of solver steps or of memory.
+
+    A solver that keeps stepping without reaching the end of its span stops
+    after ``max_steps`` steps; a result, a parameter grid or a sample that
+    would take more than ``max_memory`` bytes is refused before it is
+    allocated. The message says which budget, what was reached or estimated,
+    and how to raise it (the budgets are described in
+    :mod:`bondgraph.simulation.budget`).
+
+    Attributes
+    ----------
+    budget : str
+        The argument that sets the budget: ``"max_steps"`` or ``"max_memory"``.
+    limit : float
+        Its value (steps, or bytes).
+    needed : float
+        The steps taken, or the bytes estimated, when the budget was met.
+    detail : str
+        What happened, without the advice on raising the budget.
+    """
+
+    def __init__(
+        self, message: str, budget: str = "", limit: float = math.nan, needed: float = math.nan, detail: str = ""
+    ) -> None:
+        super().__init__(message)
+        self.budget = budget
+        self.limit = limit
+        self.needed = needed
+        self.detail = detail or message
 
 
 class SingularityWarning(UserWarning):

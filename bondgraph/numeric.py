@@ -23,11 +23,13 @@ from .expr import TIME
 from .linear import LinearSystem
 
 __all__ = [
+    "SHORTEST_SPAN",
     "TAPE_STATES",
     "NumericModel",
     "ParametricModel",
     "affine_by_tape",
     "check_array",
+    "check_end_time",
     "check_equations",
     "check_flag",
     "check_integer",
@@ -291,18 +293,72 @@ def check_names(value: object, argument: str) -> tuple[str, ...]:
     return tuple(value)
 
 
+SHORTEST_SPAN = 1e-300
+"""The shortest span of time (s) a simulation or a set of times may cover.
+
+Its report times and its solver's steps are then floats of full precision.
+Below, they would be subnormal numbers (under ``2.2e-308``), which have lost
+their digits: an end time of ``1e-320`` has three significant digits, and
+1001 equally spaced times up to it cannot be written."""
+_NORMAL = float(np.finfo(float).tiny)
+
+
 def check_times(value: object, argument: str, *, least: int = 2, expected: str | None = None) -> np.ndarray:
-    """``value`` as a flat array of at least ``least`` finite, strictly increasing times (a finite span)."""
+    """``value`` as a flat array of at least ``least`` finite, strictly increasing times (a finite span).
+
+    Two or more times must span at least :data:`SHORTEST_SPAN`, each apart
+    from the next by a normal float (at least ``2.2e-308``).
+
+    Examples
+    --------
+    >>> check_times([0.0, 0.5, 1.0], "t").tolist()
+    [0.0, 0.5, 1.0]
+    >>> check_times([0.0, 1e-320], "t")
+    Traceback (most recent call last):
+    ...
+    bondgraph.errors.ParameterError: t: expected at least 2 finite, increasing times spanning at least 1e-300 s, \
+found [0.e+000, 1.e-320]: times this close are subnormal floats, which have lost their digits
+    """
     wanted = expected or f"at least {least} finite, increasing times"
     if isinstance(value, np.ndarray) and value.ndim > 1:
         raise _refuse(argument, wanted, value, None, ParameterError)
     times = check_array(value, argument, finite=False, expected=wanted)
     with np.errstate(over="ignore"):
         steps = np.diff(times)
+    shown = np.array2string(times[:5], separator=", ") + (" ..." if times.size > 5 else "")
     if times.size < least or not (np.all(np.isfinite(times)) and np.all(np.isfinite(steps))) or np.any(steps <= 0):
-        shown = np.array2string(times[:5], separator=", ") + (" ..." if times.size > 5 else "")
         raise ParameterError(f"{argument}: expected {wanted}, found {shown}", [argument])
+    if steps.size and (times[-1] - times[0] < SHORTEST_SPAN or float(np.min(steps)) < _NORMAL):
+        raise ParameterError(
+            f"{argument}: expected {wanted} spanning at least {SHORTEST_SPAN:g} s, found {shown}: times this close "
+            "are subnormal floats, which have lost their digits", [argument],
+        )
     return times
+
+
+def check_end_time(value: object, argument: str) -> float:
+    """``value`` as the end of a span from 0: a finite time of at least :data:`SHORTEST_SPAN`.
+
+    Examples
+    --------
+    >>> check_end_time(2, "t")
+    2.0
+    >>> check_end_time(1e-320, "t")
+    Traceback (most recent call last):
+    ...
+    bondgraph.errors.ParameterError: t: expected a finite end time of at least 1e-300 s, found 1e-320: \
+a span this short cannot be cut into report times or solver steps, which would be subnormal floats \
+(below 2.2e-308) that have lost their digits
+    """
+    expected = f"a finite end time of at least {SHORTEST_SPAN:g} s"
+    end = check_real(value, argument, "a positive, finite end time", lambda v: v > 0)
+    if end < SHORTEST_SPAN:
+        raise ParameterError(
+            f"{argument}: expected {expected}, found {describe(value)}: a span this short cannot be cut into "
+            f"report times or solver steps, which would be subnormal floats (below {_NORMAL:.2g}) that have "
+            "lost their digits", [argument],
+        )
+    return end
 
 
 def check_equations(value: object, argument: str = "eqs", *, linear: bool = True) -> None:

@@ -28,6 +28,7 @@ EXPECTED = {
     "Bond",
     "BondGraph",
     "BondGraphError",
+    "BudgetError",
     "CausalConflictError",
     "Causality",
     "Component",

@@ -22,22 +22,29 @@ second order: the error of a step is ``O(h**3)``, over a span ``O(h**2)``.
 
 The step is fixed: every interval between report times is cut into equal
 steps no longer than the step asked for. See
-:func:`bondgraph.simulation.choice.midpoint_step` for the default.
+:func:`bondgraph.simulation.choice.midpoint_step` for the default. Only the
+states at the report times are stored, whatever the number of steps:
+without report times, every step is reported up to :data:`REPORTS` steps,
+and beyond, :data:`REPORTS` intervals of equally many steps each.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import BondGraphError
+from ..errors import BondGraphError, ParameterError
 
-__all__ = ["MidpointSolution", "NEWTON_ITERATIONS", "integrate_linear", "integrate_newton", "step_grid"]
+__all__ = ["MidpointSolution", "NEWTON_ITERATIONS", "REPORTS", "integrate_linear", "integrate_newton", "step_grid"]
 
 NEWTON_ITERATIONS = 50
 """Newton iterations of one step before the step is declared failed."""
+REPORTS = 10_000
+"""Without report times: the most intervals reported (every step up to this many steps)."""
+_COUNTABLE = 2.0**62  # steps between two report times that an int64 holds
 
 _EPS = float(np.finfo(float).eps)
 
@@ -65,13 +72,21 @@ class MidpointSolution:
     nlu: int
 
 
-def step_grid(start: float, end: float, times: np.ndarray | None, step: float) -> tuple[np.ndarray, np.ndarray]:
+def step_grid(
+    start: float, end: float, times: np.ndarray | None, step: float, reports: int = REPORTS,
+) -> tuple[np.ndarray, np.ndarray]:
     """The report times and the number of equal steps before each one.
 
     Without report times the span is cut into ``ceil((end - start)/step)``
-    equal steps and every step is reported. With them, the interval up to
-    each report time is cut into the fewest equal steps no longer than
+    equal steps; every step is reported when there are at most ``reports``
+    of them, else the span is cut into at most ``reports`` equal intervals
+    of equally many steps (so the steps are no longer than ``step``, and
+    only ``reports + 1`` states are stored). With report times, the interval
+    up to each one is cut into the fewest equal steps no longer than
     ``step`` (0 steps for a report at the start).
+
+    A step so short that an interval would take more than ``2**62`` steps
+    is a :class:`~bondgraph.errors.ParameterError` naming ``max_step``.
 
     Examples
     --------
@@ -80,17 +95,36 @@ def step_grid(start: float, end: float, times: np.ndarray | None, step: float) -
     ([0.0, 0.25, 0.5, 0.75, 1.0], [0, 1, 1, 1, 1])
     >>> step_grid(0.0, 1.0, np.array([0.5, 1.0]), 0.2)[1].tolist()
     [3, 3]
+    >>> report, counts = step_grid(0.0, 1000.0, None, 0.01, reports=4)
+    >>> report.tolist(), counts.tolist()
+    ([0.0, 250.0, 500.0, 750.0, 1000.0], [0, 25000, 25000, 25000, 25000])
     """
     if times is None:
-        count = max(1, int(np.ceil((end - start) / step * (1 - 1e-12))))
-        report = np.linspace(start, end, count + 1)
-        return report, np.array([0] + [1] * count)
+        count = max(1.0, float(np.ceil(_steps_in(end - start, step, start, end))))
+        if count <= reports:
+            whole = int(count)
+            return np.linspace(start, end, whole + 1), np.array([0] + [1] * whole)
+        stride = math.ceil(count / reports)
+        intervals = math.ceil(count / stride)
+        return np.linspace(start, end, intervals + 1), np.array([0] + [stride] * intervals, dtype=np.int64)
     report = np.asarray(times, dtype=float)
     previous = np.concatenate([[start], report[:-1]])
     spans = report - previous
-    counts = np.where(spans > 0, np.ceil(spans / step * (1 - 1e-12)), 0).astype(int)
-    counts = np.where(spans > 0, np.maximum(counts, 1), 0)
+    wanted = np.ceil(_steps_in(spans, step, start, end))
+    counts = np.where(spans > 0, np.maximum(wanted, 1), 0).astype(np.int64)
     return report, counts
+
+
+def _steps_in(spans: np.ndarray | float, step: float, start: float, end: float) -> np.ndarray:
+    """``spans / step`` (a hair less, so that a whole number of steps is not one more), checked countable."""
+    with np.errstate(over="ignore"):
+        steps = np.asarray(spans, dtype=float) / step * (1 - 1e-12)
+    if not np.all(steps <= _COUNTABLE):  # also inf
+        raise ParameterError(
+            f"max_step: the midpoint step {step:.3g} s is too short for the span [{start:g}, {end:g}]: more than "
+            f"2**62 steps between two report times; give a longer max_step", ["max_step"],
+        )
+    return steps
 
 
 def integrate_linear(

@@ -35,12 +35,13 @@ import numpy as np
 import sympy
 
 from ..derive.located import located
-from ..errors import BondGraphError, ParameterError
+from ..errors import BondGraphError, BudgetError, ParameterError
 from ..expr import TIME
 from ..linear import LinearSystem
 from ..numeric import (
     NumericModel,
     check_array,
+    check_end_time,
     check_equations,
     check_flag,
     check_numbers,
@@ -54,6 +55,19 @@ from ..numeric import (
     sparse_jacobian_of,
     tape_linearization,
     unchecked,
+)
+from .budget import (
+    FLOAT,
+    MAX_MEMORY,
+    MAX_STEPS,
+    STEP_OVERHEAD,
+    Budget,
+    StepsExceededError,
+    integrate,
+    refuse_memory,
+    result_bytes,
+    steps_advice,
+    steps_error,
 )
 from .choice import (
     CONSERVATIVE_METHOD,
@@ -101,26 +115,57 @@ def initial_state(states: Sequence[str], x0: object, model: str) -> np.ndarray:
 _END_OR_TIMES = "a positive, finite end time or at least 2 finite, increasing times"
 
 
-def _time_span(t: Any, t_eval: Any) -> tuple[float, float, np.ndarray | None]:
-    """``(start, end, report times or None)`` of the span ``t`` with the report times ``t_eval``."""
+def _time_span(
+    t: Any, t_eval: Any, rows: int = 0, budget: Budget | None = None, name: str = "",
+) -> tuple[float, float, np.ndarray | None]:
+    """``(start, end, report times or None)`` of the span ``t`` with the report times ``t_eval``.
+
+    With ``rows`` (t, states, inputs and outputs) and a ``budget``, report
+    times too many for the result to hold are refused before they are read.
+    """
     if t is None or isinstance(t, (str, bytes, Mapping)):
         raise ParameterError(f"t: expected {_END_OR_TIMES}, found {describe(t)}", ["t"])
     if is_real(t) or (isinstance(t, np.ndarray) and t.ndim == 0):
-        end = check_real(t, "t", "a positive, finite end time", lambda v: v > 0)
+        end = check_end_time(t, "t")
         start = 0.0
         times = None
     else:
         if t_eval is not None:
             raise ParameterError("t_eval: the times are already given as the array t; give them once", ["t_eval"])
+        _affordable(t, "t", rows, budget, name)
         times = check_times(t, "t", expected=_END_OR_TIMES)
         start, end = float(times[0]), float(times[-1])
     if t_eval is not None:
         within = f"finite, increasing times within [{start:g}, {end:g}]"
+        _affordable(t_eval, "t_eval", rows, budget, name)
         times = check_times(t_eval, "t_eval", least=1, expected=within)
         if times[0] < start or times[-1] > end:
             raise ParameterError(f"t_eval: expected {within}, found times from {times[0]:g} to {times[-1]:g}",
                                  ["t_eval"])
     return start, end, times
+
+
+def _affordable(value: Any, argument: str, rows: int, budget: Budget | None, name: str) -> None:
+    """Refuse report times ``value`` whose result would not fit ``budget``, before reading them."""
+    if budget is None or not rows:
+        return
+    count = value.size if isinstance(value, np.ndarray) else (len(value) if hasattr(value, "__len__") else 1)
+    refuse_memory(
+        result_bytes(count, rows), budget.max_memory,
+        f"model {name!r}: the result at the {count} report times of {argument} ({_rows_text(rows)})",
+        f"give fewer report times in {argument}",
+    )
+
+
+def _rows_text(rows: int) -> str:
+    return f"{rows} rows: the time, and each state, input and output"
+
+
+def _rows(eqs: StateEquations | LinearSystem) -> int:
+    """The rows of the result of simulating ``eqs``: the time, the states, the inputs (with ``u'``), the outputs."""
+    if isinstance(eqs, LinearSystem):
+        return 1 + len(eqs.states) + len(eqs.inputs) + len(eqs.outputs)
+    return 1 + len(eqs.states) + len(eqs.inputs) + len(eqs.derivative_symbols) + len(eqs.outputs)
 
 
 def _tolerances(
@@ -205,6 +250,8 @@ def simulate(
     t_eval: Sequence[float] | np.ndarray | None = None,
     max_step: float = math.inf,
     progress: bool | None = None,
+    max_steps: float = MAX_STEPS,
+    max_memory: float = MAX_MEMORY,
 ) -> SimulationResult:
     """Simulate state equations over a time span.
 
@@ -263,6 +310,23 @@ def simulate(
         costs one clock reading per evaluation of the right-hand side until
         then. The exact linear response (``"control"``) takes one call and
         shows none, and so does ``"midpoint"``. The results are the same either way.
+    max_steps : int
+        The most steps the solver may take (default 20 000, see
+        :mod:`bondgraph.simulation.budget`: a bound on the time a simulation
+        that goes astray can take, far above what a well-posed one needs).
+        A solve_ivp solver that reaches it stops with a
+        :class:`~bondgraph.errors.BudgetError` saying how far it got; the
+        fixed steps of ``"midpoint"`` and the steps the exact response takes
+        before its first report time are refused before they are taken
+        (``"midpoint"`` on a linear model with constant inputs takes its
+        steps as powers of one matrix, which are not counted). ``math.inf``
+        sets no bound.
+    max_memory : float
+        The most memory, in bytes, the result may take (default ``2**30``,
+        1 GiB): its arrays at the report times, the steps the solver keeps
+        when no report times are given, an implicit solver's matrices.
+        Estimated before they are allocated; past it, a
+        :class:`~bondgraph.errors.BudgetError` gives the estimate.
 
     Returns
     -------
@@ -278,6 +342,9 @@ def simulate(
         increasing, a state or input that is not a finite number, tolerances
         out of range, a missing or unknown input, an unknown state in ``x0``,
         a missing input derivative, or a missing parameter value.
+    BudgetError
+        If the solver takes ``max_steps`` steps before the end of the span,
+        or the result would take more than ``max_memory`` bytes.
     BondGraphError
         If the solver fails, or a state becomes infinite or NaN (the message
         says when and which), or ``method="control"`` is asked of a
@@ -317,7 +384,9 @@ def simulate(
     rtol, atol, max_step = _tolerances(rtol, atol, max_step)
     progress = check_flag(progress, "progress", optional=True)
     parameters = check_numbers(parameters, "parameters")
-    _time_span(t, t_eval)  # refuses bad times before any work
+    budget = Budget.checked(max_steps, max_memory)
+    label = "linear system" if isinstance(eqs, LinearSystem) else eqs.model.name
+    _time_span(t, t_eval, _rows(eqs), budget, label)  # refuses bad times, and too many, before any work
     if isinstance(eqs, LinearSystem):
         if parameters:
             raise ParameterError("parameters: a LinearSystem has numeric matrices; give StateEquations",
@@ -331,26 +400,29 @@ def simulate(
             a, b, c, d = (np.asarray(m.toarray() if hasattr(m, "toarray") else m, dtype=float)
                           for m in (eqs.A, eqs.B, eqs.C, eqs.D))
             dense = LinearSystem(a, b, c, d, eqs.states, eqs.inputs, eqs.outputs)
-            return _simulate_midpoint(linear_numeric(dense), "linear system", t, x0, u, t_eval, max_step, dense)
+            return _simulate_midpoint(linear_numeric(dense), "linear system", t, x0, u, t_eval, max_step, dense,
+                                      budget)
         if hasattr(eqs.A, "tocsr"):  # scipy.sparse, from sparse_linearize
             return _simulate_ivp(
                 linear_numeric(eqs), "linear system", t, x0, u, method or "BDF",
                 rtol, 1e-9 if atol is None else atol, t_eval, max_step,
                 reason=None if method else "a large sparse linear system: BDF with the sparse A as Jacobian",
-                progress=progress,
+                progress=progress, budget=budget,
             )
         if method in (None, "control"):
             reason = "a LinearSystem is simulated exactly" if method is None else "given by the caller"
-            return _simulate_linear(eqs, t, x0, u, t_eval, reason, "linear system")
+            return _simulate_linear(eqs, t, x0, u, t_eval, reason, "linear system", budget)
         return _simulate_ivp(
-            linear_numeric(eqs), "linear system", t, x0, u, method, rtol, atol, t_eval, max_step, progress=progress
+            linear_numeric(eqs), "linear system", t, x0, u, method, rtol, atol, t_eval, max_step, progress=progress,
+            budget=budget,
         )
     if method == MIDPOINT_METHOD:
         linear = _exact_linear(eqs, parameters) if is_linear_time_invariant(eqs) else None
-        return _simulate_midpoint(numeric_model(eqs, parameters), eqs.model.name, t, x0, u, t_eval, max_step, linear)
+        return _simulate_midpoint(numeric_model(eqs, parameters), eqs.model.name, t, x0, u, t_eval, max_step, linear,
+                                  budget)
     if method == "control":
         system, name = _exact_linear(eqs, parameters), eqs.model.name
-        return _simulate_linear(system, t, x0, u, t_eval, "given by the caller", name)
+        return _simulate_linear(system, t, x0, u, t_eval, "given by the caller", name, budget)
     if method is None and is_linear_time_invariant(eqs):
         start = 0.0 if np.ndim(t) == 0 else float(np.asarray(t, dtype=float).reshape(-1)[0])
         held = constant_inputs(eqs.inputs + tuple(s.name for s in eqs.derivative_symbols), u, start)
@@ -359,23 +431,31 @@ def simulate(
             return _simulate_linear(
                 system, t, x0, held, t_eval,
                 "linear, time-invariant, with inputs constant over the span: the exact response "
-                "(control.forced_response)", eqs.model.name,
+                "(control.forced_response)", eqs.model.name, budget,
             )
     model = numeric_model(eqs, parameters)
     lossless = not any(e.spec.is_resistor for e in eqs.model.elements)
     return _simulate_ivp(
-        model, eqs.model.name, t, x0, u, method, rtol, atol, t_eval, max_step, lossless=lossless, progress=progress
+        model, eqs.model.name, t, x0, u, method, rtol, atol, t_eval, max_step, lossless=lossless, progress=progress,
+        budget=budget,
     )
 
 
 def _simulate_midpoint(
     model: NumericModel, name: str, t: object, x0: object, u: InputSpec, t_eval: object, max_step: float,
-    linear: LinearSystem | None,
+    linear: LinearSystem | None, budget: Budget | None = None,
 ) -> SimulationResult:
-    """The implicit midpoint rule: one matrix per step for a linear model, else Newton at each step."""
+    """The implicit midpoint rule: one matrix per step for a linear model, else Newton at each step.
+
+    Only the report times are stored (a bounded grid of them when none are
+    given); the steps are counted against ``max_steps`` before the first one,
+    except those a linear model with constant inputs takes as matrix powers.
+    """
     from .midpoint import integrate_linear, integrate_newton, step_grid
 
-    start, end, times = _time_span(t, t_eval)
+    budget = budget or Budget()
+    rows = 1 + len(model.states) + len(model.inputs) + len(model.outputs)
+    start, end, times = _time_span(t, t_eval, rows, budget, name)
     state = initial_state(model.states, x0, name)
     inputs = input_function(model.inputs, u, name)
     u0 = inputs(start)
@@ -394,6 +474,18 @@ def _simulate_midpoint(
         finite = dense.size > 0 and bool(np.all(np.isfinite(dense)))
         step, why = midpoint_step(np.linalg.eigvals(dense) if finite else None, end - start)
     report, counts = step_grid(start, end, times, step)
+    refuse_memory(result_bytes(report.size, rows), budget.max_memory,
+                  f"model {name!r}: the result at {report.size} report times ({_rows_text(rows)})",
+                  "give fewer report times")
+    held = linear is not None and constant_inputs(model.inputs, u, start) is not None
+    total = float(counts.sum(dtype=float))
+    if state.size and not held and total > budget.max_steps:  # matrix powers cost the same for any count
+        detail = (
+            f"model {name!r}: the midpoint rule would take {total:.6g} steps of at most h = {step:.4g} s ({why}) "
+            f"over [{start:g}, {end:g}], more than the budget max_steps = {budget.max_steps:g}"
+        )
+        raise BudgetError(f"{detail}; {steps_advice('give a longer max_step (the fixed step) or a shorter span')}",
+                          "max_steps", budget.max_steps, total, detail)
     if not state.size:  # outputs of the inputs alone
         return _result(model, name, report, np.zeros((0, report.size)), inputs, MIDPOINT_METHOD,
                        "given by the caller; no states", True, "no states")
@@ -401,7 +493,6 @@ def _simulate_midpoint(
         a, b = np.asarray(linear.A, dtype=float), np.asarray(linear.B, dtype=float)
         offset = linear.inputs[-1:] == ("1",) and len(linear.inputs) == len(model.inputs) + 1
         drive = (lambda time: np.append(inputs(time), 1.0)) if offset else inputs
-        held = constant_inputs(model.inputs, u, start) is not None
         try:
             solution = integrate_linear(a, b, state, start, report, counts, drive, constant=held)
         except BondGraphError as error:
@@ -450,11 +541,11 @@ def _equally_spaced(t: Any, t_eval: Any) -> bool:
 def _simulate_ivp(
     model: NumericModel, name: str, t: object, x0: object, u: InputSpec, method: str | None,
     rtol: float | None, atol: float | np.ndarray | None, t_eval: object, max_step: float,
-    reason: str | None = None, lossless: bool = False, progress: bool | None = None,
+    reason: str | None = None, lossless: bool = False, progress: bool | None = None, budget: Budget | None = None,
 ) -> SimulationResult:
-    from scipy.integrate import solve_ivp
-
-    start, end, times = _time_span(t, t_eval)
+    budget = budget or Budget()
+    rows = 1 + len(model.states) + len(model.inputs) + len(model.outputs)
+    start, end, times = _time_span(t, t_eval, rows, budget, name)
     state = initial_state(model.states, x0, name)
     if isinstance(atol, np.ndarray) and atol.size != state.size:
         atol = check_array(atol, "atol", state.size, list(model.states))
@@ -483,6 +574,7 @@ def _simulate_ivp(
     tolerance: object = (
         default_atol(model, jacobian0, state, inputs, start, end, rtol, eigenvalues) if atol is None else atol
     )
+    steps_budget = _solver_budget(name, budget, method, state.size, rows, times, sparse)
     where: dict[str, Any] = {"t": start, "x": state}
     bar = progress_callback(start, end, progress, description=f"simulating {name} ({method})")
     tick = None if bar is None else bar.tick
@@ -514,18 +606,35 @@ def _simulate_ivp(
             raise _NonFiniteError(time, bad or list(model.states))
         return value
 
+    def jacobian(time: float, x: np.ndarray) -> Any:
+        matrix = slope(time, finite(time, x), inputs_at(time))
+        if not _all_finite(matrix):  # overflowed: the solver's LU would fail on it
+            rows_of = np.asarray(matrix.toarray() if hasattr(matrix, "toarray") else matrix, dtype=float)
+            bad = [s for s, row in zip(model.states, rows_of, strict=True) if not np.all(np.isfinite(row))]
+            raise _NonFiniteError(time, bad)
+        return matrix
+
     options: dict[str, Any] = {"rtol": rtol, "atol": tolerance, "max_step": max_step, "t_eval": times}
     if method in _IMPLICIT:
-        options["jac"] = lambda time, x: slope(time, finite(time, x), inputs_at(time))
+        options["jac"] = jacobian
     completed = False
     try:
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            solution = solve_ivp(rate, (start, end), state, method=method, **options)
+            solution = integrate(rate, (start, end), state, method, steps_budget, **options)
         completed = solution.status == 0
     except _NonFiniteError as error:
         raise BondGraphError(
             f"model {name!r}: the solution blew up at t = {error.time:.6g}: "
             f"{', '.join(error.names)} (or its rate) became infinite or NaN ({method})"
+        ) from None
+    except StepsExceededError as stop:
+        raise steps_error(stop, f"model {name!r}", method, (start, end), model.states) from None
+    except BondGraphError:
+        raise
+    except ValueError as error:  # from scipy's linear algebra, on a step so short that 1/h overflows
+        raise BondGraphError(
+            f"model {name!r}: the solver {method} failed at t = {where['t']:.6g} of [{start:g}, {end:g}]: {error} "
+            "(its step became too short for its matrices: the solution may blow up there)"
         ) from None
     finally:
         if bar is not None:  # also on errors; at the end of the span only if the solver got there
@@ -541,6 +650,30 @@ def _simulate_ivp(
     stats = {"nfev": int(solution.nfev), "njev": int(solution.njev), "nlu": int(solution.nlu),
              "steps": max(0, len(solution.t) - 1) if times is None else -1}
     return _result(model, name, solution.t, solution.y, inputs, method, reason, True, str(solution.message), stats)
+
+
+#: Bytes per element of the matrices an implicit solver keeps with a dense Jacobian (the Jacobian, the
+#: identity, Radau's real and complex LU factors and a scratch copy: 6 numbers).
+_IMPLICIT_MATRICES = 6 * FLOAT
+
+
+def _solver_budget(
+    name: str, budget: Budget, method: str, n: int, rows: int, times: np.ndarray | None, sparse: bool,
+) -> Budget:
+    """``budget`` for ``method`` on ``n`` states: the result and matrices checked, the kept steps counted."""
+    matrices = float(_IMPLICIT_MATRICES * n * n) if method in _IMPLICIT and not sparse else 0.0
+    parts = []
+    if times is not None:
+        parts.append(f"the result at {times.size} report times ({_rows_text(rows)})")
+    if matrices:
+        parts.append(f"the {n} x {n} matrices of {method}")
+    fixed = (result_bytes(times.size, rows) if times is not None else 0.0) + matrices
+    if parts:
+        refuse_memory(fixed, budget.max_memory, f"model {name!r}: {' and '.join(parts)}",
+                      "give fewer report times" if times is not None else "")
+    # Without report times solve_ivp keeps every step: the state and its record, then the result's row.
+    kept = 0.0 if times is not None else FLOAT * n + STEP_OVERHEAD + result_bytes(1, rows)
+    return budget.keeping(fixed, kept)
 
 
 def _result(
@@ -649,12 +782,24 @@ def _is_linear(expr: sympy.Expr, variables: Sequence[sympy.Symbol]) -> bool:
     return bool(poly.total_degree() <= 1)
 
 
+def _control_bytes(times: float, rows: int) -> float:
+    """Bytes of the exact response at ``times`` times: the result, and python-control's own arrays."""
+    return result_bytes(times, rows) + FLOAT * rows * float(times)
+
+
 def _simulate_linear(
     system: LinearSystem, t: object, x0: object, u: InputSpec, t_eval: object, reason: str, name: str,
+    budget: Budget | None = None,
 ) -> SimulationResult:
     import control
 
-    start, end, times = _time_span(t, t_eval)
+    budget = budget or Budget()
+    rows = 1 + len(system.states) + len(system.inputs) + len(system.outputs)
+    start, end, times = _time_span(t, t_eval, rows, budget, name)
+    count = times.size if times is not None else _CONTROL_POINTS
+    refuse_memory(_control_bytes(count, rows), budget.max_memory,
+                  f"model {name!r}: the exact response at {count} report times ({_rows_text(rows)})",
+                  "give fewer report times")
     grid = times if times is not None else np.linspace(start, end, _CONTROL_POINTS)
     steps = np.diff(grid)
     if steps.size and not np.allclose(steps, steps.mean(), rtol=1e-9, atol=0.0):
@@ -674,16 +819,22 @@ def _simulate_linear(
         full = np.zeros((1, grid.size))
     plant = control.ss(np.asarray(system.A, float), b, np.asarray(system.C, float), d)
     if grid[0] > start:  # the state is given at the start of the span, not at the first report time
-        state = _state_at(plant, start, float(grid[0]), steps, inputs, constant, full.shape[0], state)
+        state = _state_at(plant, start, float(grid[0]), steps, inputs, constant, full.shape[0], state,
+                          budget, name, rows)
     if grid.size == 1:  # one report time: the state there, and the outputs it gives
         x = state.reshape(-1, 1)
         y = np.asarray(plant.C, dtype=float) @ x + np.asarray(plant.D, dtype=float) @ full
     else:
-        response = control.forced_response(plant, grid, full, state, return_x=True, squeeze=False)
+        with np.errstate(over="ignore", invalid="ignore"):  # a response that overflows is diagnosed below
+            response = control.forced_response(plant, grid, full, state, return_x=True, squeeze=False)
         x = np.asarray(response.states, dtype=float).reshape(len(system.states), grid.size)
         y = np.asarray(response.outputs, dtype=float).reshape(len(system.outputs), grid.size)
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
-        raise BondGraphError(f"model {name!r}: the linear response is not finite (unstable over the span?)")
+        step = float(steps.mean()) if steps.size else end - start
+        raise BondGraphError(
+            f"model {name!r}: the exact response over [{start:g}, {end:g}] is not finite: "
+            + linear_overflow(np.asarray(system.A, dtype=float), end - start, step)
+        )
     return SimulationResult(
         t=grid, states=system.states, inputs=tuple(names), outputs=system.outputs, x=x, u=signal, y=y,
         method="control", method_reason=reason, success=True,
@@ -692,15 +843,78 @@ def _simulate_linear(
 
 
 
+_LARGEST_EXPONENT = math.log(float(np.finfo(float).max))  # exp(709.78) is the largest float
+_LONG_STEP = 1e20  # |lambda| h past which the terms of exp(A h) overflow (scipy's expm: near 1e37)
+
+
+def linear_overflow(a: np.ndarray, span: float, step: float) -> str:
+    """Why the exact response of ``dx/dt = A x + B u`` over ``span`` in steps of ``step`` is not finite.
+
+    An unstable mode that grows past the largest float over the span; else
+    steps so long that the matrix exponential of one overflows (a stable
+    model over a span of ``1e308``); else inputs or initial values too
+    large for floats.
+
+    Examples
+    --------
+    >>> a = np.array([[-4.0, -10.0], [2.0, 0.0]])   # eigenvalues -2 +/- 4j
+    >>> print(linear_overflow(a, 1e308, 1e305))  # doctest: +NORMALIZE_WHITESPACE
+    each of its steps is 1e+305 s long, and the matrix exponential exp(A h) of a step that long overflows
+    (|lambda| h = 4.47e+305); the model is stable (its slowest mode decays as exp(-2 t), so it settles within
+    about 2.5 s): give a shorter span
+    """
+    eigenvalues = np.linalg.eigvals(a) if a.size and np.all(np.isfinite(a)) else np.zeros(0, complex)
+    growth = float(np.max(eigenvalues.real, initial=-math.inf))
+    if growth > 0 and growth * span > _LARGEST_EXPONENT:
+        worst = eigenvalues[int(np.argmax(eigenvalues.real))]
+        return (
+            f"the model is unstable (eigenvalue {worst:.4g}): its response grows as exp({growth:.4g} t) and passes "
+            f"the largest float (1.8e+308) after about t = {_LARGEST_EXPONENT / growth:.3g} s of the span; "
+            "give a shorter span"
+        )
+    fastest = float(np.max(np.abs(eigenvalues), initial=0.0))
+    if fastest * step > _LONG_STEP:
+        if growth < 0:
+            slowest = float(np.min(-eigenvalues.real))
+            settles = (
+                f"the model is stable (its slowest mode decays as exp(-{slowest:.4g} t), so it settles within "
+                f"about {5 / slowest:.3g} s)"
+            )
+        else:
+            settles = "the model has modes that do not decay"
+        return (
+            f"each of its steps is {step:.3g} s long, and the matrix exponential exp(A h) of a step that long "
+            f"overflows (|lambda| h = {fastest * step:.3g}); {settles}: give a shorter span"
+        )
+    return "its inputs or initial state are too large for floats (a float holds at most 1.8e+308)"
+
+
 def _state_at(
     plant: Any, start: float, until: float, steps: np.ndarray, inputs: Callable[[float], np.ndarray],
-    constant: bool, width: int, state: np.ndarray,
+    constant: bool, width: int, state: np.ndarray, budget: Budget, name: str, rows: int,
 ) -> np.ndarray:
-    """The exact state at ``until`` from ``state`` at ``start``, on a grid as fine as the report times."""
+    """The exact state at ``until`` from ``state`` at ``start``, on a grid as fine as the report times.
+
+    That grid's steps count against ``max_steps``, and its arrays against
+    ``max_memory``, before it is made.
+    """
     import control
 
     spacing = float(steps.mean()) if steps.size else until - start
-    grid = np.linspace(start, until, max(2, math.ceil((until - start) / spacing) + 1))
+    ratio = (until - start) / spacing  # may overflow to inf: too many steps either way
+    count = max(1.0, float(math.ceil(ratio)) if math.isfinite(ratio) else math.inf)
+    if count > budget.max_steps:
+        detail = (
+            f"model {name!r}: the exact response steps from the start of the span, t = {start:g}, to the first "
+            f"report time, t = {until:g}, as finely as the report times ({spacing:.3g} s apart): {count:.6g} "
+            f"steps, more than the budget max_steps = {budget.max_steps:g}"
+        )
+        fix = f"give report times from t = {start:g}"
+        raise BudgetError(f"{detail}; {steps_advice(fix)}", "max_steps", budget.max_steps, count, detail)
+    refuse_memory(_control_bytes(count + 1, rows), budget.max_memory,
+                  f"model {name!r}: the exact response at the {count + 1:.6g} times up to the first report time",
+                  f"give report times from t = {start:g}")
+    grid = np.linspace(start, until, int(count) + 1)
     signal = np.array([inputs(time) for time in grid]).T.reshape(-1, grid.size)
     full = np.vstack([signal, np.ones((1, grid.size))]) if constant else signal
     if full.shape[0] != width:

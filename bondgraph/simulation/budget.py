@@ -1,0 +1,313 @@
+"""The budgets of solver steps and of memory that every simulation and study runs under.
+
+Arguments short to write can ask for unbounded work: an input of ``1e300``,
+or a hardening spring forced at ``1e100``, makes a solver take steps of
+``1e-35`` s that never reach the end of the span; a long span without report
+times keeps every step; ``t_eval`` of ``10**9`` times, a ``1000**3``
+parameter grid or a Monte Carlo study of ``10**9`` runs asks for arrays of
+gigabytes. Two budgets bound them, with the same names everywhere
+(:func:`~bondgraph.simulate`, :func:`~bondgraph.step_response`,
+:func:`~bondgraph.sweep`, :func:`~bondgraph.monte_carlo`,
+:func:`~bondgraph.sensitivity`, :func:`~bondgraph.sobol`, :func:`~bondgraph.fit`):
+
+``max_steps`` (default :data:`MAX_STEPS`)
+    The steps one solver may take over one simulation. The steps of
+    :func:`scipy.integrate.solve_ivp` are counted as they are taken (one
+    count per call of the solver's ``step``, a fraction of a microsecond
+    against the tens of microseconds of a step); a solver that reaches the
+    budget stops with a :class:`~bondgraph.errors.BudgetError` that says
+    how far it got. The midpoint rule's fixed steps and the steps of the
+    exact linear response before its first report time are known before
+    they are taken, and are refused then. Steps taken together as one power
+    of a matrix (the midpoint rule on a linear model with constant inputs)
+    cost one matrix power, whatever their number, and are not counted.
+``max_memory`` (default :data:`MAX_MEMORY`, in bytes)
+    The memory of one result: a simulation's arrays and the steps its solver
+    keeps, a study's dataset with its grid or sample, the sensitivities and
+    Jacobians of a fit, the sample and the bootstrap of a Sobol analysis. It
+    is estimated before anything large is allocated (the functions below),
+    and a result that would not fit is refused with the estimate; the steps
+    a solver keeps are counted against it as they are kept.
+
+A span shorter than :data:`~bondgraph.numeric.SHORTEST_SPAN` (``1e-300``
+s) is refused as well (:func:`~bondgraph.numeric.check_end_time`): its
+report times and steps would be subnormal floats, which have lost their
+digits.
+
+The defaults suit a machine of two cores and a few gigabytes: a step of
+:func:`~scipy.integrate.solve_ivp` takes 20 µs (LSODA on a small model) to
+0.5 ms (Radau, whose collocation system is solved in Python), so
+:data:`MAX_STEPS` bounds a simulation that goes astray to about 0.5 to 10 s
+of CPU, while the longest simulations of the examples and tests take under
+2 500 steps (an LC circuit over a thousand periods with the default
+``DOP853`` at ``rtol = 1e-10`` takes some 40 000: it asks for ``max_steps``). The estimates count the arrays a
+result holds and the copies made while it is built; with
+:data:`MAX_MEMORY` at 1 GiB a refused request is never allocated and an
+accepted one stays under about 3 GB with the interpreter, the compiled model
+and a process pool's workers.
+
+Examples
+--------
+>>> format_bytes(3.5e9), format_bytes(2048)
+('3.5 GB', '2.05 kB')
+>>> check_max_steps(1e6), check_max_steps(math.inf)
+(1000000.0, inf)
+>>> refuse_memory(2 * MAX_MEMORY, MAX_MEMORY, "model 'm': the result", "give fewer report times")
+Traceback (most recent call last):
+...
+bondgraph.errors.BudgetError: model 'm': the result needs about 2.15 GB, more than the budget max_memory = 1.07 GB; \
+give fewer report times, or raise max_memory= (bytes; the default 1073741824 = 1 GiB bounds a result)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..errors import BudgetError, ParameterError
+from ..numeric import SHORTEST_SPAN, check_end_time, describe, is_real
+
+__all__ = [
+    "ERROR_CHARACTERS",
+    "FLOAT",
+    "MAX_MEMORY",
+    "MAX_STEPS",
+    "STEP_OVERHEAD",
+    "TIME_OVERHEAD",
+    "SHORTEST_SPAN",
+    "Budget",
+    "StepsExceededError",
+    "check_end_time",
+    "check_max_memory",
+    "check_max_steps",
+    "format_bytes",
+    "integrate",
+    "memory_advice",
+    "refuse_memory",
+    "result_bytes",
+    "steps_advice",
+    "steps_error",
+]
+
+MAX_STEPS = 20_000
+"""Default ``max_steps``: the steps one solver may take over one simulation."""
+MAX_MEMORY = 2**30
+"""Default ``max_memory``, bytes (1 GiB): the memory one result may take."""
+
+FLOAT = 8
+"""Bytes of one number (float64)."""
+STEP_OVERHEAD = 160
+"""Bytes solve_ivp keeps per step besides the state's numbers, when no report times are given:
+the state's array object, the time as a Python float, and two list slots."""
+TIME_OVERHEAD = 300
+"""Bytes a simulation result needs per report time besides its numbers: the small arrays of one
+time's inputs and outputs made while it is filled (numpy arrays of a few numbers, 120 bytes or more
+each, held in lists until they are stacked)."""
+ERROR_CHARACTERS = 256
+"""Characters a study's dataset is assumed to hold per run for the message of a failed run (the
+text column is as wide as its longest message: 4 bytes a character)."""
+
+_DEFAULT_MEMORY_TEXT = f"the default {MAX_MEMORY} = 1 GiB bounds a result"
+_DEFAULT_STEPS_TEXT = f"the default {MAX_STEPS} bounds the time a simulation can take"
+
+
+def check_max_steps(value: object, argument: str = "max_steps") -> float:
+    """``value`` as a number of steps: a whole number of at least 1, or ``math.inf`` (no budget)."""
+    number = value.item() if isinstance(value, np.ndarray) and value.ndim == 0 else value
+    if is_real(number):
+        steps = float(number)  # type: ignore[arg-type]
+        if steps == math.inf or (math.isfinite(steps) and steps >= 1 and steps.is_integer()):
+            return steps
+    raise ParameterError(
+        f"{argument}: expected a whole number of steps of at least 1 (or math.inf), found {describe(value)}",
+        [argument],
+    )
+
+
+def check_max_memory(value: object, argument: str = "max_memory") -> float:
+    """``value`` as a number of bytes: a positive number, or ``math.inf`` (no budget)."""
+    number = value.item() if isinstance(value, np.ndarray) and value.ndim == 0 else value
+    if is_real(number):
+        size = float(number)  # type: ignore[arg-type]
+        if size > 0:  # NaN fails too
+            return size
+    raise ParameterError(
+        f"{argument}: expected a positive number of bytes (or math.inf), found {describe(value)}", [argument]
+    )
+
+
+def format_bytes(count: float) -> str:
+    """``count`` bytes for a message, in decimal units (``"3.5 GB"``)."""
+    if not math.isfinite(count):
+        return "unbounded"
+    for unit, size in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6), ("kB", 1e3)):
+        if count >= size:
+            return f"{count / size:.3g} {unit}"
+    return f"{count:.0f} bytes"
+
+
+def memory_advice(fix: str = "") -> str:
+    """How to get under ``max_memory``: ``fix``, or raising the budget."""
+    return (f"{fix}, or " if fix else "") + f"raise max_memory= (bytes; {_DEFAULT_MEMORY_TEXT})"
+
+
+def steps_advice(fix: str = "") -> str:
+    """How to get under ``max_steps``: ``fix``, or raising the budget."""
+    return (f"{fix}, or " if fix else "") + f"raise max_steps= ({_DEFAULT_STEPS_TEXT})"
+
+
+def refuse_memory(needed: float, limit: float, what: str, fix: str = "") -> None:
+    """A :class:`~bondgraph.errors.BudgetError` when ``needed`` bytes exceed ``limit``.
+
+    ``what`` names the result (``"model 'm': the result at 10 report times"``), ``fix``
+    what the caller can give instead of raising the budget.
+    """
+    if needed <= limit:
+        return
+    detail = f"{what} needs about {format_bytes(needed)}, more than the budget max_memory = {format_bytes(limit)}"
+    raise BudgetError(f"{detail}; {memory_advice(fix)}", "max_memory", limit, needed, detail)
+
+
+def result_bytes(times: float, rows: int) -> float:
+    """Bytes of a simulation result at ``times`` report times with ``rows`` rows (t, states, inputs, outputs).
+
+    Its arrays are built and then copied into the read-only result (twice
+    the numbers), and each time needs :data:`TIME_OVERHEAD` bytes while the
+    outputs are filled in.
+
+    >>> result_bytes(1001, 4)
+    364364.0
+    """
+    return float(times) * (2 * FLOAT * rows + TIME_OVERHEAD)
+
+
+@dataclass(frozen=True)
+class Budget:
+    """The budgets of one simulation, and what its solver keeps against them.
+
+    Attributes
+    ----------
+    max_steps, max_memory : float
+        The budgets (see the module docstring).
+    fixed : float
+        Bytes needed whatever the number of steps (the result at given report times, the
+        solver's matrices); they have been checked against ``max_memory`` already.
+    kept : float
+        Bytes kept per step: the state and its record when no report times are given, and the
+        result's numbers at that step; 0 when only given report times are kept.
+    """
+
+    max_steps: float = MAX_STEPS
+    max_memory: float = MAX_MEMORY
+    fixed: float = 0.0
+    kept: float = 0.0
+
+    @classmethod
+    def checked(cls, max_steps: object = MAX_STEPS, max_memory: object = MAX_MEMORY) -> Budget:
+        """The budgets given as arguments, checked (a ParameterError names a bad one)."""
+        return cls(check_max_steps(max_steps), check_max_memory(max_memory))
+
+    def keeping(self, fixed: float = 0.0, kept: float = 0.0) -> Budget:
+        """These budgets for a solver that needs ``fixed`` bytes, and ``kept`` more at each step."""
+        return Budget(self.max_steps, self.max_memory, fixed, kept)
+
+    @property
+    def by_memory(self) -> float:
+        """The steps the memory budget leaves room for (inf when no step is kept)."""
+        if self.kept <= 0:
+            return math.inf
+        return float(max(0, math.floor((self.max_memory - self.fixed) / self.kept)))
+
+    @property
+    def steps(self) -> float:
+        """The steps the solver may take."""
+        return min(self.max_steps, self.by_memory)
+
+    @property
+    def binding(self) -> str:
+        """The budget that sets :attr:`steps`: ``"max_steps"`` or ``"max_memory"``."""
+        return "max_memory" if self.by_memory < self.max_steps else "max_steps"
+
+
+class StepsExceededError(Exception):
+    """Raised out of :func:`integrate` when the solver has spent its steps; see :func:`steps_error`."""
+
+    def __init__(self, time: float, steps: int, state: np.ndarray, budget: Budget) -> None:
+        super().__init__(time, steps)
+        self.time = time
+        self.steps = steps
+        self.state = state
+        self.budget = budget
+
+
+def _counted(method: str, budget: Budget) -> type:
+    """The solve_ivp method class ``method`` that stops after ``budget.steps`` steps."""
+    import scipy.integrate
+
+    base: Any = getattr(scipy.integrate, method)
+    allowed = budget.steps
+    taken = 0
+
+    class Counted(base):
+        def step(self) -> str | None:
+            nonlocal taken
+            if taken >= allowed:  # the next step would be one too many
+                raise StepsExceededError(float(self.t), taken, np.array(self.y, dtype=float), budget)
+            taken += 1
+            return base.step(self)
+
+    Counted.__name__ = Counted.__qualname__ = method
+    return Counted
+
+
+def integrate(
+    fun: Callable[[float, np.ndarray], np.ndarray], span: tuple[float, float], y0: np.ndarray, method: str,
+    budget: Budget, **options: Any,
+) -> Any:
+    """:func:`scipy.integrate.solve_ivp` with ``method`` under ``budget``.
+
+    Raises :class:`StepsExceededError` when the solver would take a step past
+    :attr:`Budget.steps`; the caller turns it into a
+    :class:`~bondgraph.errors.BudgetError` with :func:`steps_error`.
+    """
+    from scipy.integrate import solve_ivp
+
+    return solve_ivp(fun, span, y0, method=_counted(method, budget), **options)
+
+
+def steps_error(
+    stop: StepsExceededError, where: str, method: str, span: tuple[float, float], names: Sequence[str] = (),
+) -> BudgetError:
+    """The :class:`~bondgraph.errors.BudgetError` of a solver stopped by its budget, in one wording.
+
+    ``where`` names the simulation (``"model 'm'"``), ``names`` the
+    components of the state (for the largest one).
+    """
+    budget = stop.budget
+    reached = f"reached only t = {stop.time:.6g} of [{span[0]:g}, {span[1]:g}]"
+    state = np.abs(stop.state)
+    largest = ""
+    if state.size and names:
+        worst = int(np.argmax(state))
+        if worst < len(names):
+            largest = f" (largest state then: |{names[worst]}| = {state[worst]:.3g})"
+    if budget.binding == "max_memory":
+        per_step = format_bytes(budget.kept)
+        detail = (
+            f"{where}: the solver {method} keeps each of its steps when no report times are given "
+            f"({per_step} a step), and {stop.steps} steps fill the budget max_memory = "
+            f"{format_bytes(budget.max_memory)}: it {reached}"
+        )
+        advice = memory_advice("give report times (t_eval=)")
+        return BudgetError(f"{detail}; {advice}", "max_memory", budget.max_memory,
+                           budget.fixed + stop.steps * budget.kept, detail)
+    detail = (
+        f"{where}: the solver {method} spent its budget of {stop.steps} steps (max_steps) and {reached}{largest}: "
+        "its steps are too short for the span, where the solution may blow up or change too fast"
+    )
+    advice = steps_advice("give a shorter span")
+    return BudgetError(f"{detail}; {advice}", "max_steps", budget.max_steps, stop.steps, detail)

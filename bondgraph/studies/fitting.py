@@ -20,13 +20,17 @@ from typing import Any
 import numpy as np
 
 from ..derive.equations import StateEquations
-from ..errors import BondGraphError, ModelError, ParameterError
+from ..errors import BondGraphError, BudgetError, ModelError, ParameterError
 from ..numeric import check_array, check_names, check_real, check_times, describe
+from ..simulation.budget import FLOAT, MAX_MEMORY, MAX_STEPS, Budget, refuse_memory
 from .sensitivities import Compiled, check_bounds, check_sensitivity_model, compile_sensitivities, frozen_array
 
 __all__ = ["FitResult", "fit"]
 
 _TIME_COLUMNS = ("t", "time")
+#: Copies of the residuals' Jacobian (data values x parameters) a fit holds at once: the sensitivities
+#: weighted and scaled, the values kept, and least_squares' own (the scaled Jacobian, its SVD, products).
+_JACOBIAN_COPIES = 8
 
 
 @dataclass(frozen=True, eq=False)
@@ -264,6 +268,8 @@ def fit(
     values: Mapping[str, float] | None = None,
     level: float = 0.95,
     rtol: float = 1e-9,
+    max_steps: float = MAX_STEPS,
+    max_memory: float = MAX_MEMORY,
 ) -> FitResult:
     """Estimate ``parameters`` from measured outputs by least squares.
 
@@ -300,6 +306,15 @@ def fit(
         Of the confidence intervals (default 0.95).
     rtol : float
         Relative tolerance of each simulation (default 1e-9).
+    max_steps : int
+        The most steps the solver of each simulation may take (default
+        20 000, as for :func:`bondgraph.simulate`).
+    max_memory : float
+        The most memory, in bytes, the fit may take (default ``2**30``, 1
+        GiB): the response and its sensitivities at the data's times, and the
+        residuals' Jacobian (one row per data value, one column per
+        parameter) with the copies least squares makes of it, estimated
+        before the first simulation.
 
     Raises
     ------
@@ -310,6 +325,9 @@ def fit(
         Unknown parameters, bounds with lower >= upper, a starting value
         outside its bounds, bad data, times or noise levels. All checked
         before any simulation.
+    BudgetError
+        A fit past ``max_memory`` (checked before any simulation), or a
+        simulation past ``max_steps``.
     """
     from scipy.optimize import least_squares
     from scipy.stats import t as student
@@ -320,6 +338,7 @@ def fit(
     where = "fit"
     eqs = check_sensitivity_model(eqs, where)
     boxes = check_bounds(eqs, parameters, where)
+    budget = Budget.checked(max_steps, max_memory)
     times, fitted, measured = _read_data(eqs, data, outputs, t, where)
     weights = _weights(sigma, fitted, where)
     level = check_real(level, f"{where}: level", "a number between 0 and 1", lambda v: 0 < v < 1)
@@ -338,6 +357,13 @@ def fit(
     if count <= k:
         raise ParameterError(f"{where}: {count} data values for {k} parameters: expected more values than "
                              "parameters", ["data"])
+    jacobian_bytes = FLOAT * measured.size * (_JACOBIAN_COPIES * k + 4)  # and the data, residuals, mask
+    refuse_memory(
+        compiled.solve_bytes(times.size) + jacobian_bytes, budget.max_memory,
+        f"{where} of model {eqs.model.name!r}: {measured.size} data values ({times.size} times x {len(fitted)} "
+        f"outputs) by {k} parameters: the response, its sensitivities and the residuals' Jacobian",
+        "give fewer data values",
+    )
     span = (min(0.0, float(times[0])), float(times[-1]))
     lower = np.array([b[0] for b in boxes.values()])
     upper = np.array([b[1] for b in boxes.values()])
@@ -347,7 +373,7 @@ def fit(
     def solved(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         p = np.clip(theta * scale, lower, upper)
         if cache.get("p") is None or not np.array_equal(cache["p"], p):
-            found = compiled.solve(p, times, span, state, inputs, rtol=rtol)
+            found = compiled.solve(p, times, span, state, inputs, rtol=rtol, budget=budget)
             y, dy = found[3], found[4]
             assert dy is not None
             cache.update(p=p.copy(), y=y, dy=dy)
@@ -364,6 +390,10 @@ def fit(
     try:
         solution = least_squares(residual, start / scale, jac=jacobian, bounds=(lower / scale, upper / scale),
                                  method="trf", x_scale=1.0)
+    except BudgetError as error:  # the same budget, said of the fit
+        detail = f"{where}: a simulation of the fit stopped: {error.detail}"
+        raise BudgetError(f"{where}: a simulation of the fit stopped: {error.message}", error.budget, error.limit,
+                          error.needed, detail) from None
     except BondGraphError as error:
         raise BondGraphError(f"{where}: a simulation failed during the fit: {error.message}") from None
     estimate = np.clip(solution.x * scale, lower, upper)

@@ -6,6 +6,11 @@ outputs, the time grid, the initial state and the inputs are checked here, so
 that a bad argument is a :class:`~bondgraph.errors.ParameterError` before the
 first run. What the runs share is one picklable :class:`Task`; the parameter
 values of each run travel with its chunk.
+
+The memory of the study (its grid or sample, and the dataset of its results:
+:func:`study_bytes`) is estimated before the grid is built or the sample
+drawn, and a study past ``max_memory`` is refused with the estimate
+(:func:`study_budget`).
 """
 
 from __future__ import annotations
@@ -21,12 +26,15 @@ import sympy
 
 from ..derive.equations import StateEquations
 from ..errors import ParameterError
-from ..numeric import bad_element_value, check_equations, check_real, check_times, describe, is_real
+from ..numeric import bad_element_value, check_end_time, check_equations, check_real, check_times, describe, is_real
+from ..simulation.budget import ERROR_CHARACTERS, FLOAT, MAX_MEMORY, MAX_STEPS, Budget, format_bytes, refuse_memory
 from ..simulation.choice import MIDPOINT_METHOD, constant_inputs, is_linear_time_invariant
 from ..simulation.signals import InputSpec, input_function
 from ..simulation.solvers import _tolerances, initial_state
 
-__all__ = ["METRICS", "DEFAULT_POINTS", "Plan", "Task", "plan_grid", "plan_samples", "task_for"]
+__all__ = [
+    "METRICS", "DEFAULT_POINTS", "Plan", "Task", "plan_grid", "plan_samples", "study_budget", "study_bytes", "task_for",
+]
 
 #: The step metrics a study can record (fields of :class:`bondgraph.analysis.StepMetrics`).
 METRICS = (
@@ -161,8 +169,106 @@ def fixed_values(eqs: StateEquations, swept: Sequence[str], parameters: object) 
     return fixed
 
 
-def plan_grid(eqs: StateEquations, grid: object, zipped: bool) -> Plan:
-    """The runs of a sweep: every combination of the values (``zipped``: the i-th of each)."""
+def study_bytes(
+    runs: float, swept: int, times: int, outputs: int, states: int, metrics: int = 0,
+) -> float:
+    """An upper estimate of the bytes of a study of ``runs`` runs, made before anything is allocated.
+
+    Per run: its ``swept`` parameter values (the grid or the draws, their
+    mesh and the coordinates: 4 copies), each recorded output at each
+    report time twice (the results gathered, and the dataset's copy), the
+    final state and the eigenvalues (complex), the step metrics twice, and
+    the message of a failed run (:data:`~bondgraph.simulation.budget.ERROR_CHARACTERS`
+    characters of 4 bytes).
+
+    >>> study_bytes(1000**2, 2, 201, 1, 2)   # a 1000 x 1000 sweep of one output at 201 times
+    4360000000.0
+    """
+    numbers = 4 * swept + 2 * outputs * times + 3 * states + 2 * outputs * metrics + 1
+    return float(runs) * (FLOAT * numbers + 4 * ERROR_CHARACTERS)
+
+
+def study_budget(
+    eqs: StateEquations, kind: str, swept: Sequence[str], *, t: object, outputs: object, metrics: object,
+    max_memory: float,
+) -> Callable[[int], None]:
+    """The check of a study's size: called with its number of runs before its grid or sample is made.
+
+    ``t``, ``outputs`` and ``metrics`` are read (and checked) when it is
+    called, so that an argument of the grid or the sample is refused first.
+    """
+
+    def fits(runs: int) -> None:
+        times = report_times(t, max_memory)
+        rows = recorded_outputs(eqs, outputs)
+        asked = metric_names(metrics)
+        needed = study_bytes(runs, len(swept), times.size, len(rows), len(eqs.states), len(asked))
+        refuse_memory(
+            needed, max_memory,
+            f"{kind} of model {eqs.model.name!r}: {runs} runs of {len(rows)} output(s) at {times.size} report times "
+            f"({format_bytes(needed / max(runs, 1))} a run: the results, their dataset and the parameter values)",
+            "give fewer runs or report times",
+        )
+
+    return fits
+
+
+def report_times(t: object, max_memory: float = MAX_MEMORY) -> np.ndarray:
+    """The common report times of a study: ``t`` itself, or :data:`DEFAULT_POINTS` from 0 to the end time ``t``."""
+    if is_real(t) or (isinstance(t, np.ndarray) and t.ndim == 0):
+        return np.linspace(0.0, check_end_time(t, "t"), DEFAULT_POINTS)
+    count = t.size if isinstance(t, np.ndarray) else (len(t) if hasattr(t, "__len__") else 1)
+    refuse_memory(2 * FLOAT * count, max_memory, f"t: the {count} report times", "give fewer report times")
+    return check_times(t, "t", expected="a positive end time or at least 2 finite, increasing times")
+
+
+def recorded_outputs(eqs: StateEquations, outputs: object) -> tuple[str, ...]:
+    """The outputs (or states) a study records: ``outputs``, each one of the model's; default its outputs."""
+    name = eqs.model.name
+    if outputs is None:
+        return tuple(eqs.outputs) or tuple(eqs.states)
+    if isinstance(outputs, str) or not isinstance(outputs, Sequence):
+        raise ParameterError(f"outputs: expected a list of output or state names, found {describe(outputs)}",
+                             ["outputs"])
+    chosen = tuple(outputs)
+    unknown = [o for o in chosen if not isinstance(o, str) or (o not in eqs.outputs and o not in eqs.states)]
+    if unknown:
+        raise ParameterError(
+            f"outputs: {', '.join(map(str, unknown))} {'is' if len(unknown) == 1 else 'are'} neither an output "
+            f"nor a state of model {name!r}; its outputs are {', '.join(eqs.outputs) or '(none)'} and its "
+            f"states {', '.join(eqs.states) or '(none)'} (derive the equations with outputs=[...] for others)",
+            [str(o) for o in unknown],
+        )
+    if not chosen:
+        raise ParameterError("outputs: expected at least one output or state name", ["outputs"])
+    return chosen
+
+
+def metric_names(metrics: object) -> tuple[str, ...]:
+    """The step metrics a study records, each one of :data:`METRICS`."""
+    if metrics is None:
+        return ()
+    if isinstance(metrics, str) or not isinstance(metrics, Sequence):
+        raise ParameterError(f"metrics: expected a list of step-metric names, found {describe(metrics)}",
+                             ["metrics"])
+    chosen = tuple(metrics)
+    odd = [m for m in chosen if m not in METRICS]
+    if odd:
+        raise ParameterError(
+            f"metrics: {', '.join(map(str, odd))} not known; expected some of {', '.join(METRICS)}",
+            [str(m) for m in odd],
+        )
+    return chosen
+
+
+def plan_grid(
+    eqs: StateEquations, grid: object, zipped: bool, fits: Callable[[int], None] | None = None,
+) -> Plan:
+    """The runs of a sweep: every combination of the values (``zipped``: the i-th of each).
+
+    ``fits`` (see :func:`study_budget`) is given the number of runs before
+    the grid is built.
+    """
     check_equations(eqs, linear=False)
     if not isinstance(grid, Mapping) or not grid:
         raise ParameterError(
@@ -178,10 +284,14 @@ def plan_grid(eqs: StateEquations, grid: object, zipped: bool) -> Plan:
             shown = ", ".join(f"{n}: {k}" for n, k in lengths.items())
             raise ParameterError(f"grid: zipped=True needs values of one length for every parameter, found {shown}",
                                  list(names))
+        if fits is not None:
+            fits(int(columns[0].size))
         values = np.column_stack(columns)
         coords = {name: (("run",), c) for name, c in zip(names, columns)}
         return Plan(names, values, ("run",), (values.shape[0],), {"run": (("run",), np.arange(values.shape[0])),
                                                                     **coords})
+    if fits is not None:
+        fits(math.prod(c.size for c in columns))  # exact, before anything of that size is made
     mesh = np.meshgrid(*columns, indexing="ij")
     values = np.column_stack([m.reshape(-1) for m in mesh])
     coords = {name: ((name,), c) for name, c in zip(names, columns)}
@@ -202,7 +312,7 @@ def _sampler(name: str, distribution: object) -> Callable[[np.random.Generator, 
 
 def plan_samples(
     eqs: StateEquations, distributions: object, n: object, seed: object, fixed: Mapping[str, float],
-    truncate: bool,
+    truncate: bool, fits: Callable[[int], None] | None = None,
 ) -> Plan:
     """The runs of a Monte Carlo study: ``n`` parameter sets drawn up front from one generator.
 
@@ -211,7 +321,8 @@ def plan_samples(
     cannot have (a non-positive capacitance or inertia, a negative
     resistance) are refused, or with ``truncate`` drawn again, whole sets in
     the same order, until every set is valid: the samples then follow the
-    distributions truncated to the valid region.
+    distributions truncated to the valid region. ``fits`` (see
+    :func:`study_budget`) is given ``n`` before anything is drawn.
     """
     check_equations(eqs, linear=False)
     if not isinstance(distributions, Mapping) or not distributions:
@@ -222,6 +333,8 @@ def plan_samples(
     if not (isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n > 0):
         raise ParameterError(f"n: expected a positive number of runs, found {describe(n)}", ["n"])
     count = int(n)
+    if fits is not None:
+        fits(count)
     names = tuple(distributions)
     _check_names(eqs, names, "distributions")
     samplers = [_sampler(name, distributions[name]) for name in names]
@@ -303,31 +416,13 @@ def task_for(
     eqs: StateEquations, plan: Plan, fixed: Mapping[str, float], *, t: object, x0: object, u: InputSpec,
     outputs: object, metrics: object, metrics_input: object, final_state: bool, eigenvalues: bool,
     method: object, rtol: object, atol: object, max_step: object, fail_fast: bool,
+    max_steps: object = MAX_STEPS, max_memory: object = MAX_MEMORY,
 ) -> Task:
-    """The checked settings every run shares."""
+    """The checked settings every run shares; ``max_steps`` and ``max_memory`` bound each run."""
     name = eqs.model.name
-    if is_real(t) or (isinstance(t, np.ndarray) and t.ndim == 0):
-        end = check_real(t, "t", "a positive, finite end time", lambda v: v > 0)
-        times = np.linspace(0.0, end, DEFAULT_POINTS)
-    else:
-        times = check_times(t, "t", expected="a positive end time or at least 2 finite, increasing times")
-    if outputs is None:
-        chosen = tuple(eqs.outputs) or tuple(eqs.states)
-    elif isinstance(outputs, str) or not isinstance(outputs, Sequence):
-        raise ParameterError(f"outputs: expected a list of output or state names, found {describe(outputs)}",
-                             ["outputs"])
-    else:
-        chosen = tuple(outputs)
-        unknown = [o for o in chosen if not isinstance(o, str) or (o not in eqs.outputs and o not in eqs.states)]
-        if unknown:
-            raise ParameterError(
-                f"outputs: {', '.join(map(str, unknown))} {'is' if len(unknown) == 1 else 'are'} neither an output "
-                f"nor a state of model {name!r}; its outputs are {', '.join(eqs.outputs) or '(none)'} and its "
-                f"states {', '.join(eqs.states) or '(none)'} (derive the equations with outputs=[...] for others)",
-                [str(o) for o in unknown],
-            )
-        if not chosen:
-            raise ParameterError("outputs: expected at least one output or state name", ["outputs"])
+    budget = Budget.checked(max_steps, max_memory)
+    times = report_times(t, budget.max_memory)
+    chosen = recorded_outputs(eqs, outputs)
     if method is not None and method not in _METHODS:
         raise ParameterError(f"method: expected one of {', '.join(_METHODS)} or None, found {describe(method)}",
                              ["method"])
@@ -338,23 +433,12 @@ def task_for(
     linear = is_linear_time_invariant(eqs)
     held = constant_inputs(inputs, u, float(times[0])) if linear else None
     exact = linear and held is not None and method in (None, "control")
-    chosen_metrics: tuple[str, ...] = ()
-    if metrics is not None:
-        if isinstance(metrics, str) or not isinstance(metrics, Sequence):
-            raise ParameterError(f"metrics: expected a list of step-metric names, found {describe(metrics)}",
-                                 ["metrics"])
-        chosen_metrics = tuple(metrics)
-        odd = [m for m in chosen_metrics if m not in METRICS]
-        if odd:
-            raise ParameterError(
-                f"metrics: {', '.join(map(str, odd))} not known; expected some of {', '.join(METRICS)}",
-                [str(m) for m in odd],
-            )
-        if chosen_metrics and not linear:
-            raise ParameterError(
-                f"metrics: step metrics are read from the linear model, and model {name!r} is not linear and "
-                "time-invariant; record the outputs instead", ["metrics"],
-            )
+    chosen_metrics = metric_names(metrics)
+    if chosen_metrics and not linear:
+        raise ParameterError(
+            f"metrics: step metrics are read from the linear model, and model {name!r} is not linear and "
+            "time-invariant; record the outputs instead", ["metrics"],
+        )
     if metrics_input is not None and metrics_input not in eqs.inputs:
         raise ParameterError(f"metrics_input: expected one of {', '.join(eqs.inputs) or '(none)'}, found "
                              f"{describe(metrics_input)}", ["metrics_input"])
@@ -372,5 +456,7 @@ def task_for(
         metrics=chosen_metrics, metrics_input=metrics_input if isinstance(metrics_input, str) else None,
         final_state=bool(final_state), eigenvalues=bool(eigenvalues),
         method=method if isinstance(method, str) else None,
-        options={"rtol": rtol_, "atol": atol_, "max_step": max_step_}, exact=exact, fail_fast=bool(fail_fast),
+        options={"rtol": rtol_, "atol": atol_, "max_step": max_step_, "max_steps": budget.max_steps,
+                 "max_memory": budget.max_memory},
+        exact=exact, fail_fast=bool(fail_fast),
     )

@@ -30,8 +30,9 @@ import sympy
 
 from ..linear import LinearSystem
 from ..numeric import ParametricModel, parametric_model
+from ..simulation.budget import MAX_MEMORY, MAX_STEPS, Budget
 from ..simulation.signals import input_function
-from ..simulation.solvers import _finite_jacobian, _simulate_ivp, simulate
+from ..simulation.solvers import _finite_jacobian, _simulate_ivp, linear_overflow, simulate
 from .plan import Task
 
 __all__ = ["Chunk", "Evaluator", "evaluate", "evaluate_payload", "evaluator"]
@@ -181,18 +182,19 @@ class Evaluator:
     def _integrate(self, vector: np.ndarray, i: int, out: Chunk) -> None:
         task, eqs = self.task, self.eqs
         options = task.options
+        budget = Budget.checked(options.get("max_steps", MAX_STEPS), options.get("max_memory", MAX_MEMORY))
         if self.parametric is None:  # the midpoint rule: simulate itself, at these parameters
             result = simulate(
                 eqs, task.times, task.x0, task.u, method=task.method, rtol=options["rtol"], atol=options["atol"],
                 parameters=dict(zip((s.name for s in self.symbols), vector.tolist())), max_step=options["max_step"],
-                progress=False,
+                progress=False, max_steps=budget.max_steps, max_memory=budget.max_memory,
             )
             model = None
         else:
             model = self.parametric.bind(vector)
             result = _simulate_ivp(
                 model, eqs.model.name, task.times, task.x0, task.u, task.method, options["rtol"], options["atol"],
-                None, options["max_step"], lossless=self.lossless, progress=False,
+                None, options["max_step"], lossless=self.lossless, progress=False, budget=budget,
             )
         x, y = np.asarray(result.x, dtype=float), np.asarray(result.y, dtype=float)
         for j, (kind, index) in enumerate(self.rows):
@@ -238,7 +240,9 @@ class Evaluator:
             try:
                 x = states[i]
                 if not np.all(np.isfinite(x)):
-                    raise ArithmeticError("the linear response is not finite (unstable over the span?)")
+                    span = float(times[-1] - times[0]) if times.size > 1 else 0.0
+                    longest = (float(steps.mean()) if steps.size else 0.0) if uniform else span  # exp(M h) of h
+                    raise ArithmeticError("the linear response is not finite: " + linear_overflow(a[i], span, longest))
                 for j, (kind, index) in enumerate(self.rows):
                     if kind == "x":
                         out.outputs[i, j] = x[index]

@@ -29,6 +29,7 @@ from ..derive.equations import StateEquations, jacobian
 from ..errors import BondGraphError, ModelError, ParameterError
 from ..expr import TIME
 from ..numeric import (
+    check_end_time,
     check_equations,
     check_integer,
     check_matrix,
@@ -40,16 +41,32 @@ from ..numeric import (
     is_real,
     parameter_values,
 )
+from ..simulation.budget import (
+    FLOAT,
+    MAX_MEMORY,
+    MAX_STEPS,
+    STEP_OVERHEAD,
+    TIME_OVERHEAD,
+    Budget,
+    StepsExceededError,
+    integrate,
+    refuse_memory,
+    steps_error,
+)
 
 if TYPE_CHECKING:
     import xarray
 
-__all__ = ["Compiled", "Sensitivity", "SobolIndices", "compile_sensitivities", "sensitivity", "sobol"]
+__all__ = ["Compiled", "Sensitivity", "SobolIndices", "compile_sensitivities", "sensitivity", "sobol", "sobol_bytes"]
 
 DEFAULT_RTOL = 1e-10
 DEFAULT_METHOD = "LSODA"  # switches between Adams and BDF: tilt-like stiff models and conservative ones alike
 _REPORT_POINTS = 501
 _METHODS = ("LSODA", "DOP853", "RK45", "RK23", "Radau", "BDF")
+_IMPLICIT = ("Radau", "BDF", "LSODA")
+_MATRICES = 6 * FLOAT  # bytes per element of an implicit solver's matrices (see simulation.solvers)
+_BOOTSTRAP = 100  # SALib's resamples of the Sobol indices
+_BOOTSTRAP_BYTES = 8 * FLOAT * _BOOTSTRAP  # per base sample: the resample index and 7 arrays drawn with it
 
 
 # -- checks shared with the fit ---------------------------------------------------------------------
@@ -165,6 +182,25 @@ class Compiled:
         """``(n_x, n_p, n_y)``."""
         return len(self.eqs.states), len(self.parameters), len(self.outputs)
 
+    def solve_bytes(self, times: int, *, sensitivities: bool = True, method: str | None = None) -> float:
+        """An upper estimate of the bytes of one :meth:`solve` at ``times`` report times.
+
+        The solver's solution of the augmented state ``z = [x, S]`` and its
+        reshaped copy, the outputs and their sensitivities, the read-only
+        copies of the result, the small arrays of each time, and an implicit
+        solver's ``len(z) x len(z)`` matrices.
+        """
+        n, k, m = self.shape
+        size = n + (n * k if sensitivities else 0)
+        numbers = 2 * size + 1 + n + 2 * m * (1 + (k if sensitivities else 0))
+        matrices = _MATRICES * size * size if (method or DEFAULT_METHOD) in _IMPLICIT else 0
+        return float(times) * (FLOAT * numbers + TIME_OVERHEAD) + matrices
+
+    def _describe(self, times: int, sensitivities: bool) -> str:
+        n, k, m = self.shape
+        what = f"{n} states x {k} parameters and {m} outputs" if sensitivities else f"{n} states and {m} outputs"
+        return f"model {self.eqs.model.name!r}: the sensitivity equations ({what}) at {times} report times"
+
     def values(self, p: np.ndarray) -> dict[str, float]:
         """All parameter values by name, the chosen ones at ``p``."""
         out = {s.name: v for s, v in self.fixed.items()}
@@ -192,15 +228,17 @@ class Compiled:
         method: str | None = None,
         s0: np.ndarray | None = None,
         tolerances: dict[str, Any] | None = None,
+        budget: Budget | None = None,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray, np.ndarray | None, str]:
         """``t, x, S, y, dy`` (``S``, ``dy`` None without ``sensitivities``) and the method used.
 
         Shapes: ``x (n_t, n_x)``, ``S (n_t, n_x, n_p)``, ``y (n_t, n_y)``, ``dy (n_t, n_y, n_p)``.
         Without ``atol``, each component's absolute tolerance follows its own scale, read from a
         coarse solve first; a ``tolerances`` dict keeps it for the next solves (the runs of a study).
+        The solve is refused past ``budget``'s memory (:meth:`solve_bytes`) before it starts, and
+        stopped at its ``max_steps`` (a :class:`~bondgraph.errors.BudgetError` either way).
         """
-        from scipy.integrate import solve_ivp
-
+        budget = budget or Budget()
         n, k, m = self.shape
         f, fx, dyn = self._functions["f"], self._functions["fx"], self._functions["dyn"]
         fpx = self._functions["fpx"]
@@ -234,18 +272,30 @@ class Compiled:
             return out
 
         method = method or DEFAULT_METHOD
+        count = 0 if times is None else int(np.size(times))
+        needed = self.solve_bytes(count, sensitivities=sensitivities, method=method)
+        refuse_memory(needed, budget.max_memory, self._describe(count, sensitivities), "give fewer report times")
+        matrices = _MATRICES * size * size if method in _IMPLICIT else 0.0
+        # Without report times every step is kept: its row of the result, and the solver's record of it.
+        step = self.solve_bytes(1, sensitivities=sensitivities, method="RK45") + STEP_OVERHEAD
+        kept = 0.0 if times is not None else step
         tolerance = atol
         if tolerance is None and tolerances is not None:
             tolerance = tolerances.get("atol")
-        if tolerance is None:
-            tolerance = self._atol(rate, z0, start, end, rtol, method, jac)
-            if tolerances is not None:
-                tolerances["atol"] = tolerance
-        options: dict[str, Any] = {"rtol": rtol, "atol": tolerance, "t_eval": times}
-        if method in ("Radau", "BDF", "LSODA"):
-            options["jac"] = jac
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            solution = solve_ivp(rate, (start, end), z0, method=method, **options)
+        try:
+            if tolerance is None:
+                coarse = budget.keeping(matrices, FLOAT * size + STEP_OVERHEAD)  # it keeps its steps
+                tolerance = self._atol(rate, z0, start, end, rtol, method, jac, coarse)
+                if tolerances is not None:
+                    tolerances["atol"] = tolerance
+            options: dict[str, Any] = {"rtol": rtol, "atol": tolerance, "t_eval": times}
+            if method in _IMPLICIT:
+                options["jac"] = jac
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+                solution = integrate(rate, (start, end), z0, method, budget.keeping(needed, kept), **options)
+        except StepsExceededError as stop:
+            where = f"model {self.eqs.model.name!r} (its sensitivity equations)"
+            raise steps_error(stop, where, method, (start, end), self.eqs.states) from None
         if solution.status < 0 or not np.all(np.isfinite(solution.y)):
             raise BondGraphError(
                 f"model {self.eqs.model.name!r}: the sensitivity equations could not be integrated over "
@@ -270,16 +320,14 @@ class Compiled:
     @staticmethod
     def _atol(
         rate: Callable[[float, np.ndarray], np.ndarray], z0: np.ndarray, start: float, end: float,
-        rtol: float, method: str, jac: Callable[..., np.ndarray],
+        rtol: float, method: str, jac: Callable[..., np.ndarray], budget: Budget,
     ) -> np.ndarray:
         """Each component's own scale, from a coarse solve: states and sensitivities differ by decades."""
-        from scipy.integrate import solve_ivp
-
         options: dict[str, Any] = {"rtol": 1e-6, "atol": 1e-12 * (1.0 + np.abs(z0))}
-        if method in ("Radau", "BDF", "LSODA"):
+        if method in _IMPLICIT:
             options["jac"] = jac
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            coarse = solve_ivp(rate, (start, end), z0, method=method, **options)
+            coarse = integrate(rate, (start, end), z0, method, budget, **options)
         scale = np.max(np.abs(coarse.y), axis=1) if coarse.y.size else np.abs(z0)
         scale = np.where(np.isfinite(scale), scale, 1.0)
         top = float(np.max(scale, initial=0.0)) or 1.0
@@ -334,15 +382,20 @@ def compile_sensitivities(
     return Compiled(eqs, tuple(s.name for s in ps), rows, fixed, nominal, functions)
 
 
-def time_span(t: object, where: str) -> tuple[tuple[float, float], np.ndarray]:
-    """The span and the report times of ``t``: an end time (501 equally spaced times from 0) or times."""
+def time_span(t: object, where: str, max_memory: float = MAX_MEMORY) -> tuple[tuple[float, float], np.ndarray]:
+    """The span and the report times of ``t``: an end time (501 equally spaced times from 0) or times.
+
+    Times too many for ``max_memory`` (even one number each) are refused before they are read.
+    """
     if is_real(t) or (isinstance(t, np.ndarray) and t.ndim == 0):
-        end = check_real(t, f"{where}: t", "a positive, finite end time", lambda v: v > 0)
+        end = check_end_time(t, f"{where}: t")
         return (0.0, end), np.linspace(0.0, end, _REPORT_POINTS)
     if t is None or isinstance(t, (str, bytes, Mapping)):
         raise ParameterError(
             f"{where}: t: expected a positive end time or at least 2 increasing times, found {describe(t)}", ["t"]
         )
+    count = t.size if isinstance(t, np.ndarray) else (len(t) if hasattr(t, "__len__") else 1)
+    refuse_memory(2 * FLOAT * count, max_memory, f"{where}: t: the {count} report times", "give fewer report times")
     times = check_times(t, f"{where}: t", expected="a positive end time or at least 2 finite, increasing times")
     return (float(times[0]), float(times[-1])), times
 
@@ -456,6 +509,8 @@ def sensitivity(
     s0: Sequence[Sequence[float]] | np.ndarray | None = None,
     rtol: float = DEFAULT_RTOL,
     method: str | None = None,
+    max_steps: float = MAX_STEPS,
+    max_memory: float = MAX_MEMORY,
 ) -> Sensitivity:
     """The sensitivities ``dx/dp`` and ``dy/dp`` of the response to ``parameters``.
 
@@ -486,6 +541,14 @@ def sensitivity(
     method : str, optional
         A :func:`scipy.integrate.solve_ivp` method; default LSODA (it
         switches to BDF, with the augmented Jacobian, where the model is stiff).
+    max_steps : int
+        The most steps the solver may take (default 20 000, as for
+        :func:`bondgraph.simulate`).
+    max_memory : float
+        The most memory, in bytes, the result may take (default ``2**30``, 1
+        GiB): the states and sensitivities at the report times, and an
+        implicit solver's matrices of the augmented system (``n (1 + k)``
+        square), estimated before the solve.
 
     Raises
     ------
@@ -494,13 +557,16 @@ def sensitivity(
     ModelError
         A model with implicit algebraic loops or one that needs an input's
         derivative, or an unknown output.
+    BudgetError
+        A solve past ``max_steps`` steps, or a result past ``max_memory``.
     """
     from ..simulation.signals import input_function
     from ..simulation.solvers import initial_state
 
     where = "sensitivity"
+    budget = Budget.checked(max_steps, max_memory)
     compiled = compile_sensitivities(eqs, parameters, outputs, values, where=where)
-    span, times = time_span(t, where)
+    span, times = time_span(t, where, budget.max_memory)
     rtol = check_real(rtol, f"{where}: rtol", "a number between 0 and 1", lambda v: 0 < v < 1)
     if method is not None and method not in _METHODS:
         raise ParameterError(f"{where}: method: expected one of {', '.join(_METHODS)} or None, found "
@@ -511,7 +577,8 @@ def sensitivity(
     )
     state = initial_state(eqs.states, x0, eqs.model.name)
     inputs = input_function(eqs.inputs, u, eqs.model.name)
-    found = compiled.solve(compiled.nominal, times, span, state, inputs, rtol=rtol, method=method, s0=start_s)
+    found = compiled.solve(compiled.nominal, times, span, state, inputs, rtol=rtol, method=method, s0=start_s,
+                           budget=budget)
     t_out, x, s_all, y, dy, used = found
     return Sensitivity(
         t=t_out, states=eqs.states, parameters=compiled.parameters, outputs=compiled.outputs,
@@ -591,6 +658,8 @@ def sobol(
     x0: Mapping[str, float] | Sequence[float] | np.ndarray | None = None,
     n: int = 256,
     seed: int | None = None,
+    max_steps: float = MAX_STEPS,
+    max_memory: float = MAX_MEMORY,
 ) -> SobolIndices:
     """First-order and total Sobol indices of ``output`` at time ``t`` over the boxes ``parameters``.
 
@@ -601,6 +670,13 @@ def sobol(
     arguments; a linear, time-invariant model with constant inputs gets its
     exact response (a matrix exponential) instead.
 
+    ``max_steps`` bounds the steps of each run's solver (default 20 000, as
+    for :func:`bondgraph.simulate`); ``max_memory`` (bytes, default
+    ``2**30``) the memory of the sample, of the runs' results and of SALib's
+    bootstrap of the indices (100 resamples of the ``n`` base samples),
+    estimated before anything is sampled (:func:`sobol_bytes`): ``n = 2**30``
+    is refused at once, with the estimate.
+
     Needs SALib (``pip install SALib``).
 
     Raises
@@ -609,6 +685,8 @@ def sobol(
         Unknown parameters, bounds with lower >= upper, a bad ``n`` or ``t``.
     ModelError
         An unknown output, implicit algebraic loops, input derivatives.
+    BudgetError
+        A sample past ``max_memory``, or a run past ``max_steps``.
     ModuleNotFoundError
         Without SALib.
     """
@@ -619,11 +697,18 @@ def sobol(
     where = "sobol"
     check_sensitivity_model(eqs, where)
     boxes = check_bounds(eqs, parameters, where)
+    budget = Budget.checked(max_steps, max_memory)
     if not isinstance(output, str):
         raise ModelError(f"{where}: output: expected the name of one output, found {describe(output)}")
     compiled = compile_sensitivities(eqs, list(boxes), [output], where=where)
-    end = check_real(t, f"{where}: t", "a positive, finite time", lambda v: v > 0)
+    end = check_end_time(t, f"{where}: t")
     count = check_integer(n, f"{where}: n", "a power of 2 of at least 8", lambda v: v >= 8 and v & (v - 1) == 0)
+    runs = count * (len(boxes) + 2)
+    refuse_memory(
+        sobol_bytes(count, len(boxes)), budget.max_memory,
+        f"{where} of model {eqs.model.name!r}: n = {count} base samples ({runs} runs of {len(boxes)} parameters) "
+        "and the bootstrap of the indices", "give a smaller n",
+    )
     if seed is not None:
         seed = check_integer(seed, f"{where}: seed", "an integer or None")
     state = initial_state(eqs.states, x0, eqs.model.name)
@@ -652,7 +737,8 @@ def sobol(
             results[i] = _linear_value(compiled, p, end, state, inputs(end))
         else:
             _, _, _, y, _, _ = compiled.solve(
-                p, np.array([end]), (0.0, end), state, inputs, sensitivities=False, rtol=1e-8, tolerances=kept
+                p, np.array([end]), (0.0, end), state, inputs, sensitivities=False, rtol=1e-8, tolerances=kept,
+                budget=budget,
             )
             results[i] = y[-1, 0]
     if not np.all(np.isfinite(results)):
@@ -666,6 +752,20 @@ def sobol(
         total_conf={name: float(v) for name, v in zip(names, found["ST_conf"], strict=True)},
         runs=len(samples),
     )
+
+
+def sobol_bytes(n: int, parameters: int) -> float:
+    """An upper estimate of the bytes of a Sobol analysis of ``n`` base samples of ``parameters`` parameters.
+
+    Saltelli's sample of ``n (k + 2)`` runs and its base sequence, the
+    runs' outputs, and SALib's bootstrap: 100 resamples of the base samples,
+    with the index and the arrays drawn with it.
+
+    >>> sobol_bytes(2**30, 3) > 1e12
+    True
+    """
+    runs = n * (parameters + 2)
+    return float(FLOAT * (runs * (parameters + 1) + 4 * n * parameters) + n * _BOOTSTRAP_BYTES)
 
 
 def _linear_value(compiled: Compiled, p: np.ndarray, end: float, x0: np.ndarray, u: np.ndarray) -> float:

@@ -21,10 +21,11 @@ import numpy as np
 
 from ..derive.equations import StateEquations
 from ..numeric import check_equations, check_flag, check_real
+from ..simulation.budget import MAX_MEMORY, MAX_STEPS, Budget
 from ..simulation.signals import InputSpec
 from .dataset import to_dataset
 from .executors import connect, run_study
-from .plan import Plan, fixed_values, plan_grid, plan_samples, task_for
+from .plan import Plan, fixed_values, plan_grid, plan_samples, study_budget, task_for
 
 __all__ = ["monte_carlo", "sweep"]
 
@@ -74,6 +75,8 @@ def sweep(
     fail_fast: bool = False,
     progress: object = None,
     timeout: float = 10.0,
+    max_steps: float = MAX_STEPS,
+    max_memory: float = MAX_MEMORY,
 ) -> Any:
     """Simulate ``eqs`` at every point of a parameter grid.
 
@@ -124,6 +127,18 @@ def sweep(
         A bar of runs done (rate, ETA) on stderr: None shows it when stderr is
         a terminal, True always, False never. A function is called as
         ``progress(done, total)`` after each chunk instead.
+    max_steps : int
+        The most steps the solver of each run may take (default 20 000, as
+        for :func:`bondgraph.simulate`): a run that reaches it fails with a
+        :class:`~bondgraph.errors.BudgetError` of its own (recorded in
+        ``error``, or raised with ``fail_fast``).
+    max_memory : float
+        The most memory, in bytes, the study may take (default ``2**30``, 1
+        GiB; see :mod:`bondgraph.simulation.budget`), and each run. The
+        study's grid and dataset are estimated before the grid is built
+        (:func:`bondgraph.studies.plan.study_bytes`): past it, a
+        :class:`~bondgraph.errors.BudgetError` gives the estimate and
+        nothing is run.
 
     Returns
     -------
@@ -138,19 +153,26 @@ def sweep(
         Before any run: an unknown parameter (the message lists the model's),
         an empty grid, zipped grids of different lengths, values that give an
         element a value it cannot have, an output the model does not have, ...
+    BudgetError
+        Before any run: a study too large for ``max_memory`` (a ``1000**3``
+        grid, a ``1000**2`` sweep of 201 report times).
     BondGraphError
         With ``fail_fast``, for the first failed run; for a Dask scheduler
         that does not answer.
     """
     check_equations(eqs, linear=False)
     zipped_ = check_flag(zipped, "zipped")
-    plan = plan_grid(eqs, grid, bool(zipped_))
+    budget = Budget.checked(max_steps, max_memory)
+    swept = tuple(grid) if isinstance(grid, Mapping) else ()
+    fits = study_budget(eqs, "sweep", swept, t=t, outputs=outputs, metrics=metrics, max_memory=budget.max_memory)
+    plan = plan_grid(eqs, grid, bool(zipped_), fits)
     fixed = fixed_values(eqs, plan.names, parameters)
     return _run(
         eqs, plan, fixed, "sweep", executor=executor, progress=progress, timeout=timeout, extra={},
         t=t, x0=x0, u=u, outputs=outputs, metrics=metrics, metrics_input=metrics_input,
         final_state=_flag(final_state, "final_state"), eigenvalues=_flag(eigenvalues, "eigenvalues"),
         method=method, rtol=rtol, atol=atol, max_step=max_step, fail_fast=_flag(fail_fast, "fail_fast"),
+        max_steps=budget.max_steps, max_memory=budget.max_memory,
     )
 
 
@@ -178,6 +200,8 @@ def monte_carlo(
     fail_fast: bool = False,
     progress: object = None,
     timeout: float = 10.0,
+    max_steps: float = MAX_STEPS,
+    max_memory: float = MAX_MEMORY,
 ) -> Any:
     """Simulate ``eqs`` at ``n`` parameter sets drawn from ``distributions``.
 
@@ -195,12 +219,19 @@ def monte_carlo(
     generator) until valid: the distributions truncated to where the model is
     defined (``attrs["redrawn_rounds"]`` says how many rounds it took).
 
+    The number of runs ``n`` is checked against ``max_memory`` with the
+    study's results before anything is drawn: ``n = 10**9`` is a
+    :class:`~bondgraph.errors.BudgetError` at once, with the estimate.
+
     The other arguments are those of :func:`sweep`.
     """
     check_equations(eqs, linear=False)
     names = tuple(distributions) if isinstance(distributions, Mapping) else ()
+    budget = Budget.checked(max_steps, max_memory)
     fixed = fixed_values(eqs, names, parameters)
-    plan = plan_samples(eqs, distributions, n, seed, fixed, bool(check_flag(truncate, "truncate")))
+    fits = study_budget(eqs, "monte_carlo", names, t=t, outputs=outputs, metrics=metrics,
+                        max_memory=budget.max_memory)
+    plan = plan_samples(eqs, distributions, n, seed, fixed, bool(check_flag(truncate, "truncate")), fits)
     extra = {"seed": "None" if seed is None else (int(seed) if isinstance(seed, (int, np.integer)) else repr(seed)),
              "redrawn_rounds": int(plan.notes.get("redrawn_rounds", 0))}
     return _run(
@@ -208,4 +239,5 @@ def monte_carlo(
         t=t, x0=x0, u=u, outputs=outputs, metrics=metrics, metrics_input=metrics_input,
         final_state=_flag(final_state, "final_state"), eigenvalues=_flag(eigenvalues, "eigenvalues"),
         method=method, rtol=rtol, atol=atol, max_step=max_step, fail_fast=_flag(fail_fast, "fail_fast"),
+        max_steps=budget.max_steps, max_memory=budget.max_memory,
     )

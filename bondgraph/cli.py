@@ -166,6 +166,53 @@ def _positive(text: str) -> float:
     return value
 
 
+def _end_time(text: str) -> float:
+    """``--t``: a positive end time, long enough to be cut into report times (see ``check_end_time``)."""
+    value = _positive(text)
+    try:
+        return bgt.simulation.budget.check_end_time(value, "--t")
+    except bgt.ParameterError as error:
+        raise argparse.ArgumentTypeError(error.message.removeprefix("--t: ")) from None
+
+
+def _max_steps(text: str) -> float:
+    """``--max-steps``: a whole number of solver steps (or inf)."""
+    try:
+        return bgt.simulation.budget.check_max_steps(float(text), "--max-steps")
+    except (ValueError, bgt.ParameterError):
+        raise argparse.ArgumentTypeError(f"expected a whole number of steps of at least 1, found {text!r}") from None
+
+
+def _max_memory(text: str) -> float:
+    """``--max-memory``: a positive number of bytes (or inf)."""
+    try:
+        return bgt.simulation.budget.check_max_memory(float(text), "--max-memory")
+    except (ValueError, bgt.ParameterError):
+        raise argparse.ArgumentTypeError(f"expected a positive number of bytes, found {text!r}") from None
+
+
+#: The flags that raise a budget, by the budget's name, for the commands that have them.
+_BUDGET_FLAGS = {"max_steps": "--max-steps N", "max_memory": "--max-memory BYTES"}
+_BUDGET_COMMANDS = ("simulate", "sweep")
+
+
+def _budget_text(error: bgt.BudgetError, command: str | None) -> str:
+    """A budget's error in the command line's terms: what happened, and the flag that raises the budget.
+
+    Examples
+    --------
+    >>> error = bgt.BudgetError("m: 20000 steps; raise max_steps=", "max_steps", 20000, 20000, "m: 20000 steps")
+    >>> _budget_text(error, "simulate")
+    'm: 20000 steps; raise it with --max-steps N (default 20000)'
+    """
+    flag = _BUDGET_FLAGS.get(error.budget)
+    if command not in _BUDGET_COMMANDS or flag is None:
+        return str(error)
+    budget = bgt.simulation.budget
+    default = budget.MAX_STEPS if error.budget == "max_steps" else budget.MAX_MEMORY
+    return f"{error.detail}; raise it with {flag} (default {default})"
+
+
 def _band(text: str) -> float:
     """A settling band: a fraction between 0 and 1 (0.02 for 2 %)."""
     try:
@@ -349,8 +396,11 @@ def cmd_simulate(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     _progress(args, "simulating ...")
     try:
         result = bgt.simulate(
-            eqs, args.t, x0=x0 or None, u=inputs or None, method=args.method, progress=False if args.quiet else None
+            eqs, args.t, x0=x0 or None, u=inputs or None, method=args.method, progress=False if args.quiet else None,
+            max_steps=args.max_steps, max_memory=args.max_memory,
         )
+    except bgt.BudgetError:
+        raise
     except bgt.BondGraphError as error:
         raise _naming_large_values(error, args.t, inputs, x0) from None
     _progress(args, f"done ({len(result.t)} points, {result.method})")
@@ -588,8 +638,11 @@ def cmd_export(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     return 0
 
 
-def _grid(items: Sequence[str] | None) -> dict[str, np.ndarray]:
-    """``--param NAME=START:STOP:COUNT`` (evenly spaced) or ``NAME=V1;V2;...``, each repeated for a parameter."""
+def _grid(items: Sequence[str] | None, max_memory: float = math.inf) -> dict[str, np.ndarray]:
+    """``--param NAME=START:STOP:COUNT`` (evenly spaced) or ``NAME=V1;V2;...``, each repeated for a parameter.
+
+    A COUNT too large for ``max_memory`` is refused before its values are made.
+    """
     grid: dict[str, np.ndarray] = {}
     for item in items or ():
         name, sep, text = item.partition("=")
@@ -604,12 +657,19 @@ def _grid(items: Sequence[str] | None) -> dict[str, np.ndarray]:
             count = _number(parts[2], where)
             if count != int(count) or count < 1:
                 raise bgt.ParameterError(f"{where}: expected a whole COUNT of 1 or more, found {parts[2]!r}")
+            _refuse_large(count, where, max_memory)
             grid[name.strip()] = np.linspace(start, stop, int(count))
         else:
             grid[name.strip()] = np.array([_number(v, where) for v in text.split(";")])
     if not grid:
         raise bgt.ParameterError("expected at least one --param NAME=START:STOP:COUNT to sweep")
     return grid
+
+
+def _refuse_large(count: float, where: str, max_memory: float) -> None:
+    """Refuse ``count`` numbers of an option that would not fit ``max_memory`` (the study holds more)."""
+    budget = bgt.simulation.budget
+    budget.refuse_memory(budget.FLOAT * count, max_memory, f"{where}: an array of {count:.0f} values", "")
 
 
 def _executor(text: str | None) -> object:
@@ -622,15 +682,17 @@ def _executor(text: str | None) -> object:
 
 def cmd_sweep(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     eqs, _ = _equations(args)
-    grid = _grid(args.param)
+    grid = _grid(args.param, args.max_memory)
     inputs = _pairs(args.input, "--input", _signal)
     metrics = _listed(args.metric, "--metric", "metric names") or None
     if args.out is not None and Path(args.out).suffix.lower() not in (".nc", ".csv"):
         raise bgt.ParameterError(f"--out {args.out}: expected a .nc (netCDF) or .csv file")
+    _refuse_large(args.points, f"--points {args.points}", args.max_memory)
     times = np.linspace(0.0, args.t, args.points)
     _progress(args, f"sweeping {int(np.prod([len(v) for v in grid.values()]))} runs ...")
     study = bgt.sweep(eqs, grid, times, u=inputs or None, outputs=list(eqs.outputs) or None, metrics=metrics,
-                      executor=_executor(args.executor), progress=False if args.quiet else None)
+                      executor=_executor(args.executor), progress=False if args.quiet else None,
+                      max_steps=args.max_steps, max_memory=args.max_memory)
     if args.out is not None:
         target = Path(args.out)
         if target.suffix.lower() == ".nc":
@@ -821,7 +883,8 @@ def _in_cli_terms(message: str, command: str | None = None) -> str:
 
 def _error_lines(error: BaseException, command: str | None = None) -> list[str]:
     """The message of ``error`` in the command line's terms, one problem per line."""
-    lines = [line for line in _in_cli_terms(str(error), command).splitlines() if line.strip()]
+    text = _budget_text(error, command) if isinstance(error, bgt.BudgetError) else str(error)
+    lines = [line for line in _in_cli_terms(text, command).splitlines() if line.strip()]
     return lines or [type(error).__name__]
 
 
@@ -861,7 +924,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     simulate = command("simulate", "simulate a model and print the final values")
     simulate.add_argument("model", help=model_help)
-    simulate.add_argument("--t", type=_positive, required=True, metavar="END", help="end time, s")
+    simulate.add_argument("--t", type=_end_time, required=True, metavar="END", help="end time, s")
     simulate.add_argument("--x0", action="append", metavar="NAME=V",
                           help="an initial state (others 0); repeat the option, or separate with commas")
     simulate.add_argument("--input", action="append", metavar="NAME=EXPR",
@@ -873,6 +936,7 @@ def build_parser() -> argparse.ArgumentParser:
     simulate.add_argument("--csv", type=_file_name, metavar="FILE", help="write the time series as CSV")
     simulate.add_argument("--plot", type=_file_name, metavar="FILE",
                           help="plot the time series of the --outputs, else of the states (.png, .svg or .pdf)")
+    _budget_options(simulate)
 
     analyze = command("analyze", "eigenvalues and stability, transfer function and step metrics")
     analyze.add_argument("model", help=model_help)
@@ -918,7 +982,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("model", help=model_help)
     sweep.add_argument("--param", action="append", metavar="NAME=START:STOP:COUNT",
                        help="a parameter and its values (or NAME=V1;V2;...); repeat for a grid")
-    sweep.add_argument("--t", type=_positive, required=True, metavar="END", help="end time, s")
+    sweep.add_argument("--t", type=_end_time, required=True, metavar="END", help="end time, s")
     sweep.add_argument("--points", type=int, default=201, help="time points from 0 to END (default 201)")
     sweep.add_argument("--input", action="append", metavar="NAME=EXPR", help="an input, as for simulate")
     sweep.add_argument("--outputs", action="append", metavar="NAMES", help=outputs_help)
@@ -927,6 +991,7 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("--executor", default=None, metavar="WHERE",
                        help="serial, processes (the default for many runs) or dask://HOST:PORT")
     sweep.add_argument("--out", type=_file_name, metavar="FILE", help="write the results (.nc netCDF or .csv)")
+    _budget_options(sweep, " of each run")
 
     fit = command("fit", "fit parameters to measured outputs (a CSV with a t column and one column per output)")
     fit.add_argument("model", help=model_help)
@@ -941,6 +1006,15 @@ def build_parser() -> argparse.ArgumentParser:
     components.add_argument("name", nargs="?", default=None, metavar="NAME",
                             help="show one component: its whole description, ports and parameters")
     return parser
+
+
+def _budget_options(parser: argparse.ArgumentParser, runs: str = "") -> None:
+    """``--max-steps`` and ``--max-memory``: the budgets of ``simulate(max_steps=, max_memory=)``."""
+    budget = bgt.simulation.budget
+    parser.add_argument("--max-steps", type=_max_steps, default=budget.MAX_STEPS, metavar="N",
+                        help=f"the most steps of the solver{runs} (default {budget.MAX_STEPS})")
+    parser.add_argument("--max-memory", type=_max_memory, default=budget.MAX_MEMORY, metavar="BYTES",
+                        help=f"the most memory of the results, in bytes (default {budget.MAX_MEMORY}, 1 GiB)")
 
 
 def _global_options(parser: argparse.ArgumentParser, default: Any) -> None:

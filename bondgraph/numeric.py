@@ -317,7 +317,7 @@ def check_times(value: object, argument: str, *, least: int = 2, expected: str |
     Traceback (most recent call last):
     ...
     bondgraph.errors.ParameterError: t: expected at least 2 finite, increasing times spanning at least 1e-300 s, \
-found [0.e+000, 1.e-320]: times this close are subnormal floats, which have lost their digits
+found [0.e+000, 1.e-320]: times this close make subnormal steps, floats that have lost their digits
     """
     wanted = expected or f"at least {least} finite, increasing times"
     if isinstance(value, np.ndarray) and value.ndim > 1:
@@ -331,7 +331,7 @@ found [0.e+000, 1.e-320]: times this close are subnormal floats, which have lost
     if steps.size and (times[-1] - times[0] < SHORTEST_SPAN or float(np.min(steps)) < _NORMAL):
         raise ParameterError(
             f"{argument}: expected {wanted} spanning at least {SHORTEST_SPAN:g} s, found {shown}: times this close "
-            "are subnormal floats, which have lost their digits", [argument],
+            "make subnormal steps, floats that have lost their digits", [argument],
         )
     return times
 

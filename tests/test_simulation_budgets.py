@@ -194,7 +194,7 @@ def test_a_subnormal_end_time_is_refused_for_what_it_is(rlc: bgt.StateEquations)
         with within(20.0), pytest.raises(ParameterError, match="subnormal floats") as caught:
             bgt.simulate(rlc, 1e-320, u=1.0, method=method, progress=False)
         assert caught.value.names == ("t",) and "1e-320" in caught.value.message
-    with pytest.raises(ParameterError, match="subnormal floats"):
+    with pytest.raises(ParameterError, match="subnormal steps"):
         bgt.simulate(rlc, [0.0, 1e-320], u=1.0)
     short = bgt.simulate(rlc, 1e-300, u=1.0)  # the shortest span taken: report times of full precision
     np.testing.assert_allclose(short["L1.p"][-1], 1e-300, rtol=1e-9)  # p = u t at the start

@@ -39,12 +39,13 @@ The defaults suit a machine of two cores and a few gigabytes: a step of
 0.5 ms (Radau, whose collocation system is solved in Python), so
 :data:`MAX_STEPS` bounds a simulation that goes astray to about 0.5 to 10 s
 of CPU, while the longest simulations of the examples and tests take under
-2 500 steps (an LC circuit over a thousand periods with the default
-``DOP853`` at ``rtol = 1e-10`` takes some 40 000: it asks for ``max_steps``). The estimates count the arrays a
-result holds and the copies made while it is built; with
-:data:`MAX_MEMORY` at 1 GiB a refused request is never allocated and an
-accepted one stays under about 3 GB with the interpreter, the compiled model
-and a process pool's workers.
+2 500 steps (a conservative oscillator over a thousand periods, with the
+default ``DOP853`` at ``rtol = 1e-10``, takes some 33 000 and 10 s: it asks
+for a larger ``max_steps``). The estimates count the arrays a
+result holds and the copies made while it is built, generously: with
+:data:`MAX_MEMORY` at 1 GiB a refused request is never allocated, and a
+sweep, an exact response and an RK45 solve estimated at the budget itself
+peaked at 0.7 to 0.8 GB of the process's memory, the interpreter included.
 
 Examples
 --------

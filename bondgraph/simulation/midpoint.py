@@ -122,7 +122,7 @@ def _steps_in(spans: np.ndarray | float, step: float, start: float, end: float) 
     if not np.all(steps <= _COUNTABLE):  # also inf
         raise ParameterError(
             f"max_step: the midpoint step {step:.3g} s is too short for the span [{start:g}, {end:g}]: more than "
-            f"2**62 steps between two report times; give a longer max_step", ["max_step"],
+            f"2**62 steps between two report times; give a longer max_step or a shorter span", ["max_step"],
         )
     return steps
 

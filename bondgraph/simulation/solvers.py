@@ -606,17 +606,9 @@ def _simulate_ivp(
             raise _NonFiniteError(time, bad or list(model.states))
         return value
 
-    def jacobian(time: float, x: np.ndarray) -> Any:
-        matrix = slope(time, finite(time, x), inputs_at(time))
-        if not _all_finite(matrix):  # overflowed: the solver's LU would fail on it
-            rows_of = np.asarray(matrix.toarray() if hasattr(matrix, "toarray") else matrix, dtype=float)
-            bad = [s for s, row in zip(model.states, rows_of, strict=True) if not np.all(np.isfinite(row))]
-            raise _NonFiniteError(time, bad)
-        return matrix
-
     options: dict[str, Any] = {"rtol": rtol, "atol": tolerance, "max_step": max_step, "t_eval": times}
     if method in _IMPLICIT:
-        options["jac"] = jacobian
+        options["jac"] = lambda time, x: slope(time, finite(time, x), inputs_at(time))
     completed = False
     try:
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
@@ -631,10 +623,11 @@ def _simulate_ivp(
         raise steps_error(stop, f"model {name!r}", method, (start, end), model.states) from None
     except BondGraphError:
         raise
-    except ValueError as error:  # from scipy's linear algebra, on a step so short that 1/h overflows
+    except ValueError as error:  # scipy's own: its linear algebra on matrices that overflowed (1/h of a tiny h)
+        overflowed = " (its matrices overflowed)" if "infs or NaNs" in str(error) else ""
         raise BondGraphError(
-            f"model {name!r}: the solver {method} failed at t = {where['t']:.6g} of [{start:g}, {end:g}]: {error} "
-            "(its step became too short for its matrices: the solution may blow up there)"
+            f"model {name!r}: the solver {method} failed at t = {where['t']:.6g} of [{start:g}, {end:g}]: "
+            f"{error}{overflowed}; the solution may blow up there"
         ) from None
     finally:
         if bar is not None:  # also on errors; at the end of the span only if the solver got there
@@ -945,7 +938,8 @@ def step_response(
     amplitude : float
         Height of the step.
     **options
-        Passed on to :func:`simulate` (``method``, ``rtol``, ``t_eval``, ...).
+        Passed on to :func:`simulate` (``method``, ``rtol``, ``t_eval``, the budgets ``max_steps`` and
+        ``max_memory``, ...).
 
     Notes
     -----

@@ -333,8 +333,6 @@ def plan_samples(
     if not (isinstance(n, (int, np.integer)) and not isinstance(n, bool) and n > 0):
         raise ParameterError(f"n: expected a positive number of runs, found {describe(n)}", ["n"])
     count = int(n)
-    if fits is not None:
-        fits(count)
     names = tuple(distributions)
     _check_names(eqs, names, "distributions")
     samplers = [_sampler(name, distributions[name]) for name in names]
@@ -353,6 +351,8 @@ def plan_samples(
             columns.append(column)
         return np.column_stack(columns)
 
+    if fits is not None:
+        fits(count)
     values = draw(count)
     rounds = 0
     while True:

@@ -180,19 +180,17 @@ def _folder_name(text: str) -> str:
 
 
 #: The most values one option may ask the command line to make: ``--points``, a ``--param`` COUNT.
-MAX_VALUES = 1_000_000
-
-
 def _points(text: str) -> int:
-    """A number of time points: a whole number from 2 (the start and the end) to :data:`MAX_VALUES`."""
+    """A number of time points: a whole number of at least 2 (the start and the end).
+
+    How many a study can hold is its memory budget's to say (``--max-memory``).
+    """
     try:
         value = int(text)
     except ValueError:
         value = 0
-    if not 2 <= value <= MAX_VALUES:
-        raise argparse.ArgumentTypeError(
-            f"expected a whole number of time points, from 2 to {MAX_VALUES}, found {text!r}"
-        )
+    if value < 2:
+        raise argparse.ArgumentTypeError(f"expected a whole number of time points, at least 2, found {text!r}")
     return value
 
 
@@ -215,7 +213,7 @@ def _end_time(text: str) -> float:
         raise argparse.ArgumentTypeError(error.message.removeprefix("--t: ")) from None
 
 
-def _max_steps(text: str) -> float:
+def _max_steps(text: str) -> float | None:
     """``--max-steps``: a whole number of solver steps (or inf)."""
     try:
         return bgt.simulation.budget.check_max_steps(float(text), "--max-steps")
@@ -243,13 +241,16 @@ def _budget_text(error: bgt.BudgetError, command: str | None) -> str:
     --------
     >>> error = bgt.BudgetError("m: 20000 steps; raise max_steps=", "max_steps", 20000, 20000, "m: 20000 steps")
     >>> _budget_text(error, "simulate")
-    'm: 20000 steps; raise it with --max-steps N (default 20000)'
+    'm: 20000 steps; raise it with --max-steps N (default 50000, 20000 for Radau, BDF and midpoint)'
     """
     flag = _BUDGET_FLAGS.get(error.budget)
     if command not in _BUDGET_COMMANDS or flag is None:
         return str(error)
     budget = bgt.simulation.budget
-    default = budget.MAX_STEPS if error.budget == "max_steps" else budget.MAX_MEMORY
+    if error.budget == "max_steps":
+        default = f"{budget.MAX_STEPS}, {budget.MAX_IMPLICIT_STEPS} for Radau, BDF and midpoint"
+    else:
+        default = f"{budget.MAX_MEMORY}"
     return f"{error.detail}; raise it with {flag} (default {default})"
 
 
@@ -700,10 +701,8 @@ def _grid(
                 raise bgt.ParameterError(f"{where}: expected START:STOP:COUNT, found {text!r}")
             start, stop = (_number(p, where) for p in parts[:2])
             count = _number(parts[2], where)
-            if count != int(count) or not 1 <= count <= MAX_VALUES:
-                raise bgt.ParameterError(
-                    f"{where}: expected a whole COUNT from 1 to {MAX_VALUES}, found {parts[2]!r}"
-                )
+            if count != int(count) or count < 1:
+                raise bgt.ParameterError(f"{where}: expected a whole COUNT of 1 or more, found {parts[2]!r}")
             _refuse_large(count, where, max_memory)
             grid[name.strip()] = np.linspace(start, stop, int(count))
         else:
@@ -1100,7 +1099,7 @@ def build_parser() -> argparse.ArgumentParser:
                        help="a parameter and its values (or NAME=V1;V2;...); repeat for a grid")
     sweep.add_argument("--t", type=_end_time, required=True, metavar="END", help="end time, s")
     sweep.add_argument("--points", type=_points, default=201,
-                       help=f"time points from 0 to END (default 201, at most {MAX_VALUES})")
+                       help="time points from 0 to END (default 201)")
     sweep.add_argument("--input", action="append", metavar="NAME=EXPR", help="an input, as for simulate")
     sweep.add_argument("--outputs", action="append", metavar="NAMES", help=outputs_help)
     sweep.add_argument("--metric", action="append", metavar="NAME",
@@ -1129,8 +1128,9 @@ def build_parser() -> argparse.ArgumentParser:
 def _budget_options(parser: argparse.ArgumentParser, runs: str = "") -> None:
     """``--max-steps`` and ``--max-memory``: the budgets of ``simulate(max_steps=, max_memory=)``."""
     budget = bgt.simulation.budget
-    parser.add_argument("--max-steps", type=_max_steps, default=budget.MAX_STEPS, metavar="N",
-                        help=f"the most steps of the solver{runs} (default {budget.MAX_STEPS})")
+    parser.add_argument("--max-steps", type=_max_steps, default=None, metavar="N",
+                        help=f"the most steps of the solver{runs} (default {budget.MAX_STEPS}, "
+                             f"{budget.MAX_IMPLICIT_STEPS} for Radau, BDF and midpoint)")
     parser.add_argument("--max-memory", type=_max_memory, default=budget.MAX_MEMORY, metavar="BYTES",
                         help=f"the most memory of the results, in bytes (default {budget.MAX_MEMORY}, 1 GiB)")
 

@@ -64,7 +64,7 @@ def test_the_command_line_names_its_own_flags(capsys: pytest.CaptureFixture[str]
                      "--max-steps", "300"])
     error = capsys.readouterr().err
     assert code == 2 and "spent its budget of 300 steps" in error
-    assert error.rstrip().endswith("raise it with --max-steps N (default 20000)")
+    assert error.rstrip().endswith("raise it with --max-steps N (default 50000, 20000 for Radau, BDF and midpoint)")
     assert main(["sweep", "rlc_series", "--param", "R1=1:2:3", "--t", "1e-320", "--input", "u_V=1"]) == 2
     assert "argument --t: expected a finite end time of at least 1e-300 s" in capsys.readouterr().err
     assert main(["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--max-memory", "-1"]) == 2

@@ -94,15 +94,16 @@ def test_the_library_refuses_an_output_fitted_twice():
 
 
 # -- values of the options, in the options' terms ------------------------------------------------------------
-@pytest.mark.parametrize("points", ["-5", "0", "1", "2.5", "many", "1000001", "100000000000"])
-def test_points_must_be_a_whole_number_from_two_to_a_million(points, capsys):
+@pytest.mark.parametrize("points", ["-5", "0", "1", "2.5", "many"])
+def test_points_must_be_a_whole_number_of_at_least_two(points, capsys):
     refused([*SWEEP, "--param", "R1=1:2:2", "--points", points], capsys,
-            "argument --points: expected a whole number of time points, from 2 to 1000000", repr(points))
+            "argument --points: expected a whole number of time points, at least 2", repr(points))
 
 
-def test_a_count_of_values_is_bounded_before_anything_is_made(capsys):
-    refused([*SWEEP, "--param", "R1=1:2:1000000000000"], capsys,
-            "--param 'R1=1:2:1000000000000': expected a whole COUNT from 1 to 1000000")
+@pytest.mark.parametrize("count", ["0", "-3", "2.5"])
+def test_a_count_of_values_must_be_a_whole_number_of_at_least_one(count, capsys):
+    refused([*SWEEP, "--param", f"R1=1:2:{count}"], capsys,
+            f"--param 'R1=1:2:{count}': expected a whole COUNT of 1 or more")
 
 
 @pytest.mark.parametrize(

@@ -111,7 +111,7 @@ def test_report_times_too_many_to_hold_are_refused_before_any_work(capped: dict[
 def test_a_solver_that_does_not_advance_stops_at_the_default_budget(capped: dict[str, dict[str, object]]) -> None:
     found = capped["lsoda_forced_at_1e300"]
     assert found.get("error") == "BudgetError", found
-    assert found["budget"] == "max_steps" and found["needed"] == budget.MAX_STEPS == 20_000
+    assert found["budget"] == "max_steps" and found["needed"] == budget.MAX_STEPS == 50_000
     message = str(found["message"])
     assert "LSODA" in message and "reached only t = 0 of [0, 10]" in message and "raise max_steps=" in message
     assert float(found["seconds"]) < 15
@@ -181,7 +181,9 @@ def test_the_budget_arguments_are_checked_and_documented(rlc: bgt.StateEquations
             bgt.simulate(rlc, 1.0, u=1.0, max_memory=bad)
     assert bgt.simulate(rlc, 1.0, u=1.0, max_steps=math.inf, max_memory=math.inf).t.size == 1001
     signature = inspect.signature(bgt.simulate)
-    assert signature.parameters["max_steps"].default == 20_000
+    assert signature.parameters["max_steps"].default is None  # each method's own default
+    assert [budget.default_steps(m) for m in ("RK45", "DOP853", "LSODA", "Radau", "BDF", "midpoint")] == [
+        50_000, 50_000, 50_000, 20_000, 20_000, 20_000]
     assert signature.parameters["max_memory"].default == 2**30
     for function in (bgt.simulate, bgt.sweep, bgt.monte_carlo, bgt.sensitivity, bgt.sobol, bgt.fit):
         assert {"max_steps", "max_memory"} <= set(inspect.signature(function).parameters), function

@@ -34,15 +34,18 @@ s) is refused as well (:func:`~bondgraph.numeric.check_end_time`): its
 report times and steps would be subnormal floats, which have lost their
 digits.
 
-The defaults suit a machine of two cores and a few gigabytes: a step of
+The defaults suit a machine of two cores and a few gigabytes. A step of
 :func:`~scipy.integrate.solve_ivp` takes 20 µs (LSODA on a small model) to
-0.5 ms (Radau, whose collocation system is solved in Python), so
-:data:`MAX_STEPS` bounds a simulation that goes astray to about 0.5 to 10 s
-of CPU, while the longest simulations of the examples and tests take under
-2 500 steps (a conservative oscillator over a thousand periods, with the
-default ``DOP853`` at ``rtol = 1e-10``, takes some 33 000 and 10 s: it asks
-for a larger ``max_steps``). The estimates count the arrays a
-result holds and the copies made while it is built, generously: with
+about 0.2 ms (RK45 with its six evaluations and the checks of each), and
+0.25 ms (BDF) to 0.6 ms (Radau, whose collocation system is solved in
+Python) for the implicit methods: :data:`MAX_STEPS` (explicit methods and
+LSODA) and :data:`MAX_IMPLICIT_STEPS` (Radau, BDF, the midpoint rule) bound a
+simulation that goes astray to about 1 to 12 s of CPU. A well-posed
+simulation needs far fewer: the longest of the examples and tests take under
+2 500 steps, and a conservative oscillator over a thousand periods, with the
+default ``DOP853`` at ``rtol = 1e-10``, some 33 000.
+
+The estimates count the arrays a result holds and the copies made while it is built, generously: with
 :data:`MAX_MEMORY` at 1 GiB a refused request is never allocated, and a
 sweep, an exact response and an RK45 solve estimated at the budget itself
 peaked at 0.7 to 0.8 GB of the process's memory, the interpreter included.
@@ -76,6 +79,8 @@ __all__ = [
     "ERROR_CHARACTERS",
     "FLOAT",
     "MAX_MEMORY",
+    "IMPLICIT_METHODS",
+    "MAX_IMPLICIT_STEPS",
     "MAX_STEPS",
     "STEP_OVERHEAD",
     "TIME_OVERHEAD",
@@ -85,6 +90,7 @@ __all__ = [
     "check_end_time",
     "check_max_memory",
     "check_max_steps",
+    "default_steps",
     "format_bytes",
     "integrate",
     "memory_advice",
@@ -94,8 +100,21 @@ __all__ = [
     "steps_error",
 ]
 
-MAX_STEPS = 20_000
-"""Default ``max_steps``: the steps one solver may take over one simulation."""
+MAX_STEPS = 50_000
+"""Default ``max_steps`` of the explicit methods and LSODA: the steps one solver may take over one simulation."""
+MAX_IMPLICIT_STEPS = 20_000
+"""Default ``max_steps`` of the methods whose steps solve a system of equations (Radau, BDF, midpoint)."""
+IMPLICIT_METHODS = frozenset({"Radau", "BDF", "midpoint"})
+"""The methods :data:`MAX_IMPLICIT_STEPS` bounds by default."""
+
+
+def default_steps(method: str) -> int:
+    """The default ``max_steps`` of ``method``.
+
+    >>> default_steps("RK45"), default_steps("Radau")
+    (50000, 20000)
+    """
+    return MAX_IMPLICIT_STEPS if method in IMPLICIT_METHODS else MAX_STEPS
 MAX_MEMORY = 2**30
 """Default ``max_memory``, bytes (1 GiB): the memory one result may take."""
 
@@ -113,11 +132,14 @@ ERROR_CHARACTERS = 256
 text column is as wide as its longest message: 4 bytes a character)."""
 
 _DEFAULT_MEMORY_TEXT = f"the default {MAX_MEMORY} = 1 GiB bounds a result"
-_DEFAULT_STEPS_TEXT = f"the default {MAX_STEPS} bounds the time a simulation can take"
+_DEFAULT_STEPS_TEXT = (f"the default {MAX_STEPS}, {MAX_IMPLICIT_STEPS} for {', '.join(sorted(IMPLICIT_METHODS))}, "
+                       "bounds the time a simulation can take")
 
 
-def check_max_steps(value: object, argument: str = "max_steps") -> float:
-    """``value`` as a number of steps: a whole number of at least 1, or ``math.inf`` (no budget)."""
+def check_max_steps(value: object, argument: str = "max_steps") -> float | None:
+    """``value`` as a number of steps: a whole number of at least 1, ``math.inf`` (no budget) or None (the default)."""
+    if value is None:
+        return None
     number = value.item() if isinstance(value, np.ndarray) and value.ndim == 0 else value
     if is_real(number):
         steps = float(number)  # type: ignore[arg-type]
@@ -192,8 +214,10 @@ class Budget:
 
     Attributes
     ----------
-    max_steps, max_memory : float
-        The budgets (see the module docstring).
+    max_steps : float or None
+        The steps a solver may take; None for the default of its method (:func:`default_steps`).
+    max_memory : float
+        The bytes a result may take (see the module docstring).
     fixed : float
         Bytes needed whatever the number of steps (the result at given report times, the
         solver's matrices); they have been checked against ``max_memory`` already.
@@ -202,13 +226,13 @@ class Budget:
         result's numbers at that step; 0 when only given report times are kept.
     """
 
-    max_steps: float = MAX_STEPS
+    max_steps: float | None = None
     max_memory: float = MAX_MEMORY
     fixed: float = 0.0
     kept: float = 0.0
 
     @classmethod
-    def checked(cls, max_steps: object = MAX_STEPS, max_memory: object = MAX_MEMORY) -> Budget:
+    def checked(cls, max_steps: object = None, max_memory: object = MAX_MEMORY) -> Budget:
         """The budgets given as arguments, checked (a ParameterError names a bad one)."""
         return cls(check_max_steps(max_steps), check_max_memory(max_memory))
 
@@ -223,15 +247,17 @@ class Budget:
             return math.inf
         return float(max(0, math.floor((self.max_memory - self.fixed) / self.kept)))
 
-    @property
-    def steps(self) -> float:
-        """The steps the solver may take."""
-        return min(self.max_steps, self.by_memory)
+    def limit(self, method: str) -> float:
+        """The budget ``max_steps`` of a solver ``method``: as given, or the method's default."""
+        return default_steps(method) if self.max_steps is None else self.max_steps
 
-    @property
-    def binding(self) -> str:
-        """The budget that sets :attr:`steps`: ``"max_steps"`` or ``"max_memory"``."""
-        return "max_memory" if self.by_memory < self.max_steps else "max_steps"
+    def steps(self, method: str) -> float:
+        """The steps the solver ``method`` may take."""
+        return min(self.limit(method), self.by_memory)
+
+    def binding(self, method: str) -> str:
+        """The budget that sets :meth:`steps`: ``"max_steps"`` or ``"max_memory"``."""
+        return "max_memory" if self.by_memory < self.limit(method) else "max_steps"
 
 
 class StepsExceededError(Exception):
@@ -250,7 +276,7 @@ def _counted(method: str, budget: Budget) -> type:
     import scipy.integrate
 
     base: Any = getattr(scipy.integrate, method)
-    allowed = budget.steps
+    allowed = budget.steps(method)
     taken = 0
 
     class Counted(base):
@@ -296,7 +322,7 @@ def steps_error(
         worst = int(np.argmax(state))
         if worst < len(names):
             largest = f" (largest state then: |{names[worst]}| = {state[worst]:.3g})"
-    if budget.binding == "max_memory":
+    if budget.binding(method) == "max_memory":
         per_step = format_bytes(budget.kept)
         detail = (
             f"{where}: the solver {method} keeps each of its steps when no report times are given "
@@ -311,4 +337,4 @@ def steps_error(
         "its steps are too short for the span, where the solution may blow up or change too fast"
     )
     advice = steps_advice("give a shorter span")
-    return BudgetError(f"{detail}; {advice}", "max_steps", budget.max_steps, stop.steps, detail)
+    return BudgetError(f"{detail}; {advice}", "max_steps", budget.limit(method), stop.steps, detail)

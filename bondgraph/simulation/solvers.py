@@ -59,7 +59,6 @@ from ..numeric import (
 from .budget import (
     FLOAT,
     MAX_MEMORY,
-    MAX_STEPS,
     STEP_OVERHEAD,
     Budget,
     StepsExceededError,
@@ -250,7 +249,7 @@ def simulate(
     t_eval: Sequence[float] | np.ndarray | None = None,
     max_step: float = math.inf,
     progress: bool | None = None,
-    max_steps: float = MAX_STEPS,
+    max_steps: float | None = None,
     max_memory: float = MAX_MEMORY,
 ) -> SimulationResult:
     """Simulate state equations over a time span.
@@ -310,8 +309,9 @@ def simulate(
         costs one clock reading per evaluation of the right-hand side until
         then. The exact linear response (``"control"``) takes one call and
         shows none, and so does ``"midpoint"``. The results are the same either way.
-    max_steps : int
-        The most steps the solver may take (default 20 000, see
+    max_steps : int, optional
+        The most steps the solver may take (default 50 000, and 20 000 for
+        Radau, BDF and midpoint, whose steps cost more; see
         :mod:`bondgraph.simulation.budget`: a bound on the time a simulation
         that goes astray can take, far above what a well-posed one needs).
         A solve_ivp solver that reaches it stops with a
@@ -479,13 +479,14 @@ def _simulate_midpoint(
                   "give fewer report times")
     held = linear is not None and constant_inputs(model.inputs, u, start) is not None
     total = float(counts.sum(dtype=float))
-    if state.size and not held and total > budget.max_steps:  # matrix powers cost the same for any count
+    limit = budget.limit(MIDPOINT_METHOD)
+    if state.size and not held and total > limit:  # matrix powers cost the same for any count
         detail = (
             f"model {name!r}: the midpoint rule would take {total:.6g} steps of at most h = {step:.4g} s ({why}) "
-            f"over [{start:g}, {end:g}], more than the budget max_steps = {budget.max_steps:g}"
+            f"over [{start:g}, {end:g}], more than the budget max_steps = {limit:g}"
         )
         raise BudgetError(f"{detail}; {steps_advice('give a longer max_step (the fixed step) or a shorter span')}",
-                          "max_steps", budget.max_steps, total, detail)
+                          "max_steps", limit, total, detail)
     if not state.size:  # outputs of the inputs alone
         return _result(model, name, report, np.zeros((0, report.size)), inputs, MIDPOINT_METHOD,
                        "given by the caller; no states", True, "no states")
@@ -896,14 +897,15 @@ def _state_at(
     spacing = float(steps.mean()) if steps.size else until - start
     ratio = (until - start) / spacing  # may overflow to inf: too many steps either way
     count = max(1.0, float(math.ceil(ratio)) if math.isfinite(ratio) else math.inf)
-    if count > budget.max_steps:
+    limit = budget.limit("exact")
+    if count > limit:
         detail = (
             f"model {name!r}: the exact response steps from the start of the span, t = {start:g}, to the first "
             f"report time, t = {until:g}, as finely as the report times ({spacing:.3g} s apart): {count:.6g} "
-            f"steps, more than the budget max_steps = {budget.max_steps:g}"
+            f"steps, more than the budget max_steps = {limit:g}"
         )
         fix = f"give report times from t = {start:g}"
-        raise BudgetError(f"{detail}; {steps_advice(fix)}", "max_steps", budget.max_steps, count, detail)
+        raise BudgetError(f"{detail}; {steps_advice(fix)}", "max_steps", limit, count, detail)
     refuse_memory(_control_bytes(count + 1, rows), budget.max_memory,
                   f"model {name!r}: the exact response at the {count + 1:.6g} times up to the first report time",
                   f"give report times from t = {start:g}")

@@ -33,7 +33,7 @@ from ..derive.equations import StateEquations
 from ..errors import BondGraphError, BudgetError, ModelError, ModelFileError, ParameterError
 from ..io.reading import decode_utf8, read_limited
 from ..numeric import check_array, check_integer, check_names, check_real, check_times, describe, is_real
-from ..simulation.budget import FLOAT, MAX_MEMORY, MAX_STEPS, Budget, refuse_memory
+from ..simulation.budget import FLOAT, MAX_MEMORY, Budget, refuse_memory
 from .sensitivities import Compiled, check_bounds, check_sensitivity_model, compile_sensitivities, frozen_array
 
 __all__ = ["MAX_DATA_BYTES", "TIME_COLUMNS", "FitResult", "fit", "read_data", "time_column"]
@@ -463,7 +463,7 @@ def fit(
     values: Mapping[str, float] | None = None,
     level: float = 0.95,
     rtol: float = 1e-9,
-    max_steps: float = MAX_STEPS,
+    max_steps: float | None = None,
     max_memory: float = MAX_MEMORY,
 ) -> FitResult:
     """Estimate ``parameters`` from measured outputs by least squares.
@@ -501,9 +501,8 @@ def fit(
         Of the confidence intervals (default 0.95).
     rtol : float
         Relative tolerance of each simulation (default 1e-9).
-    max_steps : int
-        The most steps the solver of each simulation may take (default
-        20 000, as for :func:`bondgraph.simulate`).
+    max_steps : int, optional
+        The most steps the solver of each simulation may take (default as for :func:`bondgraph.simulate`).
     max_memory : float
         The most memory, in bytes, the fit may take (default ``2**30``, 1
         GiB): the response and its sensitivities at the data's times, and the

@@ -36,7 +36,7 @@ from ..numeric import (
     describe,
     is_real,
 )
-from ..simulation.budget import ERROR_CHARACTERS, FLOAT, MAX_MEMORY, MAX_STEPS, Budget, format_bytes, refuse_memory
+from ..simulation.budget import ERROR_CHARACTERS, FLOAT, MAX_MEMORY, Budget, format_bytes, refuse_memory
 from ..simulation.choice import MIDPOINT_METHOD, constant_inputs, is_linear_time_invariant
 from ..simulation.signals import InputSpec, input_function
 from ..simulation.solvers import _tolerances, initial_state
@@ -458,7 +458,7 @@ def task_for(
     eqs: StateEquations, plan: Plan, fixed: Mapping[str, float], *, t: object, x0: object, u: InputSpec,
     outputs: object, metrics: object, metrics_input: object, final_state: bool, eigenvalues: bool,
     method: object, rtol: object, atol: object, max_step: object, fail_fast: bool,
-    max_steps: object = MAX_STEPS, max_memory: object = MAX_MEMORY,
+    max_steps: object = None, max_memory: object = MAX_MEMORY,
 ) -> Task:
     """The checked settings every run shares; ``max_steps`` and ``max_memory`` bound each run."""
     name = eqs.model.name

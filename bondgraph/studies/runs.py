@@ -30,7 +30,7 @@ import sympy
 
 from ..linear import LinearSystem
 from ..numeric import ParametricModel, parametric_model
-from ..simulation.budget import MAX_MEMORY, MAX_STEPS, Budget
+from ..simulation.budget import MAX_MEMORY, Budget
 from ..simulation.signals import input_function
 from ..simulation.solvers import _finite_jacobian, _simulate_ivp, linear_overflow, simulate
 from .plan import Task
@@ -182,7 +182,7 @@ class Evaluator:
     def _integrate(self, vector: np.ndarray, i: int, out: Chunk) -> None:
         task, eqs = self.task, self.eqs
         options = task.options
-        budget = Budget.checked(options.get("max_steps", MAX_STEPS), options.get("max_memory", MAX_MEMORY))
+        budget = Budget.checked(options.get("max_steps"), options.get("max_memory", MAX_MEMORY))
         if self.parametric is None:  # the midpoint rule: simulate itself, at these parameters
             result = simulate(
                 eqs, task.times, task.x0, task.u, method=task.method, rtol=options["rtol"], atol=options["atol"],

@@ -44,7 +44,6 @@ from ..numeric import (
 from ..simulation.budget import (
     FLOAT,
     MAX_MEMORY,
-    MAX_STEPS,
     STEP_OVERHEAD,
     TIME_OVERHEAD,
     Budget,
@@ -509,7 +508,7 @@ def sensitivity(
     s0: Sequence[Sequence[float]] | np.ndarray | None = None,
     rtol: float = DEFAULT_RTOL,
     method: str | None = None,
-    max_steps: float = MAX_STEPS,
+    max_steps: float | None = None,
     max_memory: float = MAX_MEMORY,
 ) -> Sensitivity:
     """The sensitivities ``dx/dp`` and ``dy/dp`` of the response to ``parameters``.
@@ -541,8 +540,8 @@ def sensitivity(
     method : str, optional
         A :func:`scipy.integrate.solve_ivp` method; default LSODA (it
         switches to BDF, with the augmented Jacobian, where the model is stiff).
-    max_steps : int
-        The most steps the solver may take (default 20 000, as for
+    max_steps : int, optional
+        The most steps the solver may take (default as for
         :func:`bondgraph.simulate`).
     max_memory : float
         The most memory, in bytes, the result may take (default ``2**30``, 1
@@ -658,7 +657,7 @@ def sobol(
     x0: Mapping[str, float] | Sequence[float] | np.ndarray | None = None,
     n: int = 256,
     seed: int | None = None,
-    max_steps: float = MAX_STEPS,
+    max_steps: float | None = None,
     max_memory: float = MAX_MEMORY,
 ) -> SobolIndices:
     """First-order and total Sobol indices of ``output`` at time ``t`` over the boxes ``parameters``.
@@ -670,7 +669,7 @@ def sobol(
     arguments; a linear, time-invariant model with constant inputs gets its
     exact response (a matrix exponential) instead.
 
-    ``max_steps`` bounds the steps of each run's solver (default 20 000, as
+    ``max_steps`` bounds the steps of each run's solver (default as
     for :func:`bondgraph.simulate`); ``max_memory`` (bytes, default
     ``2**30``) the memory of the sample, of the runs' results and of SALib's
     bootstrap of the indices (100 resamples of the ``n`` base samples),

@@ -21,7 +21,7 @@ import numpy as np
 
 from ..derive.equations import StateEquations
 from ..numeric import check_equations, check_flag, check_real
-from ..simulation.budget import MAX_MEMORY, MAX_STEPS, Budget
+from ..simulation.budget import MAX_MEMORY, Budget
 from ..simulation.signals import InputSpec
 from .dataset import to_dataset
 from .executors import connect, run_study
@@ -75,7 +75,7 @@ def sweep(
     fail_fast: bool = False,
     progress: object = None,
     timeout: float = 10.0,
-    max_steps: float = MAX_STEPS,
+    max_steps: float | None = None,
     max_memory: float = MAX_MEMORY,
 ) -> Any:
     """Simulate ``eqs`` at every point of a parameter grid.
@@ -130,8 +130,8 @@ def sweep(
         A bar of runs done (rate, ETA) on stderr: None shows it when stderr is
         a terminal, True always, False never. A function is called as
         ``progress(done, total)`` after each chunk instead.
-    max_steps : int
-        The most steps the solver of each run may take (default 20 000, as
+    max_steps : int, optional
+        The most steps the solver of each run may take (default as
         for :func:`bondgraph.simulate`): a run that reaches it fails with a
         :class:`~bondgraph.errors.BudgetError` of its own (recorded in
         ``error``, or raised with ``fail_fast``).
@@ -205,7 +205,7 @@ def monte_carlo(
     fail_fast: bool = False,
     progress: object = None,
     timeout: float = 10.0,
-    max_steps: float = MAX_STEPS,
+    max_steps: float | None = None,
     max_memory: float = MAX_MEMORY,
 ) -> Any:
     """Simulate ``eqs`` at ``n`` parameter sets drawn from ``distributions``.

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import multiprocessing
 import os
+import time
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
@@ -176,7 +177,14 @@ def test_an_interrupted_pool_ends_its_workers_at_once(rlc):
     study = sweep(rlc, {"R1": np.linspace(1.0, 2.0, 64)}, 50.0, u={"u_V": "sin(t)"}, executor="processes",
                   progress=stop)
     assert study.attrs["interrupted"] is True and 0 < study.attrs["runs_done"] < 64
-    assert set(multiprocessing.active_children()) - before == set()
+    # A worker is gone once the system has reaped it: give that a moment, far less than a chunk takes (10 s).
+    left = set(multiprocessing.active_children()) - before
+    for _ in range(40):
+        if not left:
+            break
+        time.sleep(0.05)
+        left = set(multiprocessing.active_children()) - before
+    assert left == set()
 
 
 # -- measured data -------------------------------------------------------------------------------------

@@ -350,11 +350,11 @@ def test_a_name_defined_many_times_is_checked_in_linear_time() -> None:
         return "\n".join(lines) + "\n"
 
     def seconds(text: str, clashing: bool) -> float:
-        """The best of two runs, with the cycle collector off: its passes cost what the whole
+        """The best of three runs, with the cycle collector off: its passes cost what the whole
         process holds (everything earlier tests left alive), not what this load does. The first
         run also warms the caches."""
         times = []
-        for _ in range(2):
+        for _ in range(3):
             gc.collect()
             gc.disable()
             try:
@@ -375,5 +375,6 @@ def test_a_name_defined_many_times_is_checked_in_linear_time() -> None:
                         for n in (1500, 4500))
         fast, slow = seconds(small, clashing), seconds(large, clashing)  # the first of each run warms
         growth = slow / fast
-        assert growth < 5.0, f"4500 definitions took {growth:.1f} times as long as 1500"
+        # linear: 3; a comparison of every pair: 9. The line between them is 6, with room for a loaded machine.
+        assert growth < 6.0, f"4500 definitions took {growth:.1f} times as long as 1500"
         assert slow < 3 * SECONDS

@@ -1,20 +1,17 @@
 """The example scripts run and give the values worked out by hand."""
 
-import importlib.util
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import module_from_file
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
 def run(name):
-    spec = importlib.util.spec_from_file_location(name, EXAMPLES / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.main()
+    return module_from_file(EXAMPLES / f"{name}.py", name).main()
 
 
 def test_rlc_example(capsys):

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 import subprocess
 import sys
@@ -10,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from helpers import module_from_file
 from test_export_c import MODELS, SCALES, close, equations
 
 import bondgraph as bgt
@@ -76,10 +76,7 @@ def test_the_module_needs_numpy_only_and_matches_the_numeric_model(
 def test_the_module_imports_as_python_and_names_its_quantities(tmp_path: Path) -> None:
     eqs = equations("cubic_loop")
     (path,) = bgt.export(eqs, tmp_path / "cubic.py")
-    spec = importlib.util.spec_from_file_location("cubic", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = module_from_file(path, "cubic")
     assert eqs.states == module.STATES and eqs.outputs == module.OUTPUTS
     assert module.UNITS == {"L1.p": "V s", "C1.q": "C", "E": "V", "Rn.f": "A", "C1.e": "V", "L1.f": "A"}
     assert list(module.PARAMETERS) == [s.name for s in eqs.parameters]

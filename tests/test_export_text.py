@@ -22,14 +22,13 @@ import math
 import re
 import shutil
 import subprocess
-import sys
 import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
-from types import ModuleType
 
 import numpy as np
 import pytest
+from helpers import module_from_file
 from hypothesis import given
 from hypothesis import strategies as st
 from strategies import fixed
@@ -49,16 +48,7 @@ needs_rumoca = pytest.mark.skipif(importlib.util.find_spec("rumoca") is None,
 STRICT = ["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror"]
 
 
-def fuzz_module() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("fuzz_export", ROOT / "scripts" / "fuzz_export.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("fuzz_export", module)
-    spec.loader.exec_module(module)
-    return module
-
-
-FUZZ = fuzz_module()
+FUZZ = module_from_file(ROOT / "scripts" / "fuzz_export.py", "fuzz_export", register=True)
 MARKER = FUZZ.MARKER
 #: Code that, if it ever runs, creates the marker file and prints the marker (spelt in two pieces).
 C_PAYLOAD = ('#include <stdio.h>\n__attribute__((constructor)) static void bondgraph_marker(void)\n'
@@ -359,10 +349,7 @@ def test_constants_compile_as_strict_c99_and_give_the_right_numbers(constants: b
 
 def test_constants_give_the_right_numbers_in_python(constants: bgt.StateEquations, tmp_path: Path) -> None:
     (path,) = bgt.export(constants, tmp_path / "consts.py")
-    spec = importlib.util.spec_from_file_location("consts_module", path)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module = module_from_file(path, "consts_module")
     assert module.rhs(0.0, [0.3])[0] == pytest.approx(exact_rate(0.3), rel=1e-13)
 
 

@@ -9,14 +9,12 @@ asked; here a fixed seed and a bounded number of cases.
 
 from __future__ import annotations
 
-import importlib.util
 import random
-import sys
 from pathlib import Path
-from types import ModuleType
 
 import pytest
 import yaml
+from helpers import module_from_file
 
 from bondgraph import ModelFileError, load, loads
 
@@ -25,16 +23,7 @@ MODELS = sorted((ROOT / "models").glob("*.yaml"))
 CASES_PER_MODEL = 30
 
 
-def fuzz_module() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("fuzz_loader", ROOT / "scripts" / "fuzz_loader.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules.setdefault("fuzz_loader", module)
-    spec.loader.exec_module(module)
-    return module
-
-
-FUZZ = fuzz_module()
+FUZZ = module_from_file(ROOT / "scripts" / "fuzz_loader.py", "fuzz_loader", register=True)
 
 
 @pytest.mark.parametrize("path", MODELS, ids=[p.stem for p in MODELS])

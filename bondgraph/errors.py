@@ -4,30 +4,71 @@
 
     BondGraphError (ValueError)      anything bondgraph refuses
     ├── ModelError                   bad structure: unknown kind, duplicate name,
-    │                                wrong port count, dangling or parallel bond
+    │   │                            wrong port count, dangling or parallel bond
+    │   └── ModelTypeError           (also an ArgumentTypeError) not a model, not
+    │                                names, where one is expected
     ├── ModelFileError               file, YAML or expression problems (with line)
     ├── CausalConflictError          sources or fixed laws that contradict each other
     ├── AlgebraicLoopError           an algebraic loop that cannot be solved
-    ├── ParameterError               missing or non-finite numeric values
+    ├── ParameterError               a wrong value: missing, not finite, out of range
+    │   └── ParameterTypeError       (also an ArgumentTypeError) a value of the wrong
+    │                                type: text or a list where a number is expected
     ├── DomainError                  equations evaluated where they are not defined:
     │                                a law outside its domain (sqrt of a negative),
     │                                a division by zero, an overflow
-    └── BudgetError                  a simulation or study past its budget of steps
-                                     or memory (max_steps=, max_memory=)
+    ├── BudgetError                  a simulation or a study past its budget of steps
+    │                                or memory (max_steps=, max_memory=)
+    └── ArgumentTypeError (also TypeError)   an argument of the wrong type, most
+                                     often raised as ModelTypeError or ParameterTypeError
 
-Every message says what was expected, what was found, and where.
+An argument of the wrong type is a :class:`TypeError` as well, as Python's own
+functions make it, and still a :class:`BondGraphError` (so ``except
+BondGraphError`` catches it) of the class it always was. A wrong value of the
+right type is a :class:`ValueError`.
+
+Every message says what was expected, what was found, and where. Every error
+also carries what it is about as fields, each empty when it does not apply,
+so that a program (the command line, the notes on where a component's
+element is defined) reads them instead of the message:
+
+``argument``
+    The Python argument the error is about (``"max_steps"``, ``"u"``, ``"t"``).
+``detail``
+    The message without the Python spelling of ``argument`` (the
+    ``argument: `` the message begins with) and without ``advice``: what a
+    front end that names the argument its own way (a command-line flag) shows
+    after its own name for it.
+``advice``
+    The Python advice the message ends with (``give u={name: ...}``), which a
+    front end replaces by its own.
+``element``
+    The element the error is about.
+``names``
+    The names the error is about: parameters, inputs, states, elements.
+``path``, ``line``
+    The file and the 1-based line, when the problem is in a file.
 
 ``OpenPortWarning`` (a ``UserWarning``) says that ports of components are
 joined to nothing.
 
 ``SingularityWarning`` (a ``UserWarning``) says that derived equations have a
 state-dependent denominator that can vanish: the model is singular there.
+
+Examples
+--------
+>>> error = ParameterError.about("rtol", "expected a number between 0 and 1, found 2", names=["rtol"])
+>>> str(error), error.argument, error.detail
+('rtol: expected a number between 0 and 1, found 2', 'rtol', 'expected a number between 0 and 1, found 2')
+>>> wrong = ParameterTypeError.about("t", "expected a finite end time, found str 'x'")
+>>> isinstance(wrong, TypeError), isinstance(wrong, ParameterError), isinstance(wrong, ValueError)
+(True, True, True)
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
+from typing import Any, TypeVar
 
 __all__ = [
     "BondGraphError",
@@ -38,9 +79,14 @@ __all__ = [
     "ParameterError",
     "DomainError",
     "BudgetError",
+    "ArgumentTypeError",
+    "ModelTypeError",
+    "ParameterTypeError",
     "SingularityWarning",
     "OpenPortWarning",
 ]
+
+_E = TypeVar("_E", bound="BondGraphError")
 
 
 class BondGraphError(ValueError):
@@ -52,21 +98,56 @@ class BondGraphError(ValueError):
         One line saying what was expected, what was found and where.
     problems : sequence of str, optional
         When several problems were collected before raising, each of them.
+    argument, detail, advice, element, names, path, line
+        What the error is about (see :mod:`bondgraph.errors`); each
+        defaults to empty (``line`` to None). ``detail`` defaults to the
+        message.
     """
 
-    def __init__(self, message: str, problems: Sequence[str] = ()) -> None:
+    def __init__(
+        self,
+        message: str,
+        problems: Sequence[str] = (),
+        *,
+        argument: str = "",
+        detail: str = "",
+        advice: str = "",
+        element: str = "",
+        names: Iterable[str] = (),
+        path: str | None = "",
+        line: int | None = None,
+    ) -> None:
         super().__init__(message)
         self.message = message
         self.problems: tuple[str, ...] = tuple(problems) or (message,)
+        self.argument = argument
+        self.detail = detail or message
+        self.advice = advice
+        self.element = element
+        self.names: tuple[str, ...] = tuple(names)
+        self.path = path or ""
+        self.line = line
 
     @classmethod
-    def collected(cls, problems: Iterable[str], what: str = "model") -> BondGraphError:
+    def about(cls: type[_E], argument: str, detail: str, *, where: str = "", advice: str = "", **fields: Any) -> _E:
+        """The error about ``argument``: ``"{where}: {argument}: {detail}; {advice}"``.
+
+        ``where`` (the function, or the model) and ``advice`` are left out when
+        empty; the fields ``argument``, ``detail`` and ``advice`` are set, and
+        any other field given.
+        """
+        message = f"{where}: " if where else ""
+        message += f"{argument}: {detail}" + (f"; {advice}" if advice else "")
+        return cls(message, argument=argument, detail=detail, advice=advice, **fields)
+
+    @classmethod
+    def collected(cls: type[_E], problems: Iterable[str], what: str = "model", **fields: Any) -> _E:
         """Build one error out of several collected problems."""
         items = list(problems)
         if len(items) == 1:
-            return cls(items[0], items)
+            return cls(items[0], items, **fields)
         text = f"{len(items)} problems in the {what}:\n" + "\n".join(f"  - {p}" for p in items)
-        return cls(text, items)
+        return cls(text, items, **fields)
 
 
 class ModelError(BondGraphError):
@@ -78,8 +159,8 @@ class ModelFileError(BondGraphError):
 
     Attributes
     ----------
-    path : str or None
-        The file, when the text came from one.
+    path : str
+        The file, when the text came from one ("" otherwise).
     line : int or None
         The 1-based line of the first problem, when known.
     """
@@ -90,10 +171,9 @@ class ModelFileError(BondGraphError):
         problems: Sequence[str] = (),
         path: str | None = None,
         line: int | None = None,
+        **fields: Any,
     ) -> None:
-        super().__init__(message, problems)
-        self.path = path
-        self.line = line
+        super().__init__(message, problems, path=path, line=line, **fields)
 
 
 class CausalConflictError(BondGraphError):
@@ -106,7 +186,10 @@ class CausalConflictError(BondGraphError):
     elements : tuple of str
         The sources (or fixed-causality elements) that contradict each other.
     path : str
-        The causal path, e.g. ``"E1 -> TF1 -> J <- E2"``.
+        The causal path, e.g. ``"E1 -> TF1 -> J <- E2"`` (for this error
+        ``path`` is the causal path: causality has no file).
+    names : tuple of str
+        Every element on the causal path, once each.
     """
 
     def __init__(
@@ -115,11 +198,11 @@ class CausalConflictError(BondGraphError):
         junction: str = "",
         elements: Sequence[str] = (),
         path: str = "",
+        **fields: Any,
     ) -> None:
-        super().__init__(message)
+        super().__init__(message, path=path, **fields)
         self.junction = junction
         self.elements = tuple(elements)
-        self.path = path
 
 
 class AlgebraicLoopError(BondGraphError):
@@ -131,13 +214,13 @@ class AlgebraicLoopError(BondGraphError):
         The loop variables.
     """
 
-    def __init__(self, message: str, variables: Sequence[str] = ()) -> None:
-        super().__init__(message)
+    def __init__(self, message: str, variables: Sequence[str] = (), **fields: Any) -> None:
+        super().__init__(message, **fields)
         self.variables = tuple(variables)
 
 
 class ParameterError(BondGraphError):
-    """A numeric value is missing or not finite.
+    """A value is wrong: missing, not finite, or out of its range.
 
     Attributes
     ----------
@@ -145,9 +228,8 @@ class ParameterError(BondGraphError):
         The parameters, inputs or states that are missing or bad.
     """
 
-    def __init__(self, message: str, names: Sequence[str] = ()) -> None:
-        super().__init__(message)
-        self.names = tuple(names)
+    def __init__(self, message: str, names: Iterable[str] = (), **fields: Any) -> None:
+        super().__init__(message, names=names, **fields)
 
 
 class DomainError(BondGraphError):
@@ -170,10 +252,15 @@ class DomainError(BondGraphError):
     """
 
     def __init__(
-        self, message: str, element: str = "", law: str = "", value: float = math.nan, time: float = math.nan
+        self,
+        message: str,
+        element: str = "",
+        law: str = "",
+        value: float = math.nan,
+        time: float = math.nan,
+        **fields: Any,
     ) -> None:
-        super().__init__(message)
-        self.element = element
+        super().__init__(message, element=element, **fields)
         self.law = law
         self.value = value
         self.time = time
@@ -192,7 +279,8 @@ class BudgetError(BondGraphError):
     Attributes
     ----------
     budget : str
-        The argument that sets the budget: ``"max_steps"`` or ``"max_memory"``.
+        The argument that sets the budget: ``"max_steps"`` or ``"max_memory"``
+        (``argument`` too).
     limit : float
         Its value (steps, or bytes).
     needed : float
@@ -202,13 +290,63 @@ class BudgetError(BondGraphError):
     """
 
     def __init__(
-        self, message: str, budget: str = "", limit: float = math.nan, needed: float = math.nan, detail: str = ""
+        self,
+        message: str,
+        budget: str = "",
+        limit: float = math.nan,
+        needed: float = math.nan,
+        detail: str = "",
+        **fields: Any,
     ) -> None:
-        super().__init__(message)
+        fields.setdefault("argument", budget)
+        super().__init__(message, detail=detail, **fields)
         self.budget = budget
         self.limit = limit
         self.needed = needed
-        self.detail = detail or message
+
+
+class ArgumentTypeError(BondGraphError, TypeError):
+    """An argument of the wrong type: text, None, a list or a mapping where something else is expected.
+
+    It is a :class:`TypeError`, as Python's own functions make a wrong type,
+    and a :class:`BondGraphError`. Most are raised as one of its two kinds,
+    which keep the class such a refusal always had: :class:`ParameterTypeError`
+    for a value (a ParameterError) and :class:`ModelTypeError` for what is
+    not a model or not names (a ModelError). A wrong value of the right type
+    is a ValueError only.
+    """
+
+
+class ParameterTypeError(ArgumentTypeError, ParameterError):
+    """A value of the wrong type (a ParameterError and a TypeError): ``simulate(eqs, "1")``."""
+
+
+class ModelTypeError(ArgumentTypeError, ModelError):
+    """Not a model, or not names, where one is expected (a ModelError and a TypeError)."""
+
+
+#: The kind of :class:`ArgumentTypeError` each error class is raised as, for a wrong type.
+_TYPED: dict[type[BondGraphError], type[BondGraphError]] = {
+    ParameterError: ParameterTypeError,
+    ModelError: ModelTypeError,
+    BondGraphError: ArgumentTypeError,
+}
+
+
+def wrong_type(error: type[BondGraphError]) -> type[BondGraphError]:
+    """The class to raise for a wrong type where ``error`` is raised for a wrong value.
+
+    Examples
+    --------
+    >>> wrong_type(ModelError).__name__, wrong_type(ParameterError).__name__
+    ('ModelTypeError', 'ParameterTypeError')
+    """
+    if issubclass(error, ArgumentTypeError):
+        return error
+    for kind, typed in _TYPED.items():
+        if issubclass(error, kind):
+            return typed
+    return error
 
 
 class SingularityWarning(UserWarning):

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import functools
 import math
-import numbers
 import threading
 import weakref
 from collections.abc import Callable, Mapping, Sequence, Set
@@ -14,35 +13,22 @@ from typing import Any
 import numpy as np
 import sympy
 
+from .checks import check_array, check_instance, check_numbers, check_real, describe, refusal
 from .derive.derivatives import at_kink, kink_note, kinks
 from .derive.equations import StateEquations
 from .derive.located import located
 from .elements import Element
-from .errors import AlgebraicLoopError, BondGraphError, DomainError, ModelError, ParameterError
+from .errors import AlgebraicLoopError, DomainError, ParameterError
 from .expr import TIME
 from .linear import LinearSystem
 
 __all__ = [
-    "SHORTEST_SPAN",
     "TAPE_STATES",
     "NumericModel",
     "ParametricModel",
     "affine_by_tape",
-    "check_array",
-    "check_end_time",
     "check_equations",
-    "check_flag",
-    "check_integer",
-    "check_mapping",
-    "check_matrix",
-    "check_names",
-    "check_numbers",
-    "check_real",
-    "check_text",
-    "check_times",
     "checked",
-    "describe",
-    "is_real",
     "linearize",
     "numeric_model",
     "parameter_values",
@@ -53,323 +39,11 @@ __all__ = [
 ]
 
 
-# -- checking arguments ---------------------------------------------------------------------------
-# Every public function checks what it is given with these, so that a wrong argument is a
-# ParameterError (a bad number or value) or a ModelError (not a model) that names the argument,
-# says what was expected and what was found. numpy scalars are numbers like Python's own.
-
-
-def describe(value: object) -> str:
-    """``value`` as a message shows it: numbers as they are, anything else with its type.
-
-    Examples
-    --------
-    >>> describe(None), describe("ab"), describe(float("nan")), describe(np.zeros((3, 3)))
-    ('None', "str 'ab'", 'nan', 'an array of shape (3, 3)')
-    """
-    if value is None:
-        return "None"
-    if isinstance(value, (bool, np.bool_)):
-        return f"bool {bool(value)}"
-    if isinstance(value, np.ndarray):
-        return f"an array of shape {value.shape}" + ("" if value.dtype.kind in "iuf" else f" of {value.dtype}")
-    if isinstance(value, numbers.Number):
-        text = str(value)
-        return text if len(text) <= 24 else text[:20] + "..."
-    text = repr(value)
-    text = text if len(text) <= 60 else text[:56] + "..."
-    return f"{type(value).__name__} {text}"
-
-
-def is_real(value: object) -> bool:
-    """True for a real number: Python's, numpy's or sympy's, but not a boolean."""
-    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
-
-
-def _refuse(
-    argument: str, expected: str, value: object, names: Sequence[str] | None, error: type[BondGraphError]
-) -> BondGraphError:
-    message = f"{argument}: expected {expected}, found {describe(value)}"
-    if issubclass(error, ParameterError):
-        return error(message, [argument] if names is None else names)
-    return error(message)
-
-
-def check_real(
-    value: object,
-    argument: str,
-    expected: str = "a finite number",
-    accept: Callable[[float], bool] | None = None,
-    *,
-    finite: bool = True,
-    names: Sequence[str] | None = None,
-) -> float:
-    """``value`` as a float, if it is a real number that ``accept`` accepts; else a ParameterError.
-
-    ``finite=False`` lets infinities through (never NaN). A 0-d numpy array
-    counts as its number.
-
-    Examples
-    --------
-    >>> check_real(np.int64(3), "K")
-    3.0
-    >>> check_real(-1.0, "rtol", "a positive number", lambda v: v > 0)
-    Traceback (most recent call last):
-    ...
-    bondgraph.errors.ParameterError: rtol: expected a positive number, found -1.0
-    """
-    number = value.item() if isinstance(value, np.ndarray) and value.ndim == 0 else value
-    if is_real(number):
-        try:
-            result = float(number)  # type: ignore[arg-type]
-        except OverflowError:  # an integer beyond the floats
-            result = math.inf
-        if (math.isfinite(result) or (not finite and not math.isnan(result))) and (accept is None or accept(result)):
-            return result
-    raise _refuse(argument, expected, value, names, ParameterError)
-
-
-def check_integer(
-    value: object, argument: str, expected: str = "an integer", accept: Callable[[int], bool] | None = None
-) -> int:
-    """``value`` as an int, if it is an integer (Python's or numpy's) that ``accept`` accepts."""
-    if isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_)):
-        result = int(value)
-        if accept is None or accept(result):
-            return result
-    raise _refuse(argument, expected, value, None, ParameterError)
-
-
-def check_flag(value: object, argument: str, *, optional: bool = False) -> bool | None:
-    """``value`` as a bool (``numpy.bool_`` too); None as well when ``optional``."""
-    if optional and value is None:
-        return None
-    if isinstance(value, (bool, np.bool_)):
-        return bool(value)
-    raise _refuse(argument, "True or False" + (" or None" if optional else ""), value, None, ParameterError)
-
-
-def check_text(
-    value: object, argument: str, expected: str = "a string", *, error: type[BondGraphError] = ParameterError
-) -> str:
-    """``value`` if it is a string, else ``error`` (a ParameterError unless told)."""
-    if isinstance(value, str):
-        return value
-    raise _refuse(argument, expected, value, None, error)
-
-
-def check_mapping(
-    value: object, argument: str, known: Sequence[str] | None = None, what: str = "known names"
-) -> dict[str, Any]:
-    """``value`` as a dict with string keys (None: empty); each key among ``known`` when given."""
-    if value is None:
-        return {}
-    if not isinstance(value, Mapping):
-        raise _refuse(argument, "a mapping of names to values, or None", value, None, ParameterError)
-    keys = [k for k in value if not isinstance(k, str)]
-    if keys:
-        raise ParameterError(f"{argument}: expected names (strings) as keys, found {describe(keys[0])}", [argument])
-    if known is not None:
-        unknown = [k for k in value if k not in known]
-        if unknown:
-            raise ParameterError(
-                f"{argument}: {', '.join(unknown)} {'is' if len(unknown) == 1 else 'are'} not {what}; "
-                f"expected some of {', '.join(known) if known else '(none)'}",
-                unknown,
-            )
-    return dict(value)
-
-
-def check_numbers(
-    value: object, argument: str, known: Sequence[str] | None = None, what: str = "known names"
-) -> dict[str, float]:
-    """``value`` as a dict of names to finite floats (see :func:`check_mapping`)."""
-    return {
-        key: check_real(item, f"{argument}[{key!r}]", names=[key])
-        for key, item in check_mapping(value, argument, known, what).items()
-    }
-
-
-def check_array(
-    value: object,
-    argument: str,
-    length: int | None = None,
-    names: Sequence[str] | None = None,
-    *,
-    finite: bool = True,
-    expected: str | None = None,
-) -> np.ndarray:
-    """``value`` as a flat float array of real numbers (of ``length`` values, when given).
-
-    A vector in any orientation (shape ``(n,)``, ``(n, 1)``, ``(1, n)``)
-    is accepted; a number alone is one value. ``names`` name the values in
-    messages.
-    """
-    wanted = expected or (
-        "real numbers" if length is None
-        else f"{length} value{'s' if length != 1 else ''}" + (f" ({', '.join(names)})" if names else "")
-    )
-    if value is None or isinstance(value, (str, bytes, Mapping)):
-        raise _refuse(argument, wanted, value, names, ParameterError)
-    try:
-        array = np.asarray(value)
-    except (TypeError, ValueError, OverflowError):
-        raise _refuse(argument, wanted, value, names, ParameterError) from None
-    if array.dtype.kind == "O":
-        odd = [v for v in array.reshape(-1) if not is_real(v)]
-        if odd and array.ndim == 0:
-            raise _refuse(argument, wanted, value, names, ParameterError)
-        if odd:
-            raise ParameterError(
-                f"{argument}: expected {wanted}, found {describe(odd[0])} among them", list(names or [argument])
-            )
-        try:
-            array = array.astype(float)
-        except OverflowError:  # an integer beyond the floats
-            array = np.array([v if abs(v) < 1e308 else (math.inf if v > 0 else -math.inf) for v in array.reshape(-1)],
-                             dtype=float).reshape(array.shape)
-    elif array.dtype.kind not in "iuf":
-        first = array.reshape(-1)[0] if array.size else None
-        shown = first.item() if isinstance(first, np.generic) else first
-        raise ParameterError(
-            f"{argument}: expected {wanted}, found an array of {array.dtype}"
-            + (f" ({describe(value)})" if array.ndim == 0 else f" (first {describe(shown)})" if array.size else ""),
-            list(names or [argument]),
-        )
-    array = np.asarray(array, dtype=float)
-    if array.ndim > 1 and sum(n > 1 for n in array.shape) > 1:
-        raise _refuse(argument, wanted, array, names, ParameterError)
-    flat = array.reshape(-1)
-    if length is not None and flat.size != length:
-        shown = f"{flat.size} value{'s' if flat.size != 1 else ''}"
-        raise ParameterError(
-            f"{argument}: expected {wanted}, found {shown}" + (f" (shape {array.shape})" if array.ndim > 1 else ""),
-            list(names or [argument]),
-        )
-    if finite and not np.all(np.isfinite(flat)):
-        bad = np.nonzero(~np.isfinite(flat))[0]
-        named = names is not None and len(names) == flat.size
-        labels = [names[int(i)] if named else str(i) for i in bad]  # type: ignore[index]
-        which = ", ".join(f"{label} = {flat[i]}" for label, i in zip(labels[:5], bad[:5], strict=True))
-        more = f" ... ({bad.size} in all)" if bad.size > 5 else ""
-        raise ParameterError(f"{argument}: expected finite numbers, found {which}{more}", labels)
-    return flat
-
-
-def check_matrix(
-    value: object,
-    argument: str,
-    shape: tuple[int, int],
-    *,
-    finite: bool = True,
-    what: str = "",
-) -> np.ndarray:
-    """``value`` as a 2-D float array of ``shape``: a ParameterError for values that are not real
-    numbers (or not finite, when ``finite``), a ModelError for another shape (``what`` says what
-    the shape follows from)."""
-    wanted = f"a {shape[0]} x {shape[1]} array of real numbers"
-    if value is None or isinstance(value, (str, bytes, Mapping)):
-        raise _refuse(argument, wanted, value, None, ParameterError)
-    try:
-        array = np.asarray(value)
-    except (TypeError, ValueError, OverflowError):
-        raise _refuse(argument, wanted, value, None, ParameterError) from None
-    if array.dtype.kind not in "iuf" and array.size:
-        flat = check_array(array.reshape(-1), argument, finite=False, expected=wanted)
-        array = flat.reshape(array.shape)
-    array = np.array(array, dtype=float)
-    if array.shape != shape and not (array.size == 0 and shape[0] * shape[1] == 0):
-        raise ModelError(f"{argument}: expected shape {shape}{what}, found shape {array.shape}")
-    array = array.reshape(shape)
-    if finite and not np.all(np.isfinite(array)):
-        raise ParameterError(f"{argument}: expected finite numbers, found {array[~np.isfinite(array)][0]}", [argument])
-    return array
-
-
-def check_names(value: object, argument: str) -> tuple[str, ...]:
-    """``value`` as a tuple of strings (a sequence of names, not a string itself), else a ModelError."""
-    if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)):
-        raise _refuse(argument, "a sequence of names (strings)", value, None, ModelError)
-    odd = [v for v in value if not isinstance(v, str)]
-    if odd:
-        raise ModelError(f"{argument}: expected names (strings), found {describe(odd[0])} among them")
-    return tuple(value)
-
-
-SHORTEST_SPAN = 1e-300
-"""The shortest span of time (s) a simulation or a set of times may cover.
-
-Its report times and its solver's steps are then floats of full precision.
-Below, they would be subnormal numbers (under ``2.2e-308``), which have lost
-their digits: an end time of ``1e-320`` has three significant digits, and
-1001 equally spaced times up to it cannot be written."""
-_NORMAL = float(np.finfo(float).tiny)
-
-
-def check_times(value: object, argument: str, *, least: int = 2, expected: str | None = None) -> np.ndarray:
-    """``value`` as a flat array of at least ``least`` finite, strictly increasing times (a finite span).
-
-    Two or more times must span at least :data:`SHORTEST_SPAN`, each apart
-    from the next by a normal float (at least ``2.2e-308``).
-
-    Examples
-    --------
-    >>> check_times([0.0, 0.5, 1.0], "t").tolist()
-    [0.0, 0.5, 1.0]
-    >>> check_times([0.0, 1e-320], "t")
-    Traceback (most recent call last):
-    ...
-    bondgraph.errors.ParameterError: t: expected at least 2 finite, increasing times spanning at least 1e-300 s, \
-found [0.e+000, 1.e-320]: times this close make subnormal steps, floats that have lost their digits
-    """
-    wanted = expected or f"at least {least} finite, increasing times"
-    if isinstance(value, np.ndarray) and value.ndim > 1:
-        raise _refuse(argument, wanted, value, None, ParameterError)
-    times = check_array(value, argument, finite=False, expected=wanted)
-    with np.errstate(over="ignore"):
-        steps = np.diff(times)
-    shown = np.array2string(times[:5], separator=", ") + (" ..." if times.size > 5 else "")
-    if times.size < least or not (np.all(np.isfinite(times)) and np.all(np.isfinite(steps))) or np.any(steps <= 0):
-        raise ParameterError(f"{argument}: expected {wanted}, found {shown}", [argument])
-    if steps.size and (times[-1] - times[0] < SHORTEST_SPAN or float(np.min(steps)) < _NORMAL):
-        raise ParameterError(
-            f"{argument}: expected {wanted} spanning at least {SHORTEST_SPAN:g} s, found {shown}: times this close "
-            "make subnormal steps, floats that have lost their digits", [argument],
-        )
-    return times
-
-
-def check_end_time(value: object, argument: str) -> float:
-    """``value`` as the end of a span from 0: a finite time of at least :data:`SHORTEST_SPAN`.
-
-    Examples
-    --------
-    >>> check_end_time(2, "t")
-    2.0
-    >>> check_end_time(1e-320, "t")
-    Traceback (most recent call last):
-    ...
-    bondgraph.errors.ParameterError: t: expected a finite end time of at least 1e-300 s, found 1e-320: \
-a span this short cannot be cut into report times or solver steps, which would be subnormal floats \
-(below 2.2e-308) that have lost their digits
-    """
-    expected = f"a finite end time of at least {SHORTEST_SPAN:g} s"
-    end = check_real(value, argument, "a positive, finite end time", lambda v: v > 0)
-    if end < SHORTEST_SPAN:
-        raise ParameterError(
-            f"{argument}: expected {expected}, found {describe(value)}: a span this short cannot be cut into "
-            f"report times or solver steps, which would be subnormal floats (below {_NORMAL:.2g}) that have "
-            "lost their digits", [argument],
-        )
-    return end
-
-
 def check_equations(value: object, argument: str = "eqs", *, linear: bool = True) -> None:
-    """Refuse ``value`` unless it is StateEquations (or a LinearSystem, when ``linear``)."""
+    """Refuse ``value`` unless it is StateEquations (or a LinearSystem, when ``linear``): a ModelTypeError."""
     kinds = (StateEquations, LinearSystem) if linear else (StateEquations,)
-    if not isinstance(value, kinds):
-        expected = "StateEquations (from derive_equations)" + (" or a LinearSystem" if linear else "")
-        raise _refuse(argument, expected, value, None, ModelError)
+    expected = "StateEquations (from derive_equations)" + (" or a LinearSystem" if linear else "")
+    check_instance(value, argument, kinds, expected)
 
 
 def parameter_values(
@@ -382,11 +56,8 @@ def parameter_values(
     """
     check_equations(eqs, linear=False)
     if overrides is not None and not isinstance(overrides, Mapping):
-        raise ParameterError(
-            f"model {eqs.model.name!r}: parameters: expected a mapping of parameter names to numbers, "
-            f"or None, found {describe(overrides)}",
-            ["parameters"],
-        )
+        raise refusal(f"model {eqs.model.name!r}: parameters", "a mapping of parameter names to numbers, or None",
+                      overrides, argument="parameters", wrong=True)
     overrides = dict(overrides or {})
     values: dict[sympy.Symbol, float] = {}
     missing, bad = [], []
@@ -486,11 +157,8 @@ def _operating_point(
 ) -> dict[sympy.Symbol, float]:
     by_name = {s.name: s for s in (*eqs.state_symbols, *eqs.input_symbols, *extra_inputs)}
     if at is not None and not isinstance(at, Mapping):
-        raise ParameterError(
-            f"operating point at: expected a mapping of state and input names (and t) to numbers, or None, "
-            f"found {describe(at)}",
-            ["at"],
-        )
+        raise refusal("operating point at", "a mapping of state and input names (and t) to numbers, or None", at,
+                      argument="at", wrong=True)
     numbers = check_numbers(at, "operating point at", [*by_name, "t"], "among the states and inputs (or t)")
     point: dict[sympy.Symbol, float] = {symbol: numbers.get(name, 0.0) for name, symbol in by_name.items()}
     point[TIME] = numbers.get("t", 0.0)
@@ -730,7 +398,7 @@ class NumericModel:
             )
         eqs, given = origin[1]
         if parameters is not None and not isinstance(parameters, Mapping):
-            raise _refuse("parameters", "a mapping of parameter names to numbers", parameters, None, ParameterError)
+            raise refusal("parameters", "a mapping of parameter names to numbers", parameters, wrong=True)
         return parametric_model(eqs).at({**(given or {}), **dict(parameters or {})})
 
 

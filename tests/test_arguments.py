@@ -374,14 +374,14 @@ def test_a_parameter_given_none_or_text_is_named() -> None:
 
 
 def test_outputs_that_are_not_names_are_refused() -> None:
-    refused(ModelError, r"outputs.*expected names.*found NoneType None",
+    refused(ModelError, r"outputs.*expected names.*found None among them",
             lambda: bgt.derive_equations(rlc(), outputs=[None]))
     refused(ModelError, r"outputs: expected output names \(strings\), found NoneType None",
             lambda: rlc().set_outputs([None]))
 
 
 def test_something_that_is_not_a_model_is_refused() -> None:
-    refused(ModelError, r"expected a BondGraph.*found NoneType None", lambda: bgt.derive_equations(None))
+    refused(ModelError, r"expected a BondGraph.*found None", lambda: bgt.derive_equations(None))
     refused(ModelError, r"^eqs: expected StateEquations \(from derive_equations\) or a LinearSystem, found None",
             lambda: bgt.simulate(None, 1.0))
     refused(ModelError, r"^eqs: expected StateEquations .*found str 'rlc_series'",

@@ -276,9 +276,9 @@ def test_a_long_name_gives_a_short_stable_identifier_and_a_working_fmu(tmp_path:
 
 
 def test_an_output_listed_twice_is_refused() -> None:
-    with pytest.raises(bgt.ModelError, match=r"derive_equations: outputs expected each name once, found 'C1\.e' 2"):
+    with pytest.raises(bgt.ModelError, match=r"derive_equations: outputs: expected each name once, found 'C1\.e' 2"):
         bgt.derive_equations(rc(), outputs=["C1.e", "R1.f", "C1.e"])
-    with pytest.raises(bgt.ModelError, match=r"the model's outputs expected each name once, found 'R1\.f' 3"):
+    with pytest.raises(bgt.ModelError, match=r"the model's outputs: expected each name once, found 'R1\.f' 3"):
         bgt.derive_equations(rc().set_outputs(["R1.f"] * 3))
 
 

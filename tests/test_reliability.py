@@ -43,15 +43,16 @@ def test_a_dependent_storage_behind_a_transformer_keeps_its_reflected_mass() -> 
 @pytest.mark.parametrize(
     ("call", "message"),
     [
-        (lambda bg: bgt.derive_equations(None), r"derive_equations: expected a BondGraph .* found NoneType"),
-        (lambda bg: bgt.derive_equations(bg, outputs="L1.f"), r"outputs expected a list of names, found str"),
-        (lambda bg: bgt.derive_equations(bg, outputs=[None]), r"outputs expected names \(text\), found NoneType"),
+        (lambda bg: bgt.derive_equations(None), r"derive_equations: expected a BondGraph .* found None"),
+        (lambda bg: bgt.derive_equations(bg, outputs="L1.f"),
+         r"outputs: expected a sequence of names \(strings\), found str"),
+        (lambda bg: bgt.derive_equations(bg, outputs=[None]), r"outputs: expected names \(strings\), found None among"),
         (lambda bg: bgt.derive_equations(bg, prefer=["R1"]),
-         r"prefer expected storage elements .*\(C1, L1\), found 'R1'"),
-        (lambda bg: bgt.derive_equations(bg, causality=3), r"causality expected a Causality"),
+         r"prefer: expected storage elements .*\(C1, L1\), found 'R1'"),
+        (lambda bg: bgt.derive_equations(bg, causality=3), r"causality: expected a Causality"),
         (lambda bg: bgt.assign_causality("rlc.yaml"), r"assign_causality: expected a BondGraph"),
-        (lambda bg: bgt.assign_causality(bg, prefer="L1"), r"prefer expected a list of names"),
-        (lambda bg: bgt.assign_causality(bg, fixed=["R1"]), r"fixed expected a mapping"),
+        (lambda bg: bgt.assign_causality(bg, prefer="L1"), r"prefer: expected a sequence of names"),
+        (lambda bg: bgt.assign_causality(bg, fixed=["R1"]), r"fixed: expected a mapping"),
     ],
 )
 def test_derivation_arguments_are_checked_by_name(call, message: str) -> None:  # type: ignore[no-untyped-def]
@@ -112,7 +113,7 @@ def test_a_local_parameter_equal_to_the_shared_one_is_the_same_parameter() -> No
         (lambda: bgt.derive_equations(bgt.load_model("rlc_series"), coordinates=[1]), bgt.ModelError,
          r"coordinates: expected 'energy' or 'coenergy'"),
         (lambda: bgt.assign_causality(bgt.load_model("rlc_series"), fixed={1: 2}), bgt.ModelError,
-         r"fixed expected a mapping of element names to 'e' or 'f'"),
+         r"fixed: expected a mapping of element names to 'e' or 'f'"),
     ],
 )
 def test_io_render_and_analysis_entry_points_check_what_they_are_given(call, error, message: str) -> None:  # type: ignore[no-untyped-def]
@@ -156,8 +157,8 @@ def test_a_transformer_modulus_gives_the_reflected_equations() -> None:
     ("call", "message"),
     [
         (lambda bg: bgt.sparse_linearize(None), r"sparse_linearize: expected a BondGraph"),
-        (lambda bg: bgt.sparse_linearize(bg, outputs=[None]), r"outputs expected names \(text\)"),
-        (lambda bg: bgt.sparse_linearize(bg, dense="yes"), r"dense expected True or False"),
+        (lambda bg: bgt.sparse_linearize(bg, outputs=[None]), r"outputs: expected names \(strings\)"),
+        (lambda bg: bgt.sparse_linearize(bg, dense="yes"), r"dense: expected True or False"),
     ],
 )
 def test_sparse_linearize_checks_its_arguments(call, message: str) -> None:  # type: ignore[no-untyped-def]

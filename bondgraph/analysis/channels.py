@@ -29,10 +29,10 @@ from typing import TYPE_CHECKING, TypeAlias
 
 import numpy as np
 
+from ..checks import describe
 from ..derive.equations import StateEquations
 from ..errors import ModelError
 from ..linear import LinearSystem, control_names, ss2tf
-from ..numeric import describe
 
 if TYPE_CHECKING:
     import control

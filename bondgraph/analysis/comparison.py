@@ -23,8 +23,8 @@ from typing import TypeAlias, TypeGuard
 
 import numpy as np
 
+from ..checks import check_flag, describe
 from ..errors import ParameterError
-from ..numeric import check_flag, describe
 
 __all__ = ["Value", "comparison_table", "relative_error"]
 

@@ -15,10 +15,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..checks import check_flag, check_real, describe, is_real
 from ..derive.equations import StateEquations
 from ..errors import BondGraphError, ModelError, ParameterError
 from ..linear import LinearSystem
-from ..numeric import check_flag, check_real, describe, is_real
 from .lti import transfer_function
 
 if TYPE_CHECKING:

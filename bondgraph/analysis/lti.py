@@ -17,8 +17,8 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
+from ..checks import check_array, check_flag, check_integer, check_real, check_times, describe, is_real
 from ..errors import BondGraphError, ParameterError
-from ..numeric import check_array, check_flag, check_integer, check_real, check_times, describe, is_real
 from .channels import Channel, channel, frozen, sort_complex, ss2tf
 
 if TYPE_CHECKING:

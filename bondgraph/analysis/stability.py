@@ -16,10 +16,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..checks import check_matrix, describe
 from ..derive.equations import StateEquations
 from ..errors import ModelError
 from ..linear import LinearSystem
-from ..numeric import check_matrix, describe
 from .channels import frozen, linear, sort_complex
 
 if TYPE_CHECKING:

@@ -26,6 +26,7 @@ from operator import attrgetter
 import numpy as np
 
 from ..bulk import paused_collector
+from ..checks import refusal
 from ..elements import EFFORT, FLOW, KINDS, CausalRule, ElementKind, FrozenMap
 from ..errors import CausalConflictError, ModelError, OpenPortWarning
 from ..model import Bond, BondGraph
@@ -443,7 +444,8 @@ def assign_causality(
         not isinstance(fixed, Mapping)
         or not all(isinstance(k, str) and v in (EFFORT, FLOW) for k, v in fixed.items())
     ):
-        raise ModelError(f"assign_causality: fixed expected a mapping of element names to 'e' or 'f', found {fixed!r}")
+        raise refusal("assign_causality: fixed", "a mapping of element names to 'e' or 'f'", fixed, error=ModelError,
+                      argument="fixed", wrong=not isinstance(fixed, Mapping))
     bg = bg.validate().snapshot()
     _warn_open_ports(bg)
     with paused_collector():

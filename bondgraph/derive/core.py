@@ -22,6 +22,7 @@ from typing import Any, Protocol
 
 import networkx as nx
 
+from ..checks import refusal
 from ..elements import Element, Port, Rule, StorageLaw, Variable, opposite
 from ..errors import AlgebraicLoopError, CausalConflictError, ModelError
 from ..model import BondGraph
@@ -201,7 +202,8 @@ class Substituted:
 def check_coordinates(coordinates: str) -> None:
     """Refuse anything but ``"energy"`` or ``"coenergy"`` state coordinates."""
     if not isinstance(coordinates, str) or coordinates not in ("energy", "coenergy"):
-        raise ModelError(f"coordinates: expected 'energy' or 'coenergy', found {coordinates!r}")
+        raise refusal("coordinates", "'energy' or 'coenergy'", coordinates, error=ModelError,
+                      wrong=not isinstance(coordinates, str))
 
 
 def causality_of(

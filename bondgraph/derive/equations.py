@@ -12,12 +12,13 @@ from typing import TYPE_CHECKING, NamedTuple
 import sympy
 
 from ..bulk import paused_collector
+from ..checks import check_distinct, check_instance, check_names
 from ..elements import FrozenMap
 from ..errors import ModelError, SingularityWarning
 from ..expr import TIME
 from ..model import BondGraph
 from . import budget
-from .arguments import check_distinct, check_model, check_names, check_storages
+from .arguments import check_model, check_storages
 from .causality import Causality
 from .core import AlgebraicLoop, DependentStorage, check_coordinates, substitute_choosing
 from .derivatives import derivative
@@ -385,15 +386,14 @@ def derive_equations(
     """
     check_model("derive_equations", bg)
     check_coordinates(coordinates)
-    if causality is not None and not isinstance(causality, Causality):
-        raise ModelError(
-            f"derive_equations: causality expected a Causality from assign_causality, found "
-            f"{type(causality).__name__}"
-        )
+    if causality is not None:
+        check_instance(causality, "derive_equations: causality", Causality, "a Causality from assign_causality",
+                       field="causality")
     prefer = check_storages("derive_equations", bg, prefer)
     model = bg.validate().snapshot()
-    wanted = check_names("derive_equations", "outputs", outputs) if outputs is not None else list(model.outputs)
-    check_distinct("derive_equations", "outputs" if outputs is not None else "the model's outputs", wanted)
+    given = outputs is not None
+    wanted = list(check_names(outputs, "derive_equations: outputs", field="outputs")) if given else list(model.outputs)
+    check_distinct("outputs" if given else "the model's outputs", wanted, where="derive_equations")
     with paused_collector():  # sympy's expressions hold no reference cycles for it to find
         eqs = _derive(model, wanted, causality, coordinates, prefer)
         if eqs.singular_where and causality is None and not prefer:

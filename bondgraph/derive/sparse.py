@@ -19,12 +19,13 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 import numpy as np
 
 from ..bulk import paused_collector
+from ..checks import check_instance, check_names
 from ..elements import KINDS, Element
 from ..errors import AlgebraicLoopError, BondGraphError, ModelError, ParameterError
 from ..expr import TIME
 from ..linear import LinearSystem
 from ..model import BondGraph
-from .arguments import check_model, check_names
+from .arguments import check_model
 from .causality import Causality
 from .core import causality_of, check_coordinates, singular, substitute_choosing
 from .located import located
@@ -476,13 +477,11 @@ def sparse_linearize(
     """
     check_model("sparse_linearize", bg)
     if outputs is not None:
-        outputs = check_names("sparse_linearize", "outputs", outputs)
-    if causality is not None and not isinstance(causality, Causality):
-        raise ModelError(
-            f"sparse_linearize: causality expected a Causality from assign_causality, found {type(causality).__name__}"
-        )
-    if not isinstance(dense, bool):
-        raise ModelError(f"sparse_linearize: dense expected True or False, found {dense!r}")
+        outputs = list(check_names(outputs, "sparse_linearize: outputs", field="outputs"))
+    if causality is not None:
+        check_instance(causality, "sparse_linearize: causality", Causality, "a Causality from assign_causality",
+                       field="causality")
+    check_instance(dense, "sparse_linearize: dense", bool, "True or False", field="dense")
     check_coordinates(coordinates)
     for element in bg.elements:
         if element.spec.modulated and element.spec.is_two_port:

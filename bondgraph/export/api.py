@@ -5,10 +5,11 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+from ..checks import check_text, describe
 from ..derive.equations import StateEquations
 from ..errors import ParameterError
 from ..io.files import refuse_overwriting, write_files
-from ..numeric import check_equations, check_text, describe
+from ..numeric import check_equations
 from .plan import prepare
 from .text import c_include_problem
 

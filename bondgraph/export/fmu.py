@@ -22,9 +22,9 @@ import xml.etree.ElementTree as ET
 import zipfile
 from pathlib import Path
 
+from ..checks import check_real
 from ..derive.equations import StateEquations
 from ..errors import BondGraphError, ModelError, ParameterError
-from ..numeric import check_real
 from .c import c_sources
 from .compiler import compile_shared, find_compiler, shared_suffix
 from .fmi2 import DECLARATIONS, GLUE

@@ -29,8 +29,8 @@ gigabytes. Two budgets bound them, with the same names everywhere
     and a result that would not fit is refused with the estimate; the steps
     a solver keeps are counted against it as they are kept.
 
-A span shorter than :data:`~bondgraph.numeric.SHORTEST_SPAN` (``1e-300``
-s) is refused as well (:func:`~bondgraph.numeric.check_end_time`): its
+A span shorter than :data:`~bondgraph.checks.SHORTEST_SPAN` (``1e-300``
+s) is refused as well (:func:`~bondgraph.checks.check_end_time`): its
 report times and steps would be subnormal floats, which have lost their
 digits.
 
@@ -72,8 +72,8 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import SHORTEST_SPAN, check_end_time, describe, is_real
 from ..errors import BudgetError, ParameterError
-from ..numeric import SHORTEST_SPAN, check_end_time, describe, is_real
 
 __all__ = [
     "ERROR_CHARACTERS",

@@ -52,8 +52,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import sympy
 
+from ..checks import check_real, is_real
 from ..expr import TIME
-from ..numeric import NumericModel, affine_by_tape, check_real, finite_float, is_real
+from ..numeric import NumericModel, affine_by_tape, finite_float
 from .signals import InputSpec, split_inputs
 
 if TYPE_CHECKING:

@@ -7,10 +7,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..checks import check_numbers, describe, is_real
 from ..derive.located import located
 from ..errors import BondGraphError, ParameterError
 from ..linear import LinearSystem
-from ..numeric import NumericModel, check_equations, check_numbers, describe, is_real, numeric_model
+from ..numeric import NumericModel, check_equations, numeric_model
 from .signals import input_function, split_inputs
 from .solvers import initial_state, linear_numeric
 

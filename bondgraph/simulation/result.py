@@ -8,9 +8,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..checks import check_array, check_flag, check_integer, check_mapping, check_matrix, check_names, check_text
 from ..elements import FrozenMap
 from ..errors import ModelError
-from ..numeric import check_array, check_flag, check_integer, check_mapping, check_matrix, check_names, check_text
 
 if TYPE_CHECKING:
     import control

@@ -24,9 +24,9 @@ from typing import Any
 import numpy as np
 import sympy
 
+from ..checks import check_array, check_real, describe, is_real
 from ..errors import BondGraphError, ParameterError
 from ..expr import TIME, parse_expression
-from ..numeric import check_array, check_real, describe, is_real
 
 __all__ = ["InputSpec", "Signal", "input_function", "split_inputs"]
 

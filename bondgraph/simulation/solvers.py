@@ -34,22 +34,15 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import sympy
 
+from ..checks import check_array, check_end_time, check_flag, check_numbers, check_real, check_times, describe, is_real
 from ..derive.located import located
 from ..errors import BondGraphError, BudgetError, ParameterError
 from ..expr import TIME
 from ..linear import LinearSystem
 from ..numeric import (
     NumericModel,
-    check_array,
-    check_end_time,
     check_equations,
-    check_flag,
-    check_numbers,
-    check_real,
-    check_times,
     checked,
-    describe,
-    is_real,
     numeric_model,
     parameter_values,
     sparse_jacobian_of,

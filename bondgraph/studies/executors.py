@@ -44,8 +44,8 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import describe
 from ..errors import BondGraphError, ParameterError
-from ..numeric import describe
 from ..simulation.progress import DELAY, wanted
 from .plan import Task
 from .runs import Chunk, evaluate, evaluate_payload

@@ -29,10 +29,10 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import check_array, check_integer, check_names, check_real, check_times, describe, is_real
 from ..derive.equations import StateEquations
 from ..errors import BondGraphError, BudgetError, ModelError, ModelFileError, ParameterError
 from ..io.reading import decode_utf8, read_limited
-from ..numeric import check_array, check_integer, check_names, check_real, check_times, describe, is_real
 from ..simulation.budget import FLOAT, MAX_MEMORY, Budget, refuse_memory
 from .sensitivities import Compiled, check_bounds, check_sensitivity_model, compile_sensitivities, frozen_array
 

@@ -24,18 +24,10 @@ from typing import Any
 import numpy as np
 import sympy
 
+from ..checks import check_array, check_end_time, check_real, check_times, describe, is_real
 from ..derive.equations import StateEquations
 from ..errors import BondGraphError, ParameterError
-from ..numeric import (
-    bad_element_value,
-    check_array,
-    check_end_time,
-    check_equations,
-    check_real,
-    check_times,
-    describe,
-    is_real,
-)
+from ..numeric import bad_element_value, check_equations
 from ..simulation.budget import ERROR_CHARACTERS, FLOAT, MAX_MEMORY, Budget, format_bytes, refuse_memory
 from ..simulation.choice import MIDPOINT_METHOD, constant_inputs, is_linear_time_invariant
 from ..simulation.signals import InputSpec, input_function

@@ -25,12 +25,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import sympy
 
-from ..derive.equations import StateEquations, jacobian
-from ..errors import BondGraphError, ModelError, ParameterError
-from ..expr import TIME
-from ..numeric import (
+from ..checks import (
     check_end_time,
-    check_equations,
     check_integer,
     check_matrix,
     check_names,
@@ -39,8 +35,11 @@ from ..numeric import (
     check_times,
     describe,
     is_real,
-    parameter_values,
 )
+from ..derive.equations import StateEquations, jacobian
+from ..errors import BondGraphError, ModelError, ParameterError
+from ..expr import TIME
+from ..numeric import check_equations, parameter_values
 from ..simulation.budget import (
     FLOAT,
     MAX_MEMORY,

@@ -19,8 +19,9 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import check_flag, check_real
 from ..derive.equations import StateEquations
-from ..numeric import check_equations, check_flag, check_real
+from ..numeric import check_equations
 from ..simulation.budget import MAX_MEMORY, Budget
 from ..simulation.signals import InputSpec
 from .dataset import to_dataset

@@ -12,13 +12,14 @@ from __future__ import annotations
 
 import gc
 import math
-import re
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
+from .checks import all_plain_names, name_problem
+from .element_checks import element_problems, made_element, parameter_name_problem, value_problem
 from .elements import KINDS, Element, ElementKind, kind_of
 from .errors import ModelError
 
@@ -78,7 +79,7 @@ def _from_arrays(
     description: str,
     parameters: Mapping[str, float | str | None] | None,
 ) -> BondGraph:
-    from .model import BondGraph, _check_name, _check_number
+    from .model import BondGraph
 
     bg = BondGraph(name, description=description, parameters=parameters)
     count = _length(names, "names")
@@ -91,11 +92,10 @@ def _from_arrays(
     if problems:
         raise ModelError.collected(problems)
     names = _as_list(names)
-    problems += _name_problems(names, _check_name)
+    problems += _name_problems(names)
     specs = _specs(names, kinds, problems)
     elements = [] if problems else _elements(
-        names, specs, _values(values, count), _as_list(inputs) if inputs is not None else [None] * count,
-        problems, _check_number, _check_name,
+        names, specs, _values(values, count), _as_list(inputs) if inputs is not None else [None] * count, problems
     )
     positions = _ends(names, tails, heads, problems)
     if problems:
@@ -133,11 +133,11 @@ def _length(column: object, label: str) -> int:
     return len(column)
 
 
-def _name_problems(names: list[str], check: object) -> list[str]:
+def _name_problems(names: list[str]) -> list[str]:
     problems: list[str] = []
-    if not _all_plain_names(names):
-        for position, item in enumerate(names):
-            problems += check(item, f"element {position}")  # type: ignore[operator]
+    if not all_plain_names(names):
+        problems += [text for text in (name_problem(item, f"element {position}") for position, item in enumerate(names))
+                     if text]
     if not problems and len(set(names)) != len(names):
         seen: set[str] = set()
         twice = [n for n in names if n in seen or seen.add(n)]  # type: ignore[func-returns-value]
@@ -146,17 +146,6 @@ def _name_problems(names: list[str], check: object) -> list[str]:
             "more than once"
         )
     return problems
-
-
-def _all_plain_names(names: list[str]) -> bool:
-    """True when every name is a letter then letters, digits or ``_``, and none is reserved (one regex)."""
-    if not _only(names, str):
-        return False
-    from .model import _NAME, _RESERVED
-
-    joined = "\n".join(names)
-    lines = _NAME.pattern.removesuffix("\\Z")
-    return bool(re.fullmatch(f"(?:{lines}\n)*{lines}", joined)) and not _RESERVED.intersection(names)
 
 
 def _specs(names: list[str], kinds: Sequence[str | int], problems: list[str]) -> list[ElementKind]:
@@ -197,30 +186,36 @@ def _elements(
     values: list[object],
     inputs: list[str | None],
     problems: list[str],
-    check_number: object,
-    check_name: object,
 ) -> list[Element]:
+    """The elements, made as :meth:`BondGraph.add` makes them; each problem of each, into ``problems``.
+
+    An element's value and input are checked on their own (see
+    :mod:`bondgraph.element_checks`); what its kind takes and gives by
+    default is checked and made once per kind and shape (given a value or
+    not, an input or not).
+    """
     templates: dict[tuple[str, bool, bool], tuple[tuple[tuple[str, object], ...], str | None, bool]] = {}
     made: list[Element] = []
     new, set_field, isfinite = object.__new__, object.__setattr__, math.isfinite
     for position, (element_name, spec, value, driver) in enumerate(zip(names, specs, values, inputs)):
+        where = f"element {position} ({element_name!r})"
         if value is not None and not (type(value) is float and isfinite(value)):
-            found = check_number(value, f"element {position} ({element_name!r}) value")  # type: ignore[operator]
-            if found:
-                problems += found
+            problem = value_problem(value, f"{where} value")
+            if problem:
+                problems.append(problem.text)
                 continue
         if driver is not None:
-            found = check_name(driver, f"element {position} ({element_name!r}) input")  # type: ignore[operator]
-            if found:
-                problems += found
+            text = parameter_name_problem(driver, f"{where} input")
+            if text:
+                problems.append(text)
                 continue
         shape = (spec.name, value is not None, driver is not None)
         known = templates.get(shape)
         if known is None:
-            where = f"element {position} ({element_name!r})"
-            found = _field_problems(where, spec, value, driver)
+            found = element_problems(spec.name, {"name": element_name, "value": value, "input": driver},
+                                     name_given=False, where=where)
             if found:
-                problems += found
+                problems += [p.text for p in found]
                 continue
             known = templates[shape] = _template(spec, value is not None, driver is not None)
         fields, value_field, drives_itself = known
@@ -238,14 +233,7 @@ def _elements(
     return made
 
 
-def _field_problems(where: str, spec: ElementKind, value: object, driver: object) -> list[str]:
-    problems = []
-    for label, item in (("value", value), ("input", driver)):
-        field = spec.parameter_field if label == "value" else label
-        if item is not None and label not in spec.fields and field not in spec.fields:
-            allowed = sorted(k.name for k in KINDS.values() if label in k.fields)
-            problems.append(f"{where}: a {spec.name} takes no {label!r}; {label!r} is for {', '.join(allowed)}")
-    return problems
+_NAME, _VALUE, _INPUT = "name", object(), "input"  # stand-ins, to see where made_element puts each
 
 
 def _template(
@@ -254,15 +242,17 @@ def _template(
     """The fields every element of this kind and shape has, with the defaults :meth:`BondGraph.add` gives;
     the field its value goes in; and whether it is a source driven by its own name (no value, no input).
 
-    Fields left at their dataclass default (None, False) are not set: the
-    element reads them from its class, which keeps a million elements a third
-    of the size and quicker to make.
+    It is read off one element :func:`~bondgraph.element_checks.made_element`
+    makes of stand-ins. Fields left at their dataclass default (None, False)
+    are not set: the element reads them from its class, which keeps a
+    million elements a third of the size and quicker to make.
     """
-    fields: list[tuple[str, object]] = [("kind", spec.name)]
-    if not valued or spec.parameter_field == "modulus":  # as add(): the value moves to the modulus
-        fields += [(key, law) for key, law in spec.default_laws.items() if law is not None]
-    drives_itself = spec.is_driven and not valued and not driven
-    return tuple(fields), spec.parameter_field if valued else None, drives_itself
+    stand_ins = {"name": _NAME, "value": _VALUE if valued else None, "input": _INPUT if driven else None}
+    model = made_element(spec, stand_ins)
+    fields: list[tuple[str, object]] = [("kind", model.kind)]
+    fields += [(key, law) for key in ("law", "conductance_law") if (law := getattr(model, key)) is not None]
+    value_field = next((key for key in ("value", "modulus") if getattr(model, key) is _VALUE), None)
+    return tuple(fields), value_field, model.input == _NAME and not driven
 
 
 def _ends(

@@ -61,6 +61,7 @@ from .errors import BondGraphError, ModelError, ParameterError, wrong_type
 __all__ = [
     "KEYWORDS",
     "MAX_NAME_CHARS",
+    "MESSAGE_CHARS",
     "RESERVED",
     "SHORTEST_SPAN",
     "SHOWN",
@@ -94,6 +95,8 @@ __all__ = [
 
 #: Characters of a value quoted in a message.
 SHOWN = 60
+#: Characters of one problem of a list of problems (a model file's): a longer one loses its middle.
+MESSAGE_CHARS = 400
 _NUMBER_SHOWN = 24  # characters of a number shown as it is
 _LONG_CONTAINER = 20  # a list or mapping of this many items is counted, not written out
 _HUGE_BITS = 256  # an integer longer than this is described by its number of digits
@@ -110,6 +113,10 @@ def shorten(text: str, limit: int = SHOWN, *, keep_end: bool = False) -> str:
     --------
     >>> shorten("abcdefghij", 8), shorten("abcdefghij", 9, keep_end=True), shorten("abc", 8)
     ('abcde...', 'ab ... ij', 'abc')
+    >>> text = "top.yaml line 3: " + "component 'a' (a.yaml): " * 40 + "element 'R': unknown kind 'Q'"
+    >>> cut = shorten(text, MESSAGE_CHARS, keep_end=True)
+    >>> len(cut) <= 400, cut.startswith("top.yaml line 3: "), cut.endswith("element 'R': unknown kind 'Q'")
+    (True, True, True)
     """
     if len(text) <= limit:
         return text
@@ -229,14 +236,15 @@ def is_hierarchical_name(text: object) -> bool:
     return isinstance(text, str) and _HIERARCHICAL_NAME.match(text) is not None
 
 
-def name_problem(name: object, what: str, *, in_expressions: bool = False) -> str | None:
+def name_problem(name: object, what: str, *, in_expressions: bool = False, reserved: bool = True) -> str | None:
     """Why ``name`` cannot name a ``what`` (``"element"``, ``"parameter"``, ...); None if it can.
 
     A name is a plain name (see :func:`is_plain_name`) of at most
-    :data:`MAX_NAME_CHARS` characters, and none of :data:`RESERVED`. A name
-    ``in_expressions`` (a parameter, an input, an auxiliary state: read
-    alone in expressions, where an element is read as ``X.e``) is not a
-    Python keyword either.
+    :data:`MAX_NAME_CHARS` characters, and none of :data:`RESERVED` (unless
+    ``reserved=False``: the name of a port, read only after its component's,
+    ``motor.t``). A name ``in_expressions`` (a parameter, an input, an
+    auxiliary state: read alone in expressions, where an element is read as
+    ``X.e``) is not a Python keyword either.
 
     Examples
     --------
@@ -251,7 +259,7 @@ def name_problem(name: object, what: str, *, in_expressions: bool = False) -> st
         return f"{what} name {shown(name)}: expected a letter followed by letters, digits or '_'"
     if len(name) > MAX_NAME_CHARS:
         return f"{what} name {shown(name)}: expected at most {MAX_NAME_CHARS} characters, found {len(name)}"
-    if name in RESERVED:
+    if reserved and name in RESERVED:
         return f"{what} name {name!r}: reserved (t is time, pi the constant, s the Laplace variable)"
     if in_expressions and name in KEYWORDS:
         return f"{what} name {name!r}: {name!r} is a Python keyword, which an expression cannot use as a name"
@@ -577,19 +585,24 @@ def check_matrix(
     *,
     finite: bool = True,
     what: str = "",
+    expected: str | None = None,
 ) -> np.ndarray:
-    """``value`` as a 2-D float array of ``shape``.
+    """``value`` as a 2-D float array of ``shape`` (a copy).
 
     A ParameterError for values that are not real numbers (or not finite,
     when ``finite``), a ModelError for another shape (``what`` says what the
-    shape follows from).
+    shape follows from, or ``expected`` says what was expected instead).
 
     Examples
     --------
     >>> check_matrix([[1, 2]], "D", (1, 2)).tolist()
     [[1.0, 2.0]]
+    >>> check_matrix([[1, 2]], "D", (2, 1), expected="a 2 x 1 matrix")
+    Traceback (most recent call last):
+    ...
+    bondgraph.errors.ModelError: D: expected a 2 x 1 matrix, found shape (1, 2)
     """
-    wanted = f"a {shape[0]} x {shape[1]} array of real numbers"
+    wanted = expected or f"a {shape[0]} x {shape[1]} array of real numbers"
     if value is None or isinstance(value, (str, bytes, Mapping)):
         raise refusal(argument, wanted, value, wrong=True)
     try:
@@ -601,7 +614,7 @@ def check_matrix(
         array = flat.reshape(array.shape)
     array = np.array(array, dtype=float)
     if array.shape != shape and not (array.size == 0 and shape[0] * shape[1] == 0):
-        detail = f"expected shape {shape}{what}, found shape {array.shape}"
+        detail = f"expected {expected or f'shape {shape}{what}'}, found shape {array.shape}"
         raise ModelError(f"{argument}: {detail}", argument=argument if argument.isidentifier() else "",
                          detail=detail)
     array = array.reshape(shape)

@@ -34,6 +34,7 @@ import numpy as np
 import sympy
 
 import bondgraph as bgt
+from bondgraph.checks import shorten
 
 __all__ = ["main"]
 
@@ -1267,7 +1268,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         _fail(args, collected)
         text = " ".join(str(error).split()) or "(no message)"
         print(
-            f"bondgraph {args.command}: unexpected {type(error).__name__}: {text[:300]} "
+            f"bondgraph {args.command}: unexpected {type(error).__name__}: {shorten(text, 300)} "
             "(a bug in bondgraph; --debug shows where)",
             file=sys.stderr,
         )

@@ -15,11 +15,11 @@ copying itself; the graph calls it.
 
 from __future__ import annotations
 
-import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from .checks import name_problem, shown
 from .elements import DOMAINS, Element, FrozenMap
 from .errors import ModelFileError
 from .expr import expression_names, rename_names
@@ -37,8 +37,6 @@ POWER_DIRECTIONS = ("in", "out")
 MAX_COMPONENT_DEPTH = 16
 #: A composed model flattens to at most this many elements.
 MAX_FLAT_ELEMENTS = 200_000
-
-_PLAIN = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 
 
 @dataclass(frozen=True)
@@ -69,18 +67,19 @@ class Port:
     def problems(self) -> list[str]:
         """What is wrong with the record itself (not with where it attaches)."""
         found = []
-        if not isinstance(self.name, str) or not _PLAIN.match(self.name):
-            found.append(f"port name {self.name!r:.60}: expected a letter followed by letters, digits or '_'")
+        problem = name_problem(self.name, "port", reserved=False)
+        if problem:
+            found.append(problem)
         if not isinstance(self.at, str) or not self.at:
-            found.append(f"port {self.name!r:.60}: at: expected an element name, found {self.at!r:.60}")
+            found.append(f"port {shown(self.name)}: at: expected an element name, found {shown(self.at)}")
         if self.domain is not None and self.domain not in DOMAINS:
             found.append(
-                f"port {self.name!r:.60}: unknown domain {self.domain!r:.60}; expected one of {', '.join(DOMAINS)}"
+                f"port {shown(self.name)}: unknown domain {shown(self.domain)}; expected one of {', '.join(DOMAINS)}"
             )
         if self.power is not None and self.power not in POWER_DIRECTIONS:
             found.append(
-                f"port {self.name!r:.60}: power: expected 'in' (the half-arrow points into the component) or "
-                f"'out', found {self.power!r:.60}"
+                f"port {shown(self.name)}: power: expected 'in' (the half-arrow points into the component) or "
+                f"'out', found {shown(self.power)}"
             )
         return found
 

@@ -26,7 +26,6 @@ evaluating it.
 
 from __future__ import annotations
 
-import keyword
 import math
 import re
 from collections.abc import Callable, Collection, Mapping
@@ -35,6 +34,7 @@ from typing import NamedTuple, NoReturn
 
 import sympy
 
+from .checks import KEYWORDS, shown
 from .errors import ModelFileError
 
 __all__ = [
@@ -70,7 +70,6 @@ MAX_TOWER = 3
 _MAX_POWER_LOG10 = 300.0
 _MAX_VALUE_LOG10 = 308.0
 _MAX_LISTED = 20
-_QUOTE_LIMIT = 60
 _NONFINITE = (sympy.nan, sympy.zoo, sympy.oo, -sympy.oo)
 
 
@@ -136,7 +135,6 @@ _FORBIDDEN_CALLS = frozenset(
         "print",
     }
 )
-_RESERVED = frozenset(keyword.kwlist) | {"exec", "eval"}
 
 _NUMBER = re.compile(r"(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_.]*")
@@ -174,13 +172,6 @@ class _Value(NamedTuple):
     end: int
 
 
-def _quote(piece: str, limit: int = _QUOTE_LIMIT) -> str:
-    """Quote a piece of text for a message, shortened if it is long."""
-    if len(piece) > limit:
-        piece = piece[: limit - 3] + "..."
-    return repr(piece)
-
-
 def _listing(items: Collection[str]) -> str:
     """Sorted, comma-separated, truncated list of names."""
     ordered = sorted(items)
@@ -199,7 +190,7 @@ def _error_token(text: str, start: int) -> _Token:
     if char == ".":
         tail = _WORD_TAIL.match(text, start + 1)
         piece = text[start : tail.end() if tail else start + 1]
-        problem = f"attribute access {_quote(piece)}" if len(piece) > 1 else "stray '.'"
+        problem = f"attribute access {shown(piece)}" if len(piece) > 1 else "stray '.'"
         advice = "'.' may only appear inside a number or a name such as 'I8.p'"
         return _Token("error", piece, start, problem, advice)
     if not char.isascii():
@@ -207,12 +198,12 @@ def _error_token(text: str, start: int) -> _Token:
             "error",
             char,
             start,
-            f"non-ASCII character {_quote(char)} (U+{ord(char):04X})",
+            f"non-ASCII character {shown(char)} (U+{ord(char):04X})",
             f"expected only ASCII: {_ALLOWED_TEXT}",
         )
     hint = _HINTS.get(char, "")
     advice = f"{hint}; expected {_ALLOWED_TEXT}" if hint else f"expected {_ALLOWED_TEXT}"
-    return _Token("error", char, start, f"character {_quote(char)} is not allowed", advice)
+    return _Token("error", char, start, f"character {shown(char)} is not allowed", advice)
 
 
 def _number_token(text: str, start: int) -> _Token | None:
@@ -227,7 +218,7 @@ def _number_token(text: str, start: int) -> _Token | None:
             "error",
             piece,
             start,
-            f"malformed number {_quote(piece)}",
+            f"malformed number {shown(piece)}",
             "expected digits with an optional '.' and exponent such as '1.5e-3' (write '2*x' for a product)",
         )
     return _Token("number", match.group(), start)
@@ -370,11 +361,11 @@ class _Parser:
 
     def fail(self, problem: str, start: int, advice: str) -> NoReturn:
         """Raise a ModelFileError that quotes the text and gives the column."""
-        message = f"{_prefix(self.where)}{problem} at column {start + 1} of {_quote(self.text)}; {advice}"
+        message = f"{_prefix(self.where)}{problem} at column {start + 1} of {shown(self.text)}; {advice}"
         raise ModelFileError(message)
 
     def piece(self, value: _Value) -> str:
-        return _quote(self.text[value.start : value.end], 40)
+        return shown(self.text[value.start : value.end], 40)
 
     def peek(self) -> _Token:
         token = self.tokens[self.pos]
@@ -425,11 +416,11 @@ class _Parser:
 
     def unexpected(self, token: _Token, advice: str) -> NoReturn:
         """Refuse a token that cannot stand where it is, naming Python keywords as such."""
-        if token.kind == "name" and token.text in _RESERVED:
+        if token.kind == "name" and token.text in KEYWORDS:
             self.fail(
-                f"{_quote(token.text)} is a Python keyword, not an operator or a name", token.start, advice
+                f"{shown(token.text)} is a Python keyword, not an operator or a name", token.start, advice
             )
-        self.fail(f"unexpected {_quote(token.text)}", token.start, advice)
+        self.fail(f"unexpected {shown(token.text)}", token.start, advice)
 
     def checked(self, expr: sympy.Expr, const: bool, start: int, end: int) -> _Value:
         """Wrap a result, refusing values that are not finite or too large."""
@@ -615,7 +606,7 @@ class _Parser:
         value = float(token.text)
         if not math.isfinite(value):
             self.fail(
-                f"number {_quote(token.text)} is not finite",
+                f"number {shown(token.text)} is not finite",
                 token.start,
                 "expected a number below about 1.8e308",
             )
@@ -628,28 +619,28 @@ class _Parser:
         name = token.text
         if "__" in name:
             self.fail(
-                f"name {_quote(name)} contains '__'",
+                f"name {shown(name)} contains '__'",
                 token.start,
                 "expected a name without double underscores (attribute access is not allowed)",
             )
         if name.endswith(".") or ".." in name:
             self.fail(
-                f"name {_quote(name)} has an empty part after a '.'",
+                f"name {shown(name)} has an empty part after a '.'",
                 token.start,
                 "expected a name such as 'I8.p'",
             )
         # after a '.', a keyword is a part of a hierarchical name (the port 'gear.in'), never read as one
-        reserved = [part for part in name.split(".")[:1] if part in _RESERVED]
+        reserved = [part for part in name.split(".")[:1] if part in KEYWORDS]
         if reserved:
-            inside = f" in {_quote(name)}" if reserved[0] != name else ""
+            inside = f" in {shown(name)}" if reserved[0] != name else ""
             self.fail(
-                f"{_quote(reserved[0])}{inside} is a Python keyword, not a name",
+                f"{shown(reserved[0])}{inside} is a Python keyword, not a name",
                 token.start,
                 "expected a name that is not a Python keyword",
             )
         if name in FUNCTIONS:
             self.fail(
-                f"function {_quote(name)} used without arguments",
+                f"function {shown(name)} used without arguments",
                 token.start,
                 f"expected '(' after it, as in '{name}(x)'",
             )
@@ -668,18 +659,18 @@ class _Parser:
             return _Value(found, not found.free_symbols, token.start, end)
         if self.allowed is not None and name not in self.allowed:
             known = set(self.allowed) | set(self.names) | {"t", "pi"}
-            self.fail(f"unknown name {_quote(name)}", token.start, f"allowed: {_listing(known)}")
+            self.fail(f"unknown name {shown(name)}", token.start, f"allowed: {_listing(known)}")
         return _Value(sympy.Symbol(name), False, token.start, end)
 
     def function(self, token: _Token) -> Callable[..., sympy.Expr]:
         name = token.text
         if name in FUNCTIONS:
             return FUNCTIONS[name]
-        if name in _FORBIDDEN_CALLS or name in _RESERVED or "__" in name:
+        if name in _FORBIDDEN_CALLS or name in KEYWORDS or "__" in name:
             self.fail(
-                f"{_quote(name)} is not an allowed function", token.start, f"allowed: {_listing(FUNCTIONS)}"
+                f"{shown(name)} is not an allowed function", token.start, f"allowed: {_listing(FUNCTIONS)}"
             )
-        self.fail(f"unknown function {_quote(name)}", token.start, f"allowed: {_listing(FUNCTIONS)}")
+        self.fail(f"unknown function {shown(name)}", token.start, f"allowed: {_listing(FUNCTIONS)}")
 
     def arguments(self) -> tuple[list[_Value], _Token]:
         opening = self.advance()

@@ -8,8 +8,6 @@ when :meth:`LinearSystem.to_control` is called.
 
 from __future__ import annotations
 
-import math
-import numbers
 import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -19,6 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import sympy
 
+from .checks import check_matrix, check_names, check_numbers, check_text, describe, shown
 from .errors import ModelError, ParameterError
 
 if TYPE_CHECKING:
@@ -67,7 +66,7 @@ class LinearSystem:
     name: str = "linear system"
 
     def __post_init__(self) -> None:
-        names = {label: _names(getattr(self, label), label) for label in ("states", "inputs", "outputs")}
+        names = {label: check_names(getattr(self, label), label) for label in ("states", "inputs", "outputs")}
         n, m, p = (len(names[label]) for label in ("states", "inputs", "outputs"))
         values: dict[str, object] = dict(names)
         for label, shape, rows, columns in (
@@ -76,23 +75,11 @@ class LinearSystem:
         ):
             values[label] = _matrix(getattr(self, label), label, shape, rows, columns)
         if self.operating_point is not None:
-            if not isinstance(self.operating_point, Mapping):
-                raise ModelError(
-                    f"operating_point: expected a mapping of names to numbers, or None, found "
-                    f"{type(self.operating_point).__name__}"
-                )
-            point = {}
-            for key, value in self.operating_point.items():
-                if not isinstance(key, str) or not _real(value):
-                    raise ParameterError(
-                        f"operating_point: expected names mapped to finite numbers, found {key!r}: {value!r:.40}",
-                        [str(key)],
-                    )
-                point[key] = float(value)
+            known = [*names["states"], *names["inputs"]]
+            point = check_numbers(self.operating_point, "operating_point", known, "among the states and inputs")
             values["operating_point"] = MappingProxyType(point)
-        values["notes"] = _names(self.notes, "notes")
-        if not isinstance(self.name, str):
-            raise ModelError(f"name: expected a string, found {type(self.name).__name__} {self.name!r:.40}")
+        values["notes"] = check_names(self.notes, "notes")
+        check_text(self.name, "name", error=ModelError)
         for label, checked in values.items():
             object.__setattr__(self, label, checked)
 
@@ -199,30 +186,13 @@ class LinearSystem:
         )
 
 
-def _real(value: object) -> bool:
-    """A finite real number: Python's or numpy's, not a boolean."""
-    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
-        return False
-    try:
-        return math.isfinite(float(value))
-    except OverflowError:
-        return False
-
-
-def _names(value: object, label: str) -> tuple[str, ...]:
-    if isinstance(value, (str, bytes)) or not isinstance(value, (Sequence, np.ndarray)) or not all(
-        isinstance(v, str) for v in value
-    ):
-        raise ModelError(f"{label}: expected a sequence of names (strings), found {type(value).__name__} {value!r:.60}")
-    return tuple(value)
-
-
 def _index(kind: str, wanted: object, names: Sequence[str]) -> int:
     """The position of the name ``wanted`` among ``names``, else a ModelError listing them."""
     if isinstance(wanted, str) and wanted in names:
         return list(names).index(wanted)
-    shown = repr(wanted) if isinstance(wanted, str) else f"{type(wanted).__name__} {wanted!r:.40}"
-    raise ModelError(f"{kind}: expected one of {', '.join(names) or '(none)'}, found {shown}")
+    found = shown(wanted) if isinstance(wanted, str) else describe(wanted)
+    raise ModelError(f"{kind}: expected one of {', '.join(names) or '(none)'}, found {found}", argument=kind,
+                     detail=f"expected one of {', '.join(names) or '(none)'}, found {found}")
 
 
 def _matrix(value: object, label: str, shape: tuple[int, int], rows: str, columns: str) -> object:
@@ -236,19 +206,7 @@ def _matrix(value: object, label: str, shape: tuple[int, int], rows: str, column
         if data.dtype.kind not in "iuf" or not np.all(np.isfinite(data)):
             raise ParameterError(f"{label}: expected finite real numbers in the sparse matrix", [label])
         return value
-    try:
-        array = np.array(value)
-    except (TypeError, ValueError, OverflowError):
-        raise ModelError(f"{label}: expected {expected}, found {type(value).__name__} {value!r:.60}") from None
-    if array.dtype.kind == "O" and array.size and all(_real(v) for v in array.reshape(-1)):
-        array = array.astype(float)
-    if array.dtype.kind not in "iuf" and array.size:
-        raise ParameterError(f"{label}: expected {expected} of real numbers, found {value!r:.60}", [label])
-    if array.shape != shape and not (array.size == 0 and shape[0] * shape[1] == 0):
-        raise ModelError(f"{label}: expected {expected}, found shape {array.shape}")
-    array = np.array(array, dtype=float).reshape(shape)
-    if not np.all(np.isfinite(array)):
-        raise ParameterError(f"{label}: expected finite numbers, found {array[~np.isfinite(array)][0]}", [label])
+    array = check_matrix(value, label, shape, expected=expected)
     array.setflags(write=False)
     return array
 

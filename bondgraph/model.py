@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import math
 import os
 import re
 from collections import Counter
 from collections.abc import Iterable, Iterator, Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from operator import attrgetter
 from pathlib import Path
 from types import MappingProxyType
@@ -15,14 +14,23 @@ from types import MappingProxyType
 import networkx as nx
 import numpy as np
 
+from .checks import check_instance, check_names, describe, name_problem, refusal, shown
 from .compose import MAX_COMPONENT_DEPTH, MAX_FLAT_ELEMENTS, Component, Port, copy_component, unknown_overrides
-from .elements import DOMAINS, KINDS, Element, ElementKind, FrozenMap, kind_of
+from .element_checks import (
+    CHANGEABLE,
+    Problem,
+    element_problems,
+    made_element,
+    output_problem,
+    parameter_name_problem,
+    plain,
+    refused,
+    value_problem,
+)
+from .elements import KINDS, Element, FrozenMap, kind_of
 from .errors import ModelError
 
 __all__ = ["Bond", "AuxState", "BondGraph"]
-
-_NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
-_RESERVED = frozenset({"t", "pi", "s"})
 
 
 @dataclass(frozen=True, slots=True)
@@ -66,30 +74,6 @@ class AuxState:
     name: str
     bond: tuple[str, str]
     var: str = "f"
-
-
-def _plain(value: object) -> object:
-    """A numpy number as the Python number it is (``np.int64(2)`` -> ``2``); anything else as it is."""
-    if isinstance(value, (np.integer, np.floating)):
-        return value.item()
-    return value
-
-
-def _check_number(value: object, where: str) -> list[str]:
-    value = _plain(value)
-    if isinstance(value, (bool, np.bool_)):
-        return [f"{where}: expected a number or a name, found a boolean {bool(value)!r}"]
-    if isinstance(value, (int, float)):
-        try:
-            finite = math.isfinite(value)
-        except OverflowError:  # an integer beyond the floats
-            return [f"{where}: expected a finite number, found an integer of {len(str(abs(value)))} digits"]
-        return [] if finite else [f"{where}: expected a finite number, found {value!r}"]
-    if value is not None and not isinstance(value, str):
-        return [f"{where}: expected a number or a name, found {type(value).__name__} {value!r:.60}"]
-    if isinstance(value, str) and not value.strip():
-        return [f"{where}: expected a number or a name, found an empty string"]
-    return []
 
 
 #: The longest model name, in characters. A name is a title: every export keeps it whole (in the
@@ -145,21 +129,20 @@ def model_text_problem(text: str, what: str, *, one_line: bool) -> str | None:
     found U+0085 (a C1 control character) at character 10
     """
     found = (_REFUSED_IN_NAME if one_line else _REFUSED_IN_TEXT).search(text)
-    shown = repr(text) if len(text) <= 60 else repr(text[:57]) + "..."
+    quoted = shown(text)
     if found is not None:
         expected = "one line of printable text" if one_line else "printable text (TAB and line breaks are kept)"
-        return (f"{what} {shown}: expected {expected}, found {_character(found.group())} "
+        return (f"{what} {quoted}: expected {expected}, found {_character(found.group())} "
                 f"at character {found.start() + 1}")
     if one_line and len(text) > MAX_MODEL_NAME_CHARS:
-        return f"{what} {shown}: expected at most {MAX_MODEL_NAME_CHARS} characters, found {len(text)}"
+        return f"{what} {quoted}: expected at most {MAX_MODEL_NAME_CHARS} characters, found {len(text)}"
     return None
 
 
-def _check_text(value: object, where: str) -> list[str]:
-    """``value`` must be a string: a name or a bond end."""
-    if isinstance(value, str):
-        return []
-    return [f"{where}: expected a name (a string), found {type(value).__name__} {value!r:.60}"]
+def _text_problems(*given: tuple[str, object]) -> list[Problem]:
+    """Each of ``given`` (what it is, its value) must be a string: a name or a bond end."""
+    return [Problem(label, f"{label}: expected a name (a string), found {describe(value)}", True)
+            for label, value in given if not isinstance(value, str)]
 
 
 class BondGraph:
@@ -202,20 +185,23 @@ class BondGraph:
         description: str = "",
         parameters: Mapping[str, float | str | None] | None = None,
     ) -> None:
-        problems = _check_text(name, "model name")
+        problems = _text_problems(("model name", name))
         if not isinstance(description, str):
-            problems.append(f"model description: expected text, found {type(description).__name__} {description!r:.60}")
+            problems.append(Problem("description", f"model description: expected text, found {describe(description)}",
+                                    True))
         for text, what in ((name, "model name"), (description, "model description")):
             problem = model_text_problem(text, what, one_line=what == "model name") if isinstance(text, str) else None
             if problem:
-                problems.append(problem)
+                problems.append(Problem(what, problem))
         if parameters is not None and not isinstance(parameters, Mapping):
-            problems.append(
+            problems.append(Problem(
+                "parameters",
                 f"model parameters: expected a mapping of names to numbers, expressions or None, found "
-                f"{type(parameters).__name__} {parameters!r:.60}"
-            )
+                f"{describe(parameters)}",
+                True,
+            ))
         if problems:
-            raise ModelError.collected(problems)
+            raise refused(problems)
         self.name = name
         self.description = description
         self._networkx: nx.DiGraph | None = nx.DiGraph()  # None: made from the columns when first read
@@ -404,8 +390,7 @@ class BondGraph:
 
     def same_as(self, other: BondGraph) -> bool:
         """True when ``other`` has the same elements, bonds, parameters, states and outputs."""
-        if not isinstance(other, BondGraph):
-            raise ModelError(f"same_as: expected a BondGraph, found {type(other).__name__} {other!r:.60}")
+        check_instance(other, "same_as", BondGraph, "a BondGraph", field="other")
         return other is self or (
             self.name == other.name
             and self.description == other.description
@@ -425,13 +410,16 @@ class BondGraph:
         """Set a shared parameter (a number, an expression text, or None: symbolic)."""
         self._changing()
         inherited = isinstance(name, str) and "." in name and name in self._parameters  # a component's
-        problems = [] if inherited else _check_name(name, "parameter")
+        text = None if inherited else parameter_name_problem(name, "parameter")
+        problems = [Problem("name", text, not isinstance(name, str))] if text else []
         if isinstance(name, str) and name in self._components:
-            problems.append(f"parameter {name!r}: the name is already used by a component")
-        problems += _check_number(value, f"parameter {name!r}")
+            problems.append(Problem("name", f"parameter {name!r}: the name is already used by a component"))
+        problem = value_problem(value, f"parameter {shown(name)}")
+        if problem:
+            problems.append(problem._replace(field="value"))
         if problems:
-            raise ModelError.collected(problems)
-        self._parameters[name] = _plain(value)  # type: ignore[assignment]
+            raise refused(problems)
+        self._parameters[name] = plain(value)  # type: ignore[assignment]
         return self
 
     def add(
@@ -484,86 +472,20 @@ class BondGraph:
             For an unknown kind, a bad or duplicate name, or a bad value.
         """
         self._changing()
-        element = self._make_element(
-            name, kind, value, input, law, conductance_law, modulus, params, monotone, domain
-        )
+        fields = {"name": name, "value": value, "input": input, "law": law, "conductance_law": conductance_law,
+                  "modulus": modulus, "params": params, "monotone": monotone, "domain": domain}
+        problems = element_problems(kind, fields)
+        if isinstance(name, str) and name in self._graph:
+            problems.append(Problem("name", f"element {name!r}: the name is already used by another element"))
+        elif isinstance(name, str) and name in self._components:
+            problems.append(Problem("name", f"element {name!r}: the name is already used by a component"))
+        if problems:
+            raise refused(problems)
+        spec = kind_of(kind)
+        assert spec is not None
+        element = made_element(spec, fields)
         self._graph.add_node(element.name, element=element)
         return self
-
-    def _make_element(
-        self,
-        name: str,
-        kind: str | int,
-        value: float | str | None,
-        input: str | None,
-        law: str | None,
-        conductance_law: str | None,
-        modulus: str | float | None,
-        params: Mapping[str, float | str] | None,
-        monotone: bool = False,
-        domain: str | None = None,
-    ) -> Element:
-        problems = _check_name(name, "element")
-        spec = kind_of(kind)
-        where = f"element {name!r}"
-        if spec is None:
-            problems.append(
-                f"{where}: unknown kind {kind!r}; expected one of {', '.join(KINDS)}"
-            )
-        if isinstance(name, str) and name in self._graph:
-            problems.append(f"{where}: the name is already used by another element")
-        elif isinstance(name, str) and name in self._components:
-            problems.append(f"{where}: the name is already used by a component")
-        value, modulus, monotone = _plain(value), _plain(modulus), _plain(monotone)  # type: ignore[assignment]
-        problems += _check_number(value, f"{where} value")
-        problems += _check_number(modulus, f"{where} modulus")
-        if params is not None and not isinstance(params, Mapping):
-            problems.append(
-                f"{where}: params: expected a mapping of names to numbers or expressions, found "
-                f"{type(params).__name__} {params!r:.60}"
-            )
-            params = None
-        params = {key: _plain(item) for key, item in (params or {}).items()}  # type: ignore[misc]
-        for key, item in params.items():
-            problems += _check_name(key, f"{where} parameter")
-            problems += _check_number(item, f"{where} parameter {key!r}")
-        for label, text in (("input", input), ("law", law), ("conductance_law", conductance_law)):
-            if text is not None and (not isinstance(text, str) or not text.strip()):
-                problems.append(f"{where}: {label} must be a non-empty string, found {text!r}")
-        if input is not None and isinstance(input, str):
-            problems += _check_name(input, f"{where} input")
-        if spec is not None:
-            problems += _check_fields(where, spec, value, input, law, conductance_law, modulus)
-        if isinstance(monotone, np.bool_):
-            monotone = bool(monotone)
-        if not isinstance(monotone, bool):
-            problems.append(f"{where}: monotone must be true or false, found {monotone!r:.60}")
-        elif monotone and law is None and conductance_law is None:
-            problems.append(f"{where}: monotone: true declares a law strictly monotone, but it has no law")
-        if domain is not None and (not isinstance(domain, str) or domain not in DOMAINS):
-            problems.append(f"{where}: unknown domain {domain!r:.60}; expected one of {', '.join(DOMAINS)}")
-        if problems:
-            raise ModelError.collected(problems)
-        assert spec is not None
-        if spec.is_driven and value is None and input is None and modulus is None:
-            input = name
-        if spec.parameter_field == "modulus" and modulus is None:
-            modulus, value = value, None
-        if value is None and law is None and conductance_law is None:
-            law = spec.default_laws.get("law")
-            conductance_law = spec.default_laws.get("conductance_law")
-        return Element(
-            name=name,
-            kind=spec.name,
-            value=value,
-            input=input,
-            law=law,
-            conductance_law=conductance_law,
-            modulus=modulus,  # type: ignore[arg-type]
-            params=FrozenMap(params or {}),
-            monotone=monotone,
-            domain=domain,
-        )
 
     def connect(self, tail: str, head: str) -> Bond:
         """Join two elements by a bond whose half-arrow points at ``head``.
@@ -580,9 +502,9 @@ class BondGraph:
             second bond between the same two elements.
         """
         self._changing()
-        problems = _check_text(tail, "bond tail") + _check_text(head, "bond head")
-        if problems:
-            raise ModelError.collected(problems)
+        wrong = _text_problems(("bond tail", tail), ("bond head", head))
+        if wrong:
+            raise refused(wrong)
         labels = (tail, head)
         problems = self._port_problems(tail, head)
         if problems:
@@ -709,23 +631,22 @@ class BondGraph:
         """
         self._changing()
         given = dict(parameters or {}) if parameters is None or isinstance(parameters, Mapping) else None
-        problems = _check_name(name, "component")
+        text = name_problem(name, "component")
+        problems = [Problem("name", text, not isinstance(name, str))] if text else []
         if not isinstance(component, BondGraph):
-            raise ModelError(
-                f"component {name!r:.60}: expected a BondGraph with ports, found "
-                f"{type(component).__name__} {component!r:.60}"
-            )
+            raise refusal(f"component {shown(name)}", "a BondGraph with ports", component, error=ModelError,
+                          argument="component", wrong=True)
         if given is None:
-            raise ModelError(
-                f"component {name!r:.60}: parameters: expected a mapping of the component's parameters to "
-                f"numbers or expressions, found {type(parameters).__name__} {parameters!r:.60}"
-            )
+            raise refusal(f"component {shown(name)}: parameters",
+                          "a mapping of the component's parameters to numbers or expressions", parameters,
+                          error=ModelError, argument="parameters", wrong=True)
         if source is not None and not isinstance(source, str):
-            problems.append(f"component {name!r:.60}: source: expected text, found {source!r:.60}")
+            problems.append(Problem("source", f"component {shown(name)}: source: expected text, found {shown(source)}",
+                                    True))
         if not problems:
             problems += self._component_problems(name, component, given)
         if problems:
-            raise ModelError.collected(problems)
+            raise refused(problems)
         made = copy_component(name, component, given)
         for element in made.elements:
             self._graph.add_node(element.name, element=element)
@@ -743,30 +664,37 @@ class BondGraph:
         )
         return self
 
-    def _component_problems(self, name: str, component: BondGraph, given: Mapping[str, object]) -> list[str]:
+    def _component_problems(self, name: str, component: BondGraph, given: Mapping[str, object]) -> list[Problem]:
         where = f"component {name!r} ({component.name})"
-        problems = []
+        problems: list[Problem] = []
         if name in self._graph or name in self._components or name in self._parameters:
-            problems.append(f"{where}: the name is already used in model {self.name!r}")
+            problems.append(Problem("name", f"{where}: the name is already used in model {self.name!r}"))
         if not component.ports:
-            problems.append(f"{where}: expected a bond graph with ports (see expose), found one with none")
+            problems.append(Problem(
+                "component", f"{where}: expected a bond graph with ports (see expose), found one with none"
+            ))
         unknown = unknown_overrides(component, given)
         if unknown:
             known = ", ".join(component.parameters) or "none"
-            problems.append(
+            problems.append(Problem(
+                "parameters",
                 f"{where}: parameters {', '.join(map(repr, unknown))} are not parameters of the component; "
-                f"expected some of {known}"
-            )
+                f"expected some of {known}",
+            ))
         for key, value in given.items():
-            if key not in unknown:
-                problems += _check_number(value, f"{where} parameter {key!r}")
+            problem = value_problem(value, f"{where} parameter {key!r}") if key not in unknown else None
+            if problem:
+                problems.append(problem._replace(field="parameters", key=key))
         if component.depth + 1 > MAX_COMPONENT_DEPTH:
-            problems.append(f"{where}: components nest deeper than {MAX_COMPONENT_DEPTH} levels")
+            problems.append(Problem(
+                "component", f"{where}: components nest deeper than {MAX_COMPONENT_DEPTH} levels"
+            ))
         if len(self) + len(component) > MAX_FLAT_ELEMENTS:
-            problems.append(
+            problems.append(Problem(
+                "component",
                 f"{where}: the model would have {len(self) + len(component)} elements once flattened; "
-                f"expected at most {MAX_FLAT_ELEMENTS}"
-            )
+                f"expected at most {MAX_FLAT_ELEMENTS}",
+            ))
         return problems
 
     def expose(
@@ -898,7 +826,7 @@ class BondGraph:
     def port(self, label: str) -> Port:
         """The port ``"motor.shaft"`` of a component (or ``"shaft"``, one of this graph's own)."""
         if not isinstance(label, str):
-            raise ModelError(f"expected a port name (text), found {type(label).__name__} {label!r:.60}")
+            raise refusal("port", "a port name (text)", label, error=ModelError, argument="label", wrong=True)
         owner, _, rest = label.partition(".")
         found = None
         if owner in self._components and rest:
@@ -907,7 +835,7 @@ class BondGraph:
         elif not rest:
             found = next((p for p in self._ports if p.name == label), None)
         if found is None:
-            raise ModelError(f"expected a port named {label!r:.60}; there is none")
+            raise ModelError(f"expected a port named {shown(label)}; there is none", names=[label])
         return found
 
     def port_element(self, name: str) -> str:
@@ -939,39 +867,41 @@ class BondGraph:
         'theta'
         """
         self._changing()
-        problems = _check_name(name, "auxiliary state")
+        text = parameter_name_problem(name, "auxiliary state")
+        problems = [Problem("name", text, not isinstance(name, str))] if text else []
+        where = f"auxiliary state {shown(name)}"
         if not isinstance(var, str) or var not in ("e", "f"):
-            problems.append(f"auxiliary state {name!r}: var must be 'e' or 'f', found {var!r:.60}")
+            problems.append(Problem("var", f"{where}: var must be 'e' or 'f', found {shown(var)}",
+                                    not isinstance(var, str)))
         if (isinstance(bond, (str, bytes)) or not isinstance(bond, (tuple, list)) or len(bond) != 2
                 or not all(isinstance(end, str) for end in bond)):
-            problems.append(
-                f"auxiliary state {name!r}: expected a bond as [tail, head] (two element names), "
-                f"found {type(bond).__name__} {bond!r:.60}"
-            )
-            raise ModelError.collected(problems)
+            problems.append(Problem(
+                "bond", f"{where}: expected a bond as [tail, head] (two element names), found {describe(bond)}",
+                not isinstance(bond, (tuple, list)) or not all(isinstance(end, str) for end in bond),
+            ))
+            raise refused(problems)
         if not self._graph.has_edge(*bond):
-            problems.append(
-                f"auxiliary state {name!r}: expected an existing bond [tail, head], found {list(bond)!r}"
-            )
+            problems.append(Problem("bond", f"{where}: expected an existing bond [tail, head], found {list(bond)!r}"))
         if name in self._graph or any(a.name == name for a in self._aux):
-            problems.append(f"auxiliary state {name!r}: the name is already used")
+            problems.append(Problem("name", f"{where}: the name is already used"))
         if problems:
-            raise ModelError.collected(problems)
+            raise refused(problems)
         self._aux.append(AuxState(name, (bond[0], bond[1]), var))
         return self
 
     def set_outputs(self, outputs: Iterable[str]) -> BondGraph:
-        """Set the default outputs (``X.e``, ``X.f``, state or auxiliary names)."""
+        """Set the default outputs: ``X.e``, ``X.f``, states, auxiliary states or expressions of them.
+
+        A sequence of text (a list, a tuple, an array of text), each an output
+        name or an expression (see :func:`bondgraph.expr.parse_expression`);
+        the names an expression uses are checked when the equations are
+        derived, when the model has all its elements.
+        """
         self._changing()
-        if isinstance(outputs, (str, bytes)) or not isinstance(outputs, Iterable):
-            raise ModelError(
-                f"outputs: expected a sequence of output names (strings), found {type(outputs).__name__} "
-                f"{outputs!r:.60}"
-            )
-        names = list(outputs)
-        odd = [o for o in names if not isinstance(o, str)]
-        if odd:
-            raise ModelError(f"outputs: expected output names (strings), found {type(odd[0]).__name__} {odd[0]!r:.60}")
+        names = list(check_names(outputs, "outputs", expected="a sequence of output names (strings)"))
+        problems = [Problem("outputs", text) for text in map(output_problem, names) if text]
+        if problems:
+            raise refused(problems)
         self._outputs = names
         return self
 
@@ -1038,14 +968,15 @@ class BondGraph:
         node = self._graph._node.get(name) if isinstance(name, str) else None
         if node is not None:
             return node["element"]
-        shown = repr(name) if isinstance(name, str) else f"{type(name).__name__} {name!r:.60}"
-        raise ModelError(f"expected an element named {shown}; there is none")
+        if not isinstance(name, str):
+            raise refusal("element", "an element name (text)", name, error=ModelError, argument="name", wrong=True)
+        raise ModelError(f"expected an element named {shown(name)}; there is none", element=name)
 
     def bond(self, tail: str, head: str) -> Bond:
         """The bond from ``tail`` to ``head``."""
-        problems = _check_text(tail, "bond tail") + _check_text(head, "bond head")
-        if problems:
-            raise ModelError.collected(problems)
+        wrong = _text_problems(("bond tail", tail), ("bond head", head))
+        if wrong:
+            raise refused(wrong)
         data = self._graph.get_edge_data(tail, head)
         if data is None:
             raise ModelError(f"expected a bond {tail!r} -> {head!r}; there is none")
@@ -1089,23 +1020,36 @@ class BondGraph:
     def with_element(self, name: str, **changes: object) -> BondGraph:
         """A copy with element ``name`` changed (``value=...``, ``law=...``).
 
-        The changed fields are checked as :meth:`add` checks them; an element
-        keeps its name and kind (build another graph to change those).
+        The element that results is checked as :meth:`add` checks one, with
+        the same words: a TF takes no law, a value and a law are not given
+        together, a source given an input takes no value. To replace a field
+        by another, give the old one as None (``value=None, law="f**3"``; a
+        source driven by its own input, given a value, needs ``input=None``).
+        An element keeps its name and kind (build another graph to change
+        those).
+
+        Examples
+        --------
+        >>> bg = BondGraph("m").add("R1", "R", value=2.0)
+        >>> bg.with_element("R1", value=None, law="f**3").element("R1").law
+        'f**3'
+        >>> bg.with_element("R1", law="f**3")
+        Traceback (most recent call last):
+        ...
+        bondgraph.errors.ModelError: element 'R1': give either a value or a law, not both
         """
         old = self.element(name)
-        problems = _check_changes(f"element {name!r}", changes)
+        problems = [
+            Problem(key, f"element {name!r}: cannot change {shown(key)}; expected some of {', '.join(CHANGEABLE)}")
+            for key in changes if key not in CHANGEABLE
+        ]
+        fields: dict[str, object] = {"name": old.name, **{key: getattr(old, key) for key in CHANGEABLE}}
+        fields.update((key, item) for key, item in changes.items() if key in CHANGEABLE)
+        problems += element_problems(old.kind, fields, name_given=False)
         if problems:
-            raise ModelError.collected(problems)
-        if "params" in changes:
-            given: Mapping[str, object] = changes["params"] or {}  # type: ignore[assignment]
-            changes["params"] = FrozenMap({k: _plain(v) for k, v in given.items()})
-        for key in ("value", "modulus"):
-            if key in changes:
-                changes[key] = _plain(changes[key])
-        if "monotone" in changes:
-            changes["monotone"] = bool(changes["monotone"])
+            raise refused(problems)
         clone = self.copy()
-        clone._graph.nodes[name]["element"] = replace(old, **changes)  # type: ignore[arg-type]
+        clone._graph.nodes[name]["element"] = made_element(old.spec, fields)
         return clone
 
     def copy(self) -> BondGraph:
@@ -1139,16 +1083,27 @@ class BondGraph:
     # -- validation ---------------------------------------------------------
     def problems(self) -> list[str]:
         """Every structural problem of the graph, as messages (empty if none)."""
-        found: list[str] = []
+        return [text for _, text in self.problems_by_name()]
+
+    def problems_by_name(self) -> list[tuple[str, str]]:
+        """Every structural problem of the graph, with the element or component it is about: ``(name, message)``.
+
+        Examples
+        --------
+        >>> BondGraph("m").add("C1", "C", value=1.0).problems_by_name()
+        [('C1', "element 'C1' (C): a 1-port needs exactly 1 bond, found 0")]
+        """
+        found: list[tuple[str, str]] = []
         open_ports = set(self.open_ports())
         for use in self._components.values():
             labels = [f"{use.name}.{p.name}" for p in use.ports]
             if all(label in open_ports for label in labels):
                 at = f" ({use.where})" if use.where else ""
-                found.append(
+                found.append((
+                    use.name,
                     f"component {use.name!r} ({use.model.name}){at}: none of its ports "
-                    f"{', '.join(p.name for p in use.ports)} is joined to the model; expected at least one bond"
-                )
+                    f"{', '.join(p.name for p in use.ports)} is joined to the model; expected at least one bond",
+                ))
         outs = Counter(map(attrgetter("tail"), self._bonds))
         ins = Counter(map(attrgetter("head"), self._bonds))
         ports = {kind: spec.ports for kind, spec in KINDS.items()}
@@ -1161,7 +1116,7 @@ class BondGraph:
             else:
                 bad = incoming + outgoing != 1 if count == 1 else count == 2 and (incoming, outgoing) != (1, 1)
             if bad:
-                found.append(_degree_problem(element, incoming, outgoing))
+                found.append((element.name, _degree_problem(element, incoming, outgoing)))
         return found
 
     def validate(self) -> BondGraph:
@@ -1188,67 +1143,6 @@ def _degree_problem(element: Element, incoming: int, outgoing: int) -> str:
         f"{where}: a two-port needs exactly one bond in and one bond out "
         f"(power through it), found {incoming} in and {outgoing} out"
     )
-
-
-def _check_name(name: object, what: str) -> list[str]:
-    if not isinstance(name, str) or not _NAME.match(name):
-        return [
-            f"{what} name {name!r}: expected a letter followed by letters, digits or '_'"
-        ]
-    if name in _RESERVED:
-        return [f"{what} name {name!r}: reserved (t is time, pi the constant, s the Laplace variable)"]
-    return []
-
-
-_FIELD_NAMES = ("value", "input", "law", "conductance_law", "modulus")
-_CHANGEABLE = (*_FIELD_NAMES, "params", "monotone", "domain")
-
-
-def _check_changes(where: str, changes: Mapping[str, object]) -> list[str]:
-    """The problems of the fields ``changes`` gives to an element (see :meth:`BondGraph.with_element`)."""
-    problems = []
-    for key, item in changes.items():
-        if key not in _CHANGEABLE:
-            problems.append(f"{where}: cannot change {key!r}; expected some of {', '.join(_CHANGEABLE)}")
-        elif key in ("value", "modulus"):
-            problems += _check_number(item, f"{where} {key}")
-        elif key in ("input", "law", "conductance_law"):
-            if item is not None and (not isinstance(item, str) or not item.strip()):
-                problems.append(f"{where}: {key} must be a non-empty string, found {item!r:.60}")
-        elif key == "params":
-            if item is not None and not isinstance(item, Mapping):
-                problems.append(f"{where}: params: expected a mapping, found {type(item).__name__} {item!r:.60}")
-            else:
-                for name, number in (item or {}).items():
-                    problems += _check_name(name, f"{where} parameter")
-                    problems += _check_number(number, f"{where} parameter {name!r}")
-        elif key == "monotone" and not isinstance(item, (bool, np.bool_)):
-            problems.append(f"{where}: monotone must be true or false, found {item!r:.60}")
-        elif key == "domain" and item is not None and (not isinstance(item, str) or item not in DOMAINS):
-            problems.append(f"{where}: unknown domain {item!r:.60}; expected one of {', '.join(DOMAINS)}")
-    return problems
-
-
-def _check_fields(where: str, spec: ElementKind, *given: object) -> list[str]:
-    problems = []
-    for field_name, item in zip(_FIELD_NAMES, given):
-        if item is not None and field_name not in spec.fields:
-            allowed = [k.name for k in KINDS.values() if field_name in k.fields]
-            problems.append(
-                f"{where}: a {spec.name} takes no {field_name!r}; {field_name!r} is for "
-                + ", ".join(sorted(allowed))
-            )
-    value, _, law, conductance_law, modulus = given
-    if spec.law_arguments and value is not None and (law or conductance_law):
-        problems.append(f"{where}: give either a value or a law, not both")
-    if value is not None and modulus is not None:
-        problems.append(
-            f"{where}: give either value ({value!r}) or modulus ({modulus!r}), not both: "
-            f"a {spec.name} has one parameter"
-        )
-    if law is not None and conductance_law is not None:
-        problems.append(f"{where}: give either law or conductance_law, not both")
-    return problems
 
 
 def _networkx_graph(

@@ -247,7 +247,7 @@ class TestRejections:
             ("1.2.3", r"malformed number '1\.2\.3'"),
             ("1e", r"malformed number '1e'"),
             ("1e999", r"number '1e999' is not finite at column 1"),
-            ("1" * 400, r"number '1111.*' is not finite"),
+            ("1" * 400, r"number '1111.*'\.\.\. is not finite"),
             ("1/0", r"division by zero \('0'\) at column 2"),
             ("x/(y-y)", r"division by zero \('\(y-y\)'\) at column 2"),
             ("0**-1", r"division by zero in '0\*\*-1' at column 1"),

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, NamedTuple
 import sympy
 
 from ..bulk import paused_collector
-from ..checks import check_distinct, check_instance, check_names
+from ..checks import check_distinct, check_instance, check_names, shorten
 from ..elements import FrozenMap
 from ..errors import ModelError, SingularityWarning
 from ..expr import TIME
@@ -405,7 +405,7 @@ def derive_equations(
                     eqs = dataclasses.replace(other, kept_integral=(storage,))
                     break
     if eqs.singular_where:
-        shown = ", ".join(_short(sympy.sstr(d)) for d in eqs.singular_where)
+        shown = ", ".join(shorten(sympy.sstr(d), 80) for d in eqs.singular_where)
         warnings.warn(
             SingularityWarning(
                 f"model {model.name!r}: the state equations divide by {shown}, which depends on the "
@@ -507,8 +507,6 @@ def vanishing_denominators(
     return tuple(found)
 
 
-def _short(text: str, limit: int = 80) -> str:
-    return text if len(text) <= limit else text[: limit - 3] + "..."
 
 
 def _keeps_its_sign(expression: sympy.Expr, states: set[sympy.Symbol]) -> bool:

@@ -24,12 +24,13 @@ Examples
 True
 """
 
+from ..checks import MAX_NAME_CHARS
 from . import files
 from .dump import dump
 from .expected import compare_expected, load_expected
 from .library import load_model, model_names, model_path
 from .schema import CONVENTION_VERSION, load, loads
-from .yamlsafe import MAX_DEPTH, MAX_FILE_BYTES, MAX_NAME_CHARS, MAX_NODES, MAX_TEXT_CHARS
+from .yamlsafe import MAX_DEPTH, MAX_FILE_BYTES, MAX_NODES, MAX_TEXT_CHARS
 
 __all__ = [
     "CONVENTION_VERSION",

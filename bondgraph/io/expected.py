@@ -14,9 +14,10 @@ from typing import Any
 
 import numpy as np
 
+from ..checks import MESSAGE_CHARS, shorten, shown
 from ..derive.equations import StateEquations, derive_equations
 from ..errors import BondGraphError, ModelFileError
-from .yamlsafe import Lines, clip, parse_document, read_text, short
+from .yamlsafe import Lines, parse_document, read_text
 
 __all__ = ["EXPECTED_KEYS", "compare_expected", "load_expected"]
 
@@ -78,13 +79,13 @@ class _Checker:
         self.problems: list[tuple[int, str]] = []
 
     def problem(self, line: int | None, key: str, wanted: str, found: object) -> None:
-        self.problems.append((line or self.line, f"{key}: expected {wanted}, found {short(found)}"))
+        self.problems.append((line or self.line, f"{key}: expected {wanted}, found {shown(found)}"))
 
     def raise_problems(self) -> None:
         if not self.problems:
             return
         ordered = sorted(self.problems, key=lambda p: p[0])
-        texts = [clip(f"{self.where} line {line}: {text}") for line, text in ordered]
+        texts = [shorten(f"{self.where} line {line}: {text}", MESSAGE_CHARS, keep_end=True) for line, text in ordered]
         if len(texts) == 1:
             message = texts[0]
         else:
@@ -121,7 +122,7 @@ class _Checker:
             if key not in allowed:
                 self.problems.append((
                     self.lines.line(mapping, key, self.line) or self.line,
-                    f"{label}: unknown key {short(key)}; expected one of {', '.join(allowed)}",
+                    f"{label}: unknown key {shown(key)}; expected one of {', '.join(allowed)}",
                 ))
 
     def causality(self, expected: Mapping[str, Any]) -> None:

@@ -59,8 +59,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TypeVar
 
+from ..checks import shown, shown_text
 from ..errors import BondGraphError, ParameterError
-from .yamlsafe import short
 
 __all__ = ["Content", "refuse_overwriting", "write_atomically", "write_files"]
 
@@ -116,13 +116,13 @@ def write_files(files: Mapping[_Name, Content], *, inputs: Iterable[str | os.Pat
     b'old'
     """
     if not isinstance(files, Mapping):
-        raise ParameterError(f"write_files: expected a mapping of paths to contents, found {short(files, 60)}")
+        raise ParameterError(f"write_files: expected a mapping of paths to contents, found {shown(files, 60)}")
     targets = _targets(list(files), inputs)
     contents = list(files.values())
     for target, content in zip(targets, contents):
         if not isinstance(content, bytes) and not callable(content):
             raise ParameterError(
-                f"{target.shown}: expected bytes or a function that writes the file, found {short(content, 60)}"
+                f"{target.shown}: expected bytes or a function that writes the file, found {shown(content, 60)}"
             )
     temporaries: dict[int, Path] = {}
     backups: dict[int, Path] = {}
@@ -219,7 +219,7 @@ def _targets(outputs: Iterable[object], inputs: Iterable[str | os.PathLike[str]]
         for name, identity in sources:
             if _same(target.identity, identity):
                 raise ParameterError(
-                    f"{target.shown}: the output would overwrite the input file {_shown(name)}; "
+                    f"{target.shown}: the output would overwrite the input file {shown_text(name, _SHOWN)}; "
                     "write it under another name"
                 )
         for other in targets:
@@ -234,51 +234,53 @@ def _targets(outputs: Iterable[object], inputs: Iterable[str | os.PathLike[str]]
 def _target(output: object) -> _Target:
     """``output`` checked as a path to write, with the file it would replace."""
     if not isinstance(output, (str, os.PathLike)) or not isinstance(os.fspath(output), str):
-        raise ParameterError(f"expected a file name (text or a pathlib.Path), found {short(output, 60)}")
+        raise ParameterError(f"expected a file name (text or a pathlib.Path), found {shown(output, 60)}")
     text: str = os.fspath(output)
-    shown = _shown(text)
+    label = shown_text(text, _SHOWN)
     if not text.strip():
         raise ParameterError(f"expected a file name, found {text!r}")
     if "\0" in text:
         raise ParameterError(
-            f"{shown}: expected a file name without NUL characters, found one at character {text.index(chr(0)) + 1}"
+            f"{label}: expected a file name without NUL characters, found one at character {text.index(chr(0)) + 1}"
         )
     given = Path(text)
     if text.endswith(tuple(filter(None, (os.sep, os.altsep)))) or given.name in ("", ".", ".."):
-        raise ParameterError(f"{shown}: expected a file name, found the name of a folder")
+        raise ParameterError(f"{label}: expected a file name, found the name of a folder")
     try:
         node = os.lstat(given)
     except FileNotFoundError:
         node = None
     except OSError as error:
-        raise _refused(shown, text, error) from None
+        raise _refused(label, text, error) from None
     link = node is not None and stat.S_ISLNK(node.st_mode)
     try:
         info = os.stat(given) if link else node
     except FileNotFoundError:  # a link to nothing yet: the file it names is created
         info = None
     except OSError as error:
-        raise _refused(shown, text, error) from None
+        raise _refused(label, text, error) from None
     resolved = os.path.realpath(given)
     real = Path(resolved) if link else given
     if info is not None and not stat.S_ISREG(info.st_mode):
         found = _kind(info.st_mode)
-        found = f"a symbolic link to {found} ({_shown(resolved)})" if link else found
-        raise ParameterError(f"{shown}: expected a regular file or a new file name, found {found}")
+        found = f"a symbolic link to {found} ({shown_text(resolved, _SHOWN)})" if link else found
+        raise ParameterError(f"{label}: expected a regular file or a new file name, found {found}")
     folder = real.parent
     try:
         is_folder = stat.S_ISDIR(os.stat(folder).st_mode)
     except FileNotFoundError:
         raise ParameterError(
-            f"{shown}: expected a file in an existing folder, found no folder {_shown(str(folder))}"
+            f"{label}: expected a file in an existing folder, found no folder {shown_text(str(folder), _SHOWN)}"
         ) from None
     except OSError as error:
-        raise _refused(shown, text, error) from None
+        raise _refused(label, text, error) from None
     if not is_folder:
-        raise ParameterError(f"{shown}: expected a file in a folder, found that {_shown(str(folder))} is not one")
+        raise ParameterError(
+            f"{label}: expected a file in a folder, found that {shown_text(str(folder), _SHOWN)} is not one"
+        )
     identity = (resolved, None if info is None else (info.st_dev, info.st_ino))
     mode = None if info is None else stat.S_IMODE(info.st_mode)
-    return _Target(given, shown, real, info is not None, mode, identity)
+    return _Target(given, label, real, info is not None, mode, identity)
 
 
 def _identity(path: str | os.PathLike[str]) -> tuple[str, tuple[int, int] | None]:
@@ -318,13 +320,6 @@ def _refused(shown: str, text: str, error: OSError) -> ParameterError:
     if error.errno == errno.ELOOP:
         return ParameterError(f"{shown}: expected a file, found a loop of symbolic links")
     return ParameterError(f"{shown}: cannot write the file ({error.strerror or error})")
-
-
-def _shown(text: str) -> str:
-    """A path as a message shows it: as it is, or quoted and cut when unprintable or long."""
-    if text.isprintable() and len(text) <= _SHOWN:
-        return text
-    return short(text, _SHOWN) + (f" ({len(text)} characters)" if len(text) > _SHOWN else "")
 
 
 # -- the writing -----------------------------------------------------------------------------------------
@@ -408,7 +403,7 @@ def _put_back(targets: list[_Target], backups: list[Path | None]) -> list[str]:
         except OSError as error:
             problems.append(
                 f"{target.shown} could not be put back ({error.strerror or error})"
-                + (f": its old contents are in {_shown(str(backup))}" if backup is not None else "")
+                + (f": its old contents are in {shown_text(str(backup), _SHOWN)}" if backup is not None else "")
             )
     return problems
 

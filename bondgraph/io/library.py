@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..checks import shown
 from ..errors import ModelFileError
 from ..model import BondGraph
 from .schema import load
@@ -41,9 +42,8 @@ def model_path(name: str) -> Path:
     'rlc_series.yaml'
     """
     if not isinstance(name, str) or name not in model_names():
-        shown = repr(name) if len(repr(name)) <= 60 else repr(name)[:57] + "..."
         raise ModelFileError(
-            f"no bundled model {shown}; expected one of {', '.join(model_names()) or '(none found)'}"
+            f"no bundled model {shown(name)}; expected one of {', '.join(model_names()) or '(none found)'}"
         )
     for folder in _folders():
         candidate = folder / f"{name}.yaml"
@@ -88,5 +88,6 @@ def component_path(name: str) -> Path:
         candidate = folder / "components" / f"{name}.yaml"
         if isinstance(name, str) and name in component_names() and candidate.is_file():
             return candidate
-    shown = repr(name) if len(repr(name)) <= 60 else repr(name)[:57] + "..."
-    raise ModelFileError(f"no library component {shown}; expected one of {', '.join(component_names()) or '(none)'}")
+    raise ModelFileError(
+        f"no library component {shown(name)}; expected one of {', '.join(component_names()) or '(none)'}"
+    )

@@ -19,9 +19,12 @@ The same name may still be defined twice as one thing:
   (numeric local parameters of one name are one symbol);
 * an output that is an auxiliary state.
 
-Names that expressions cannot use as names are refused too: a Python keyword,
-a function name (``exp``), and ``eN`` / ``fN`` for a bond N of the model
-(outputs read them as bond N's effort and flow).
+Names that expressions cannot use as names are refused too: ``eN`` / ``fN``
+for a bond N of the model (outputs read them as bond N's effort and flow).
+A Python keyword or a function name (``exp``) is no name of a parameter, an
+input or a state at all, which the grammar of names says
+(:func:`bondgraph.element_checks.parameter_name_problem`) for models built in
+Python and read from files alike.
 
 The derivation keeps its own checks (:mod:`bondgraph.derive.symbols`) for
 models built in Python; a model file is refused here first, with lines.
@@ -38,27 +41,18 @@ Examples
 
 from __future__ import annotations
 
-import keyword
 import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 
 from ..elements import Element
-from ..expr import FUNCTIONS
 
-__all__ = ["Definition", "clashes", "is_plain_name"]
+__all__ = ["Definition", "clashes"]
 
-_PLAIN = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 _BOND_VARIABLE = re.compile(r"([ef])([0-9]+)\Z")
-_KEYWORDS = frozenset(keyword.kwlist) | {"exec", "eval"}
 _KINDS = ("element", "parameter", "local parameter", "input", "auxiliary state", "output", "component")
 # Kinds whose names are read as plain names in expressions (an element's name is read dotted, X.e).
 _READ_PLAIN = frozenset({"parameter", "local parameter", "input", "auxiliary state"})
-
-
-def is_plain_name(text: str) -> bool:
-    """True for a name (a letter, then letters, digits or ``_``), False for ``X.e`` or an expression."""
-    return bool(_PLAIN.match(text))
 
 
 @dataclass(frozen=True)
@@ -140,10 +134,6 @@ def _reserved(definition: Definition, bonds: int) -> str:
     if definition.kind not in _READ_PLAIN:
         return ""
     name = definition.name
-    if name in _KEYWORDS:
-        return f"{definition.text()}: {name!r} is a Python keyword, which an expression cannot use as a name"
-    if name in FUNCTIONS:
-        return f"{definition.text()} clashes with the function {name}() of expressions; rename it"
     match = _BOND_VARIABLE.match(name)
     if match and 1 <= int(match.group(2)) <= bonds:
         what = "effort" if match.group(1) == "e" else "flow"

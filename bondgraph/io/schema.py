@@ -26,14 +26,15 @@ from functools import partial
 from pathlib import Path
 from typing import Any
 
+from ..checks import MAX_NAME_CHARS, MESSAGE_CHARS, is_plain_name, name_problem, shorten, shown
 from ..compose import MAX_COMPONENT_DEPTH, unknown_override_names
-from ..elements import DOMAINS, kind_of
+from ..element_checks import KIND_FIELDS, element_problems, output_problem, value_problem
 from ..errors import BondGraphError, ModelFileError
 from ..expr import expression_names
 from ..model import BondGraph, model_text_problem
-from .namespace import Definition, clashes, is_plain_name
+from .namespace import Definition, clashes
 from .references import Loading, Use, resolve
-from .yamlsafe import MAX_NAME_CHARS, Lines, clip, parse_document, read_text, short
+from .yamlsafe import Lines, parse_document, read_text
 
 __all__ = ["CONVENTION_VERSION", "load", "loads"]
 
@@ -215,7 +216,7 @@ class _Builder:
 
     def raise_problems(self) -> None:
         ordered = sorted(self.problems, key=lambda p: p[0])
-        texts = [clip(f"{self.where} line {line}: {text}") for line, text in ordered]
+        texts = [shorten(f"{self.where} line {line}: {text}", MESSAGE_CHARS, keep_end=True) for line, text in ordered]
         if len(texts) == 1:
             message = texts[0]
         else:
@@ -233,19 +234,19 @@ class _Builder:
         for key in data:
             if key not in _TOP:
                 expected = ", ".join(sorted(_TOP))
-                self.problem(self.at(data, key), f"unknown key {short(key)}; expected one of {expected}")
+                self.problem(self.at(data, key), f"unknown key {shown(key)}; expected one of {expected}")
         version = data.get("convention_version", CONVENTION_VERSION)
         if not isinstance(version, int) or isinstance(version, bool) or version != CONVENTION_VERSION:
             self.problem(
                 self.at(data, "convention_version"),
-                f"convention_version: expected {CONVENTION_VERSION}, found {short(version)}",
+                f"convention_version: expected {CONVENTION_VERSION}, found {shown(version)}",
             )
         stem = Path(self.where).stem if self.where != "<text>" else "model"
         name = data.get("name", stem if model_text_problem(stem, "", one_line=True) is None else "model")
         description = data.get("description", "")
         for key, item in (("name", name), ("description", description), ("notes", data.get("notes", ""))):
             if not isinstance(item, str) and item is not None:
-                self.problem(self.at(data, key), f"{key}: expected text, found {short(item)}")
+                self.problem(self.at(data, key), f"{key}: expected text, found {shown(item)}")
         kept = {"name": "model", "description": ""}  # in place of text refused, to read on
         for key, item in (("name", name), ("description", description)):
             if isinstance(item, str):
@@ -265,50 +266,24 @@ class _Builder:
         if value is None:
             return kind()
         if not isinstance(value, kind):
-            self.problem(self.at(self.data, key), f"{key}: expected a {kind.__name__}, found {short(value)}")
+            self.problem(self.at(self.data, key), f"{key}: expected a {kind.__name__}, found {shown(value)}")
             return kind()
         return value
-
-    def expression(self, text: object, where: str, line: int | None) -> bool:
-        """Check an expression given as text; True if it is acceptable (or not text)."""
-        if not isinstance(text, str):
-            return True
-        try:
-            expression_names(text, where=where)
-        except ModelFileError as error:
-            self.problem(line, error.message)
-            return False
-        return True
 
     def parameters(self, bg: BondGraph) -> None:
         params = self.section("parameters", dict)
         for key, value in params.items():
             line = self.at(params, key)
-            if not self.name_ok(key, "parameter", line):
-                continue
-            if self.expression(value, f"parameter {key!r}", line) and self.attempt(
-                line, partial(bg.set_parameter, key, value)
-            ):
+            if self.name_ok(key, "parameter", line) and self.attempt(line, partial(bg.set_parameter, key, value)):
                 self.names.append(Definition("parameter", key, line or self.lines.root))
 
     def name_ok(self, name: object, what: str, line: int | None) -> bool:
-        """Names must be short text; the graph checks the rest."""
-        if not isinstance(name, str):
-            hint = " (YAML reads a bare on, off, yes, no, true, false or null as such: quote it)"
-            self.problem(
-                line,
-                f"{what} name {short(name)}: expected text (a letter, then letters, digits or '_')"
-                + (hint if isinstance(name, bool) or name is None else ""),
-            )
-            return False
-        if len(name) > MAX_NAME_CHARS:
-            self.problem(
-                line,
-                f"{what} name {short(name)}: expected at most {MAX_NAME_CHARS} characters, "
-                f"found {len(name)}",
-            )
-            return False
-        return True
+        """A name must be text (YAML reads some bare words as others); the grammar checks the rest."""
+        if isinstance(name, str):
+            return True
+        hint = " (YAML reads a bare on, off, yes, no, true, false or null as such: quote it)"
+        self.problem(line, f"{name_problem(name, what)}{hint if isinstance(name, bool) or name is None else ''}")
+        return False
 
     def elements(self, bg: BondGraph) -> None:
         items = self.section("elements", list, required=True)
@@ -316,67 +291,42 @@ class _Builder:
             line = self.at(items, index)
             if not isinstance(item, dict):
                 self.problem(
-                    line, f"element {index + 1}: expected a mapping with name and type, found {short(item)}"
+                    line, f"element {index + 1}: expected a mapping with name and type, found {shown(item)}"
                 )
                 continue
             self.element(bg, item, index, line)
 
     def element(self, bg: BondGraph, item: dict[Any, Any], index: int, line: int | None) -> None:
         name = item.get("name")
-        label = f"element {short(name) if 'name' in item else index + 1}"
+        label = f"element {shown(name) if 'name' in item else index + 1}"
         for key in item:
             if key not in _ELEMENT:
                 self.problem(
                     self.at(item, key, line),
-                    f"{label}: unknown key {short(key)}; expected one of {', '.join(sorted(_ELEMENT))}",
+                    f"{label}: unknown key {shown(key)}; expected one of {', '.join(sorted(_ELEMENT))}",
                 )
         if "name" not in item or "type" not in item:
             self.problem(line, f"{label}: expected both 'name' and 'type'")
             return
         if not self.name_ok(name, "element", line) or not isinstance(name, str):
-            if isinstance(name, str) and name not in bg:
-                self.missing.add(name)
             return
-        params = item.get("params") or {}
-        if not isinstance(params, dict):
-            self.problem(
-                self.at(item, "params", line), f"{label}: params: expected a mapping, found {short(params)}"
-            )
-            params = {}
         fine = True
-        for key, value in params.items():
-            where = f"{label} parameter {short(key)}"
-            fine = self.name_ok(key, f"{label} parameter", self.at(params, key, line)) and fine
-            fine = self.expression(value, where, self.at(params, key, line)) and fine
-        for key in _EXPRESSION_FIELDS:
-            where = f"{label} {key}"
-            fine = self.expression(item.get(key), where, self.at(item, key, line)) and fine
-        for key in ("domain", "notes"):
-            if item.get(key) is not None and not isinstance(item[key], str):
-                self.problem(self.at(item, key, line), f"{label}: {key}: expected text, found {short(item[key])}")
-                fine = False
-        domain = item.get("domain") if isinstance(item.get("domain"), str) else None
-        if domain is not None and domain not in DOMAINS:
-            fine = False  # the graph names the domains it knows
-        fields = {k: item.get(k) for k in ("value", "input", "law", "conductance_law", "modulus")}
-        spec = kind_of(item["type"])
-        if spec is not None and spec.is_driven and fields["input"] is not None:
-            for key in ("value", "modulus"):
-                if fields[key] is not None:  # the input would drive it and the number be ignored
-                    self.problem(
-                        self.at(item, key, line),
-                        f"{label}: give either {key} ({short(fields[key])}) or input ({short(fields['input'])}), "
-                        f"not both: a {spec.name} is driven by one of them",
-                    )
-                    fine = False
-        added = self.attempt(line, partial(
-            bg.add, name, item["type"], params=params, monotone=item.get("monotone", False),
-            domain=domain if isinstance(item.get("domain"), str) else None, **fields,
-        ))
+        if item.get("notes") is not None and not isinstance(item["notes"], str):
+            self.problem(self.at(item, "notes", line), f"{label}: notes: expected text, found {shown(item['notes'])}")
+            fine = False
+        fields = {key: item.get(key) for key in (*KIND_FIELDS, "params", "domain")}
+        fields.update(name=name, monotone=item.get("monotone", False))
+        problems = element_problems(item["type"], fields)
+        for problem in problems:
+            key = "type" if problem.field == "kind" else problem.field
+            container = item.get("params") if problem.key is not None else item
+            self.problem(self.at(container, problem.key if problem.key is not None else key, line), problem.text)
+        given = {key: value for key, value in fields.items() if key != "name"}
+        added = not problems and self.attempt(line, partial(bg.add, name, item["type"], **given))  # type: ignore[arg-type]
         if added:
             self.element_lines[name] = line or self.lines.root
             bg.note_origin(name, f"{self.where} line {line or self.lines.root}")
-            self.define_element(bg, name, item, params, line or self.lines.root)
+            self.define_element(bg, name, item, item.get("params") or {}, line or self.lines.root)
         elif name not in bg:
             self.missing.add(name)
         if not added or not fine:
@@ -389,7 +339,7 @@ class _Builder:
             pair = self.bond_pair(item)
             if pair is None:
                 self.problem(
-                    line, f"bond {index + 1}: expected [from, to] or {{from: A, to: B}}, found {short(item)}"
+                    line, f"bond {index + 1}: expected [from, to] or {{from: A, to: B}}, found {shown(item)}"
                 )
                 continue
             if any(end.split(".", 1)[0] in self.missing for end in pair):
@@ -416,8 +366,7 @@ class _Builder:
         outside: the model using this one as a component brings it.
         """
         at_ports = {bg.port_element(p.name) for p in bg.ports}
-        for message in bg.problems():
-            name = message.split("'")[1] if "'" in message else ""
+        for name, message in bg.problems_by_name():
             if name in self.refused or name in at_ports:
                 continue
             owner = name.split(".", 1)[0]
@@ -433,24 +382,28 @@ class _Builder:
             line = self.at(items, index) or self.lines.root
             if not isinstance(item, dict) or not isinstance(item.get("name"), str) or "model" not in item:
                 self.problem(
-                    line, f"component {index + 1}: expected {{name: motor, model: dc_motor}}, found {short(item)}"
+                    line, f"component {index + 1}: expected {{name: motor, model: dc_motor}}, found {shown(item)}"
                 )
                 continue
             name = item["name"]
-            label = f"component {short(name)}"
+            label = f"component {shown(name)}"
             for key in item:
                 if key not in _COMPONENT:
                     self.problem(self.at(item, key, line),
-                                 f"{label}: unknown key {short(key)}; expected one of {', '.join(sorted(_COMPONENT))}")
+                                 f"{label}: unknown key {shown(key)}; expected one of {', '.join(sorted(_COMPONENT))}")
             overrides = item.get("parameters") or {}
             if not isinstance(overrides, dict):
-                found = short(overrides)
+                found = shown(overrides)
                 where = self.at(item, "parameters", line)
                 self.problem(where, f"{label}: parameters: expected a mapping, found {found}")
                 continue
-            fine = [self.expression(v, f"{label} parameter {short(k)}", self.at(overrides, k, line))
-                    for k, v in overrides.items()]
-            if not self.name_ok(name, "component", line) or not all(fine):
+            fine = True
+            for key, value in overrides.items():
+                problem = value_problem(value, f"{label} parameter {shown(key)}")
+                if problem:
+                    self.problem(self.at(overrides, key, line), problem.text)
+                    fine = False
+            if not self.name_ok(name, "component", line) or not fine:
                 continue
             model = self.component_model(label, item["model"], self.at(item, "model", line) or line)
             if model is None:
@@ -474,14 +427,14 @@ class _Builder:
                 listed = ", ".join(repr(n) for n in unknown)
                 self.problem(
                     self.at(overrides, key, line),
-                    f"component {short(name)} parameter {short(key)}: {short(overrides[key])} names {listed}, "
+                    f"component {shown(name)} parameter {shown(key)}: {shown(overrides[key])} names {listed}, "
                     f"which model {bg.name!r} does not define; expected its parameters, elements or inputs",
                 )
 
     def component_model(self, label: str, text: object, line: int) -> BondGraph | None:
         """The graph a ``model:`` reference names, read once per load; None after reporting why not."""
         if not isinstance(text, str) or not text.strip():
-            self.problem(line, f"{label}: model: expected a library name or a path, found {short(text)}")
+            self.problem(line, f"{label}: model: expected a library name or a path, found {shown(text)}")
             return None
         found = resolve(text, self.where, self.loading)
         if isinstance(found, str):
@@ -517,15 +470,15 @@ class _Builder:
             line = self.at(items, index) or self.lines.root
             if not (isinstance(item, dict) and isinstance(item.get("name"), str) and isinstance(item.get("at"), str)):
                 self.problem(
-                    line, f"port {index + 1}: expected {{name: shaft, at: J, domain: rotational}}, found {short(item)}"
+                    line, f"port {index + 1}: expected {{name: shaft, at: J, domain: rotational}}, found {shown(item)}"
                 )
                 continue
             for key in item:
                 if key not in _PORT:
                     allowed = ", ".join(sorted(_PORT))
-                    label = f"port {short(item['name'])}"
+                    label = f"port {shown(item['name'])}"
                     where = self.at(item, key, line)
-                    self.problem(where, f"{label}: unknown key {short(key)}; expected one of {allowed}")
+                    self.problem(where, f"{label}: unknown key {shown(key)}; expected one of {allowed}")
             if item["at"].split(".", 1)[0] in self.missing:
                 continue
             self.attempt(line, partial(bg.expose, item["name"], item["at"], domain=item.get("domain"),
@@ -559,21 +512,21 @@ class _Builder:
                 self.problem(
                     line,
                     f"aux_states item {index + 1}: expected {{name: theta, rate: {{bond: [A, B], var: f}}}}, "
-                    f"found {short(item)}",
+                    f"found {shown(item)}",
                 )
                 continue
-            label = f"auxiliary state {short(name)}"
+            label = f"auxiliary state {shown(name)}"
             unknown = [(item, key, _AUX) for key in item if key not in _AUX]
             unknown += [(rate, key, _RATE) for key in rate if key not in _RATE]
             for container, key, allowed in unknown:
                 where = "" if container is item else " rate"
                 self.problem(
                     self.at(container, key, line),
-                    f"{label}{where}: unknown key {short(key)}; expected one of {', '.join(sorted(allowed))}",
+                    f"{label}{where}: unknown key {shown(key)}; expected one of {', '.join(sorted(allowed))}",
                 )
             notes = item.get("notes")
             if notes is not None and not isinstance(notes, str):
-                self.problem(self.at(item, "notes", line), f"{label}: notes: expected text, found {short(notes)}")
+                self.problem(self.at(item, "notes", line), f"{label}: notes: expected text, found {shown(notes)}")
             if not self.name_ok(name, "auxiliary state", line) or unknown:
                 continue
             var = rate.get("var", "f")
@@ -587,19 +540,20 @@ class _Builder:
         items = self.section("outputs", list)
         bad = [x for x in items if not isinstance(x, str) or len(x) > 2 * MAX_NAME_CHARS + 2]
         if bad:
-            self.problem(self.at(self.data, "outputs"), f"outputs: expected names, found {short(bad[0])}")
+            self.problem(self.at(self.data, "outputs"), f"outputs: expected names, found {shown(bad[0])}")
             return
+        fine = True
         for index, text in enumerate(items):
             line = self.at(items, index) or self.lines.root
             self.names.append(Definition("output", text.strip(), line))
             if is_plain_name(text.strip()):
                 continue  # a state, a bond variable, or a name the namespace refuses
-            try:
-                used = expression_names(text, where=f"output {text!r}")
-            except ModelFileError as error:
-                self.problem(line, error.message)
+            problem = output_problem(text)
+            if problem:
+                self.problem(line, problem)
+                fine = False
                 continue
-            for name in used:
+            for name in expression_names(text):
                 if name in bg.parameters or name in bg:
                     continue  # a component's parameter (motor.K) or element
                 owner = name.rpartition(".")[0]
@@ -609,7 +563,8 @@ class _Builder:
                         line,
                         f"output {text!r}: {name!r} names element {owner!r}, which the model does not have",
                     )
-        bg.set_outputs(items)
+        if fine:
+            self.attempt(self.at(self.data, "outputs"), partial(bg.set_outputs, items))
 
     def namespace(self, bg: BondGraph) -> set[str]:
         """Report every clash of names (see :mod:`bondgraph.io.namespace`); the clashing names."""

@@ -12,7 +12,7 @@ A model file may come from anyone, so it is read defensively:
   :data:`MAX_FILE_BYTES` bytes (no more than that is
   ever read), :data:`MAX_NODES` YAML nodes, nesting :data:`MAX_DEPTH` deep,
   and no line or single scalar longer than :data:`MAX_TEXT_CHARS` characters;
-  names are at most :data:`MAX_NAME_CHARS` characters.
+  names are at most :data:`~bondgraph.checks.MAX_NAME_CHARS` characters.
 * The document is built from the parser's event stream without recursion, so
   deep nesting is refused with a message instead of exhausting the stack. A
   quick scan of the raw text refuses deep ``[[[[...`` or ``{{{{...`` nesting
@@ -46,31 +46,26 @@ from typing import Any, NoReturn
 
 import yaml
 
+from ..checks import MESSAGE_CHARS, shorten, shown
 from ..errors import ModelFileError
 from .reading import decode_utf8, read_limited
 
 __all__ = [
     "MAX_DEPTH",
     "MAX_FILE_BYTES",
-    "MAX_NAME_CHARS",
     "MAX_NODES",
     "MAX_TEXT_CHARS",
     "Lines",
-    "clip",
     "parse_document",
     "read_text",
     "reads_as_text",
-    "short",
 ]
 
 MAX_FILE_BYTES = 2_000_000
 MAX_NODES = 50_000
 MAX_DEPTH = 40
 MAX_TEXT_CHARS = 20_000
-MAX_NAME_CHARS = 100
 
-_MAX_MESSAGE = 400  # characters of one problem message
-_QUOTED = 60  # characters of a value quoted in a message
 
 _YAML = "tag:yaml.org,2002:"
 _STR, _INT, _FLOAT, _BOOL, _NULL = (_YAML + t for t in ("str", "int", "float", "bool", "null"))
@@ -109,32 +104,6 @@ def reads_as_text(plain: str) -> bool:
     (True, False, False, False)
     """
     return _resolve(plain) == _STR
-
-
-def short(value: object, limit: int = _QUOTED) -> str:
-    """``repr(value)``, shortened for a message."""
-    text = repr(value) if not isinstance(value, (list, dict)) or len(value) < 20 else (
-        f"a {type(value).__name__} of {len(value)} items"
-    )
-    return text if len(text) <= limit else text[: limit - 3] + "..."
-
-
-def clip(text: str) -> str:
-    """``text``, cut to the length of one problem message: its middle goes, its start and its end stay.
-
-    A message's start says where (the file and line), its end what is wrong;
-    the middle of a long one is a chain of components or a long value.
-
-    Examples
-    --------
-    >>> text = clip("top.yaml line 3: " + "component 'a' (a.yaml): " * 40 + "element 'R': unknown kind 'Q'")
-    >>> len(text) <= 400, text.startswith("top.yaml line 3: "), text.endswith("element 'R': unknown kind 'Q'")
-    (True, True, True)
-    """
-    if len(text) <= _MAX_MESSAGE:
-        return text
-    head = 2 * _MAX_MESSAGE // 3
-    return text[:head] + " ... " + text[len(text) - (_MAX_MESSAGE - head - 5):]
 
 
 def _line_at(text: str, offset: int) -> int:
@@ -244,7 +213,7 @@ class _Composer:
         if tag is not None and tag != "!" and tag not in allowed:
             raise self.fail(
                 line,
-                f"YAML tag {short(tag)} is not allowed; a model file holds plain data only "
+                f"YAML tag {shown(tag)} is not allowed; a model file holds plain data only "
                 "(mappings, lists, text, numbers, booleans, null)",
             )
 
@@ -290,19 +259,19 @@ class _Composer:
             value = _CONSTRUCT[tag](node)
         except (ArithmeticError, KeyError, TypeError, ValueError, yaml.YAMLError):
             article = "an" if tag == _INT else "a"
-            raise self.fail(line, f"expected {article} {tag[len(_YAML):]}, found {short(text)}") from None
+            raise self.fail(line, f"expected {article} {tag[len(_YAML):]}, found {shown(text)}") from None
         if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 2**1024:
-            raise self.fail(line, f"expected a number below 1.8e308, found {short(text)}")
+            raise self.fail(line, f"expected a number below 1.8e308, found {shown(text)}")
         return value
 
     def alias(self, event: yaml.AliasEvent, line: int) -> Any:
         if event.anchor not in self.anchors:
-            raise self.fail(line, f"alias *{short(event.anchor)} refers to no anchor before it")
+            raise self.fail(line, f"alias *{shown(event.anchor)} refers to no anchor before it")
         value = self.anchors[event.anchor]
         if value is self._COLLECTION:
             raise self.fail(
                 line,
-                f"alias *{short(event.anchor)} repeats a list or mapping; only scalars may be "
+                f"alias *{shown(event.anchor)} repeats a list or mapping; only scalars may be "
                 "repeated by an alias (write the data out instead)",
             )
         return value
@@ -323,7 +292,7 @@ class _Composer:
                     line, "expected a plain key (text or a number); found a list or mapping as a key"
                 )
             if value in frame.data:
-                raise self.fail(line, f"key {short(value)} is given twice in the same mapping")
+                raise self.fail(line, f"key {shown(value)} is given twice in the same mapping")
             frame.key, frame.key_line, frame.waiting = value, line, True
             return
         frame.data[frame.key] = value
@@ -423,7 +392,7 @@ def _yaml_error(error: yaml.YAMLError, text: str, where: str) -> ModelFileError:
     else:
         line = 1
     problem = getattr(error, "problem", None) or getattr(error, "reason", None) or str(error).splitlines()[0]
-    text = f"{where} line {line}: not valid YAML ({clip(str(problem))})"
+    text = f"{where} line {line}: not valid YAML ({shorten(str(problem), MESSAGE_CHARS, keep_end=True)})"
     return ModelFileError(text, path=where, line=line)
 
 
@@ -458,7 +427,7 @@ def parse_document(text: object, where: str, lines: Lines) -> dict[str, Any]:
             line=1,
         )
     if not isinstance(data, dict):
-        found_text = "null" if data is None else f"{type(data).__name__} {short(data)}"
+        found_text = "null" if data is None else f"{type(data).__name__} {shown(data)}"
         raise ModelFileError(
             f"{where} line {lines.root}: expected a mapping with 'elements' and 'bonds', found {found_text}",
             path=where,

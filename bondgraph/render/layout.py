@@ -53,6 +53,7 @@ from itertools import pairwise
 
 import networkx as nx
 
+from ..checks import shorten
 from ..compose import Component, Port
 from ..derive.causality import Causality, causality_or_reason
 from ..elements import Element, kind_of
@@ -184,7 +185,7 @@ def value_text(element: Element) -> str:
     if element.params:
         own = ", ".join(f"{key} = {_number(value)}" for key, value in element.params.items())
         text = f"{text}; {own}" if text else own
-    return text if len(text) <= _VALUE_CHARS else text[: _VALUE_CHARS - 3] + "..."
+    return shorten(text, _VALUE_CHARS)
 
 
 def _round_box(box: Box) -> Box:

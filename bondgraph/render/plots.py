@@ -39,6 +39,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..checks import shorten
 from ..derive.arguments import check_model
 from ..derive.causality import Causality
 from ..elements import DOMAINS
@@ -206,7 +207,7 @@ def _render(geometry: DrawingGeometry, ax: Axes, *, show_numbers: bool, title: s
         ax.set_title(title, fontsize=max(8.0, 1.1 * size))
     if geometry.conflict:
         note = geometry.conflict.splitlines()[0]
-        note = note if len(note) <= 110 else note[:107] + "..."
+        note = shorten(note, 110)
         ax.text(
             0.5, 0.0, f"no causal strokes: {note}", transform=ax.transAxes, ha="center", va="top",
             fontsize=max(6.0, 0.8 * size), color="firebrick",

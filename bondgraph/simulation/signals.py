@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import sympy
 
-from ..checks import check_array, check_real, describe, is_real
+from ..checks import check_array, check_real, describe, is_real, shown
 from ..errors import BondGraphError, ParameterError
 from ..expr import TIME, parse_expression
 
@@ -107,7 +107,7 @@ def input_function(
     if not names:
         if u is None or (isinstance(u, Mapping) and not u):
             return lambda time: np.zeros(0)
-        raise ParameterError(f"model {model!r} has no inputs, but inputs were given: {u!r:.80}")
+        raise ParameterError(f"model {model!r} has no inputs, but inputs were given: {shown(u, 80)}")
     if callable(u) and not isinstance(u, Mapping):
         return _vector_input(names, plain, u, model)
     if u is None:

@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from ..checks import check_array, check_integer, check_names, check_real, check_times, describe, is_real
+from ..checks import check_array, check_integer, check_names, check_real, check_times, describe, is_real, shown
 from ..derive.equations import StateEquations
 from ..errors import BondGraphError, BudgetError, ModelError, ModelFileError, ParameterError
 from ..io.reading import decode_utf8, read_limited
@@ -270,9 +270,8 @@ def _cell(text: str, where: str, line: int, column: str) -> float:
     except ValueError:
         value = None
     if value is None or math.isinf(value):
-        shown = cell if len(cell) <= 40 else cell[:37] + "..."
         expected = "a finite number" if value is not None else "a number"
-        raise ModelFileError(f"{where} line {line}, column {column!r}: expected {expected}, found {shown!r}",
+        raise ModelFileError(f"{where} line {line}, column {column!r}: expected {expected}, found {shown(cell, 42)}",
                              path=where, line=line)
     return value
 

@@ -34,7 +34,7 @@ import numpy as np
 import sympy
 
 import bondgraph as bgt
-from bondgraph.checks import shorten
+from bondgraph.checks import check_end_time, shorten
 
 __all__ = ["main"]
 
@@ -209,9 +209,9 @@ def _end_time(text: str) -> float:
     """``--t``: a positive end time, long enough to be cut into report times (see ``check_end_time``)."""
     value = _positive(text)
     try:
-        return bgt.simulation.budget.check_end_time(value, "--t")
+        return check_end_time(value, "t")
     except bgt.ParameterError as error:
-        raise argparse.ArgumentTypeError(error.message.removeprefix("--t: ")) from None
+        raise argparse.ArgumentTypeError(error.detail) from None
 
 
 def _max_steps(text: str) -> float | None:
@@ -230,29 +230,63 @@ def _max_memory(text: str) -> float:
         raise argparse.ArgumentTypeError(f"expected a positive number of bytes, found {text!r}") from None
 
 
-#: The flags that raise a budget, by the budget's name, for the commands that have them.
-_BUDGET_FLAGS = {"max_steps": "--max-steps N", "max_memory": "--max-memory BYTES"}
-_BUDGET_COMMANDS = ("simulate", "sweep")
+#: The command line's flag for each argument of the library it passes a value to, by command.
+_FLAGS: dict[str, dict[str, str]] = {
+    "simulate": {"t": "--t", "x0": "--x0", "u": "--input", "method": "--method", "outputs": "--outputs",
+                 "max_steps": "--max-steps", "max_memory": "--max-memory"},
+    "sweep": {"t": "--t", "u": "--input", "outputs": "--outputs", "max_steps": "--max-steps",
+              "max_memory": "--max-memory"},
+    "fit": {"u": "--input", "outputs": "--outputs"},
+    "analyze": {"input": "--input", "output": "--output", "outputs": "--outputs", "settling": "--settling"},
+    "export": {"to": "--to", "kind": "--kind", "step": "--step", "outputs": "--outputs"},
+    "equations": {"outputs": "--outputs"},
+}
+
+#: What the command line advises where the library advises a Python caller, by argument.
+_ADVICE: dict[str, str] = {
+    "u": "give each with --input NAME=EXPR (a number or a formula of t)",
+    "input": "name one with --input NAME",
+    "output": "name one with --output NAME",
+    "method": "or leave --method out, for one chosen for the model",
+    "to": "or give --to c, python, fmu or modelica",
+    "step": "give --step only with --kind cs",
+    "max_steps": "raise it with --max-steps N (default {MAX_STEPS}, {MAX_IMPLICIT_STEPS} for Radau, BDF and midpoint)",
+    "max_memory": "raise it with --max-memory BYTES (default {MAX_MEMORY})",
+}
 
 
-def _budget_text(error: bgt.BudgetError, command: str | None) -> str:
-    """A budget's error in the command line's terms: what happened, and the flag that raises the budget.
+def _in_cli_terms(error: BaseException, command: str | None) -> str:
+    """The message of ``error`` in the command line's terms, written from its fields.
+
+    An error about an argument the command sets by a flag names the flag
+    instead (``--step: expected ...``), and the command line's advice
+    replaces the library's to a Python caller; a budget's error says which
+    flag raises the budget. Anything else is its message as it is.
 
     Examples
     --------
+    >>> error = bgt.ParameterError.about("u", "model 'm': no value for input(s) u_V", advice="give u={...}")
+    >>> _in_cli_terms(error, "simulate")
+    "--input: model 'm': no value for input(s) u_V; give each with --input NAME=EXPR (a number or a formula of t)"
     >>> error = bgt.BudgetError("m: 20000 steps; raise max_steps=", "max_steps", 20000, 20000, "m: 20000 steps")
-    >>> _budget_text(error, "simulate")
+    >>> _in_cli_terms(error, "simulate")
     'm: 20000 steps; raise it with --max-steps N (default 50000, 20000 for Radau, BDF and midpoint)'
+    >>> _in_cli_terms(error, "analyze")
+    'm: 20000 steps; raise max_steps='
     """
-    flag = _BUDGET_FLAGS.get(error.budget)
-    if command not in _BUDGET_COMMANDS or flag is None:
+    if not isinstance(error, bgt.BondGraphError):
         return str(error)
+    flag = _FLAGS.get(command or "", {}).get(error.argument)
+    if flag is None:
+        return error.message
     budget = bgt.simulation.budget
-    if error.budget == "max_steps":
-        default = f"{budget.MAX_STEPS}, {budget.MAX_IMPLICIT_STEPS} for Radau, BDF and midpoint"
-    else:
-        default = f"{budget.MAX_MEMORY}"
-    return f"{error.detail}; raise it with {flag} (default {default})"
+    advice = _ADVICE.get(error.argument, "").format(
+        MAX_STEPS=budget.MAX_STEPS, MAX_IMPLICIT_STEPS=budget.MAX_IMPLICIT_STEPS, MAX_MEMORY=budget.MAX_MEMORY
+    )
+    if isinstance(error, bgt.BudgetError):
+        return f"{error.detail}; {advice}"
+    text = f"{flag}: {error.detail}"
+    return f"{text}; {advice}" if error.advice and advice else text
 
 
 def _band(text: str) -> float:
@@ -329,7 +363,12 @@ def _equations(args: argparse.Namespace) -> tuple[bgt.StateEquations, Path]:
         known = outputs if outputs is not None else list(bg.outputs)
         if wanted not in known:
             outputs = [*known, wanted]
-    return bgt.derive_equations(bg, outputs=outputs, coordinates=getattr(args, "coordinates", "energy")), path
+    try:
+        return bgt.derive_equations(bg, outputs=outputs, coordinates=getattr(args, "coordinates", "energy")), path
+    except bgt.ModelError as error:
+        if wanted and error.names == (wanted,):  # the output --output names is not one of the model
+            raise bgt.ModelError(f"--output {wanted!r}: {error.detail}") from None
+        raise
 
 
 # -- commands ---------------------------------------------------------------------
@@ -463,9 +502,6 @@ def cmd_simulate(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     return 0
 
 
-#: Where the words of an error say that a value stopped being finite.
-_NOT_FINITE = re.compile(r"not finite|infinite|\bNaN\b|\bnan\b|overflow|blew up|expected finite", re.IGNORECASE)
-
 #: An input or initial value at least this large is named when the solution stops being finite.
 LARGE = 1e100
 
@@ -475,6 +511,9 @@ def _naming_large_values(
 ) -> bgt.BondGraphError:
     """``error``, naming the largest ``--input`` or ``--x0`` when the solution overflowed and one is huge.
 
+    The solution overflowed when the error is a :class:`~bondgraph.errors.DomainError`: the equations
+    were evaluated where they divide by zero or overflow, or the solution stopped being finite.
+
     Examples
     --------
     >>> error = bgt.DomainError("model 'm': d(x)/dt is not finite at t = 0.1")
@@ -482,7 +521,7 @@ def _naming_large_values(
     >>> text.split("; ")[1]
     '--input u_V=1e300*sin(t) reaches 8.41e+299 on [0, 1]: the solution overflows (a float holds at most 1.8e+308)'
     """
-    if not _NOT_FINITE.search(str(error)):
+    if not isinstance(error, bgt.DomainError):
         return error
     sizes = {f"--input {name}={text}": _largest(text, end) for name, text in inputs.items()}
     sizes.update({f"--x0 {name}={value:g}": abs(value) for name, value in x0.items()})
@@ -589,7 +628,7 @@ def cmd_analyze(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     try:
         metrics = bgt.step_metrics(lin, input=args.input, output=args.output, settling=args.settling)
     except bgt.BondGraphError as error:
-        out(f"step metrics: {_in_cli_terms(str(error), 'analyze')}")
+        out(f"step metrics: {_in_cli_terms(error, 'analyze')}")
     else:
         out(f"step response {channel}:")
         out("\n".join(f"  {name:<14}{text}" for name, text in step_lines(metrics, args.settling)))
@@ -964,43 +1003,9 @@ INTERRUPTED = 130
 REPORT_WIDTH = 100
 
 
-#: Library wording (keyword arguments of the Python API) and the command line's own.
-_CLI_TERMS: tuple[tuple[str, str], ...] = (
-    (r"give u=\{[^}]*\}", "give each with --input NAME=EXPR (a number or a formula of t)"),
-    (r"name one with (input|output)=\.\.\.", r"name one with --\1 NAME"),
-    (r"method='control'", "--method control"),
-    (r"or give to='c', 'python', 'fmu' or 'modelica'", "or give --to c, python, fmu or modelica"),
-    (r"\bmethod: expected one of (.*?),? or None\b", r"--method: expected one of \1 (or no --method)"),
-    (r"use a solve_ivp method, or simulate eqs\.linearize\(at=\.\.\.\) for small deviations",
-     "use a solve_ivp method (leave --method out)"),
-    (r"but inputs were given: .*", "but --input was given"),
-    (r"\(see eqs\.report\(\)\)", "(see `bondgraph equations` of the model)"),
-    (r"\bexport: step: ", "--step: "),
-)
-
-#: For ``analyze``, whose ``--input`` and ``--output`` name one channel.
-_CHANNEL_TERMS = ((r"^(input|output) (index|')", r"--\1 \2"),)
-
-
-def _in_cli_terms(message: str, command: str | None = None) -> str:
-    """``message`` with the library's keyword arguments named as this command's options.
-
-    Examples
-    --------
-    >>> _in_cli_terms("the system has 2 outputs (L1.f, C1.e): name one with output=...")
-    'the system has 2 outputs (L1.f, C1.e): name one with --output NAME'
-    >>> _in_cli_terms("no value for input(s) u_V; give u={name: number, formula of t or function}")
-    'no value for input(s) u_V; give each with --input NAME=EXPR (a number or a formula of t)'
-    """
-    for pattern, replacement in _CLI_TERMS + (_CHANNEL_TERMS if command == "analyze" else ()):
-        message = re.sub(pattern, replacement, message, flags=re.MULTILINE)
-    return message
-
-
 def _error_lines(error: BaseException, command: str | None = None) -> list[str]:
     """The message of ``error`` in the command line's terms, one problem per line."""
-    text = _budget_text(error, command) if isinstance(error, bgt.BudgetError) else str(error)
-    lines = [line for line in _in_cli_terms(text, command).splitlines() if line.strip()]
+    lines = [line for line in _in_cli_terms(error, command).splitlines() if line.strip()]
     return lines or [type(error).__name__]
 
 
@@ -1209,7 +1214,7 @@ class _Warnings:
     def report(self, command: str, debug: bool, succeeded: bool) -> None:
         """bondgraph's own warnings after a command that succeeded; every warning with ``--debug``."""
         for category, raw, filename, lineno in self.seen.values():
-            text = _in_cli_terms(raw, command)
+            text = raw
             if debug:
                 print(f"bondgraph {command}: warning: {category.__name__} at {filename}:{lineno}: {text}",
                       file=sys.stderr)

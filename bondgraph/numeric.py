@@ -1122,7 +1122,7 @@ class _DomainCheck:
                     f"model {self.model!r}: the state equations are singular at t = {time:.6g} "
                     f"(state {np.asarray(state, dtype=float).reshape(-1).tolist()}): they divide by "
                     f"{sympy.sstr(denominator)} = {value:.3g}; another choice of integral storages "
-                    "(prefer=) may avoid it (see eqs.report())",
+                    "(prefer=) may avoid it (see the report of the equations)",
                     time=time, value=float(value),
                 )
 

@@ -326,7 +326,7 @@ def test_unknown_names_are_listed_with_the_names_expected() -> None:
     refused(ParameterError, r"initial state x0: C1.x is not among the states; expected some of L1.p, C1.q",
             lambda: bgt.simulate(eqs(), 1.0, x0={"C1.x": 1.0}, u=STEP))
     refused(ParameterError, r"Vin .*not inputs", lambda: bgt.simulate(eqs(), 1.0, u={"u_V": 1.0, "Vin": 2.0}))
-    refused(ModelError, r"output 'C1.x': expected one of L1.f, C1.e",
+    refused(ModelError, r"output: expected one of L1.f, C1.e, found 'C1.x'",
             lambda: bgt.transfer_function(eqs(), "u_V", "C1.x"))
 
 
@@ -376,7 +376,7 @@ def test_a_parameter_given_none_or_text_is_named() -> None:
 def test_outputs_that_are_not_names_are_refused() -> None:
     refused(ModelError, r"outputs.*expected names.*found None among them",
             lambda: bgt.derive_equations(rlc(), outputs=[None]))
-    refused(ModelError, r"outputs: expected output names \(strings\), found NoneType None",
+    refused(ModelError, r"outputs: expected names \(strings\), found None among them",
             lambda: rlc().set_outputs([None]))
 
 

@@ -19,7 +19,7 @@ Examples
 >>> pick("output", None, ["L.f", "C.e"])
 Traceback (most recent call last):
 ...
-bondgraph.errors.ModelError: the system has 2 outputs (L.f, C.e): name one with output=...
+bondgraph.errors.ModelError: output: the system has 2 outputs (L.f, C.e); name one with output=...
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ import numpy as np
 
 from ..checks import describe
 from ..derive.equations import StateEquations
-from ..errors import ModelError
+from ..errors import ModelError, ModelTypeError
 from ..linear import LinearSystem, control_names, ss2tf
 
 if TYPE_CHECKING:
@@ -72,18 +72,18 @@ def pick(kind: str, wanted: Channel, names: Sequence[str]) -> int:
         if len(names) == 1:
             return 0
         if not names:
-            raise ModelError(f"the system has no {kind}s: give the model some {kind}s")
-        raise ModelError(
-            f"the system has {len(names)} {kind}s ({listed}): name one with {kind}=..."
-        )
+            raise ModelError.about(kind, f"the system has no {kind}s", advice=f"give the model some {kind}s")
+        raise ModelError.about(kind, f"the system has {len(names)} {kind}s ({listed})",
+                               advice=f"name one with {kind}=...")
     if isinstance(wanted, (int, np.integer)) and not isinstance(wanted, bool):
         if 0 <= wanted < len(names):
             return int(wanted)
-        raise ModelError(f"{kind} index {wanted}: expected 0 to {len(names) - 1} ({listed})")
+        raise ModelError.about(kind, f"expected an index from 0 to {len(names) - 1} ({listed}), found {wanted}")
     if isinstance(wanted, str) and wanted in names:
         return list(names).index(wanted)
-    shown = repr(wanted) if isinstance(wanted, (str, int, np.integer)) else describe(wanted)
-    raise ModelError(f"{kind} {shown}: expected one of {listed}")
+    kind_of_error = ModelError if isinstance(wanted, (str, int, np.integer)) else ModelTypeError
+    found = repr(wanted) if isinstance(wanted, (str, int, np.integer)) else describe(wanted)
+    raise kind_of_error.about(kind, f"expected one of {listed}, found {found}")
 
 
 def linear(system: StateEquations | LinearSystem) -> LinearSystem:

@@ -120,10 +120,10 @@ class Causality:
         lines = [f"order {self.order}: integral storages {', '.join(self.integral) or '(none)'}"]
         for name in self.dependent:
             via = " -> ".join(self.paths.get(name, ()))
-            where = locations(self.model, name)
+            where = locations(self.model, [name])
             lines.append(f"dependent storage {name} (derivative causality, set by {via}) {where}".rstrip())
         for name in self.arbitrary:
-            lines.append(f"algebraic loop broken at {name} {locations(self.model, name)}".rstrip())
+            lines.append(f"algebraic loop broken at {name} {locations(self.model, [name])}".rstrip())
         return "\n".join(lines)
 
     def __repr__(self) -> str:
@@ -597,6 +597,7 @@ def _dead_end(name: str, reason: str) -> CausalConflictError:
         junction=name,
         elements=(name,),
         path=name,
+        names=(name,),
     )
 
 
@@ -629,6 +630,7 @@ def _conflict_error(solver: _Solver, conflict: _ConflictError, newcomer: str) ->
         junction=junction,
         elements=origins,
         path=path,
+        names=dict.fromkeys([junction, *left, *reversed(right)]),
     )
 
 

@@ -279,7 +279,8 @@ def substitute_choosing(
 def _second_derivatives(element: Element) -> ModelError:
     return ModelError(
         f"element {element.name!r}: derivative causality behind another derivative "
-        "causality needs second derivatives; add a compliance or resistance"
+        "causality needs second derivatives; add a compliance or resistance",
+        element=element.name,
     )
 
 
@@ -683,16 +684,20 @@ class _Substitution:
         from ..expr import TIME, parse_expression
 
         expected = (
-            f"output {name!r}: expected a state ({', '.join(self.states) or 'none'}), "
+            f"expected a state ({', '.join(self.states) or 'none'}), "
             "X.e or X.f of a 1-port, J.e of a 0-junction, J.f of a 1-junction, eN/fN of bond N, "
             "or an expression of these, the inputs and the parameters (\"K1.q - K2.q\")"
         )
+
+        def refused(detail: str) -> ModelError:  # about the output named, which the caller may have given itself
+            return ModelError(f"output {name!r}: {detail}", names=[name], detail=detail)
+
         try:
             expression = parse_expression(name, where=f"output {name!r}")
         except ValueError as error:
-            raise ModelError(f"{expected}; {error}") from None
+            raise refused(f"{expected}; {error}") from None
         if isinstance(expression, sympy.Symbol):
-            raise ModelError(expected)
+            raise refused(expected)
         parts, unknown = [], []
         inputs = {e.input for e in self.model.elements if e.input is not None}
         for symbol in sorted(expression.free_symbols - {TIME}, key=str):
@@ -702,7 +707,7 @@ class _Substitution:
             elif symbol.name not in inputs and not self._is_parameter(symbol.name):
                 unknown.append(symbol.name)
         if unknown:
-            raise ModelError(f"{expected}; found {', '.join(map(repr, unknown))}, which the model does not have")
+            raise refused(f"{expected}; found {', '.join(map(repr, unknown))}, which the model does not have")
         return _ExpressionTarget(name, expression, tuple(parts))
 
     def _is_parameter(self, name: str) -> bool:

@@ -224,7 +224,7 @@ class StateEquations:
         """What the derivation did: order, dependent storages, loops."""
         lines = [f"{self.order} states ({self.coordinates} variables): {', '.join(self.states)}"]
         for dep in self.dependent:
-            lines.append(f"dependent storage {dep.name}: {dep} {locations(self.model, dep.name)}".rstrip())
+            lines.append(f"dependent storage {dep.name}: {dep} {locations(self.model, [dep.name])}".rstrip())
         for name in self.coupled:
             lines.append(
                 f"{name} made dependent: a loop of junctions ties it to other storages without "
@@ -235,7 +235,7 @@ class StateEquations:
             lines.append(f"rates {rates} solved from M r = phi with M = {sympy.sstr(self.mass_matrix)}")
         for loop in self.loops:
             how = "nonlinear, solved by Newton iteration for" if loop.implicit else "solved exactly for"
-            where = locations(self.model, " ".join(loop.elements))
+            where = locations(self.model, loop.elements)
             line = f"algebraic loop at {', '.join(loop.elements)}: {how} {', '.join(loop.variables)} {where}"
             lines.append(line.rstrip())
         for name in self.inverted:
@@ -409,7 +409,7 @@ def derive_equations(
         warnings.warn(
             SingularityWarning(
                 f"model {model.name!r}: the state equations divide by {shown}, which depends on the "
-                "states and can be zero; the model is singular there (see eqs.report())",
+                "states and can be zero; the model is singular there (see the report of the equations)",
                 [sympy.sstr(d) for d in eqs.singular_where],
             ),
             stacklevel=2,
@@ -556,7 +556,8 @@ def _to_coenergy(
         if element.law is not None:
             raise ModelError(
                 f"element {element.name!r}: co-energy coordinates need a linear storage law, "
-                f"found {element.law!r}; use energy coordinates"
+                f"found {element.law!r}; use energy coordinates",
+                element=element.name,
             )
         coname = coenergy_name(element)
         cosymbol = sympy.Symbol(coname, real=True)

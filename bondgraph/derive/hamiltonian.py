@@ -183,13 +183,15 @@ def port_hamiltonian(eqs: StateEquations) -> PortHamiltonian:
             raise ModelError(
                 f"{where}: the dependent storage {element.name!r} has the nonlinear law {element.law!r}; "
                 "its energy is then no quadratic form of the states, and the rates are not read as linear in "
-                "the gradient of H here; give it a linear law or make it integral (derive_equations(prefer=...))"
+                "the gradient of H here; give it a linear law or make it integral (derive_equations(prefer=...))",
+                element=element.name,
             )
         constraint = sympy.sympify(dependent.constraint)
         if constraint.free_symbols & set(u):
             raise ModelError(
                 f"{where}: the dependent storage {element.name!r} is fixed by an input ({dependent}); its energy "
-                "is then no function of the states alone"
+                "is then no function of the states alone",
+                element=element.name,
             )
         energy += _energy(None, parameter, constraint)
     H = sympy.expand(energy) if not any(i not in linear for i in storages) else energy
@@ -240,7 +242,7 @@ def _storage_law(
         return table.law(element, "law"), None
     parameter = table.value_of(element)
     if parameter is None:
-        raise ModelError(f"{where}: element {element.name!r} ({element.kind}) has no value")
+        raise ModelError(f"{where}: element {element.name!r} ({element.kind}) has no value", element=element.name)
     return None, parameter
 
 

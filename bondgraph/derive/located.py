@@ -1,11 +1,15 @@
 """Messages in the hierarchy's terms: where an element of a component is defined.
 
 An element copied from a component has a hierarchical name (``motor.La``)
-and an origin (the component's file and line). When a message of the
-derivation names such an element, the file and line are added, with the
-chain of component uses that brought it in::
+and an origin (the component's file and line). When an error of the
+derivation is about such an element (its fields ``element`` and ``names``,
+the elements of a causal conflict, the variables of an algebraic loop), the
+file and line are added to its message, with the chain of component uses
+that brought it in::
 
     ... dependent storage motor.Jr ... [motor.Jr: dc_motor.yaml line 9, component motor at drive.yaml line 5]
+
+The message is never read back: what an error is about is in its fields.
 
 Examples
 --------
@@ -19,27 +23,22 @@ Examples
 ...     "components: [{name: a, model: mass.yaml}]\\n"
 ...     "elements: [{name: J, type: '1'}, {name: m, type: I, value: 1.0}]\\n"
 ...     "bonds: [[J, m], [J, a.end]]\\n")
->>> print(locations(load(folder / "two.yaml"), "dependent storage a.m"))
+>>> print(locations(load(folder / "two.yaml"), ["a.m"]))
 [a.m: mass.yaml line 1, component a at two.yaml line 1]
 """
 
 from __future__ import annotations
 
 import functools
-import re
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any, TypeVar
 
-from ..errors import BondGraphError
+from ..errors import AlgebraicLoopError, BondGraphError, CausalConflictError
 from ..model import BondGraph
 
 __all__ = ["locations", "located", "defined_at"]
 
-_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(?:\.[A-Za-z_][A-Za-z0-9_]*)+")
-_PART = r"[A-Za-z_][A-Za-z0-9_.]*"
-# what a message is about: a quoted name ('motor.Jr'), or the elements of a causal path (a -> b <- c)
-_NAMED = re.compile(rf"'({_PART})'|((?:{_PART} (?:->|<-) )+{_PART})")
 _F = TypeVar("_F", bound=Callable[..., Any])
 
 
@@ -60,25 +59,33 @@ def defined_at(model: BondGraph, name: str) -> str | None:
     return ", ".join([_short(model.origins[name]), *reversed(uses)])
 
 
-def locations(model: BondGraph, text: str, *, everywhere: bool = True) -> str:
-    """The bracketed origins of the component elements ``text`` names ("" when it names none).
+def locations(model: BondGraph, names: Iterable[str]) -> str:
+    """The bracketed origins of the elements of components among ``names`` ("" when there is none).
 
-    With ``everywhere=False`` only the names a message is about count: quoted
-    ones and those of a causal path, not a list of what was expected.
+    A name may be an element (``motor.La``) or one of its variables
+    (``motor.La.p``); each element is listed once, in the order given.
     """
     if not model.components:
         return ""
-    if not everywhere:
-        text = " ".join(m.group(1) or m.group(2) for m in _NAMED.finditer(text))
     found: dict[str, str] = {}
-    for match in _NAME.finditer(text):
-        for name in _candidates(match.group()):
+    for token in names:
+        for name in _candidates(token):
             if name in model and name not in found:
                 where = defined_at(model, name)
                 if where:
                     found[name] = where
                 break
     return "[" + "; ".join(f"{name}: {where}" for name, where in found.items()) + "]" if found else ""
+
+
+def about(error: BondGraphError) -> tuple[str, ...]:
+    """The names ``error`` is about: its element and names, a conflict's elements, a loop's variables."""
+    names = [error.element, *error.names]
+    if isinstance(error, CausalConflictError):
+        names += [error.junction, *error.elements]
+    if isinstance(error, AlgebraicLoopError):
+        names += list(error.variables)
+    return tuple(dict.fromkeys(name for name in names if name))
 
 
 def located(function: _F) -> _F:
@@ -103,18 +110,15 @@ def located(function: _F) -> _F:
 def _annotate(error: BondGraphError, model: BondGraph) -> None:
     if getattr(error, "_located", False):
         return
-    note = locations(model, error.message, everywhere=False)
+    note = locations(model, about(error))
     if not note:
         return
+    single = error.problems == (error.message,)
     error.message = f"{error.message} {note}"
-    error.problems = tuple(_with(model, p) for p in error.problems)
+    if single:
+        error.problems = (error.message,)
     error.args = (error.message, *error.args[1:])
     error._located = True  # type: ignore[attr-defined]
-
-
-def _with(model: BondGraph, text: str) -> str:
-    note = locations(model, text, everywhere=False)
-    return f"{text} {note}" if note else text
 
 
 def _candidates(token: str) -> Iterable[str]:

@@ -147,7 +147,11 @@ def _form(value: object) -> LinearForm:
 
 
 class _NotLinearError(Exception):
-    pass
+    """What keeps a model off the sparse path, and the element or loop it is about (``names``)."""
+
+    def __init__(self, message: str, names: tuple[str, ...] = ()) -> None:
+        super().__init__(message)
+        self.names = names
 
 
 class SparseAlgebra:
@@ -220,15 +224,18 @@ class SparseAlgebra:
             return float(raw)
         value = self.table.value_of(element)
         if value is None:
-            raise ModelError(f"element {element.name!r} ({element.kind}): expected a value, found none")
+            raise ModelError(f"element {element.name!r} ({element.kind}): expected a value, found none",
+                             element=element.name)
         if value.has(TIME) or any(
             s.name in self.state_names or s.name in self.table.inputs for s in value.free_symbols
         ):
-            raise _NotLinearError(f"element {element.name!r} has a value that changes with time, states or inputs")
+            raise _NotLinearError(f"element {element.name!r} has a value that changes with time, states or inputs",
+                                  (element.name,))
         known = {s: self.table.values.get(s) for s in value.free_symbols}
         missing = sorted(str(s) for s, v in known.items() if v is None)
         if missing:
-            raise ParameterError(f"element {element.name!r}: no numeric value for {', '.join(missing)}", missing)
+            raise ParameterError(f"element {element.name!r}: no numeric value for {', '.join(missing)}", missing,
+                                 element=element.name)
         import sympy
 
         substituted = sympy.sympify(value.xreplace(known))  # a bare parameter name becomes a float
@@ -251,7 +258,7 @@ class SparseAlgebra:
         return LinearForm({self.variable(Role.STATE, name): 1.0})
 
     def apply(self, element: Element, law_field: str, argument: Any) -> LinearForm:
-        raise _NotLinearError(f"element {element.name!r} has a nonlinear law")
+        raise _NotLinearError(f"element {element.name!r} has a nonlinear law", (element.name,))
 
     apply_inverse = apply
 
@@ -366,7 +373,7 @@ class SparseAlgebra:
     def solve_nonlinear(
         self, residuals: list[LinearForm], unknowns: list[LinearForm], names: list[str]
     ) -> tuple[list[LinearForm], bool]:
-        raise _NotLinearError(f"the algebraic loop in {', '.join(names)} is nonlinear")
+        raise _NotLinearError(f"the algebraic loop in {', '.join(names)} is nonlinear", tuple(names))
 
 
 def _inverse(matrix: np.ndarray) -> np.ndarray:
@@ -487,7 +494,8 @@ def sparse_linearize(
         if element.spec.modulated and element.spec.is_two_port:
             raise ModelError(
                 f"element {element.name!r} ({element.kind}) is modulated: the sparse numeric path is "
-                "for linear models; use derive_equations(...).linearize(at=...)"
+                "for linear models; use derive_equations(...).linearize(at=...)",
+                element=element.name,
             )
     model = bg.validate().snapshot()
     wanted = list(outputs) if outputs is not None else list(model.outputs)
@@ -528,7 +536,8 @@ def _sparse_system(
     except _NotLinearError as error:
         raise ModelError(
             f"model {model.name!r}: the sparse numeric path is for linear models ({error}); "
-            "use derive_equations(...).linearize(at=...)"
+            "use derive_equations(...).linearize(at=...)",
+            names=error.names,
         ) from None
     except (AlgebraicLoopError, ModelError) as error:
         doubts = [doubt for algebra in made for doubt in algebra.doubts]

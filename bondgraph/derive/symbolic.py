@@ -95,7 +95,8 @@ class SympyAlgebra:
                 self._inverses[key] = invert(*self.law(element, law_field), declared=element.monotone)
             except NotMonotoneError as error:
                 text = getattr(element, law_field)
-                raise ModelError(f"element {element.name!r} ({element.kind}): its law {text!r} is {error}") from None
+                raise ModelError(f"element {element.name!r} ({element.kind}): its law {text!r} is {error}",
+                                 element=element.name) from None
         return self._inverses[key]
 
     def one_way_resistors(self) -> dict[str, str]:
@@ -128,7 +129,8 @@ class SympyAlgebra:
             self._parameters[element.name] = self.table.value_of(element)
         value = self._parameters[element.name]
         if value is None:
-            raise ModelError(f"element {element.name!r} ({element.kind}): expected a value, found none")
+            raise ModelError(f"element {element.name!r} ({element.kind}): expected a value, found none",
+                             element=element.name)
         return value
 
     def element_values(self) -> dict[str, sympy.Expr]:
@@ -176,7 +178,8 @@ class SympyAlgebra:
                 f"element {element.name!r} ({element.kind}): its causality needs the inverse of its "
                 f"{law_field.replace('_', ' ')} {text!r}, which is not strictly monotone, so it has "
                 "no unique inverse; give a monotone law, or change the model so that the law is "
-                "evaluated the way it is written"
+                "evaluated the way it is written",
+                element=element.name,
             )
         if not inverse.numeric:
             text = str(getattr(element, law_field))

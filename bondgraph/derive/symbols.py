@@ -148,10 +148,12 @@ class SymbolTable:
         where: str,
         local: Mapping[str, sympy.Basic] | None = None,
         params: Mapping[str, float | str] | None = None,
+        *,
+        element: str = "",
     ) -> sympy.Expr:
-        """Parse ``text``; unknown names become (symbolic) parameters."""
+        """Parse ``text`` (of ``element``, if one's); unknown names become (symbolic) parameters."""
         expression, _, names = self._parse(text, where, local, params)
-        return self._resolve(expression, names, where)
+        return self._resolve(expression, names, where, element)
 
     def _parse(
         self,
@@ -168,10 +170,12 @@ class SymbolTable:
         expression, used = parse_expression_names(text, names=names, where=where)
         return expression, used, names
 
-    def _resolve(self, expression: sympy.Expr, names: Mapping[str, sympy.Basic], where: str) -> sympy.Expr:
+    def _resolve(
+        self, expression: sympy.Expr, names: Mapping[str, sympy.Basic], where: str, element: str = ""
+    ) -> sympy.Expr:
         """``expression`` with each symbol ``names`` does not hold made a parameter or a co-energy."""
         replacements = {
-            s: self.parameter(s.name) if self._is_parameter_name(s.name) else self._variable(s.name, where)
+            s: self.parameter(s.name) if self._is_parameter_name(s.name) else self._variable(s.name, where, element)
             for s in expression.free_symbols
             if isinstance(s, sympy.Symbol) and s.name not in names and s != TIME
         }
@@ -181,10 +185,11 @@ class SymbolTable:
         """Plain names are parameters; so are a component's (``motor.K``, ``motor.La``), which are dotted."""
         return "." not in name or name in self.bg.parameters or name in self.bg
 
-    def _variable(self, name: str, where: str) -> sympy.Expr:
+    def _variable(self, name: str, where: str, of: str = "") -> sympy.Expr:
         """A dotted name: the co-energy of an integral storage (``L.f`` = ``L.p/L``), else an error.
 
-        A dotted name is never a parameter: parameters are plain names.
+        A dotted name is never a parameter: parameters are plain names. ``of``
+        is the element whose expression it is in, which an error names.
         """
         owner = name.rpartition(".")[0]
         element = next((e for e in self.bg.elements if e.name == owner), None)
@@ -196,16 +201,19 @@ class SymbolTable:
                     return law.xreplace({symbol: state})
                 parameter = self.value_of(element)
                 if parameter is None:
-                    raise ModelError(f"element {element.name!r} ({element.kind}): expected a value, found none")
+                    raise ModelError(f"element {element.name!r} ({element.kind}): expected a value, found none",
+                                     element=element.name)
                 return state / parameter
             raise ModelError(
                 f"{where}: {name!r} is the co-energy of {owner!r}, which is not a state here (its "
-                "causality is derivative); expected a state, an input or a parameter"
+                "causality is derivative); expected a state, an input or a parameter",
+                element=of, names=[name, owner],
             )
         known = ", ".join(self.names) or "none"
         raise ModelError(
             f"{where}: {name!r} names no state, input or integral storage's co-energy; "
-            f"expected one of: {known} (or a plain parameter name)"
+            f"expected one of: {known} (or a plain parameter name)",
+            element=of, names=[name],
         )
 
     def _local_parameter(self, key: str, raw: float | str, where: str) -> sympy.Basic:
@@ -231,7 +239,7 @@ class SymbolTable:
             symbol = sympy.Symbol(element.name, real=True)
             self.values[symbol] = float(value)
             return symbol
-        return self.expression(value, where, params=element.params)
+        return self.expression(value, where, params=element.params, element=element.name)
 
     def law(self, element: Element, law_field: str) -> tuple[sympy.Expr, sympy.Symbol]:
         """Parse the element's law ``law_field``; return it with its argument's symbol."""
@@ -239,7 +247,8 @@ class SymbolTable:
         variable = element.spec.law_arguments[law_field]
         symbol = sympy.Dummy(variable, real=True)
         expression = self.expression(
-            text, f"element {element.name!r} law", local={variable: symbol}, params=element.params
+            text, f"element {element.name!r} law", local={variable: symbol}, params=element.params,
+            element=element.name,
         )
         return expression, symbol
 
@@ -260,7 +269,7 @@ class SymbolTable:
         expression, used, names = self._parse(getattr(element, law_field), where, {variable: argument}, element.params)
         if any("." in name for name in used):
             return None
-        return self._resolve(expression, names, where)
+        return self._resolve(expression, names, where, element.name)
 
 
 def _number_or_none(expression: sympy.Expr, values: Mapping[sympy.Symbol, float | None]) -> float | None:

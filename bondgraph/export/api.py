@@ -152,14 +152,14 @@ def _target(path: Path, to: str | None) -> str:
     if to is not None:
         to = check_text(to, "export: to", "one of 'c', 'python', 'fmu', 'modelica'")
         if to not in TARGETS:
-            raise ParameterError(f"export: to: expected one of {', '.join(map(repr, TARGETS))}, found {to!r}", ["to"])
+            raise ParameterError.about("to", f"expected one of {', '.join(map(repr, TARGETS))}, found {to!r}",
+                                       where="export", names=["to"])
         return to
     suffix = path.suffix.lower()
     for name, suffixes in TARGETS.items():
         if suffix in suffixes:
             return name
-    raise ParameterError(
-        f"export: {path}: cannot tell the target from the suffix {suffix or '(none)'!r}; use .c, .h, .py, .fmu "
-        "or .mo, or give to='c', 'python', 'fmu' or 'modelica'",
-        ["to"],
+    raise ParameterError.about(
+        "to", f"{path}: cannot tell the target from the suffix {suffix or '(none)'!r}; use .c, .h, .py, .fmu or .mo",
+        where="export", advice="or give to='c', 'python', 'fmu' or 'modelica'", names=["to"],
     )

@@ -71,11 +71,11 @@ def internal_step(eqs: StateEquations, step: float | None) -> float:
         model would need a default step below :data:`MIN_STEP`.
     """
     if step is not None:
-        value = check_real(step, "export: step", "a positive step", lambda v: v > 0)
+        value = check_real(step, "export: step", "a positive step", lambda v: v > 0, field="step")
         if value < MIN_STEP:
-            raise ParameterError(
-                f"export: step: expected an internal step of at least {MIN_STEP:g} (at most {1 / MIN_STEP:.0e} RK4 "
-                f"steps per unit of time), found {value!r}", ["step"])
+            raise ParameterError.about(
+                "step", f"expected an internal step of at least {MIN_STEP:g} (at most {1 / MIN_STEP:.0e} RK4 "
+                f"steps per unit of time), found {value!r}", where="export", names=["step"])
         return value
     try:
         eigenvalues = eqs.linearize().eigenvalues()
@@ -209,8 +209,9 @@ def build_fmu(eqs: StateEquations, plan: Plan, kind: str, step: float | None) ->
     compiler = find_compiler(what)
     folder = platform_folder()
     if kind == "me" and step is not None:
-        raise ParameterError("export: step: a Model Exchange FMU has no internal step (the importer integrates); "
-                             "give step only with kind='cs'", ["step"])
+        raise ParameterError.about(
+            "step", "a Model Exchange FMU has no internal step (the importer integrates)", where="export",
+            advice="give step only with kind='cs'", names=["step"])
     max_step = internal_step(eqs, step)
     header_name, source_name = f"{plan.ident}_model.h", f"{plan.ident}_model.c"
     header, source = c_sources(plan, header_name)

@@ -36,7 +36,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..errors import BondGraphError, ParameterError
+from ..errors import BondGraphError, DomainError, ParameterError
 
 __all__ = ["MidpointSolution", "NEWTON_ITERATIONS", "REPORTS", "integrate_linear", "integrate_newton", "step_grid"]
 
@@ -167,7 +167,7 @@ def integrate_linear(
             steps += count
             time = float(until)
         if not np.all(np.isfinite(x)):
-            raise BondGraphError(f"the midpoint solution is not finite at t = {time:.6g} (unstable?)")
+            raise DomainError(f"the midpoint solution is not finite at t = {time:.6g} (unstable?)", time=time)
         out[:, k] = x
     return MidpointSolution(report, out, steps, 0, 0, nlu)
 

@@ -107,14 +107,13 @@ def input_function(
     if not names:
         if u is None or (isinstance(u, Mapping) and not u):
             return lambda time: np.zeros(0)
-        raise ParameterError(f"model {model!r} has no inputs, but inputs were given: {shown(u, 80)}")
+        raise ParameterError.about("u", f"model {model!r} has no inputs, but some were given ({shown(u, 80)})")
     if callable(u) and not isinstance(u, Mapping):
         return _vector_input(names, plain, u, model)
     if u is None:
-        raise ParameterError(
-            f"model {model!r}: no value for input(s) {', '.join(plain)}; "
-            "give u={name: number, formula of t or function}",
-            plain,
+        raise ParameterError.about(
+            "u", f"model {model!r}: no value for input(s) {', '.join(plain)}",
+            advice="give u={name: number, formula of t or function}", names=plain,
         )
     if not isinstance(u, Mapping):
         if len(plain) != 1:

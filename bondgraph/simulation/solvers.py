@@ -36,7 +36,7 @@ import sympy
 
 from ..checks import check_array, check_end_time, check_flag, check_numbers, check_real, check_times, describe, is_real
 from ..derive.located import located
-from ..errors import BondGraphError, BudgetError, ParameterError
+from ..errors import BondGraphError, BudgetError, DomainError, ParameterError, ParameterTypeError
 from ..expr import TIME
 from ..linear import LinearSystem
 from ..numeric import (
@@ -369,10 +369,10 @@ def simulate(
     if method is not None and (
         not isinstance(method, str) or method not in (*_SOLVE_IVP_METHODS, "control", MIDPOINT_METHOD)
     ):
-        raise ParameterError(
-            f"method: expected one of {', '.join(_SOLVE_IVP_METHODS)}, control, {MIDPOINT_METHOD} or None, "
-            f"found {describe(method)}",
-            ["method"],
+        kind = ParameterError if isinstance(method, str) else ParameterTypeError
+        raise kind.about(
+            "method", f"expected one of {', '.join(_SOLVE_IVP_METHODS)}, control or {MIDPOINT_METHOD}, "
+            f"found {describe(method)}", advice="or None, for one chosen for the model", names=["method"],
         )
     rtol, atol, max_step = _tolerances(rtol, atol, max_step)
     progress = check_flag(progress, "progress", optional=True)
@@ -511,7 +511,7 @@ def _simulate_midpoint(
             raise BondGraphError(f"model {name!r}: {error}") from None
         how = "Newton's method with the model's Jacobian at each step"
     if not np.all(np.isfinite(solution.x)):
-        raise BondGraphError(f"model {name!r}: the midpoint solution is not finite (unstable over the span?)")
+        raise DomainError(f"model {name!r}: the midpoint solution is not finite (unstable over the span?)")
     reason = (
         f"given by the caller: the implicit midpoint rule (symplectic), fixed step h = {step:.4g} ({why}); {how}"
     )
@@ -609,7 +609,7 @@ def _simulate_ivp(
             solution = integrate(rate, (start, end), state, method, steps_budget, **options)
         completed = solution.status == 0
     except _NonFiniteError as error:
-        raise BondGraphError(
+        raise DomainError(
             f"model {name!r}: the solution blew up at t = {error.time:.6g}: "
             f"{', '.join(error.names)} (or its rate) became infinite or NaN ({method})"
         ) from None
@@ -673,8 +673,9 @@ def _result(
     bad = ~np.isfinite(y)
     if bad.any():
         row, column = np.argwhere(bad)[0]
-        raise BondGraphError(
-            f"model {name!r}: output {model.outputs[row]} is not finite at t = {times[column]:.6g}"
+        raise DomainError(
+            f"model {name!r}: output {model.outputs[row]} is not finite at t = {times[column]:.6g}",
+            time=float(times[column]),
         )
     return SimulationResult(
         t=times, states=model.states, inputs=model.inputs, outputs=model.outputs, x=x, u=u, y=y,
@@ -717,10 +718,10 @@ def _exact_linear(eqs: StateEquations, parameters: Mapping[str, float] | None) -
         for label, rows, exprs in (("state", eqs.states, eqs.rhs), ("output", eqs.outputs, eqs.output_rhs)):
             for name, expr in zip(rows, exprs, strict=True):
                 if not _is_linear(expr.xreplace({s: v for s, v in values.items() if v is not None}), variables):
-                    raise BondGraphError(
-                        f"model {eqs.model.name!r}: method='control' needs a linear, time-invariant model; "
-                        f"the {label} equation of {name} is {sympy.sstr(expr)}; use a solve_ivp method, "
-                        "or simulate eqs.linearize(at=...) for small deviations"
+                    raise BondGraphError.about(
+                        "method", f"'control' needs a linear, time-invariant model; model {eqs.model.name!r} has "
+                        f"the {label} equation {name}' = {sympy.sstr(expr)}",
+                        advice="use a solve_ivp method, or simulate eqs.linearize(at=...) for small deviations",
                     )
     system, f0, y0 = _matrices_and_offsets(eqs, parameters, values)
     if not (np.any(f0) or np.any(y0)):
@@ -818,7 +819,7 @@ def _simulate_linear(
         y = np.asarray(response.outputs, dtype=float).reshape(len(system.outputs), grid.size)
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
         step = float(steps.mean()) if steps.size else end - start
-        raise BondGraphError(
+        raise DomainError(
             f"model {name!r}: the exact response over [{start:g}, {end:g}] is not finite: "
             + linear_overflow(np.asarray(system.A, dtype=float), end - start, step)
         )

@@ -162,7 +162,7 @@ _LAZY: dict[str, str] = {
 }
 
 #: The subpackages, imported on first use as attributes (``bondgraph.render.draw``).
-_SUBPACKAGES = ("analysis", "io", "library", "render", "simulation", "studies")
+_SUBPACKAGES = ("analysis", "checks", "io", "library", "render", "simulation", "studies")
 
 __all__ = [
     "AlgebraicLoop",

@@ -130,8 +130,9 @@ def _integer_text(value: int) -> str | None:
     """``"an integer of 401 digits"`` for an integer too long to write in a message; None for others."""
     if value.bit_length() <= _HUGE_BITS:
         return None
-    digits = len(str(abs(value))) if value.bit_length() < 10_000 else int(value.bit_length() * math.log10(2)) + 1
-    about = "" if value.bit_length() < 10_000 else "about "
+    exact = value.bit_length() < 14_000  # str() of an int is refused past 4300 digits
+    digits = len(str(abs(value))) if exact else int(value.bit_length() * math.log10(2)) + 1
+    about = "" if exact else "about "
     return f"{'a negative' if value < 0 else 'an'} integer of {about}{digits} digits"
 
 

@@ -34,7 +34,6 @@ import numpy as np
 import sympy
 
 import bondgraph as bgt
-from bondgraph.checks import check_end_time, shorten
 
 __all__ = ["main"]
 
@@ -209,7 +208,7 @@ def _end_time(text: str) -> float:
     """``--t``: a positive end time, long enough to be cut into report times (see ``check_end_time``)."""
     value = _positive(text)
     try:
-        return check_end_time(value, "t")
+        return bgt.simulation.budget.check_end_time(value, "t")
     except bgt.ParameterError as error:
         raise argparse.ArgumentTypeError(error.detail) from None
 
@@ -1273,7 +1272,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         _fail(args, collected)
         text = " ".join(str(error).split()) or "(no message)"
         print(
-            f"bondgraph {args.command}: unexpected {type(error).__name__}: {shorten(text, 300)} "
+            f"bondgraph {args.command}: unexpected {type(error).__name__}: {bgt.checks.shorten(text, 300)} "
             "(a bug in bondgraph; --debug shows where)",
             file=sys.stderr,
         )

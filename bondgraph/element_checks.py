@@ -210,7 +210,8 @@ def element_problems(
             problems.append(Problem("name", text, not isinstance(name, str)))
     spec = kind_of(kind)
     if spec is None:
-        problems.append(Problem("kind", f"{where}: unknown kind {shown(kind)}; expected one of {', '.join(KINDS)}"))
+        problems.append(Problem("kind", f"{where}: unknown kind {shown(kind)}; expected one of {', '.join(KINDS)}",
+                                isinstance(kind, bool) or not isinstance(kind, (str, int))))
     given = {key: plain(fields.get(key)) for key in KIND_FIELDS}
     for key in ("value", "modulus"):
         problem = value_problem(given[key], f"{where} {key}")
@@ -230,6 +231,13 @@ def element_problems(
             problems.append(Problem(key, found if key == "input" else f"{where} {key}: {found}"))
     if spec is not None:
         problems += _kind_problems(where, spec, given)
+    if spec is not None and spec.is_driven and isinstance(name, str) and all(
+        given[key] is None for key in ("value", "input", "modulus")
+    ):  # driven by an input named after it, which must be a name an expression can read
+        text = parameter_name_problem(name, f"{where}, driven by an input of its name (given neither value nor "
+                                      "input): input")
+        if text and name_problem(name, "element") is None:
+            problems.append(Problem("name", text))
     problems += _flag_problems(where, fields, given)
     return problems
 

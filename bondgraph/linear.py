@@ -18,7 +18,7 @@ import numpy as np
 import sympy
 
 from .checks import check_matrix, check_names, check_numbers, check_text, describe, shown
-from .errors import ModelError, ParameterError
+from .errors import ModelError, ModelTypeError, ParameterError
 
 if TYPE_CHECKING:
     import control
@@ -191,8 +191,8 @@ def _index(kind: str, wanted: object, names: Sequence[str]) -> int:
     if isinstance(wanted, str) and wanted in names:
         return list(names).index(wanted)
     found = shown(wanted) if isinstance(wanted, str) else describe(wanted)
-    raise ModelError(f"{kind}: expected one of {', '.join(names) or '(none)'}, found {found}", argument=kind,
-                     detail=f"expected one of {', '.join(names) or '(none)'}, found {found}")
+    error = ModelError if isinstance(wanted, str) else ModelTypeError
+    raise error.about(kind, f"expected one of {', '.join(names) or '(none)'}, found {found}")
 
 
 def _matrix(value: object, label: str, shape: tuple[int, int], rows: str, columns: str) -> object:

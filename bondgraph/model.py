@@ -447,7 +447,10 @@ class BondGraph:
         value : float or str, optional
             The element's parameter (C, I, R, TF, GY) or a source's constant
             value or signal expression; a string names a parameter or gives an
-            expression.
+            expression. Whether a number suits the kind (a capacitance is
+            positive, a resistance not negative, a modulus not zero) is checked
+            when the equations are evaluated, where a parameter's value is
+            known too.
         input : str, optional
             For a source: the input symbol that drives it. A source with
             neither value nor input is driven by an input named after it.
@@ -469,7 +472,10 @@ class BondGraph:
         Raises
         ------
         ModelError
-            For an unknown kind, a bad or duplicate name, or a bad value.
+            For an unknown kind, a bad or duplicate name, or a bad value, with
+            the words the model file uses (see :mod:`bondgraph.element_checks`);
+            a :class:`~bondgraph.errors.ModelTypeError` (also a TypeError) when
+            a field is of the wrong type.
         """
         self._changing()
         fields = {"name": name, "value": value, "input": input, "law": law, "conductance_law": conductance_law,

@@ -13,9 +13,11 @@ outputs L1.f, C1.e, ``A = [[-4, -10], [2, 0]]``.
 
 from __future__ import annotations
 
+import keyword
 import math
+import numbers
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from functools import cache
 from typing import Any
 
@@ -27,6 +29,7 @@ from hypothesis import strategies as st
 
 import bondgraph as bgt
 from bondgraph import BondGraphError, ModelError, ParameterError
+from bondgraph.expr import FUNCTIONS
 from tests.strategies import fixed
 
 NAMES = ("L1.p", "C1.q", "u_V", "R1", "C1", "t", "x", "")
@@ -241,6 +244,351 @@ quick_wrong = st.one_of(
 )
 
 
+# -- what each argument's documentation says is valid ----------------------------------------------
+# A value tried that the documentation allows is no wrong value: the call may succeed (or refuse it for
+# another reason, such as a budget). Every other value must be refused. Each predicate is written from
+# the docstring cited beside it, without the engine's own checks.
+
+STATES, INPUTS, OUTPUTS, PARAMETERS = ("L1.p", "C1.q"), ("u_V",), ("L1.f", "C1.e"), ("R1", "L1", "C1")
+ELEMENTS = ("V", "J", "R1", "L1", "C1")
+METHODS = ("RK45", "RK23", "DOP853", "Radau", "BDF", "LSODA", "control", "midpoint")
+DOMAINS = ("electrical", "translational", "rotational", "hydraulic", "thermal", "magnetic")
+VALUED_KINDS = ("Se", "Sf", "MSe", "MSf", "C", "I", "R", "TF", "GY", "MTF", "MGY")
+NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]*")
+#: The words an expression cannot read as names: Python's keywords and the functions of expressions.
+NOT_NAMES = frozenset(keyword.kwlist) | {"exec", "eval"} | set(FUNCTIONS)
+#: Characters no model name or description holds (BondGraph's docstring, model_text_problem's).
+NEVER_IN_TEXT = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f\ud800-\udfff\ufdd0-\ufdef]")
+
+
+def never(value: object) -> bool:
+    return False
+
+
+def real(value: object) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def finite(value: object) -> bool:
+    """A real number that a float holds: an integer too large for one is no finite number."""
+    if not real(value):
+        return False
+    try:
+        return math.isfinite(float(value))  # type: ignore[arg-type]
+    except OverflowError:
+        return False
+
+
+def numbers_of(value: object) -> list[float] | None:
+    """The numbers of a flat sequence (or a vector in any orientation), or None if it is none of those."""
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind not in "iuf" or sum(n > 1 for n in value.shape) > 1:
+            return None
+        return value.reshape(-1).tolist()
+    if isinstance(value, (list, tuple)) and all(real(v) for v in value):
+        return list(value)  # type: ignore[arg-type]
+    return None
+
+
+def vector(count: int, ok: Callable[[object], bool] = finite) -> Callable[[object], bool]:
+    """``count`` numbers that ``ok`` accepts, in any orientation; a number alone when ``count`` is 1."""
+    def valid(value: object) -> bool:
+        found = [value] if count == 1 and real(value) else numbers_of(value)
+        return found is not None and len(found) == count and all(ok(v) for v in found)
+    return valid
+
+
+def times(least: int, within: tuple[float, float] | None = None) -> Callable[[object], bool]:
+    """At least ``least`` finite, strictly increasing times (spanning 1e-300 s, each step a normal float)."""
+    def valid(value: object) -> bool:
+        found = [value] if least == 1 and real(value) else numbers_of(value)
+        if found is None or len(found) < least or not all(finite(v) for v in found):
+            return False
+        steps = np.diff(np.asarray(found, dtype=float))
+        if np.any(steps <= 0) or (steps.size and (found[-1] - found[0] < 1e-300 or steps.min() < 2.3e-308)):
+            return False
+        return within is None or (within[0] <= found[0] and found[-1] <= within[1])
+    return valid
+
+
+def end_time(value: object) -> bool:
+    return finite(value) and float(value) >= 1e-300  # type: ignore[arg-type]
+
+
+def span(value: object) -> bool:
+    """simulate's t: "The end time ..., or the increasing times at which to report the response"."""
+    return end_time(value) or times(2)(value)
+
+
+def flag(value: object) -> bool:
+    return isinstance(value, (bool, np.bool_))
+
+
+def optional(ok: Callable[[object], bool]) -> Callable[[object], bool]:
+    return lambda value: value is None or ok(value)
+
+
+def between(low: float, high: float, *, closed_low: bool = False) -> Callable[[object], bool]:
+    return lambda v: finite(v) and (low <= v if closed_low else low < v) and v < high  # type: ignore[operator]
+
+
+def one_of(*choices: object) -> Callable[[object], bool]:
+    return lambda value: isinstance(value, (str, int)) and not isinstance(value, bool) and value in choices
+
+
+def channel(names: tuple[str, ...], *, default: bool) -> Callable[[object], bool]:
+    """A name among ``names`` or its index; None when there is one (transfer_function: "default: the only one")."""
+    def valid(value: object) -> bool:
+        if value is None:
+            return default and len(names) == 1
+        if isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_)):
+            return 0 <= value < len(names)
+        return isinstance(value, str) and value in names
+    return valid
+
+
+def mapping(keys: tuple[str, ...], ok: Callable[[object], bool], *, every: bool = False) -> Callable[[object], bool]:
+    """A mapping from some of ``keys`` (all of them with ``every``) to values ``ok`` accepts."""
+    def valid(value: object) -> bool:
+        return (isinstance(value, Mapping) and all(isinstance(k, str) and k in keys and ok(v) for k, v in value.items())
+                and (not every or set(value) == set(keys)))
+    return valid
+
+
+def expression(value: object, allowed: tuple[str, ...] | None = None) -> bool:
+    """Text that is a formula of expressions (of ``t`` alone when ``allowed`` is empty): the parser says."""
+    if not isinstance(value, str):
+        return False
+    try:
+        bgt.parse_expression(value, allowed=allowed)
+    except bgt.BondGraphError:
+        return False
+    return True
+
+
+def signal(value: object) -> bool:
+    """simulate's u: "a number, a formula of t ... or a function of t"."""
+    return finite(value) or expression(value, ()) or callable(value)
+
+
+def plain_name(value: object) -> bool:
+    """BondGraph.add: "a letter, then letters, digits or _" (at most 100 characters; t, pi and s are reserved)."""
+    return isinstance(value, str) and NAME.fullmatch(value) is not None and len(value) <= 100 and \
+        value not in ("t", "pi", "s")
+
+
+def parameter_name(value: object) -> bool:
+    """A name read alone in expressions (a parameter, an input): also no keyword or function name."""
+    return plain_name(value) and value not in NOT_NAMES
+
+
+def model_value(value: object) -> bool:
+    """BondGraph.add value: "a string names a parameter or gives an expression"; a number; None.
+
+    Whether a number suits the kind (a resistance of 0 or more) is checked when the equations are
+    evaluated (bondgraph.element_checks, "Whether a number suits its kind ... is checked when the
+    equations are evaluated"), so any finite number is a value here.
+    """
+    return value is None or finite(value) or expression(value)
+
+
+def output(value: object) -> bool:
+    """BondGraph.set_outputs: an output name or an expression (its names are checked when deriving)."""
+    return isinstance(value, str) and (NAME.fullmatch(value.strip()) is not None or expression(value))
+
+
+def names_of(ok: Callable[[object], bool], count: int | None = None) -> Callable[[object], bool]:
+    """A sequence of text (a list, a tuple, an array of text), not a string, each accepted by ``ok``."""
+    def valid(value: object) -> bool:
+        items = value.tolist() if isinstance(value, np.ndarray) and value.dtype.kind == "U" else value
+        return (isinstance(items, (list, tuple)) and (count is None or len(items) == count)
+                and all(isinstance(v, str) and ok(v) for v in items))
+    return valid
+
+
+def model_text(one_line: bool) -> Callable[[object], bool]:
+    """BondGraph name and description: text without control characters (a name one line, <= 256 characters)."""
+    def valid(value: object) -> bool:
+        if not isinstance(value, str) or NEVER_IN_TEXT.search(value) or any(ord(c) & 0xFFFF >= 0xFFFE for c in value):
+            return False
+        return not one_line or (len(value) <= 256 and not any(c in value for c in "\t\n\r\u2028\u2029"))
+    return valid
+
+
+def compared(value: object) -> bool:
+    """relative_error: "anything but a number, a word or None is a ParameterError" (True and False are words)."""
+    return value is None or isinstance(value, (str, numbers.Number, np.bool_))
+
+
+def row(value: object) -> bool:
+    """comparison_table rows: "(quantity, expected, computed, note)": text, two values, text."""
+    return isinstance(value, (tuple, list)) and len(value) == 4 and isinstance(value[0], str) and \
+        isinstance(value[3], str) and compared(value[1]) and compared(value[2])
+
+
+def rows(value: object) -> bool:
+    """comparison_table: "rows : iterable of (quantity, expected, computed, note)"."""
+    if isinstance(value, np.ndarray):
+        return value.size == 0
+    return isinstance(value, (list, tuple)) and all(row(r) for r in value)
+
+
+def square(value: object) -> bool:
+    """stability: "a square state matrix" of finite numbers."""
+    try:
+        array = np.asarray(value) if isinstance(value, (np.ndarray, list, tuple)) else None
+    except ValueError:  # rows of different lengths
+        return False
+    return (array is not None and array.dtype.kind in "iuf" and array.ndim == 2 and array.shape[0] == array.shape[1]
+            and array.size > 0 and bool(np.all(np.isfinite(array))))
+
+
+def matrix(shape: tuple[int, int]) -> Callable[[object], bool]:
+    """LinearSystem: "A is n x n, B n x m, C p x n and D p x m", of finite real numbers."""
+    return lambda value: (isinstance(value, np.ndarray) and value.dtype.kind in "iuf" and value.shape == shape
+                          and bool(np.all(np.isfinite(value))))
+
+
+def grid_from_zero(value: object) -> bool:
+    """step_metrics T: "The time grid (equally spaced, from 0) or the final time"."""
+    found = numbers_of(value)
+    if end_time(value):
+        return True
+    if found is None or len(found) < 2 or not times(2)(value) or found[0] != 0:
+        return False
+    steps = np.diff(np.asarray(found, dtype=float))
+    return bool(np.allclose(steps, steps[0]))
+
+
+#: What the documentation allows, for the arguments that take more than a model (see each docstring).
+VALID: dict[str, Callable[[object], bool]] = {
+    "simulate t": span,  # simulate: "The end time ..., or the increasing times"
+    "simulate x0": optional(lambda v: mapping(STATES, finite)(v) or vector(2)(v)),  # "missing states are 0"
+    "simulate x0 (solve_ivp)": optional(lambda v: mapping(STATES, finite)(v) or vector(2)(v)),
+    "simulate u": lambda v: signal(v) or mapping(INPUTS, signal, every=True)(v),  # "that signal alone"
+    "simulate u value": signal,
+    "simulate method": optional(one_of(*METHODS)),
+    "simulate rtol": optional(between(0.0, 1.0)),  # tolerances; "Default rtol: 1e-8"
+    "simulate atol": optional(lambda v: (finite(v) and v >= 0) or vector(2, lambda x: finite(x) and x >= 0)(v)),
+    "simulate parameters": optional(mapping(PARAMETERS, finite)),
+    "simulate parameters (solve_ivp)": optional(mapping(PARAMETERS, finite)),
+    "simulate parameter value": finite,
+    "simulate t_eval": optional(times(1, (0.0, 1.0))),  # "Times at which to report the response"
+    "simulate t_eval (solve_ivp)": optional(times(1, (0.0, 1.0))),
+    "simulate max_step": lambda v: real(v) and v > 0,  # "Largest step of the solver", default math.inf
+    "simulate progress": optional(flag),  # "None (the default) ..., True always, False never"
+    "simulate a LinearSystem, t": span,
+    "simulate a LinearSystem, x0": optional(lambda v: mapping(STATES, finite)(v) or vector(2)(v)),
+    "simulate a LinearSystem, u": lambda v: signal(v) or mapping(INPUTS, signal, every=True)(v),
+    "simulate a LinearSystem, parameters": lambda v: v is None or (isinstance(v, Mapping) and not v),  # "a
+    # LinearSystem has numeric matrices": no parameters to give
+    "step_response input": one_of("u_V"),  # "input : str  The input that steps"
+    "step_response t": span,  # "End time or times, as for simulate"
+    "step_response amplitude": finite,  # "Height of the step"
+    "find_equilibrium u": optional(lambda v: finite(v) or mapping(INPUTS, finite)(v)),  # "a number alone ..."
+    "find_equilibrium guess": optional(lambda v: mapping(STATES, finite)(v) or vector(2)(v)),
+    "find_equilibrium parameters": optional(mapping(PARAMETERS, finite)),
+    "StateEquations.linearize at": optional(mapping((*STATES, *INPUTS, "t"), finite)),
+    "StateEquations.linearize parameters": optional(mapping(PARAMETERS, finite)),
+    "StateEquations.numeric parameters": optional(mapping(PARAMETERS, finite)),
+    "NumericModel.rhs t": finite,  # NumericModel: "t a finite number"
+    "NumericModel.rhs x": vector(2),  # "x one finite value per state"
+    "NumericModel.rhs u": optional(vector(1)),  # "u one per input (or None: all 0)"
+    "NumericModel.output t": finite,
+    "NumericModel.output x": vector(2),
+    "NumericModel.jacobian x": vector(2),
+    "transfer_function input": channel(INPUTS, default=True),  # "Names (or indices); default: the only one"
+    "transfer_function output": channel(OUTPUTS, default=True),
+    "transfer_function minimal": flag,
+    "step_metrics input": channel(INPUTS, default=True),
+    "step_metrics settling": between(0.0, 1.0),  # "The settling band ... 0.02 (the 2 % band)"
+    "step_metrics T": optional(grid_from_zero),
+    "step_metrics T_num": optional(lambda v: isinstance(v, (int, np.integer)) and not flag(v) and 2 <= v <= 10**7),
+    "step_metrics rise": lambda v: (isinstance(v, (tuple, list)) and len(v) == 2 and all(finite(x) for x in v)
+                                    and 0 <= v[0] < v[1] <= 1),  # "The rise-time limits, as fractions"
+    "frequency_response omega": optional(lambda v: (finite(v) and v >= 0) or (  # "a number or a sequence of
+        numbers_of(v) is not None and np.ndim(v) <= 1 and all(finite(x) and x >= 0 for x in numbers_of(v)))),  # 0+"
+    "frequency_response output": channel(OUTPUTS, default=True),
+    "pole_zero output": channel(OUTPUTS, default=True),
+    "stability system": square,
+    "closed_loop controller": finite,  # "Numbers are constant gains"
+    "closed_loop sensor": finite,
+    "closed_loop reference": finite,
+    "closed_loop integrate_output": flag,
+    "closed_loop output": channel(OUTPUTS, default=True),
+    "gain K": finite,
+    "pd K": finite,
+    "pd z": finite,
+    "gain_for_damping zeta": between(0.0, 1.0, closed_low=True),
+    "gain_for_damping k_max": optional(lambda v: finite(v) and v > 0),
+    "step_grid settling": between(0.0, 1.0),
+    "relative_error expected": compared,
+    "relative_error computed": compared,
+    "comparison_table rows": rows,
+    "comparison_table a row": row,
+    "comparison_table a value": compared,
+    "comparison_table names": names_of(lambda v: True, 2),  # "names : (str, str)"
+    "comparison_table notes": flag,
+    "LinearSystem A": matrix((2, 2)),
+    "LinearSystem D": matrix((2, 1)),
+    "LinearSystem states": names_of(lambda v: True, 2),  # "named states": text labels
+    "LinearSystem operating_point": optional(mapping((*STATES, *INPUTS), finite)),
+    "LinearSystem name": lambda v: isinstance(v, str),  # "name is the model's"
+    "LinearSystem.hidden_modes input": optional(one_of(*INPUTS)),
+    "LinearSystem.hidden_modes output": optional(one_of(*OUTPUTS)),
+    "LinearSystem.transfer_function input": one_of(*INPUTS),
+    "SimulationResult t": times(2),  # "The times, shape (n_t,)": two columns of x here
+    "SimulationResult x": lambda v: isinstance(v, np.ndarray) and v.dtype.kind in "iuf" and v.shape == (1, 2),
+    "SimulationResult states": names_of(lambda v: True, 1),
+    "SimulationResult method": lambda v: isinstance(v, str),  # "method, method_reason, message and name are text"
+    "SimulationResult success": flag,
+    "SimulationResult stats": optional(lambda v: isinstance(v, Mapping) and all(
+        isinstance(k, str) and isinstance(x, (int, np.integer)) and not flag(x) for k, x in v.items())),
+    "BondGraph name": model_text(one_line=True),
+    "BondGraph description": model_text(one_line=False),
+    "BondGraph parameters": optional(lambda v: isinstance(v, Mapping) and all(
+        parameter_name(k) and model_value(x) for k, x in v.items())),  # "name -> number, or None"
+    "BondGraph.add name": plain_name,
+    "BondGraph.add kind": one_of(*VALUED_KINDS),  # the kinds that take a value
+    "BondGraph.add value": model_value,
+    "BondGraph.add params": optional(lambda v: isinstance(v, Mapping) and all(
+        parameter_name(k) and v[k] is not None and model_value(v[k]) for k in v)),
+    "BondGraph.add domain": optional(one_of(*DOMAINS)),
+    "BondGraph.add law": optional(expression),
+    "BondGraph.add input": optional(parameter_name),
+    "BondGraph.add monotone": flag,
+    "BondGraph.add_aux_state name": lambda v: parameter_name(v) and v not in ELEMENTS,
+    "BondGraph.add_aux_state bond": lambda v: isinstance(v, (tuple, list)) and list(v) == ["J", "L1"],
+    "BondGraph.add_aux_state var": one_of("e", "f"),
+    "BondGraph.set_outputs": names_of(output),
+    "BondGraph.set_outputs a name": output,
+    "BondGraph.set_parameter name": parameter_name,
+    "BondGraph.set_parameter value": model_value,
+    "BondGraph.element": one_of(*ELEMENTS),
+    "BondGraph.bond": one_of("V"),  # the one bond into J
+    "BondGraph.bonds_of": one_of(*ELEMENTS),
+    "BondGraph.with_element name": one_of("R1", "L1", "C1"),  # the elements that take a value
+    "BondGraph.with_element value": model_value,
+    "BondGraph.with_element params": optional(lambda v: isinstance(v, Mapping) and all(
+        parameter_name(k) and v[k] is not None and model_value(v[k]) for k in v)),
+    "derive_equations outputs": optional(lambda v: names_of(output)(v) and len(set(v)) == len(v)),  # type: ignore
+}
+
+
+def judged(name: str, value: object) -> None:
+    """A value the documentation allows may be taken; any other is refused with a documented error."""
+    if VALID.get(name, never)(value):
+        refused_or_done(name, value)
+        return
+    try:
+        CALLS[name](value)
+    except BondGraphError as error:
+        message = str(error)
+        assert message.strip() and len(message) < 2000, f"{name} with {value!r}: {message[:200]!r}"
+        return
+    raise AssertionError(f"{name}: the wrong value {value!r} was accepted")
+
+
 def refused_or_done(name: str, value: object) -> None:
     """The call succeeds, or raises a BondGraphError subclass with a message; nothing else."""
     try:
@@ -253,14 +601,28 @@ def refused_or_done(name: str, value: object) -> None:
 @pytest.mark.parametrize("name", list(CALLS))
 def test_every_wrong_value_is_refused_with_a_documented_error(name: str) -> None:
     for value in WRONG:
-        refused_or_done(name, value)
+        judged(name, value)
 
 
 @pytest.mark.parametrize("name", list(CALLS))
 @fixed(6)
 @given(data=st.data())
 def test_random_wrong_values_are_refused_with_a_documented_error(name: str, data: st.DataObject) -> None:
-    refused_or_done(name, data.draw(quick_wrong if name in SLOW_WHEN_VALID else wrong, label="value"))
+    judged(name, data.draw(quick_wrong if name in SLOW_WHEN_VALID else wrong, label="value"))
+
+
+#: Values of a type no argument takes: each is refused as a TypeError (and a BondGraphError) everywhere.
+NO_TYPE = [Opaque(), object, b"x", 1 + 2j]
+
+
+@pytest.mark.parametrize("name", list(CALLS))
+def test_a_value_of_no_type_any_argument_takes_is_a_type_error(name: str) -> None:
+    for value in NO_TYPE:
+        if VALID.get(name, never)(value):
+            continue  # a complex number is a value to compare (relative_error)
+        with pytest.raises(BondGraphError) as caught:
+            CALLS[name](value)
+        assert isinstance(caught.value, TypeError), f"{name} with {value!r}: {type(caught.value).__name__}"
 
 
 # -- the cases met in use, each with its message ------------------------------------------------------

@@ -281,7 +281,8 @@ def test_method_errors_name_the_method_option(capsys):
     code, _, err = run(["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--method", "foo"], capsys)
     assert code == 2 and err.count("--method") == 2 and "None" not in err
     code, _, err = run(["simulate", "nonlinear_spring", "--t", "1", "--input", "F=1", "--method", "control"], capsys)
-    assert code == 2 and "--method: 'control' needs a linear, time-invariant model" in err and "linearize(at=" not in err
+    assert code == 2 and "--method: 'control' needs a linear, time-invariant model" in err
+    assert "linearize(at=" not in err
 
 
 @pytest.mark.parametrize("where", ["before", "after"])

@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, TypeAlias
 
 import numpy as np
 
-from ..checks import describe
+from ..checks import describe, refusal
 from ..derive.equations import StateEquations
 from ..errors import ModelError, ModelTypeError
 from ..linear import LinearSystem, control_names, ss2tf
@@ -103,10 +103,8 @@ def channel(system: object, input: Channel, output: Channel) -> LTI:
         if system.ninputs == 1 and system.noutputs == 1:
             return system
         return system[j, i]
-    raise ModelError(
-        "system: expected a StateEquations, a LinearSystem or a python-control StateSpace or "
-        f"TransferFunction, found {describe(system)}"
-    )
+    raise refusal("system", "a StateEquations, a LinearSystem or a python-control StateSpace or TransferFunction",
+                  system, error=ModelError, wrong=True)
 
 
 def _linear_channel(lin: LinearSystem, input: Channel, output: Channel) -> LTI:

@@ -23,8 +23,7 @@ from typing import TypeAlias, TypeGuard
 
 import numpy as np
 
-from ..checks import check_flag, describe
-from ..errors import ParameterError
+from ..checks import check_flag, refusal
 
 __all__ = ["Value", "comparison_table", "relative_error"]
 
@@ -40,10 +39,7 @@ def _value(value: object, argument: str) -> Value:
     """``value`` if it is a number (Python's or numpy's), a word, a truth value or None; else a ParameterError."""
     if value is None or isinstance(value, (str, bool, np.bool_)) or _number(value):
         return value  # type: ignore[return-value]
-    raise ParameterError(
-        f"{argument}: expected a number, a complex number, a word, True or False, or None, found {describe(value)}",
-        [argument],
-    )
+    raise refusal(argument, "a number, a complex number, a word, True or False, or None", value, wrong=True)
 
 
 def relative_error(expected: Value, computed: Value) -> float | None:
@@ -117,14 +113,12 @@ def format_value(value: Value, digits: int = 10) -> str:
 def _rows(rows: object) -> list[tuple[object, Value, Value, object]]:
     """The rows of a table, each ``(quantity, expected, computed, note)`` with values checked."""
     if rows is None or isinstance(rows, (str, bytes, Mapping)) or not isinstance(rows, Iterable):
-        raise ParameterError(f"rows: expected rows (quantity, expected, computed, note), found {describe(rows)}",
-                             ["rows"])
+        raise refusal("rows", "rows (quantity, expected, computed, note)", rows, wrong=True)
     listed = []
     for k, row in enumerate(rows):
         if isinstance(row, (str, bytes, Mapping)) or not isinstance(row, Sequence) or len(row) != 4:
-            raise ParameterError(
-                f"rows[{k}]: expected (quantity, expected, computed, note), found {describe(row)}", ["rows"]
-            )
+            raise refusal(f"rows[{k}]", "(quantity, expected, computed, note)", row, names=["rows"],
+                          wrong=not isinstance(row, Sequence) or isinstance(row, (str, bytes, Mapping)))
         quantity, expected, computed, note = row
         listed.append((quantity, _value(expected, f"rows[{k}] expected"), _value(computed, f"rows[{k}] computed"),
                        note))
@@ -166,7 +160,8 @@ def comparison_table(
     """
     if (isinstance(names, (str, bytes)) or not isinstance(names, Sequence) or len(names) != 2
             or not all(isinstance(n, str) for n in names)):
-        raise ParameterError(f"names: expected two column headers (strings), found {describe(names)}", ["names"])
+        raise refusal("names", "two column headers (strings)", names,
+                      wrong=not isinstance(names, Sequence) or not all(isinstance(n, str) for n in names))
     show_notes = check_flag(notes, "notes")
     header = ("quantity", *names, "rel. error")
     listed = _rows(rows)

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..checks import check_flag, check_real, describe, is_real
+from ..checks import check_flag, check_real, is_real, refusal
 from ..derive.equations import StateEquations
 from ..errors import BondGraphError, ModelError, ParameterError
 from ..linear import LinearSystem
@@ -117,10 +117,8 @@ def _as_tf(system: object, argument: str) -> control.TransferFunction:
     if is_real(system):
         return control.tf([check_real(system, argument, "a finite gain or a system")], [1.0])
     if not isinstance(system, (control.StateSpace, StateEquations, LinearSystem)):
-        raise ModelError(
-            f"{argument}: expected a number (a constant gain), a python-control system, StateEquations "
-            f"or a LinearSystem, found {describe(system)}"
-        )
+        raise refusal(argument, "a number (a constant gain), a python-control system, StateEquations or a "
+                      "LinearSystem", system, error=ModelError, wrong=True)
     return transfer_function(system)
 
 

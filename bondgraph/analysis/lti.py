@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
-from ..checks import check_array, check_flag, check_integer, check_real, check_times, describe, is_real
+from ..checks import check_array, check_flag, check_integer, check_real, check_times, describe, is_real, refusal
 from ..errors import BondGraphError, ParameterError
 from .channels import Channel, channel, frozen, sort_complex, ss2tf
 
@@ -316,7 +316,7 @@ def check_settling(settling: object) -> float:
 def _rise_limits(rise: object) -> tuple[float, float]:
     expected = "rise limits (low, high), fractions with 0 <= low < high <= 1"
     if isinstance(rise, (str, bytes)) or not isinstance(rise, (tuple, list, np.ndarray)) or len(rise) != 2:
-        raise ParameterError(f"rise: expected {expected}, found {describe(rise)}", ["rise"])
+        raise refusal("rise", expected, rise, wrong=not isinstance(rise, (tuple, list, np.ndarray)))
     low, high = (check_real(v, "rise", expected) for v in rise)
     if not 0.0 <= low < high <= 1.0:
         raise ParameterError(f"rise: expected {expected}, found ({low:g}, {high:g})", ["rise"])

@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..checks import check_matrix, describe
+from ..checks import check_matrix, describe, is_real, refusal
 from ..derive.equations import StateEquations
 from ..errors import ModelError
 from ..linear import LinearSystem
@@ -81,11 +81,14 @@ def _state_matrix(system: object) -> tuple[np.ndarray, np.ndarray | None]:
     else:
         expected = "StateEquations, a LinearSystem, a python-control system or a square state matrix"
         if system is None or isinstance(system, (str, bytes, Mapping)):
-            raise ModelError(f"stability: system: expected {expected}, found {describe(system)}")
+            raise refusal("stability: system", expected, system, error=ModelError, argument="system", wrong=True)
         try:
             shape = np.shape(system)  # type: ignore[call-overload]
         except (TypeError, ValueError):
-            raise ModelError(f"stability: system: expected {expected}, found {describe(system)}") from None
+            raise refusal("stability: system", expected, system, error=ModelError, argument="system",
+                          wrong=True) from None
+        if not shape and not is_real(system):
+            raise refusal("stability: system", expected, system, error=ModelError, argument="system", wrong=True)
         if len(shape) != 2 or shape[0] != shape[1]:
             raise ModelError(f"stability: expected a square state matrix, found shape {shape} ({describe(system)})")
         A = check_matrix(system, "stability: the state matrix", (shape[0], shape[0]))

@@ -25,6 +25,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..checks import shorten
 from ..compose import MAX_COMPONENT_DEPTH
 
 if TYPE_CHECKING:
@@ -94,8 +95,7 @@ class Use:
 
     def __str__(self) -> str:
         """``"top.yaml line 5 component 'motor' (parts/motor.yaml)"``."""
-        shown = self.reference if len(self.reference) <= _SHOWN else self.reference[: _SHOWN - 3] + "..."
-        return f"{self.where} line {self.line} component {self.component} ({shown})"
+        return f"{self.where} line {self.line} component {self.component} ({shorten(self.reference, _SHOWN)})"
 
 
 def resolve(text: str, using: str, loading: Loading) -> Reference | str:

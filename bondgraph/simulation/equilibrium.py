@@ -9,7 +9,7 @@ import numpy as np
 
 from ..checks import check_numbers, describe, is_real
 from ..derive.located import located
-from ..errors import BondGraphError, ParameterError
+from ..errors import BondGraphError, ParameterError, ParameterTypeError
 from ..linear import LinearSystem
 from ..numeric import NumericModel, check_equations, numeric_model
 from .signals import input_function, split_inputs
@@ -93,14 +93,14 @@ def find_equilibrium(
     elif len(plain) == 1:
         values = {plain[0]: u}
     else:
-        raise ParameterError(
+        raise ParameterTypeError(
             f"{where}: expected a mapping of the inputs ({', '.join(plain) or 'none'}) to numbers, "
             f"found {describe(u)}",
             list(plain),
         )
     bad = [str(k) for k, v in values.items() if not is_real(v)]
     if bad:
-        raise ParameterError(
+        raise ParameterTypeError(
             f"{where}: constant inputs only; expected numbers, found "
             + ", ".join(f"{k}={describe(values[k])}" for k in values if str(k) in bad),
             bad,

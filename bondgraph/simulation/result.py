@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..checks import check_array, check_flag, check_integer, check_mapping, check_matrix, check_names, check_text
+from ..checks import check_flag, check_integer, check_mapping, check_matrix, check_names, check_text, check_times
 from ..elements import FrozenMap
 from ..errors import ModelError
 
@@ -26,7 +26,7 @@ class SimulationResult:
     Attributes
     ----------
     t : numpy.ndarray
-        The times, shape ``(n_t,)``.
+        The times, shape ``(n_t,)``: finite and increasing.
     states, inputs, outputs : tuple of str
         Names of the rows of ``x``, ``u`` and ``y``. ``inputs`` includes the
         input derivatives (``u'``) when the model needs them.
@@ -56,7 +56,9 @@ class SimulationResult:
     pickling or copying it. The arguments are checked: ``x``, ``u`` and ``y``
     must have one row per name and one column per time (else a
     :class:`~bondgraph.errors.ModelError`), and hold real numbers (else a
-    :class:`~bondgraph.errors.ParameterError`).
+    :class:`~bondgraph.errors.ParameterError`); ``method``,
+    ``method_reason``, ``message`` and ``name`` are text, which the result
+    records as given.
 
     Examples
     --------
@@ -84,7 +86,7 @@ class SimulationResult:
 
     def __post_init__(self) -> None:
         where = "SimulationResult"
-        t = np.array(check_array(self.t, f"{where} t"))  # a copy: the caller's array stays the caller's
+        t = np.array(check_times(self.t, f"{where} t", least=1))  # a copy: the caller's array stays the caller's
         if np.ndim(self.t) > 1:
             raise ModelError(f"{where} t: expected one row of times, found shape {np.shape(self.t)}")
         values: dict[str, object] = {"t": t}

@@ -24,8 +24,8 @@ from typing import Any
 import numpy as np
 import sympy
 
-from ..checks import check_array, check_real, describe, is_real, shown
-from ..errors import BondGraphError, ParameterError
+from ..checks import check_array, check_real, describe, is_real, refusal, shown
+from ..errors import BondGraphError, ParameterError, ParameterTypeError
 from ..expr import TIME, parse_expression
 
 __all__ = ["InputSpec", "Signal", "input_function", "split_inputs"]
@@ -84,7 +84,7 @@ def _signal(name: str, spec: object, model: str) -> tuple[Callable[[float], floa
             if isinstance(found, np.ndarray) and found.size == 1:
                 found = found.reshape(-1)[0]
             if not is_real(found):
-                raise ParameterError(
+                raise ParameterTypeError(
                     f"{where}: expected the function to return a number, found {describe(found)} at t = {time:.6g}",
                     [name],
                 )
@@ -94,9 +94,7 @@ def _signal(name: str, spec: object, model: str) -> tuple[Callable[[float], floa
                 return math.inf if found > 0 else -math.inf
 
         return value_at, None
-    raise ParameterError(
-        f"{where}: expected a number, a formula of t or a function, found {describe(spec)}", [name]
-    )
+    raise refusal(where, "a number, a formula of t or a function", spec, names=[name], argument="u", wrong=True)
 
 
 def input_function(
@@ -117,9 +115,9 @@ def input_function(
         )
     if not isinstance(u, Mapping):
         if len(plain) != 1:
-            raise ParameterError(
+            raise ParameterTypeError(
                 f"model {model!r} has {len(plain)} inputs ({', '.join(plain)}); "
-                f"expected a mapping from input name to signal, found {type(u).__name__}",
+                f"expected a mapping from input name to signal, found {describe(u)}",
                 plain,
             )
         u = {plain[0]: u}

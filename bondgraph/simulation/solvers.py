@@ -34,7 +34,17 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import sympy
 
-from ..checks import check_array, check_end_time, check_flag, check_numbers, check_real, check_times, describe, is_real
+from ..checks import (
+    check_array,
+    check_end_time,
+    check_flag,
+    check_numbers,
+    check_real,
+    check_times,
+    describe,
+    is_real,
+    refusal,
+)
 from ..derive.located import located
 from ..errors import BondGraphError, BudgetError, DomainError, ParameterError, ParameterTypeError
 from ..expr import TIME
@@ -116,7 +126,7 @@ def _time_span(
     times too many for the result to hold are refused before they are read.
     """
     if t is None or isinstance(t, (str, bytes, Mapping)):
-        raise ParameterError(f"t: expected {_END_OR_TIMES}, found {describe(t)}", ["t"])
+        raise refusal("t", _END_OR_TIMES, t, wrong=True)
     if is_real(t) or (isinstance(t, np.ndarray) and t.ndim == 0):
         end = check_end_time(t, "t")
         start = 0.0
@@ -960,7 +970,8 @@ def step_response(
     plain, _ = split_inputs(names)
     if not isinstance(input, str) or input not in plain:
         shown = repr(input) if isinstance(input, str) else describe(input)
-        raise ParameterError(
+        kind = ParameterError if isinstance(input, str) else ParameterTypeError
+        raise kind(
             f"step_response: {shown} is not an input; expected one of {', '.join(plain) or '(none)'}", [str(input)]
         )
     if "x0" in options:

@@ -18,8 +18,8 @@ from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
-from .checks import all_plain_names, name_problem
-from .element_checks import element_problems, made_element, parameter_name_problem, value_problem
+from .checks import all_plain_names, name_problem, refusal
+from .element_checks import element_problems, kind_fields, parameter_name_problem, value_problem
 from .elements import KINDS, Element, ElementKind, kind_of
 from .errors import ModelError
 
@@ -129,7 +129,7 @@ def _degrees_fit(specs: list[ElementKind], tails: np.ndarray, heads: np.ndarray)
 
 def _length(column: object, label: str) -> int:
     if isinstance(column, (str, bytes)) or not hasattr(column, "__len__"):
-        raise ModelError(f"{label}: expected a sequence (a list or an array), found {type(column).__name__}")
+        raise refusal(label, "a sequence (a list or an array)", column, error=ModelError, wrong=True)
     return len(column)
 
 
@@ -198,14 +198,13 @@ def _elements(
     made: list[Element] = []
     new, set_field, isfinite = object.__new__, object.__setattr__, math.isfinite
     for position, (element_name, spec, value, driver) in enumerate(zip(names, specs, values, inputs)):
-        where = f"element {position} ({element_name!r})"
         if value is not None and not (type(value) is float and isfinite(value)):
-            problem = value_problem(value, f"{where} value")
+            problem = value_problem(value, f"element {position} ({element_name!r}) value")
             if problem:
                 problems.append(problem.text)
                 continue
         if driver is not None:
-            text = parameter_name_problem(driver, f"{where} input")
+            text = parameter_name_problem(driver, f"element {position} ({element_name!r}) input")
             if text:
                 problems.append(text)
                 continue
@@ -213,7 +212,7 @@ def _elements(
         known = templates.get(shape)
         if known is None:
             found = element_problems(spec.name, {"name": element_name, "value": value, "input": driver},
-                                     name_given=False, where=where)
+                                     name_given=False, where=f"element {position} ({element_name!r})")
             if found:
                 problems += [p.text for p in found]
                 continue
@@ -242,17 +241,18 @@ def _template(
     """The fields every element of this kind and shape has, with the defaults :meth:`BondGraph.add` gives;
     the field its value goes in; and whether it is a source driven by its own name (no value, no input).
 
-    It is read off one element :func:`~bondgraph.element_checks.made_element`
-    makes of stand-ins. Fields left at their dataclass default (None, False)
+    It is read off the fields :func:`~bondgraph.element_checks.kind_fields`
+    gives stand-ins (no element is made: the first one made sets the layout
+    the others share). Fields left at their dataclass default (None, False)
     are not set: the element reads them from its class, which keeps a
     million elements a third of the size and quicker to make.
     """
     stand_ins = {"name": _NAME, "value": _VALUE if valued else None, "input": _INPUT if driven else None}
-    model = made_element(spec, stand_ins)
-    fields: list[tuple[str, object]] = [("kind", model.kind)]
-    fields += [(key, law) for key in ("law", "conductance_law") if (law := getattr(model, key)) is not None]
-    value_field = next((key for key in ("value", "modulus") if getattr(model, key) is _VALUE), None)
-    return tuple(fields), value_field, model.input == _NAME and not driven
+    model = kind_fields(spec, stand_ins)
+    fields: list[tuple[str, object]] = [("kind", spec.name)]
+    fields += [(key, law) for key in ("law", "conductance_law") if (law := model[key]) is not None]
+    value_field = next((key for key in ("value", "modulus") if model[key] is _VALUE), None)
+    return tuple(fields), value_field, model["input"] == _NAME and not driven
 
 
 def _ends(

@@ -59,6 +59,7 @@ __all__ = [
     "Problem",
     "check_element",
     "element_problems",
+    "kind_fields",
     "made_element",
     "output_problem",
     "parameter_name_problem",
@@ -312,31 +313,40 @@ def _flag_problems(where: str, fields: Mapping[str, object], given: Mapping[str,
     return problems
 
 
-def made_element(spec: ElementKind, fields: Mapping[str, object]) -> Element:
-    """The element of kind ``spec`` with checked ``fields``, and the fields its kind gives by default.
+def kind_fields(spec: ElementKind, fields: Mapping[str, object]) -> dict[str, object]:
+    """The fields of ``KIND_FIELDS`` an element of kind ``spec`` has, with those its kind gives by default.
 
     A source given neither a value nor an input (nor a modulus) is driven by
     an input named after it; a value of a kind that keeps its parameter in
     ``modulus`` (MTF, MGY) is its modulus; an element given neither a value
     nor a law gets its kind's default laws.
+
+    Examples
+    --------
+    >>> kind_fields(KINDS["Se"], {"name": "V"})["input"], kind_fields(KINDS["MTF"], {"name": "M", "value": "x"})
+    ('V', {'value': None, 'input': None, 'law': None, 'conductance_law': None, 'modulus': 'x'})
     """
     given = {key: plain(fields.get(key)) for key in KIND_FIELDS}
-    name = fields["name"]
     if spec.is_driven and given["value"] is None and given["input"] is None and given["modulus"] is None:
-        given["input"] = name
+        given["input"] = fields["name"]
     if spec.parameter_field == "modulus" and given["modulus"] is None:
         given["modulus"], given["value"] = given["value"], None
     if given["value"] is None and given["law"] is None and given["conductance_law"] is None:
         given["law"] = spec.default_laws.get("law")
         given["conductance_law"] = spec.default_laws.get("conductance_law")
+    return given
+
+
+def made_element(spec: ElementKind, fields: Mapping[str, object]) -> Element:
+    """The element of kind ``spec`` with checked ``fields``, and the fields its kind gives (:func:`kind_fields`)."""
     params = fields.get("params") or {}
     return Element(
-        name=name,  # type: ignore[arg-type]
+        name=fields["name"],  # type: ignore[arg-type]
         kind=spec.name,
         params=FrozenMap({key: plain(item) for key, item in params.items()}),  # type: ignore[attr-defined]
         monotone=bool(plain(fields.get("monotone", False))),
         domain=fields.get("domain"),  # type: ignore[arg-type]
-        **given,  # type: ignore[arg-type]
+        **kind_fields(spec, fields),  # type: ignore[arg-type]
     )
 
 

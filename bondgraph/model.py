@@ -14,7 +14,7 @@ from types import MappingProxyType
 import networkx as nx
 import numpy as np
 
-from .checks import check_instance, check_names, describe, name_problem, refusal, shown
+from .checks import check_instance, check_names, describe, is_hierarchical_name, name_problem, refusal, shown
 from .compose import MAX_COMPONENT_DEPTH, MAX_FLAT_ELEMENTS, Component, Port, copy_component, unknown_overrides
 from .element_checks import (
     CHANGEABLE,
@@ -409,7 +409,7 @@ class BondGraph:
     def set_parameter(self, name: str, value: float | str | None) -> BondGraph:
         """Set a shared parameter (a number, an expression text, or None: symbolic)."""
         self._changing()
-        inherited = isinstance(name, str) and "." in name and name in self._parameters  # a component's
+        inherited = is_hierarchical_name(name) and name in self._parameters  # a component's (motor.K)
         text = None if inherited else parameter_name_problem(name, "parameter")
         problems = [Problem("name", text, not isinstance(name, str))] if text else []
         if isinstance(name, str) and name in self._components:

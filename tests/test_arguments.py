@@ -129,6 +129,8 @@ CALLS: dict[str, Callable[[Any], object]] = {
     "simulate t_eval (solve_ivp)": lambda v: bgt.simulate(eqs(), 1.0, u=WAVE, t_eval=v),
     "simulate max_step": lambda v: bgt.simulate(eqs(), 1.0, u=STEP, max_step=v),
     "simulate progress": lambda v: bgt.simulate(eqs(), 0.2, u=WAVE, progress=v),
+    "simulate max_steps": lambda v: bgt.simulate(eqs(), 0.2, u=WAVE, max_steps=v),
+    "simulate max_memory": lambda v: bgt.simulate(eqs(), 0.2, u=STEP, max_memory=v),
     "simulate a LinearSystem, t": lambda v: bgt.simulate(lin(), v, u=STEP),
     "simulate a LinearSystem, x0": lambda v: bgt.simulate(lin(), 1.0, x0=v, u=STEP),
     "simulate a LinearSystem, u": lambda v: bgt.simulate(lin(), 1.0, u=v),
@@ -477,6 +479,9 @@ VALID: dict[str, Callable[[object], bool]] = {
     "simulate t_eval (solve_ivp)": optional(times(1, (0.0, 1.0))),
     "simulate max_step": lambda v: real(v) and v > 0,  # "Largest step of the solver", default math.inf
     "simulate progress": optional(flag),  # "None (the default) ..., True always, False never"
+    "simulate max_steps": optional(lambda v: real(v) and v >= 1 and (not finite(v) or float(v).is_integer())),  # a
+    # whole number of steps; "math.inf sets no bound", and so does an integer too large for a float
+    "simulate max_memory": lambda v: real(v) and v > 0,  # "The most memory, in bytes, the result may take"
     "simulate a LinearSystem, t": span,
     "simulate a LinearSystem, x0": optional(lambda v: mapping(STATES, finite)(v) or vector(2)(v)),
     "simulate a LinearSystem, u": lambda v: signal(v) or mapping(INPUTS, signal, every=True)(v),

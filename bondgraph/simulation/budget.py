@@ -72,8 +72,8 @@ from typing import Any
 
 import numpy as np
 
-from ..checks import SHORTEST_SPAN, check_end_time, describe, is_real
-from ..errors import BudgetError, ParameterError
+from ..checks import SHORTEST_SPAN, check_end_time, check_real
+from ..errors import BudgetError
 
 __all__ = [
     "ERROR_CHARACTERS",
@@ -137,30 +137,19 @@ _DEFAULT_STEPS_TEXT = (f"the default {MAX_STEPS}, {MAX_IMPLICIT_STEPS} for {', '
 
 
 def check_max_steps(value: object, argument: str = "max_steps") -> float | None:
-    """``value`` as a number of steps: a whole number of at least 1, ``math.inf`` (no budget) or None (the default)."""
+    """``value`` as a number of steps: a whole number of at least 1, ``math.inf`` (no budget) or None (the default).
+
+    An integer too large for a float is no budget (``math.inf``).
+    """
     if value is None:
         return None
-    number = value.item() if isinstance(value, np.ndarray) and value.ndim == 0 else value
-    if is_real(number):
-        steps = float(number)  # type: ignore[arg-type]
-        if steps == math.inf or (math.isfinite(steps) and steps >= 1 and steps.is_integer()):
-            return steps
-    raise ParameterError(
-        f"{argument}: expected a whole number of steps of at least 1 (or math.inf), found {describe(value)}",
-        [argument],
-    )
+    return check_real(value, argument, "a whole number of steps of at least 1 (or math.inf)",
+                      lambda steps: steps == math.inf or (steps >= 1 and steps.is_integer()), finite=False)
 
 
 def check_max_memory(value: object, argument: str = "max_memory") -> float:
     """``value`` as a number of bytes: a positive number, or ``math.inf`` (no budget)."""
-    number = value.item() if isinstance(value, np.ndarray) and value.ndim == 0 else value
-    if is_real(number):
-        size = float(number)  # type: ignore[arg-type]
-        if size > 0:  # NaN fails too
-            return size
-    raise ParameterError(
-        f"{argument}: expected a positive number of bytes (or math.inf), found {describe(value)}", [argument]
-    )
+    return check_real(value, argument, "a positive number of bytes (or math.inf)", lambda size: size > 0, finite=False)
 
 
 def format_bytes(count: float) -> str:

@@ -148,10 +148,9 @@ def time_column(columns: Iterable[Any], where: str = "data") -> Any:
     """
     found = [c for c in columns if str(c).strip().lower() in TIME_COLUMNS]
     if len(found) > 1:
-        raise ParameterError(
-            f"{where}: the columns {', '.join(repr(str(c)) for c in found)} are all named as times (t or time, "
-            "in any case); expected one time column", [str(c) for c in found],
-        )
+        detail = (f"the columns {', '.join(repr(str(c)) for c in found)} are all named as times (t or time, "
+                  "in any case); expected one time column")
+        raise ParameterError(f"{where}: {detail}", [str(c) for c in found], detail=detail)
     return found[0] if found else None
 
 
@@ -250,8 +249,7 @@ def _header(row: list[str], where: str, line: int) -> list[str]:
     try:
         found = time_column(names, where)
     except ParameterError as error:
-        raise ModelFileError(f"{where} line {line}: {error.message.removeprefix(where + ': ')}", path=where,
-                             line=line) from None
+        raise ModelFileError(f"{where} line {line}: {error.detail}", path=where, line=line) from None
     if found is None:
         raise ModelFileError(
             f"{where} line {line}: expected a time column named t or time, found the columns "

@@ -210,7 +210,7 @@ class Compiled:
         try:
             parameter_values(self.eqs, self.values(p))
         except ParameterError as error:
-            raise ParameterError(f"{where}: {error.message}", error.problems) from None
+            raise ParameterError(f"{where}: {error.message}", error.names, element=error.element) from None
 
     def solve(
         self,

@@ -30,15 +30,14 @@ import keyword
 import math
 import re
 from collections.abc import Callable, Collection, Mapping
-from types import MappingProxyType
 from typing import NamedTuple, NoReturn
 
 import sympy
 
 from .errors import ModelFileError
+from .functions import FUNCTIONS, Function, Growth
 
 __all__ = [
-    "FUNCTIONS",
     "MAX_DEPTH",
     "MAX_EXPONENT",
     "MAX_EXTREMUM_ARGUMENTS",
@@ -74,49 +73,7 @@ _QUOTE_LIMIT = 60
 _NONFINITE = (sympy.nan, sympy.zoo, sympy.oo, -sympy.oo)
 
 
-def _heaviside(x: sympy.Expr) -> sympy.Expr:
-    """Unit step that is already 1 at zero, so a step starts at its time."""
-    return sympy.Heaviside(x, 1)
-
-
-#: The functions an expression may call, by name, and the sympy callables they map to.
-FUNCTIONS: Mapping[str, Callable[..., sympy.Expr]] = MappingProxyType(
-    {
-        "sin": sympy.sin,
-        "cos": sympy.cos,
-        "tan": sympy.tan,
-        "asin": sympy.asin,
-        "acos": sympy.acos,
-        "atan": sympy.atan,
-        "atan2": sympy.atan2,
-        "sinh": sympy.sinh,
-        "cosh": sympy.cosh,
-        "tanh": sympy.tanh,
-        "exp": sympy.exp,
-        "log": sympy.log,
-        "sqrt": sympy.sqrt,
-        "abs": sympy.Abs,
-        "sign": sympy.sign,
-        "min": sympy.Min,
-        "max": sympy.Max,
-        "heaviside": _heaviside,
-    }
-)
-
-_ARITY: Mapping[str, tuple[int, int | None]] = MappingProxyType(
-    {name: (1, 1) for name in FUNCTIONS} | {"atan2": (2, 2), "min": (2, None), "max": (2, None)}
-)
-_EXTREMA = frozenset({"min", "max"})
-_MAX_GROWING_ARGUMENT = 709.0
-_GROWING: Mapping[str, tuple[str, bool]] = MappingProxyType(
-    {
-        "exp": ("real", False),
-        "sinh": ("real", True),
-        "cosh": ("real", True),
-        "sin": ("imaginary", True),
-        "cos": ("imaginary", True),
-    }
-)
+_MAX_GROWING_ARGUMENT = 709.0  # exp(709.8) is the largest double
 _FORBIDDEN_CALLS = frozenset(
     {
         "eval",
@@ -671,7 +628,7 @@ class _Parser:
             self.fail(f"unknown name {_quote(name)}", token.start, f"allowed: {_listing(known)}")
         return _Value(sympy.Symbol(name), False, token.start, end)
 
-    def function(self, token: _Token) -> Callable[..., sympy.Expr]:
+    def function(self, token: _Token) -> Function:
         name = token.text
         if name in FUNCTIONS:
             return FUNCTIONS[name]
@@ -698,19 +655,20 @@ class _Parser:
         return args, closing
 
     def call(self, token: _Token) -> _Value:
-        function = self.function(token)
+        record = self.function(token)
+        function = record.symbolic
         args, closing = self.arguments()
         whole = _Value(sympy.S.Zero, False, token.start, closing.start + 1)
-        self.check_arity(token, len(args))
+        self.check_arity(token, record, len(args))
         for arg in args:
             if arg.const:
-                self.check_argument(token.text, arg)
+                self.check_argument(record, arg)
         exprs = [arg.expr for arg in args]
         const = all(arg.const for arg in args)
-        if token.text in _EXTREMA:
+        if record.variadic:
             self.check_extremum(token, function, exprs)
         try:
-            symbolic_extremum = token.text in _EXTREMA and not const
+            symbolic_extremum = record.variadic and not const
             result = _extremum(function, exprs) if symbolic_extremum else function(*exprs)
         except (ArithmeticError, TypeError, ValueError) as exc:
             self.fail(
@@ -740,8 +698,8 @@ class _Parser:
                 "shorter pieces",
             )
 
-    def check_arity(self, token: _Token, count: int) -> None:
-        low, high = _ARITY[token.text]
+    def check_arity(self, token: _Token, record: Function, count: int) -> None:
+        low, high = record.arity
         if low <= count and (high is None or count <= high):
             return
         if high is None:
@@ -756,9 +714,9 @@ class _Parser:
             f"expected {wanted}",
         )
 
-    def check_growth(self, function: str, arg: _Value, value: complex) -> None:
-        """Refuse an argument for which exp, sinh, cosh, sin or cos would overflow a double."""
-        part, symmetric = _GROWING[function]
+    def check_growth(self, function: str, growth: Growth, arg: _Value, value: complex) -> None:
+        """Refuse an argument for which a function that grows (exp, sinh ...) would overflow a double."""
+        part, symmetric = growth
         size = value.real if part == "real" else value.imag
         if size > _MAX_GROWING_ARGUMENT or (symmetric and -size > _MAX_GROWING_ARGUMENT):
             limit = f"{_MAX_GROWING_ARGUMENT:.0f}"
@@ -769,8 +727,9 @@ class _Parser:
                 f"expected the {part} part of the argument of {function}() to be {bounds}",
             )
 
-    def check_argument(self, function: str, arg: _Value) -> None:
+    def check_argument(self, record: Function, arg: _Value) -> None:
         """Refuse a constant argument so large that evaluating the function would be slow."""
+        function = record.name
         approx = _approximate(arg.expr)
         magnitude = None if approx is None else _log10_magnitude(approx)
         if approx is None or magnitude is None or magnitude > _MAX_VALUE_LOG10:
@@ -779,8 +738,8 @@ class _Parser:
                 arg.start,
                 f"expected a finite argument below 1e{int(_MAX_VALUE_LOG10)}",
             )
-        if function in _GROWING:
-            self.check_growth(function, arg, _complex_value(approx))
+        if record.growth is not None:
+            self.check_growth(function, record.growth, arg, _complex_value(approx))
 
 
 def _parser(

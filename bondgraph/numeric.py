@@ -20,6 +20,7 @@ from .derive.located import located
 from .elements import Element
 from .errors import AlgebraicLoopError, BondGraphError, DomainError, ModelError, ParameterError
 from .expr import TIME
+from .functions import FUNCTIONS, STEP, difference_quotient, difference_step
 from .linear import LinearSystem
 
 __all__ = [
@@ -525,25 +526,24 @@ def _evaluate_derivatives(
     return out
 
 
+_UNDEFINED_SIDE = {"central": "", "forward": " (the row is not defined below)",
+                   "backward": " (the row is not defined above)"}
+
+
 def _difference(
     row: sympy.Expr, column: sympy.Symbol, at: Mapping[sympy.Basic, float], where: str, notes: list[str]
 ) -> float:
     x0 = float(at[column])
-    step = 1e-6 * (1.0 + abs(x0))
+    step = difference_step(x0)
 
     def value(x: float) -> float | None:
         number = complex(sympy.sympify(row.xreplace({**at, column: x})).evalf())
         return number.real if math.isfinite(abs(number)) and number.imag == 0.0 else None
 
-    centre, ahead, behind = value(x0), value(x0 + step), value(x0 - step)
-    if centre is not None and ahead is not None and behind is not None:
-        slope, how = (ahead - behind) / (2 * step), "a central difference"
-    elif centre is not None and ahead is not None:
-        slope, how = (ahead - centre) / step, "a forward difference (the row is not defined below)"
-    elif centre is not None and behind is not None:
-        slope, how = (centre - behind) / step, "a backward difference (the row is not defined above)"
-    else:
+    quotient = difference_quotient(value(x0 + step), value(x0), value(x0 - step), step)
+    if quotient is None:
         return _to_float(sympy.nan, where)
+    slope, how = quotient.slope, f"a {quotient.side} difference{_UNDEFINED_SIDE[quotient.side]}"
     notes.append(
         f"{where} = d/d({column}) has no value at the operating point ({column} = {x0:.6g}): "
         f"{how} with step {step:.1e} gives {slope:.6g}"
@@ -878,20 +878,13 @@ class _Unary:
     kink: bool = False  # slope 0 by the kink-safe convention: affine models may still hold it
 
 
+_X = sympy.Symbol("x", real=True)
+#: The functions of the function table whose nodes hold one argument, with their numpy values and
+#: slopes (a step ``Heaviside(x, 1)`` holds its value at 0 too: it is left to lambdify).
 _UNARIES: dict[type, _Unary] = {
-    sympy.sin: _Unary(np.sin, lambda a, v: np.cos(a)),
-    sympy.cos: _Unary(np.cos, lambda a, v: -np.sin(a)),
-    sympy.tan: _Unary(np.tan, lambda a, v: 1.0 + v * v),
-    sympy.exp: _Unary(np.exp, lambda a, v: v),
-    sympy.log: _Unary(np.log, lambda a, v: 1.0 / a),
-    sympy.sinh: _Unary(np.sinh, lambda a, v: np.cosh(a)),
-    sympy.cosh: _Unary(np.cosh, lambda a, v: np.sinh(a)),
-    sympy.tanh: _Unary(np.tanh, lambda a, v: 1.0 - v * v),
-    sympy.atan: _Unary(np.arctan, lambda a, v: 1.0 / (1.0 + a * a)),
-    sympy.asin: _Unary(np.arcsin, lambda a, v: 1.0 / np.sqrt(1.0 - a * a)),
-    sympy.acos: _Unary(np.arccos, lambda a, v: -1.0 / np.sqrt(1.0 - a * a)),
-    sympy.Abs: _Unary(np.abs, lambda a, v: np.sign(a)),
-    sympy.sign: _Unary(np.sign, lambda a, v: np.zeros_like(a), kink=True),
+    f.node: _Unary(f.numeric, f.slope, kink=f.kink == STEP)
+    for f in FUNCTIONS.values()
+    if f.node is not None and f.slope is not None and len(f.symbolic(_X).args) == 1
 }
 
 

@@ -115,7 +115,7 @@ def test_restricted_nodes_come_in_sympy_order_and_only_where_the_domain_can_be_l
         [(sympy.sqrt(e), e, "x >= 0"), (sympy.log(e), e, "x > 0"), (sympy.asin(e / 2), e / 2, "-1 <= x <= 1")],
         key=lambda found: sympy.default_sort_key(found[0]),
     )
-    assert restricted_nodes(expression, {e}) == expected
+    assert [(node, argument, domain.text) for node, argument, domain in restricted_nodes(expression, {e})] == expected
 
 
 def test_parse_expression_names_gives_the_expression_and_the_names_written():

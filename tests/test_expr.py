@@ -12,7 +12,6 @@ from hypothesis import strategies as st
 
 from bondgraph.errors import ModelFileError
 from bondgraph.expr import (
-    FUNCTIONS,
     MAX_DEPTH,
     MAX_EXPONENT,
     MAX_LENGTH,
@@ -20,6 +19,7 @@ from bondgraph.expr import (
     expression_names,
     parse_expression,
 )
+from bondgraph.functions import FUNCTIONS
 
 a, b, c, k, k3, q, x, y, z = sympy.symbols("a b c k k3 q x y z")
 theta, ell = sympy.symbols("theta l")
@@ -435,12 +435,12 @@ def _power(parts: tuple[Node, int, str]) -> Node:
 
 def _call(parts: tuple[str, Node]) -> Node:
     name, arg = parts
-    return f"{name}({arg[0]})", FUNCTIONS[name](arg[1]), ATOM
+    return f"{name}({arg[0]})", FUNCTIONS[name].symbolic(arg[1]), ATOM
 
 
 def _call2(parts: tuple[str, Node, Node]) -> Node:
     name, first, second = parts
-    function = FUNCTIONS[name]
+    function = FUNCTIONS[name].symbolic
     if name == "atan2" or (first[1].is_number and second[1].is_number):
         expected = function(first[1], second[1])
     else:

@@ -5,7 +5,9 @@
 into an unevaluated derivative for arguments it cannot show real. Neither
 can be evaluated numerically. Here ``sign`` has derivative 0 and ``abs(u)``
 has ``sign(u) du`` (both exact away from the kink, one-sided at it), and any
-derivative still unevaluated becomes a central difference of that entry only.
+derivative still unevaluated becomes a central difference quotient
+(:func:`bondgraph.functions.difference_quotient`) of that entry only. Where
+the slopes jump is the function table's (:mod:`bondgraph.functions`).
 """
 
 from __future__ import annotations
@@ -14,9 +16,13 @@ import itertools
 
 import sympy
 
+from ..functions import CORNER, TIE, difference_quotient, difference_step, function_of, nodes
+
 __all__ = ["at_kink", "derivative", "kink_note", "kinks"]
 
-_STEP = sympy.Float(1e-6)
+#: The functions whose slope jumps somewhere, and those among them whose arguments meet there (min, max).
+_KINKS = nodes(lambda f: f.kink is not None)
+_TIES = nodes(lambda f: f.kink == TIE)
 
 
 def derivative(expression: sympy.Expr, symbol: sympy.Symbol) -> sympy.Expr:
@@ -29,13 +35,11 @@ def derivative(expression: sympy.Expr, symbol: sympy.Symbol) -> sympy.Expr:
     >>> derivative(sympy.sign(x) * sympy.sqrt(sympy.Abs(x)), x)
     sign(x)**2/(2*sqrt(Abs(x)))
     """
-    if expression.has(sympy.Min, sympy.Max):
+    if expression.has(*_TIES):
         # sympy's own derivative of min and max weighs every argument by Heaviside steps, which
         # at a tie (Heaviside(0) = 1/2) gives a slope no side has; as a piecewise law the
         # derivative at a tie is that of the first argument reaching it, a one-sided slope
-        expression = expression.replace(
-            lambda e: isinstance(e, (sympy.Min, sympy.Max)), lambda e: e.rewrite(sympy.Piecewise)
-        )
+        expression = expression.replace(lambda e: isinstance(e, _TIES), lambda e: e.rewrite(sympy.Piecewise))
     result = sympy.diff(expression, symbol)
     if not result.has(sympy.DiracDelta, sympy.Derivative):
         return result
@@ -57,21 +61,20 @@ def _evaluate(unevaluated: sympy.Derivative) -> sympy.Expr:
 
 
 def _difference(unevaluated: sympy.Derivative) -> sympy.Expr:
-    """A central difference, step relative to the point, for one first derivative."""
-    inner = unevaluated.expr
-    total = inner
+    """Central difference quotients, step relative to the point, one per derivative taken."""
+    total = unevaluated.expr
     for symbol, count in unevaluated.variable_count:
         for _ in range(int(count)):
-            step = _STEP * (1 + sympy.Abs(symbol))
-            total = (total.xreplace({symbol: symbol + step}) - total.xreplace({symbol: symbol - step})) / (2 * step)
+            step = difference_step(symbol)
+            quotient = difference_quotient(total.xreplace({symbol: symbol + step}), total,
+                                           total.xreplace({symbol: symbol - step}), step)
+            assert quotient is not None  # an expression is defined on both sides
+            total = quotient.slope
     return total
 
 
-_KINKS = (sympy.Abs, sympy.sign, sympy.Heaviside, sympy.Min, sympy.Max)
-
-
 def kinks(expressions: list[sympy.Expr]) -> list[sympy.Expr]:
-    """The ``abs``, ``sign`` and ``Heaviside`` nodes of ``expressions``: where derivatives jump.
+    """The nodes of ``expressions`` whose slope jumps somewhere (``abs``, ``sign``, ``min`` ...).
 
     Examples
     --------
@@ -89,7 +92,8 @@ def kinks(expressions: list[sympy.Expr]) -> list[sympy.Expr]:
 
 def at_kink(node: sympy.Expr, values: dict[sympy.Basic, float]) -> bool:
     """True when the kink ``node`` (of :func:`kinks`) is exactly at its kink at ``values``."""
-    if isinstance(node, (sympy.Min, sympy.Max)):
+    function = function_of(node)
+    if function is not None and function.kink == TIE:
         points = [arg.xreplace(values) for arg in node.args]
         if not all(p.is_number and p.is_real for p in points):
             return False
@@ -101,15 +105,17 @@ def at_kink(node: sympy.Expr, values: dict[sympy.Basic, float]) -> bool:
 
 def kink_note(node: sympy.Expr) -> str:
     """How the derivative of ``node`` is taken at its kink, in words."""
-    if isinstance(node, (sympy.Min, sympy.Max)):
+    function = function_of(node)
+    assert function is not None and function.kink is not None, "a node of kinks()"
+    if function.kink == TIE:
         return (
             f"{sympy.sstr(node)} is at a tie of its arguments: its derivative there is that of the "
             "first argument in the tie, the slope on one side only"
         )
     argument = sympy.sstr(node.args[0])
-    if isinstance(node, sympy.Abs):
+    if function.kink == CORNER:
         return (
-            f"abs({argument}) is at its kink ({argument} = 0): its derivative there is taken as 0, "
+            f"{function.name}({argument}) is at its kink ({argument} = 0): its derivative there is taken as 0, "
             "the mean of the one-sided derivatives -1 and 1"
         )
     return (

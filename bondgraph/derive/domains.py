@@ -15,6 +15,8 @@ from dataclasses import dataclass
 
 import sympy
 
+from ..functions import FUNCTIONS, NONNEGATIVE, Domain
+
 __all__ = ["DomainGuard", "LawOrigin", "domain_guards", "restricted_nodes"]
 
 
@@ -39,8 +41,8 @@ class DomainGuard:
     ----------
     argument : sympy.Expr
         The expression whose value must stay in the domain.
-    condition : str
-        The domain, as text over ``x`` (``"x >= 0"``, ``"x > 0"``, ``"-1 <= x <= 1"``).
+    domain : Domain
+        The domain of the function (:mod:`bondgraph.functions`).
     node : sympy.Expr
         The restricted subexpression itself (``sqrt(...)``, ``log(...)``).
     origin : LawOrigin or None
@@ -48,30 +50,26 @@ class DomainGuard:
     """
 
     argument: sympy.Expr
-    condition: str
+    domain: Domain
     node: sympy.Expr
     origin: LawOrigin | None
 
+    @property
+    def condition(self) -> str:
+        """The domain, as text over ``x`` (``"x >= 0"``, ``"x > 0"``, ``"-1 <= x <= 1"``)."""
+        return self.domain.text
+
     def holds(self, value: complex) -> bool:
-        """True when ``value`` lies in the domain."""
+        """True when ``value`` lies in the domain (never for NaN: the argument is undefined already)."""
         if isinstance(value, complex) and value.imag != 0.0:
             return False
-        x = float(value.real if isinstance(value, complex) else value)
-        if x != x:  # NaN: the argument itself is already undefined
-            return False
-        return {
-            "x >= 0": x >= 0.0,
-            "x > 0": x > 0.0,
-            "-1 <= x <= 1": -1.0 <= x <= 1.0,
-            "x >= 1": x >= 1.0,
-            "-1 < x < 1": -1.0 < x < 1.0,
-        }[self.condition]
+        return bool(self.domain.contains(float(value.real if isinstance(value, complex) else value)))
 
     def describe(self, value: float, where: str = "") -> str:
         """What left the domain, with ``value``, ``where`` (e.g. the time) and how to fix it."""
         culprit = str(self.origin) if self.origin is not None else f"the subexpression {sympy.sstr(self.node)}"
         hint = ""
-        if self.condition == "x >= 0" and self.origin is not None:
+        if self.domain == NONNEGATIVE and self.origin is not None:
             hint = "; if the variable can change sign, write the law for both signs, e.g. sign(x)*sqrt(abs(x))"
         return (
             f"{culprit} is evaluated outside its domain: {sympy.sstr(self.node)} needs "
@@ -79,19 +77,17 @@ class DomainGuard:
         )
 
 
-_FUNCTION_DOMAINS: dict[type, str] = {
-    sympy.log: "x > 0",
-    sympy.asin: "-1 <= x <= 1",
-    sympy.acos: "-1 <= x <= 1",
-    sympy.acosh: "x >= 1",
-    sympy.atanh: "-1 < x < 1",
+#: The node classes of the functions defined on part of the real line only, with their domains;
+#: ``sqrt`` is a power, restricted as every fractional power is.
+_FUNCTION_DOMAINS: dict[type, Domain] = {
+    f.node: f.domain for f in FUNCTIONS.values() if f.node is not None and f.domain is not None
 }
 
 
 def restricted_nodes(
     expression: sympy.Expr, variables: Collection[sympy.Basic]
-) -> list[tuple[sympy.Expr, sympy.Expr, str]]:
-    """``(node, argument, condition)`` for each restricted-domain function in ``expression``.
+) -> list[tuple[sympy.Expr, sympy.Expr, Domain]]:
+    """``(node, argument, domain)`` for each restricted-domain function in ``expression``.
 
     Symbols not among ``variables`` (time, states, inputs, loop unknowns) are
     parameters, taken as positive: ``sqrt(k)`` with a parameter ``k`` is not
@@ -101,7 +97,8 @@ def restricted_nodes(
     --------
     >>> import sympy
     >>> e, k = sympy.symbols("e k", real=True)
-    >>> restricted_nodes(sympy.sqrt(e) + sympy.sqrt(sympy.Abs(e) / k), {e})
+    >>> [(node, argument, domain.text) for node, argument, domain in
+    ...  restricted_nodes(sympy.sqrt(e) + sympy.sqrt(sympy.Abs(e) / k), {e})]
     [(sqrt(e), e, 'x >= 0')]
     """
     candidates = [c for c in map(_restriction, expression.atoms(sympy.Pow, *_FUNCTION_DOMAINS)) if c is not None]
@@ -109,28 +106,23 @@ def restricted_nodes(
     return [c for c in candidates if not _always_inside(c[1], c[2], variables)]
 
 
-def _restriction(node: sympy.Expr) -> tuple[sympy.Expr, sympy.Expr, str] | None:
-    """``(node, argument, condition)`` if ``node`` is a power or function whose domain is restricted."""
+def _restriction(node: sympy.Expr) -> tuple[sympy.Expr, sympy.Expr, Domain] | None:
+    """``(node, argument, domain)`` if ``node`` is a power or function whose domain is restricted."""
     if isinstance(node, sympy.Pow):
         base, exponent = node.as_base_exp()
         if exponent.is_integer is not False or not exponent.is_real:
             return None
         if exponent.is_Rational and exponent.q % 2 == 1:  # odd roots are real everywhere
             return None
-        return node, base, "x >= 0"
+        return node, base, NONNEGATIVE
     if type(node) in _FUNCTION_DOMAINS:
         return node, node.args[0], _FUNCTION_DOMAINS[type(node)]
     return None
 
 
-def _always_inside(argument: sympy.Expr, condition: str, variables: Collection[sympy.Basic]) -> bool:
+def _always_inside(argument: sympy.Expr, domain: Domain, variables: Collection[sympy.Basic]) -> bool:
     positive = {s: sympy.Dummy(str(s), positive=True) for s in argument.free_symbols - set(variables)}
-    value = argument.xreplace(positive)
-    if condition == "x >= 0":
-        return bool(value.is_nonnegative)
-    if condition == "x > 0":
-        return bool(value.is_positive)
-    return argument.is_number and bool(sympy.Interval(-1, 1).contains(argument))
+    return domain.surely_contains(argument.xreplace(positive))
 
 
 def domain_guards(
@@ -141,7 +133,7 @@ def domain_guards(
     """Every restricted-domain function in ``expressions``, once, with its origin when known."""
     guards: dict[sympy.Expr, DomainGuard] = {}
     for expression in expressions:
-        for node, argument, condition in restricted_nodes(expression, variables):
+        for node, argument, domain in restricted_nodes(expression, variables):
             if node not in guards:
-                guards[node] = DomainGuard(argument, condition, node, origins.get(node))
+                guards[node] = DomainGuard(argument, domain, node, origins.get(node))
     return tuple(guards.values())

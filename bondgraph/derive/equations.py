@@ -15,6 +15,7 @@ from ..bulk import paused_collector
 from ..elements import FrozenMap
 from ..errors import ModelError, SingularityWarning
 from ..expr import TIME
+from ..functions import function_of, nodes
 from ..model import BondGraph
 from . import budget
 from .arguments import check_distinct, check_model, check_names, check_storages
@@ -482,7 +483,8 @@ def vanishing_denominators(
 
     Parameters are taken as positive when deciding (masses, lengths, resistances);
     when that does not settle it, the parameters' ``values`` are used, with
-    ``sin`` and ``cos`` bounded by [-1, 1] (``3 - sin(theta)`` never vanishes).
+    each function of bounded range replaced by its range (``sin`` and ``cos``
+    by [-1, 1]: ``3 - sin(theta)`` never vanishes).
 
     Examples
     --------
@@ -517,6 +519,10 @@ def _keeps_its_sign(expression: sympy.Expr, states: set[sympy.Symbol]) -> bool:
     return bool(value.is_positive or value.is_negative)
 
 
+#: The functions whose values lie in a bounded range (``sin``, ``cos``, ``tanh`` ...).
+_BOUNDED = nodes(lambda f: f.bounds is not None)
+
+
 def _bounded_away_from_zero(
     expression: sympy.Expr, states: set[sympy.Symbol], values: Mapping[sympy.Symbol, float | None]
 ) -> bool:
@@ -526,7 +532,7 @@ def _bounded_away_from_zero(
         return False
     everywhere = sympy.AccumBounds(-sympy.oo, sympy.oo)
     bounded = expression.xreplace({s: sympy.Float(v) for s, v in numbers.items()}).replace(
-        lambda e: isinstance(e, (sympy.sin, sympy.cos)), lambda e: sympy.AccumBounds(-1, 1)
+        lambda e: isinstance(e, _BOUNDED), lambda e: sympy.AccumBounds(*function_of(e).bounds)  # type: ignore[union-attr, misc]
     )
     try:
         value = bounded.xreplace({s: everywhere for s in states})

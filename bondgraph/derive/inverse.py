@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import sympy
 
+from ..functions import EACH_INCREASING, INCREASING, TIE, function_of, nodes
 from . import budget
 
 __all__ = ["Inverse", "NotMonotoneError", "invert", "is_strictly_monotone"]
@@ -67,7 +68,7 @@ def is_strictly_monotone(law: sympy.Expr, x: sympy.Symbol) -> bool | None:
     shown = _direction(_real_positive(law), x)
     if shown is not None and shown[0] and shown[1]:
         return shown[0] > 0
-    if law.has(sympy.Min, sympy.Max) or not budget.affordable(law, MONOTONE_NODES, MONOTONE_NODES):
+    if law.has(*_TIES) or not budget.affordable(law, MONOTONE_NODES, MONOTONE_NODES):
         return None  # sympy's tests take minutes on these: the law is kept one-way
     line = sympy.Interval(-sympy.oo, sympy.oo)
     for increasing, test in ((True, sympy.is_strictly_increasing), (False, sympy.is_strictly_decreasing)):
@@ -86,7 +87,8 @@ def is_strictly_monotone(law: sympy.Expr, x: sympy.Symbol) -> bool | None:
     return None
 
 
-_INCREASING = (sympy.exp, sympy.atan, sympy.tanh, sympy.sinh, sympy.asinh, sympy.erf)
+#: Functions whose arguments meet at kinks (min, max): sympy's monotonicity tests take minutes on them.
+_TIES = nodes(lambda f: f.kink == TIE)
 
 
 def _direction(law: sympy.Expr, x: sympy.Symbol) -> tuple[int, bool] | None:
@@ -102,7 +104,9 @@ def _direction(law: sympy.Expr, x: sympy.Symbol) -> tuple[int, bool] | None:
         return 0, False
     if law == x:
         return 1, True
-    if law.is_Add or isinstance(law, (sympy.Min, sympy.Max)):
+    function = function_of(law)
+    monotone = function.monotone if function is not None else None
+    if law.is_Add or monotone == EACH_INCREASING:
         parts = [_direction(arg, x) for arg in law.args]
         if any(part is None for part in parts):
             return None
@@ -121,7 +125,7 @@ def _direction(law: sympy.Expr, x: sympy.Symbol) -> tuple[int, bool] | None:
         if exponent.is_Integer and exponent > 0 and exponent.is_odd:
             return _direction(base, x)
         return None
-    if isinstance(law, _INCREASING):
+    if monotone == INCREASING and function is not None and function.domain is None:  # on the whole line
         return _direction(law.args[0], x)
     return None
 

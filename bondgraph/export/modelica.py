@@ -12,6 +12,7 @@ from typing import ClassVar
 import sympy
 
 from ..expr import TIME
+from ..functions import Function
 from .names import MODELICA_KEYWORDS, model_identifier
 from .plan import Plan, Quantity
 from .printing import C99Printer, print_rows
@@ -23,37 +24,25 @@ __all__ = ["ModelicaPrinter", "modelica_model"]
 class ModelicaPrinter(C99Printer):
     """The C99 printer, with Modelica's spelling where the two languages differ.
 
-    Powers are ``a^b``, ``abs``, ``sign``, ``min``, ``max`` are Modelica's
-    built-in functions, and a piecewise expression is ``if ... then ... else``.
-    Constants are literals, as in C: Modelica has no ``M_PI``.
+    Powers are ``a^b``, the functions of the table are spelt as its records
+    spell them for Modelica (``abs``, ``sign``, ``min``, ``max`` are
+    Modelica's built-in functions), and a piecewise expression is
+    ``if ... then ... else``. Constants are literals, as in C: Modelica has
+    no ``M_PI``.
     """
 
     printmethod = "_modelicacode"
     language = "Modelica"
     reserved_words: ClassVar[set[str]] = set()  # the identifiers are Modelica's already
 
-    def _print_Pow(self, expr: sympy.Pow) -> str:
+    def spelling(self, function: Function) -> str:
+        return function.modelica
+
+    def _print_Pow(self, expr: sympy.Pow, rational: bool = False) -> str:
         precedence = sympy.printing.precedence.precedence(expr)
         if expr.exp == sympy.S.Half:
-            return f"sqrt({self._print(expr.base)})"
+            return self._root(expr.base)
         return f"{self.parenthesize(expr.base, precedence)}^{self.parenthesize(expr.exp, precedence)}"
-
-    def _print_Abs(self, expr: sympy.Abs) -> str:
-        return f"abs({self._print(expr.args[0])})"
-
-    def _print_sign(self, expr: sympy.sign) -> str:
-        return f"sign({self._print(expr.args[0])})"
-
-    def _print_Min(self, expr: sympy.Min) -> str:
-        return self._nested("min", list(expr.args))
-
-    def _print_Max(self, expr: sympy.Max) -> str:
-        return self._nested("max", list(expr.args))
-
-    def _nested(self, name: str, args: list[sympy.Expr]) -> str:
-        if len(args) == 1:
-            return self._print(args[0])
-        return f"{name}({self._print(args[0])}, {self._nested(name, args[1:])})"
 
     def _print_Piecewise(self, expr: sympy.Piecewise) -> str:
         text = ""
@@ -63,9 +52,6 @@ class ModelicaPrinter(C99Printer):
             else:
                 text = f"(if {self._print(condition)} then {self._print(value)} else {text or '0.0'})"
         return text
-
-    def _print_Heaviside(self, expr: sympy.Heaviside) -> str:
-        return self._print(expr.rewrite(sympy.Piecewise))
 
     def _print_And(self, expr: sympy.And) -> str:
         return "(" + " and ".join(self._print(a) for a in expr.args) + ")"

@@ -19,6 +19,8 @@ import keyword
 import re
 from collections.abc import Iterable, Mapping
 
+from ..functions import called_names
+
 __all__ = ["C_KEYWORDS", "MAX_MODEL_IDENTIFIER", "MODELICA_KEYWORDS", "PYTHON_KEYWORDS", "identifier",
            "identifiers", "model_identifier"]
 
@@ -27,23 +29,25 @@ def _words(text: str) -> frozenset[str]:
     return frozenset(text.split())
 
 
-#: C99 keywords, names of the C library and of the generated code that a name must not take.
+#: C99 keywords, names of the C library and of the generated code that a name must not take: the
+#: functions the table spells (:attr:`bondgraph.functions.Function.c`), those the printer writes
+#: for powers (``pow``, ``cbrt``) and those the templates of the generated code call.
 C_KEYWORDS = _words("""
 auto break case char const continue default do double else enum extern float for goto if inline int long
 register restrict return short signed sizeof static struct switch typedef union unsigned void volatile while
-_Bool _Complex _Imaginary asm bool true false NULL main sin cos tan asin acos atan atan2 sinh cosh tanh exp log
-log10 sqrt cbrt pow fabs fmin fmax floor ceil isfinite isnan INFINITY NAN abs t x u p z y
-""")
+_Bool _Complex _Imaginary asm bool true false NULL main
+log10 cbrt pow floor ceil isfinite isnan INFINITY NAN abs t x u p z y
+""") | called_names(lambda function: function.c)
 
-#: Modelica keywords and the names of the built-in functions the equations use.
+#: Modelica keywords and the names of the built-in functions the equations use (those the table
+#: spells, :attr:`bondgraph.functions.Function.modelica`, and a few more).
 MODELICA_KEYWORDS = _words("""
 algorithm and annotation assert block break class connect connector constant constrainedby der discrete each
 else elseif elsewhen encapsulated end enumeration equation expandable extends external false final flow for
 function if import impure in initial inner input loop model not operator or outer output package parameter
 partial protected public pure record redeclare replaceable return stream then true type when while within time
-Real Integer Boolean String sin cos tan asin acos atan atan2 sinh cosh tanh exp log log10 sqrt abs sign min max
-noEvent smooth pre
-""")
+Real Integer Boolean String log10 noEvent smooth pre
+""") | called_names(lambda function: function.modelica)
 
 #: Python keywords and the names of the generated module.
 PYTHON_KEYWORDS = frozenset([*keyword.kwlist, "numpy", "math", "functools", "t", "x", "u", "p", "z"])

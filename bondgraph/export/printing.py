@@ -5,6 +5,10 @@ The symbols become entries of flat arrays (``x[i]`` states, ``u[i]`` inputs,
 pulls out the subexpressions shared by the rows of one function, and a
 sympy code printer (:class:`C99Printer`, or NumPy's) writes each line.
 
+The functions of the function table are written as its records spell them
+for the printer's language (:attr:`~bondgraph.functions.Function.c`,
+:attr:`~bondgraph.functions.Function.modelica`).
+
 Constants are numbers in the code: sympy's C printer writes π as ``M_PI``,
 ``sqrt(2)`` as ``M_SQRT2``, ``log(2)`` as ``M_LN2`` (macros of POSIX's
 ``math.h`` that neither C99 nor Modelica defines, and that a parameter of the
@@ -24,6 +28,7 @@ from sympy.printing.codeprinter import CodePrinter
 
 from ..errors import ModelError
 from ..expr import TIME
+from ..functions import FUNCTIONS, Function, function_of
 from .plan import Plan
 
 __all__ = ["C99Printer", "Printed", "array_symbols", "constant_literal", "print_rows"]
@@ -47,19 +52,39 @@ def constant_literal(value: sympy.Expr) -> str:
 
 
 class C99Printer(C99CodePrinter):
-    """sympy's C99 printer, with every constant written as a literal (see the module's text).
+    """sympy's C99 printer, with every constant written as a literal and the table's functions as it spells them.
 
-    >>> C99Printer({"strict": True}).doprint(sympy.pi * sympy.Symbol("x") + sympy.log(2) + sympy.EulerGamma)
+    >>> x = sympy.Symbol("x")
+    >>> C99Printer({"strict": True}).doprint(sympy.pi * x + sympy.log(2) + sympy.EulerGamma)
     '3.1415926535897931*x + 0.57721566490153287 + 0.69314718055994529'
+    >>> C99Printer({"strict": True}).doprint(sympy.Abs(x) + sympy.sqrt(x) + sympy.Max(x, 1, sympy.sin(x)))
+    'sqrt(x) + fabs(x) + fmax(1, fmax(x, sin(x)))'
     """
 
     def __init__(self, settings: dict[str, Any] | None = None) -> None:
         super().__init__({**(settings or {}), "math_macros": {}})
 
+    def spelling(self, function: Function) -> str:
+        """How this printer's language writes ``function``: a template of its arguments."""
+        return function.c
+
     def _print(self, expr: Any, **kwargs: Any) -> str:
         if isinstance(expr, sympy.NumberSymbol) or (isinstance(expr, sympy.Basic) and expr in _MACRO_CONSTANTS):
             return constant_literal(expr)
+        function = function_of(expr) if isinstance(expr, sympy.Basic) else None
+        if function is not None:
+            return function.spell(self.spelling(function), [self._print(a) for a in function.arguments(expr)])
         return str(super()._print(expr, **kwargs))
+
+    def _print_Pow(self, expr: sympy.Pow, rational: bool = False) -> str:
+        if expr.exp == sympy.S.Half:
+            return self._root(expr.base)
+        return str(super()._print_Pow(expr))
+
+    def _root(self, base: sympy.Expr) -> str:
+        """The square root of ``base``, which sympy writes as the power ``base**(1/2)``."""
+        sqrt = FUNCTIONS["sqrt"]
+        return sqrt.spell(self.spelling(sqrt), [self._print(base)])
 
 
 def array_symbols(plan: Plan) -> dict[sympy.Basic, sympy.Basic]:

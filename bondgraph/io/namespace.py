@@ -44,7 +44,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from ..elements import Element
-from ..expr import FUNCTIONS
+from ..functions import FUNCTIONS
 
 __all__ = ["Definition", "clashes", "is_plain_name"]
 

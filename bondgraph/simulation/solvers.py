@@ -37,6 +37,7 @@ import sympy
 from ..derive.located import located
 from ..errors import BondGraphError, BudgetError, ParameterError
 from ..expr import TIME
+from ..functions import FORWARD_STEP, difference_quotient, difference_step
 from ..linear import LinearSystem
 from ..numeric import (
     NumericModel,
@@ -208,7 +209,7 @@ def _all_finite(matrix: Any) -> bool:
 
 
 def _finite_jacobian(model: NumericModel, time: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """The model's Jacobian, or forward differences of its rates where that is not finite (a kink).
+    """The model's Jacobian, or forward difference quotients of its rates where that is not finite (a kink).
 
     ``time``, ``x`` and ``u`` are finite, of the model's sizes: the model's own checks are skipped.
     """
@@ -220,10 +221,12 @@ def _finite_jacobian(model: NumericModel, time: float, x: np.ndarray, u: np.ndar
     base = rhs(time, x, u)
     out = np.empty((x.size, x.size))
     for j in range(x.size):
-        step = 1e-7 * (1.0 + abs(x[j]))
+        step = difference_step(x[j], FORWARD_STEP)
         shifted = np.array(x, dtype=float)
         shifted[j] += step
-        out[:, j] = (rhs(time, shifted, u) - base) / step
+        quotient = difference_quotient(rhs(time, shifted, u), base, None, step)
+        assert quotient is not None  # the rates are given ahead and at the point
+        out[:, j] = quotient.slope
     return out
 
 

@@ -20,9 +20,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from .elements import DOMAINS, Element, FrozenMap
+from .elements import Element, FrozenMap
 from .errors import ModelFileError
 from .expr import expression_names, rename_names
+from .variables import DOMAINS, qualified
 
 if TYPE_CHECKING:
     from .model import BondGraph
@@ -148,7 +149,7 @@ def copy_component(name: str, model: BondGraph, overrides: Mapping[str, float | 
     >>> made.parameters, [e.name for e in made.elements], made.elements[1].value, made.ports
     ({'s.k': 'k_top'}, ['s.J', 's.C'], '1/s.k', {'s.end': 's.J'})
     """
-    prefix = name + "."
+    prefix = qualified(name, "")  # every name of the copy is qualified by the use's name
 
     def rename(text: str) -> str:  # every name a component's expressions use is its own
         return prefix + text

@@ -26,6 +26,8 @@ from enum import Enum
 from types import MappingProxyType
 from typing import Any, NamedTuple, Protocol
 
+from .variables import EFFORT, FLOW, bond_name, qualified
+
 __all__ = [
     "CausalRule",
     "Element",
@@ -40,9 +42,6 @@ __all__ = [
     "register_kind",
     "unregister_kind",
 ]
-
-EFFORT = "e"
-FLOW = "f"
 
 
 def opposite(var: str) -> str:
@@ -70,7 +69,7 @@ class Variable(NamedTuple):
     bond: int
 
     def __str__(self) -> str:
-        return f"{self.var}{self.bond}"
+        return bond_name(self.var, self.bond)
 
 
 class Port(NamedTuple):
@@ -374,11 +373,13 @@ class ElementKind:
 
     def state_name(self, element: str) -> str:
         """``X.q`` for a C named X, ``X.p`` for an I."""
-        return f"{element}.{self.energy}"
+        assert self.energy is not None, "a storage's"
+        return qualified(element, self.energy)
 
     def coenergy_name(self, element: str) -> str:
         """``X.e`` for a C named X, ``X.f`` for an I."""
-        return f"{element}.{self.coenergy}"
+        assert self.coenergy is not None, "a storage's"
+        return qualified(element, self.coenergy)
 
 
 _FIXED_ROLES = {CausalRule.EFFORT_SOURCE: EFFORT, CausalRule.FLOW_SOURCE: FLOW}
@@ -510,17 +511,6 @@ class FrozenMap(dict):
         return self
 
 
-#: Physical domains and the units of their effort, flow, momentum and displacement.
-DOMAINS: Mapping[str, Mapping[str, str]] = MappingProxyType({
-    "electrical": MappingProxyType({"e": "V", "f": "A", "p": "V s", "q": "C"}),
-    "translational": MappingProxyType({"e": "N", "f": "m/s", "p": "N s", "q": "m"}),
-    "rotational": MappingProxyType({"e": "N m", "f": "rad/s", "p": "N m s", "q": "rad"}),
-    "hydraulic": MappingProxyType({"e": "Pa", "f": "m³/s", "p": "Pa s/m³", "q": "m³"}),
-    "thermal": MappingProxyType({"e": "K", "f": "W/K", "p": "K s", "q": "J/K"}),
-    "magnetic": MappingProxyType({"e": "A", "f": "V", "p": "A s", "q": "Wb"}),
-})
-
-
 @dataclass(frozen=True)
 class Element:
     """One element of a bond graph.
@@ -549,7 +539,8 @@ class Element:
         The law is declared strictly monotone, for a law whose monotonicity
         sympy cannot show; it is still checked at sample points.
     domain : str or None
-        The physical domain of the element's bonds (a key of :data:`DOMAINS`),
+        The physical domain of the element's bonds (a key of
+        :data:`bondgraph.variables.DOMAINS`),
         which gives the units of its variables in plots.
     """
 

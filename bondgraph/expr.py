@@ -36,6 +36,7 @@ import sympy
 
 from .errors import ModelFileError
 from .functions import FUNCTIONS, Function, Growth
+from .variables import outermost
 
 __all__ = [
     "MAX_DEPTH",
@@ -596,11 +597,11 @@ class _Parser:
                 "expected a name such as 'I8.p'",
             )
         # after a '.', a keyword is a part of a hierarchical name (the port 'gear.in'), never read as one
-        reserved = [part for part in name.split(".")[:1] if part in _RESERVED]
-        if reserved:
-            inside = f" in {_quote(name)}" if reserved[0] != name else ""
+        head = outermost(name)
+        if head in _RESERVED:
+            inside = f" in {_quote(name)}" if head != name else ""
             self.fail(
-                f"{_quote(reserved[0])}{inside} is a Python keyword, not a name",
+                f"{_quote(head)}{inside} is a Python keyword, not a name",
                 token.start,
                 "expected a name that is not a Python keyword",
             )

@@ -16,8 +16,9 @@ import networkx as nx
 import numpy as np
 
 from .compose import MAX_COMPONENT_DEPTH, MAX_FLAT_ELEMENTS, Component, Port, copy_component, unknown_overrides
-from .elements import DOMAINS, KINDS, Element, ElementKind, FrozenMap, kind_of
+from .elements import KINDS, Element, ElementKind, FrozenMap, kind_of
 from .errors import ModelError
+from .variables import DOMAINS, outermost, qualified, split_outermost
 
 __all__ = ["Bond", "AuxState", "BondGraph"]
 
@@ -615,10 +616,10 @@ class BondGraph:
             return problems
         where = f"bond {tail!r} -> {head!r}"
         for end in (tail, head):
-            owner = self._components.get(end.split(".", 1)[0])
+            owner = self._components.get(outermost(end))
             if owner is None:
                 continue
-            if end == owner.name or end.partition(".")[2] not in {p.name for p in owner.ports}:
+            if end == owner.name or split_outermost(end)[1] not in {p.name for p in owner.ports}:
                 ports = ", ".join(p.name for p in owner.ports) or "none"
                 problems.append(
                     f"{where}: {end!r} is not a port of component {owner.name!r} ({owner.model.name}); "
@@ -899,7 +900,7 @@ class BondGraph:
         """The port ``"motor.shaft"`` of a component (or ``"shaft"``, one of this graph's own)."""
         if not isinstance(label, str):
             raise ModelError(f"expected a port name (text), found {type(label).__name__} {label!r:.60}")
-        owner, _, rest = label.partition(".")
+        owner, rest = split_outermost(label)
         found = None
         if owner in self._components and rest:
             component = self._components[owner].model
@@ -1142,7 +1143,7 @@ class BondGraph:
         found: list[str] = []
         open_ports = set(self.open_ports())
         for use in self._components.values():
-            labels = [f"{use.name}.{p.name}" for p in use.ports]
+            labels = [qualified(use.name, p.name) for p in use.ports]
             if all(label in open_ports for label in labels):
                 at = f" ({use.where})" if use.where else ""
                 found.append(

@@ -33,6 +33,7 @@ from ..derive.equations import StateEquations
 from ..errors import ModelError
 from ..linear import LinearSystem, control_names, ss2tf
 from ..numeric import describe
+from ..variables import derivative_name
 
 if TYPE_CHECKING:
     import control
@@ -41,7 +42,7 @@ if TYPE_CHECKING:
     System: TypeAlias = StateEquations | LinearSystem | control.StateSpace | control.TransferFunction
     LTI: TypeAlias = control.StateSpace | control.TransferFunction
 
-__all__ = ["Channel", "channel", "derivative_name", "frozen", "linear", "pick", "sort_complex", "ss2tf"]
+__all__ = ["Channel", "channel", "frozen", "linear", "pick", "sort_complex", "ss2tf"]
 
 Channel: TypeAlias = str | int | None
 """An input or output: its name, its index, or None for the only one."""
@@ -58,11 +59,6 @@ def sort_complex(values: ArrayLike) -> np.ndarray:
     """``values`` as a flat read-only complex array, sorted by real part, then imaginary part."""
     items = np.asarray(values, dtype=complex).reshape(-1)
     return frozen(sorted(items, key=lambda z: (z.real, z.imag)))
-
-
-def derivative_name(name: str) -> str:
-    """The input name the numeric stage gives to the time derivative of input ``name``."""
-    return f"{name}'"
 
 
 def pick(kind: str, wanted: Channel, names: Sequence[str]) -> int:

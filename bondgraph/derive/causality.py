@@ -26,9 +26,10 @@ from operator import attrgetter
 import numpy as np
 
 from ..bulk import paused_collector
-from ..elements import EFFORT, FLOW, KINDS, CausalRule, ElementKind, FrozenMap
+from ..elements import KINDS, CausalRule, ElementKind, FrozenMap
 from ..errors import CausalConflictError, ModelError, OpenPortWarning
 from ..model import Bond, BondGraph
+from ..variables import EFFORT, FLOW
 from .arguments import check_model, check_storages
 from .located import located, locations
 

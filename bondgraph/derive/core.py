@@ -25,6 +25,7 @@ import networkx as nx
 from ..elements import Element, Port, Rule, StorageLaw, Variable, opposite
 from ..errors import AlgebraicLoopError, CausalConflictError, ModelError
 from ..model import BondGraph
+from ..variables import BOND_QUANTITIES, bond_variable, port_variable
 from .causality import Causality, assign_causality
 from .symbols import state_name
 
@@ -713,22 +714,23 @@ class _Substitution:
         for storage in self.causality.dependent:
             if name == state_name(self.elements[storage]):
                 return _DependentTarget(storage)
-        base, _, var = name.rpartition(".")
-        element = self.elements.get(base)
-        port_bond = self.model.port_bond(base) if element is None and var in ("e", "f") else None
-        if port_bond is not None:  # a component's port: the variable of the bond joined there
-            return Variable(var, port_bond.number)
-        if element is None and base in self.model.ports_inside:  # an open port: its junction's variable
-            element = self.elements[self.model.ports_inside[base]]
-            if not element.spec.is_junction:
-                return None
-        if element is not None and var in ("e", "f"):
-            bonds = self.model.bonds_of(base)
-            if element.spec.is_one_port or element.spec.common == var:
-                return Variable(var, bonds[0].number)
-        if name[:1] in ("e", "f") and name[1:].isdigit() and 1 <= int(name[1:]) <= len(self.model.bonds):
-            return Variable(name[0], int(name[1:]))
-        return None
+        port = port_variable(name)
+        if port is not None and port.quantity in BOND_QUANTITIES:
+            base, var = port
+            element = self.elements.get(base)
+            port_bond = self.model.port_bond(base) if element is None else None
+            if port_bond is not None:  # a component's port: the variable of the bond joined there
+                return Variable(var, port_bond.number)
+            if element is None and base in self.model.ports_inside:  # an open port: its junction's variable
+                element = self.elements[self.model.ports_inside[base]]
+                if not element.spec.is_junction:
+                    return None
+            if element is not None:
+                bonds = self.model.bonds_of(base)
+                if element.spec.is_one_port or element.spec.common == var:
+                    return Variable(var, bonds[0].number)
+        bond = bond_variable(name, len(self.model.bonds))
+        return None if bond is None else Variable(*bond)
 
     def bond_variable_of(self, target: _Target) -> Variable | None:
         if isinstance(target, _ExpressionTarget):

@@ -17,6 +17,7 @@ from ..errors import ModelError, SingularityWarning
 from ..expr import TIME
 from ..functions import function_of, nodes
 from ..model import BondGraph
+from ..variables import owner_of
 from . import budget
 from .arguments import check_distinct, check_model, check_names, check_storages
 from .causality import Causality
@@ -560,7 +561,7 @@ def _to_coenergy(
             new_names.append(name)
             new_symbols.append(symbol)
             continue
-        element = model.element(name.rsplit(".", 1)[0])
+        element = model.element(owner_of(name))
         if element.law is not None:
             raise ModelError(
                 f"element {element.name!r}: co-energy coordinates need a linear storage law, "

@@ -38,6 +38,7 @@ import sympy
 
 from ..errors import ModelError
 from ..model import BondGraph
+from ..variables import owner_of
 from .equations import jacobian
 from .symbols import SymbolTable
 
@@ -166,7 +167,7 @@ def port_hamiltonian(eqs: StateEquations) -> PortHamiltonian:
     linear: dict[int, sympy.Expr] = {}  # the storage's parameter, for a linear law
     energy = sympy.Integer(0)
     for i in storages:
-        element = model.element(eqs.states[i].rsplit(".", 1)[0])
+        element = model.element(owner_of(eqs.states[i]))
         law, parameter = _storage_law(table, element.name, model, where)
         if law is not None:
             phi, argument = law

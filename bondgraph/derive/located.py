@@ -33,6 +33,7 @@ from typing import Any, TypeVar
 
 from ..errors import BondGraphError
 from ..model import BondGraph
+from ..variables import port_variable, split_outermost
 
 __all__ = ["locations", "located", "defined_at"]
 
@@ -50,7 +51,7 @@ def defined_at(model: BondGraph, name: str) -> str | None:
     uses = []
     graph, rest = model, name
     while "." in rest:
-        head, rest = rest.split(".", 1)
+        head, rest = split_outermost(rest)
         use = next((c for c in graph.components if c.name == head), None)
         if use is None:
             break
@@ -120,9 +121,9 @@ def _with(model: BondGraph, text: str) -> str:
 def _candidates(token: str) -> Iterable[str]:
     """``motor.Jr.p`` may name the element ``motor.Jr``: the token, then without its last part."""
     yield token
-    base, _, last = token.rpartition(".")
-    if last in ("e", "f", "p", "q") and base:
-        yield base
+    variable = port_variable(token)
+    if variable is not None:
+        yield variable.owner
 
 
 def _short(where: str) -> str:

@@ -24,6 +24,7 @@ from ..errors import AlgebraicLoopError, BondGraphError, ModelError, ParameterEr
 from ..expr import TIME
 from ..linear import LinearSystem
 from ..model import BondGraph
+from ..variables import derivative_name, owner_of
 from .arguments import check_model, check_names
 from .causality import Causality
 from .core import causality_of, check_coordinates, singular, substitute_choosing
@@ -559,7 +560,7 @@ def _sparse_system(
     return LinearSystem(
         A=a, B=b, C=c, D=d,
         states=tuple(names),
-        inputs=tuple(inputs) + tuple(f"{n}'" for n in derivative_inputs),
+        inputs=tuple(inputs) + tuple(derivative_name(n) for n in derivative_inputs),
         outputs=tuple(wanted),
         name=model.name,
     )
@@ -646,13 +647,13 @@ def _coenergy_scale(model: BondGraph, algebra: SparseAlgebra, states: list[str])
     scale = np.ones(len(states))
     for i, name in enumerate(states):
         if name not in aux:
-            scale[i] = algebra.parameter(model.element(name.rsplit(".", 1)[0]))
+            scale[i] = algebra.parameter(model.element(owner_of(name)))
     return scale
 
 
 def _coenergy_names(model: BondGraph, states: list[str]) -> list[str]:
     aux = {a.name for a in model.aux_states}
-    return [name if name in aux else coenergy_name(model.element(name.rsplit(".", 1)[0])) for name in states]
+    return [name if name in aux else coenergy_name(model.element(owner_of(name))) for name in states]
 
 
 def _matrices(

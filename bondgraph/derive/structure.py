@@ -37,6 +37,7 @@ from ..elements import (
 )
 from ..linear import LinearSystem
 from ..model import BondGraph
+from ..variables import BOND_QUANTITIES, EFFORT, bond_variable, port_variable
 from .causality import BondMap, Causality
 from .symbols import coenergy_name
 
@@ -312,16 +313,18 @@ class _System:
             if text in state_names:
                 found.append(("state", self.state_column[state_names[text]]))
                 continue
-            base, _, var = text.rpartition(".")
-            if var in ("e", "f") and base in self.position:
-                element = self.elements[self.position[base]]
-                if element.spec.is_one_port or element.spec.common == var:
-                    bond = self.model.bonds_of(base)[0].number - 1
-                    found.append(("variable", 2 * bond + (0 if var == "e" else 1)))
+            port = port_variable(text)
+            if port is not None and port.quantity in BOND_QUANTITIES and port.owner in self.position:
+                element = self.elements[self.position[port.owner]]
+                if element.spec.is_one_port or element.spec.common == port.quantity:
+                    bond = self.model.bonds_of(port.owner)[0].number - 1
+                    found.append(("variable", 2 * bond + (0 if port.quantity == EFFORT else 1)))
                     continue
                 return None
-            if text[:1] in ("e", "f") and text[1:].isdigit() and 1 <= int(text[1:]) <= self.size // 2:
-                found.append(("variable", 2 * (int(text[1:]) - 1) + (0 if text[0] == "e" else 1)))
+            numbered = bond_variable(text, self.size // 2)
+            if numbered is not None:
+                quantity, number = numbered
+                found.append(("variable", 2 * (number - 1) + (0 if quantity == EFFORT else 1)))
                 continue
             return None
         return found

@@ -21,10 +21,11 @@ from sympy.polys.monomials import monomial_min
 from sympy.polys.solvers import PolyNonlinearError
 from sympy.solvers.solveset import NonlinearError
 
-from ..elements import EFFORT, FLOW, Element
+from ..elements import Element
 from ..errors import ModelError
 from ..expr import TIME
 from ..model import BondGraph
+from ..variables import EFFORT, FLOW, derivative_name
 from . import budget
 from .budget import identically_singular
 from .core import NonlinearSystemError, singular
@@ -198,7 +199,7 @@ class SympyAlgebra:
 
     def rate(self, state: str) -> sympy.Symbol:
         if state not in self._rates:
-            symbol = sympy.Symbol(f"{state}'", real=True)
+            symbol = sympy.Symbol(derivative_name(state), real=True)
             self._rates[state] = symbol
             self._rate_of[symbol] = state
         return self._rates[state]
@@ -217,7 +218,7 @@ class SympyAlgebra:
                 terms.append(derivative(value, symbol) * self.rate(name))
         for name, symbol in self.table.inputs.items():
             if symbol in symbols:
-                dot = self.input_rates.setdefault(name, sympy.Symbol(f"{name}'", real=True))
+                dot = self.input_rates.setdefault(name, sympy.Symbol(derivative_name(name), real=True))
                 terms.append(derivative(value, symbol) * dot)
         for z in sorted(symbols & self._group.keys(), key=str):
             terms.append(derivative(value, z) * self._implicit_rate(z))

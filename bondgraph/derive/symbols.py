@@ -12,6 +12,7 @@ from ..elements import Element
 from ..errors import ModelError
 from ..expr import TIME, parse_expression_names
 from ..model import BondGraph
+from ..variables import owner_of
 
 __all__ = ["SymbolTable", "state_name", "coenergy_name"]
 
@@ -186,7 +187,7 @@ class SymbolTable:
 
         A dotted name is never a parameter: parameters are plain names.
         """
-        owner = name.rpartition(".")[0]
+        owner = owner_of(name)
         element = next((e for e in self.bg.elements if e.name == owner), None)
         if element is not None and element.spec.is_storage and coenergy_name(element) == name:
             state = self.states.get(state_name(element))

@@ -25,13 +25,13 @@ from pathlib import Path
 from ..derive.equations import StateEquations
 from ..errors import BondGraphError, ModelError, ParameterError
 from ..numeric import check_real
+from ..variables import RATES, port_variable, qualified, unit_of
 from .c import c_sources
 from .compiler import compile_shared, find_compiler, shared_suffix
 from .fmi2 import DECLARATIONS, GLUE
 from .names import C_KEYWORDS
 from .plan import Plan, Quantity
 from .text import c_comment, c_string, fill, xml_attribute
-from .units import unit_of
 
 __all__ = ["MAX_STEPS_PER_CALL", "MIN_STEP", "build_fmu", "model_description", "platform_folder"]
 
@@ -95,11 +95,10 @@ def internal_step(eqs: StateEquations, step: float | None) -> float:
 
 def _derivative_unit(eqs: StateEquations, name: str) -> str | None:
     """``der(X.p)`` is an effort and ``der(X.q)`` a flow, in the domain of ``X``."""
-    if name.endswith(".p"):
-        return unit_of(eqs.model, name[:-1] + "e")
-    if name.endswith(".q"):
-        return unit_of(eqs.model, name[:-1] + "f")
-    return None
+    state = port_variable(name)
+    if state is None or state.quantity not in RATES:
+        return None
+    return unit_of(eqs.model, qualified(state.owner, RATES[state.quantity]))
 
 
 def model_description(eqs: StateEquations, plan: Plan, kind: str, guid: str, sources: list[str],

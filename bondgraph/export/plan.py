@@ -12,8 +12,8 @@ from ..errors import ModelError
 from ..expr import TIME
 from ..model import model_text_problem
 from ..numeric import check_equations, parameter_values
+from ..variables import qualified, unit_of
 from .names import identifiers, model_identifier
-from .units import unit_of
 
 __all__ = ["Plan", "Quantity", "prepare"]
 
@@ -129,5 +129,5 @@ def _input_unit(eqs: StateEquations, name: str) -> str | None:
     for element in model.elements:
         if element.input == name:
             quantity = element.spec.fixed_role
-            return unit_of(model, f"{element.name}.{quantity}") if quantity else None
+            return unit_of(model, qualified(element.name, quantity)) if quantity else None
     return None

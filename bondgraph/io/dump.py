@@ -10,6 +10,7 @@ from ..compose import copy_component
 from ..derive.arguments import check_model
 from ..errors import ModelError
 from ..model import BondGraph
+from ..variables import outermost, qualified, split_outermost
 from .schema import CONVENTION_VERSION
 from .yamlsafe import reads_as_text
 
@@ -44,7 +45,7 @@ def dump(bg: BondGraph) -> str:
     inner = {c.name for c in bg.components}
 
     def own(name: str) -> bool:
-        return name.split(".", 1)[0] not in inner
+        return outermost(name) not in inner
 
     lines = [f"name: {_quote(bg.name)}"]
     if bg.description:
@@ -104,15 +105,15 @@ def _component_lines(bg: BondGraph) -> list[str]:
                 "expected add_component(..., source='parts/motor.yaml') naming a file that holds it"
             )
         defaults = copy_component(use.name, use.model, {}).parameters
-        current = {key[len(use.name) + 1 :]: bg.parameters[key] for key in defaults}
-        overrides = {key: value for key, value in current.items() if value != defaults[use.name + "." + key]}
+        current = {split_outermost(key)[1]: bg.parameters[key] for key in defaults}  # keys inside the use
+        overrides = {key: value for key, value in current.items() if value != defaults[qualified(use.name, key)]}
         made = copy_component(use.name, use.model, overrides)
         changed = [e.name for e in made.elements if elements.get(e.name) != e]
         if changed:
             raise ModelError(
                 f"dump: element {changed[0]!r} is not as component {use.name!r} ({use.source}) defines it "
                 "(changed with with_element?); a model file holds the component as its file says: change "
-                f"its parameters instead (set_parameter({use.name + '.' + changed[0].split('.', 1)[1]!r}, ...))"
+                f"its parameters instead (set_parameter({qualified(use.name, split_outermost(changed[0])[1])!r}, ...))"
             )
         fields = [f"name: {_name(use.name)}", f"model: {_quote(use.source)}"]
         if overrides:

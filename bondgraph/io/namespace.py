@@ -45,11 +45,11 @@ from dataclasses import dataclass
 
 from ..elements import Element
 from ..functions import FUNCTIONS
+from ..variables import EFFORT, FLOW, QUANTITIES, bond_variable, qualified
 
 __all__ = ["Definition", "clashes", "is_plain_name"]
 
 _PLAIN = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
-_BOND_VARIABLE = re.compile(r"([ef])([0-9]+)\Z")
 _KEYWORDS = frozenset(keyword.kwlist) | {"exec", "eval"}
 _KINDS = ("element", "parameter", "local parameter", "input", "auxiliary state", "output", "component")
 # Kinds whose names are read as plain names in expressions (an element's name is read dotted, X.e).
@@ -144,11 +144,11 @@ def _reserved(definition: Definition, bonds: int) -> str:
         return f"{definition.text()}: {name!r} is a Python keyword, which an expression cannot use as a name"
     if name in FUNCTIONS:
         return f"{definition.text()} clashes with the function {name}() of expressions; rename it"
-    match = _BOND_VARIABLE.match(name)
-    if match and 1 <= int(match.group(2)) <= bonds:
-        what = "effort" if match.group(1) == "e" else "flow"
+    bond = bond_variable(name, bonds)
+    if bond is not None:
+        quantity, number = bond
         return (
-            f"{definition.text()} clashes with the {what} of bond {int(match.group(2))} "
+            f"{definition.text()} clashes with the {QUANTITIES[quantity]} of bond {number} "
             f"(an output reads {name} as that bond variable); rename it"
         )
     return ""
@@ -174,7 +174,8 @@ def _clash(earlier: Definition, later: Definition) -> str:
     if "output" in kinds:
         other = earlier if later.kind == "output" else later
         if other.kind == "element":
-            return f"{where}: an output names a variable of an element, {other.name}.e or {other.name}.f"
+            effort, flow = qualified(other.name, EFFORT), qualified(other.name, FLOW)
+            return f"{where}: an output names a variable of an element, {effort} or {flow}"
         return (
             f"{where}: the output would shadow the {other.kind} of that name; an output is a state, "
             "a bond variable or an expression of them (and the results have every input already)"

@@ -27,10 +27,11 @@ from pathlib import Path
 from typing import Any
 
 from ..compose import MAX_COMPONENT_DEPTH, unknown_override_names
-from ..elements import DOMAINS, kind_of
+from ..elements import kind_of
 from ..errors import BondGraphError, ModelFileError
 from ..expr import expression_names
 from ..model import BondGraph, model_text_problem
+from ..variables import DOMAINS, outermost, owner_of
 from .namespace import Definition, clashes, is_plain_name
 from .references import Loading, Use, resolve
 from .yamlsafe import MAX_NAME_CHARS, Lines, clip, parse_document, read_text, short
@@ -392,7 +393,7 @@ class _Builder:
                     line, f"bond {index + 1}: expected [from, to] or {{from: A, to: B}}, found {short(item)}"
                 )
                 continue
-            if any(end.split(".", 1)[0] in self.missing for end in pair):
+            if any(outermost(end) in self.missing for end in pair):
                 self.refused.update(pair)  # the element's own problem says why
             elif not self.attempt(line, partial(bg.connect, *pair)):
                 self.refused.update(pair)
@@ -420,7 +421,7 @@ class _Builder:
             name = message.split("'")[1] if "'" in message else ""
             if name in self.refused or name in at_ports:
                 continue
-            owner = name.split(".", 1)[0]
+            owner = outermost(name)
             if owner in self.component_lines and name in bg.origins:
                 message += f" (defined at {bg.origins[name]})"
             self.problem(self.element_lines.get(name, self.component_lines.get(owner)), message)
@@ -468,7 +469,7 @@ class _Builder:
         """Every name an override expression uses is one the file defines (once all of them are read)."""
         for name, overrides, line in self.overrides:
             for key, unknown in unknown_override_names(bg, overrides).items():
-                unknown = tuple(n for n in unknown if n.split(".", 1)[0] not in self.missing)  # reported already
+                unknown = tuple(n for n in unknown if outermost(n) not in self.missing)  # reported already
                 if not unknown:
                     continue
                 listed = ", ".join(repr(n) for n in unknown)
@@ -526,7 +527,7 @@ class _Builder:
                     label = f"port {short(item['name'])}"
                     where = self.at(item, key, line)
                     self.problem(where, f"{label}: unknown key {short(key)}; expected one of {allowed}")
-            if item["at"].split(".", 1)[0] in self.missing:
+            if outermost(item["at"]) in self.missing:
                 continue
             self.attempt(line, partial(bg.expose, item["name"], item["at"], domain=item.get("domain"),
                                        power=item.get("power")))
@@ -602,8 +603,8 @@ class _Builder:
             for name in used:
                 if name in bg.parameters or name in bg:
                     continue  # a component's parameter (motor.K) or element
-                owner = name.rpartition(".")[0]
-                hidden = owner.split(".", 1)[0] in self.missing or owner in bg.ports_inside
+                owner = owner_of(name)
+                hidden = outermost(owner) in self.missing or owner in bg.ports_inside
                 if owner and owner not in bg and owner not in self.missing and not hidden:
                     self.problem(
                         line,

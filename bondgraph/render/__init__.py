@@ -49,7 +49,7 @@ from .layout import (
     label_box,
     value_text,
 )
-from .plots import FORMATS, draw, plot_bode, plot_step, plot_time_series, quantity_of, release, svg, units_of
+from .plots import FORMATS, draw, plot_bode, plot_step, plot_time_series, release, svg, units_of
 
 __all__ = [
     "FORMATS",
@@ -64,7 +64,6 @@ __all__ = [
     "plot_bode",
     "plot_step",
     "plot_time_series",
-    "quantity_of",
     "release",
     "svg",
     "units_of",

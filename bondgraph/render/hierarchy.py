@@ -32,13 +32,14 @@ from dataclasses import dataclass
 
 from ..compose import Component
 from ..model import Bond, BondGraph
+from ..variables import qualified, split_name, split_outermost
 
 __all__ = ["Cluster", "Level", "LevelBond", "LevelNode", "clusters", "members", "owners", "top_level"]
 
 
 def members(component: Component) -> list[str]:
     """The flat names of every element ``component`` brought in (nested ones too), in its element order."""
-    return [f"{component.name}.{element.name}" for element in component.model.elements]
+    return [qualified(component.name, element.name) for element in component.model.elements]
 
 
 def owners(bg: BondGraph) -> dict[str, str]:
@@ -115,7 +116,7 @@ def top_level(bg: BondGraph) -> Level:
 def _port_name(bg: BondGraph, label: str) -> str | None:
     """``"v"`` for the bond end ``"motor.v"`` written at a component's port, else None."""
     if label in bg.ports_inside:
-        return label.partition(".")[2]
+        return split_outermost(label)[1]
     return None
 
 
@@ -143,7 +144,7 @@ class Cluster:
     @property
     def label(self) -> str:
         """``"motor : dc_motor"``: the name of the use, then the component's model."""
-        return f"{self.path.rpartition('.')[2]} : {self.model}"
+        return f"{split_name(self.path)[1]} : {self.model}"
 
 
 def clusters(bg: BondGraph, prefix: str = "") -> tuple[Cluster, ...]:
@@ -152,6 +153,6 @@ def clusters(bg: BondGraph, prefix: str = "") -> tuple[Cluster, ...]:
     for component in bg.components:
         path = prefix + component.name
         inner = owners(component.model)
-        own = tuple(f"{path}.{e.name}" for e in component.model.elements if e.name not in inner)
-        found.append(Cluster(path, component.model.name, own, clusters(component.model, path + ".")))
+        own = tuple(qualified(path, e.name) for e in component.model.elements if e.name not in inner)
+        found.append(Cluster(path, component.model.name, own, clusters(component.model, qualified(path, ""))))
     return tuple(found)

@@ -9,6 +9,7 @@ import sympy
 from sympy.printing.latex import LatexPrinter
 
 from ..derive import budget
+from ..variables import split_name, underived
 
 if TYPE_CHECKING:
     from ..derive.equations import StateEquations
@@ -18,20 +19,20 @@ __all__ = ["equations_latex", "symbol_names"]
 
 def _name(name: str) -> str:
     """A name in LaTeX; a hierarchical one (``motor.R3``) with its components upright: motor.R_3."""
-    path, _, own = name.rpartition(".")
+    path, own = split_name(name)
     text = sympy.latex(sympy.Symbol(own))
     return rf"\mathrm{{{path}.}}{text}" if path else text
 
 
 def _subscripted(name: str) -> str:
-    base, _, var = name.rpartition(".")
+    base, var = split_name(name)
     if not base:
         return _name(name)
     return f"{var}_{{{_name(base)}}}"
 
 
 def _dotted(name: str) -> str:
-    base, _, var = name.rpartition(".")
+    base, var = split_name(name)
     if not base:
         return r"\dot{" + _name(name) + "}"
     return rf"\dot{{{var}}}_{{{_name(base)}}}"
@@ -144,7 +145,7 @@ def symbol_names(eqs: StateEquations) -> dict[sympy.Symbol, str]:
     names.update({s: _subscripted(s.name) for s in eqs.state_symbols})
     names.update({s: _name(s.name) for s in eqs.input_symbols})
     for symbol in eqs.derivative_symbols:
-        names[symbol] = r"\dot{" + sympy.latex(sympy.Symbol(symbol.name.rstrip("'"))) + "}"
+        names[symbol] = r"\dot{" + sympy.latex(sympy.Symbol(underived(symbol.name) or symbol.name)) + "}"
     return names
 
 

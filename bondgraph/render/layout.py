@@ -58,6 +58,7 @@ from ..derive.causality import Causality, causality_or_reason
 from ..elements import Element, kind_of
 from ..errors import ModelError
 from ..model import Bond, BondGraph
+from ..variables import qualified
 from .hierarchy import LevelBond, top_level
 
 __all__ = [
@@ -1434,7 +1435,7 @@ def _port_geometry(
     box = (left, y - height / 2, left + width, y + height / 2)
     return PortGeometry(
         name=port.name,
-        label=f"{element.name}.{port.name}",
+        label=qualified(element.name, port.name),
         side=side,
         point=_round_point(at),
         text_position=_round_point(anchor),

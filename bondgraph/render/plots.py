@@ -33,7 +33,6 @@ from __future__ import annotations
 import io
 import math
 import os
-import re
 import sys
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -41,10 +40,10 @@ from typing import TYPE_CHECKING, Any
 
 from ..derive.arguments import check_model
 from ..derive.causality import Causality
-from ..elements import DOMAINS
 from ..errors import ModelError
 from ..io.files import refuse_overwriting, write_atomically
 from ..model import BondGraph
+from ..variables import QUANTITIES, quantity_of, underived, unit_of
 from .layout import (
     CHAR_WIDTH,
     HIGHLIGHT,
@@ -67,7 +66,6 @@ __all__ = [
     "plot_bode",
     "plot_step",
     "plot_time_series",
-    "quantity_of",
     "release",
     "svg",
     "units_of",
@@ -405,33 +403,17 @@ def _save(figure: Any, path: Path) -> Path:
     return path
 
 
-_QUANTITIES = {"p": "momentum p", "q": "displacement q", "e": "effort e", "f": "flow f"}
-_QUANTITY_WORDS = {"p": "momentum", "q": "displacement", "e": "effort", "f": "flow"}
-_PORT_VARIABLE = re.compile(r".+\.([pqef])")
-_BOND_VARIABLE = re.compile(r"([ef])\d+")
-
-
-def quantity_of(name: str) -> str | None:
-    """The physical quantity of a state or output name: ``"p"``, ``"q"``, ``"e"``, ``"f"``, or None.
-
-    ``X.p`` is a momentum, ``X.q`` a displacement (or charge), ``X.e`` and
-    ``eN`` efforts, ``X.f`` and ``fN`` flows; anything else (an auxiliary
-    state such as an angle, an input) is a quantity of its own (None).
-
-    Examples
-    --------
-    >>> [quantity_of(n) for n in ("I8.p", "C1.q", "J.e", "f12", "theta")]
-    ['p', 'q', 'e', 'f', None]
-    """
-    match = _PORT_VARIABLE.fullmatch(name) or _BOND_VARIABLE.fullmatch(name)
-    return match.group(1) if match else None
+def _label(quantity: str) -> str:
+    """A panel's label for a quantity: ``"momentum p"``."""
+    return f"{QUANTITIES[quantity]} {quantity}"
 
 
 def units_of(bg: BondGraph, names: Sequence[str]) -> dict[str, str]:
     """The unit of each name whose element (or bond) has a domain, for :func:`plot_time_series`.
 
-    ``X.e``, ``X.f``, ``X.p``, ``X.q`` take the domain of element ``X``, or of
-    its bonds' other ends when ``X`` has none and they agree; ``eN``, ``fN``
+    The unit of each is :func:`bondgraph.variables.unit_of`'s: ``X.e``,
+    ``X.f``, ``X.p``, ``X.q`` take the domain of element ``X``, or of its
+    bonds' other ends when ``X`` has none and they agree; ``eN``, ``fN``
     that of either end of bond ``N``.
 
     Examples
@@ -443,29 +425,8 @@ def units_of(bg: BondGraph, names: Sequence[str]) -> dict[str, str]:
     >>> units_of(bg, ["L1.p", "J.f", "e1", "theta"])
     {'L1.p': 'V s', 'J.f': 'A', 'e1': 'V'}
     """
-    def domain_near(element: str) -> str | None:
-        own = bg.element(element).domain
-        if own is not None:
-            return own
-        around = {bg.element(b.head if b.tail == element else b.tail).domain for b in bg.bonds_of(element)}
-        around.discard(None)
-        return around.pop() if len(around) == 1 else None
-
-    found: dict[str, str] = {}
-    for name in names:
-        quantity = quantity_of(name)
-        if quantity is None:
-            continue
-        domain = None
-        bond = _BOND_VARIABLE.fullmatch(name)
-        if bond and 1 <= int(name[1:]) <= len(bg.bonds):
-            ends = bg.bonds[int(name[1:]) - 1]
-            domain = bg.element(ends.tail).domain or bg.element(ends.head).domain
-        elif "." in name and name.rpartition(".")[0] in bg:
-            domain = domain_near(name.rpartition(".")[0])
-        if domain is not None:
-            found[name] = DOMAINS[domain][quantity]
-    return found
+    units = {name: unit_of(bg, name) for name in names}
+    return {name: unit for name, unit in units.items() if unit is not None}
 
 
 def _unit(name: str, quantity: str | None, units: Mapping[str, str] | None) -> str | None:
@@ -473,7 +434,7 @@ def _unit(name: str, quantity: str | None, units: Mapping[str, str] | None) -> s
         return None
     keys = [name]
     if quantity is not None:
-        keys += [quantity, _QUANTITY_WORDS[quantity], _QUANTITIES[quantity]]
+        keys += [quantity, QUANTITIES[quantity], _label(quantity)]
     for key in keys:
         if units.get(key):
             return str(units[key])
@@ -488,7 +449,7 @@ def _groups(
     for name in names:
         quantity = quantity_of(name)
         unit = _unit(name, quantity, units)
-        key = (_QUANTITIES[quantity] if quantity else f"\0{name}", unit)
+        key = (_label(quantity) if quantity else f"\0{name}", unit)
         groups.setdefault(key, []).append(name)
     return [(label.lstrip("\0"), unit, members) for (label, unit), members in groups.items()]
 
@@ -498,7 +459,7 @@ def _axis_label(label: str, unit: str | None) -> str:
 
 
 def _response_title(result: Any) -> str:
-    inputs = [u for u in getattr(result, "inputs", ()) if not u.endswith("'")]
+    inputs = [u for u in getattr(result, "inputs", ()) if underived(u) is None]
     name = getattr(result, "name", "model")
     return f"{name}: response to {', '.join(inputs)}" if inputs else f"{name}: response"
 
@@ -546,8 +507,9 @@ def plot_time_series(
 
     One panel per physical quantity, on a shared time axis: momenta
     ``X.p``, displacements ``X.q``, efforts ``X.e`` / ``eN`` and flows
-    ``X.f`` / ``fN`` (see :func:`quantity_of`); every other name (an
-    auxiliary state such as an angle, an input) gets a panel of its own.
+    ``X.f`` / ``fN`` (see :func:`bondgraph.variables.quantity_of`); every
+    other name (an auxiliary state such as an angle, an input) gets a panel
+    of its own.
     Each panel has its own legend and names its quantity and unit.
 
     Parameters

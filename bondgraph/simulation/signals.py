@@ -27,6 +27,7 @@ import sympy
 from ..errors import BondGraphError, ParameterError
 from ..expr import TIME, parse_expression
 from ..numeric import check_array, check_real, describe, is_real
+from ..variables import underived
 
 __all__ = ["InputSpec", "Signal", "input_function", "split_inputs"]
 
@@ -36,9 +37,8 @@ InputSpec = None | float | str | Mapping[str, Signal] | Callable[[float], Any]
 
 def split_inputs(names: Sequence[str]) -> tuple[list[str], dict[str, str]]:
     """The plain inputs, and each derivative name ``u'`` with its input ``u``."""
-    plain = [n for n in names if not (n.endswith("'") and n[:-1] in names)]
-    derivatives = {n: n[:-1] for n in names if n.endswith("'") and n[:-1] in names}
-    return plain, derivatives
+    derivatives = {n: base for n in names if (base := underived(n)) is not None and base in names}
+    return [n for n in names if n not in derivatives], derivatives
 
 
 def _formula(text: str, where: str) -> sympy.Expr:

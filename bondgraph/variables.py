@@ -30,12 +30,9 @@ Examples
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from types import MappingProxyType
-from typing import TYPE_CHECKING, NamedTuple
-
-if TYPE_CHECKING:
-    from .model import BondGraph
+from typing import Any, NamedTuple, Protocol
 
 __all__ = [
     "BOND_QUANTITIES",
@@ -181,7 +178,20 @@ def quantity_of(name: str) -> str | None:
     return match.group(1) if match else None
 
 
-def unit_of(bg: BondGraph, name: str) -> str | None:
+class _Model(Protocol):
+    """What :func:`unit_of` reads of a :class:`~bondgraph.BondGraph`."""
+
+    @property
+    def bonds(self) -> Sequence[Any]: ...
+
+    def __contains__(self, name: object) -> bool: ...
+
+    def element(self, name: str) -> Any: ...
+
+    def bonds_of(self, name: str) -> Sequence[Any]: ...
+
+
+def unit_of(bg: _Model, name: str) -> str | None:
     """The unit of variable ``name`` of ``bg`` (``X.p``, ``X.q``, ``X.e``, ``X.f``, ``eN``, ``fN``), or None.
 
     ``X`` gives its own domain, or that of its bonds' other ends when it has

@@ -12,6 +12,7 @@ function names, and form difference quotients, in one place only.
 from __future__ import annotations
 
 import ctypes
+import functools
 import math
 import re
 import shutil
@@ -374,6 +375,12 @@ def test_a_domain_guard_stands_for_each_restricted_function_and_no_other(name: s
     assert found == ([] if function.domain is None else [(node, e, function.domain)])
 
 
+def test_the_readme_lists_the_functions_of_the_table() -> None:
+    text = (PACKAGE.parent / "README.md").read_text(encoding="utf-8")
+    listed = re.search(r"and the functions\s+`([a-z0-9 ]+)`", text)
+    assert listed is not None and listed.group(1).split() == list(FUNCTIONS)
+
+
 def test_functions_the_parser_refuses_have_no_domain_guard() -> None:
     e = sympy.Symbol("e", real=True)
     assert restricted_nodes(sympy.acosh(e) + sympy.atanh(e) + sympy.acoth(e), {e}) == []
@@ -422,6 +429,7 @@ def test_the_difference_quotients_of_a_cubic_have_their_closed_forms() -> None:
 # -- one place ---------------------------------------------------------------------------------------
 
 
+@functools.cache
 def sources() -> list[tuple[Path, str]]:
     """Every module of the package but the table, without the lines of its examples (``>>>``, ``...``)."""
     found = []

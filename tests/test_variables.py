@@ -187,7 +187,7 @@ BY_HAND = re.compile(
 def test_no_module_but_the_grammar_takes_variable_names_apart() -> None:
     found = []
     for path in sorted(PACKAGE.rglob("*.py")):
-        if path == PACKAGE / "variables.py" or PACKAGE / "tilt" in path.parents:
+        if path == PACKAGE / "variables.py":
             continue
         for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1):
             if BY_HAND.search(line) and not line.lstrip().startswith((">>>", "#")):

@@ -100,6 +100,13 @@ class Algebra(Protocol):
 
     def substitute(self, value: Any, pairs: Sequence[tuple[Any, Any]]) -> Any: ...
 
+    def solved(self, pairs: Sequence[tuple[Any, Any]]) -> None:
+        """A loop's unknowns are now ``pairs``' values: put them in what the algebra keeps of its own.
+
+        That is the residuals of laws inverted numerically inside the loop,
+        which were written while the loop's unknowns were still unknown.
+        """
+
     def settle(self, value: Any) -> Any:
         """``value`` with terms that cancel removed (so that cancelled unknowns are gone)."""
 
@@ -545,6 +552,7 @@ class _Substitution:
             storages = [n for n in self.causality.integral if state_name(self.elements[n]) in tied]
             raise SingularLoopError(str(error), error.variables, storages) from None
         pairs = list(zip(unknowns, solution))
+        self.algebra.solved(pairs)  # before the deferred rates, which may hold what it settles
         rates = self.resolve_deferred(pairs)
         for node in loop.nodes:
             self.values[node] = self.algebra.substitute(self.algebra.substitute(self.values[node], pairs), rates)

@@ -302,6 +302,9 @@ class SparseAlgebra:
                 out = out + solution * coefficient
         return out
 
+    def solved(self, pairs: Sequence[tuple[LinearForm, LinearForm]]) -> None:
+        """Nothing to do: linear forms invert no law, so no residual of this algebra holds a loop's unknowns."""
+
     def combine(self, text: str, expression: Any, values: Mapping[Any, LinearForm]) -> LinearForm:
         """A linear output expression over the bond variables, states, inputs and numeric parameters."""
         import sympy

@@ -243,8 +243,17 @@ class SympyAlgebra:
         )
 
     def has_unknowns(self, value: sympy.Expr) -> bool:
-        """True for loop unknowns not yet solved (those solved numerically can be differentiated)."""
-        return bool(value.free_symbols & (self._unknowns - self._group.keys()))
+        """True for loop unknowns not yet solved (those solved numerically can be differentiated).
+
+        An unknown solved numerically whose residual still holds such an
+        unknown (a law inverted inside a loop not yet solved) counts as one.
+        """
+        symbols = value.free_symbols
+        pending = self._unknowns - self._group.keys()
+        if symbols & pending:
+            return True
+        groups = {self._group[z] for z in symbols if z in self._group}
+        return any(r.free_symbols & pending for g in groups for r in self.implicit[g][1])
 
     def inputs_in(self, value: sympy.Expr) -> tuple[str, ...]:
         symbols = value.free_symbols
@@ -261,6 +270,41 @@ class SympyAlgebra:
 
     def substitute(self, value: sympy.Expr, pairs: Sequence[tuple[Any, Any]]) -> sympy.Expr:
         return value.xreplace(dict(pairs)) if pairs else value
+
+    def solved(self, pairs: Sequence[tuple[Any, Any]]) -> None:
+        """Put a loop's solution into the residuals of the laws inverted numerically inside it.
+
+        Such a residual was written with the loop's unknowns in it; left so,
+        the numeric model would meet them as names it does not know. The
+        groups of unknowns that then hold one another's (the loop's own, when
+        it is solved numerically too, and the inverted laws') become one
+        system, solved and differentiated together.
+        """
+        solution = dict(pairs)
+        unknowns = set(solution)
+        touched = [g for g, (_, gs) in enumerate(self.implicit) if any(r.free_symbols & unknowns for r in gs)]
+        if not touched:
+            return
+        for g in touched:
+            zs, gs = self.implicit[g]
+            self.implicit[g] = (zs, tuple(r.xreplace(solution) for r in gs))
+        first = touched[0]  # the groups from here on were made while this loop was evaluated
+        joined = set(touched) | {
+            self._group[z] for value in solution.values() for z in value.free_symbols
+            if z in self._group and self._group[z] >= first
+        }
+        if len(joined) > 1:
+            self._join(sorted(joined))
+
+    def _join(self, groups: list[int]) -> None:
+        """Make the implicit groups ``groups`` one, in the place of the first."""
+        zs = tuple(z for g in groups for z in self.implicit[g][0])
+        gs = tuple(r for g in groups for r in self.implicit[g][1])
+        kept = [item for g, item in enumerate(self.implicit) if g not in groups[1:]]
+        kept[groups[0]] = (zs, gs)
+        self.implicit = kept
+        self._group = {z: g for g, (members, _) in enumerate(self.implicit) for z in members}
+        self._group_rates.clear()  # formed again from the joined system when asked
 
     def combine(self, text: str, expression: sympy.Expr, values: Mapping[Any, sympy.Expr]) -> sympy.Expr:
         local = {symbol.name: value for symbol, value in values.items()}

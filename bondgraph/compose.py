@@ -162,16 +162,18 @@ def copy_component(name: str, model: BondGraph, overrides: Mapping[str, float | 
                   for key, value in model.parameters.items()}
     elements = []
     for element in model.elements:
-        keep = frozenset(element.spec.law_arguments.values())
+        # an element's own constants keep their keys (motor.R's k is the constant motor.R.k)
+        own = frozenset(element.params)
+        keep = frozenset(element.spec.law_arguments.values()) | own
         elements.append(Element(  # not dataclasses.replace: this runs for every element of every use
             name=prefix + element.name,
             kind=element.kind,
-            value=expression(element.value),
+            value=expression(element.value, own),
             input=None if element.input is None else rename(element.input),
             law=expression(element.law, keep),  # type: ignore[arg-type]
             conductance_law=expression(element.conductance_law, keep),  # type: ignore[arg-type]
-            modulus=expression(element.modulus),  # type: ignore[arg-type]
-            params=FrozenMap({prefix + k: expression(v) for k, v in element.params.items()}) if element.params
+            modulus=expression(element.modulus, own),  # type: ignore[arg-type]
+            params=FrozenMap({k: expression(v) for k, v in element.params.items()}) if element.params
             else element.params,
             monotone=element.monotone,
             domain=element.domain,

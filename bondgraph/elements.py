@@ -35,7 +35,9 @@ __all__ = [
     "Law",
     "LawContext",
     "Port",
+    "VARIABLE_SUFFIXES",
     "Variable",
+    "constant_key",
     "kind_of",
     "register_kind",
     "unregister_kind",
@@ -544,7 +546,11 @@ class Element:
     modulus : str or None
         For MTF/MGY: the modulus expression; for MSe/MSf the signal expression.
     params : mapping
-        Parameters local to this element's expressions.
+        The element's own constants (a number, an expression, or None for a
+        symbol without a value), read by name in its value and laws only:
+        each numeric one is the symbol :meth:`constant_name` (``A.K``), so two
+        elements may each have a ``K`` with its own value, and inside the
+        element a key hides a shared parameter of that name.
     monotone : bool
         The law is declared strictly monotone, for a law whose monotonicity
         sympy cannot show; it is still checked at sample points.
@@ -577,3 +583,31 @@ class Element:
     def label(self) -> str:
         """``kind:name``, as drawn on a bond graph (``I:I8``)."""
         return f"{self.kind}:{self.name}"
+
+    def constant_name(self, key: str) -> str:
+        """The name of the element's own constant ``key`` (a key of ``params``): ``A.K``.
+
+        The equations hold it as a symbol of that name, and ``set_parameter``,
+        ``simulate(parameters=...)``, sweeps and fits name it so; in a
+        component it is ``motor.R.k``. It is never the name of a variable of
+        the element (``A.e``, ``A.f``, ``A.p``, ``A.q``): those keys are refused.
+
+        >>> Element("A", "R", law="K*f", params={"K": 2.0}).constant_name("K")
+        'A.K'
+        """
+        return f"{self.name}.{key}"
+
+
+def constant_key(name: str) -> tuple[str, str]:
+    """The element and the key of a constant's name (the inverse of :meth:`Element.constant_name`).
+
+    >>> constant_key("motor.R.k")
+    ('motor.R', 'k')
+    """
+    owner, _, key = name.rpartition(".")
+    return owner, key
+
+
+#: What follows the dot in the name of an element's variable (``X.e``, ``X.f``, ``X.p``, ``X.q``):
+#: no key of an element's ``params`` may be one of them, so that ``A.K`` is never a variable.
+VARIABLE_SUFFIXES = frozenset({EFFORT, FLOW, "p", "q"})

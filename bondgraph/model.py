@@ -16,7 +16,7 @@ import networkx as nx
 import numpy as np
 
 from .compose import MAX_COMPONENT_DEPTH, MAX_FLAT_ELEMENTS, Component, Port, copy_component, unknown_overrides
-from .elements import DOMAINS, KINDS, Element, ElementKind, FrozenMap, kind_of
+from .elements import DOMAINS, KINDS, VARIABLE_SUFFIXES, Element, ElementKind, FrozenMap, constant_key, kind_of
 from .errors import ModelError
 
 __all__ = ["Bond", "AuxState", "BondGraph"]
@@ -422,8 +422,22 @@ class BondGraph:
 
     # -- building -----------------------------------------------------------
     def set_parameter(self, name: str, value: float | str | None) -> BondGraph:
-        """Set a shared parameter (a number, an expression text, or None: symbolic)."""
+        """Set a parameter (a number, an expression text, or None: symbolic) and return the graph.
+
+        ``name`` is a shared parameter (``k``, or a component's ``motor.K``),
+        or an element's own constant (``A.K`` for the key ``K`` of element
+        A's ``params``), which is then changed in that element only.
+        """
         self._changing()
+        local = self.constant(name)
+        if local is not None:
+            element, key = local
+            problems = _check_number(value, f"element {element.name!r} parameter {key!r}")
+            if problems:
+                raise ModelError.collected(problems)
+            params = FrozenMap({**element.params, key: _plain(value)})
+            self._graph.nodes[element.name]["element"] = replace(element, params=params)
+            return self
         inherited = isinstance(name, str) and "." in name and name in self._parameters  # a component's
         problems = [] if inherited else _check_name(name, "parameter")
         if isinstance(name, str) and name in self._components:
@@ -525,7 +539,7 @@ class BondGraph:
             params = None
         params = {key: _plain(item) for key, item in (params or {}).items()}  # type: ignore[misc]
         for key, item in params.items():
-            problems += _check_name(key, f"{where} parameter")
+            problems += _check_local_name(key, where)
             problems += _check_number(item, f"{where} parameter {key!r}")
         for label, text in (("input", input), ("law", law), ("conductance_law", conductance_law)):
             if text is not None and (not isinstance(text, str) or not text.strip()):
@@ -1041,6 +1055,17 @@ class BondGraph:
         shown = repr(name) if isinstance(name, str) else f"{type(name).__name__} {name!r:.60}"
         raise ModelError(f"expected an element named {shown}; there is none")
 
+    def constant(self, name: str) -> tuple[Element, str] | None:
+        """The element and key whose own constant ``name`` is (``"A.K"``: element A, key K), or None.
+
+        See :meth:`~bondgraph.elements.Element.constant_name`.
+        """
+        owner, key = constant_key(name) if isinstance(name, str) else ("", "")
+        node = self._graph._node.get(owner)
+        if node is None or key not in node["element"].params:
+            return None
+        return node["element"], key
+
     def bond(self, tail: str, head: str) -> Bond:
         """The bond from ``tail`` to ``head``."""
         problems = _check_text(tail, "bond tail") + _check_text(head, "bond head")
@@ -1200,6 +1225,18 @@ def _check_name(name: object, what: str) -> list[str]:
     return []
 
 
+def _check_local_name(key: object, where: str) -> list[str]:
+    """A key of an element's ``params``: a name, and not the suffix of one of its variables."""
+    problems = _check_name(key, f"{where} parameter")
+    if not problems and key in VARIABLE_SUFFIXES:
+        suffixes = sorted(VARIABLE_SUFFIXES)
+        problems.append(
+            f"{where} parameter name {key!r}: expected a name other than {', '.join(suffixes)}, which "
+            f"name the element's variables ({', '.join('X.' + x for x in suffixes)})"
+        )
+    return problems
+
+
 _FIELD_NAMES = ("value", "input", "law", "conductance_law", "modulus")
 _CHANGEABLE = (*_FIELD_NAMES, "params", "monotone", "domain")
 
@@ -1220,7 +1257,7 @@ def _check_changes(where: str, changes: Mapping[str, object]) -> list[str]:
                 problems.append(f"{where}: params: expected a mapping, found {type(item).__name__} {item!r:.60}")
             else:
                 for name, number in (item or {}).items():
-                    problems += _check_name(name, f"{where} parameter")
+                    problems += _check_local_name(name, where)
                     problems += _check_number(number, f"{where} parameter {name!r}")
         elif key == "monotone" and not isinstance(item, (bool, np.bool_)):
             problems.append(f"{where}: monotone must be true or false, found {item!r:.60}")

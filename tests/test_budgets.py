@@ -90,13 +90,13 @@ def test_latex_of_a_sum_of_four_hundred_parameters_is_written_unfactored() -> No
     law = "(" + "+".join(f"p{i}" for i in range(400)) + ")*f"  # 1894 characters
     eqs = bgt.derive_equations(law_model(law, **{f"p{i}": 1.0 + i for i in range(400)}))
     latex = eqs.latex()
-    assert all(f"p_{{{i}}}" in latex for i in (0, 199, 399))
+    assert all(f"p_{{{i}, R}}" in latex for i in (0, 199, 399))  # R's own constants R.p0 ...
     assert eqs.linearize().A[0, 0] == pytest.approx(-sum(1.0 + i for i in range(400)))
 
 
 def test_latex_of_a_high_power_keeps_the_power() -> None:
     eqs = bgt.derive_equations(law_model("(k + 1)**1000*f", k=0.001))
-    assert r"\left(k + 1\right)^{1000}" in eqs.latex()
+    assert r"\left(k_{R} + 1\right)^{1000}" in eqs.latex()
     assert eqs.linearize().A[0, 0] == pytest.approx(-(1.001**1000))
 
 

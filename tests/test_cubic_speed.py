@@ -53,8 +53,8 @@ def test_a_hardening_spring_gives_the_rates_written_by_hand():
         ("2.0*q + 0.1*I1.p", None, lambda q: sympy.Float(2.0) * q + sympy.Float(0.1) * S("I1.p")),
         # a local parameter given as an expression of a shared one
         ("k*q", {"k": "3*a"}, lambda q: 3 * S("a") * q),
-        # numeric local parameters keep their own symbols
-        ("k*q + k3*q**3", {"k": 4.0, "k3": 1.0}, lambda q: S("k") * q + S("k3") * q**3),
+        # numeric local parameters are the element's own symbols
+        ("k*q + k3*q**3", {"k": 4.0, "k3": 1.0}, lambda q: S("C2.k") * q + S("C2.k3") * q**3),
     ],
 )
 def test_laws_with_states_or_parameters_give_the_rates_written_by_hand(law, params, effort):

@@ -94,7 +94,7 @@ def test_newton_solves_each_step_to_round_off() -> None:
     eqs = derive_equations(load_model("nonlinear_spring"), outputs=["K.q"])
     values = {s.name: v for s, v in eqs.parameters.items()}
     params = {"B": 0.0}
-    m, k, k3 = values["M"], values["k"], values["k3"]
+    m, k, k3 = values["M"], values["K.k"], values["K.k3"]  # the spring K's own constants
     result = simulate(eqs, 5.0, x0=[0.0, 0.5], u={"F": 0.0}, method="midpoint", max_step=1e-2, parameters=params)
     assert "Newton" in result.method_reason and result.stats["steps"] == 500
     p, q = result.x

@@ -74,12 +74,6 @@ CLASHES = [
         "parameter 'J' clashes with element 'J' (line 4)",
     ),
     (
-        "a local parameter named like a shared one",
-        BASE + "parameters: {k: 3.0}\n",
-        9,
-        "parameter 'k' clashes with local parameter 'k' of element 'R' (line 7)",
-    ),
-    (
         "a local parameter named like an element",
         BASE.replace("params: {k: 2.0}", "params: {k: 2.0, C: 1.0}"),
         7,
@@ -90,12 +84,6 @@ CLASHES = [
         BASE.replace("params: {k: 2.0}", "params: {k: 2.0, R: 1.0}"),
         7,
         "local parameter 'R' of element 'R' clashes with element 'R' (line 7)",
-    ),
-    (
-        "two numeric local parameters of one name with different values",
-        BASE.replace("{name: C, type: C, value: 0.1}", '{name: C, type: C, law: "q/k", params: {k: 0.1}}'),
-        7,
-        "local parameter 'k' of element 'R' = 2.0 clashes with local parameter 'k' of element 'C' = 0.1 (line 5)",
     ),
     (
         "an input named like another element",
@@ -265,7 +253,6 @@ def test_models_built_in_python_are_still_refused_by_the_derivation() -> None:
         (lambda bg: bg.set_parameter("u", 2.0), "parameter 'u' has the same name as an input"),
         (lambda bg: bg.set_parameter("C", 2.0), "parameter 'C' has the same name as element 'C'"),
         (lambda bg: bg.add("R2", "R", law="C*f", params={"C": 3.0}), "local parameter 'C' has the name of element 'C'"),
-        (lambda bg: bg.add("R2", "R", law="k*f", params={"k": 3.0}), "local parameter 'k' = 3.0 differs from the one"),
     ],
 )
 def test_names_that_clash_in_a_model_built_in_python_are_refused(change, words: str) -> None:

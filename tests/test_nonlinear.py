@@ -67,7 +67,7 @@ def test_nonlinear_spring_law_stays_symbolic():
         bg.connect(a, b)
     eqs = derive_equations(bg)
     q = eqs.state_symbols[1]
-    assert sympy.simplify(eqs.rhs[0] - (eqs.input_symbols[0] - S("k") * q - S("k3") * q**3)) == 0
+    assert sympy.simplify(eqs.rhs[0] - (eqs.input_symbols[0] - S("K.k") * q - S("K.k3") * q**3)) == 0
     assert eqs.linearize(at={"K.q": 2.0}).A[0, 1] == pytest.approx(-(4.0 + 3 * 4.0))
 
 
@@ -79,7 +79,7 @@ def test_conductance_law_and_inverted_resistance_law():
     bg.connect("J", "D")
     eqs = derive_equations(bg)
     q = eqs.state_symbols[0]
-    want = -S("Is") * (sympy.exp(q / S("C1") / S("Vt")) - 1)
+    want = -S("D.Is") * (sympy.exp(q / S("C1") / S("D.Vt")) - 1)
     assert sympy.simplify(eqs.rhs[0] - want) == 0
 
 

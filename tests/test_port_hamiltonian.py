@@ -152,7 +152,7 @@ def test_mass_spring_damper_by_hand() -> None:
 def test_nonlinear_spring_energy_is_the_integral_of_its_law() -> None:
     # e = k q + k3 q^3: the energy is k q^2/2 + k3 q^4/4, and its gradient the law.
     _, form = _form("nonlinear_spring")
-    q, k, k3 = sympy.symbols("K.q k k3", real=True)
+    q, k, k3 = sympy.symbols("K.q K.k K.k3", real=True)  # the spring K's own constants
     p, M, B = sympy.symbols("M.p M B", real=True)
     assert _is_zero(form.H - (p**2 / (2 * M) + k * q**2 / 2 + k3 * q**4 / 4))
     assert _is_zero(form.grad_H[1] - (k * q + k3 * q**3))

@@ -85,17 +85,15 @@ def _local_law_model(shared: dict | None = None, **locals_: dict) -> bgt.BondGra
 @pytest.mark.parametrize(
     ("shared", "locals_", "message"),
     [
-        ({"k": 3.0}, {"R": {"k": 2.0}}, r"local parameter 'k' = 2.0 differs from the shared parameter 'k' = 3.0"),
         (None, {"R": {"k": 2.0, "C": 5.0}}, r"local parameter 'C' has the name of element 'C'"),
-        (None, {"R": {"k": 2.0}, "R2": {"k": 7.0}}, r"'R2': local parameter 'k' = 7.0 differs from .* 'R' \(2.0\)"),
     ],
 )
-def test_a_local_parameter_that_would_take_another_value_is_refused(shared, locals_, message: str) -> None:  # type: ignore[no-untyped-def]
+def test_a_local_parameter_named_like_an_element_with_a_number_is_refused(shared, locals_, message: str) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(bgt.ModelError, match=message):
         bgt.derive_equations(_local_law_model(shared, **locals_))
 
 
-def test_a_local_parameter_equal_to_the_shared_one_is_the_same_parameter() -> None:
+def test_local_parameters_equal_to_the_shared_one_give_its_equations() -> None:
     # two resistors k f in series on the 1-junction: e = 2 k f, so f = (u - q/C) / (2 k)
     lin = bgt.derive_equations(_local_law_model({"k": 3.0}, R={"k": 3.0}, R2={"k": 3.0})).linearize()
     np.testing.assert_allclose(lin.A, [[-1.0 / (2 * 3.0 * 0.1)]], rtol=1e-12)

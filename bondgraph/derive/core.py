@@ -713,7 +713,9 @@ class _Substitution:
 
     def _is_parameter(self, name: str) -> bool:
         element = self.elements.get(name)
-        return name in self.model.parameters or (element is not None and element.parameter is not None)
+        if name in self.model.parameters or (element is not None and element.parameter is not None):
+            return True
+        return self.model.constant(name) is not None  # an element's own constant, A.K
 
     def plain_target(self, name: str) -> Variable | _StateTarget | _DependentTarget | None:
         if name in self.states:

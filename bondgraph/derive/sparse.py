@@ -211,9 +211,10 @@ class SparseAlgebra:
         raw = element.parameter
         if isinstance(raw, str) and _PLAIN_NUMBER.fullmatch(raw.strip()) and math.isfinite(float(raw)):
             raw = float(raw)
-        shared = self.table.bg.parameters.get(raw) if isinstance(raw, str) else None
+        # the element's value names a numeric shared parameter (a component's: motor.La), not its own
+        shared = self.table.bg.parameters.get(raw) if isinstance(raw, str) and raw not in element.params else None
         if isinstance(shared, (int, float)) and not isinstance(shared, bool):
-            raw = shared  # the element's value names a numeric parameter (a component's: motor.La)
+            raw = shared
         if isinstance(raw, (int, float)):
             self._numbers[element.name] = _positive(element, float(raw))
             return float(raw)
@@ -319,7 +320,7 @@ class SparseAlgebra:
                     return self.state(node.name)
                 if node.name in self.table.inputs:
                     return LinearForm({self.variable(Role.INPUT, node.name): 1.0})
-                value = self.table.values.get(self.table.parameter(node.name))
+                value = self.table.number(node.name)
                 if value is not None:
                     return _form(value)
             if node.is_Add:

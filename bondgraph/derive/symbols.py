@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import sympy
@@ -34,6 +34,9 @@ class SymbolTable:
     states: dict[str, sympy.Symbol]
     inputs: dict[str, sympy.Symbol]
     values: dict[sympy.Symbol, float | None]
+    _given: dict[str, sympy.Expr] = field(default_factory=dict, repr=False)  # shared parameters, resolved
+    _own: dict[str, dict[str, sympy.Expr]] = field(default_factory=dict, repr=False)  # elements' constants
+    _resolving: list[str] = field(default_factory=list, repr=False)  # the definitions being parsed
 
     @classmethod
     def of(cls, bg: BondGraph, state_names: list[str], *, symbolic: bool = True) -> SymbolTable:
@@ -52,6 +55,14 @@ class SymbolTable:
         return table
 
     def _check_clashes(self) -> None:
+        """Refuse names that would read as two things: an expression names a thing without saying which.
+
+        An element's own constants (its ``params``) are its own symbols
+        (``A.K``), so they clash with no other element's; inside the element a
+        key hides the shared parameter of its name. A key is still refused
+        when it is the name of an input, of an auxiliary state, or of another
+        element whose value is a number (whose symbol is its name).
+        """
         problems = []
         bg = self.bg
 
@@ -68,7 +79,7 @@ class SymbolTable:
                 problems.append(
                     f"element {name!r}: its name is its parameter's symbol, but {name!r} is also an input"
                 )
-        for name in self.bg.parameters:
+        for name in bg.parameters:
             if name in self.inputs:
                 problems.append(f"parameter {name!r} has the same name as an input")
             elif numeric_element(name):
@@ -76,10 +87,9 @@ class SymbolTable:
                     f"parameter {name!r} has the same name as element {name!r}, whose value "
                     "is a number: rename one of them"
                 )
-        aux = {a.name for a in self.bg.aux_states}
-        local_values: dict[str, tuple[str, object]] = {}
-        for element in (e for e in self.bg.elements if e.params):
-            for key, value in element.params.items():
+        aux = {a.name for a in bg.aux_states}
+        for element in (e for e in bg.elements if e.params):
+            for key in element.params:
                 if key in self.inputs:
                     problems.append(
                         f"element {element.name!r}: local parameter {key!r} has the name of an input; rename one"
@@ -89,29 +99,15 @@ class SymbolTable:
                         f"element {element.name!r}: local parameter {key!r} has the name of an auxiliary state; "
                         "rename one"
                     )
-                if not isinstance(value, (int, float)):
-                    continue  # an expression parameter is substituted into its own element only
-                shared = self.bg.parameters.get(key, value)
-                if key in self.bg.parameters and shared != value:
-                    problems.append(
-                        f"element {element.name!r}: local parameter {key!r} = {value!r} differs from the "
-                        f"shared parameter {key!r} = {shared!r}; rename one"
-                    )
                 if key != element.name and numeric_element(key):
                     problems.append(
                         f"element {element.name!r}: local parameter {key!r} has the name of element {key!r}, "
                         "whose value is a number (its parameter's symbol); rename one"
                     )
-                first = local_values.setdefault(key, (element.name, value))
-                if first[1] != value:  # numeric local parameters share one symbol
-                    problems.append(
-                        f"element {element.name!r}: local parameter {key!r} = {value!r} differs from the one "
-                        f"of element {first[0]!r} ({first[1]!r}); rename one"
-                    )
         for name in sorted(aux):
             if name in self.inputs:
                 problems.append(f"auxiliary state {name!r} has the name of an input; rename one")
-            if name in self.bg.parameters:
+            if name in bg.parameters:
                 problems.append(f"auxiliary state {name!r} has the name of a parameter; rename one")
             if numeric_element(name):
                 problems.append(
@@ -129,28 +125,80 @@ class SymbolTable:
         found.update(self.inputs)
         return found
 
-    def parameter(self, name: str) -> sympy.Symbol:
-        """The symbol of a shared parameter, recording its value (resolving expressions)."""
+    def parameter(self, name: str) -> sympy.Expr:
+        """What the parameter ``name`` is in the equations, recording its value.
+
+        A parameter given as a number (or None: no value) is the symbol of its
+        name; an element's own constant is the symbol ``A.K``
+        (:meth:`~bondgraph.elements.Element.constant_name`). A parameter given
+        as an expression of other names is that expression: ``n: 2*g`` puts
+        ``2*g`` where ``n`` is written, so that the equations hold ``g``, which
+        is then set, swept and fitted like any parameter.
+        """
+        known = self._given.get(name)
+        if known is not None:
+            return known
+        own = self.bg.constant(name)
+        if own is not None:
+            return self._constants(own[0])[own[1]]
         symbol = sympy.Symbol(name, real=True)
-        if symbol not in self.values:
-            raw = self.bg.parameters.get(name)
-            self.values[symbol] = None
-            if isinstance(raw, (int, float)):
-                self.values[symbol] = float(raw)
-            elif isinstance(raw, str):
-                expression = self.expression(raw, f"parameter {name!r}")
-                self.values[symbol] = _number_or_none(expression, self.values)
+        if symbol in self.values:  # an element's own symbol (its value is a number), or one with no value
+            return symbol
+        value = self._value_of_name(name, self.bg.parameters.get(name), f"parameter {name!r}")
+        self._given[name] = value
+        return value
+
+    def number(self, name: str) -> float | None:
+        """The value of the parameter ``name`` as a number, or None when it has none."""
+        return _number_or_none(self.parameter(name), self.values)
+
+    def _value_of_name(self, name: str, raw: float | str | None, where: str) -> sympy.Expr:
+        """The symbol ``name`` with the value ``raw`` recorded, or the expression ``raw`` if it names others."""
+        symbol = sympy.Symbol(name, real=True)
+        if not isinstance(raw, str):
+            self.values[symbol] = None if raw is None else float(raw)
+            return symbol
+        if name in self._resolving:
+            chain = [*self._resolving[self._resolving.index(name):], name]
+            raise ModelError(
+                f"{where}: its expression leads back to it ({' -> '.join(chain)}); expected a number "
+                "or an expression of other parameters"
+            )
+        self._resolving.append(name)
+        try:
+            expression = self.expression(raw, where)
+        finally:
+            self._resolving.pop()
+        if expression.free_symbols:
+            return expression
+        self.values[symbol] = _number_or_none(expression, self.values)
         return symbol
+
+    def _constants(self, element: Element) -> dict[str, sympy.Expr]:
+        """The element's own constants by key: the symbol ``A.K`` of each, or its expression."""
+        found = self._own.get(element.name)
+        if found is None:
+            found = {}
+            for key, raw in element.params.items():
+                name = element.constant_name(key)
+                found[key] = self._value_of_name(name, raw, f"element {element.name!r} parameter {key!r}")
+            self._own[element.name] = found
+        return found
 
     def expression(
         self,
         text: str,
         where: str,
         local: Mapping[str, sympy.Basic] | None = None,
-        params: Mapping[str, float | str] | None = None,
+        element: Element | None = None,
     ) -> sympy.Expr:
-        """Parse ``text``; unknown names become (symbolic) parameters."""
-        expression, _, names = self._parse(text, where, local, params)
+        """Parse ``text``; unknown names become (symbolic) parameters.
+
+        ``element``: the text is one of that element's, which reads its own
+        constants (``params``) by their keys, before the shared parameters.
+        ``local`` names come before both (a law's argument).
+        """
+        expression, _, names = self._parse(text, where, local, element)
         return self._resolve(expression, names, where)
 
     def _parse(
@@ -158,12 +206,12 @@ class SymbolTable:
         text: str,
         where: str,
         local: Mapping[str, sympy.Basic] | None,
-        params: Mapping[str, float | str] | None,
+        element: Element | None,
     ) -> tuple[sympy.Expr, tuple[str, ...], dict[str, sympy.Basic]]:
         """``text`` parsed with the known names; also the names it writes, and the names known."""
         names = dict(self.names)
-        for key, raw in (params or {}).items():
-            names[key] = self._local_parameter(key, raw, where)
+        if element is not None and element.params:
+            names.update(self._constants(element))
         names.update(local or {})
         expression, used = parse_expression_names(text, names=names, where=where)
         return expression, used, names
@@ -178,8 +226,13 @@ class SymbolTable:
         return expression.xreplace(replacements) if replacements else expression
 
     def _is_parameter_name(self, name: str) -> bool:
-        """Plain names are parameters; so are a component's (``motor.K``, ``motor.La``), which are dotted."""
-        return "." not in name or name in self.bg.parameters or name in self.bg
+        """Plain names are parameters; so are dotted ones that name one.
+
+        Those are a component's (``motor.K``, ``motor.La``) and an element's
+        own constants (``A.K``).
+        """
+        bg = self.bg
+        return "." not in name or name in bg.parameters or name in bg or bg.constant(name) is not None
 
     def _variable(self, name: str, where: str) -> sympy.Expr:
         """A dotted name: the co-energy of an integral storage (``L.f`` = ``L.p/L``), else an error.
@@ -208,19 +261,6 @@ class SymbolTable:
             f"expected one of: {known} (or a plain parameter name)"
         )
 
-    def _local_parameter(self, key: str, raw: float | str, where: str) -> sympy.Basic:
-        if isinstance(raw, (int, float)):
-            symbol = sympy.Symbol(key, real=True)
-            known = self.values.get(symbol)
-            if symbol in self.values and known is not None and known != float(raw):
-                raise ModelError(
-                    f"{where}: local parameter {key!r} = {raw} clashes with another value "
-                    f"{known} of the same name; rename one of them"
-                )
-            self.values[symbol] = float(raw)
-            return symbol
-        return self.expression(raw, f"{where} parameter {key!r}")
-
     def value_of(self, element: Element) -> sympy.Expr | None:
         """The element's parameter as an expression (its own name if a number)."""
         value = element.parameter
@@ -231,16 +271,14 @@ class SymbolTable:
             symbol = sympy.Symbol(element.name, real=True)
             self.values[symbol] = float(value)
             return symbol
-        return self.expression(value, where, params=element.params)
+        return self.expression(value, where, element=element)
 
     def law(self, element: Element, law_field: str) -> tuple[sympy.Expr, sympy.Symbol]:
         """Parse the element's law ``law_field``; return it with its argument's symbol."""
         text = getattr(element, law_field)
         variable = element.spec.law_arguments[law_field]
         symbol = sympy.Dummy(variable, real=True)
-        expression = self.expression(
-            text, f"element {element.name!r} law", local={variable: symbol}, params=element.params
-        )
+        expression = self.expression(text, f"element {element.name!r} law", local={variable: symbol}, element=element)
         return expression, symbol
 
     def law_at(self, element: Element, law_field: str, argument: sympy.Symbol) -> sympy.Expr | None:
@@ -257,7 +295,7 @@ class SymbolTable:
             return None
         variable = element.spec.law_arguments[law_field]
         where = f"element {element.name!r} law"
-        expression, used, names = self._parse(getattr(element, law_field), where, {variable: argument}, element.params)
+        expression, used, names = self._parse(getattr(element, law_field), where, {variable: argument}, element)
         if any("." in name for name in used):
             return None
         return self._resolve(expression, names, where)

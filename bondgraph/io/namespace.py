@@ -15,8 +15,10 @@ The same name may still be defined twice as one thing:
   or a source with neither value nor input);
 * an element whose parameter is the shared parameter of its name
   (``parameters: {R1: 100}`` and ``{name: R1, type: R, value: R1}``);
-* the same numeric local parameter in two elements, with the same value
-  (numeric local parameters of one name are one symbol);
+* local parameters of one name in two elements, with any values: each is
+  its element's own constant (``A.K`` and ``B.K``);
+* a local parameter named like a shared parameter: inside its element the
+  local one is read, elsewhere the shared one;
 * an output that is an auxiliary state.
 
 Names that expressions cannot use as names are refused too: a Python keyword,
@@ -125,10 +127,6 @@ def clashes(definitions: Iterable[Definition], bonds: int) -> list[tuple[int, st
 
 def _sort(definition: Definition) -> tuple[object, ...]:
     """What decides whether ``definition`` may share its name: equal sorts clash with the same others."""
-    if definition.kind == "local parameter":
-        value = definition.value
-        number = isinstance(value, (int, float)) and not isinstance(value, bool)
-        return (definition.kind, float(value) if number else "expression")  # type: ignore[arg-type]
     if definition.kind == "element" and isinstance(definition.value, Element):
         element = definition.value
         return (definition.kind, element.input, element.parameter)
@@ -161,12 +159,6 @@ def _clash(earlier: Definition, later: Definition) -> str:
     where = f"{later.text()} clashes with {earlier.text()} (line {earlier.line})"
     lines = f"line {earlier.line}" if earlier.line == later.line else f"lines {earlier.line} and {later.line}"
     kinds = {earlier.kind, later.kind}
-    if kinds == {"local parameter"}:
-        return (
-            f"{later.text()} = {later.value!r} clashes with {earlier.text()} = {earlier.value!r} "
-            f"(line {earlier.line}): numeric local parameters of one name are one symbol; "
-            "give them the same value or rename one"
-        )
     if kinds == {"auxiliary state"}:
         return f"{later.text()} is defined twice ({lines}); rename one"
     if kinds == {"output"}:
@@ -191,9 +183,6 @@ def _compatible(a: Definition, b: Definition) -> bool:
     if a.kind == "element" and b.kind == "parameter" and isinstance(a.value, Element):
         parameter = a.value.parameter
         return isinstance(parameter, str) and parameter.strip() == a.name  # {name: R1, value: R1}
-    if a.kind == "local parameter" and b.kind == "local parameter":
-        if a.owner == b.owner:
-            return True  # YAML refuses a key given twice; nothing to add
-        numbers = all(isinstance(x.value, (int, float)) and not isinstance(x.value, bool) for x in (a, b))
-        return not numbers or float(a.value) == float(b.value)  # type: ignore[arg-type]
+    if a.kind == "local parameter" and b.kind in ("local parameter", "parameter"):
+        return True  # each element's own constant (A.K), which hides a shared one inside its element
     return a.kind == "auxiliary state" and b.kind == "output"  # the output is the state

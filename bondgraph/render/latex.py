@@ -6,6 +6,7 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import sympy
+from sympy.printing.conventions import split_super_sub
 from sympy.printing.latex import LatexPrinter
 
 from ..derive import budget
@@ -138,9 +139,26 @@ def _memoized(operation: Callable[[sympy.Expr], sympy.Expr]) -> Callable[[sympy.
     return once
 
 
+def _constant(element: str, key: str) -> str:
+    r"""An element's own constant ``A.K`` as ``K_{A}``; ``motor.R.k3`` as ``k_{3, \mathrm{motor.}R}``."""
+    base, supers, subs = split_super_sub(key)
+    if supers:  # k__2: the constant's own name whole, then the element
+        return f"{{{sympy.latex(sympy.Symbol(key))}}}_{{{_name(element)}}}"
+    below = [sympy.latex(sympy.Symbol(sub)) for sub in subs] + [_name(element)]
+    return f"{sympy.latex(sympy.Symbol(base))}_{{{', '.join(below)}}}"
+
+
 def symbol_names(eqs: StateEquations) -> dict[sympy.Symbol, str]:
-    """LaTeX for every state, input and input-derivative symbol of ``eqs``."""
-    names = {s: _name(s.name) for s in eqs.parameters if "." in s.name}  # a component's (motor.K)
+    """LaTeX for every state, input, input-derivative and dotted parameter symbol of ``eqs``.
+
+    A component's parameter is written with its path upright (``motor.K``),
+    an element's own constant with the element as subscript (``K_{A}``).
+    """
+    names = {}
+    for symbol in eqs.parameters:
+        if "." in symbol.name:
+            own = eqs.model.constant(symbol.name)
+            names[symbol] = _name(symbol.name) if own is None else _constant(own[0].name, own[1])
     names.update({s: _subscripted(s.name) for s in eqs.state_symbols})
     names.update({s: _name(s.name) for s in eqs.input_symbols})
     for symbol in eqs.derivative_symbols:

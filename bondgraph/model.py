@@ -482,7 +482,11 @@ class BondGraph:
         modulus : str or float, optional
             For MTF/MGY: the modulus expression.
         params : mapping, optional
-            Parameters local to this element's expressions.
+            The element's own constants, read by their keys in its value and
+            laws: each number is the symbol ``name.key`` (``A.K``), which is
+            how equations, studies and :meth:`set_parameter` name it. A key
+            hides a shared parameter of its name inside the element; ``e``,
+            ``f``, ``p`` and ``q`` are refused (``A.e`` ... are variables).
         monotone : bool, optional
             Declare the law (or conductance law) strictly monotone, so that it
             can be evaluated the other way where sympy cannot show it is; the

@@ -96,6 +96,16 @@ def test_a_local_key_hides_the_shared_parameter_inside_its_element_only() -> Non
     assert bgt.find_equilibrium(eqs, {"E": 6.0})["L.p"] / 0.5 == pytest.approx(6.0 / (1.0 + 5.0))
 
 
+def test_both_derivations_read_an_elements_own_value_before_the_shared_one() -> None:
+    """R's value names k: its own k = 2 hides the shared k = 3, which R2 reads, so dp/dt = E - (2 + 3) p/0.5."""
+    bg = BondGraph("hidden", parameters={"k": 3.0}).add("V", "Se", input="E").add("J", "1")
+    bg.add("R", "R", value="k", params={"k": 2.0}).add("R2", "R", value="k").add("L", "I", value=0.5)
+    for tail, head in [("V", "J"), ("J", "R"), ("J", "R2"), ("J", "L")]:
+        bg.connect(tail, head)
+    np.testing.assert_allclose(derive_equations(bg).linearize().A, [[-10.0]], rtol=1e-12)
+    np.testing.assert_allclose(bgt.sparse_linearize(bg).A.toarray(), [[-10.0]], rtol=1e-12)
+
+
 def test_a_model_file_gives_two_elements_the_same_key_with_different_values() -> None:
     text = """name: two
 parameters: {K: 5.0}

@@ -133,7 +133,12 @@ class StateEquations:
     output_rhs : sympy.ImmutableMatrix
         The outputs.
     parameters : mapping of sympy.Symbol to float or None
-        The parameter symbols and their values (None: symbolic only).
+        The parameter symbols and their values (None: symbolic only): shared
+        parameters (``R3``, a component's ``motor.K``), the elements whose
+        value is a number (named after the element) and the elements' own
+        constants (``A.K`` for the key ``K`` of element A's ``params``). A
+        parameter written as an expression of others stands as that
+        expression, so the names it holds are here instead.
     coordinates : str
         ``"energy"`` (``X.p``, ``X.q``) or ``"coenergy"`` (``X.f``, ``X.e``).
     dependent : tuple of DependentStorage

@@ -478,7 +478,8 @@ def fit(
         (or ``(n_t,)``) in the order of ``outputs`` with ``t``. NaN marks a
         missing value.
     parameters : mapping of str to (float, float)
-        The parameters to estimate, each with its bounds ``lower < upper``.
+        The parameters to estimate (names of ``eqs.parameters``, such as an
+        element's own constant ``A.K``), each with its bounds ``lower < upper``.
     outputs : sequence of str, optional
         The outputs to fit; default every column of the data (each must
         then be an output of ``eqs``). With ``outputs`` given, other columns

@@ -517,7 +517,7 @@ def sensitivity(
     ----------
     eqs : StateEquations
     parameters : sequence of str
-        Parameter names of ``eqs.parameters`` (``"R3"``, ``"K"``, ...).
+        Parameter names of ``eqs.parameters`` (``"R3"``, ``"K"``, an element's own ``"A.K"``, ...).
     t : float or array_like
         The end time (501 equally spaced report times from 0) or the report
         times (the span starts at the first).

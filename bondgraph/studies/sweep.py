@@ -84,7 +84,8 @@ def sweep(
     ----------
     eqs : StateEquations
     grid : mapping of str to sequence of float
-        Parameter name -> its values. Every combination is run (dims: the
+        Parameter name (a name of ``eqs.parameters``: ``R3``, ``motor.K``,
+        an element's own constant ``A.K``) -> its values. Every combination is run (dims: the
         parameters, in this order), or with ``zipped=True`` the i-th value of
         each together (one dim ``"run"``; every sequence of one length).
     t : float or array_like

@@ -121,7 +121,7 @@ def test_the_description_gives_the_units_of_the_domains(fmu: Callable[[str, str]
         root = ET.fromstring(archive.read("modelDescription.xml"))
     units = {v.get("name"): v.find("Real").get("unit") for v in root.iter("ScalarVariable")}
     assert units == {"L1.p": "V s", "C1.q": "C", "der(L1.p)": "V", "der(C1.q)": "A", "E": "V", "Rn.f": "A",
-                     "C1.e": "V", "L1.f": "A", "a": None, "C1": None, "L1": None, "R1": None}
+                     "C1.e": "V", "L1.f": "A", "Rn.a": None, "C1": None, "L1": None, "R1": None}
     assert {u.get("name") for u in root.iter("Unit")} == {"V s", "C", "V", "A"}
     assert "(C: L1_p)" in next(v for v in root.iter("ScalarVariable") if v.get("name") == "L1.p").get("description")
 

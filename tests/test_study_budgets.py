@@ -141,12 +141,12 @@ def test_max_memory_raises_the_budget_of_a_study(rlc: bgt.StateEquations) -> Non
 
 def test_every_run_of_a_study_stops_at_its_step_budget(spring: bgt.StateEquations) -> None:
     with within(30.0):
-        study = bgt.sweep(spring, {"k": [4.0, 5.0]}, 10.0, u={"F": 1e300}, method="LSODA", max_steps=200,
+        study = bgt.sweep(spring, {"K.k": [4.0, 5.0]}, 10.0, u={"F": 1e300}, method="LSODA", max_steps=200,
                           executor="serial")
     errors = study["error"].values.tolist()
     assert all("spent its budget of 200 steps" in e for e in errors), errors
     with within(30.0):
-        drawn = bgt.monte_carlo(spring, {"k": lambda rng, n: rng.uniform(3.0, 5.0, n)}, 10.0, u={"F": 1e300},
+        drawn = bgt.monte_carlo(spring, {"K.k": lambda rng, n: rng.uniform(3.0, 5.0, n)}, 10.0, u={"F": 1e300},
                                 n=2, method="LSODA", max_steps=200, executor="serial", seed=1)
     assert drawn.attrs["failed"] == 2
 
@@ -154,10 +154,10 @@ def test_every_run_of_a_study_stops_at_its_step_budget(spring: bgt.StateEquation
 def test_sensitivities_fits_and_sobol_stop_at_their_step_budget(spring: bgt.StateEquations) -> None:
     forced = {"F": 1e300}  # the solver cannot advance: each of these used to run on
     with within(30.0), pytest.raises(BudgetError, match=r"sensitivity equations.*budget of 200 steps"):
-        bgt.sensitivity(spring, ["k"], 10.0, u=forced, max_steps=200)
+        bgt.sensitivity(spring, ["K.k"], 10.0, u=forced, max_steps=200)
     times = np.linspace(0.0, 10.0, 11)
     with within(30.0), pytest.raises(BudgetError, match=r"^fit: a simulation of the fit stopped") as caught:
-        bgt.fit(spring, {"K.q": np.zeros(11)}, {"k": (3.0, 5.0)}, t=times, u=forced, max_steps=200)
+        bgt.fit(spring, {"K.q": np.zeros(11)}, {"K.k": (3.0, 5.0)}, t=times, u=forced, max_steps=200)
     assert caught.value.budget == "max_steps" and caught.value.needed == 200
     with within(30.0), pytest.raises(BudgetError, match="budget of 200 steps"):
-        bgt.sobol(spring, {"k": (3.0, 5.0)}, output="K.q", t=10.0, u=forced, n=8, max_steps=200)
+        bgt.sobol(spring, {"K.k": (3.0, 5.0)}, output="K.q", t=10.0, u=forced, n=8, max_steps=200)

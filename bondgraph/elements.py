@@ -534,7 +534,11 @@ class Element:
     modulus : str or None
         For MTF/MGY: the modulus expression; for MSe/MSf the signal expression.
     params : mapping
-        Parameters local to this element's expressions.
+        The element's own constants (a number, an expression, or None for a
+        symbol without a value), read by name in its value and laws only:
+        each numeric one is the symbol :meth:`constant_name` (``A.K``), so two
+        elements may each have a ``K`` with its own value, and inside the
+        element a key hides a shared parameter of that name.
     monotone : bool
         The law is declared strictly monotone, for a law whose monotonicity
         sympy cannot show; it is still checked at sample points.
@@ -568,3 +572,16 @@ class Element:
     def label(self) -> str:
         """``kind:name``, as drawn on a bond graph (``I:I8``)."""
         return f"{self.kind}:{self.name}"
+
+    def constant_name(self, key: str) -> str:
+        """The name of the element's own constant ``key`` (a key of ``params``): ``A.K``.
+
+        The equations hold it as a symbol of that name, and ``set_parameter``,
+        ``simulate(parameters=...)``, sweeps and fits name it so; in a
+        component it is ``motor.R.k``. It is never the name of a variable of
+        the element (``A.e``, ``A.f``, ``A.p``, ``A.q``): those keys are refused.
+
+        >>> Element("A", "R", law="K*f", params={"K": 2.0}).constant_name("K")
+        'A.K'
+        """
+        return qualified(self.name, key)

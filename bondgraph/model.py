@@ -18,7 +18,7 @@ import numpy as np
 from .compose import MAX_COMPONENT_DEPTH, MAX_FLAT_ELEMENTS, Component, Port, copy_component, unknown_overrides
 from .elements import KINDS, Element, ElementKind, FrozenMap, kind_of
 from .errors import ModelError
-from .variables import DOMAINS, outermost, qualified, split_outermost
+from .variables import DOMAINS, QUANTITIES, outermost, qualified, split_name, split_outermost
 
 __all__ = ["Bond", "AuxState", "BondGraph"]
 
@@ -423,8 +423,22 @@ class BondGraph:
 
     # -- building -----------------------------------------------------------
     def set_parameter(self, name: str, value: float | str | None) -> BondGraph:
-        """Set a shared parameter (a number, an expression text, or None: symbolic)."""
+        """Set a parameter (a number, an expression text, or None: symbolic) and return the graph.
+
+        ``name`` is a shared parameter (``k``, or a component's ``motor.K``),
+        or an element's own constant (``A.K`` for the key ``K`` of element
+        A's ``params``), which is then changed in that element only.
+        """
         self._changing()
+        local = self.constant(name)
+        if local is not None:
+            element, key = local
+            problems = _check_number(value, f"element {element.name!r} parameter {key!r}")
+            if problems:
+                raise ModelError.collected(problems)
+            params = FrozenMap({**element.params, key: _plain(value)})
+            self._graph.nodes[element.name]["element"] = replace(element, params=params)
+            return self
         inherited = isinstance(name, str) and "." in name and name in self._parameters  # a component's
         problems = [] if inherited else _check_name(name, "parameter")
         if isinstance(name, str) and name in self._components:
@@ -469,7 +483,11 @@ class BondGraph:
         modulus : str or float, optional
             For MTF/MGY: the modulus expression.
         params : mapping, optional
-            Parameters local to this element's expressions.
+            The element's own constants, read by their keys in its value and
+            laws: each number is the symbol ``name.key`` (``A.K``), which is
+            how equations, studies and :meth:`set_parameter` name it. A key
+            hides a shared parameter of its name inside the element; ``e``,
+            ``f``, ``p`` and ``q`` are refused (``A.e`` ... are variables).
         monotone : bool, optional
             Declare the law (or conductance law) strictly monotone, so that it
             can be evaluated the other way where sympy cannot show it is; the
@@ -526,7 +544,7 @@ class BondGraph:
             params = None
         params = {key: _plain(item) for key, item in (params or {}).items()}  # type: ignore[misc]
         for key, item in params.items():
-            problems += _check_name(key, f"{where} parameter")
+            problems += _check_local_name(key, where)
             problems += _check_number(item, f"{where} parameter {key!r}")
         for label, text in (("input", input), ("law", law), ("conductance_law", conductance_law)):
             if text is not None and (not isinstance(text, str) or not text.strip()):
@@ -1042,6 +1060,17 @@ class BondGraph:
         shown = repr(name) if isinstance(name, str) else f"{type(name).__name__} {name!r:.60}"
         raise ModelError(f"expected an element named {shown}; there is none")
 
+    def constant(self, name: str) -> tuple[Element, str] | None:
+        """The element and key whose own constant ``name`` is (``"A.K"``: element A, key K), or None.
+
+        See :meth:`~bondgraph.elements.Element.constant_name`.
+        """
+        owner, key = split_name(name) if isinstance(name, str) else ("", "")
+        node = self._graph._node.get(owner)
+        if node is None or key not in node["element"].params:
+            return None
+        return node["element"], key
+
     def bond(self, tail: str, head: str) -> Bond:
         """The bond from ``tail`` to ``head``."""
         problems = _check_text(tail, "bond tail") + _check_text(head, "bond head")
@@ -1201,6 +1230,18 @@ def _check_name(name: object, what: str) -> list[str]:
     return []
 
 
+def _check_local_name(key: object, where: str) -> list[str]:
+    """A key of an element's ``params``: a name, and not the suffix of one of its variables."""
+    problems = _check_name(key, f"{where} parameter")
+    if not problems and key in QUANTITIES:
+        suffixes = sorted(QUANTITIES)
+        problems.append(
+            f"{where} parameter name {key!r}: expected a name other than {', '.join(suffixes)}, which "
+            f"name the element's variables ({', '.join('X.' + x for x in suffixes)})"
+        )
+    return problems
+
+
 _FIELD_NAMES = ("value", "input", "law", "conductance_law", "modulus")
 _CHANGEABLE = (*_FIELD_NAMES, "params", "monotone", "domain")
 
@@ -1221,7 +1262,7 @@ def _check_changes(where: str, changes: Mapping[str, object]) -> list[str]:
                 problems.append(f"{where}: params: expected a mapping, found {type(item).__name__} {item!r:.60}")
             else:
                 for name, number in (item or {}).items():
-                    problems += _check_name(name, f"{where} parameter")
+                    problems += _check_local_name(name, where)
                     problems += _check_number(number, f"{where} parameter {name!r}")
         elif key == "monotone" and not isinstance(item, (bool, np.bool_)):
             problems.append(f"{where}: monotone must be true or false, found {item!r:.60}")

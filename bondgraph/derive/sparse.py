@@ -212,9 +212,10 @@ class SparseAlgebra:
         raw = element.parameter
         if isinstance(raw, str) and _PLAIN_NUMBER.fullmatch(raw.strip()) and math.isfinite(float(raw)):
             raw = float(raw)
-        shared = self.table.bg.parameters.get(raw) if isinstance(raw, str) else None
+        # the element's value names a numeric shared parameter (a component's: motor.La), not its own
+        shared = self.table.bg.parameters.get(raw) if isinstance(raw, str) and raw not in element.params else None
         if isinstance(shared, (int, float)) and not isinstance(shared, bool):
-            raw = shared  # the element's value names a numeric parameter (a component's: motor.La)
+            raw = shared
         if isinstance(raw, (int, float)):
             self._numbers[element.name] = _positive(element, float(raw))
             return float(raw)
@@ -303,6 +304,9 @@ class SparseAlgebra:
                 out = out + solution * coefficient
         return out
 
+    def solved(self, pairs: Sequence[tuple[LinearForm, LinearForm]]) -> None:
+        """Nothing to do: linear forms invert no law, so no residual of this algebra holds a loop's unknowns."""
+
     def combine(self, text: str, expression: Any, values: Mapping[Any, LinearForm]) -> LinearForm:
         """A linear output expression over the bond variables, states, inputs and numeric parameters."""
         import sympy
@@ -317,7 +321,7 @@ class SparseAlgebra:
                     return self.state(node.name)
                 if node.name in self.table.inputs:
                     return LinearForm({self.variable(Role.INPUT, node.name): 1.0})
-                value = self.table.values.get(self.table.parameter(node.name))
+                value = self.table.number(node.name)
                 if value is not None:
                     return _form(value)
             if node.is_Add:

@@ -354,7 +354,7 @@ def test_the_tape_holds_the_functions_of_one_argument_with_the_table_s_slopes(na
     eqs = derived(name, "q + a", {"a": 1.0})
     values = dict(parameter_values(eqs))
     at = 0.6  # inside every domain
-    values[sympy.Symbol("a", real=True)] = at
+    values[sympy.Symbol("C1.a", real=True)] = at  # the element's own constant a
     found = tape_linearization(eqs, values)
     # functions of several arguments, and a step that holds its value at 0 as a second argument, are lambdified
     if function.slope is None or (function.node is not None and len(function.symbolic(X).args) > 1):

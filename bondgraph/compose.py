@@ -20,9 +20,10 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from .checks import name_problem, shown
-from .elements import DOMAINS, Element, FrozenMap
+from .elements import Element, FrozenMap
 from .errors import ModelFileError
 from .expr import expression_names, rename_names
+from .variables import DOMAINS, qualified
 
 if TYPE_CHECKING:
     from .model import BondGraph
@@ -147,7 +148,7 @@ def copy_component(name: str, model: BondGraph, overrides: Mapping[str, float | 
     >>> made.parameters, [e.name for e in made.elements], made.elements[1].value, made.ports
     ({'s.k': 'k_top'}, ['s.J', 's.C'], '1/s.k', {'s.end': 's.J'})
     """
-    prefix = name + "."
+    prefix = qualified(name, "")  # every name of the copy is qualified by the use's name
 
     def rename(text: str) -> str:  # every name a component's expressions use is its own
         return prefix + text
@@ -161,16 +162,18 @@ def copy_component(name: str, model: BondGraph, overrides: Mapping[str, float | 
                   for key, value in model.parameters.items()}
     elements = []
     for element in model.elements:
-        keep = frozenset(element.spec.law_arguments.values())
+        # an element's own constants keep their keys (motor.R's k is the constant motor.R.k)
+        own = frozenset(element.params)
+        keep = frozenset(element.spec.law_arguments.values()) | own
         elements.append(Element(  # not dataclasses.replace: this runs for every element of every use
             name=prefix + element.name,
             kind=element.kind,
-            value=expression(element.value),
+            value=expression(element.value, own),
             input=None if element.input is None else rename(element.input),
             law=expression(element.law, keep),  # type: ignore[arg-type]
             conductance_law=expression(element.conductance_law, keep),  # type: ignore[arg-type]
-            modulus=expression(element.modulus),  # type: ignore[arg-type]
-            params=FrozenMap({prefix + k: expression(v) for k, v in element.params.items()}) if element.params
+            modulus=expression(element.modulus, own),  # type: ignore[arg-type]
+            params=FrozenMap({k: expression(v) for k, v in element.params.items()}) if element.params
             else element.params,
             monotone=element.monotone,
             domain=element.domain,

@@ -16,7 +16,9 @@ its laws, whether an input drives it; names follow the grammar of
   a modulus, a law and a conductance law are not given together; a source
   driven by an input is given no value or modulus as well (the input would
   drive it and the number be ignored).
-* ``params`` map names to numbers or expressions; ``monotone`` is True or
+* ``params`` map names to numbers or expressions (the element's own
+  constants, named ``A.K``: so not ``e``, ``f``, ``p`` or ``q``, which name its
+  variables); ``monotone`` is True or
   False, and True only with a law; ``domain`` is one of
   :data:`~bondgraph.elements.DOMAINS`.
 
@@ -49,9 +51,11 @@ from typing import NamedTuple
 import numpy as np
 
 from .checks import describe, is_plain_name, name_problem, shown
-from .elements import DOMAINS, KINDS, Element, ElementKind, FrozenMap, kind_of
+from .elements import KINDS, Element, ElementKind, FrozenMap, kind_of
 from .errors import ModelError, ModelFileError, wrong_type
-from .expr import FUNCTIONS, expression_names
+from .expr import expression_names
+from .functions import FUNCTIONS
+from .variables import DOMAINS, QUANTITIES, qualified
 
 __all__ = [
     "CHANGEABLE",
@@ -255,6 +259,10 @@ def _params_problems(params: object, where: str) -> list[Problem]:
     problems = []
     for key, item in params.items():
         text = parameter_name_problem(key, f"{where} parameter")
+        if text is None and key in QUANTITIES:  # the element's own constant A.K: not a variable A.e
+            suffixes = sorted(QUANTITIES)
+            text = (f"{where} parameter name {key!r}: expected a name other than {', '.join(suffixes)}, which "
+                    f"name the element's variables ({', '.join(qualified('X', x) for x in suffixes)})")
         if text:
             problems.append(Problem("params", text, not isinstance(key, str), key))
         problem = value_problem(item, f"{where} parameter {shown(key)}")

@@ -6,7 +6,7 @@ import os
 import re
 from collections import Counter
 from collections.abc import Iterable, Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from operator import attrgetter
 from pathlib import Path
 from types import MappingProxyType
@@ -29,6 +29,7 @@ from .element_checks import (
 )
 from .elements import KINDS, Element, FrozenMap, kind_of
 from .errors import ModelError
+from .variables import outermost, qualified, split_name, split_outermost
 
 __all__ = ["Bond", "AuxState", "BondGraph"]
 
@@ -407,8 +408,22 @@ class BondGraph:
 
     # -- building -----------------------------------------------------------
     def set_parameter(self, name: str, value: float | str | None) -> BondGraph:
-        """Set a shared parameter (a number, an expression text, or None: symbolic)."""
+        """Set a parameter (a number, an expression text, or None: symbolic) and return the graph.
+
+        ``name`` is a shared parameter (``k``, or a component's ``motor.K``),
+        or an element's own constant (``A.K`` for the key ``K`` of element
+        A's ``params``), which is then changed in that element only.
+        """
         self._changing()
+        local = self.constant(name)
+        if local is not None:
+            element, key = local
+            problem = value_problem(value, f"element {element.name!r} parameter {key!r}")
+            if problem:
+                raise refused([problem])
+            params = FrozenMap({**element.params, key: plain(value)})
+            self._graph.nodes[element.name]["element"] = replace(element, params=params)
+            return self
         inherited = is_hierarchical_name(name) and name in self._parameters  # a component's (motor.K)
         text = None if inherited else parameter_name_problem(name, "parameter")
         problems = [Problem("name", text, not isinstance(name, str))] if text else []
@@ -459,7 +474,11 @@ class BondGraph:
         modulus : str or float, optional
             For MTF/MGY: the modulus expression.
         params : mapping, optional
-            Parameters local to this element's expressions.
+            The element's own constants, read by their keys in its value and
+            laws: each number is the symbol ``name.key`` (``A.K``), which is
+            how equations, studies and :meth:`set_parameter` name it. A key
+            hides a shared parameter of its name inside the element; ``e``,
+            ``f``, ``p`` and ``q`` are refused (``A.e`` ... are variables).
         monotone : bool, optional
             Declare the law (or conductance law) strictly monotone, so that it
             can be evaluated the other way where sympy cannot show it is; the
@@ -543,10 +562,10 @@ class BondGraph:
             return problems
         where = f"bond {tail!r} -> {head!r}"
         for end in (tail, head):
-            owner = self._components.get(end.split(".", 1)[0])
+            owner = self._components.get(outermost(end))
             if owner is None:
                 continue
-            if end == owner.name or end.partition(".")[2] not in {p.name for p in owner.ports}:
+            if end == owner.name or split_outermost(end)[1] not in {p.name for p in owner.ports}:
                 ports = ", ".join(p.name for p in owner.ports) or "none"
                 problems.append(
                     f"{where}: {end!r} is not a port of component {owner.name!r} ({owner.model.name}); "
@@ -833,7 +852,7 @@ class BondGraph:
         """The port ``"motor.shaft"`` of a component (or ``"shaft"``, one of this graph's own)."""
         if not isinstance(label, str):
             raise refusal("port", "a port name (text)", label, error=ModelError, argument="label", wrong=True)
-        owner, _, rest = label.partition(".")
+        owner, rest = split_outermost(label)
         found = None
         if owner in self._components and rest:
             component = self._components[owner].model
@@ -978,6 +997,17 @@ class BondGraph:
             raise refusal("element", "an element name (text)", name, error=ModelError, argument="name", wrong=True)
         raise ModelError(f"expected an element named {shown(name)}; there is none", element=name)
 
+    def constant(self, name: str) -> tuple[Element, str] | None:
+        """The element and key whose own constant ``name`` is (``"A.K"``: element A, key K), or None.
+
+        See :meth:`~bondgraph.elements.Element.constant_name`.
+        """
+        owner, key = split_name(name) if isinstance(name, str) else ("", "")
+        node = self._graph._node.get(owner)
+        if node is None or key not in node["element"].params:
+            return None
+        return node["element"], key
+
     def bond(self, tail: str, head: str) -> Bond:
         """The bond from ``tail`` to ``head``."""
         wrong = _text_problems(("bond tail", tail), ("bond head", head))
@@ -1102,7 +1132,7 @@ class BondGraph:
         found: list[tuple[str, str]] = []
         open_ports = set(self.open_ports())
         for use in self._components.values():
-            labels = [f"{use.name}.{p.name}" for p in use.ports]
+            labels = [qualified(use.name, p.name) for p in use.ports]
             if all(label in open_ports for label in labels):
                 at = f" ({use.where})" if use.where else ""
                 found.append((

@@ -27,9 +27,10 @@ import numpy as np
 
 from ..bulk import paused_collector
 from ..checks import refusal
-from ..elements import EFFORT, FLOW, KINDS, CausalRule, ElementKind, FrozenMap
+from ..elements import KINDS, CausalRule, ElementKind, FrozenMap
 from ..errors import CausalConflictError, ModelError, OpenPortWarning
 from ..model import Bond, BondGraph
+from ..variables import EFFORT, FLOW
 from .arguments import check_model, check_storages
 from .located import located, locations
 

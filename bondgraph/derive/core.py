@@ -26,6 +26,7 @@ from ..checks import refusal
 from ..elements import Element, Port, Rule, StorageLaw, Variable, opposite
 from ..errors import AlgebraicLoopError, CausalConflictError, ModelError
 from ..model import BondGraph
+from ..variables import BOND_QUANTITIES, bond_variable, port_variable
 from .causality import Causality, assign_causality
 from .symbols import state_name
 
@@ -100,6 +101,13 @@ class Algebra(Protocol):
     def unknown(self, variable: Variable | str) -> Any: ...
 
     def substitute(self, value: Any, pairs: Sequence[tuple[Any, Any]]) -> Any: ...
+
+    def solved(self, pairs: Sequence[tuple[Any, Any]]) -> None:
+        """A loop's unknowns are now ``pairs``' values: put them in what the algebra keeps of its own.
+
+        That is the residuals of laws inverted numerically inside the loop,
+        which were written while the loop's unknowns were still unknown.
+        """
 
     def settle(self, value: Any) -> Any:
         """``value`` with terms that cancel removed (so that cancelled unknowns are gone)."""
@@ -548,6 +556,7 @@ class _Substitution:
             storages = [n for n in self.causality.integral if state_name(self.elements[n]) in tied]
             raise SingularLoopError(str(error), error.variables, storages) from None
         pairs = list(zip(unknowns, solution))
+        self.algebra.solved(pairs)  # before the deferred rates, which may hold what it settles
         rates = self.resolve_deferred(pairs)
         for node in loop.nodes:
             self.values[node] = self.algebra.substitute(self.algebra.substitute(self.values[node], pairs), rates)
@@ -712,7 +721,9 @@ class _Substitution:
 
     def _is_parameter(self, name: str) -> bool:
         element = self.elements.get(name)
-        return name in self.model.parameters or (element is not None and element.parameter is not None)
+        if name in self.model.parameters or (element is not None and element.parameter is not None):
+            return True
+        return self.model.constant(name) is not None  # an element's own constant, A.K
 
     def plain_target(self, name: str) -> Variable | _StateTarget | _DependentTarget | None:
         if name in self.states:
@@ -720,22 +731,23 @@ class _Substitution:
         for storage in self.causality.dependent:
             if name == state_name(self.elements[storage]):
                 return _DependentTarget(storage)
-        base, _, var = name.rpartition(".")
-        element = self.elements.get(base)
-        port_bond = self.model.port_bond(base) if element is None and var in ("e", "f") else None
-        if port_bond is not None:  # a component's port: the variable of the bond joined there
-            return Variable(var, port_bond.number)
-        if element is None and base in self.model.ports_inside:  # an open port: its junction's variable
-            element = self.elements[self.model.ports_inside[base]]
-            if not element.spec.is_junction:
-                return None
-        if element is not None and var in ("e", "f"):
-            bonds = self.model.bonds_of(base)
-            if element.spec.is_one_port or element.spec.common == var:
-                return Variable(var, bonds[0].number)
-        if name[:1] in ("e", "f") and name[1:].isdigit() and 1 <= int(name[1:]) <= len(self.model.bonds):
-            return Variable(name[0], int(name[1:]))
-        return None
+        port = port_variable(name)
+        if port is not None and port.quantity in BOND_QUANTITIES:
+            base, var = port
+            element = self.elements.get(base)
+            port_bond = self.model.port_bond(base) if element is None else None
+            if port_bond is not None:  # a component's port: the variable of the bond joined there
+                return Variable(var, port_bond.number)
+            if element is None and base in self.model.ports_inside:  # an open port: its junction's variable
+                element = self.elements[self.model.ports_inside[base]]
+                if not element.spec.is_junction:
+                    return None
+            if element is not None:
+                bonds = self.model.bonds_of(base)
+                if element.spec.is_one_port or element.spec.common == var:
+                    return Variable(var, bonds[0].number)
+        bond = bond_variable(name, len(self.model.bonds))
+        return None if bond is None else Variable(*bond)
 
     def bond_variable_of(self, target: _Target) -> Variable | None:
         if isinstance(target, _ExpressionTarget):

@@ -16,7 +16,9 @@ from ..checks import check_distinct, check_instance, check_names, shorten
 from ..elements import FrozenMap
 from ..errors import ModelError, SingularityWarning
 from ..expr import TIME
+from ..functions import function_of, nodes
 from ..model import BondGraph
+from ..variables import owner_of
 from . import budget
 from .arguments import check_model, check_storages
 from .causality import Causality
@@ -134,7 +136,12 @@ class StateEquations:
     output_rhs : sympy.ImmutableMatrix
         The outputs.
     parameters : mapping of sympy.Symbol to float or None
-        The parameter symbols and their values (None: symbolic only).
+        The parameter symbols and their values (None: symbolic only): shared
+        parameters (``R3``, a component's ``motor.K``), the elements whose
+        value is a number (named after the element) and the elements' own
+        constants (``A.K`` for the key ``K`` of element A's ``params``). A
+        parameter written as an expression of others stands as that
+        expression, so the names it holds are here instead.
     coordinates : str
         ``"energy"`` (``X.p``, ``X.q``) or ``"coenergy"`` (``X.f``, ``X.e``).
     dependent : tuple of DependentStorage
@@ -482,7 +489,8 @@ def vanishing_denominators(
 
     Parameters are taken as positive when deciding (masses, lengths, resistances);
     when that does not settle it, the parameters' ``values`` are used, with
-    ``sin`` and ``cos`` bounded by [-1, 1] (``3 - sin(theta)`` never vanishes).
+    each function of bounded range replaced by its range (``sin`` and ``cos``
+    by [-1, 1]: ``3 - sin(theta)`` never vanishes).
 
     Examples
     --------
@@ -515,6 +523,10 @@ def _keeps_its_sign(expression: sympy.Expr, states: set[sympy.Symbol]) -> bool:
     return bool(value.is_positive or value.is_negative)
 
 
+#: The functions whose values lie in a bounded range (``sin``, ``cos``, ``tanh`` ...).
+_BOUNDED = nodes(lambda f: f.bounds is not None)
+
+
 def _bounded_away_from_zero(
     expression: sympy.Expr, states: set[sympy.Symbol], values: Mapping[sympy.Symbol, float | None]
 ) -> bool:
@@ -524,7 +536,7 @@ def _bounded_away_from_zero(
         return False
     everywhere = sympy.AccumBounds(-sympy.oo, sympy.oo)
     bounded = expression.xreplace({s: sympy.Float(v) for s, v in numbers.items()}).replace(
-        lambda e: isinstance(e, (sympy.sin, sympy.cos)), lambda e: sympy.AccumBounds(-1, 1)
+        lambda e: isinstance(e, _BOUNDED), lambda e: sympy.AccumBounds(*function_of(e).bounds)  # type: ignore[union-attr, misc]
     )
     try:
         value = bounded.xreplace({s: everywhere for s in states})
@@ -552,7 +564,7 @@ def _to_coenergy(
             new_names.append(name)
             new_symbols.append(symbol)
             continue
-        element = model.element(name.rsplit(".", 1)[0])
+        element = model.element(owner_of(name))
         if element.law is not None:
             raise ModelError(
                 f"element {element.name!r}: co-energy coordinates need a linear storage law, "

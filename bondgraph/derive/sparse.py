@@ -25,6 +25,7 @@ from ..errors import AlgebraicLoopError, BondGraphError, ModelError, ParameterEr
 from ..expr import TIME
 from ..linear import LinearSystem
 from ..model import BondGraph
+from ..variables import derivative_name, owner_of
 from .arguments import check_model
 from .causality import Causality
 from .core import causality_of, check_coordinates, singular, substitute_choosing
@@ -216,9 +217,10 @@ class SparseAlgebra:
         raw = element.parameter
         if isinstance(raw, str) and _PLAIN_NUMBER.fullmatch(raw.strip()) and math.isfinite(float(raw)):
             raw = float(raw)
-        shared = self.table.bg.parameters.get(raw) if isinstance(raw, str) else None
+        # the element's value names a numeric shared parameter (a component's: motor.La), not its own
+        shared = self.table.bg.parameters.get(raw) if isinstance(raw, str) and raw not in element.params else None
         if isinstance(shared, (int, float)) and not isinstance(shared, bool):
-            raw = shared  # the element's value names a numeric parameter (a component's: motor.La)
+            raw = shared
         if isinstance(raw, (int, float)):
             self._numbers[element.name] = _positive(element, float(raw))
             return float(raw)
@@ -310,6 +312,9 @@ class SparseAlgebra:
                 out = out + solution * coefficient
         return out
 
+    def solved(self, pairs: Sequence[tuple[LinearForm, LinearForm]]) -> None:
+        """Nothing to do: linear forms invert no law, so no residual of this algebra holds a loop's unknowns."""
+
     def combine(self, text: str, expression: Any, values: Mapping[Any, LinearForm]) -> LinearForm:
         """A linear output expression over the bond variables, states, inputs and numeric parameters."""
         import sympy
@@ -324,7 +329,7 @@ class SparseAlgebra:
                     return self.state(node.name)
                 if node.name in self.table.inputs:
                     return LinearForm({self.variable(Role.INPUT, node.name): 1.0})
-                value = self.table.values.get(self.table.parameter(node.name))
+                value = self.table.number(node.name)
                 if value is not None:
                     return _form(value)
             if node.is_Add:
@@ -567,7 +572,7 @@ def _sparse_system(
     return LinearSystem(
         A=a, B=b, C=c, D=d,
         states=tuple(names),
-        inputs=tuple(inputs) + tuple(f"{n}'" for n in derivative_inputs),
+        inputs=tuple(inputs) + tuple(derivative_name(n) for n in derivative_inputs),
         outputs=tuple(wanted),
         name=model.name,
     )
@@ -654,13 +659,13 @@ def _coenergy_scale(model: BondGraph, algebra: SparseAlgebra, states: list[str])
     scale = np.ones(len(states))
     for i, name in enumerate(states):
         if name not in aux:
-            scale[i] = algebra.parameter(model.element(name.rsplit(".", 1)[0]))
+            scale[i] = algebra.parameter(model.element(owner_of(name)))
     return scale
 
 
 def _coenergy_names(model: BondGraph, states: list[str]) -> list[str]:
     aux = {a.name for a in model.aux_states}
-    return [name if name in aux else coenergy_name(model.element(name.rsplit(".", 1)[0])) for name in states]
+    return [name if name in aux else coenergy_name(model.element(owner_of(name))) for name in states]
 
 
 def _matrices(

@@ -21,10 +21,11 @@ from sympy.polys.monomials import monomial_min
 from sympy.polys.solvers import PolyNonlinearError
 from sympy.solvers.solveset import NonlinearError
 
-from ..elements import EFFORT, FLOW, Element
+from ..elements import Element
 from ..errors import ModelError
 from ..expr import TIME
 from ..model import BondGraph
+from ..variables import EFFORT, FLOW, derivative_name
 from . import budget
 from .budget import identically_singular
 from .core import NonlinearSystemError, singular
@@ -201,7 +202,7 @@ class SympyAlgebra:
 
     def rate(self, state: str) -> sympy.Symbol:
         if state not in self._rates:
-            symbol = sympy.Symbol(f"{state}'", real=True)
+            symbol = sympy.Symbol(derivative_name(state), real=True)
             self._rates[state] = symbol
             self._rate_of[symbol] = state
         return self._rates[state]
@@ -220,7 +221,7 @@ class SympyAlgebra:
                 terms.append(derivative(value, symbol) * self.rate(name))
         for name, symbol in self.table.inputs.items():
             if symbol in symbols:
-                dot = self.input_rates.setdefault(name, sympy.Symbol(f"{name}'", real=True))
+                dot = self.input_rates.setdefault(name, sympy.Symbol(derivative_name(name), real=True))
                 terms.append(derivative(value, symbol) * dot)
         for z in sorted(symbols & self._group.keys(), key=str):
             terms.append(derivative(value, z) * self._implicit_rate(z))
@@ -246,8 +247,17 @@ class SympyAlgebra:
         )
 
     def has_unknowns(self, value: sympy.Expr) -> bool:
-        """True for loop unknowns not yet solved (those solved numerically can be differentiated)."""
-        return bool(value.free_symbols & (self._unknowns - self._group.keys()))
+        """True for loop unknowns not yet solved (those solved numerically can be differentiated).
+
+        An unknown solved numerically whose residual still holds such an
+        unknown (a law inverted inside a loop not yet solved) counts as one.
+        """
+        symbols = value.free_symbols
+        pending = self._unknowns - self._group.keys()
+        if symbols & pending:
+            return True
+        groups = {self._group[z] for z in symbols if z in self._group}
+        return any(r.free_symbols & pending for g in groups for r in self.implicit[g][1])
 
     def inputs_in(self, value: sympy.Expr) -> tuple[str, ...]:
         symbols = value.free_symbols
@@ -264,6 +274,41 @@ class SympyAlgebra:
 
     def substitute(self, value: sympy.Expr, pairs: Sequence[tuple[Any, Any]]) -> sympy.Expr:
         return value.xreplace(dict(pairs)) if pairs else value
+
+    def solved(self, pairs: Sequence[tuple[Any, Any]]) -> None:
+        """Put a loop's solution into the residuals of the laws inverted numerically inside it.
+
+        Such a residual was written with the loop's unknowns in it; left so,
+        the numeric model would meet them as names it does not know. The
+        groups of unknowns that then hold one another's (the loop's own, when
+        it is solved numerically too, and the inverted laws') become one
+        system, solved and differentiated together.
+        """
+        solution = dict(pairs)
+        unknowns = set(solution)
+        touched = [g for g, (_, gs) in enumerate(self.implicit) if any(r.free_symbols & unknowns for r in gs)]
+        if not touched:
+            return
+        for g in touched:
+            zs, gs = self.implicit[g]
+            self.implicit[g] = (zs, tuple(r.xreplace(solution) for r in gs))
+        first = touched[0]  # the groups from here on were made while this loop was evaluated
+        joined = set(touched) | {
+            self._group[z] for value in solution.values() for z in value.free_symbols
+            if z in self._group and self._group[z] >= first
+        }
+        if len(joined) > 1:
+            self._join(sorted(joined))
+
+    def _join(self, groups: list[int]) -> None:
+        """Make the implicit groups ``groups`` one, in the place of the first."""
+        zs = tuple(z for g in groups for z in self.implicit[g][0])
+        gs = tuple(r for g in groups for r in self.implicit[g][1])
+        kept = [item for g, item in enumerate(self.implicit) if g not in groups[1:]]
+        kept[groups[0]] = (zs, gs)
+        self.implicit = kept
+        self._group = {z: g for g, (members, _) in enumerate(self.implicit) for z in members}
+        self._group_rates.clear()  # formed again from the joined system when asked
 
     def combine(self, text: str, expression: sympy.Expr, values: Mapping[Any, sympy.Expr]) -> sympy.Expr:
         local = {symbol.name: value for symbol, value in values.items()}

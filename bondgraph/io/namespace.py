@@ -15,8 +15,10 @@ The same name may still be defined twice as one thing:
   or a source with neither value nor input);
 * an element whose parameter is the shared parameter of its name
   (``parameters: {R1: 100}`` and ``{name: R1, type: R, value: R1}``);
-* the same numeric local parameter in two elements, with the same value
-  (numeric local parameters of one name are one symbol);
+* local parameters of one name in two elements, with any values: each is
+  its element's own constant (``A.K`` and ``B.K``);
+* a local parameter named like a shared parameter: inside its element the
+  local one is read, elsewhere the shared one;
 * an output that is an auxiliary state.
 
 Names that expressions cannot use as names are refused too: ``eN`` / ``fN``
@@ -41,15 +43,14 @@ Examples
 
 from __future__ import annotations
 
-import re
 from collections.abc import Iterable
 from dataclasses import dataclass
 
 from ..elements import Element
+from ..variables import EFFORT, FLOW, QUANTITIES, bond_variable, qualified
 
 __all__ = ["Definition", "clashes"]
 
-_BOND_VARIABLE = re.compile(r"([ef])([0-9]+)\Z")
 _KINDS = ("element", "parameter", "local parameter", "input", "auxiliary state", "output", "component")
 # Kinds whose names are read as plain names in expressions (an element's name is read dotted, X.e).
 _READ_PLAIN = frozenset({"parameter", "local parameter", "input", "auxiliary state"})
@@ -119,10 +120,6 @@ def clashes(definitions: Iterable[Definition], bonds: int) -> list[tuple[int, st
 
 def _sort(definition: Definition) -> tuple[object, ...]:
     """What decides whether ``definition`` may share its name: equal sorts clash with the same others."""
-    if definition.kind == "local parameter":
-        value = definition.value
-        number = isinstance(value, (int, float)) and not isinstance(value, bool)
-        return (definition.kind, float(value) if number else "expression")  # type: ignore[arg-type]
     if definition.kind == "element" and isinstance(definition.value, Element):
         element = definition.value
         return (definition.kind, element.input, element.parameter)
@@ -134,11 +131,11 @@ def _reserved(definition: Definition, bonds: int) -> str:
     if definition.kind not in _READ_PLAIN:
         return ""
     name = definition.name
-    match = _BOND_VARIABLE.match(name)
-    if match and 1 <= int(match.group(2)) <= bonds:
-        what = "effort" if match.group(1) == "e" else "flow"
+    bond = bond_variable(name, bonds)
+    if bond is not None:
+        quantity, number = bond
         return (
-            f"{definition.text()} clashes with the {what} of bond {int(match.group(2))} "
+            f"{definition.text()} clashes with the {QUANTITIES[quantity]} of bond {number} "
             f"(an output reads {name} as that bond variable); rename it"
         )
     return ""
@@ -151,12 +148,6 @@ def _clash(earlier: Definition, later: Definition) -> str:
     where = f"{later.text()} clashes with {earlier.text()} (line {earlier.line})"
     lines = f"line {earlier.line}" if earlier.line == later.line else f"lines {earlier.line} and {later.line}"
     kinds = {earlier.kind, later.kind}
-    if kinds == {"local parameter"}:
-        return (
-            f"{later.text()} = {later.value!r} clashes with {earlier.text()} = {earlier.value!r} "
-            f"(line {earlier.line}): numeric local parameters of one name are one symbol; "
-            "give them the same value or rename one"
-        )
     if kinds == {"auxiliary state"}:
         return f"{later.text()} is defined twice ({lines}); rename one"
     if kinds == {"output"}:
@@ -164,7 +155,8 @@ def _clash(earlier: Definition, later: Definition) -> str:
     if "output" in kinds:
         other = earlier if later.kind == "output" else later
         if other.kind == "element":
-            return f"{where}: an output names a variable of an element, {other.name}.e or {other.name}.f"
+            effort, flow = qualified(other.name, EFFORT), qualified(other.name, FLOW)
+            return f"{where}: an output names a variable of an element, {effort} or {flow}"
         return (
             f"{where}: the output would shadow the {other.kind} of that name; an output is a state, "
             "a bond variable or an expression of them (and the results have every input already)"
@@ -181,9 +173,6 @@ def _compatible(a: Definition, b: Definition) -> bool:
     if a.kind == "element" and b.kind == "parameter" and isinstance(a.value, Element):
         parameter = a.value.parameter
         return isinstance(parameter, str) and parameter.strip() == a.name  # {name: R1, value: R1}
-    if a.kind == "local parameter" and b.kind == "local parameter":
-        if a.owner == b.owner:
-            return True  # YAML refuses a key given twice; nothing to add
-        numbers = all(isinstance(x.value, (int, float)) and not isinstance(x.value, bool) for x in (a, b))
-        return not numbers or float(a.value) == float(b.value)  # type: ignore[arg-type]
+    if a.kind == "local parameter" and b.kind in ("local parameter", "parameter"):
+        return True  # each element's own constant (A.K), which hides a shared one inside its element
     return a.kind == "auxiliary state" and b.kind == "output"  # the output is the state

@@ -6,9 +6,11 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import sympy
+from sympy.printing.conventions import split_super_sub
 from sympy.printing.latex import LatexPrinter
 
 from ..derive import budget
+from ..variables import split_name, underived
 
 if TYPE_CHECKING:
     from ..derive.equations import StateEquations
@@ -18,20 +20,20 @@ __all__ = ["equations_latex", "symbol_names"]
 
 def _name(name: str) -> str:
     """A name in LaTeX; a hierarchical one (``motor.R3``) with its components upright: motor.R_3."""
-    path, _, own = name.rpartition(".")
+    path, own = split_name(name)
     text = sympy.latex(sympy.Symbol(own))
     return rf"\mathrm{{{path}.}}{text}" if path else text
 
 
 def _subscripted(name: str) -> str:
-    base, _, var = name.rpartition(".")
+    base, var = split_name(name)
     if not base:
         return _name(name)
     return f"{var}_{{{_name(base)}}}"
 
 
 def _dotted(name: str) -> str:
-    base, _, var = name.rpartition(".")
+    base, var = split_name(name)
     if not base:
         return r"\dot{" + _name(name) + "}"
     return rf"\dot{{{var}}}_{{{_name(base)}}}"
@@ -138,13 +140,30 @@ def _memoized(operation: Callable[[sympy.Expr], sympy.Expr]) -> Callable[[sympy.
     return once
 
 
+def _constant(element: str, key: str) -> str:
+    r"""An element's own constant ``A.K`` as ``K_{A}``; ``motor.R.k3`` as ``k_{3, \mathrm{motor.}R}``."""
+    base, supers, subs = split_super_sub(key)
+    if supers:  # k__2: the constant's own name whole, then the element
+        return f"{{{sympy.latex(sympy.Symbol(key))}}}_{{{_name(element)}}}"
+    below = [sympy.latex(sympy.Symbol(sub)) for sub in subs] + [_name(element)]
+    return f"{sympy.latex(sympy.Symbol(base))}_{{{', '.join(below)}}}"
+
+
 def symbol_names(eqs: StateEquations) -> dict[sympy.Symbol, str]:
-    """LaTeX for every state, input and input-derivative symbol of ``eqs``."""
-    names = {s: _name(s.name) for s in eqs.parameters if "." in s.name}  # a component's (motor.K)
+    """LaTeX for every state, input, input-derivative and dotted parameter symbol of ``eqs``.
+
+    A component's parameter is written with its path upright (``motor.K``),
+    an element's own constant with the element as subscript (``K_{A}``).
+    """
+    names = {}
+    for symbol in eqs.parameters:
+        if "." in symbol.name:
+            own = eqs.model.constant(symbol.name)
+            names[symbol] = _name(symbol.name) if own is None else _constant(own[0].name, own[1])
     names.update({s: _subscripted(s.name) for s in eqs.state_symbols})
     names.update({s: _name(s.name) for s in eqs.input_symbols})
     for symbol in eqs.derivative_symbols:
-        names[symbol] = r"\dot{" + sympy.latex(sympy.Symbol(symbol.name.rstrip("'"))) + "}"
+        names[symbol] = r"\dot{" + sympy.latex(sympy.Symbol(underived(symbol.name) or symbol.name)) + "}"
     return names
 
 

@@ -1,8 +1,12 @@
 """The table of element kinds: what every kind of bond-graph element is.
 
 Elements are data, not classes. A kind is a row of :data:`KINDS`: its ports,
-the fields a model may give it, its causality rule and its constitutive
-equations (a :class:`Law`). The causality solver, both derivations, the
+the fields a model may give it, its causality rule (and with it the code by
+which SCAP propagates causality through it), the numbers its value may take,
+the reference point of its stored energy, and its constitutive equations (a
+:class:`Law`: the rule the ordered substitution evaluates and the rows it
+writes into the sparse junction structure). The causality solver, both
+derivations, the numeric checks of values, the port-Hamiltonian form, the
 drawings and the model file read this table; nothing else says what a kind
 means. An element of a model is an :class:`Element` record naming its kind.
 
@@ -16,17 +20,24 @@ Examples
 ('q', 'e', <CausalRule.STORAGE: 'storage'>)
 >>> KINDS["MTF"].modulated, KINDS["TF"].is_two_port
 (True, True)
+>>> KINDS["0"].causal_code, KINDS["GY"].causal_code
+(<CausalCode.SINGLE_FLOW: 1>, <CausalCode.TURN: 4>)
+>>> KINDS["C"].admissible.expected, KINDS["R"].admissible.expected, KINDS["C"].energy_reference
+('a positive value', 'a resistance of 0 or more', '0')
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import Enum, IntEnum
 from types import MappingProxyType
 from typing import Any, NamedTuple, Protocol
 
+import numpy as np
+
 __all__ = [
+    "CausalCode",
     "CausalRule",
     "Element",
     "ElementKind",
@@ -35,6 +46,9 @@ __all__ = [
     "Law",
     "LawContext",
     "Port",
+    "PortBatch",
+    "SparseRows",
+    "ValueRule",
     "Variable",
     "kind_of",
     "register_kind",
@@ -50,6 +64,22 @@ def opposite(var: str) -> str:
     return FLOW if var == EFFORT else EFFORT
 
 
+class CausalCode(IntEnum):
+    """What an element does in SCAP's propagation when one of its bonds takes a causality.
+
+    The causality solver keeps one code per element (a byte) and reads it
+    from the element's :attr:`CausalRule.code`; ``FIXED`` it gives itself to
+    a one-port whose causality is fixed (a source, a law that works one way).
+    """
+
+    NONE = 0  # implies nothing for its other bonds (storages, resistors, sources)
+    SINGLE_FLOW = 1  # a 0-junction: exactly one bond on which it does not set the effort
+    SINGLE_EFFORT = 2  # a 1-junction: exactly one bond on which it sets the effort
+    PASS = 3  # a transformer: the other bond takes the causality on, unchanged
+    TURN = 4  # a gyrator: the other bond takes the causality turned round
+    FIXED = 5  # a one-port that refuses the other causality
+
+
 class CausalRule(Enum):
     """How an element's ports take causality."""
 
@@ -61,6 +91,38 @@ class CausalRule(Enum):
     GYRATOR = "gyrator"  # both strokes at the element or both away
     ZERO_JUNCTION = "0-junction"  # exactly one stroke at the junction
     ONE_JUNCTION = "1-junction"  # exactly one stroke away from the junction
+
+    @property
+    def code(self) -> CausalCode:
+        """The code by which SCAP propagates causality through an element of this rule."""
+        return _CODES.get(self, CausalCode.NONE)
+
+    @property
+    def common(self) -> str | None:
+        """A junction rule's common variable (``"e"`` at a 0-junction, ``"f"`` at a 1-junction)."""
+        return _COMMONS.get(self)
+
+    @property
+    def fixed_role(self) -> str | None:
+        """``"e"`` or ``"f"`` for the rules of fixed causality (sources, detectors)."""
+        return _FIXED_ROLES.get(self)
+
+
+_CODES = {
+    CausalRule.ZERO_JUNCTION: CausalCode.SINGLE_FLOW,
+    CausalRule.ONE_JUNCTION: CausalCode.SINGLE_EFFORT,
+    CausalRule.TRANSFORMER: CausalCode.PASS,
+    CausalRule.GYRATOR: CausalCode.TURN,
+}
+_COMMONS = {CausalRule.ZERO_JUNCTION: EFFORT, CausalRule.ONE_JUNCTION: FLOW}
+_FIXED_ROLES = {CausalRule.EFFORT_SOURCE: EFFORT, CausalRule.FLOW_SOURCE: FLOW}
+_PORTS = {
+    CausalRule.ZERO_JUNCTION: None,
+    CausalRule.ONE_JUNCTION: None,
+    CausalRule.TRANSFORMER: 2,
+    CausalRule.GYRATOR: 2,
+}
+"""The ports each rule is for (a junction has two or more, ``None``); every other rule is for one-ports."""
 
 
 class Variable(NamedTuple):
@@ -121,10 +183,66 @@ class LawContext(Protocol):
     def dependent(self, element: Element, energy: Any) -> Any: ...
 
 
-class Law(Protocol):
-    """The constitutive equations of a kind, as the substitution evaluates them.
+class PortBatch(NamedTuple):
+    """The ports of every element of one kind, as arrays; an element's ports are next to each other.
 
-    ``rule`` says which bond variables ``target`` is computed from, and how.
+    Attributes
+    ----------
+    owner : numpy.ndarray of int
+        The position of the element in the model.
+    bond : numpy.ndarray of int
+        The position of the bond (its number less one).
+    sign : numpy.ndarray of float
+        +1 where the half-arrow points at the element, else -1.
+    sets_effort : numpy.ndarray of bool
+        True where the element sets the bond's effort.
+    """
+
+    owner: np.ndarray
+    bond: np.ndarray
+    sign: np.ndarray
+    sets_effort: np.ndarray
+
+
+class SparseRows(Protocol):
+    """The sparse system of bond variables that a law writes its rows into.
+
+    Variable ``2 j`` is the effort and ``2 j + 1`` the flow of the bond at
+    position ``j``. With every storage integral and no algebraic loop, each
+    variable is computed by one element from other variables, a state or an
+    input: ``w = L w + X x + U u`` (:mod:`bondgraph.derive.structure`).
+    """
+
+    element_count: int
+    """The number of elements of the model."""
+
+    def parameters(self, owners: np.ndarray) -> np.ndarray:
+        """The numeric parameter of each element ``owners`` names, checked against its kind's admissible values."""
+
+    def link(self, rows: np.ndarray, columns: np.ndarray, values: np.ndarray) -> None:
+        """``w[rows] += values * w[columns]``: entries of ``L``."""
+
+    def from_states(self, rows: np.ndarray, owners: np.ndarray, values: np.ndarray) -> None:
+        """``w[rows] += values * x[owners]``, ``x[k]`` the state of storage ``k``: entries of ``X``."""
+
+    def rates(self, variables: np.ndarray, signs: np.ndarray, owners: np.ndarray, parameters: np.ndarray) -> None:
+        """The storages ``owners`` (of parameters ``parameters``) have ``signs * w[variables]`` as their rates."""
+
+    def drive(self, variable: int, owner: int) -> None:
+        """``w[variable] +=`` the input that drives source ``owner``: entries of ``U``."""
+
+    def decline(self) -> None:
+        """The model is not one for these rows: the ordered substitution derives it."""
+
+
+class Law(Protocol):
+    """The constitutive equations of a kind, as the derivations evaluate them.
+
+    ``rule`` says which bond variables ``target`` is computed from, and how:
+    the ordered substitution evaluates it in either algebra. A law may also
+    write its elements' rows into the sparse junction structure,
+    ``write_rows(rows: SparseRows, ports: PortBatch)``; a model with a kind
+    whose law has no ``write_rows`` is derived by the ordered substitution.
     """
 
     def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule: ...
@@ -137,6 +255,12 @@ class SourceLaw:
     def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
         return [], lambda _: ctx.source(element)
 
+    def write_rows(self, rows: SparseRows, ports: PortBatch) -> None:
+        """The variable each source sets is its input (a constant value adds no row)."""
+        variables = 2 * ports.bond + np.where(ports.sets_effort, 0, 1)
+        for variable, owner in zip(variables.tolist(), ports.owner.tolist()):
+            rows.drive(variable, owner)
+
 
 @dataclass(frozen=True)
 class DetectorLaw:
@@ -144,6 +268,9 @@ class DetectorLaw:
 
     def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
         return [], lambda _: ctx.zero()
+
+    def write_rows(self, rows: SparseRows, ports: PortBatch) -> None:
+        """No row: the variable a detector sets is zero."""
 
 
 def _flow_sign(port: Port, var: str) -> int:
@@ -185,6 +312,14 @@ class StorageLaw:
         """The sign that turns the rate variable on the bond into ``d(energy)/dt``."""
         return _flow_sign(port, opposite(self.coenergy))
 
+    def write_rows(self, rows: SparseRows, ports: PortBatch) -> None:
+        """In integral causality the co-energy variable is the state over the parameter; the other is the rate."""
+        parameter = rows.parameters(ports.owner)
+        sign = ports.sign
+        coenergy, rate = (0, 1) if self.coenergy == EFFORT else (1, 0)
+        rows.from_states(2 * ports.bond + coenergy, ports.owner, (sign if coenergy else 1.0) / parameter)
+        rows.rates(2 * ports.bond + rate, sign if rate else np.ones(len(sign)), ports.owner, parameter)
+
     @staticmethod
     def coenergy_of(element: Element, energy: Any, ctx: LawContext) -> Any:
         if element.law is not None:
@@ -210,6 +345,18 @@ class ResistorLaw:
         return [given], lambda v: port.sign * self.flow(element, v[0], ctx)
 
     @staticmethod
+    def write_rows(rows: SparseRows, ports: PortBatch) -> None:
+        """``e = R sign f``, or ``f = sign e / R``; a resistance of 0 in conductance causality is declined."""
+        resistance = rows.parameters(ports.owner)
+        sets_effort, sign, bond = ports.sets_effort, ports.sign, ports.bond
+        if np.any(~sets_effort & (resistance == 0.0)):
+            rows.decline()
+            return
+        divisor = np.where(sets_effort, 1.0, np.where(resistance == 0.0, 1.0, resistance))
+        rows.link(2 * bond + np.where(sets_effort, 0, 1), 2 * bond + np.where(sets_effort, 1, 0),
+                  np.where(sets_effort, resistance * sign, sign / divisor))
+
+    @staticmethod
     def effort(element: Element, flow_in: Any, ctx: LawContext) -> Any:
         if element.law is not None:
             return ctx.apply(element, "law", flow_in)
@@ -224,6 +371,13 @@ class ResistorLaw:
         if element.law is not None:
             return ctx.apply_inverse(element, "law", effort)
         return effort / ctx.parameter(element)
+
+
+def _far_bonds(ports: PortBatch) -> np.ndarray:
+    """For each port of a batch of two-ports, the bond of the element's other port (they are next to each other)."""
+    far = np.empty(len(ports.bond), dtype=np.int64)
+    far[0::2], far[1::2] = ports.bond[1::2], ports.bond[0::2]
+    return far
 
 
 def _ends(ports: Sequence[Port], target: Variable) -> tuple[bool, Port]:
@@ -244,6 +398,16 @@ class TransformerLaw:
         scale_up = is_a == (target.var == EFFORT)  # e_a from e_b, or f_b from f_a
         return [Variable(target.var, far.bond)], (lambda v: m * v[0]) if scale_up else (lambda v: v[0] / m)
 
+    @staticmethod
+    def write_rows(rows: SparseRows, ports: PortBatch) -> None:
+        """On bond a (pointing in): ``e_a = m e_b``, ``f_a = f_b / m``; on b: ``f_b = m f_a``, ``e_b = e_a / m``."""
+        if not len(ports.bond):
+            return
+        modulus = rows.parameters(ports.owner)
+        own = np.where(ports.sets_effort, 0, 1)
+        up = (ports.sign > 0) == ports.sets_effort
+        rows.link(2 * ports.bond + own, 2 * _far_bonds(ports) + own, np.where(up, modulus, 1.0 / modulus))
+
 
 @dataclass(frozen=True)
 class GyratorLaw:
@@ -255,6 +419,16 @@ class GyratorLaw:
         if target.var == EFFORT:
             return [Variable(FLOW, far.bond)], lambda v: m * v[0]
         return [Variable(EFFORT, far.bond)], lambda v: v[0] / m
+
+    @staticmethod
+    def write_rows(rows: SparseRows, ports: PortBatch) -> None:
+        """``e_x = r f_far``, ``f_x = e_far / r``."""
+        if not len(ports.bond):
+            return
+        modulus = rows.parameters(ports.owner)
+        sets_effort = ports.sets_effort
+        rows.link(2 * ports.bond + np.where(sets_effort, 0, 1), 2 * _far_bonds(ports) + np.where(sets_effort, 1, 0),
+                  np.where(sets_effort, modulus, 1.0 / modulus))
 
 
 @dataclass(frozen=True)
@@ -273,10 +447,103 @@ class JunctionLaw:
             -own, ctx.total([_signed(p.sign, x, ctx) for p, x in zip(others, v)]), ctx
         )
 
+    def write_rows(self, rows: SparseRows, ports: PortBatch) -> None:
+        """Every other bond's common variable is the single bond's; the single bond's other variable balances theirs."""
+        if not len(ports.bond):
+            return
+        owner, bond, sign = ports.owner, ports.bond, ports.sign
+        effort_common = self.common == EFFORT
+        # the single bond brings the common variable in: the junction does not set it there
+        single = ports.sets_effort != effort_common
+        single_bond = np.full(rows.element_count, -1)
+        single_sign = np.zeros(rows.element_count)
+        single_bond[owner[single]] = bond[single]
+        single_sign[owner[single]] = sign[single]
+        common = 0 if effort_common else 1
+        others = ~single
+        from_single = single_bond[owner[others]]
+        rows.link(2 * bond[others] + common, 2 * from_single + common, np.ones(int(others.sum())))
+        # -sign_s * sum(sign_p * var_p)
+        rows.link(2 * from_single + 1 - common, 2 * bond[others] + 1 - common,
+                  -single_sign[owner[others]] * sign[others])
+
 
 def _signed(sign: int, value: Any, ctx: LawContext) -> Any:
     """``sign * value`` for a sign of 1 or -1."""
     return sign * value if sign > 0 else ctx.negative(value)
+
+
+def _positive(value: Any) -> Any:
+    return value > 0.0
+
+
+def _not_negative(value: Any) -> Any:
+    return value >= 0.0
+
+
+def _nonzero(value: Any) -> Any:
+    return value != 0.0
+
+
+@dataclass(frozen=True)
+class ValueRule:
+    """Which numbers the parameter of a kind may be, and what a refusal says.
+
+    Attributes
+    ----------
+    admits : callable or None
+        ``admits(value)`` is true for a number the parameter may be; it is
+        applied element-wise to numpy arrays too. None admits every number.
+    expected : str
+        What the parameter must be, for messages (``"a positive value"``).
+    advice : str
+        Appended to a refusal (how to write what was meant instead).
+
+    Examples
+    --------
+    >>> from bondgraph.elements import KINDS, Element
+    >>> KINDS["C"].admissible.problem(Element("C1", "C", value=-2.0), -2.0)
+    "element 'C1' (C): expected a positive value, found -2"
+    >>> KINDS["TF"].admissible.problem(Element("T", "TF", value=3.0), 3.0) is None
+    True
+    """
+
+    admits: Callable[[Any], Any] | None
+    expected: str
+    advice: str = ""
+
+    def problem(self, element: Element, value: float) -> str | None:
+        """Why ``value`` cannot be the parameter of ``element``, or None if it can."""
+        if self.admits is None or self.admits(value):
+            return None
+        return f"element {element.name!r} ({element.kind}): expected {self.expected}, found {value:g}{self.advice}"
+
+    def admitted(self, values: np.ndarray) -> np.ndarray:
+        """For each of ``values``, whether the parameter may be it."""
+        if self.admits is None:
+            return np.ones(np.shape(values), dtype=bool)
+        return np.asarray(self.admits(values), dtype=bool)
+
+
+POSITIVE = ValueRule(_positive, "a positive value")
+"""Capacitances and inertias."""
+NOT_NEGATIVE = ValueRule(
+    _not_negative, "a resistance of 0 or more", ' (write an active element as a law, e.g. law: "-R*f")'
+)
+"""Resistances: 0 is no friction; an active element is written as a law."""
+NONZERO = ValueRule(_nonzero, "a nonzero modulus")
+"""Transformer and gyrator moduli: 0 would cut the graph in two, and the half not driven would have no equations."""
+ANY_NUMBER = ValueRule(None, "a number")
+"""Sources and every other kind."""
+
+
+def _default_values(rule: CausalRule, ports: int | None) -> ValueRule:
+    """The admissible values of a kind that states none: by its causal rule and its ports."""
+    if rule is CausalRule.STORAGE:
+        return POSITIVE
+    if rule is CausalRule.FREE:
+        return NOT_NEGATIVE
+    return NONZERO if ports == 2 else ANY_NUMBER
 
 
 @dataclass(frozen=True)
@@ -312,6 +579,21 @@ class ElementKind:
         Laws the kind itself gives (``{"conductance_law": "Is*(exp(e/Vt) - 1)"}``):
         an element of the kind that gives neither a value nor a law gets them,
         and supplies their parameters in ``params``.
+    admissible : ValueRule
+        The numbers its parameter may be, once numbers are given (checked by
+        the numeric model, the sparse derivation and the studies). By
+        default from its rule: a storage's positive, a resistor's 0 or more,
+        a two-port's nonzero, any other's any number.
+    energy_reference : str
+        For storages: the value of the energy variable at which the stored
+        energy is zero, an expression of the element's parameters. The
+        port-Hamiltonian ``H`` integrates the co-energy from there, so it is
+        the stored energy up to a constant; the reference must lie inside
+        the domain of the law (``"1/K"`` for ``e = RT*log(K*q)``, where
+        ``q = 0`` is not). ``"0"`` for C and I.
+
+    For a storage, ``energy`` and ``coenergy`` default to those of its
+    :class:`StorageLaw`.
     """
 
     name: str
@@ -326,6 +608,16 @@ class ElementKind:
     modulated: bool = False
     parameter_field: str = "value"
     default_laws: Mapping[str, str] = field(default_factory=lambda: MappingProxyType({}))
+    admissible: ValueRule = None  # type: ignore[assignment]  # None: from the rule (see _default_values)
+    energy_reference: str = "0"
+
+    def __post_init__(self) -> None:
+        if self.admissible is None:
+            object.__setattr__(self, "admissible", _default_values(self.rule, self.ports))
+        if self.rule is CausalRule.STORAGE:
+            for name in ("energy", "coenergy"):
+                if getattr(self, name) is None:
+                    object.__setattr__(self, name, getattr(self.law, name, None))
 
     @property
     def is_junction(self) -> bool:
@@ -360,7 +652,7 @@ class ElementKind:
     @property
     def fixed_role(self) -> str | None:
         """``"e"`` or ``"f"`` for kinds whose causality is fixed (sources, detectors)."""
-        return _FIXED_ROLES.get(self.rule)
+        return self.rule.fixed_role
 
     @property
     def integral_role(self) -> str | None:
@@ -370,7 +662,12 @@ class ElementKind:
     @property
     def common(self) -> str | None:
         """A junction's common variable."""
-        return self.law.common if isinstance(self.law, JunctionLaw) else None
+        return self.rule.common
+
+    @property
+    def causal_code(self) -> CausalCode:
+        """How SCAP propagates causality through an element of this kind."""
+        return self.rule.code
 
     def state_name(self, element: str) -> str:
         """``X.q`` for a C named X, ``X.p`` for an I."""
@@ -381,7 +678,6 @@ class ElementKind:
         return f"{element}.{self.coenergy}"
 
 
-_FIXED_ROLES = {CausalRule.EFFORT_SOURCE: EFFORT, CausalRule.FLOW_SOURCE: FLOW}
 _SOURCE = frozenset({"value", "input", "modulus"})
 _TWO_PORT = frozenset({"value", "modulus"})
 
@@ -396,7 +692,11 @@ def register_kind(kind: ElementKind) -> ElementKind:
     Raises
     ------
     ValueError
-        If the name is taken, or the kind is not a 1-, 2- or n-port.
+        If the name is taken, the kind is not a 1-, 2- or n-port, its ports
+        do not fit its causal rule (junctions have ``None``, transformers and
+        gyrators 2, the others 1), a storage's law is not a
+        :class:`StorageLaw` with its energy and co-energy variables, or a
+        junction's law has another common variable than its rule.
 
     Examples
     --------
@@ -418,6 +718,35 @@ def register_kind(kind: ElementKind) -> ElementKind:
         raise ValueError(f"element kind {kind.name!r} exists already")
     if kind.ports not in (None, 1, 2):
         raise ValueError(f"element kind {kind.name!r}: expected 1, 2 or None (junction) ports, found {kind.ports!r}")
+    ports = _PORTS.get(kind.rule, 1)
+    if kind.ports != ports:
+        raise ValueError(
+            f"element kind {kind.name!r}: a kind of rule {kind.rule.value!r} expected "
+            f"{'None (junction)' if ports is None else ports} ports, found {kind.ports!r}"
+        )
+    if kind.is_storage:
+        law = kind.law
+        if not isinstance(law, StorageLaw):
+            raise ValueError(
+                f"element kind {kind.name!r}: a storage expected a StorageLaw, found {type(law).__name__}"
+            )
+        if (kind.energy, kind.coenergy) != (law.energy, law.coenergy):
+            raise ValueError(
+                f"element kind {kind.name!r}: expected the energy and co-energy variables of its law "
+                f"({law.energy!r}, {law.coenergy!r}), found ({kind.energy!r}, {kind.coenergy!r})"
+            )
+    if kind.is_junction and getattr(kind.law, "common", kind.common) != kind.common:
+        raise ValueError(
+            f"element kind {kind.name!r}: a {kind.rule.value} expected a law of common variable "
+            f"{kind.common!r}, found {getattr(kind.law, 'common', None)!r}"
+        )
+    if not isinstance(kind.admissible, ValueRule):
+        raise ValueError(f"element kind {kind.name!r}: admissible expected a ValueRule, found {kind.admissible!r}")
+    if not isinstance(kind.energy_reference, str) or not kind.energy_reference.strip():
+        raise ValueError(
+            f"element kind {kind.name!r}: energy_reference expected an expression as text, "
+            f"found {kind.energy_reference!r}"
+        )
     unknown = sorted(set(kind.default_laws) - set(kind.law_arguments))
     if unknown:
         raise ValueError(

@@ -17,7 +17,6 @@ import sympy
 from .derive.derivatives import at_kink, kink_note, kinks
 from .derive.equations import StateEquations
 from .derive.located import located
-from .elements import Element
 from .errors import AlgebraicLoopError, BondGraphError, DomainError, ModelError, ParameterError
 from .expr import TIME
 from .linear import LinearSystem
@@ -431,26 +430,6 @@ def finite_float(value: sympy.Basic) -> float | None:
     return number.real
 
 
-def bad_element_value(element: Element, value: float) -> str | None:
-    """Why ``value`` cannot be the parameter of a storage, resistor or two-port, or None if it can.
-
-    A capacitance or inertia must be positive; a resistance must not be
-    negative (0 is no friction). An active element is written as a law. A
-    transformer or gyrator modulus must not be 0: it would cut the graph in
-    two, and the half that is not driven would have no equations.
-    """
-    if element.spec.is_storage and not value > 0.0:
-        return f"element {element.name!r} ({element.kind}): expected a positive value, found {value:g}"
-    if element.spec.is_resistor and not value >= 0.0:
-        return (
-            f"element {element.name!r} ({element.kind}): expected a resistance of 0 or more, found {value:g} "
-            "(write an active element as a law, e.g. law: \"-R*f\")"
-        )
-    if element.spec.is_two_port and value == 0.0:
-        return f"element {element.name!r} ({element.kind}): expected a nonzero modulus, found 0"
-    return None
-
-
 def _check_element_values(eqs: StateEquations, values: Mapping[sympy.Symbol, float]) -> None:
     """Capacitances, inertias and resistances must be positive: refuse any other by name."""
     problems, names = [], []
@@ -471,7 +450,7 @@ def _check_element_values(eqs: StateEquations, values: Mapping[sympy.Symbol, flo
             )
             names.append(name)
             continue
-        problem = bad_element_value(element, number)
+        problem = element.spec.admissible.problem(element, number)
         if problem:
             problems.append(problem)
             names.append(name)

@@ -26,7 +26,7 @@ from operator import attrgetter
 import numpy as np
 
 from ..bulk import paused_collector
-from ..elements import EFFORT, FLOW, KINDS, CausalRule, ElementKind, FrozenMap
+from ..elements import EFFORT, FLOW, KINDS, CausalCode, CausalRule, FrozenMap
 from ..errors import CausalConflictError, ModelError, OpenPortWarning
 from ..model import Bond, BondGraph
 from .arguments import check_model, check_storages
@@ -190,15 +190,13 @@ class _ConflictError(Exception):
         self.reason = reason
 
 
-_PLAIN, _SINGLE_FLOW, _SINGLE_EFFORT, _TRANSFORMER, _GYRATOR, _FIXED = range(6)
-"""What an element's rule does when one of its bonds is given a causality.
-
-A junction has exactly one bond on which it does not set the effort
-(``_SINGLE_FLOW``, a 0-junction) or exactly one on which it does
-(``_SINGLE_EFFORT``, a 1-junction); a transformer passes the causality on, a
-gyrator turns it round; a one-port of fixed causality refuses the other one;
-any other element implies nothing.
-"""
+_PLAIN, _SINGLE_FLOW, _SINGLE_EFFORT, _TRANSFORMER, _GYRATOR, _FIXED = (
+    int(code) for code in (
+        CausalCode.NONE, CausalCode.SINGLE_FLOW, CausalCode.SINGLE_EFFORT,
+        CausalCode.PASS, CausalCode.TURN, CausalCode.FIXED,
+    )
+)
+"""The codes of the element table (:class:`~bondgraph.elements.CausalCode`), as plain integers for the loop."""
 _NONE = -1
 
 
@@ -234,7 +232,7 @@ class _Solver:
         self.flows = [0] * count
         self.fixed: dict[int, str] = {}
         self.trail: list[int] = []
-        codes = {kind: _code(spec) for kind, spec in self.specs.items()}
+        codes = {kind: int(spec.causal_code) for kind, spec in self.specs.items()}
         self.code = bytearray(map(codes.__getitem__, self.kinds))
         self.tables = (
             self.setter, self.tails, self.heads, self.code, self.first, self.adjacent,
@@ -380,12 +378,6 @@ class _Solver:
             if who != _NONE and (not chain or chain[-1] != self.names[who]):
                 chain.append(self.names[who])
         return chain[::-1]
-
-
-def _code(spec: ElementKind) -> int:
-    if spec.is_junction:
-        return _SINGLE_FLOW if (spec.common or EFFORT) == EFFORT else _SINGLE_EFFORT
-    return {CausalRule.TRANSFORMER: _TRANSFORMER, CausalRule.GYRATOR: _GYRATOR}.get(spec.rule, _PLAIN)
 
 
 def _common(common: str | None) -> str:

@@ -3,11 +3,15 @@
 :func:`port_hamiltonian` (and :meth:`StateEquations.port_hamiltonian`) reads
 the form from the derived equations:
 
-* ``H`` is the energy stored in the model: for each storage the integral of
-  its co-energy variable over its energy variable (``q**2/(2 C)`` for a
-  linear C, ``p**2/(2 I)`` for an I, ``integrate(law(q), q)`` for a
-  nonlinear law), dependent storages included, their energy variable given by
-  the states.
+* ``H`` is the energy stored in the model, up to a constant: for each
+  storage the integral of its co-energy variable over its energy variable,
+  from the reference point its kind states
+  (:attr:`~bondgraph.elements.ElementKind.energy_reference`, inside the
+  law's domain) to the state: ``q**2/(2 C)`` for a linear C, ``p**2/(2 I)``
+  for an I, ``integrate(law(s), (s, 0, q))`` for a nonlinear law of C,
+  ``RT*(q*log(K*q) - q + 1/K)`` for ``e = RT*log(K*q)`` with the reference
+  ``1/K``; dependent storages included, their energy variable given by the
+  states. Only ``dH/dx`` enters the form, so the constant is immaterial.
 * The right-hand side of a junction structure with resistors, transformers
   and gyrators (modulated ones too) is linear in the co-energies
   ``e = dH/dx`` and the inputs: ``f = M e + G u``. The co-energies are
@@ -164,10 +168,12 @@ def port_hamiltonian(eqs: StateEquations) -> PortHamiltonian:
     storages = [i for i, s in enumerate(eqs.states) if s not in aux]
     coenergies: dict[int, sympy.Expr] = {}
     linear: dict[int, sympy.Expr] = {}  # the storage's parameter, for a linear law
+    references: dict[int, sympy.Expr] = {}  # the state's value where the storage's energy is zero
     energy = sympy.Integer(0)
     for i in storages:
         element = model.element(eqs.states[i].rsplit(".", 1)[0])
         law, parameter = _storage_law(table, element.name, model, where)
+        references[i] = _reference(table, element.name, model, law, set(x), where)
         if law is not None:
             phi, argument = law
             coenergies[i] = phi.xreplace({argument: x[i]})
@@ -175,7 +181,7 @@ def port_hamiltonian(eqs: StateEquations) -> PortHamiltonian:
             assert parameter is not None
             coenergies[i] = x[i] / parameter
             linear[i] = parameter
-        energy += _energy(law, parameter, x[i])
+        energy += _energy(law, parameter, references[i], x[i])
     for dependent in eqs.dependent:
         element = model.element(dependent.name)
         law, parameter = _storage_law(table, element.name, model, where)
@@ -191,7 +197,8 @@ def port_hamiltonian(eqs: StateEquations) -> PortHamiltonian:
                 f"{where}: the dependent storage {element.name!r} is fixed by an input ({dependent}); its energy "
                 "is then no function of the states alone"
             )
-        energy += _energy(None, parameter, constraint)
+        reference = _reference(table, element.name, model, None, set(x), where)
+        energy += _energy(None, parameter, reference, constraint)
     H = sympy.expand(energy) if not any(i not in linear for i in storages) else energy
     if eqs.dependent:
         terms = sympy.Add.make_args(H)
@@ -203,7 +210,7 @@ def port_hamiltonian(eqs: StateEquations) -> PortHamiltonian:
     if eqs.dependent:
         rates = _in_gradient_quadratic(rates, H, x, z, storages, where)
     else:
-        rates = _in_gradient(rates, x, z, coenergies, linear, storages, eqs.states, where)
+        rates = _in_gradient(rates, x, z, coenergies, linear, references, storages, eqs.states, where)
     M, G = _coefficients(rates, z, u, storages, eqs.states, where)
     n = len(x)
     for a in (i for i in range(n) if i not in storages):  # no energy: its column is free, chosen skew
@@ -244,32 +251,69 @@ def _storage_law(
     return None, parameter
 
 
-def _energy(
-    law: tuple[sympy.Expr, sympy.Symbol] | None, parameter: sympy.Expr | None, at: sympy.Expr
+def _reference(
+    table: SymbolTable,
+    element_name: str,
+    model: BondGraph,
+    law: tuple[sympy.Expr, sympy.Symbol] | None,
+    states: set[sympy.Symbol],
+    where: str,
 ) -> sympy.Expr:
-    """The integral of the co-energy over the energy variable from 0 to ``at``.
+    """The value of the storage's energy variable at which its stored energy is zero, as its kind states it.
 
-    ``at**2 / (2 parameter)`` for a linear law; for a nonlinear one, sympy's
-    integral of the law (left unevaluated if sympy finds no closed form: its
-    gradient is still the law).
+    Refused when it depends on the states or inputs, or lies outside the
+    domain of the storage's law (the law is not finite and real there).
+    """
+    element = model.element(element_name)
+    spec = element.spec
+    text = spec.energy_reference
+    reference = table.expression(text, f"{where}: element {element.name!r} energy reference", params=element.params)
+    moving = sorted(str(s) for s in reference.free_symbols & (states | set(table.inputs.values())))
+    if moving:
+        raise ModelError(
+            f"{where}: element {element.name!r} ({element.kind}): expected an energy reference of constants, "
+            f"found {text!r}, which depends on {', '.join(moving)}"
+        )
+    if law is not None:
+        phi, argument = law
+        at = phi.xreplace({argument: reference})
+        if at.has(sympy.zoo, sympy.nan, sympy.oo, -sympy.oo) or at.is_finite is False or at.is_extended_real is False:
+            raise ModelError(
+                f"{where}: element {element.name!r} ({element.kind}): its law {element.law!r} is "
+                f"not finite at the reference {spec.energy} = {text} of its stored energy (found "
+                f"{sympy.sstr(at)}); expected a kind whose energy_reference lies inside the law's domain"
+            )
+    return reference
+
+
+def _energy(
+    law: tuple[sympy.Expr, sympy.Symbol] | None, parameter: sympy.Expr | None, reference: sympy.Expr, at: sympy.Expr
+) -> sympy.Expr:
+    """The integral of the co-energy over the energy variable from ``reference`` to ``at``.
+
+    ``(at**2 - reference**2) / (2 parameter)`` for a linear law; for a
+    nonlinear one, sympy's integral of the law (left unevaluated if sympy
+    finds no closed form: its gradient is still the law).
     """
     if law is None:
         assert parameter is not None
-        return at**2 / (2 * parameter)
+        return (at**2 - reference**2) / (2 * parameter) if reference != 0 else at**2 / (2 * parameter)
     phi, argument = law
     s = sympy.Dummy("s", real=True)
-    return sympy.integrate(phi.xreplace({argument: s}), (s, 0, at))
+    return sympy.integrate(phi.xreplace({argument: s}), (s, reference, at))
 
 
 def _in_gradient(
     rates: list[sympy.Expr], x: list[sympy.Symbol], z: list[sympy.Symbol], coenergies: Mapping[int, sympy.Expr],
-    linear: Mapping[int, sympy.Expr], storages: Sequence[int], states: Sequence[str], where: str,
+    linear: Mapping[int, sympy.Expr], references: Mapping[int, sympy.Expr], storages: Sequence[int],
+    states: Sequence[str], where: str,
 ) -> list[sympy.Expr]:
     """The rates with each storage's co-energy replaced by its symbol ``z``.
 
     A linear storage's state is ``parameter * z``; a nonlinear one's must
-    appear through its law only: with ``c = (f - f(x=0)) / (phi(x) - phi(0))``
-    free of ``x``, ``f = c z + f(x=0) - c phi(0)``.
+    appear through its law only: with ``r`` its energy reference (inside the
+    law's domain) and ``c = (f - f(x=r)) / (phi(x) - phi(r))`` free of ``x``,
+    ``f = c z + f(x=r) - c phi(r)``.
     """
     out = []
     for row, rate in enumerate(rates):
@@ -278,16 +322,16 @@ def _in_gradient(
             if i in linear or x[i] not in rate.free_symbols:
                 continue
             phi = coenergies[i]
-            at_zero = rate.xreplace({x[i]: 0})
-            phi_zero = phi.xreplace({x[i]: 0})
-            coefficient = sympy.cancel((rate - at_zero) / (phi - phi_zero))
+            at_reference = rate.xreplace({x[i]: references[i]})
+            phi_reference = phi.xreplace({x[i]: references[i]})
+            coefficient = sympy.cancel((rate - at_reference) / (phi - phi_reference))
             if x[i] in coefficient.free_symbols:
                 raise ModelError(
                     f"{where}: the rate of {states[row]} is {sympy.sstr(rates[row])}, in which the state {states[i]} "
                     f"appears otherwise than through its co-energy {sympy.sstr(phi)}: the rate is not linear in "
                     "the gradient of H (a modulus or a law that depends on a storage's state)"
                 )
-            rate = coefficient * z[i] + at_zero - coefficient * phi_zero
+            rate = coefficient * z[i] + at_reference - coefficient * phi_reference
         out.append(rate)
     return out
 

@@ -215,7 +215,7 @@ class SparseAlgebra:
         if isinstance(shared, (int, float)) and not isinstance(shared, bool):
             raw = shared  # the element's value names a numeric parameter (a component's: motor.La)
         if isinstance(raw, (int, float)):
-            self._numbers[element.name] = _positive(element, float(raw))
+            self._numbers[element.name] = _admitted(element, float(raw))
             return float(raw)
         value = self.table.value_of(element)
         if value is None:
@@ -238,7 +238,7 @@ class SparseAlgebra:
                 "with these parameters",
                 [element.name],
             )
-        self._numbers[element.name] = _positive(element, number.real)
+        self._numbers[element.name] = _admitted(element, number.real)
         return self._numbers[element.name]
 
     def source(self, element: Element) -> LinearForm:
@@ -391,23 +391,11 @@ def _inverse(matrix: np.ndarray) -> np.ndarray:
     return columns[:, None] * inverse * rows[None, :]
 
 
-def _positive(element: Element, value: float) -> float:
-    """A storage's, resistor's or two-port's parameter, refused when it cannot be one (as numerically)."""
-    if element.spec.is_storage and not value > 0.0:
-        raise ParameterError(
-            f"element {element.name!r} ({element.kind}): expected a positive value, found {value:g}",
-            [element.name],
-        )
-    if element.spec.is_resistor and not value >= 0.0:
-        raise ParameterError(
-            f"element {element.name!r} ({element.kind}): expected a resistance of 0 or more, found {value:g} "
-            "(write an active element as a law, e.g. law: \"-R*f\")",
-            [element.name],
-        )
-    if element.spec.is_two_port and value == 0.0:  # TF: e_a = 0 e_b, f_b = f_a / 0; GY: f = e / 0
-        raise ParameterError(
-            f"element {element.name!r} ({element.kind}): expected a nonzero modulus, found 0", [element.name]
-        )
+def _admitted(element: Element, value: float) -> float:
+    """``value``, refused when the element's kind does not admit it as its parameter (as numerically)."""
+    problem = element.spec.admissible.problem(element, value)
+    if problem is not None:
+        raise ParameterError(problem, [element.name])
     return value
 
 

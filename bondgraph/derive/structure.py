@@ -25,16 +25,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ..elements import (
-    KINDS,
-    DetectorLaw,
-    GyratorLaw,
-    JunctionLaw,
-    ResistorLaw,
-    SourceLaw,
-    StorageLaw,
-    TransformerLaw,
-)
+from ..elements import KINDS, PortBatch
 from ..linear import LinearSystem
 from ..model import BondGraph
 from .causality import BondMap, Causality
@@ -54,8 +45,6 @@ MAX_CAUSAL_DEPTH = 200
 # Sums this small against the sum of the magnitudes of their terms are what is left
 # of terms that cancel: zero, as the ordered substitution finds them.
 _CANCEL = 1e-12
-
-_HANDLED = (DetectorLaw, GyratorLaw, JunctionLaw, ResistorLaw, SourceLaw, StorageLaw, TransformerLaw)
 
 
 def structure_system(
@@ -89,14 +78,15 @@ def structure_system(
     -------
     LinearSystem or None
         None when the model has a dependent storage, an algebraic loop, an
-        auxiliary state, an element outside the linear kinds, an output this
-        does not read, or a causal path longer than :data:`MAX_CAUSAL_DEPTH`.
+        auxiliary state, a modulated element, a law, a kind whose law writes
+        no rows (see :class:`~bondgraph.elements.Law`), an output this does
+        not read, or a causal path longer than :data:`MAX_CAUSAL_DEPTH`.
     """
     if causality.dependent or causality.choices or model.aux_states:
         return None
     elements = model.elements
     specs = [KINDS[kind] for kind in set(map(attrgetter("kind"), elements))]
-    if any(not isinstance(spec.law, _HANDLED) or spec.modulated for spec in specs):
+    if any(getattr(spec.law, "write_rows", None) is None or spec.modulated for spec in specs):
         return None
     if any(e.law is not None or e.conductance_law is not None for e in elements):
         return None
@@ -111,7 +101,10 @@ def structure_system(
 
 
 class _System:
-    """The bond variables (effort of bond i: 2i, flow: 2i + 1) and the row that computes each."""
+    """The bond variables (effort of bond i: 2i, flow: 2i + 1) and the row that computes each.
+
+    It is the :class:`~bondgraph.elements.SparseRows` each kind's law writes its rows into.
+    """
 
     @cached_property
     def position(self) -> dict[str, int]:
@@ -122,6 +115,7 @@ class _System:
         self.model = model
         self.algebra = algebra
         self.elements = model.elements
+        self.element_count = len(self.elements)
         tails, heads = model.end_positions()
         count = len(tails)
         self.size = 2 * count
@@ -144,14 +138,13 @@ class _System:
         self.state_column = {name: j for j, name in enumerate(self.states)}
         self.inputs = list(algebra.table.inputs)
         self.input_column = {name: j for j, name in enumerate(self.inputs)}
-        self.rate_variable = self.rate_state = np.zeros(0, dtype=np.int64)
-        self.rate_sign = self.storage_parameter = np.zeros(0)
+        self.rate_parts: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
         self.declined = False
         self.triplets: dict[str, tuple[list[np.ndarray], list[np.ndarray], list[np.ndarray]]] = {
             key: ([], [], []) for key in ("L", "X", "U")
         }
 
-    # -- writing the rows -----------------------------------------------------------------
+    # -- writing the rows: what each kind's law asks (SparseRows) ----------------------------
     def add(self, key: str, rows: Sequence | np.ndarray, columns: Sequence | np.ndarray,
             values: Sequence | np.ndarray) -> None:
         found = self.triplets[key]
@@ -159,120 +152,58 @@ class _System:
         found[1].append(np.asarray(columns, dtype=np.int64))
         found[2].append(np.asarray(values, dtype=float))
 
-    def ports_of(self, kind_mask: np.ndarray) -> np.ndarray:
-        """The ports (indices into the port arrays) of the elements marked in ``kind_mask``."""
-        return np.flatnonzero(kind_mask[self.port_element])
+    def link(self, rows: np.ndarray, columns: np.ndarray, values: np.ndarray) -> None:
+        self.add("L", rows, columns, values)
 
-    def write_rows(self) -> None:
-        law_of = {kind: KINDS[kind].law for kind in set(map(attrgetter("kind"), self.elements))}
-        type_of = {kind: _HANDLED.index(type(law)) for kind, law in law_of.items()}
-        laws = [law_of[e.kind] for e in self.elements]
-        law_type = np.array([type_of[e.kind] for e in self.elements], dtype=np.int64)
-        marks = {kind: law_type == _HANDLED.index(kind) for kind in _HANDLED}
-        self._junctions(laws, marks[JunctionLaw])
-        self._storages(marks[StorageLaw])
-        self._resistors(marks[ResistorLaw])
-        self._two_ports(marks[TransformerLaw], transformer=True)
-        self._two_ports(marks[GyratorLaw], transformer=False)
-        self._sources(marks[SourceLaw])
+    def from_states(self, rows: np.ndarray, owners: np.ndarray, values: np.ndarray) -> None:
+        self.add("X", rows, self.state_columns(owners), values)
 
-    def _junctions(self, laws: list, mark: np.ndarray) -> None:
-        ports = self.ports_of(mark)
-        if not len(ports):
-            return
-        owner = self.port_element[ports]
-        common_is_effort = np.array([getattr(law, "common", "e") == "e" for law in laws])[owner]
-        bond, sign = self.port_bond[ports], self.port_sign[ports]
-        # the single bond brings the common variable in: the junction does not set it there
-        single = self.port_sets_effort[ports] != common_is_effort
-        single_bond = np.full(len(self.elements), -1)
-        single_sign = np.zeros(len(self.elements))
-        single_bond[owner[single]] = bond[single]
-        single_sign[owner[single]] = sign[single]
-        common = np.where(common_is_effort, 0, 1)
-        others = ~single
-        # the common variable of every other bond is the single bond's
-        self.add("L", 2 * bond[others] + common[others], 2 * single_bond[owner[others]] + common[others],
-                 np.ones(int(others.sum())))
-        # the single bond's other variable balances the others': -sign_s * sum(sign_p * var_p)
-        rest = 1 - common[others]
-        self.add("L", 2 * single_bond[owner[others]] + rest, 2 * bond[others] + rest,
-                 -single_sign[owner[others]] * sign[others])
+    def rates(self, variables: np.ndarray, signs: np.ndarray, owners: np.ndarray, parameters: np.ndarray) -> None:
+        self.rate_parts.append((np.asarray(variables, dtype=np.int64), np.asarray(signs, dtype=float),
+                                self.state_columns(owners), np.asarray(parameters, dtype=float)))
 
-    def _storages(self, mark: np.ndarray) -> None:
-        ports = self.ports_of(mark)
-        owner, bond, sign = self.port_element[ports], self.port_bond[ports], self.port_sign[ports]
-        parameter = self.parameters(owner)
-        sets_effort = self.port_sets_effort[ports]  # C in integral causality sets e, I sets f
-        columns = np.array([self.state_column[self.elements[k].name] for k in owner], dtype=np.int64)
-        self.add("X", 2 * bond + np.where(sets_effort, 0, 1), columns,
-                 np.where(sets_effort, 1.0, sign) / parameter)
-        self.rate_variable = 2 * bond + np.where(sets_effort, 1, 0)  # C: q' = sign f; I: p' = e
-        self.rate_sign = np.where(sets_effort, sign, 1.0)
-        self.rate_state = columns
-        self.storage_parameter = parameter
-
-    def _resistors(self, mark: np.ndarray) -> None:
-        ports = self.ports_of(mark)
-        owner, bond, sign = self.port_element[ports], self.port_bond[ports], self.port_sign[ports]
-        resistance = self.parameters(owner)
-        sets_effort = self.port_sets_effort[ports]
-        if np.any(~sets_effort & (resistance == 0.0)):
-            return self.decline()
-        # e = R sign f, or f = sign e / R
-        divisor = np.where(sets_effort, 1.0, np.where(resistance == 0.0, 1.0, resistance))
-        self.add("L", 2 * bond + np.where(sets_effort, 0, 1), 2 * bond + np.where(sets_effort, 1, 0),
-                 np.where(sets_effort, resistance * sign, sign / divisor))
-        return None
-
-    def _two_ports(self, mark: np.ndarray, *, transformer: bool) -> None:
-        ports = self.ports_of(mark)
-        if not len(ports):
-            return
-        owner, bond, sign = self.port_element[ports], self.port_bond[ports], self.port_sign[ports]
-        sets_effort = self.port_sets_effort[ports]
-        modulus = self.parameters(owner)
-        far = np.empty(len(ports), dtype=np.int64)  # the two ports of each element are next to each other
-        far[0::2], far[1::2] = bond[1::2], bond[0::2]
-        if transformer:
-            # on bond a (pointing in): e_a = m e_b, f_a = f_b / m; on b: f_b = m f_a, e_b = e_a / m
-            own = np.where(sets_effort, 0, 1)
-            up = (sign > 0) == sets_effort
-            self.add("L", 2 * bond + own, 2 * far + own, np.where(up, modulus, 1.0 / modulus))
-        else:
-            # e_x = r f_far, f_x = e_far / r
-            self.add("L", 2 * bond + np.where(sets_effort, 0, 1), 2 * far + np.where(sets_effort, 1, 0),
-                     np.where(sets_effort, modulus, 1.0 / modulus))
-
-    def _sources(self, mark: np.ndarray) -> None:
+    def drive(self, variable: int, owner: int) -> None:
         from .sparse import Role
 
-        for port in self.ports_of(mark):
-            element = self.elements[self.port_element[port]]
-            if not isinstance(element.spec.law, SourceLaw):
-                continue
-            driver = self.algebra.source(element)  # refuses a value that is not a constant
-            variable = 2 * self.port_bond[port] + (0 if self.port_sets_effort[port] else 1)
-            for key, coefficient in driver.items():
-                record = self.algebra.records[key]
-                if record.role is Role.INPUT:
-                    self.add("U", [variable], [self.input_column[str(record.name)]], [coefficient])
+        driver = self.algebra.source(self.elements[owner])  # refuses a value that is not a constant
+        for key, coefficient in driver.items():
+            record = self.algebra.records[key]
+            if record.role is Role.INPUT:
+                self.add("U", [variable], [self.input_column[str(record.name)]], [coefficient])
+
+    def state_columns(self, owners: np.ndarray) -> np.ndarray:
+        return np.array([self.state_column[self.elements[k].name] for k in owners.tolist()], dtype=np.int64)
+
+    def write_rows(self) -> None:
+        """Each kind's law writes the rows of its elements, the kinds in the order of the table."""
+        present = set(map(attrgetter("kind"), self.elements))
+        kinds = [name for name in KINDS if name in present]
+        number = {name: k for k, name in enumerate(kinds)}
+        of_element = np.fromiter((number[e.kind] for e in self.elements), dtype=np.int64, count=self.element_count)
+        of_port = of_element[self.port_element]
+        for k, name in enumerate(kinds):
+            ports = np.flatnonzero(of_port == k)
+            batch = PortBatch(self.port_element[ports], self.port_bond[ports], self.port_sign[ports],
+                              self.port_sets_effort[ports])
+            KINDS[name].law.write_rows(self, batch)  # type: ignore[attr-defined]  # checked by structure_system
+        empty = (np.zeros(0, dtype=np.int64), np.zeros(0), np.zeros(0, dtype=np.int64), np.zeros(0))
+        columns = zip(*self.rate_parts) if self.rate_parts else ([part] for part in empty)
+        self.rate_variable, self.rate_sign, self.rate_state, self.storage_parameter = map(np.concatenate, columns)
 
     def parameters(self, owners: np.ndarray) -> np.ndarray:
         """The numeric parameter of each element, checked as the ordered substitution checks it.
 
-        Plain numbers that are valid for their kind are read as they are; every
-        other value (a parameter name, an expression, a number out of range)
-        goes through the algebra, which evaluates it or raises its error.
+        Plain numbers that its kind admits are read as they are; every other
+        value (a parameter name, an expression, a number out of range) goes
+        through the algebra, which evaluates it or raises its error. The
+        elements are of one kind (the rows are written kind by kind).
         """
         elements = self.elements
         raw = [elements[k].value for k in owners.tolist()]
         plain = np.fromiter((type(v) is float for v in raw), dtype=bool, count=len(raw))
         values = np.array([v if type(v) is float else np.nan for v in raw], dtype=float)
         if len(owners):
-            spec = elements[int(owners[0])].spec
-            valid = values > 0.0 if spec.is_storage else values >= 0.0 if spec.is_resistor else values != 0.0
-            plain &= valid
+            plain &= elements[int(owners[0])].spec.admissible.admitted(values)
         for k in np.flatnonzero(~plain).tolist():
             values[k] = self.algebra.parameter(elements[int(owners[k])])
         return values

@@ -27,7 +27,6 @@ import sympy
 from ..derive.equations import StateEquations
 from ..errors import BondGraphError, ParameterError
 from ..numeric import (
-    bad_element_value,
     check_array,
     check_end_time,
     check_equations,
@@ -444,10 +443,11 @@ def element_problems(
         with np.errstate(all="ignore"):
             numbers = np.broadcast_to(np.asarray(function(*arguments), dtype=float), (values.shape[0],))
         element = eqs.model.element(element_name)
-        here = np.array([not math.isfinite(v) or bad_element_value(element, float(v)) is not None for v in numbers])
+        problem_of = element.spec.admissible.problem
+        here = np.array([not math.isfinite(v) or problem_of(element, float(v)) is not None for v in numbers])
         if here.any():
             first = int(np.argmax(here))
-            problem = bad_element_value(element, float(numbers[first])) if math.isfinite(numbers[first]) else (
+            problem = problem_of(element, float(numbers[first])) if math.isfinite(numbers[first]) else (
                 f"element {element_name!r}: its value is not a finite number")
             reasons[element_name] = f"{int(here.sum())} give element {element_name!r} such a value ({problem})"
             bad |= here

@@ -23,6 +23,8 @@ import numpy as np
 import pytest
 
 from bondgraph import AlgebraicLoopError, BondGraph, assign_causality, derive_equations, sparse_linearize
+from bondgraph.derive.causality import scap
+from bondgraph.render.layout import drawing_geometry
 
 C1, C2, C4, R = 1.0, 2.0, 4.0, 0.5
 EXPECTED = np.array([[-1 / (R * C4), 1 / (R * C4)], [1 / (R * (C1 + C2)), -1 / (R * (C1 + C2))]])
@@ -66,19 +68,22 @@ def test_every_element_order_gives_the_hand_derived_matrix(order: tuple[int, ...
 def test_the_file_order_where_scap_is_greedy_says_what_it_chose() -> None:
     """In file order SCAP makes C4 dependent and keeps C1 and C2: the engine chooses again."""
     bg = circuit(tuple(range(len(ELEMENTS))))
-    greedy = assign_causality(bg)
+    greedy = scap(bg.validate().snapshot())
     assert greedy.integral == ("C1", "C2") and greedy.dependent == ("C4",)
     eqs = derive_equations(bg)
     assert eqs.coupled == ("C2",) and eqs.causality.dependent == ("C2",)
     assert eqs.causality.integral == ("C1", "C4")
     assert "C2 made dependent" in eqs.report()
+    assert assign_causality(bg) == eqs.causality  # the causality a user sees is the one the equations use
 
 
 def test_a_given_causality_is_used_as_given() -> None:
-    """A causality the caller assigned is not changed behind their back: the singular loop is reported."""
+    """A causality the caller gives is not changed behind their back: SCAP's greedy one is reported singular."""
     bg = circuit(tuple(range(len(ELEMENTS))))
     with pytest.raises(AlgebraicLoopError, match="singular"):
-        derive_equations(bg, causality=assign_causality(bg))
+        derive_equations(bg, causality=scap(bg.validate().snapshot()))
+    given = assign_causality(bg)
+    assert derive_equations(bg, causality=given).causality is given
 
 
 def modulated_pair() -> BondGraph:
@@ -128,11 +133,14 @@ def test_the_storage_whose_elimination_stays_regular_is_kept_integral_in_any_ord
     for tail, head in [("T", "J1s"), ("J1s", "J1"), ("J1s", "M"), ("M", "J2s"), ("J2s", "J2"), ("J2s", "B")]:
         reordered.connect(tail, head)
     reordered.add_aux_state("theta", ("J1s", "J1"))
-    assert assign_causality(reordered).integral == ("J2",)
+    assert scap(reordered.validate().snapshot()).integral == ("J2",)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         eqs = derive_equations(reordered)
+        seen = drawing_geometry(reordered)  # drawn as assign_causality gives it
     assert eqs.causality.integral == ("J1",) and eqs.kept_integral == ("J1",)
+    assert seen.causality == eqs.causality and seen.derivative == ("J2",)  # the storage the equations eliminate
+    assert "integral storage J1 (kept integral against the element order" in assign_causality(reordered).summary()
     assert eqs.singular_where == () and "J1 kept integral" in eqs.report()
     for theta in (0.0, 1.0, 1.5707963267948966):  # through theta = pi/2, where J1 = J2/cos would fail
         dp, dtheta = eqs.numeric().rhs(0.0, np.array([0.0, theta]), np.array([3.0]))

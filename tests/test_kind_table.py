@@ -138,6 +138,21 @@ def test_the_port_hamiltonian_energy_is_finite_and_its_gradient_is_the_law(eqs: 
     assert form.outputs == ("E.f",)
 
 
+def test_two_elements_of_the_kind_with_the_same_constants(kind: ElementKind) -> None:
+    """A and B in series share the flow: dq_A/dt = dq_B/dt = (u - RT log(K q_A) - RT log(K q_B)) / R1."""
+    bg = cell().add("B", KIND, params={"RT": RT, "K": K})
+    bg.connect("j", "B")
+    eqs = bgt.derive_equations(bg)
+    assert eqs.states == ("A.q", "B.q")
+    for qa, qb in ((0.2, 0.9), (Q_STAR, 1.4)):
+        both = (E - RT * math.log(K * qa) - RT * math.log(K * qb)) / R1
+        np.testing.assert_allclose(eqs.numeric().rhs(0.0, np.array([qa, qb]), np.array([E])), [both, both],
+                                   rtol=1e-13)
+    form = eqs.port_hamiltonian()
+    point = {**form.parameters, **dict(zip(form.state_symbols, (0.3, 0.8)))}
+    assert float(form.H.subs(point)) == pytest.approx(energy(0.3) + energy(0.8), rel=1e-13)
+
+
 def test_a_written_law_outside_its_domain_at_zero_is_refused_not_nan() -> None:
     """A plain C given the same law has its energy referred to q = 0, where log is not finite: refused, named."""
     bg = BondGraph("plain").add("E", "Se", input="u").add("j", "1").add("R1", "R", value=R1)

@@ -1,7 +1,9 @@
 """From a bond graph to its equations: causality, then ordered causal substitution.
 
-``causality``
-    SCAP, in time linear in the number of bonds: :func:`assign_causality`.
+``causality``, ``assignment``
+    SCAP, in time linear in the number of bonds; :func:`assign_causality`,
+    SCAP's assignment as the derivation chooses it (the causality the
+    equations use).
 ``core``
     The substitution, written once over an algebra: every bond variable is
     computed by the element the causality names, with its kind's law from
@@ -19,7 +21,8 @@ numeric, simulation, analysis or rendering packages (except lazily, for the
 result types it returns).
 """
 
-from .causality import Causality, Choice, assign_causality, causality_or_reason
+from .assignment import assign_causality, causality_or_reason
+from .causality import Causality, Choice
 from .core import AlgebraicLoop, DependentStorage
 from .equations import Jacobians, StateEquations, derive_equations
 from .sparse import sparse_linearize

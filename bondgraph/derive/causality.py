@@ -14,6 +14,11 @@ junction, transformer and gyrator rules after every choice:
 
 On every bond one end sets the effort and the other end (the *stroke* end)
 sets the flow.
+
+This is the first assignment only: where the derivation chooses again
+(storages that a ring of junctions ties, a resistor law that works one way,
+the dependent storages whose elimination stays regular), the causality a user
+sees is the one it chose (:mod:`bondgraph.derive.assignment`).
 """
 
 from __future__ import annotations
@@ -29,10 +34,9 @@ from ..bulk import paused_collector
 from ..elements import EFFORT, FLOW, KINDS, CausalCode, CausalRule, FrozenMap
 from ..errors import CausalConflictError, ModelError, OpenPortWarning
 from ..model import Bond, BondGraph
-from .arguments import check_model, check_storages
-from .located import located, locations
+from .located import locations
 
-__all__ = ["BondMap", "Causality", "Choice", "assign_causality", "causality_or_reason", "EFFORT", "FLOW"]
+__all__ = ["BondMap", "Causality", "Choice", "EFFORT", "FLOW", "scap", "warn_open_ports"]
 
 
 @dataclass(frozen=True)
@@ -78,10 +82,18 @@ class Causality:
         The free choices (an arbitrary resistor, or a bond), one for each
         algebraic loop.
     fixed : tuple of str
-        Elements given a fixed causality because their law works one way only.
+        Elements given a fixed causality because their law works one way only
+        (or because the caller fixed it).
     paths : mapping of str to tuple of str
         For each dependent storage and each arbitrary choice, the causal path
         that decided it (element names, from the origin to the element).
+    coupled : tuple of str
+        Storages made dependent after SCAP had left them integral: a loop of
+        junctions ties them to other storages without resistance, and the
+        loop was singular.
+    kept_integral : tuple of str
+        Storages kept integral against the element order, because the other
+        choice divides by an expression of the states that can vanish.
     """
 
     model: BondGraph
@@ -92,6 +104,8 @@ class Causality:
     choices: tuple[Choice, ...]
     paths: Mapping[str, tuple[str, ...]] = field(default_factory=dict)
     fixed: tuple[str, ...] = ()
+    coupled: tuple[str, ...] = ()
+    kept_integral: tuple[str, ...] = ()
 
     @property
     def arbitrary(self) -> tuple[str, ...]:
@@ -115,12 +129,20 @@ class Causality:
         return "+".join(parts) or "integral"
 
     def summary(self) -> str:
-        """A few lines: states, dependent storages, algebraic loops."""
+        """A few lines: states, dependent storages (and why), algebraic loops."""
         lines = [f"order {self.order}: integral storages {', '.join(self.integral) or '(none)'}"]
         for name in self.dependent:
-            via = " -> ".join(self.paths.get(name, ()))
             where = locations(self.model, name)
-            lines.append(f"dependent storage {name} (derivative causality, set by {via}) {where}".rstrip())
+            if name in self.coupled:
+                why = "a loop of junctions ties it to other storages without resistance"
+            else:
+                why = "set by " + " -> ".join(self.paths.get(name, ()))
+            lines.append(f"dependent storage {name} (derivative causality, {why}) {where}".rstrip())
+        for name in self.kept_integral:
+            lines.append(
+                f"integral storage {name} (kept integral against the element order: the other choice "
+                f"divides by an expression of the states that can vanish) {locations(self.model, name)}".rstrip()
+            )
         for name in self.arbitrary:
             lines.append(f"algebraic loop broken at {name} {locations(self.model, name)}".rstrip())
         return "\n".join(lines)
@@ -384,60 +406,29 @@ def _common(common: str | None) -> str:
     return "common effort" if common == EFFORT else "common flow"
 
 
-@located
-def assign_causality(
-    bg: BondGraph,
-    *,
-    prefer: Sequence[str] = (),
-    fixed: Mapping[str, str] | None = None,
-) -> Causality:
-    """Assign causality to every bond of ``bg`` with SCAP.
+def scap(bg: BondGraph, prefer: Sequence[str] = (), fixed: Mapping[str, str] | None = None) -> Causality:
+    """SCAP's assignment of causality to every bond of ``bg``, a validated snapshot.
 
     Parameters
     ----------
     bg : BondGraph
-        The model; it is validated first.
+        The model, validated and frozen (``bg.validate().snapshot()``).
     prefer : sequence of str, optional
         Storages to offer integral causality first, before the others in
-        element order. Use it to choose which storage becomes dependent.
+        element order.
     fixed : mapping of str to str, optional
-        Resistors whose law can only be evaluated one way: name ->
-        ``"e"`` (resistance form, e = law(f)) or ``"f"`` (conductance form).
-
-    Returns
-    -------
-    Causality
+        Elements whose causality is fixed: name -> ``"e"`` (it sets the
+        effort on its bond) or ``"f"``. For a resistor whose law works one
+        way only, ``"e"`` is the resistance form ``e = law(f)``.
 
     Raises
     ------
     ModelError
-        If the graph is not valid.
+        If ``fixed`` names an element the model does not have.
     CausalConflictError
         If fixed causalities contradict each other; the message names the
         junction, the elements and the causal path.
-
-    Examples
-    --------
-    Two inertias on one shaft: the second is dependent.
-
-    >>> from bondgraph import BondGraph, assign_causality
-    >>> bg = BondGraph().add("T", "Se").add("w", "1")
-    >>> _ = bg.add("J1", "I", value=1.0).add("J2", "I", value=3.0)
-    >>> for a, b in [("T", "w"), ("w", "J1"), ("w", "J2")]:
-    ...     _ = bg.connect(a, b)
-    >>> c = assign_causality(bg)
-    >>> c.integral, c.dependent, c.outcome
-    (('J1',), ('J2',), 'dependent')
     """
-    check_model("assign_causality", bg)
-    prefer = check_storages("assign_causality", bg, prefer)
-    if fixed is not None and (
-        not isinstance(fixed, Mapping)
-        or not all(isinstance(k, str) and v in (EFFORT, FLOW) for k, v in fixed.items())
-    ):
-        raise ModelError(f"assign_causality: fixed expected a mapping of element names to 'e' or 'f', found {fixed!r}")
-    bg = bg.validate().snapshot()
-    _warn_open_ports(bg)
     with paused_collector():
         return _assign(bg, prefer, fixed)
 
@@ -646,38 +637,13 @@ def _advice(rules: set[CausalRule]) -> str:
     return "Remove one of the sources, or put a storage or resistance between them."
 
 
-def _check_causality(bg: BondGraph, causality: Causality) -> None:
-    problems = []
-    for bond in bg.bonds:
-        end = causality.stroke.get(bond.number)
-        if end not in (bond.tail, bond.head):
-            problems.append(
-                f"bond {bond.number} ({bond.tail} -> {bond.head}): expected the stroke at "
-                f"{bond.tail!r} or {bond.head!r}, found {end!r}"
-            )
-    if problems:
-        raise ModelError.collected(
-            [f"the causality given does not belong to model {bg.name!r}: {p}" for p in problems]
-        )
+def warn_open_ports(bg: BondGraph) -> None:
+    """An :class:`~bondgraph.errors.OpenPortWarning` when ports of the components are joined to nothing.
 
-
-def causality_or_reason(
-    bg: BondGraph, causality: Causality | None = None
-) -> tuple[Causality | None, str | None]:
-    """``causality`` checked against ``bg`` (or assigned), or None and why not, for drawings."""
-    if causality is not None:
-        _check_causality(bg, causality)
-        return causality, None
-    try:
-        return assign_causality(bg), None
-    except CausalConflictError as error:
-        return None, str(error)
-    except ModelError as error:
-        return None, f"causality not assigned: {error}"
-
-
-def _warn_open_ports(bg: BondGraph) -> None:
-    """An :class:`~bondgraph.errors.OpenPortWarning` when ports of the components are joined to nothing."""
+    The stages that assign causality (:func:`~bondgraph.assign_causality`,
+    :func:`~bondgraph.derive_equations`, :func:`~bondgraph.sparse_linearize`)
+    warn once, at the caller's line.
+    """
     found = bg.open_ports()
     if found:
         shown = ", ".join(found[:10]) + (f" and {len(found) - 10} more" if len(found) > 10 else "")
@@ -688,5 +654,5 @@ def _warn_open_ports(bg: BondGraph) -> None:
                 "end it with a source of value 0 to say so",
                 found,
             ),
-            stacklevel=3,
+            stacklevel=4,  # this function, the stage, its error-locating wrapper, the caller
         )

@@ -17,7 +17,7 @@ business: :mod:`bondgraph.derive.symbolic` works in sympy expressions,
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
 import networkx as nx
@@ -25,7 +25,7 @@ import networkx as nx
 from ..elements import Element, Port, Rule, StorageLaw, Variable, opposite
 from ..errors import AlgebraicLoopError, CausalConflictError, ModelError
 from ..model import BondGraph
-from .causality import Causality, assign_causality
+from .causality import Causality, scap
 from .symbols import state_name
 
 __all__ = [
@@ -211,9 +211,9 @@ def causality_of(
     prefer: Sequence[str] = (),
     fixed: Callable[[], Mapping[str, str]] | None = None,
 ) -> Causality:
-    """``causality`` if it belongs to ``model``; assigned (with ``fixed()`` laws) if None."""
+    """``causality`` if it belongs to ``model``; SCAP's (with ``fixed()`` laws) if None."""
     if causality is None:
-        return assign_causality(model, prefer=prefer, fixed=fixed() if fixed else None)
+        return scap(model, prefer, fixed() if fixed else None)
     if not causality.model.same_as(model):
         raise ModelError(
             f"the causality given belongs to another bond graph: expected one of model {model.name!r} "
@@ -231,20 +231,22 @@ def substitute_choosing(
     *,
     prefer: Sequence[str] = (),
     fixed: Callable[[], Mapping[str, str]] | None = None,
-) -> tuple[Causality, Algebra, Substituted, tuple[str, ...]]:
+) -> tuple[Causality, Algebra, Substituted]:
     """Substitute under ``causality`` (assigned if None), choosing again where SCAP was greedy.
 
     SCAP can give integral causality to storages that a loop of junctions
     couples without resistance (capacitors in parallel through junctions): the
     loop then turns out singular. Then one of the storages it ties (the last
     by name, so the choice does not depend on the element order) is made
-    dependent and the causality assigned again, until the loop is gone.
+    dependent and the causality assigned again, until the loop is gone. This
+    is the one place where that choice is made: both derivations substitute
+    through it, and :func:`bondgraph.assign_causality` returns what it chose.
 
     Returns
     -------
     tuple
-        The causality used, its algebra, what the substitution found, and the
-        storages made dependent this way.
+        The causality used (its ``coupled`` the storages made dependent this
+        way), its algebra, and what the substitution found.
     """
     given = causality is not None
     base = dict(fixed()) if fixed is not None else {}
@@ -255,7 +257,7 @@ def substitute_choosing(
         states = [state_name(model.element(n)) for n in causality.integral] + [a.name for a in model.aux_states]
         algebra = algebra_for(states)
         try:
-            return causality, algebra, substitute_causally(model, causality, algebra, outputs), tuple(chosen)
+            found = substitute_causally(model, causality, algebra, outputs)
         except SingularLoopError as error:
             first = first or error
             candidates = sorted(set(error.storages) - set(chosen))
@@ -265,13 +267,18 @@ def substitute_choosing(
             role = model.element(storage).spec.integral_role
             chosen[storage] = opposite(role or "e")
             try:
-                causality = assign_causality(model, prefer=prefer, fixed={**base, **chosen})
+                causality = scap(model, prefer, {**base, **chosen})
             except CausalConflictError:
                 raise first from None
         except AlgebraicLoopError:
             if first is None:
                 raise
             raise first from None  # choosing again did not help: the singular loop is the cause
+        else:
+            if chosen:
+                kept = tuple(n for n in causality.fixed if n not in chosen)
+                causality = replace(causality, fixed=kept, coupled=tuple(chosen))
+            return causality, algebra, found
 
 
 def _second_derivatives(element: Element) -> ModelError:

@@ -18,7 +18,7 @@ from ..expr import TIME
 from ..model import BondGraph
 from . import budget
 from .arguments import check_distinct, check_model, check_names, check_storages
-from .causality import Causality
+from .causality import Causality, warn_open_ports
 from .core import AlgebraicLoop, DependentStorage, check_coordinates, substitute_choosing
 from .derivatives import derivative
 from .domains import DomainGuard, domain_guards
@@ -31,7 +31,9 @@ if TYPE_CHECKING:
     from ..numeric import NumericModel
     from .hamiltonian import PortHamiltonian
 
-__all__ = ["Jacobians", "StateEquations", "SymbolicMatrices", "derive_equations", "vanishing_denominators"]
+__all__ = [
+    "Jacobians", "StateEquations", "SymbolicMatrices", "causality_used", "derive_equations", "vanishing_denominators",
+]
 
 _EMPTY = sympy.ImmutableMatrix(0, 1, [])
 
@@ -155,16 +157,10 @@ class StateEquations:
         Elements whose law is evaluated the other way numerically (a strictly
         monotone law with no closed-form inverse): its unknown is among
         ``algebraic``.
-    coupled : tuple of str
-        Storages made dependent after SCAP had left them integral: a loop of
-        junctions ties them to other storages without resistance.
     singular_where : tuple of sympy.Expr
         Denominators of the right-hand side that depend on the states and can
         vanish: the equations are singular where one of them is zero (a
         :class:`~bondgraph.errors.SingularityWarning` says so when deriving).
-    kept_integral : tuple of str
-        Storages the derivation kept integral, against the element order,
-        because the other choice divides by an expression that can vanish.
     element_values : mapping of str to sympy.Expr
         The parameter of each storage and resistor with a linear law, which
         must be positive once numbers are given, and the modulus of each
@@ -196,15 +192,23 @@ class StateEquations:
     algebraic: tuple[sympy.Symbol, ...] = ()
     residuals: sympy.ImmutableMatrix = field(default_factory=lambda: sympy.ImmutableMatrix(0, 1, []))
     inverted: tuple[str, ...] = ()
-    coupled: tuple[str, ...] = ()
     singular_where: tuple[sympy.Expr, ...] = ()
-    kept_integral: tuple[str, ...] = ()
     domains: tuple[DomainGuard, ...] = ()
     element_values: Mapping[str, sympy.Expr] = field(default_factory=dict, repr=False)
 
     @property
     def order(self) -> int:
         return len(self.states)
+
+    @property
+    def coupled(self) -> tuple[str, ...]:
+        """Storages made dependent after SCAP had left them integral (:attr:`Causality.coupled`)."""
+        return self.causality.coupled
+
+    @property
+    def kept_integral(self) -> tuple[str, ...]:
+        """Storages kept integral against the element order (:attr:`Causality.kept_integral`)."""
+        return self.causality.kept_integral
 
     @cached_property
     def jacobians(self) -> Jacobians:
@@ -357,7 +361,10 @@ def derive_equations(
         dependent-storage or auxiliary names. Default: the model's outputs, or
         the states.
     causality : Causality, optional
-        A causality from :func:`assign_causality`; assigned if not given.
+        A causality from :func:`assign_causality`, used as given; if not
+        given, the one :func:`assign_causality` returns (SCAP's, chosen again
+        where a loop of junctions ties storages, a resistor law works one way,
+        or another choice of dependent storages keeps the equations regular).
     coordinates : {"energy", "coenergy"}
         States as energy variables (``X.p``, ``X.q``) or as co-energy
         variables (``X.f = X.p/X``, ``X.e = X.q/X``; linear storages only).
@@ -394,16 +401,10 @@ def derive_equations(
     model = bg.validate().snapshot()
     wanted = check_names("derive_equations", "outputs", outputs) if outputs is not None else list(model.outputs)
     check_distinct("derive_equations", "outputs" if outputs is not None else "the model's outputs", wanted)
+    if causality is None:
+        warn_open_ports(model)
     with paused_collector():  # sympy's expressions hold no reference cycles for it to find
-        eqs = _derive(model, wanted, causality, coordinates, prefer)
-        if eqs.singular_where and causality is None and not prefer:
-            # Another choice of dependent storages may keep the equations regular everywhere
-            # (an inertia behind a modulated transformer): try each dependent storage as integral.
-            for storage in eqs.causality.dependent:
-                other = _derive(model, wanted, None, coordinates, (storage,))
-                if not other.singular_where:
-                    eqs = dataclasses.replace(other, kept_integral=(storage,))
-                    break
+        eqs = _chosen(model, wanted, causality, coordinates, prefer)
     if eqs.singular_where:
         shown = ", ".join(_short(sympy.sstr(d)) for d in eqs.singular_where)
         warnings.warn(
@@ -417,17 +418,55 @@ def derive_equations(
     return eqs
 
 
+def causality_used(
+    model: BondGraph, prefer: Sequence[str] = (), fixed: Mapping[str, str] | None = None
+) -> Causality:
+    """The causality :func:`derive_equations` uses for ``model`` (a validated snapshot) with ``prefer``.
+
+    SCAP's assignment, with the resistors whose law works one way only fixed
+    so (and the elements of ``fixed``), chosen again where a loop of
+    junctions turns out singular (:func:`~bondgraph.derive.core.substitute_choosing`)
+    or where another choice of dependent storages keeps the equations regular:
+    the equations of the model's own outputs are derived for it.
+    """
+    with paused_collector():
+        return _chosen(model, list(model.outputs), None, "energy", prefer, fixed).causality
+
+
+def _chosen(
+    model: BondGraph,
+    wanted: list[str],
+    causality: Causality | None,
+    coordinates: str,
+    prefer: Sequence[str],
+    fixed: Mapping[str, str] | None = None,
+) -> StateEquations:
+    """The equations under ``causality``, or under the causality the derivation chooses if None."""
+    eqs = _derive(model, wanted, causality, coordinates, prefer, fixed)
+    if eqs.singular_where and causality is None and not prefer:
+        # Another choice of dependent storages may keep the equations regular everywhere
+        # (an inertia behind a modulated transformer): try each dependent storage as integral.
+        for storage in eqs.causality.dependent:
+            other = _derive(model, wanted, None, coordinates, (storage,), fixed)
+            if not other.singular_where:
+                kept = dataclasses.replace(other.causality, kept_integral=(storage,))
+                return dataclasses.replace(other, causality=kept)
+    return eqs
+
+
 def _derive(
     model: BondGraph,
     wanted: list[str],
     causality: Causality | None,
     coordinates: str,
     prefer: Sequence[str],
+    fixed: Mapping[str, str] | None,
 ) -> StateEquations:
     aux = [a.name for a in model.aux_states]
     laws = SympyAlgebra(model, aux)
-    causality, chosen_algebra, found, coupled = substitute_choosing(
-        model, causality, wanted, laws.with_states, prefer=prefer, fixed=laws.one_way_resistors
+    causality, chosen_algebra, found = substitute_choosing(
+        model, causality, wanted, laws.with_states, prefer=prefer,
+        fixed=lambda: {**laws.one_way_resistors(), **(fixed or {})},
     )
     assert isinstance(chosen_algebra, SympyAlgebra)
     algebra = chosen_algebra
@@ -466,7 +505,6 @@ def _derive(
         algebraic=tuple(z for zs, _ in implicit for z in zs),
         residuals=sympy.ImmutableMatrix(residuals) if residuals else _EMPTY,
         inverted=tuple(algebra.inverted),
-        coupled=coupled,
         singular_where=singular_where,
         domains=domains,
         element_values=FrozenMap(algebra.element_values()),

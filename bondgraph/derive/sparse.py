@@ -25,7 +25,7 @@ from ..expr import TIME
 from ..linear import LinearSystem
 from ..model import BondGraph
 from .arguments import check_model, check_names
-from .causality import Causality
+from .causality import Causality, warn_open_ports
 from .core import causality_of, check_coordinates, singular, substitute_choosing
 from .located import located
 from .structure import structure_system
@@ -288,6 +288,11 @@ class SparseAlgebra:
     def inputs_in(self, value: LinearForm) -> tuple[str, ...]:
         return tuple(self._names(value, Role.INPUT))
 
+    def input_terms(self, value: LinearForm) -> list[tuple[str, float]]:
+        """The inputs in ``value`` with their coefficients."""
+        records = self.records
+        return [(str(records[k].name), c) for k, c in value.items() if records[k].role is Role.INPUT]
+
     def states_in(self, value: LinearForm) -> set[str]:
         return {str(n) for n in self._present(value, (Role.STATE,), each=True)}
 
@@ -480,6 +485,8 @@ def sparse_linearize(
             )
     model = bg.validate().snapshot()
     wanted = list(outputs) if outputs is not None else list(model.outputs)
+    if causality is None:
+        warn_open_ports(model)
     try:
         return _sparse_system(model, wanted, causality, coordinates, dense)
     except _UndecidedError as undecided:
@@ -509,7 +516,7 @@ def _sparse_system(
         return made[-1]
 
     try:
-        causality, chosen, found, _ = substitute_choosing(model, causality, wanted, algebra_for)
+        causality, chosen, found = substitute_choosing(model, causality, wanted, algebra_for)
         assert isinstance(chosen, SparseAlgebra)
         algebra = chosen
         states = list(found.states)

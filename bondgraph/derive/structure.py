@@ -163,13 +163,9 @@ class _System:
                                 self.state_columns(owners), np.asarray(parameters, dtype=float)))
 
     def drive(self, variable: int, owner: int) -> None:
-        from .sparse import Role
-
         driver = self.algebra.source(self.elements[owner])  # refuses a value that is not a constant
-        for key, coefficient in driver.items():
-            record = self.algebra.records[key]
-            if record.role is Role.INPUT:
-                self.add("U", [variable], [self.input_column[str(record.name)]], [coefficient])
+        for name, coefficient in self.algebra.input_terms(driver):
+            self.add("U", [variable], [self.input_column[name]], [coefficient])
 
     def state_columns(self, owners: np.ndarray) -> np.ndarray:
         return np.array([self.state_column[self.elements[k].name] for k in owners.tolist()], dtype=np.int64)

@@ -38,7 +38,8 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from ..derive.causality import Causality, causality_or_reason
+from ..derive.assignment import causality_or_reason
+from ..derive.causality import Causality
 from ..elements import Element
 from ..model import Bond, BondGraph
 from .hierarchy import Cluster, clusters, owners, top_level

@@ -54,7 +54,8 @@ from itertools import pairwise
 import networkx as nx
 
 from ..compose import Component, Port
-from ..derive.causality import Causality, causality_or_reason
+from ..derive.assignment import causality_or_reason
+from ..derive.causality import Causality
 from ..elements import Element, kind_of
 from ..errors import ModelError
 from ..model import Bond, BondGraph

@@ -292,6 +292,29 @@ def test_a_kind_states_which_values_it_admits_and_every_consumer_reads_it() -> N
         unregister_kind("Cmin")
 
 
+def test_a_source_kind_that_restricts_its_value_is_checked_like_a_storage() -> None:
+    """A supply whose voltage must be positive: the numeric model refuses -3 V by the kind's words."""
+    from bondgraph.elements import SourceLaw
+
+    rule = ValueRule(lambda v: v > 0.0, "a positive supply voltage")
+    register_kind(ElementKind("Vs", 1, CausalRule.EFFORT_SOURCE, SourceLaw(), "supply", frozenset({"value"}),
+                              admissible=rule))
+    try:
+        def supplied(volts: str) -> BondGraph:
+            bg = BondGraph("supply").add("V", "Vs", value=volts).add("j", "1").add("R1", "R", value=R1)
+            bg.add("C1", "C", value=0.5).set_parameter("v0", 3.0)
+            for tail, head in [("V", "j"), ("j", "R1"), ("j", "C1")]:
+                bg.connect(tail, head)
+            return bg
+
+        model = bgt.derive_equations(supplied("v0")).numeric()
+        assert model.rhs(0.0, np.array([0.5]))[0] == pytest.approx((3.0 - 0.5 / 0.5) / R1)  # (v0 - q/C)/R
+        with pytest.raises(ParameterError, match=r"element 'V' \(Vs\): expected a positive supply voltage, found -3"):
+            bgt.derive_equations(supplied("v0")).numeric(parameters={"v0": -3.0})
+    finally:
+        unregister_kind("Vs")
+
+
 @dataclass(frozen=True)
 class CommonFlow:
     """A 1-junction's law of a class of its own (not a JunctionLaw): the causal rule says what it is."""

@@ -162,9 +162,10 @@ class StateEquations:
         vanish: the equations are singular where one of them is zero (a
         :class:`~bondgraph.errors.SingularityWarning` says so when deriving).
     element_values : mapping of str to sympy.Expr
-        The parameter of each storage and resistor with a linear law, which
-        must be positive once numbers are given, and the modulus of each
-        transformer and gyrator, which must not be zero.
+        The parameter of each element whose kind restricts the numbers it may
+        take (:attr:`~bondgraph.elements.ElementKind.admissible`: a positive
+        capacitance or inertia, a resistance of 0 or more, a nonzero modulus),
+        checked once numbers are given.
     domains : tuple of DomainGuard
         The functions of the equations defined on part of the real line only
         (``sqrt``, ``log``, ...), with the law each came from: a numeric model

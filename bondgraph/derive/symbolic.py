@@ -132,11 +132,11 @@ class SympyAlgebra:
         return value
 
     def element_values(self) -> dict[str, sympy.Expr]:
-        """The parameter of each storage and resistor used with its linear law, and each modulus."""
+        """The parameter of each element used whose kind restricts its values (its ``admissible`` rule)."""
         specs = {name: self.model.element(name).spec for name in self._parameters}
         return {
             name: value for name, value in self._parameters.items()
-            if value is not None and (specs[name].is_storage or specs[name].is_resistor or specs[name].is_two_port)
+            if value is not None and specs[name].admissible.admits is not None
         }
 
     def source(self, element: Element) -> sympy.Expr:

@@ -27,7 +27,7 @@ from ..linear import LinearSystem
 from ..model import BondGraph
 from ..variables import derivative_name, owner_of
 from .arguments import check_model
-from .causality import Causality
+from .causality import Causality, warn_open_ports
 from .core import causality_of, check_coordinates, singular, substitute_choosing
 from .located import located
 from .structure import structure_system
@@ -222,7 +222,7 @@ class SparseAlgebra:
         if isinstance(shared, (int, float)) and not isinstance(shared, bool):
             raw = shared
         if isinstance(raw, (int, float)):
-            self._numbers[element.name] = _positive(element, float(raw))
+            self._numbers[element.name] = _admitted(element, float(raw))
             return float(raw)
         value = self.table.value_of(element)
         if value is None:
@@ -248,7 +248,7 @@ class SparseAlgebra:
                 "with these parameters",
                 [element.name],
             )
-        self._numbers[element.name] = _positive(element, number.real)
+        self._numbers[element.name] = _admitted(element, number.real)
         return self._numbers[element.name]
 
     def source(self, element: Element) -> LinearForm:
@@ -297,6 +297,11 @@ class SparseAlgebra:
 
     def inputs_in(self, value: LinearForm) -> tuple[str, ...]:
         return tuple(self._names(value, Role.INPUT))
+
+    def input_terms(self, value: LinearForm) -> list[tuple[str, float]]:
+        """The inputs in ``value`` with their coefficients."""
+        records = self.records
+        return [(str(records[k].name), c) for k, c in value.items() if records[k].role is Role.INPUT]
 
     def states_in(self, value: LinearForm) -> set[str]:
         return {str(n) for n in self._present(value, (Role.STATE,), each=True)}
@@ -404,23 +409,11 @@ def _inverse(matrix: np.ndarray) -> np.ndarray:
     return columns[:, None] * inverse * rows[None, :]
 
 
-def _positive(element: Element, value: float) -> float:
-    """A storage's, resistor's or two-port's parameter, refused when it cannot be one (as numerically)."""
-    if element.spec.is_storage and not value > 0.0:
-        raise ParameterError(
-            f"element {element.name!r} ({element.kind}): expected a positive value, found {value:g}",
-            [element.name],
-        )
-    if element.spec.is_resistor and not value >= 0.0:
-        raise ParameterError(
-            f"element {element.name!r} ({element.kind}): expected a resistance of 0 or more, found {value:g} "
-            "(write an active element as a law, e.g. law: \"-R*f\")",
-            [element.name],
-        )
-    if element.spec.is_two_port and value == 0.0:  # TF: e_a = 0 e_b, f_b = f_a / 0; GY: f = e / 0
-        raise ParameterError(
-            f"element {element.name!r} ({element.kind}): expected a nonzero modulus, found 0", [element.name]
-        )
+def _admitted(element: Element, value: float) -> float:
+    """``value``, refused when the element's kind does not admit it as its parameter (as numerically)."""
+    problem = element.spec.admissible.problem(element, value)
+    if problem is not None:
+        raise ParameterError(problem, [element.name])
     return value
 
 
@@ -504,6 +497,8 @@ def sparse_linearize(
             )
     model = bg.validate().snapshot()
     wanted = list(outputs) if outputs is not None else list(model.outputs)
+    if causality is None:
+        warn_open_ports(model)
     try:
         return _sparse_system(model, wanted, causality, coordinates, dense)
     except _UndecidedError as undecided:
@@ -533,7 +528,7 @@ def _sparse_system(
         return made[-1]
 
     try:
-        causality, chosen, found, _ = substitute_choosing(model, causality, wanted, algebra_for)
+        causality, chosen, found = substitute_choosing(model, causality, wanted, algebra_for)
         assert isinstance(chosen, SparseAlgebra)
         algebra = chosen
         states = list(found.states)

@@ -55,7 +55,8 @@ import networkx as nx
 
 from ..checks import shorten
 from ..compose import Component, Port
-from ..derive.causality import Causality, causality_or_reason
+from ..derive.assignment import causality_or_reason
+from ..derive.causality import Causality
 from ..elements import Element, kind_of
 from ..errors import ModelError
 from ..model import Bond, BondGraph

@@ -1,9 +1,11 @@
 """The port-Hamiltonian form of bond graphs: structure, hand-derived examples, and the energy balance.
 
 ``dx/dt = (J - R) dH/dx + G u`` and ``y = G^T dH/dx``: J skew-symmetric, R
-symmetric positive semidefinite, ``(J - R) Q = A`` for linear models (Q the
-Hessian of H), and ``dH/dt = -grad H^T R grad H + y^T u`` along simulated
-trajectories of the bundled models and of random RLC ladders.
+symmetric positive semidefinite, ``(J - R) Q = A`` (Q the Hessian of H, A the
+Jacobian of the rates), and ``dH/dt = -grad H^T R grad H + y^T u`` along simulated
+trajectories of the bundled models and of random RLC ladders. Every bundled model
+has the form but those listed in :data:`WITHOUT_FORM`, which are refused with their
+reason: a model that loses its form fails here.
 """
 
 from __future__ import annotations
@@ -28,18 +30,22 @@ def _derive(bg: BondGraph, outputs: list[str] | None = None) -> bondgraph.StateE
         return derive_equations(bg, outputs=outputs)
 
 
+#: The bundled models that have no port-Hamiltonian form, with words of the reason the engine gives.
+#: Every other bundled model must have the form: a model that loses it fails the tests below.
+WITHOUT_FORM = {
+    "pendulum": "no co-energy times a coefficient of the junction structure",  # gravity: a potential, not a C
+}
+WITH_FORM = [name for name in bondgraph.model_names() if name not in WITHOUT_FORM]
+
+
 def _form(name: str) -> tuple[bondgraph.StateEquations, PortHamiltonian]:
     eqs = _derive(load_model(name))
-    try:
-        return eqs, eqs.port_hamiltonian()
-    except ModelError as error:
-        pytest.skip(f"{name} has no port-Hamiltonian form: {error}")
+    return eqs, eqs.port_hamiltonian()  # a ModelError here is a lost form: the test fails
 
 
 def _values(form: PortHamiltonian) -> dict[sympy.Symbol, float]:
     missing = [str(s) for s, v in form.parameters.items() if v is None]
-    if missing:
-        pytest.skip(f"symbolic parameters without values: {missing}")
+    assert not missing, f"symbolic parameters without values: {missing}"
     return {s: float(v) for s, v in form.parameters.items() if v is not None}
 
 
@@ -48,7 +54,18 @@ def _is_zero(expression: sympy.Expr) -> bool:
 
 
 # -- structure, for every bundled model that has the form ----------------------------------
-@pytest.mark.parametrize("name", bondgraph.model_names())
+def test_every_bundled_model_but_the_listed_ones_has_the_form() -> None:
+    assert set(WITHOUT_FORM) <= set(bondgraph.model_names())
+    assert WITH_FORM and set(WITH_FORM) | set(WITHOUT_FORM) == set(bondgraph.model_names())
+
+
+@pytest.mark.parametrize("name", sorted(WITHOUT_FORM))
+def test_the_listed_models_are_refused_with_their_reason(name: str) -> None:
+    with pytest.raises(ModelError, match=WITHOUT_FORM[name]):
+        _derive(load_model(name)).port_hamiltonian()
+
+
+@pytest.mark.parametrize("name", WITH_FORM)
 def test_structure_of_the_bundled_models(name: str) -> None:
     eqs, form = _form(name)
     n = len(eqs.states)
@@ -67,19 +84,24 @@ def test_structure_of_the_bundled_models(name: str) -> None:
         assert np.linalg.eigvalsh(r).min() >= -1e-12 * max(1.0, np.abs(r).max()), "R is not positive semidefinite"
 
 
-@pytest.mark.parametrize("name", bondgraph.model_names())
-def test_j_minus_r_times_the_hessian_is_a_for_linear_models(name: str) -> None:
+@pytest.mark.parametrize("name", WITH_FORM)
+def test_j_minus_r_times_the_hessian_is_the_jacobian_a(name: str) -> None:
+    """``A = (J - R) Q`` with Q the Hessian of H, plus the derivatives of J - R and G where they vary.
+
+    For a linear model A and Q are constant; for a nonlinear storage (the hardening spring) A and Q
+    depend on the states and the identity holds at every state.
+    """
     eqs, form = _form(name)
+    states = list(eqs.state_symbols)
     A = eqs.symbolic_matrices().A
-    if A.free_symbols & set(eqs.state_symbols):
-        pytest.skip(f"{name} is nonlinear: A depends on the states")
-    Q = sympy.hessian(form.H, list(eqs.state_symbols))
-    if Q.free_symbols & set(eqs.state_symbols):
-        pytest.skip(f"{name} stores energy nonlinearly: the Hessian of H depends on the states")
-    product = (form.J - form.R) * Q
-    for i in range(A.rows):
-        for j in range(A.cols):
-            assert _is_zero(product[i, j] - A[i, j]), (name, i, j, product[i, j], A[i, j])
+    Q = sympy.hessian(form.H, states)
+    structure = form.J - form.R
+    for j, x in enumerate(states):
+        column = structure * Q[:, j] + sympy.diff(structure, x) * form.grad_H
+        if eqs.input_symbols:
+            column += sympy.diff(form.G, x) * sympy.Matrix(eqs.input_symbols)
+        for i in range(A.rows):
+            assert _is_zero(column[i] - A[i, j]), (name, i, j, column[i], A[i, j])
 
 
 def test_refusals_say_why() -> None:
@@ -237,7 +259,7 @@ def _balance(eqs: bondgraph.StateEquations, seed: int) -> None:
         np.testing.assert_allclose(seen, result.y, rtol=1e-9, atol=1e-9 * max(1.0, float(np.abs(seen).max())))
 
 
-@pytest.mark.parametrize("name", bondgraph.model_names())
+@pytest.mark.parametrize("name", WITH_FORM)
 def test_energy_balance_of_the_bundled_models(name: str) -> None:
     eqs, _ = _form(name)
     _balance(eqs, seed=len(name))

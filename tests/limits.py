@@ -1,16 +1,22 @@
-"""Running a case under a time limit and a memory limit, so that a case that runs away cannot hang the tests.
+"""Running a case under a time limit and a memory limit, so that a case that runs away cannot hang the tests,
+and counting the work a call does.
 
 :func:`within` stops a call in this process after some seconds of wall time
 (SIGALRM: the solvers return to Python at every step). :func:`run_cases`
 runs cases in a fresh interpreter whose address space is capped with
 ``RLIMIT_AS``, each under :func:`within`, and returns what each one gave:
 the error's class and attributes, or the values it returned, with its wall
-time and the process's peak memory.
+time (to read in a failure, never to assert on) and the process's peak memory.
+
+Both limits are hang guards, far above the time a case takes. How much work a
+call does is told by :func:`counted`, which counts function calls: a busy
+machine changes the time a call takes, never the calls it makes.
 """
 
 from __future__ import annotations
 
 import contextlib
+import cProfile
 import json
 import os
 import signal
@@ -22,6 +28,40 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
+
+
+class Work:
+    """What :func:`counted` found: ``calls``, the number of function calls made in its block."""
+
+    calls = 0
+
+
+@contextlib.contextmanager
+def counted() -> Iterator[Work]:
+    """Count the function calls (Python functions and built-ins) made in the block.
+
+    The same code on the same input makes the same calls, so a bound on the
+    count, or the ratio of two counts, does not change with the load of the
+    machine as a time does. Work done inside one C function (a regular
+    expression, a big-integer power, a read) is one call: bound that by
+    memory or by what the result says. Caches make a first call cost more
+    than a second; warm them, or clear them, before counting.
+
+    Examples
+    --------
+    >>> with counted() as work:
+    ...     _ = [abs(x) for x in range(10)]
+    >>> work.calls >= 10
+    True
+    """
+    profile = cProfile.Profile()
+    work = Work()
+    profile.enable()
+    try:
+        yield work
+    finally:
+        profile.disable()
+        work.calls = sum(entry.callcount for entry in profile.getstats())
 
 
 class TookTooLongError(AssertionError):

@@ -2,6 +2,8 @@
 
 A sweep that used to allocate gigabytes runs in an interpreter whose address
 space is capped, under a time limit; the others run here, under a time limit.
+The time limits only stop a case that would hang; that a sweep is refused
+before it allocates is told by the peak memory of the interpreter.
 """
 
 from __future__ import annotations
@@ -45,7 +47,7 @@ def capped() -> dict[str, dict[str, object]]:
 def _refused(found: dict[str, object]) -> str:
     value = found.get("value")
     assert isinstance(value, dict), found
-    assert float(found["seconds"]) < 5 and float(found["peak_bytes"]) < 1 * GB  # refused before allocating
+    assert float(found["peak_bytes"]) < 1 * GB  # refused before allocating
     assert value["code"] == 2 and "raise it with --max-memory BYTES (default 1073741824)" in value["err"]
     return str(value["err"])
 

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import re
-import time
 
 import pytest
 import sympy
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
+from limits import counted
+from sympy.core.cache import clear_cache
 
 from bondgraph.errors import ModelFileError
 from bondgraph.expr import (
@@ -331,10 +332,16 @@ class TestRejections:
         )
 
     def test_fifty_megabytes_rejected_at_once(self) -> None:
-        text = "(" * 50_000_000
-        start = time.perf_counter()
-        rejects(text, r"50000000 characters long")
-        assert time.perf_counter() - start < 1.0
+        # refused by its length alone: no more work than for a text one character too long
+        counts, messages = [], []
+        for length in (MAX_LENGTH + 1, 50_000_000, MAX_LENGTH + 1):
+            text = "(" * length
+            with counted() as work, pytest.raises(ModelFileError) as caught:
+                parse_expression(text)
+            counts.append(work.calls)
+            messages.append(caught.value.message)
+        assert counts[1] == counts[2], counts  # the first one warms what the refusal uses
+        assert "expression is 50000000 characters long; expected at most 2000 characters" in messages[1]
 
     @pytest.mark.parametrize(
         "text",
@@ -378,22 +385,32 @@ class TestRejections:
         ],
     )
     def test_huge_values(self, text: str, pattern: str) -> None:
-        start = time.perf_counter()
-        rejects(text, pattern)
-        assert time.perf_counter() - start < 0.5
+        # refused from the sizes of its parts, never computed: a few thousand calls (at most about
+        # 7 000 with empty caches), where working out 9**9**9**9 or exp(exp(exp(1000))) would not end
+        clear_cache()
+        with counted() as work:
+            rejects(text, pattern)
+        assert work.calls < 20_000
 
 
 class TestSpeed:
-    def test_long_expression_is_fast(self) -> None:
+    def test_long_expression_is_parsed_in_linear_work(self) -> None:
+        """Twice the text, about twice the calls (1.7 times, with sympy's caches emptied first): linear
+        work, where a parser that rescans what it has read would make four times as many."""
         pieces = ["k1*x", "k2*y**2", "sin(w*t)", "exp(-x/tau)", "max(x, y)", "(a - b)/c", "I8.p/I8", "0.5"]
-        text = ""
-        while len(text) < MAX_LENGTH - 20:
-            text += pieces[len(text) % len(pieces)] + ("+", "-", "*")[len(text) % 3]
-        text += "1"
+
+        def calls(length: int) -> int:
+            text = ""
+            while len(text) < length - 20:
+                text += pieces[len(text) % len(pieces)] + ("+", "-", "*")[len(text) % 3]
+            clear_cache()
+            with counted() as work:
+                parse_expression(text + "1")
+            return work.calls
+
         parse_expression("k*q + sin(x)")
-        start = time.perf_counter()
-        parse_expression(text)
-        assert time.perf_counter() - start < 0.5
+        growth = calls(MAX_LENGTH) / calls(MAX_LENGTH // 2)
+        assert growth < 3.0, f"{MAX_LENGTH} characters took {growth:.2f} times the calls of {MAX_LENGTH // 2}"
 
 
 SYMBOLS = {name: sympy.Symbol(name) for name in ("x", "y", "k3", "I8.p", "Jr.f", "E")}

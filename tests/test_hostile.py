@@ -1,32 +1,34 @@
 """Hostile model files: each is refused quickly, in bounded memory, with no side effect.
 
 A model file may come from anyone. None of these may run code, write a file,
-import a module, take more than a second of CPU, or hold on to more than a
-couple of hundred megabytes while being refused.
+import a module, do more work than reading the most nodes a file may hold
+(counted in function calls, which a busy machine does not change), or hold on
+to more than a couple of hundred megabytes while being refused.
 """
 
 from __future__ import annotations
 
-import gc
 import json
 import os
 import subprocess
 import sys
 import textwrap
-import time
 import tracemalloc
 from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import pytest
 import yaml
+from limits import counted
 
 from bondgraph import ModelFileError, load, loads
 from bondgraph.io import yamlsafe
 
 ROOT = Path(__file__).resolve().parent.parent
 SENTINEL = "bg_hostile_sentinel"
-SECONDS = 1.0
+CALLS = 40 * yamlsafe.MAX_NODES
+"""The most function calls a refusal may make: reading a file of the most nodes allowed takes about
+17 a node (850 000 for the floods below); a billion laughs expanded would take billions."""
 MEGABYTES = 200
 
 GOOD = """\
@@ -121,12 +123,10 @@ EXPRESSIONS = {
 
 
 # -- measuring ------------------------------------------------------------------------------
-def refused(text: str | bytes, *, where: str = "hostile.yaml") -> tuple[ModelFileError, float, float]:
-    """Load ``text`` twice: the CPU seconds untraced, then the peak megabytes under tracemalloc."""
-    start = time.process_time()
-    with pytest.raises(ModelFileError) as caught:
+def refused(text: str | bytes, *, where: str = "hostile.yaml") -> tuple[ModelFileError, int, float]:
+    """Load ``text`` twice: the function calls it makes, then the peak megabytes under tracemalloc."""
+    with counted() as work, pytest.raises(ModelFileError) as caught:
         loads(text, path=where)  # type: ignore[arg-type]
-    seconds = time.process_time() - start
     tracemalloc.start()
     try:
         with pytest.raises(ModelFileError):
@@ -134,12 +134,12 @@ def refused(text: str | bytes, *, where: str = "hostile.yaml") -> tuple[ModelFil
         _, peak = tracemalloc.get_traced_memory()
     finally:
         tracemalloc.stop()
-    return caught.value, seconds, peak / 1e6
+    return caught.value, work.calls, peak / 1e6
 
 
 def assert_refused_safely(text: str | bytes) -> ModelFileError:
-    error, seconds, megabytes = refused(text)
-    assert seconds < SECONDS, f"took {seconds:.2f} s of CPU"
+    error, calls, megabytes = refused(text)
+    assert calls < CALLS, f"made {calls} function calls"
     assert megabytes < MEGABYTES, f"peak {megabytes:.0f} MB"
     assert len(str(error)) < 5_000, "the message stays short"
     assert all(p.startswith("hostile.yaml line ") for p in error.problems), error.problems
@@ -279,31 +279,44 @@ def test_a_50_megabyte_file_is_refused_without_reading_it(tmp_path: Path) -> Non
         stream.seek(50_000_000)
         stream.write(b"\n")
     tracemalloc.start()
-    start = time.process_time()
     with pytest.raises(ModelFileError, match=r"at most 2000000 bytes") as caught:
         load(target)
-    seconds = time.process_time() - start
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
-    assert seconds < SECONDS and peak < 10 * yamlsafe.MAX_FILE_BYTES
+    assert peak < 10 * yamlsafe.MAX_FILE_BYTES
     assert caught.value.path == str(target)
+    # refused by its size alone: no more work than for a file one byte too large
+    small = tmp_path / "small.yaml"
+    small.write_bytes(b"#" * (yamlsafe.MAX_FILE_BYTES + 1))
+    calls = []
+    for path in (small, target, small):
+        with counted() as work, pytest.raises(ModelFileError, match=r"at most 2000000 bytes"):
+            load(path)
+        calls.append(work.calls)
+    assert calls[1] == calls[2], calls  # the first one warms what the refusal uses
 
 
 def test_a_50_megabyte_text_is_refused() -> None:
-    text = GOOD + "notes: " + "x" * 50_000_000 + "\n"
-    start = time.process_time()
-    with pytest.raises(ModelFileError, match="at most 2000000 characters"):
-        loads(text)
-    assert time.process_time() - start < SECONDS
+    # refused by its length alone: no more work than for a text one character too long
+    calls = []
+    for size in (yamlsafe.MAX_FILE_BYTES + 1, 50_000_000, yamlsafe.MAX_FILE_BYTES + 1):
+        text = GOOD + "notes: " + "x" * (size - len(GOOD) - 8) + "\n"
+        with counted() as work, pytest.raises(ModelFileError) as caught:
+            loads(text)
+        assert "at most 2000000 characters" in str(caught.value)
+        calls.append(work.calls)
+    assert calls[1] == calls[2], calls  # the first one warms what the refusal uses
 
 
 def test_an_endless_stream_is_refused_without_reading_it() -> None:
     if not Path("/dev/zero").exists():
         pytest.skip("no /dev/zero")
-    start = time.process_time()
+    tracemalloc.start()
     with pytest.raises(ModelFileError, match="expected a regular model file, found a pipe or device"):
         load("/dev/zero")
-    assert time.process_time() - start < SECONDS
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    assert peak < yamlsafe.MAX_FILE_BYTES // 2  # reading it up to the limit would hold 2 MB
 
 
 # -- expressions ---------------------------------------------------------------------------
@@ -336,45 +349,33 @@ def test_messages_quote_long_input_only_in_part() -> None:
 
 # -- one name defined many times -----------------------------------------------------------------------
 def test_a_name_defined_many_times_is_checked_in_linear_time() -> None:
-    """4500 sources driven by one input (near the node limit): one name defined alike 4500 times, quickly.
+    """4500 sources driven by one input (near the node limit): one name defined alike 4500 times, in linear work.
 
-    Linear time is told by the growth from 1500 to 4500 definitions (3 times the work: about 3 times
-    the time; a comparison of every pair would take 9 times), not by a bound that a loaded machine misses.
+    Linear work is told by the growth of the function calls from 1500 to 4500 definitions (3 times
+    the work: about 3 times the calls; a comparison of every pair would make 9 times as many), which
+    the load of the machine does not change.
     """
 
-    def text_of(count: int) -> str:
+    def text_of(count: int, clashing: bool) -> str:
         lines = ["elements:", "  - {name: J, type: '0'}"]
         lines += [f"  - {{name: V{i}, type: Se, input: u}}" for i in range(count)]
         lines += ["  - {name: R, type: R, law: 'k*f', params: {k: 2.0}}", "bonds:", "  - [J, R]"]
         lines += [f"  - [V{i}, J]" for i in range(count)]
-        return "\n".join(lines) + "\n"
+        outputs = ["outputs: [" + ", ".join(["u"] * count) + "]"] if clashing else []
+        return "\n".join(lines + outputs) + "\n"
 
-    def seconds(text: str, clashing: bool) -> float:
-        """The best of three runs, with the cycle collector off: its passes cost what the whole
-        process holds (everything earlier tests left alive), not what this load does. The first
-        run also warms the caches."""
-        times = []
-        for _ in range(3):
-            gc.collect()
-            gc.disable()
-            try:
-                start = time.process_time()
-                if clashing:
-                    match = "output 'u' clashes with input 'u' of element 'V0' \\(line 3\\)"
-                    with pytest.raises(ModelFileError, match=match):
-                        loads(text)
-                else:
-                    assert len(loads(text)) == text.count("type: Se") + 2
-                times.append(time.process_time() - start)
-            finally:
-                gc.enable()
-        return min(times)
+    def calls(text: str, clashing: bool) -> int:
+        with counted() as work:
+            if clashing:
+                match = "output 'u' clashes with input 'u' of element 'V0' \\(line 3\\)"
+                with pytest.raises(ModelFileError, match=match):
+                    loads(text)
+            else:
+                assert len(loads(text)) == text.count("type: Se") + 2
+        return work.calls
 
     for clashing in (False, True):
-        small, large = (text_of(n) + ("outputs: [" + ", ".join(["u"] * n) + "]\n" if clashing else "")
-                        for n in (1500, 4500))
-        fast, slow = seconds(small, clashing), seconds(large, clashing)  # the first of each run warms
-        growth = slow / fast
-        # linear: 3; a comparison of every pair: 9. The line between them is 6, with room for a loaded machine.
-        assert growth < 6.0, f"4500 definitions took {growth:.1f} times as long as 1500"
-        assert slow < 3 * SECONDS
+        calls(text_of(10, clashing), clashing)  # warms the caches of the loader
+        growth = calls(text_of(4500, clashing), clashing) / calls(text_of(1500, clashing), clashing)
+        # linear: 3; a comparison of every pair: 9
+        assert growth < 6.0, f"4500 definitions took {growth:.2f} times the calls of 1500"

@@ -4,7 +4,9 @@ Each case here used to run on with its memory growing, allocate gigabytes,
 or answer with a misleading message. A case that could run away is run
 under a time limit (and, where it could allocate, in a fresh interpreter
 whose address space is capped), so that it fails instead of hanging when
-the budgets are missing.
+the budgets are missing; the limits are hang guards, ten times and more the
+time a case takes. How much work a case did is told by counts (steps, reads
+of the inputs), never by its time.
 """
 
 from __future__ import annotations
@@ -49,9 +51,21 @@ def midpoint_over_1e7_s():
     return {"times": int(r.t.size), "gaps": [float(gaps.min()), float(gaps.max())], "steps": int(r.stats["steps"]),
             "final": r.x[:, -1].tolist()}
 
+def refusal(simulation, force):
+    # the BudgetError of simulation(u), and the times at which it read its input, of value force
+    reads = []
+    def counting(t):
+        reads.append(float(t))
+        return force
+    try:
+        simulation({"F": counting})
+    except bgt.BudgetError as error:
+        return {"budget": error.budget, "needed": error.needed, "message": error.message, "reads": reads}
+    return {"reads": reads}
+
 @case
 def midpoint_newton_over_1e4_s():
-    return bgt.simulate(spring, 1e4, u={"F": 1.0}, method="midpoint", progress=False).t.size
+    return refusal(lambda u: bgt.simulate(spring, 1e4, u=u, method="midpoint", progress=False), 1.0)
 
 @case
 def t_eval_of_2e7_times():
@@ -59,7 +73,7 @@ def t_eval_of_2e7_times():
 
 @case
 def lsoda_forced_at_1e300():
-    return bgt.simulate(spring, 10.0, u={"F": 1e300}, method="LSODA", progress=False).t.size
+    return refusal(lambda u: bgt.simulate(spring, 10.0, u=u, method="LSODA", progress=False), 1e300)
 
 @case
 def exact_response_reported_from_1e6_s():
@@ -89,13 +103,13 @@ def test_the_midpoint_rule_stores_only_a_bounded_grid_of_report_times(capped: di
 
 
 def test_the_midpoint_steps_are_refused_before_the_first_one(capped: dict[str, dict[str, object]]) -> None:
-    found = capped["midpoint_newton_over_1e4_s"]
-    assert found.get("error") == "BudgetError", found
+    found = capped["midpoint_newton_over_1e4_s"]["value"]
+    assert isinstance(found, dict) and "budget" in found, found
     # h = 2 pi / (100 * 2) (|lambda| = 2 at rest): ceil(1e4 / h) = 318310 steps, reported as 9948 intervals of
     # ceil(318310 / 10**4) = 32 steps each.
     assert found["budget"] == "max_steps" and found["needed"] == 32 * 9948
     assert "318336 steps" in str(found["message"]) and "max_steps=" in str(found["message"])
-    assert float(found["seconds"]) < 5
+    assert found["reads"] and set(found["reads"]) == {0.0}  # the input was read at the start only: no step
 
 
 def test_report_times_too_many_to_hold_are_refused_before_any_work(capped: dict[str, dict[str, object]]) -> None:
@@ -109,12 +123,13 @@ def test_report_times_too_many_to_hold_are_refused_before_any_work(capped: dict[
 
 
 def test_a_solver_that_does_not_advance_stops_at_the_default_budget(capped: dict[str, dict[str, object]]) -> None:
-    found = capped["lsoda_forced_at_1e300"]
-    assert found.get("error") == "BudgetError", found
+    found = capped["lsoda_forced_at_1e300"]["value"]
+    assert isinstance(found, dict) and "budget" in found, found
     assert found["budget"] == "max_steps" and found["needed"] == budget.MAX_STEPS == 50_000
     message = str(found["message"])
     assert "LSODA" in message and "reached only t = 0 of [0, 10]" in message and "raise max_steps=" in message
-    assert float(found["seconds"]) < 15
+    # the work the budget allowed: the rates (each reads the input once) about once a step, never unbounded
+    assert budget.MAX_STEPS <= len(found["reads"]) <= 2 * budget.MAX_STEPS
 
 
 def test_the_steps_of_the_exact_response_before_its_first_report_time_are_counted(

@@ -5,7 +5,9 @@ long report grid and a fit's Jacobian are each estimated from their sizes
 before anything of that size is made, and refused past ``max_memory`` with
 the estimate in the message; the runs of every study stop at ``max_steps``.
 The cases that used to allocate gigabytes run in an interpreter whose
-address space is capped, each under a time limit.
+address space is capped, each under a time limit that only stops a case
+which would hang; that a case is refused before it allocates is told by
+the peak memory of the interpreter, not by its time.
 """
 
 from __future__ import annotations
@@ -62,7 +64,7 @@ def capped() -> dict[str, dict[str, object]]:
 def _refused(found: dict[str, object]) -> str:
     assert found.get("error") == "BudgetError", found
     assert found["budget"] == "max_memory" and found["limit"] == 2**30
-    assert float(found["seconds"]) < 5 and float(found["peak_bytes"]) < 1 * GB  # refused before allocating
+    assert float(found["peak_bytes"]) < 1 * GB  # refused before allocating
     return str(found["message"])
 
 

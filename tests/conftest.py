@@ -1,3 +1,19 @@
+"""Shared settings of the tests, and the slow tier.
+
+A test that takes about half a second or more is marked ``slow``: ``pytest
+-m "not slow"`` runs the rest, the fast tier, in under a minute; plain
+``pytest`` runs everything. What counts is the CPU time of the test, its
+module fixtures' setup and the processes it waits for, measured over the
+whole suite in one process; on a busy machine a third of a second of CPU is
+taken as half a second. A test is marked where it is written
+(``@pytest.mark.slow``, or ``pytest.param(..., marks=pytest.mark.slow)``
+for a slow parameter). Two kinds of test cannot carry a decorator and are
+marked here: the users of a module's fixture that takes more than half a
+second to set up (the module lists it in ``SLOW_FIXTURES``), and the slow
+doctests of the package (:data:`SLOW_DOCTESTS`). A run of the fast tier
+ends with a list of the tests it ran that took longer: candidates to mark.
+"""
+
 import os
 import sys
 from pathlib import Path
@@ -9,7 +25,42 @@ MODELS = ROOT / "models"
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 os.environ.setdefault("MPLBACKEND", "Agg")
 
+SLOW_SECONDS = 0.5
+"""A test that takes longer is marked slow (see above)."""
+
+#: Doctests of the package that take more than half a second, by their names.
+SLOW_DOCTESTS = frozenset({
+    "bondgraph.tilt.reproduction.reproduce",  # reproduces every table of the paper
+    "bondgraph.simulation.solvers",  # simulates three times, once over 600 s
+})
+
 
 @pytest.fixture
 def models_dir() -> Path:
     return MODELS
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    """Mark ``slow`` the users of a module's slow fixtures and the slow doctests."""
+    for item in items:
+        slow_fixtures = getattr(getattr(item, "module", None), "SLOW_FIXTURES", ())
+        if set(slow_fixtures) & set(getattr(item, "fixturenames", ())) or item.name in SLOW_DOCTESTS:
+            item.add_marker(pytest.mark.slow)
+
+
+_SECONDS: dict[str, float] = {}
+
+
+def pytest_runtest_logreport(report: pytest.TestReport) -> None:
+    _SECONDS[report.nodeid] = _SECONDS.get(report.nodeid, 0.0) + report.duration
+
+
+def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter, exitstatus: int, config: pytest.Config) -> None:
+    """In a run of the fast tier, name the tests that took more than :data:`SLOW_SECONDS` (setup included)."""
+    if "not slow" not in (config.option.markexpr or ""):
+        return
+    over = sorted(((seconds, name) for name, seconds in _SECONDS.items() if seconds > SLOW_SECONDS), reverse=True)
+    if over:
+        terminalreporter.section(f"tests of the fast tier that took over {SLOW_SECONDS:g} s (wall time)")
+        for seconds, name in over:
+            terminalreporter.write_line(f"{seconds:6.2f} s  {name}")

@@ -75,6 +75,7 @@ def test_step_metrics_agree_with_control_step_info(zeta: float) -> None:
     assert m.settling_max == info["SettlingMax"]
 
 
+@pytest.mark.slow
 def test_five_percent_band_settles_sooner_than_two_percent() -> None:
     system = second_order(0.5, 2.0)
     two = analysis.step_metrics(system, T=FINE)

@@ -12,6 +12,8 @@ import re
 from collections.abc import Iterator
 from pathlib import Path
 
+import pytest
+
 import bondgraph
 
 PACKAGE = Path(bondgraph.__file__).resolve().parent
@@ -102,6 +104,7 @@ def test_every_module_belongs_to_a_known_room() -> None:
     assert rooms <= set(ALLOWED), f"rooms without rules: {sorted(rooms - set(ALLOWED))}"
 
 
+@pytest.mark.slow
 def test_imports_between_rooms_follow_the_rules() -> None:
     broken = []
     for path, room, target, lazy, line in imports():
@@ -114,6 +117,7 @@ def test_imports_between_rooms_follow_the_rules() -> None:
     assert not broken, "\n".join(broken)
 
 
+@pytest.mark.slow
 def test_nothing_in_the_engine_imports_the_paper_or_the_command() -> None:
     offenders = [
         f"{p.relative_to(PACKAGE)}:{line}"

@@ -14,6 +14,7 @@ from limits import run_cases, within
 from bondgraph.cli import main
 
 GB = 10**9
+SLOW_FIXTURES = ("capped",)  # marks its users slow (tests/conftest.py): a fresh interpreter runs the cases
 SETUP = """
 import contextlib, io
 from bondgraph.cli import main

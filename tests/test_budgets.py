@@ -49,6 +49,7 @@ def admittance_zeros(k: int) -> np.ndarray:
     return np.roots(numerator)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k", [4, 8])
 def test_parallel_branches_derive_with_the_poles_of_the_admittance(k: int) -> None:
     bg = parallel_branches(k)
@@ -172,6 +173,7 @@ def test_singular_matrices_are_told_from_regular_ones_beyond_the_exact_size() ->
     assert not budget.identically_singular(sympy.Matrix([[a, 1], [1, a]]))  # singular at a = 1 only
 
 
+@pytest.mark.slow
 def test_transfer_function_of_eight_branches_with_numbers_is_the_parallel_impedance() -> None:
     eqs = bgt.derive_equations(parallel_branches(8), outputs=["N.e"])
     G = bgt.symbolic_transfer_function(eqs, "u", "N.e", values=True)

@@ -92,6 +92,7 @@ def test_simulate_writes_csv_with_the_analytic_capacitor_voltage(capsys, tmp_pat
     np.testing.assert_allclose(data["C1e"], want, atol=1e-6)
 
 
+@pytest.mark.slow
 def test_analyze_prints_eigenvalues_and_step_metrics(capsys, tmp_path):
     step = tmp_path / "step.png"
     argv = ["analyze", "tilt_conventional", "--input", "E", "--output", "wo.f", "--step", str(step)]
@@ -132,6 +133,7 @@ def test_simulate_plots_only_the_outputs_asked_for(capsys, tmp_path):
     assert "rlc_series: response to u_V = heaviside(t)" in texts
 
 
+@pytest.mark.slow
 def test_simulate_plots_the_states_without_outputs(capsys, tmp_path):
     svg = tmp_path / "x.svg"
     argv = ["simulate", "rlc_series", "--t", "3", "--x0", "C1.q=0.1", "--input", "u_V=0", "--plot", str(svg)]
@@ -141,6 +143,7 @@ def test_simulate_plots_the_states_without_outputs(capsys, tmp_path):
     assert "rlc_series: response to u_V = 0" in texts
 
 
+@pytest.mark.slow
 def test_analyze_step_plot_marks_the_metrics(capsys, tmp_path):
     svg, bode = tmp_path / "s.svg", tmp_path / "b.svg"
     argv = ["analyze", "rlc_series", "--input", "u_V", "--output", "C1.e", "--step", str(svg), "--bode", str(bode)]
@@ -157,6 +160,7 @@ def test_analyze_step_plot_marks_the_metrics(capsys, tmp_path):
     assert "Bode plot: u_V -> C1.e" in svg_texts(bode)
 
 
+@pytest.mark.slow
 def test_analyze_step_plot_leaves_out_metrics_that_do_not_exist(capsys, tmp_path):
     svg = tmp_path / "s.svg"
     code, out, _ = run(["analyze", "rlc_series", "--output", "L1.f", "--step", str(svg)], capsys)
@@ -212,6 +216,7 @@ def test_not_yaml_is_a_clear_error(capsys, tmp_path):
     assert code == 2 and "bad.yaml" in err and "not valid YAML" in err
 
 
+@pytest.mark.slow
 def test_installed_console_script_runs():
     exe = shutil.which("bondgraph", path=str(__import__("pathlib").Path(sys.executable).parent))
     if exe is None:
@@ -243,6 +248,7 @@ def test_analyze_the_neutral_example(capsys, tmp_path):
     assert metrics["settling time"].endswith("s (2 % band)")
 
 
+@pytest.mark.slow
 def test_reproduce_json_and_text(capsys):
     code, out = reproduced("--format", "json")
     assert code == 0
@@ -323,6 +329,7 @@ def test_several_problems_are_one_per_line(capsys, tmp_path):
     assert all(line.lstrip().startswith("- ") for line in lines[1:]) and "; -" not in err
 
 
+@pytest.mark.slow
 def test_reproduce_fits_a_100_column_terminal(capsys):
     for options in ((), ("--no-notes", "--k-theta", "10")):
         code, out = reproduced(*options)
@@ -331,6 +338,7 @@ def test_reproduce_fits_a_100_column_terminal(capsys):
         assert not long, long[:3]
 
 
+@pytest.mark.slow
 def test_reproduce_notes_are_under_their_rows(capsys):
     code, out = reproduced()
     text = " ".join(line.strip() for line in out.splitlines())
@@ -386,6 +394,7 @@ def test_the_pattern_finds_nan_and_inf():
     assert not any(NAN_OR_INF.search(t) for t in ["information", "infinite", "finance", "u_inf"])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", readme_cli_examples())
 def test_readme_cli_examples_print_no_nan_or_inf(command, capsys, tmp_path, monkeypatch, models_dir):
     monkeypatch.chdir(tmp_path)
@@ -509,8 +518,10 @@ def test_an_initial_state_that_makes_the_solution_overflow_is_named(capsys):
     assert_one_line(err)
 
 
-@pytest.mark.parametrize(("k_theta", "words"), [("1e308", "coefficients that are not finite"),
-                                                ("1e-300", "cannot be computed in floating point")])
+@pytest.mark.parametrize(("k_theta", "words"), [
+    ("1e308", "coefficients that are not finite"),
+    pytest.param("1e-300", "cannot be computed in floating point", marks=pytest.mark.slow),
+])
 def test_reproduce_with_a_k_theta_out_of_range_is_one_line(k_theta, words, capsys):
     code, out, err = run(["reproduce", "--k-theta", k_theta], capsys)
     assert code == 2 and out == ""
@@ -518,6 +529,7 @@ def test_reproduce_with_a_k_theta_out_of_range_is_one_line(k_theta, words, capsy
     assert err.startswith("bondgraph reproduce: ") and "K_θ = " in err and words in err, err
 
 
+@pytest.mark.slow
 def test_reproduce_out_of_range_in_a_fresh_process_prints_no_warning_or_traceback():
     """numpy's RuntimeWarning used to come before a LinAlgError's traceback."""
     command = [sys.executable, "-m", "bondgraph.cli", "reproduce", "--k-theta", "1e-300"]
@@ -552,16 +564,19 @@ def run_noisy(fail, *argv):
     return done.returncode, done.stdout, done.stderr
 
 
+@pytest.mark.slow
 def test_a_library_warning_before_an_error_is_not_printed():
     code, _, err = run_noisy(True, "equations", "rlc_series")
     assert code == 2 and err == "bondgraph equations: the equations overflow\n"
 
 
+@pytest.mark.slow
 def test_a_library_warning_of_a_command_that_succeeds_is_not_printed():
     code, out, err = run_noisy(False, "equations", "rlc_series")
     assert code == 0 and "d(L1.p)/dt" in out and err == ""
 
 
+@pytest.mark.slow
 def test_debug_shows_the_warnings():
     code, _, err = run_noisy(True, "--debug", "equations", "rlc_series")
     assert code == 2 and "warning: RuntimeWarning at " in err and "overflow encountered in multiply" in err
@@ -712,6 +727,7 @@ def test_sweep_runs_a_grid_and_writes_it(tmp_path, capsys):
     assert np.allclose(finals, 1.0, atol=1e-3)
 
 
+@pytest.mark.slow
 def test_fit_recovers_a_resistance_from_a_csv(tmp_path, capsys):
     """Data made from R1 = 2 (the model's own value is changed first): the fit finds 2 within its interval."""
     eqs = derive_equations(load_model("rlc_series"), outputs=["C1.e"])

@@ -150,6 +150,7 @@ def test_fit_bounds_and_names_are_checked_in_the_options_terms(capsys, tmp_path)
 
 
 # -- the data file ------------------------------------------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
 def test_a_fifo_as_data_file_is_refused_without_blocking(tmp_path):
     pipe = tmp_path / "fifo.csv"
@@ -229,6 +230,7 @@ CHILD = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(sys.platform.startswith("win"), reason="needs SIGINT")
 def test_an_interrupted_sweep_writes_the_runs_done_and_exits_130(tmp_path):
     xarray = pytest.importorskip("xarray")

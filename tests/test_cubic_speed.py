@@ -212,6 +212,7 @@ def sums():
     return fixed + drawn_expressions(120, sympy.Add)
 
 
+@pytest.mark.slow
 def test_a_negated_sum_is_the_one_sympy_forms():
     algebra = SympyAlgebra(hardening_ladder().validate(), [])
     for total in sums():
@@ -229,6 +230,7 @@ def products():
     return fixed + drawn_expressions(120, sympy.Mul, seed=11)
 
 
+@pytest.mark.slow
 def test_a_negated_product_is_the_one_sympy_forms():
     algebra = SympyAlgebra(hardening_ladder().validate(), [])
     for product in products():

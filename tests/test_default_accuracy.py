@@ -54,6 +54,7 @@ def test_the_pendulum_period_with_defaults_is_the_elliptic_one(pendulum, degrees
     assert measured_period(times, result["theta"]) == pytest.approx(pendulum_period(theta0), abs=tolerance)
 
 
+@pytest.mark.slow
 def test_the_pendulum_keeps_its_energy_over_fifty_periods(pendulum) -> None:  # type: ignore[no-untyped-def]
     span = 50 * pendulum_period(math.pi / 2)
     result = simulate(pendulum, np.linspace(0.0, span, 5001), x0={"theta": math.pi / 2})
@@ -62,6 +63,7 @@ def test_the_pendulum_keeps_its_energy_over_fifty_periods(pendulum) -> None:  # 
     assert result.method == "DOP853" and "conservative" in result.method_reason
 
 
+@pytest.mark.slow
 def test_a_cubic_spring_keeps_its_energy_over_fifty_periods() -> None:
     bg = BondGraph("cubic").add("J", "0").add("M", "I", value=1.0).add("K", "C", law="q + q**3")
     bg.connect("J", "M")
@@ -90,6 +92,7 @@ def expm_response(a: np.ndarray, b: np.ndarray, x0: np.ndarray, u: np.ndarray, t
     return np.array([(scipy.linalg.expm(big * t) @ start)[:n] for t in times]).T
 
 
+@pytest.mark.slow
 @fixed(18)
 @given(passive_specs(with_sources=True), st.integers(0, 2**32))
 def test_random_passive_networks_follow_the_matrix_exponential(spec, seed: int) -> None:  # type: ignore[no-untyped-def]

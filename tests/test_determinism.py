@@ -14,6 +14,7 @@ import sys
 import textwrap
 from pathlib import Path
 
+import pytest
 import sympy
 
 from bondgraph import assign_causality, derive_equations, load, loads
@@ -59,6 +60,8 @@ def start(seed: str) -> subprocess.Popen[str]:
     )
 
 
+@pytest.mark.slow
+@pytest.mark.slow
 def test_equations_and_latex_are_identical_across_hash_seeds() -> None:
     processes = {seed: start(seed) for seed in SEEDS}  # all three at once
     outputs = {}

@@ -54,6 +54,7 @@ def test_a_closed_form_inverse_with_a_smaller_domain_is_named_as_the_inverse() -
         rhs(0.0, np.array([4.0]), np.array([0.0]))  # e = -4
 
 
+@pytest.mark.slow
 def test_a_law_valid_for_both_signs_has_no_domain_to_guard() -> None:
     eqs = derive_equations(tank(conductance_law="sign(e)*sqrt(abs(e))"))
     assert eqs.domains == ()
@@ -78,6 +79,7 @@ def friction_mass(law: str) -> BondGraph:
     return bg
 
 
+@pytest.mark.slow
 def test_linearizing_at_a_kink_says_which_derivative_it_took() -> None:
     """dp/dt = u - c v |v| - b v with v = p/M: at rest the slope of c v |v| is 0 from both sides."""
     eqs = derive_equations(friction_mass("0.3*f*abs(f) + 0.5*f"))
@@ -88,6 +90,7 @@ def test_linearizing_at_a_kink_says_which_derivative_it_took() -> None:
     assert moving.A[0, 0] == pytest.approx(-(0.6 + 0.5) / 2.0) and moving.notes == ()
 
 
+@pytest.mark.slow
 def test_a_derivative_with_no_value_at_the_point_is_replaced_by_a_difference_and_said() -> None:
     """sign(v) sqrt(|v|) has an infinite slope at v = 0: the secant slope over +-h is used."""
     eqs = derive_equations(friction_mass("0.5*f + sign(f)*sqrt(abs(f))"))
@@ -98,6 +101,7 @@ def test_a_derivative_with_no_value_at_the_point_is_replaced_by_a_difference_and
     assert any("central difference" in note and "A[0, 0]" in note for note in lin.notes)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("method", [None, "Radau", "BDF"])
 def test_a_jacobian_with_no_value_at_the_start_does_not_poison_the_simulation(method: str | None) -> None:
     """From rest, d/dp of sign(v) sqrt(|v|) is 0/0: the solvers get difference quotients instead.

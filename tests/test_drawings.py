@@ -215,6 +215,7 @@ def test_dot_with_values() -> None:
 
 
 # -- the legend of the orange marks --------------------------------------------------------------
+@pytest.mark.slow
 def test_legend_only_when_a_storage_is_in_derivative_causality(tmp_path: Path) -> None:
     rigid = model("tilt_mechanism_rigid")
     geometry = drawing_geometry(rigid)
@@ -315,6 +316,7 @@ def test_routed_bond_numbers_stay_clear_of_the_lines() -> None:
     assert all(x0 <= x <= x1 and y0 <= y <= y1 for b in geometry.bonds for x, y in b.points)
 
 
+@pytest.mark.slow
 @fixed(40)
 @given(graph_specs(max_junctions=5, max_loops=3))
 def test_random_graphs_route_cleanly(spec) -> None:  # type: ignore[no-untyped-def]

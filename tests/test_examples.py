@@ -22,6 +22,7 @@ def test_rlc_example(capsys):
     assert abs(found["final"] - (1 - math.exp(-10) * (math.cos(20) + 0.5 * math.sin(20)))) < 1e-5
 
 
+@pytest.mark.slow
 def test_quarter_car_example(capsys):
     found = run("quarter_car")
     assert abs(found["wheel_hop_hz"] - 62.280640035316 / (2 * math.pi)) < 1e-6
@@ -34,7 +35,7 @@ def test_tilt_example(capsys):
     assert len(found["tilt_mechanism_rigid"]) == 2
 
 
-@pytest.mark.parametrize("name", ["rlc_circuit", "quarter_car", "tilt_mechanism"])
+@pytest.mark.parametrize("name", ["rlc_circuit", pytest.param("quarter_car", marks=pytest.mark.slow), "tilt_mechanism"])
 def test_no_example_prints_nan_or_inf(name, capsys):
     import re
 

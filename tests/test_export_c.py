@@ -83,7 +83,8 @@ class Compiled:
         return code, out[:size]
 
 
-@pytest.fixture(scope="module", params=MODELS)
+@pytest.fixture(scope="module", params=[pytest.param(n, marks=[pytest.mark.slow] if n == "cubic_loop" else [])
+                                         for n in MODELS])
 def compiled(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Compiled:
     return Compiled(equations(request.param), tmp_path_factory.mktemp(request.param))
 
@@ -147,6 +148,7 @@ def test_a_result_that_is_not_finite_gives_its_return_code(compiled: Compiled) -
     assert code in (1, 2)
 
 
+@pytest.mark.slow
 def test_two_loops_and_no_inputs(tmp_path: Path) -> None:
     """A capacitor discharged through two branches, each a linear and a cubic resistor in series: two
     unknowns solved together by Newton, and a model without inputs (u may be NULL)."""

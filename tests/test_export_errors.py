@@ -111,6 +111,7 @@ def test_identifiers_are_consistent_and_distinct() -> None:
     assert identifiers(["for"], PYTHON_KEYWORDS) == {"for": "for_"}
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(GCC is None, reason="no C compiler on this machine")
 def test_dotted_names_and_keywords_compile_in_c_and_stay_named_in_the_fmu(tmp_path: Path) -> None:
     eqs = drive()

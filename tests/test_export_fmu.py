@@ -19,8 +19,11 @@ from bondgraph.export.fmu import platform_folder
 
 fmpy = pytest.importorskip("fmpy", reason="fmpy (the test extra) simulates the FMUs")
 validation = pytest.importorskip("fmpy.validation")
-pytestmark = pytest.mark.skipif(shutil.which("gcc") is None and shutil.which("cc") is None,
-                                reason="no C compiler on this machine")
+pytestmark = [
+    pytest.mark.skipif(shutil.which("gcc") is None and shutil.which("cc") is None,
+                       reason="no C compiler on this machine"),
+    pytest.mark.slow,  # every test compiles FMUs
+]
 
 #: Each model's span, initial state and constant inputs.
 CASES = {

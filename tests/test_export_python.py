@@ -47,7 +47,8 @@ def numpy_only(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return folder
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", [pytest.param(n, marks=[pytest.mark.slow] if n == "cubic_loop" else [])
+                                  for n in MODELS])
 def test_the_module_needs_numpy_only_and_matches_the_numeric_model(
     name: str, numpy_only: Path, tmp_path: Path
 ) -> None:

@@ -46,6 +46,7 @@ needs_fmpy = pytest.mark.skipif(importlib.util.find_spec("fmpy") is None or GCC 
 needs_rumoca = pytest.mark.skipif(importlib.util.find_spec("rumoca") is None,
                                   reason="rumoca (the test extra) compiles the Modelica models")
 STRICT = ["-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror"]
+SLOW_FIXTURES = ("hostile",)  # its users are marked slow (tests/conftest.py): it builds and loads three exports
 
 
 FUZZ = module_from_file(ROOT / "scripts" / "fuzz_export.py", "fuzz_export", register=True)
@@ -173,6 +174,7 @@ def test_a_line_splice_cannot_end_the_comment_of_the_c_export(splice: str, tmp_p
     subprocess.run([GCC, *STRICT, "-fsyntax-only", str(source)], check=True, capture_output=True)
 
 
+@pytest.mark.slow
 @needs_fmpy
 def test_a_line_splice_cannot_put_a_constructor_into_the_fmu(tmp_path: Path) -> None:
     description = "*\\\r/\r" + C_PAYLOAD.replace("\n", "\r") + "/*"
@@ -262,6 +264,7 @@ def test_the_hostile_description_round_trips_in_modelica(hostile: tuple[Path, di
 
 
 # -- names that are too long for file names, duplicate outputs, header names ------------------------------------------
+@pytest.mark.slow
 @needs_fmpy
 def test_a_long_name_gives_a_short_stable_identifier_and_a_working_fmu(tmp_path: Path) -> None:
     import fmpy
@@ -353,6 +356,7 @@ def test_constants_give_the_right_numbers_in_python(constants: bgt.StateEquation
     assert module.rhs(0.0, [0.3])[0] == pytest.approx(exact_rate(0.3), rel=1e-13)
 
 
+@pytest.mark.slow
 @needs_fmpy
 def test_constants_build_an_fmu_that_follows_the_exact_response(constants: bgt.StateEquations,
                                                                  tmp_path: Path) -> None:
@@ -399,6 +403,7 @@ def co_simulation(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return fmu
 
 
+@pytest.mark.slow
 def test_a_co_simulation_fmu_follows_the_exact_response(co_simulation: Path) -> None:
     import fmpy
 
@@ -550,6 +555,7 @@ def test_the_modelica_model_name_is_spelt_by_the_identifier_speller() -> None:
 
 
 # -- random text: refused for the documented reasons, or exported as data to every target ----------------------------
+@pytest.mark.slow
 @needs_fmpy
 @needs_rumoca
 def test_the_listed_attacks_are_exported_as_data_to_every_target(tmp_path: Path) -> None:
@@ -565,6 +571,7 @@ def test_the_listed_attacks_are_exported_as_data_to_every_target(tmp_path: Path)
     assert findings == []
 
 
+@pytest.mark.slow
 @needs_fmpy
 @needs_rumoca
 @fixed(3, shrink=False)
@@ -577,6 +584,7 @@ def test_random_text_is_refused_as_documented_or_exported_as_data(batch: list[ob
     assert findings == []
 
 
+@pytest.mark.slow
 @needs_fmpy
 @needs_rumoca
 def test_the_fuzz_script_runs_from_the_command_line(capsys: pytest.CaptureFixture[str]) -> None:

@@ -69,7 +69,7 @@ def all_bond_variables(bg: BondGraph) -> list[str]:
     return [f"{v}{b.number}" for b in bg.bonds for v in "ef"]
 
 
-@pytest.mark.parametrize("coordinates", ["energy", "coenergy"])
+@pytest.mark.parametrize("coordinates", [pytest.param("energy", marks=pytest.mark.slow), "coenergy"])
 def test_the_ladder_of_2001_storages_is_the_hand_derived_tridiagonal_a(coordinates: str) -> None:
     system = from_structure(chain_arrays(2001), coordinates=coordinates)
     a = expected_chain_a(2001)
@@ -109,6 +109,7 @@ def test_bundled_models_give_the_same_matrices_on_both_paths(path: Path) -> None
         assert_same(sparse_linearize(bg, outputs=outputs, coordinates=coordinates, dense=True), slow)
 
 
+@pytest.mark.slow
 def test_models_outside_the_fast_path_are_left_to_the_substitution() -> None:
     loops = coupled_loops(2)  # an algebraic loop
     assert sparse_path._from_structure(loops.snapshot(), [], None, "energy") is None
@@ -145,12 +146,14 @@ def _compare_random(spec) -> None:
         assert_same(sparse_linearize(bg, outputs=outputs, dense=True, coordinates="coenergy"), slow)
 
 
+@pytest.mark.slow
 @fixed(max_examples=60)
 @given(passive_specs(with_sources=True))
 def test_random_passive_graphs_agree_on_both_paths(spec) -> None:
     _compare_random(spec)
 
 
+@pytest.mark.slow
 @fixed(max_examples=40)
 @given(graph_specs(kinds=("C", "I", "R", "Se", "Sf", "De", "Df"), max_junctions=5, max_loops=1))
 def test_random_trees_with_transformers_gyrators_and_detectors_agree_on_both_paths(spec) -> None:

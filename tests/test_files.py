@@ -131,6 +131,7 @@ def test_a_bundled_model_named_by_name_is_never_written_over(
     assert copy.read_bytes() == before
 
 
+@pytest.mark.slow
 def test_every_file_the_command_writes_goes_through_the_atomic_writer(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -156,6 +157,7 @@ def test_every_file_the_command_writes_goes_through_the_atomic_writer(
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_the_paper_figures_go_through_the_atomic_writer(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     import bondgraph.io.files
     import bondgraph.tilt.figures
@@ -200,6 +202,7 @@ sys.exit(main(sys.argv[1:]))
 """
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_FSIZE as on Linux")
 @pytest.mark.parametrize("kind", ["csv", "png"])
 def test_a_file_size_limit_leaves_no_partial_file_and_names_the_file(tmp_path: Path, kind: str) -> None:
@@ -220,6 +223,7 @@ def test_a_file_size_limit_leaves_no_partial_file_and_names_the_file(tmp_path: P
     assert list(tmp_path.iterdir()) == []  # neither the file nor a temporary
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_FSIZE as on Linux")
 def test_a_file_size_limit_keeps_the_old_file(tmp_path: Path) -> None:
     import subprocess

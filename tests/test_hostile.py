@@ -100,6 +100,9 @@ BOMBS: dict[str, Callable[[], str]] = {
     "control characters": lambda: GOOD + "notes: \x00\x01\x02\n",
 }
 
+SLOW_BOMBS = {"quadratic blowup", "many nodes", "many nodes in flow style", "100 kB folded description"}
+"""The bombs that take more than half a second with one of the parsers (the floods read 50 000 nodes)."""
+
 EXPRESSIONS = {
     "__import__": "__import__('os').system('touch x')",
     "lambda": "lambda: 0",
@@ -196,6 +199,7 @@ def test_tags_that_build_python_objects_are_refused(case: str, sandbox: Path, pa
     assert not {"subprocess", "pty", "ctypes", "socket"} & (set(sys.modules) - modules)
 
 
+@pytest.mark.slow
 def test_a_fresh_process_imports_nothing_new_and_writes_nothing(tmp_path: Path) -> None:
     """In a clean interpreter: the hostile files add no module to sys.modules and no file."""
     cases = [*tags(tmp_path / "pwned").values(), billion_laughs(), *(law(e) for e in EXPRESSIONS.values())]
@@ -241,7 +245,8 @@ def test_a_fresh_process_imports_nothing_new_and_writes_nothing(tmp_path: Path) 
 
 
 # -- bombs ---------------------------------------------------------------------------------
-@pytest.mark.parametrize("case", list(BOMBS))
+@pytest.mark.parametrize("case", [pytest.param(case, marks=[pytest.mark.slow] if case in SLOW_BOMBS else [])
+                                  for case in BOMBS])
 def test_bombs_are_refused_quickly_in_bounded_memory(case: str, parser: str) -> None:
     if parser == "pure Python" and case in ("many nodes", "many nodes in flow style", "quadratic blowup"):
         pytest.skip("PyYAML's own parser reads about 20 000 nodes a second: bounded, but slow")
@@ -348,6 +353,7 @@ def test_messages_quote_long_input_only_in_part() -> None:
 
 
 # -- one name defined many times -----------------------------------------------------------------------
+@pytest.mark.slow
 def test_a_name_defined_many_times_is_checked_in_linear_time() -> None:
     """4500 sources driven by one input (near the node limit): one name defined alike 4500 times, in linear work.
 

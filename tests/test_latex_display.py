@@ -39,6 +39,7 @@ def displays() -> list[tuple[str, str]]:
 
 DISPLAYS = displays()
 IDS = [name for name, _ in DISPLAYS]
+SLOW_DISPLAYS = ("chain", "tilt_mechanism")  # more than half a second to render every row
 
 
 def top_level_split(text: str, separator: str) -> list[str]:
@@ -116,7 +117,8 @@ def test_standalone_document_holds_the_same_block():
     assert document.count("\\[") == 1 and "\\usepackage{amsmath}" in document
 
 
-@pytest.mark.parametrize("display", [d for _, d in DISPLAYS], ids=IDS)
+@pytest.mark.parametrize("display", [pytest.param(d, marks=[pytest.mark.slow] if name.startswith(SLOW_DISPLAYS) else [])
+                                     for name, d in DISPLAYS], ids=IDS)
 def test_every_row_renders_with_mathtext(display):
     """mathtext has no ``aligned`` or ``matrix``: render each cell of each row on its own.
 

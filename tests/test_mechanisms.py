@@ -105,6 +105,7 @@ pytestmark = pytest.mark.filterwarnings("ignore:divide by zero:RuntimeWarning",
                                         "ignore:invalid value:RuntimeWarning")
 
 ORDERS = ("file", "reversed")
+SLOW_FIXTURES = ("cart_eqs", "point_mass_eqs", "crank_eqs")  # derivations of seconds: their users are slow
 Row = tuple[str, str, dict[str, object]]
 
 

@@ -32,6 +32,7 @@ def _energy(x: np.ndarray, inductance: float = 1.0, capacitance: float = 1.0) ->
     return x[0] ** 2 / (2 * inductance) + x[1] ** 2 / (2 * capacitance)
 
 
+@pytest.mark.slow
 def test_lc_energy_stays_at_round_off_over_ten_thousand_periods_where_rk45_drifts() -> None:
     inductance, capacitance = 0.5, 2.0
     w = 1 / math.sqrt(inductance * capacitance)

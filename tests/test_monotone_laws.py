@@ -42,6 +42,7 @@ def rates(bg: BondGraph) -> Callable[[float], float]:
     return lambda q: float(rhs(0.0, np.array([q]))[0])
 
 
+@pytest.mark.slow
 def test_an_orifice_drains_and_fills_with_the_right_sign() -> None:
     """e = k f |f|: f = sign(e) sqrt(|e|/k), for flow out and back in."""
     bg = tank("k*f*abs(f)", capacitance=2.0)
@@ -51,6 +52,7 @@ def test_an_orifice_drains_and_fills_with_the_right_sign() -> None:
         assert rate(q) == pytest.approx(-math.copysign(math.sqrt(abs(e) / 0.5), e), abs=1e-12)
 
 
+@pytest.mark.slow
 def test_the_orifice_tank_empties_as_the_closed_form_says() -> None:
     """dq/dt = -sqrt(q/(C k)): sqrt(q) = sqrt(q0) - t / (2 sqrt(C k)) until empty."""
     bg = tank("k*f*abs(f)").with_element("R1", params={"k": 0.5})
@@ -65,7 +67,7 @@ def test_the_orifice_tank_empties_as_the_closed_form_says() -> None:
     [
         ("f**3", np.cbrt),
         ("sinh(f)", np.arcsinh),
-        ("sign(f)*f**2", lambda e: np.sign(e) * np.sqrt(np.abs(e))),
+        pytest.param("sign(f)*f**2", lambda e: np.sign(e) * np.sqrt(np.abs(e)), marks=pytest.mark.slow),
         ("2*f + f**3", lambda e: _real_root([1.0, 0.0, 2.0, -e])),
         ("f + f**5", None),
     ],
@@ -88,6 +90,7 @@ def _real_root(coefficients: list[float]) -> float:
     return float(roots[np.argmin(abs(roots.imag))].real)
 
 
+@pytest.mark.slow
 def test_a_conductance_law_with_sign_and_abs_simulates_with_an_implicit_method() -> None:
     """f = sign(e) sqrt(|e|): dq/dt = -sqrt(q/C); the Jacobian must not hold DiracDelta."""
     bg = tank("sign(e)*sqrt(abs(e))", capacitance=1.0, conductance=True)
@@ -98,6 +101,7 @@ def test_a_conductance_law_with_sign_and_abs_simulates_with_an_implicit_method()
     np.testing.assert_allclose(result["C1.q"], (1.0 - t / 2.0) ** 2, rtol=1e-6)
 
 
+@pytest.mark.slow
 def test_two_orifices_in_series_share_one_flow() -> None:
     """e = 9 across k1 = 1 and k2 = 9 in series: (k1 + k2) f |f| = 9, so f = 3/sqrt(10).
 
@@ -180,6 +184,7 @@ def declared_tank(law: str, monotone: bool) -> BondGraph:
     return bg
 
 
+@pytest.mark.slow
 def test_a_law_declared_monotone_is_inverted_where_sympy_cannot_show_it() -> None:
     from scipy.optimize import brentq
 
@@ -191,6 +196,7 @@ def test_a_law_declared_monotone_is_inverted_where_sympy_cannot_show_it() -> Non
         assert rate(q) == pytest.approx(-flow, abs=1e-10)
 
 
+@pytest.mark.slow
 def test_a_monotone_declaration_that_samples_contradict_is_refused() -> None:
     with pytest.raises(ModelError, match=r"'R1'.*declared strictly monotone, but it gives"):
         derive_equations(declared_tank("f - 2*sin(f)", monotone=True))

@@ -390,18 +390,21 @@ def drawn(strategy: st.SearchStrategy[GraphSpec]) -> st.SearchStrategy[tuple[Gra
     ).map(lambda t: (revalued(t[0], t[1]), t[2], t[3]))
 
 
+@pytest.mark.slow
 @fixed(100)  # the nightly run (scripts/oracle_nightly.py) draws many more
 @given(drawn(junction_graphs()))
 def test_junction_graphs_agree_with_the_descriptor_system(case: tuple[GraphSpec, str, bool]) -> None:
     check(*case, pinned=True)
 
 
+@pytest.mark.slow
 @fixed(20)  # the nightly run (scripts/oracle_nightly.py) draws many more
 @given(drawn(networks()))
 def test_networks_agree_with_the_descriptor_system(case: tuple[GraphSpec, str, bool]) -> None:
     check(*case, pinned=True)
 
 
+@pytest.mark.slow
 @fixed(18)
 @given(drawn(storage_rings()))
 def test_storage_rings_agree_with_the_descriptor_system(case: tuple[GraphSpec, str, bool]) -> None:
@@ -524,7 +527,8 @@ NEAR_UNIT_LOOP = spec_of(
 @pytest.mark.parametrize(
     ("spec", "coordinates"),
     [(FIVE_BRANCHES, "energy"), (FIVE_BRANCHES, "coenergy"), (DERIVATIVE_ORDER, "energy"),
-     (DERIVATIVE_ORDER, "coenergy"), (NEAR_UNIT_LOOP, "energy"), (NEAR_UNIT_LOOP, "coenergy")],
+     (DERIVATIVE_ORDER, "coenergy"), pytest.param(NEAR_UNIT_LOOP, "energy", marks=pytest.mark.slow),
+     pytest.param(NEAR_UNIT_LOOP, "coenergy", marks=pytest.mark.slow)],
     ids=["five branches", "five branches, co-energy", "u' order", "u' order, co-energy", "near-unit loop",
          "near-unit loop, co-energy"],
 )
@@ -651,6 +655,7 @@ NEAR_UNIT_TRANSFORMERS = spec_of(
 )
 
 
+@pytest.mark.slow
 @pytest.mark.xfail(
     strict=True,
     reason="the sparse path is right to 2e-7 only where two transformers close a loop of gain 1.005 "
@@ -660,6 +665,7 @@ def test_transformers_in_a_loop_of_gain_near_one_are_precise_on_both_paths() -> 
     check(NEAR_UNIT_TRANSFORMERS, precise=True)
 
 
+@pytest.mark.slow
 def test_transformers_in_a_loop_of_gain_near_one_are_right_on_both_paths() -> None:
     _, found = examine(NEAR_UNIT_TRANSFORMERS)
     assert [(d.kind, d.path) for d in found] == [("precision", "sparse")] and all(map(known, found))

@@ -178,6 +178,7 @@ def test_a_numeric_model_built_from_functions_of_ones_own_pickles_them() -> None
         pickle.dumps(NumericModel(("x",), (), ("x",), lambda t, x, u: -x, decay, decay))
 
 
+@pytest.mark.slow
 def test_a_numeric_model_computes_the_same_in_another_process() -> None:
     model = rlc().numeric({"C1": 0.2})
     expected = model.rhs(0.0, X, U).tolist()

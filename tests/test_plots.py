@@ -304,6 +304,7 @@ def test_layout_is_deterministic() -> None:
     assert drawing_geometry(model) == drawing_geometry(model)
 
 
+@pytest.mark.slow
 def test_rendered_labels_do_not_overlap() -> None:
     from matplotlib.backends.backend_agg import FigureCanvasAgg
 
@@ -467,6 +468,7 @@ def test_dot_quotes_names() -> None:
 
 
 # -- import cost ---------------------------------------------------------------------
+@pytest.mark.slow
 def test_import_does_not_load_matplotlib() -> None:
     code = "import bondgraph, bondgraph.render, sys; print('matplotlib' in sys.modules)"
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
@@ -554,6 +556,7 @@ def test_time_series_units_titles_and_chosen_names() -> None:
         _time_series_figure(result, ["C1.e", "nope"])
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("suffix", [".png", ".svg", ".pdf"])
 def test_every_plot_writes_every_format(tmp_path: Path, suffix: str) -> None:
     import numpy as np

@@ -38,6 +38,11 @@ WITHOUT_FORM = {
 WITH_FORM = [name for name in bondgraph.model_names() if name not in WITHOUT_FORM]
 
 
+def with_form(*slow: str) -> list[object]:
+    """:data:`WITH_FORM` as parameters, those named in ``slow`` marked slow."""
+    return [pytest.param(name, marks=[pytest.mark.slow] if name in slow else []) for name in WITH_FORM]
+
+
 def _form(name: str) -> tuple[bondgraph.StateEquations, PortHamiltonian]:
     eqs = _derive(load_model(name))
     return eqs, eqs.port_hamiltonian()  # a ModelError here is a lost form: the test fails
@@ -65,7 +70,7 @@ def test_the_listed_models_are_refused_with_their_reason(name: str) -> None:
         _derive(load_model(name)).port_hamiltonian()
 
 
-@pytest.mark.parametrize("name", WITH_FORM)
+@pytest.mark.parametrize("name", with_form("tilt_mechanism_rigid"))
 def test_structure_of_the_bundled_models(name: str) -> None:
     eqs, form = _form(name)
     n = len(eqs.states)
@@ -84,7 +89,7 @@ def test_structure_of_the_bundled_models(name: str) -> None:
         assert np.linalg.eigvalsh(r).min() >= -1e-12 * max(1.0, np.abs(r).max()), "R is not positive semidefinite"
 
 
-@pytest.mark.parametrize("name", WITH_FORM)
+@pytest.mark.parametrize("name", with_form("tilt_mechanism_rigid"))
 def test_j_minus_r_times_the_hessian_is_the_jacobian_a(name: str) -> None:
     """``A = (J - R) Q`` with Q the Hessian of H, plus the derivatives of J - R and G where they vary.
 
@@ -104,6 +109,7 @@ def test_j_minus_r_times_the_hessian_is_the_jacobian_a(name: str) -> None:
             assert _is_zero(column[i] - A[i, j]), (name, i, j, column[i], A[i, j])
 
 
+@pytest.mark.slow
 def test_refusals_say_why() -> None:
     pendulum = _derive(load_model("pendulum"))
     with pytest.raises(ModelError, match="no co-energy"):
@@ -259,13 +265,13 @@ def _balance(eqs: bondgraph.StateEquations, seed: int) -> None:
         np.testing.assert_allclose(seen, result.y, rtol=1e-9, atol=1e-9 * max(1.0, float(np.abs(seen).max())))
 
 
-@pytest.mark.parametrize("name", WITH_FORM)
+@pytest.mark.parametrize("name", with_form("quarter_car", "tilt_mechanism_components", "tilt_mechanism_rigid"))
 def test_energy_balance_of_the_bundled_models(name: str) -> None:
     eqs, _ = _form(name)
     _balance(eqs, seed=len(name))
 
 
-@pytest.mark.parametrize(("sections", "seed"), [(1, 0), (2, 1), (3, 2), (4, 3)])
+@pytest.mark.parametrize(("sections", "seed"), [(1, 0), (2, 1), (3, 2), pytest.param(4, 3, marks=pytest.mark.slow)])
 def test_energy_balance_of_random_ladders(sections: int, seed: int) -> None:
     eqs = _derive(ladder(sections, seed))
     form = eqs.port_hamiltonian()

@@ -135,6 +135,7 @@ def test_simulate_shows_progress_on_a_terminal_by_default(at_once, monkeypatch):
     assert "t = 5 / 5 s" in terminal.getvalue()
 
 
+@pytest.mark.slow
 def test_simulate_gives_the_same_result_with_and_without_progress(at_once, capsys):
     eqs = derive_equations(load_model("rlc_series"))
     for options in ({}, {"method": "Radau"}, {"t_eval": np.linspace(0.0, 5.0, 11)}):
@@ -146,6 +147,7 @@ def test_simulate_gives_the_same_result_with_and_without_progress(at_once, capsy
     assert "t = 5 / 5 s" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_a_blow_up_closes_the_bar_short_of_the_end(at_once, capsys):
     # d(L1.p)/dt = L1.p^2 from 1: L1.p = 1/(1 - t) blows up at t = 1.
     bg = BondGraph("blow").add("S", "MSe", value="L1.p**2").add("J", "1").add("L1", "I", value=1.0)

@@ -215,12 +215,14 @@ def check_causality(spec: GraphSpec) -> None:
     assert dict(again.effort_setter) == dict(c.effort_setter)
 
 
+@pytest.mark.slow
 @fixed(100)
 @given(graph_specs(max_loops=0))
 def test_causality_on_trees_meets_every_rule_or_reports_a_real_conflict(spec: GraphSpec) -> None:
     check_causality(spec)
 
 
+@pytest.mark.slow
 @fixed(100)
 @given(st.one_of(graph_specs(max_loops=3, min_ports=1), network_specs(kinds=ONE_PORTS)))
 def test_causality_on_graphs_with_loops_meets_every_rule_or_reports_a_real_conflict(spec: GraphSpec) -> None:
@@ -337,6 +339,7 @@ def check_linear_model(spec: GraphSpec, system: LinearSystem) -> None:
         np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-9, err_msg=f"{key} of {spec}")
 
 
+@pytest.mark.slow
 @fixed(40)
 @given(passive_specs(with_sources=True, shape="tree"))
 def test_passive_trees_conserve_power_and_dissipate_energy(spec: GraphSpec) -> None:
@@ -344,12 +347,14 @@ def test_passive_trees_conserve_power_and_dissipate_energy(spec: GraphSpec) -> N
     check_passive(spec)
 
 
+@pytest.mark.slow
 @fixed(15)
 @given(passive_specs(with_sources=True, shape="network"))
 def test_passive_networks_conserve_power_and_dissipate_energy(spec: GraphSpec) -> None:
     check_passive(spec)
 
 
+@pytest.mark.slow
 @fixed(20)
 @given(passive_specs(with_sources=True))
 def test_lambdified_rhs_equals_the_symbolic_rhs(spec: GraphSpec) -> None:
@@ -372,6 +377,7 @@ def test_lambdified_rhs_equals_the_symbolic_rhs(spec: GraphSpec) -> None:
         np.testing.assert_allclose(model.output(0.0, x, given), expected_y, rtol=1e-10, atol=1e-12)
 
 
+@pytest.mark.slow
 @fixed(40)
 @given(passive_specs(with_sources=True))
 def test_sparse_path_equals_the_junction_structure_solved_directly(spec: GraphSpec) -> None:
@@ -441,6 +447,7 @@ def check_reordering(spec: GraphSpec, seed: int) -> None:
         np.testing.assert_allclose(b_sys.B[np.ix_(order, columns)], a_sys.B[:, : len(columns)], atol=1e-12)
 
 
+@pytest.mark.slow
 @fixed(30)
 @given(passive_specs(with_sources=True, shape="tree"), st.integers(0, 10_000))
 def test_reordering_elements_of_a_tree_keeps_transfer_functions(spec: GraphSpec, seed: int) -> None:
@@ -448,6 +455,7 @@ def test_reordering_elements_of_a_tree_keeps_transfer_functions(spec: GraphSpec,
     check_reordering(spec, seed)
 
 
+@pytest.mark.slow
 @fixed(8)
 @given(passive_specs(with_sources=True, shape="network"), st.integers(0, 10_000))
 def test_reordering_elements_of_a_network_keeps_transfer_functions(spec: GraphSpec, seed: int) -> None:
@@ -464,6 +472,7 @@ def test_dump_and_loads_keep_elements_and_bonds(spec: GraphSpec) -> None:
     assert dump(again) == dump(bg)
 
 
+@pytest.mark.slow
 @fixed(20)
 @given(passive_specs(with_sources=True))
 def test_dump_and_loads_keep_the_equations(spec: GraphSpec) -> None:

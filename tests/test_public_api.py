@@ -174,6 +174,7 @@ def test_import_bondgraph_leaves_the_heavy_libraries_and_the_tilt_application_ou
     assert run(code) == []
 
 
+@pytest.mark.slow
 def test_no_public_name_pulls_in_plotting_or_the_tilt_application():
     code = (
         "import json, sys, bondgraph\n"
@@ -219,6 +220,7 @@ def _modules(path: Path) -> set[str]:
     return found
 
 
+@pytest.mark.slow
 def test_nothing_in_the_engine_imports_the_tilt_application():
     engine = [p for p in PACKAGE.rglob("*.py") if "tilt" not in p.relative_to(PACKAGE).parts and p.name != "cli.py"]
     offenders = {

@@ -23,6 +23,7 @@ from bondgraph import BudgetError, ParameterError
 from bondgraph.simulation import budget
 
 GB = 10**9
+SLOW_FIXTURES = ("capped",)  # marks its users slow (tests/conftest.py): a fresh interpreter runs the cases
 
 
 @pytest.fixture(scope="module")

@@ -53,6 +53,7 @@ def equations(which: str) -> bondgraph.StateEquations:
 
 
 MODELS = ["hardening_chain6", "chain6", *BUNDLED]
+SLOW_FIXTURES = ("large",)  # marks its users slow (tests/conftest.py): it compiles a chain of 240 storages
 
 
 @pytest.fixture(autouse=True)
@@ -228,6 +229,7 @@ def hardening_rates(n: int) -> object:
     return rates
 
 
+@pytest.mark.slow
 def test_a_hardening_chain_matches_a_hand_written_right_hand_side() -> None:
     eqs = bondgraph.derive_equations(hardening_chain(4))
     assert list(eqs.states) == ["I1.p", "C2.q", "I3.p", "C4.q"]
@@ -242,6 +244,7 @@ def test_a_hardening_chain_matches_a_hand_written_right_hand_side() -> None:
     np.testing.assert_allclose(stiff.x, reference.y, rtol=1e-7, atol=1e-8)
 
 
+@pytest.mark.slow
 def test_a_large_hardening_chain_uses_the_sparse_jacobian_in_radau() -> None:
     n = 240
     eqs = bondgraph.derive_equations(hardening_chain(n))
@@ -268,6 +271,7 @@ def test_an_rc_step_on_the_tape_is_the_closed_form() -> None:
 
 
 
+@pytest.mark.slow
 def test_small_models_are_lambdified_and_large_ones_compiled_on_the_tape(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(bondgraph.numeric, "TAPE_STATES", 40)
     small = bondgraph.derive_equations(hardening_chain(39)).numeric()

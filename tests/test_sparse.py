@@ -426,6 +426,7 @@ def test_matrices_are_sparse_by_default_and_match_the_hand_derived_quarter_car()
     np.testing.assert_allclose(b.toarray()[order, :], expected["B"], rtol=1e-12)
 
 
+@pytest.mark.slow
 def test_sparse_linear_simulation_matches_the_dense_one() -> None:
     lin = sparse_linearize(load_model("quarter_car"))
     dense = sparse_linearize(load_model("quarter_car"), dense=True)

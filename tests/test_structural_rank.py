@@ -121,12 +121,14 @@ def check(spec: GraphSpec) -> None:
         check_dynamics(spec, order, system, path)
 
 
+@pytest.mark.slow
 @fixed(140)
 @given(graph_specs(kinds=KINDS, max_junctions=4, max_loops=2, max_ports=2), st.integers(0, 2**32))
 def test_junction_graphs_have_the_order_of_their_pencil(spec: GraphSpec, seed: int) -> None:
     check(revalued(spec, seed))
 
 
+@pytest.mark.slow
 @fixed(20)
 @given(
     network_specs(

@@ -29,6 +29,7 @@ def measured(tilt):
     return t, clean, noisy, sigma
 
 
+@pytest.mark.slow
 def test_recovers_belt_and_load_friction_within_the_interval(tilt, measured):
     pandas = pytest.importorskip("pandas")
     t, _, noisy, sigma = measured
@@ -56,6 +57,7 @@ def test_noise_free_data_give_the_value_back(tilt, measured):
     assert found.standard_errors["R3"] < 1e-4
 
 
+@pytest.mark.slow
 def test_standard_errors_match_a_finite_difference_jacobian(tilt, measured):
     # cov = s^2 (J^T J)^-1 with J from central differences of bondgraph.simulate, not from the sensitivities.
     t, _, noisy, _ = measured

@@ -73,6 +73,7 @@ def test_tilt_state_sensitivities_at_other_values(tilt):
     assert found.values == {"R12": 0.002}
 
 
+@pytest.mark.slow
 def test_nonlinear_pendulum_matches_central_differences():
     eqs = bgt.derive_equations(bgt.load_model("pendulum"))
     t = np.linspace(0.0, 4.0, 81)
@@ -169,6 +170,7 @@ def test_refuses_input_derivatives():
         sensitivity(eqs, ["R1"], 1.0, u={"u": "t"})
 
 
+@pytest.mark.slow
 def test_sobol_ranks_the_armature_resistance_first(tilt):
     pytest.importorskip("SALib")
     # The steady load speed is set by the resistances and the gyrator alone: the armature inductance I2 and
@@ -196,6 +198,7 @@ def test_sobol_refusals(tilt):
         sobol(tilt, {"R3": (1.0, 2.0)}, output="I15.f", t=1.0, u={"E": 1.0}, n=100)
 
 
+@pytest.mark.slow
 def test_sobol_on_the_nonlinear_pendulum():
     pytest.importorskip("SALib")
     # theta'' = -(g/l) sin(theta): the swing depends on g/l only. A 10 % spread of the length outweighs a 1 %

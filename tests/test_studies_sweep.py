@@ -24,6 +24,7 @@ xr = pytest.importorskip("xarray")
 stats = pytest.importorskip("scipy.stats")
 
 TIMES = np.linspace(0.0, 2.0, 21)
+SLOW_FIXTURES = ("cluster",)  # marks its users slow (tests/conftest.py): it starts a dask cluster
 
 
 def rc(r: float = 2.0, c: float = 0.25) -> bgt.BondGraph:
@@ -118,6 +119,7 @@ def test_an_rc_sweep_is_the_closed_form_charge() -> None:
             assert float(ds["final_state"].sel(R1=r, C1=c).values[0]) == pytest.approx(c * expected[-1])
 
 
+@pytest.mark.slow
 def test_tilt_runs_equal_single_simulate_calls(tilt: bgt.StateEquations) -> None:
     ds = sweep(tilt, {"R3": [10.0, 25.0], "K": [0.03, 0.05]}, t=TIMES, u={"E": 1.0}, executor="serial",
                metrics=["settling_time", "overshoot", "steady_state"], eigenvalues=True)
@@ -161,6 +163,7 @@ def _without_executor(ds: Any) -> Any:
     return out
 
 
+@pytest.mark.slow
 def test_serial_processes_threads_and_dask_give_identical_results(
     pendulum: bgt.StateEquations, tilt: bgt.StateEquations, cluster: Any
 ) -> None:
@@ -177,6 +180,7 @@ def test_serial_processes_threads_and_dask_give_identical_results(
         xr.testing.assert_identical(_without_executor(mc), _without_executor(other))
 
 
+@pytest.mark.slow
 def test_everything_sent_to_a_worker_round_trips(tilt: bgt.StateEquations, cluster: Any) -> None:
     bg = bgt.load_model("tilt_mechanism")
     model = tilt.numeric().with_parameters({"R3": 20.0})
@@ -202,6 +206,7 @@ def test_everything_sent_to_a_worker_round_trips(tilt: bgt.StateEquations, clust
     np.testing.assert_array_equal(far.eigenvalues, chunk.eigenvalues)
 
 
+@pytest.mark.slow
 def test_a_scheduler_that_does_not_answer_is_a_clear_error(tilt: bgt.StateEquations) -> None:
     pytest.importorskip("distributed")
     with socket.socket() as probe:  # a port with nothing listening
@@ -313,6 +318,7 @@ def test_monte_carlo_counts_impossible_samples_or_draws_them_again(tilt: bgt.Sta
         monte_carlo(tilt, {"Q": stats.norm(1, 1)}, t=TIMES, u={"E": 1.0}, n=3, seed=1)
 
 
+@pytest.mark.slow
 def test_the_batched_matrix_exponential_is_scipys_and_independent_of_its_stack() -> None:
     from scipy.linalg import expm
 

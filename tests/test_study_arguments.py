@@ -97,6 +97,7 @@ def test_a_lambda_input_for_a_process_pool_is_refused_before_any_run(rlc, monkey
         sweep(rlc, {"R1": [1.0, 2.0]}, 1.0, u=lambda t: [1.0], executor=pool, method="RK45")
 
 
+@pytest.mark.slow
 def test_with_no_executor_named_a_lambda_input_runs_in_this_process(rlc):
     """Ten integrated runs would go to a pool; with a lambda they run here, and match the closed form."""
     resistances = np.linspace(1.0, 3.0, 10)
@@ -167,6 +168,7 @@ def test_a_study_says_whether_it_was_interrupted(rlc):
     assert whole.attrs["interrupted"] is False and whole.attrs["complete"] is True
 
 
+@pytest.mark.slow
 @pytest.mark.skipif((os.cpu_count() or 1) < 2, reason="a pool of one core is not used")
 def test_an_interrupted_pool_ends_its_workers_at_once(rlc):
     """The workers ignore Ctrl-C; interrupted after the first chunk, none is left running its own."""

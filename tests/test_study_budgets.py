@@ -20,6 +20,7 @@ import bondgraph as bgt
 from bondgraph import BudgetError
 
 GB = 10**9
+SLOW_FIXTURES = ("capped",)  # marks its users slow (tests/conftest.py): a fresh interpreter runs the cases
 SETUP = """
 import numpy as np
 import bondgraph as bgt

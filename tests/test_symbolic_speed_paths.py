@@ -68,6 +68,7 @@ def random_linear_form(rng: random.Random, variables: tuple[sympy.Symbol, ...]) 
 
 
 # -- budget: monomials, their factoring and their coefficients ---------------------------------
+@pytest.mark.slow
 def test_a_monomial_is_its_own_factoring() -> None:
     rng = random.Random(1)
     for _ in range(600):
@@ -89,6 +90,7 @@ def test_factoring_still_factors_a_sum() -> None:
     assert budget.factor(a * b + a) == a * (b + 1)
 
 
+@pytest.mark.slow
 def test_the_coefficient_of_a_factor_is_the_independent_part() -> None:
     rng = random.Random(2)
     checked = 0
@@ -133,6 +135,7 @@ def test_jacobian_rows_match_sympy_differentiation() -> None:
 
 
 # -- LaTeX ----------------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_linear_parts_are_what_collect_finds() -> None:
     rng = random.Random(4)
     variables = SYMBOLS[5:]
@@ -160,6 +163,7 @@ def test_linear_parts_leave_powers_of_a_variable_to_sympy() -> None:
     assert render._linear_parts(y / x, positions) is None  # filed under 1/x by collect
 
 
+@pytest.mark.slow
 def test_one_printer_writes_what_sympy_latex_writes() -> None:
     rng = random.Random(5)
     names = {SYMBOLS[6]: r"q_{C}", SYMBOLS[-1]: r"\mathrm{motor.}K"}
@@ -245,6 +249,7 @@ def test_the_chain_latex_lists_its_band_of_a() -> None:
 
 
 # -- the fraction-free solution of coupled loops ---------------------------------------------------
+@pytest.mark.slow
 def test_fraction_free_solution_solves_the_system() -> None:
     rng = random.Random(7)
     a, b, c, d = sympy.symbols("a b c d", positive=True)
@@ -329,7 +334,7 @@ def test_small_ladders_match_nodal_analysis_exactly(loops: int) -> None:
         assert A.xreplace(point) == expected.xreplace(point)
 
 
-@pytest.mark.parametrize("loops", [3, 4])
+@pytest.mark.parametrize("loops", [3, pytest.param(4, marks=pytest.mark.slow)])
 def test_larger_ladders_solved_fraction_free_match_nodal_analysis(loops: int) -> None:
     eqs = bondgraph.derive_equations(coupled_loops(loops))
     assert [loop.variables for loop in eqs.loops] and len(eqs.loops[0].variables) == loops

@@ -14,6 +14,7 @@ from bondgraph.tilt.figures import FIGURES
 
 ROOT = Path(__file__).resolve().parent.parent
 SIGNATURE = b"\x89PNG\r\n\x1a\n"
+SLOW_FIXTURES = ("written",)  # marks its users slow (tests/conftest.py): it reproduces the paper and draws it
 NAMES = [
     "fig06_gain_conventional.png",
     "fig08_pd_conventional.png",
@@ -60,6 +61,7 @@ def test_comparison_figures_are_taller(written):
     assert sizes["fig17_pd_comparison.png"][1] > sizes["fig06_gain_conventional.png"][1]
 
 
+@pytest.mark.slow
 def test_importing_does_not_import_matplotlib():
     code = (
         "import sys, bondgraph.tilt, bondgraph.tilt.figures; "

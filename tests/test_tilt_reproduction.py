@@ -26,6 +26,7 @@ from bondgraph.tilt.reproduction import K_THETA
 
 s = control.tf("s")
 K = 13.076
+SLOW_FIXTURES = ("rep",)  # marks its users slow (tests/conftest.py): it reproduces the whole paper
 P2 = ref.TABLE_II
 
 # every number the paper prints, copied from its text, figures and tables
@@ -417,6 +418,7 @@ def test_bad_arguments():
         reproduce(settling=2.0)
 
 
+@pytest.mark.slow
 def test_repeated_calls_are_independent(rep):
     again = reproduce()
     assert again is not rep and again.rows == rep.rows
@@ -431,6 +433,7 @@ def test_report_starts_with_the_fig_10_equations(rep):
     assert lines[5] == "" and "\n".join(lines[6:]) == rep.table(notes=False)
 
 
+@pytest.mark.slow
 def test_k_theta_one_gives_a_monotonic_conventional_gain_loop():
     rep1 = reproduce(k_theta=1.0)
     assert rep1.k_theta == 1.0

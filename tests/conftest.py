@@ -61,6 +61,8 @@ def pytest_terminal_summary(terminalreporter: pytest.TerminalReporter, exitstatu
         return
     over = sorted(((seconds, name) for name, seconds in _SECONDS.items() if seconds > SLOW_SECONDS), reverse=True)
     if over:
-        terminalreporter.section(f"tests of the fast tier that took over {SLOW_SECONDS:g} s (wall time)")
-        for seconds, name in over:
+        terminalreporter.section(f"{len(over)} tests of the fast tier took over {SLOW_SECONDS:g} s of wall time")
+        for seconds, name in over[:10]:
             terminalreporter.write_line(f"{seconds:6.2f} s  {name}")
+        terminalreporter.write_line("(the first test of a process to use a library pays for its import, and a busy "
+                                    "machine lengthens every test: mark one slow if it takes as long on its own)")

@@ -1,17 +1,20 @@
 """Shared settings of the tests, and the slow tier.
 
-A test that takes about half a second or more is marked ``slow``: ``pytest
--m "not slow"`` runs the rest, the fast tier, in under a minute; plain
-``pytest`` runs everything. What counts is the CPU time of the test, its
-module fixtures' setup and the processes it waits for, measured over the
-whole suite in one process; on a busy machine a third of a second of CPU is
-taken as half a second. A test is marked where it is written
-(``@pytest.mark.slow``, or ``pytest.param(..., marks=pytest.mark.slow)``
-for a slow parameter). Two kinds of test cannot carry a decorator and are
-marked here: the users of a module's fixture that takes more than half a
-second to set up (the module lists it in ``SLOW_FIXTURES``), and the slow
-doctests of the package (:data:`SLOW_DOCTESTS`). A run of the fast tier
-ends with a list of the tests it ran that took longer: candidates to mark.
+A test that takes a quarter of a second of CPU or more is marked ``slow``:
+``pytest -m "not slow"`` runs the rest, the fast tier, in under a minute on
+two cores; plain ``pytest`` runs everything. What counts is the CPU time of
+the test, of its module fixtures' setup and of the processes it waits for,
+as repeated runs of the whole suite and of the fast tier measure it (the
+first test of a process to use a library also pays for its import: that is
+not counted against it).
+
+A test is marked where it is written (``@pytest.mark.slow``, or
+``pytest.param(..., marks=pytest.mark.slow)`` for a slow parameter). Two
+kinds of test cannot carry a decorator and are marked here: the users of a
+module's slow fixtures (the module lists them in ``SLOW_FIXTURES``), and
+the slow doctests of the package (:data:`SLOW_DOCTESTS`). A run of the fast
+tier ends with the tests it ran that took over half a second of wall time:
+candidates to mark.
 """
 
 import os
@@ -26,9 +29,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 SLOW_SECONDS = 0.5
-"""A test that takes longer is marked slow (see above)."""
+"""The closing list of a fast run names the tests that took longer (wall time, which load lengthens)."""
 
-#: Doctests of the package that take more than half a second, by their names.
+#: Slow doctests of the package, by their names.
 SLOW_DOCTESTS = frozenset({
     "bondgraph.tilt.reproduction.reproduce",  # reproduces every table of the paper
     "bondgraph.simulation.solvers",  # simulates three times, once over 600 s

@@ -86,6 +86,7 @@ def test_five_percent_band_settles_sooner_than_two_percent() -> None:
     assert five.settling_time == info["SettlingTime"]
 
 
+@pytest.mark.slow
 def test_rise_limits_are_passed_on() -> None:
     # first order 1/(s + 1): y = 1 - exp(-t), 10-90 % rise ln 9, 5-95 % rise ln 19 (to 2 dt)
     system = control.tf([1.0], [1.0, 1.0])

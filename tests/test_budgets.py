@@ -68,6 +68,7 @@ def test_parallel_branches_derive_with_the_poles_of_the_admittance(k: int) -> No
     assert latex.startswith(r"\begin{aligned}") and latex.count(r"\dot{") >= 2 * k - 1
 
 
+@pytest.mark.slow
 def test_a_large_mass_matrix_is_solved_in_the_dependent_rates_only() -> None:
     eqs = bgt.derive_equations(parallel_branches(6))
     (dependent,) = eqs.dependent

@@ -113,6 +113,7 @@ def test_a_denominator_that_can_vanish_is_reported_and_warned_once() -> None:
     assert "singular where cos(theta) = 0" in risky.report()
 
 
+@pytest.mark.slow
 def test_the_storage_whose_elimination_stays_regular_is_kept_integral_in_any_order() -> None:
     """Listing J2 first makes SCAP keep J2 and divide by cos(theta); the engine keeps J1 instead.
 

@@ -115,6 +115,7 @@ def svg_texts(path):
     return [html.unescape(re.sub(r"<[^>]+>", "", text)).strip() for text in found]
 
 
+@pytest.mark.slow
 def test_draw_pdf(capsys, tmp_path):
     pdf = tmp_path / "g.pdf"
     code, out, _ = run(["draw", "rlc_series", "-o", str(pdf)], capsys)
@@ -714,6 +715,7 @@ def test_export_never_overwrites_the_model_file(tmp_path, capsys):
     assert code == 2 and "would overwrite the input file" in err
 
 
+@pytest.mark.slow
 def test_sweep_runs_a_grid_and_writes_it(tmp_path, capsys):
     """R1 from 1 to 3 in 3 values of the series RLC driven by 1 V: the capacitor reaches 1 V in every run."""
     target = tmp_path / "sweep.csv"

@@ -196,6 +196,7 @@ def test_a_cell_that_is_no_number_is_named_by_line_column_and_value(capsys, tmp_
             f"{data} line 1: the column 'C1.e' is named twice")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("header", ["T", "Time", "TIME"])
 def test_one_rule_finds_the_time_column_for_the_command_line_and_the_library(header, capsys, tmp_path):
     """Data of R1 = 1.5 by the closed form: the command line and fit() on the same table both find 1.5."""
@@ -262,6 +263,7 @@ def test_an_interrupted_sweep_writes_the_runs_done_and_exits_130(tmp_path):
         assert np.isfinite(study["C1.e"].values[:done]).all() and np.isnan(study["C1.e"].values[done:]).all()
 
 
+@pytest.mark.slow
 def test_a_sweep_that_lost_a_worker_writes_its_runs_and_exits_2(tmp_path, capsys, monkeypatch):
     """A study that came back incomplete without an interrupt (a worker died): written, and an error."""
     xarray = pytest.importorskip("xarray")

@@ -45,6 +45,7 @@ def pendulum():  # type: ignore[no-untyped-def]
     return derive_equations(load_model("pendulum"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("degrees", "tolerance"), [(90.0, 1e-6), (170.0, 1e-5)])
 def test_the_pendulum_period_with_defaults_is_the_elliptic_one(pendulum, degrees: float, tolerance: float) -> None:  # type: ignore[no-untyped-def]
     theta0 = math.radians(degrees)

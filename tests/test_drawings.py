@@ -136,6 +136,7 @@ def test_svg_keeps_labels_and_bond_numbers_as_text() -> None:
     assert not {str(b.number) for b in bg.bonds if b.number > 1} & set(numbers_off)
 
 
+@pytest.mark.slow
 def test_drawing_files_in_every_format(tmp_path: Path) -> None:
     bg = model("rlc_series")
     draw(bg, path=tmp_path / "g.png")

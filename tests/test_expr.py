@@ -491,6 +491,7 @@ def _value(expr: sympy.Expr) -> complex:
     return complex(expr.xreplace(POINT).evalf(30))
 
 
+@pytest.mark.slow
 @settings(
     max_examples=100, deadline=None, database=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow]
 )

@@ -84,6 +84,7 @@ def test_swapped_bond_ends_give_a_graph_or_a_placed_error() -> None:
     assert str(caught.value).startswith("dc.yaml line ")
 
 
+@pytest.mark.slow
 def test_the_script_runs_from_the_command_line(capsys: pytest.CaptureFixture[str]) -> None:
     status = FUZZ.main(["40", "--seed", "3"])
     out = capsys.readouterr().out

@@ -66,7 +66,7 @@ def test_the_orifice_tank_empties_as_the_closed_form_says() -> None:
     ("law", "flow_of"),
     [
         ("f**3", np.cbrt),
-        ("sinh(f)", np.arcsinh),
+        pytest.param("sinh(f)", np.arcsinh, marks=pytest.mark.slow),
         pytest.param("sign(f)*f**2", lambda e: np.sign(e) * np.sqrt(np.abs(e)), marks=pytest.mark.slow),
         ("2*f + f**3", lambda e: _real_root([1.0, 0.0, 2.0, -e])),
         ("f + f**5", None),

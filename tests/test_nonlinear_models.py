@@ -98,6 +98,7 @@ def test_pendulum_expected_block(pendulum: StateEquations) -> None:
     np.testing.assert_allclose(found, np.sort_complex(np.array(wanted)), atol=1e-8)
 
 
+@pytest.mark.slow
 def test_pendulum_conserves_energy(pendulum: StateEquations) -> None:
     theta0 = 1.0
     span = 20 * 4 * math.sqrt(L / G) * float(ellipk(math.sin(theta0 / 2) ** 2))
@@ -176,6 +177,7 @@ def test_spring_equilibrium_under_a_constant_force(spring: StateEquations) -> No
     assert q_star == pytest.approx(1.0, rel=1e-12)
 
 
+@pytest.mark.slow
 def test_spring_settles_to_the_equilibrium(spring: StateEquations) -> None:
     # Damping b/(2m) = 0.1 1/s: after 150 s the transient is below exp(-15).
     result = step_response(spring, "F", 150.0, amplitude=5.0, t_eval=[150.0], rtol=1e-7)

@@ -265,7 +265,8 @@ def _balance(eqs: bondgraph.StateEquations, seed: int) -> None:
         np.testing.assert_allclose(seen, result.y, rtol=1e-9, atol=1e-9 * max(1.0, float(np.abs(seen).max())))
 
 
-@pytest.mark.parametrize("name", with_form("quarter_car", "tilt_mechanism_components", "tilt_mechanism_rigid"))
+@pytest.mark.parametrize("name", with_form("quarter_car", "tilt_mechanism", "tilt_mechanism_components",
+                                           "tilt_mechanism_paper", "tilt_mechanism_position", "tilt_mechanism_rigid"))
 def test_energy_balance_of_the_bundled_models(name: str) -> None:
     eqs, _ = _form(name)
     _balance(eqs, seed=len(name))

@@ -462,6 +462,7 @@ def test_reordering_elements_of_a_network_keeps_transfer_functions(spec: GraphSp
     check_reordering(spec, seed)
 
 
+@pytest.mark.slow
 @fixed(40)
 @given(graph_specs())
 def test_dump_and_loads_keep_elements_and_bonds(spec: GraphSpec) -> None:

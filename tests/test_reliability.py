@@ -12,6 +12,7 @@ import pytest
 import bondgraph as bgt
 
 
+@pytest.mark.slow
 def test_radau_with_the_default_tolerance_finishes_a_long_run() -> None:
     # Radau on the bundled series RLC for 300 s with u = 1 V used to run for minutes: the default
     # atol of L1.p was 1e-17. Now the step count stays proportional to the span.

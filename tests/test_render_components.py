@@ -235,6 +235,7 @@ def test_the_svg_writes_the_box_titles_and_port_names_as_text():
     assert svg(quarter_car()) == top  # the same graph, the same picture
 
 
+@pytest.mark.slow
 def test_draw_writes_the_top_level_and_the_flat_graph(tmp_path):
     bg = quarter_car()
     for flat in (False, True):

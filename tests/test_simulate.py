@@ -110,6 +110,7 @@ def test_control_path_with_a_constant_source() -> None:
 
 
 # -- the stiff tilt mechanism ------------------------------------------------------
+@pytest.mark.slow
 @pytest.mark.parametrize("model", ["tilt_mechanism_paper", "tilt_mechanism"])
 def test_tilt_step_against_the_exact_linear_response(model: str) -> None:
     eqs = derive_equations(load(MODELS / f"{model}.yaml"))
@@ -322,6 +323,7 @@ def test_equilibrium_rejects_missing_or_non_constant_inputs() -> None:
         find_equilibrium(eqs, {"u_V": "sin(t)", "u_TL": 0.0})  # type: ignore[dict-item]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("model", ["tilt_mechanism_paper", "tilt_mechanism"])
 def test_tilt_step_against_control_step_response(model: str) -> None:
     eqs = derive_equations(load(MODELS / f"{model}.yaml"))

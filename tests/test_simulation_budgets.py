@@ -166,6 +166,7 @@ def test_step_response_passes_the_budgets_on(spring: bgt.StateEquations) -> None
         bgt.step_response(spring, "F", 10.0, amplitude=1e300, method="LSODA", max_steps=200)
 
 
+@pytest.mark.slow
 def test_the_steps_kept_without_report_times_count_against_the_memory_budget(spring: bgt.StateEquations) -> None:
     options = {"u": {"F": "sin(t)"}, "method": "RK45", "progress": False, "max_memory": 50_000}
     with pytest.raises(BudgetError, match="keeps each of its steps when no report times are given") as caught:
@@ -177,6 +178,7 @@ def test_the_steps_kept_without_report_times_count_against_the_memory_budget(spr
     assert kept.t.size == 11
 
 
+@pytest.mark.slow
 def test_an_implicit_solver_s_matrices_are_counted_before_it_starts() -> None:
     n = 300
     system = bgt.LinearSystem(-np.eye(n), np.ones((n, 1)), np.eye(1, n), np.zeros((1, 1)),

@@ -50,6 +50,7 @@ def test_recovers_belt_and_load_friction_within_the_interval(tilt, measured):
     assert "R12" in found.summary()
 
 
+@pytest.mark.slow
 def test_noise_free_data_give_the_value_back(tilt, measured):
     t, clean, _, _ = measured
     found = fit(tilt, clean, {"R3": (5.0, 40.0)}, ["I15.f"], u=STEP, t=t, initial={"R3": 30.0})

@@ -250,6 +250,7 @@ def test_an_interrupt_returns_the_runs_done_so_far(pendulum: bgt.StateEquations)
     assert all(e.startswith("not run") for e in ds["error"].values[3:])
 
 
+@pytest.mark.slow
 def test_an_interrupt_stops_a_process_pool_too(pendulum: bgt.StateEquations) -> None:
     def interrupt(done: int, total: int) -> None:
         if done >= 10:

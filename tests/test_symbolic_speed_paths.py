@@ -321,7 +321,7 @@ def exact_values(symbols: set[sympy.Symbol], rng: random.Random) -> dict[sympy.S
     return {s: sympy.Rational(rng.randint(1, 40), rng.randint(1, 40)) for s in sorted(symbols, key=str)}
 
 
-@pytest.mark.parametrize("loops", [1, 2])
+@pytest.mark.parametrize("loops", [1, pytest.param(2, marks=pytest.mark.slow)])
 def test_small_ladders_match_nodal_analysis_exactly(loops: int) -> None:
     eqs = bondgraph.derive_equations(coupled_loops(loops))
     rates, states = ladder_rates_by_hand(loops)
@@ -334,7 +334,8 @@ def test_small_ladders_match_nodal_analysis_exactly(loops: int) -> None:
         assert A.xreplace(point) == expected.xreplace(point)
 
 
-@pytest.mark.parametrize("loops", [3, pytest.param(4, marks=pytest.mark.slow)])
+@pytest.mark.slow
+@pytest.mark.parametrize("loops", [3, 4])
 def test_larger_ladders_solved_fraction_free_match_nodal_analysis(loops: int) -> None:
     eqs = bondgraph.derive_equations(coupled_loops(loops))
     assert [loop.variables for loop in eqs.loops] and len(eqs.loops[0].variables) == loops

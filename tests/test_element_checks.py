@@ -233,6 +233,7 @@ def names_are_apart(fields: dict[str, Any]) -> bool:
     return len({repr(n) for n in names if n is not None}) == len([n for n in names if n is not None])
 
 
+@pytest.mark.slow
 @fixed(250)
 @given(fields=elements())
 def test_the_builder_and_the_file_accept_and_refuse_the_same_elements_in_the_same_words(

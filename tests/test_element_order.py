@@ -69,6 +69,7 @@ def check_every_order(orders, resistors) -> int:  # type: ignore[no-untyped-def]
     return len(distinct)
 
 
+@pytest.mark.slow
 def test_a_linear_resistor_before_or_after_a_numerically_inverted_one_gives_one_rhs() -> None:
     elements, resistors = LINEAR_AND_QUINTIC
     orders = [(p, BONDS) for p in itertools.permutations(elements)]
@@ -76,6 +77,7 @@ def test_a_linear_resistor_before_or_after_a_numerically_inverted_one_gives_one_
     assert check_every_order(orders, resistors) >= 2  # both resistors fix the current in some order
 
 
+@pytest.mark.slow
 def test_two_nonlinear_resistors_in_any_element_order_give_one_rhs() -> None:
     """Here the loop itself is solved numerically, around the quintic law inverted inside it."""
     elements, resistors = CUBIC_AND_QUINTIC

@@ -142,6 +142,7 @@ def test_a_law_forced_the_other_way_is_a_conflict_here_too() -> None:
 STORAGE_RINGS = network_specs(kinds=("C", "I", "C", "I", "Se", "Sf"), max_nodes=3, max_branches=4, max_shunts=1)
 
 
+@pytest.mark.slow
 @fixed(15)
 @given(STORAGE_RINGS)
 def test_networks_of_tied_storages_show_the_causality_of_their_equations(spec) -> None:

@@ -153,6 +153,44 @@ def test_two_elements_of_the_kind_with_the_same_constants(kind: ElementKind) -> 
     assert float(form.H.subs(point)) == pytest.approx(energy(0.3) + energy(0.8), rel=1e-13)
 
 
+K_B = 5.0  # B's own K, beside A's K = 3
+
+
+def energy_of(q: float, k: float) -> float:
+    """H(q) by hand for an element whose constant is ``k``, zero at q = 1/k."""
+    return RT * (q * math.log(k * q) - q) + RT / k
+
+
+def test_two_elements_of_the_kind_with_different_constants_coexist(kind: ElementKind, tmp_path: Path) -> None:
+    """A has K = 3 and B has K = 5: each law reads its own K, in every form the model takes.
+
+    In series they share the flow: dq_A/dt = dq_B/dt = (u - RT log(3 q_A) - RT log(5 q_B)) / R1, and
+    H = H_A(q_A) + H_B(q_B), each zero at its own reference 1/K.
+    """
+    bg = cell().add("B", KIND, params={"RT": RT, "K": K_B})
+    bg.connect("j", "B")
+    eqs = bgt.derive_equations(bg)
+    assert {"A.K", "B.K"} <= {str(s) for s in eqs.parameters}
+    assert "K_{A}" in eqs.latex() and "K_{B}" in eqs.latex()
+
+    def both(qa: float, qb: float) -> float:
+        return (E - RT * math.log(K * qa) - RT * math.log(K_B * qb)) / R1
+
+    points = ((0.2, 0.9), (Q_STAR, 1.4))
+    again = bgt.derive_equations(bgt.loads(bgt.dump(bg))).numeric()
+    (path,) = bgt.export(eqs, tmp_path / "pair.py")
+    exported = module_from_file(path, "pair_export")
+    for qa, qb in points:
+        expected = [both(qa, qb), both(qa, qb)]
+        np.testing.assert_allclose(eqs.numeric().rhs(0.0, np.array([qa, qb]), np.array([E])), expected, rtol=1e-13)
+        np.testing.assert_allclose(again.rhs(0.0, np.array([qa, qb]), np.array([E])), expected, rtol=1e-13)
+        np.testing.assert_allclose(exported.rhs(0.0, [qa, qb], [E]), expected, rtol=1e-13)
+    form = eqs.port_hamiltonian()
+    point = {**form.parameters, **dict(zip(form.state_symbols, (0.3, 0.8)))}
+    assert float(form.H.subs(point)) == pytest.approx(energy_of(0.3, K) + energy_of(0.8, K_B), rel=1e-13)
+    zero = {**form.parameters, **dict(zip(form.state_symbols, (1.0 / K, 1.0 / K_B)))}
+    assert float(form.H.subs(zero)) == pytest.approx(0.0, abs=1e-15)
+
 def test_a_written_law_outside_its_domain_at_zero_is_refused_not_nan() -> None:
     """A plain C given the same law has its energy referred to q = 0, where log is not finite: refused, named."""
     bg = BondGraph("plain").add("E", "Se", input="u").add("j", "1").add("R1", "R", value=R1)

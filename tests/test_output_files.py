@@ -10,17 +10,14 @@ files' own bytes before the command, read back afterwards.
 
 from __future__ import annotations
 
-import contextlib
 import errno
 import os
-import signal
 import stat
 import sys
-import threading
-from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
+from limits import within
 
 import bondgraph
 import bondgraph.io.files as files
@@ -88,24 +85,6 @@ def one_line(err: str) -> str:
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in err, err
     return lines[0]
-
-
-@contextlib.contextmanager
-def within(seconds: int) -> Iterator[None]:
-    """Fail instead of hanging when the block does not finish in time (an open FIFO would block)."""
-    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "SIGALRM"):
-        pytest.skip("needs SIGALRM in the main thread")
-
-    def stop(signum: int, frame: object) -> None:
-        raise TimeoutError(f"blocked for {seconds} s")
-
-    previous = signal.signal(signal.SIGALRM, stop)
-    signal.alarm(seconds)
-    try:
-        yield
-    finally:
-        signal.alarm(0)
-        signal.signal(signal.SIGALRM, previous)
 
 
 # -- the files a model was read from -------------------------------------------------------------------

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from .compose import Port
-from .io.library import component_names, component_path
+from .io.bundled import component_names, component_path
 from .io.schema import load
 from .model import BondGraph
 

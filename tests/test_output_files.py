@@ -132,7 +132,7 @@ def test_a_graph_built_in_python_has_the_files_of_its_components_only(folder: Pa
     bg.connect("F", "c.a")
     assert bg.files == ((folder / "cell.yaml").resolve(), (folder / "spring.yaml").resolve())
     library = bondgraph.library.component("dc_motor")
-    assert library.files == (bondgraph.io.library.component_path("dc_motor").resolve(),)
+    assert library.files == (bondgraph.io.bundled.component_path("dc_motor").resolve(),)
 
 
 def test_text_read_with_loads_keeps_only_the_component_files_it_read(folder: Path) -> None:

@@ -9,8 +9,9 @@
 * :mod:`~bondgraph.io.expected` reads a file's ``expected`` block and
   compares it with the derived model (:func:`load_expected`,
   :func:`compare_expected`);
-* :mod:`~bondgraph.io.library` finds the bundled models (:func:`model_names`,
-  :func:`model_path`, :func:`load_model`);
+* :mod:`~bondgraph.io.bundled` finds the bundled models and components
+  (:func:`model_names`, :func:`model_path`), :mod:`~bondgraph.io.library`
+  loads a bundled model (:func:`load_model`);
 * :mod:`~bondgraph.io.files` writes output files, one or a set, completely
   or not at all, never over an input file and only as regular files;
 * :mod:`~bondgraph.io.reading` reads a file a user names: a regular file only
@@ -26,9 +27,10 @@ True
 
 from ..checks import MAX_NAME_CHARS
 from . import files
+from .bundled import model_names, model_path
 from .dump import dump
 from .expected import compare_expected, load_expected
-from .library import load_model, model_names, model_path
+from .library import load_model
 from .schema import CONVENTION_VERSION, load, loads
 from .yamlsafe import MAX_DEPTH, MAX_FILE_BYTES, MAX_NODES, MAX_TEXT_CHARS
 

@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING
 
 from ..checks import shorten
 from ..compose import MAX_COMPONENT_DEPTH
+from .bundled import component_names, component_path, model_names, model_path
 
 if TYPE_CHECKING:
     from ..model import BondGraph
@@ -107,8 +108,6 @@ def resolve(text: str, using: str, loading: Loading) -> Reference | str:
 
 
 def _resolve(text: str, using: str, loading: Loading) -> Reference | str:
-    from .library import component_names, component_path, model_names, model_path
-
     control = _CONTROL.search(text)
     if control is not None:
         return (

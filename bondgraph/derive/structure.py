@@ -21,23 +21,21 @@ from __future__ import annotations
 from collections.abc import Sequence
 from functools import cached_property
 from operator import attrgetter, eq
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from ..elements import KINDS, PortBatch
+from ..elements import KINDS, Element, PortBatch
 from ..linear import LinearSystem
 from ..model import BondGraph
 from ..variables import BOND_QUANTITIES, EFFORT, bond_variable, port_variable
 from .causality import BondMap, Causality
-from .symbols import coenergy_name
+from .symbols import SymbolTable, coenergy_name
 
 if TYPE_CHECKING:
     import scipy.sparse as sp
 
-    from .sparse import SparseAlgebra
-
-__all__ = ["MAX_CAUSAL_DEPTH", "structure_system"]
+__all__ = ["MAX_CAUSAL_DEPTH", "Numbers", "structure_system"]
 
 #: Longest causal path (in bond variables) the series is summed over; a deeper
 #: model is left to the ordered substitution.
@@ -48,12 +46,28 @@ MAX_CAUSAL_DEPTH = 200
 _CANCEL = 1e-12
 
 
+class Numbers(Protocol):
+    """What the junction structure reads of the sparse algebra (:class:`~bondgraph.derive.sparse.SparseAlgebra`).
+
+    The elements' numeric parameters and the sources' inputs, checked and
+    ordered as the ordered substitution checks and orders them.
+    """
+
+    table: SymbolTable
+
+    def parameter(self, element: Element) -> float: ...
+
+    def source(self, element: Element) -> Any: ...
+
+    def input_terms(self, value: Any) -> list[tuple[str, float]]: ...
+
+
 def structure_system(
     model: BondGraph,
     causality: Causality,
     outputs: Sequence[str],
     coordinates: str,
-    algebra: SparseAlgebra,
+    algebra: Numbers,
     states: Sequence[str],
 ) -> LinearSystem | None:
     """The linear system of ``model`` from its junction structure, or None where this does not apply.
@@ -69,8 +83,8 @@ def structure_system(
         variable, or ``eN``/``fN``.
     coordinates : str
         ``"energy"`` or ``"coenergy"``.
-    algebra : SparseAlgebra
-        Gives the elements' numeric parameters (checked as the ordered
+    algebra : Numbers
+        The sparse algebra: it gives the elements' numeric parameters (checked as the ordered
         substitution checks them) and the inputs in their order.
     states : sequence of str
         The state of each storage in ``causality.integral`` (``C2.q``).
@@ -112,7 +126,7 @@ class _System:
         """Element name -> its position in :attr:`elements` (for the few lookups by name)."""
         return {e.name: k for k, e in enumerate(self.elements)}
 
-    def __init__(self, model: BondGraph, causality: Causality, algebra: SparseAlgebra, states: Sequence[str]) -> None:
+    def __init__(self, model: BondGraph, causality: Causality, algebra: Numbers, states: Sequence[str]) -> None:
         self.model = model
         self.algebra = algebra
         self.elements = model.elements

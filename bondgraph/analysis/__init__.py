@@ -42,22 +42,21 @@ Examples
 20.8
 """
 
+from .channels import PoleZero, pole_zero
 from .comparison import comparison_table, relative_error
 from .loops import closed_loop, gain, gain_for_damping, pd
 from .lti import (
     DEFAULT_STEP_POINTS,
     FrequencyResponse,
-    PoleZero,
-    StepMetrics,
     TimeResponse,
     frequency_response,
     impulse_response,
-    pole_zero,
     step_metrics,
     step_response,
     transfer_function,
 )
 from .stability import Stability, stability
+from .stepinfo import StepMetrics
 from .symbolic import s, symbolic_transfer_function
 from .timegrid import step_grid
 

@@ -25,6 +25,7 @@ bondgraph.errors.ModelError: output: the system has 2 outputs (L.f, C.e); name o
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, TypeAlias
 
 import numpy as np
@@ -42,7 +43,7 @@ if TYPE_CHECKING:
     System: TypeAlias = StateEquations | LinearSystem | control.StateSpace | control.TransferFunction
     LTI: TypeAlias = control.StateSpace | control.TransferFunction
 
-__all__ = ["Channel", "channel", "frozen", "linear", "pick", "sort_complex", "ss2tf"]
+__all__ = ["Channel", "PoleZero", "channel", "frozen", "linear", "pick", "pole_zero", "sort_complex", "ss2tf"]
 
 Channel: TypeAlias = str | int | None
 """An input or output: its name, its index, or None for the only one."""
@@ -137,3 +138,29 @@ def _ss(lin: LinearSystem, i: int, j: int) -> control.StateSpace:
     )
 
 
+@dataclass(frozen=True, eq=False)
+class PoleZero:
+    """The poles and zeros of one channel, each sorted by real then imaginary part."""
+
+    poles: np.ndarray
+    zeros: np.ndarray
+
+
+
+def pole_zero(system: System, *, input: Channel = None, output: Channel = None) -> PoleZero:
+    """The poles and zeros of one channel (``control.poles`` / ``control.zeros``).
+
+    The poles are those of the realization (every eigenvalue of ``A`` for a
+    state-space system), with nothing cancelled.
+
+    Examples
+    --------
+    >>> import control
+    >>> pz = pole_zero(control.tf([1.0, 3.0], [1.0, 3.0, 2.0]))
+    >>> pz.poles.real.tolist(), pz.zeros.real.tolist()
+    ([-2.0, -1.0], [-3.0])
+    """
+    import control
+
+    sub = channel(system, input, output)
+    return PoleZero(poles=sort_complex(control.poles(sub)), zeros=sort_complex(control.zeros(sub)))

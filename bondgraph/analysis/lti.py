@@ -9,17 +9,17 @@ is and how a channel is chosen) and returns a new, immutable value.
 
 from __future__ import annotations
 
-import math
-import warnings
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 
-from ..checks import check_array, check_flag, check_integer, check_real, check_times, describe, is_real, refusal
+from ..checks import check_array, check_flag, check_integer, check_real, check_times, describe, is_real
 from ..errors import BondGraphError, ParameterError
-from .channels import Channel, channel, frozen, sort_complex, ss2tf
+from .channels import Channel, channel, frozen, ss2tf
+from .stepinfo import StepMetrics, check_settling, minimal, read_step_metrics, rise_limits
+from .timegrid import step_grid
 
 if TYPE_CHECKING:
     import control
@@ -30,12 +30,9 @@ if TYPE_CHECKING:
 __all__ = [
     "DEFAULT_STEP_POINTS",
     "FrequencyResponse",
-    "PoleZero",
-    "StepMetrics",
     "TimeResponse",
     "frequency_response",
     "impulse_response",
-    "pole_zero",
     "step_metrics",
     "step_response",
     "transfer_function",
@@ -43,57 +40,6 @@ __all__ = [
 
 
 # -- results --------------------------------------------------------------------------------------
-
-
-@dataclass(frozen=True, eq=False)
-class StepMetrics:
-    """Characteristics of a unit-step response (from ``control.step_info``).
-
-    A characteristic the response does not have is ``None``, and ``reasons``
-    says why (a monotone response has no peak; an overshoot relative to a
-    steady state of 0 is not defined); never NaN or infinity.
-
-    Attributes
-    ----------
-    settling_time : float or None
-        The time after which the response stays within ``settling_band`` of
-        the steady-state value (band relative to the steady-state value).
-    peak_time : float or None
-        The time of the first (absolute) peak; None for a monotone response.
-    overshoot : float or None
-        Percent overshoot of the peak above the steady-state value (0 for a
-        monotone response).
-    rise_time : float or None
-        The time from the lower to the upper rise limit (10 % to 90 % of the
-        steady-state value by default).
-    steady_state : float
-        The final value (the DC gain).
-    peak : float or None
-        The absolute peak value.
-    undershoot : float or None
-        Percent undershoot (a response that first goes the wrong way).
-    settling_band : float
-        The relative band used for ``settling_time``: 0.02 is the 2 % band.
-    settling_min, settling_max : float or None
-        The extreme values after the rise time.
-    reasons : mapping of str to str
-        For each characteristic that is None, why.
-    window : float
-        The end of the time grid the metrics were read from.
-    """
-
-    settling_time: float | None
-    peak_time: float | None
-    overshoot: float | None
-    rise_time: float | None
-    steady_state: float
-    peak: float | None
-    undershoot: float | None
-    settling_band: float
-    settling_min: float | None = None
-    settling_max: float | None = None
-    reasons: Mapping[str, str] = field(default_factory=dict)
-    window: float = math.nan
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,14 +62,6 @@ class FrequencyResponse:
     magnitude: np.ndarray
     phase_deg: np.ndarray
     magnitude_db: np.ndarray
-
-
-@dataclass(frozen=True, eq=False)
-class PoleZero:
-    """The poles and zeros of one channel, each sorted by real then imaginary part."""
-
-    poles: np.ndarray
-    zeros: np.ndarray
 
 
 class TimeResponse(NamedTuple):
@@ -191,25 +129,6 @@ def _unstable_poles(sub: LTI) -> list[complex]:
     return [complex(p) for p in poles if p.real >= -1e-9 * scale]
 
 
-_MINREAL_ORDER = 30  # above this the transfer-function form loses accuracy: keep the state space
-
-
-def _minimal(sub: LTI) -> LTI:
-    """The channel without the modes it cannot see or excite (an auxiliary angle, a spare position).
-
-    ``TransferFunction.minreal`` cancels them (the state-space one needs slycot);
-    a channel of more than 30 states is kept as it is.
-    """
-    import control
-
-    if isinstance(sub, control.StateSpace) and sub.nstates > _MINREAL_ORDER:
-        return sub
-    tf = sub if isinstance(sub, control.TransferFunction) else ss2tf(sub)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        return tf.minreal()
-
-
 DEFAULT_STEP_POINTS = 20001
 """Points of the time grid of :func:`step_metrics` when only the end time (or nothing) is given."""
 
@@ -271,15 +190,13 @@ def step_metrics(
     >>> round(m.overshoot, 2), round(m.peak_time, 3)  # zeta = 0.5, omega_n = 2
     (16.3, 1.814)
     """
-    import control
-
     settling = check_settling(settling)
-    low, high = _rise_limits(rise)
+    low, high = rise_limits(rise)
     T = step_times(T)
     if T_num is not None:
         T_num = check_integer(T_num, "T_num", f"an integer from 2 to {_MOST_POINTS:,}",
                               lambda n: 2 <= n <= _MOST_POINTS)
-    sub = _minimal(channel(system, input, output))
+    sub = minimal(channel(system, input, output))
     unstable = _unstable_poles(sub)
     if unstable:
         listed = ", ".join(f"{p:.6g}" for p in unstable)
@@ -288,39 +205,10 @@ def step_metrics(
             "with non-negative real part"
         )
     if T is None:
-        from .timegrid import step_grid
-
         T = step_grid(sub, settling=settling)  # long enough to settle, fine enough to read the times
     if T_num is None and np.ndim(T) == 0:
         T_num = DEFAULT_STEP_POINTS
-    try:
-        with np.errstate(divide="ignore", invalid="ignore"):  # a steady state of 0: reported below
-            info = control.step_info(
-                sub, T=T, T_num=T_num, SettlingTimeThreshold=settling, RiseTimeLimits=(low, high)
-            )
-    except IndexError:
-        raise BondGraphError(
-            f"step metrics: the response does not reach {100 * high:g} % of its steady state "
-            "within the time grid; give a longer T"
-        ) from None
-    window = float(np.max(T)) if np.ndim(T) else float(T)
-    return _metrics(info, settling, window)
-
-
-def check_settling(settling: object) -> float:
-    """The settling band, a fraction between 0 and 1 (0.02: the 2 % band)."""
-    expected = "a settling band between 0 and 1 (0.02: the 2 % band)"
-    return check_real(settling, "settling", expected, lambda v: 0 < v < 1)
-
-
-def _rise_limits(rise: object) -> tuple[float, float]:
-    expected = "rise limits (low, high), fractions with 0 <= low < high <= 1"
-    if isinstance(rise, (str, bytes)) or not isinstance(rise, (tuple, list, np.ndarray)) or len(rise) != 2:
-        raise refusal("rise", expected, rise, wrong=not isinstance(rise, (tuple, list, np.ndarray)))
-    low, high = (check_real(v, "rise", expected) for v in rise)
-    if not 0.0 <= low < high <= 1.0:
-        raise ParameterError(f"rise: expected {expected}, found ({low:g}, {high:g})", ["rise"])
-    return low, high
+    return read_step_metrics(sub, T, T_num, settling, (low, high))
 
 
 def step_times(T: object, argument: str = "T") -> float | np.ndarray | None:
@@ -336,50 +224,6 @@ def step_times(T: object, argument: str = "T") -> float | np.ndarray | None:
         shown = np.array2string(times[:5], separator=", ") + (" ..." if times.size > 5 else "")
         raise ParameterError(f"{argument}: expected {expected}, found {shown}", [argument])
     return times
-
-
-def _metrics(info: Mapping[str, float], settling: float, window: float) -> StepMetrics:
-    """The metrics of ``control.step_info``, with None and a reason where a value does not exist."""
-    reasons: dict[str, str] = {}
-
-    def value(key: str, field_name: str, why: str) -> float | None:
-        number = float(info[key])
-        if math.isfinite(number):
-            return number
-        reasons[field_name] = why
-        return None
-
-    final = float(info["SteadyStateValue"])
-    relative = "undefined: the steady state is 0, and the value is relative to it"
-    unsettled = f"not settled within the window (0 to {window:.4g} s)"
-    if final == 0.0:
-        for key, name in (("Overshoot", "overshoot"), ("SettlingTime", "settling_time"), ("RiseTime", "rise_time"),
-                          ("Undershoot", "undershoot")):
-            info = {**info, key: math.nan}
-            reasons[name] = relative
-    overshoot = value("Overshoot", "overshoot", relative)
-    settling_time = value("SettlingTime", "settling_time", unsettled if final else relative)
-    if settling_time is not None and settling_time >= window * (1 - 1e-12):
-        settling_time = None
-        reasons["settling_time"] = unsettled
-    peak_time = value("PeakTime", "peak_time", relative)
-    if overshoot == 0.0:
-        peak_time = None
-        reasons["peak_time"] = "no peak: the response rises monotonically to its steady state"
-    return StepMetrics(
-        settling_time=settling_time,
-        peak_time=peak_time,
-        overshoot=overshoot,
-        rise_time=value("RiseTime", "rise_time", relative),
-        steady_state=final,
-        peak=value("Peak", "peak", relative),
-        undershoot=value("Undershoot", "undershoot", relative),
-        settling_band=float(settling),
-        settling_min=value("SettlingMin", "settling_min", relative),
-        settling_max=value("SettlingMax", "settling_max", relative),
-        reasons=reasons,
-        window=window,
-    )
 
 
 def _response(
@@ -468,22 +312,3 @@ def frequency_response(
         phase_deg=frozen(np.degrees(phase), float),
         magnitude_db=frozen(decibels, float),
     )
-
-
-def pole_zero(system: System, *, input: Channel = None, output: Channel = None) -> PoleZero:
-    """The poles and zeros of one channel (``control.poles`` / ``control.zeros``).
-
-    The poles are those of the realization (every eigenvalue of ``A`` for a
-    state-space system), with nothing cancelled.
-
-    Examples
-    --------
-    >>> import control
-    >>> pz = pole_zero(control.tf([1.0, 3.0], [1.0, 3.0, 2.0]))
-    >>> pz.poles.real.tolist(), pz.zeros.real.tolist()
-    ([-2.0, -1.0], [-3.0])
-    """
-    import control
-
-    sub = channel(system, input, output)
-    return PoleZero(poles=sort_complex(control.poles(sub)), zeros=sort_complex(control.zeros(sub)))

@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 
 from ..errors import BondGraphError
-from .channels import channel
-from .lti import check_settling, pole_zero, step_metrics
+from .channels import channel, pole_zero
+from .stepinfo import check_settling, minimal, read_step_metrics
 
 __all__ = ["step_grid"]
 
@@ -68,7 +68,7 @@ def _first_look(loop: Any, settling: float, slowest: float) -> float:
     found = _modes(loop)
     if found is None:  # repeated poles: python-control's response over 25 slowest time constants
         first = np.linspace(0.0, 25.0 / slowest, _POINTS)
-        look = step_metrics(loop, T=first, settling=settling)
+        look = read_step_metrics(minimal(loop), first, None, settling, (0.1, 0.9))
         end = look.settling_time if look.settling_time is not None else look.window
         return max(end, look.peak_time) if look.peak_time is not None else end
     lam, c, final = found

@@ -10,10 +10,12 @@ from dataclasses import dataclass, replace
 from operator import attrgetter
 from pathlib import Path
 from types import MappingProxyType
+from typing import Any
 
 import networkx as nx
 import numpy as np
 
+from .bulk import Columns, checked_columns
 from .checks import check_instance, check_names, describe, is_hierarchical_name, name_problem, refusal, shown
 from .compose import MAX_COMPONENT_DEPTH, MAX_FLAT_ELEMENTS, Component, Port, copy_component, unknown_overrides
 from .element_checks import (
@@ -205,8 +207,9 @@ class BondGraph:
             raise refused(problems)
         self.name = name
         self.description = description
-        self._networkx: nx.DiGraph | None = nx.DiGraph()  # None: made from the columns when first read
-        self._bond_list: list[Bond] | None = []  # None: made from the columns when first read
+        # The one storage state: the networkx graph (its bonds in number order as the graph attribute
+        # "bonds"), or the columns of from_arrays, of which the graph is made when something needs it.
+        self._state: nx.DiGraph | Columns = _networkx_graph((), [])
         self._parameters: dict[str, float | str | None] = {}
         self._aux: list[AuxState] = []
         self._outputs: list[str] = []
@@ -221,9 +224,7 @@ class BondGraph:
         self._files: tuple[Path, ...] = ()  # the files this graph itself was read from (see files)
         self._frozen = False
         self._shared = False  # a snapshot shares the networkx graph until the next change
-        self._elements: tuple[Element, ...] | None = None  # the elements in order, until the next change
-        self._bond_tuple: tuple[Bond, ...] | None = None
-        self._end_positions: tuple[np.ndarray, np.ndarray] | None = None  # see end_positions()
+        self._read: dict[str, Any] = {}  # what was read of the state (elements, bonds, end positions), until a change
         self._valid = False  # validate() found no problem since the last change
         for key, value in (parameters or {}).items():
             self.set_parameter(key, value)
@@ -285,54 +286,31 @@ class BondGraph:
         >>> [str(b) for b in bg.bonds]
         ['bond 1 (V -> J)', 'bond 2 (J -> R1)', 'bond 3 (J -> L1)']
         """
-        from .bulk import from_arrays
-
-        return from_arrays(
-            names, kinds, tails, heads, values=values, inputs=inputs, name=name, description=description,
-            parameters=parameters,
-        )
-
-    def _fill(self, elements: Sequence[Element], positions: tuple[np.ndarray, np.ndarray]) -> None:
-        """Take checked elements and bonds in bulk; the networkx graph is made when it is first read.
-
-        The numeric path (causality, the junction structure, sparse A, B)
-        reads only the elements and the bonds' end positions. A networkx
-        graph costs about two kilobytes per storage and most of a large
-        model's build time, and the bond records another 0.3, so both are
-        made from the positions only when something asks for them (a lookup
-        by name, a change, a drawing).
-        """
-        self._changing()
-        self._elements = tuple(elements)
-        self._end_positions = positions
-        self._bond_list = None
-        self._networkx = None
-
-    @property
-    def _bonds(self) -> list[Bond]:
-        """The bonds in number order (made here from the positions of a graph built in bulk)."""
-        bonds = self._bond_list
-        if bonds is None:
-            assert self._elements is not None and self._end_positions is not None
-            bonds = self._bond_list = _bonds_at(self._elements, self._end_positions)
-        return bonds
-
-    @_bonds.setter
-    def _bonds(self, bonds: list[Bond]) -> None:
-        self._bond_list = bonds
+        bg = cls(name, description=description, parameters=parameters)
+        bg._state, bg._valid = checked_columns(names, kinds, tails, heads, values=values, inputs=inputs)
+        return bg
 
     @property
     def _graph(self) -> nx.DiGraph:
-        """The networkx graph (made here from the columns of a graph built in bulk)."""
-        graph = self._networkx
-        if graph is None:
-            assert self._elements is not None and self._end_positions is not None
-            graph = self._networkx = _networkx_graph(self._elements, self._bonds, self._end_positions)
-        return graph
+        """The networkx graph; a graph held as columns becomes its networkx graph here, once.
 
-    @_graph.setter
-    def _graph(self, graph: nx.DiGraph) -> None:
-        self._networkx = graph
+        The numeric path (causality, the junction structure, sparse A, B)
+        reads only the elements and the bonds' end positions, which the
+        columns are. A networkx graph costs about two kilobytes per storage
+        and most of a large model's build time, and the bond records another
+        0.3, so they are made only when something asks for them (a lookup by
+        name, a change, a drawing).
+        """
+        state = self._state
+        if isinstance(state, Columns):
+            state = self._state = _networkx_graph(state.elements, self.bonds)
+        return state
+
+    @property
+    def _bonds(self) -> list[Bond]:
+        """The bonds in number order, as the networkx graph keeps them (to append to)."""
+        bonds: list[Bond] = self._graph.graph["bonds"]
+        return bonds
 
     def _refuse_if_frozen(self) -> None:
         """Raise on a snapshot: what a result was derived from never changes."""
@@ -345,12 +323,11 @@ class BondGraph:
     def _changing(self) -> None:
         """Called before every change: refuse it on a snapshot, else stop sharing."""
         self._refuse_if_frozen()
-        graph = self._graph  # a graph built in bulk is made now: the change goes through networkx
-        _ = self._bonds  # and so are its bonds, before the positions they are made from are dropped
-        self._elements = self._bond_tuple = self._end_positions = None
+        graph = self._graph  # a graph held as columns becomes its networkx graph: the change goes through it
+        self._read = {}
         self._valid = False
         if self._shared:
-            self._graph = graph.copy()
+            self._state = _copied(graph)
             self._shared = False
 
     def snapshot(self) -> BondGraph:
@@ -368,21 +345,19 @@ class BondGraph:
         """
         if self._frozen:
             return self
-        clone = self._clone(share_columns=True)
-        clone._networkx = self._networkx  # shared; or None, and each makes it from the same columns
-        clone._frozen = True
-        clone._elements, clone._bond_tuple, clone._valid = self._elements, self._bond_tuple, self._valid
-        clone._end_positions = self._end_positions
-        self._shared = True
+        clone = self._clone()
+        clone._state = self._state  # columns never change; a networkx graph is copied here at the next change
+        clone._read, clone._valid, clone._frozen = self._read, self._valid, True
+        self._shared = not isinstance(self._state, Columns)
         return clone
 
     def _same_bonds(self, other: BondGraph) -> bool:
-        """The bonds are the same (of two graphs with the same elements); compared as positions while in bulk."""
-        if self._bond_list is None and other._bond_list is None:
-            mine, theirs = self._end_positions, other._end_positions
-            assert mine is not None and theirs is not None
-            return mine is theirs or all(np.array_equal(a, b) for a, b in zip(mine, theirs))
-        return self._bonds == other._bonds
+        """The bonds are the same (of two graphs with the same elements); compared as positions when in columns."""
+        mine, theirs = self._state, other._state
+        if isinstance(mine, Columns) and isinstance(theirs, Columns):
+            return mine is theirs or (np.array_equal(mine.tails, theirs.tails)
+                                      and np.array_equal(mine.heads, theirs.heads))
+        return self.bonds == other.bonds
 
     @property
     def frozen(self) -> bool:
@@ -871,7 +846,7 @@ class BondGraph:
     def port_bond(self, label: str) -> Bond | None:
         """The bond joined at port ``label`` (``"gear.out"``), or None if it is open."""
         number = self._joined.get(label) if isinstance(label, str) else None
-        return None if number is None else self._bonds[number - 1]
+        return None if number is None else self.bonds[number - 1]
 
     def open_ports(self) -> tuple[str, ...]:
         """The ports of used components that no bond joins and no own port passes up."""
@@ -934,16 +909,25 @@ class BondGraph:
     @property
     def elements(self) -> tuple[Element, ...]:
         """The elements, in insertion order."""
-        if self._elements is None:
-            self._elements = tuple(element for _, element in self._graph.nodes(data="element"))
-        return self._elements
+        found: tuple[Element, ...] | None = self._read.get("elements")
+        if found is None:
+            state = self._state
+            found = self._read["elements"] = (
+                state.elements if isinstance(state, Columns)
+                else tuple(element for _, element in state.nodes(data="element"))
+            )
+        return found
 
     @property
     def bonds(self) -> tuple[Bond, ...]:
         """The bonds, in number order."""
-        if self._bond_tuple is None:
-            self._bond_tuple = tuple(self._bonds)
-        return self._bond_tuple
+        found: tuple[Bond, ...] | None = self._read.get("bonds")
+        if found is None:
+            state = self._state
+            found = self._read["bonds"] = (
+                _bonds_at(state) if isinstance(state, Columns) else tuple(state.graph["bonds"])
+            )
+        return found
 
     def end_positions(self) -> tuple[np.ndarray, np.ndarray]:
         """Each bond's tail and head as positions in :attr:`elements`: two read-only integer arrays.
@@ -961,14 +945,20 @@ class BondGraph:
         >>> tails.tolist(), heads.tolist()
         ([0, 1], [1, 2])
         """
-        if self._end_positions is None:
-            index = {element.name: position for position, element in enumerate(self.elements)}
-            tails = np.fromiter((index[b.tail] for b in self._bonds), dtype=np.int64, count=len(self._bonds))
-            heads = np.fromiter((index[b.head] for b in self._bonds), dtype=np.int64, count=len(self._bonds))
-            self._end_positions = (tails, heads)
-        for column in self._end_positions:
-            column.flags.writeable = False
-        return self._end_positions
+        found: tuple[np.ndarray, np.ndarray] | None = self._read.get("positions")
+        if found is None:
+            state = self._state
+            if isinstance(state, Columns):
+                found = (state.tails, state.heads)
+            else:
+                index = {element.name: position for position, element in enumerate(self.elements)}
+                bonds = self.bonds
+                tails = np.fromiter((index[b.tail] for b in bonds), dtype=np.int64, count=len(bonds))
+                heads = np.fromiter((index[b.head] for b in bonds), dtype=np.int64, count=len(bonds))
+                tails.flags.writeable = heads.flags.writeable = False
+                found = (tails, heads)
+            self._read["positions"] = found
+        return found
 
     @property
     def parameters(self) -> Mapping[str, float | str | None]:
@@ -985,12 +975,14 @@ class BondGraph:
 
     @property
     def graph(self) -> nx.DiGraph:
-        """A frozen copy of the underlying networkx graph."""
-        return nx.freeze(self._graph.copy())
+        """A frozen copy of the underlying networkx graph: elements as node data, bonds as edge data."""
+        made = self._graph.copy()
+        del made.graph["bonds"]  # the order of the bonds, which the bonds' numbers give
+        return nx.freeze(made)
 
     def element(self, name: str) -> Element:
         """The element called ``name``."""
-        node = self._graph._node.get(name) if isinstance(name, str) else None
+        node = self._graph.nodes.get(name) if isinstance(name, str) else None
         if node is not None:
             return node["element"]
         if not isinstance(name, str):
@@ -1003,7 +995,7 @@ class BondGraph:
         See :meth:`~bondgraph.elements.Element.constant_name`.
         """
         owner, key = split_name(name) if isinstance(name, str) else ("", "")
-        node = self._graph._node.get(owner)
+        node = self._graph.nodes.get(owner)
         if node is None or key not in node["element"].params:
             return None
         return node["element"], key
@@ -1031,7 +1023,7 @@ class BondGraph:
     def __hash__(self) -> int:
         if not self._frozen:
             raise TypeError("a BondGraph that can change is not hashable; hash its .snapshot()")
-        return hash((self.name, self.elements, tuple(self._bonds)))
+        return hash((self.name, self.elements, self.bonds))
 
     def __contains__(self, name: object) -> bool:
         return name in self._graph
@@ -1040,11 +1032,12 @@ class BondGraph:
         return iter(self.elements)
 
     def __len__(self) -> int:
-        graph = self._networkx  # a graph being built asks its length after every add: O(1) either way
-        return graph.number_of_nodes() if graph is not None else len(self.elements)
+        state = self._state  # a graph being built asks its length after every add: O(1) either way
+        return len(state.elements) if isinstance(state, Columns) else state.number_of_nodes()
 
     def __repr__(self) -> str:
-        count = len(self._bond_list) if self._bond_list is not None else len(self.end_positions()[0])
+        state = self._state
+        count = len(state.tails) if isinstance(state, Columns) else len(state.graph["bonds"])
         return f"BondGraph({self.name!r}, {len(self)} elements, {count} bonds)"
 
     def _repr_svg_(self) -> str:
@@ -1091,22 +1084,13 @@ class BondGraph:
     def copy(self) -> BondGraph:
         """An independent copy that can be changed (also of a snapshot)."""
         clone = self._clone()
-        clone._graph = self._graph.copy()
+        state = self._state  # columns never change: the copy makes its own networkx graph when it changes
+        clone._state = state if isinstance(state, Columns) else _copied(state)
         return clone
 
-    def _clone(self, share_columns: bool = False) -> BondGraph:
-        """A new graph with copies of everything but the networkx graph.
-
-        ``share_columns`` (for a snapshot, which never changes): a graph still
-        held as columns gives the clone the same columns instead of its bond
-        records. A copy that can change gets the records, since its networkx
-        graph may then be changed in place.
-        """
+    def _clone(self) -> BondGraph:
+        """A new graph with copies of everything but the storage state, which the caller gives it."""
         clone = BondGraph(self.name, description=self.description)
-        if share_columns and self._bond_list is None:
-            clone._bond_list, clone._elements, clone._end_positions = None, self._elements, self._end_positions
-        else:
-            clone._bond_list = list(self._bonds)
         for key in ("_aux", "_outputs", "_ports"):
             setattr(clone, key, list(getattr(self, key)))
         for key in ("_parameters", "_components", "_port_elements", "_port_ends", "_joined", "_origins"):
@@ -1140,8 +1124,8 @@ class BondGraph:
                     f"component {use.name!r} ({use.model.name}){at}: none of its ports "
                     f"{', '.join(p.name for p in use.ports)} is joined to the model; expected at least one bond",
                 ))
-        outs = Counter(map(attrgetter("tail"), self._bonds))
-        ins = Counter(map(attrgetter("head"), self._bonds))
+        outs = Counter(map(attrgetter("tail"), self.bonds))
+        ins = Counter(map(attrgetter("head"), self.bonds))
         ports = {kind: spec.ports for kind, spec in KINDS.items()}
         for element in self.elements:
             incoming = ins[element.name]
@@ -1181,38 +1165,34 @@ def _degree_problem(element: Element, incoming: int, outgoing: int) -> str:
     )
 
 
-def _networkx_graph(
-    elements: Sequence[Element], bonds: Sequence[Bond], positions: tuple[np.ndarray, np.ndarray]
-) -> nx.DiGraph:
-    """The graph :meth:`BondGraph.add` and :meth:`BondGraph.connect` would make, written in bulk.
+def _networkx_graph(elements: Iterable[Element], bonds: Sequence[Bond]) -> nx.DiGraph:
+    """The graph :meth:`BondGraph.add` and :meth:`BondGraph.connect` would make, made in bulk.
 
-    ``add_nodes_from`` and ``add_edges_from`` cost about ten microseconds
-    per element; networkx's documented dict-of-dicts layout is written
-    directly instead, reaching each element's adjacency by position rather
-    than by name (in a graph of millions of names, every lookup by name is a
-    cache miss).
+    Elements are node data (``"element"``), bonds edge data (``"bond"``),
+    and the graph attribute ``"bonds"`` lists the bonds in number order.
     """
-    names = [e.name for e in elements]
-    graph = nx.DiGraph()
-    graph._node = dict(zip(names, [{"element": e} for e in elements]))
-    succ: list[dict[str, dict[str, Bond]]] = [{} for _ in names]
-    pred: list[dict[str, dict[str, Bond]]] = [{} for _ in names]
-    for bond, at_tail, at_head in zip(bonds, positions[0].tolist(), positions[1].tolist()):
-        succ[at_tail][bond.head] = pred[at_head][bond.tail] = {"bond": bond}
-    graph._succ = graph._adj = dict(zip(names, succ))
-    graph._pred = dict(zip(names, pred))
+    graph = nx.DiGraph(bonds=list(bonds))
+    graph.add_nodes_from((element.name, {"element": element}) for element in elements)
+    graph.add_edges_from((bond.tail, bond.head, {"bond": bond}) for bond in bonds)
     return graph
 
 
-def _bonds_at(elements: Sequence[Element], positions: tuple[np.ndarray, np.ndarray]) -> list[Bond]:
-    """Bond records numbered from 1, their ends named from the positions in ``elements``."""
-    names = [e.name for e in elements]
+def _copied(graph: nx.DiGraph) -> nx.DiGraph:
+    """A copy of a model's networkx graph that can change on its own (its list of bonds too)."""
+    made = graph.copy()
+    made.graph["bonds"] = list(graph.graph["bonds"])
+    return made
+
+
+def _bonds_at(columns: Columns) -> tuple[Bond, ...]:
+    """Bond records numbered from 1, their ends named from the positions in the columns' elements."""
+    names = [e.name for e in columns.elements]
     new, set_field = object.__new__, object.__setattr__
     bonds = []
-    for number, tail, head in zip(range(1, len(positions[0]) + 1), positions[0].tolist(), positions[1].tolist()):
+    for number, tail, head in zip(range(1, len(columns.tails) + 1), columns.tails.tolist(), columns.heads.tolist()):
         bond = new(Bond)
         set_field(bond, "number", number)
         set_field(bond, "tail", names[tail])
         set_field(bond, "head", names[head])
         bonds.append(bond)
-    return bonds
+    return tuple(bonds)

@@ -11,7 +11,7 @@ from strategies import build, fixed, graph_specs
 
 from benchmarks.models import chain, chain_arrays
 from bondgraph import BondGraph, ModelError, assign_causality, sparse_linearize
-from bondgraph.bulk import paused_collector
+from bondgraph.bulk import Columns, paused_collector
 
 
 def columns(bg: BondGraph) -> dict:
@@ -167,9 +167,9 @@ def test_the_graph_and_its_bonds_are_made_only_when_read_and_are_the_ones_add_an
     frozen = fast.snapshot()
     system = sparse_linearize(fast, causality=assign_causality(fast))
     assert system.A.shape == (9, 9)
-    assert fast._networkx is None and frozen._networkx is None  # the numeric path reads the columns only
-    assert fast._bond_list is None and frozen._bond_list is None
-    assert repr(fast) == repr(slow) and fast._bond_list is None
+    assert isinstance(fast._state, Columns) and isinstance(frozen._state, Columns)  # the numeric path reads them
+    assert "bonds" not in fast._read and "bonds" not in frozen._read  # nor makes the bond records
+    assert repr(fast) == repr(slow) and "bonds" not in fast._read
     assert fast.bonds == slow.bonds and frozen.bonds == slow.bonds
     for made in (fast.graph, frozen.graph):
         assert list(made.nodes(data=True)) == list(slow.graph.nodes(data=True))

@@ -9,28 +9,29 @@ stage after it (causality, equations, simulation) works on one flat graph;
 the model keeps the :class:`Component` record so that it is written back
 with its ``components:`` and drawn with a box per component.
 
-This module holds the records (:class:`Port`, :class:`Component`) and the
-copying itself; the graph calls it.
+This module holds the records (:class:`Port`, :class:`Component`, the
+:class:`Hierarchy` of one graph), the rules of joining ports and of using a
+component, and the copying itself. The graph keeps its flat elements and
+bonds and asks its hierarchy about everything that concerns components.
 """
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from pathlib import Path
+from typing import Generic, Protocol, TypeVar
 
 from .checks import name_problem, shown
+from .element_checks import Problem, value_problem
 from .elements import Element, FrozenMap
-from .errors import ModelFileError
+from .errors import ModelError, ModelFileError
 from .expr import expression_names, rename_names
-from .variables import DOMAINS, qualified
-
-if TYPE_CHECKING:
-    from .model import BondGraph
+from .variables import DOMAINS, outermost, qualified, split_outermost
 
 __all__ = [
-    "POWER_DIRECTIONS", "MAX_COMPONENT_DEPTH", "MAX_FLAT_ELEMENTS", "Port", "Component", "Copy", "copy_component",
-    "unknown_override_names", "unknown_overrides",
+    "POWER_DIRECTIONS", "MAX_COMPONENT_DEPTH", "MAX_FLAT_ELEMENTS", "Port", "Component", "Copy", "Hierarchy", "Part",
+    "copy_component", "unknown_override_names", "unknown_overrides",
 ]
 
 POWER_DIRECTIONS = ("in", "out")
@@ -85,8 +86,72 @@ class Port:
         return found
 
 
+class _Ends(Protocol):
+    """A bond, as composing reads it."""
+
+    @property
+    def tail(self) -> str: ...
+
+    @property
+    def head(self) -> str: ...
+
+
+class _Aux(Protocol):
+    """An auxiliary state, as composing reads it."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def bond(self) -> tuple[str, str]: ...
+
+    @property
+    def var(self) -> str: ...
+
+
+class Part(Protocol):
+    """What composing reads of a bond graph (a :class:`~bondgraph.model.BondGraph`)."""
+
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def source(self) -> str | None: ...
+
+    @property
+    def parameters(self) -> Mapping[str, float | str | None]: ...
+
+    @property
+    def elements(self) -> tuple[Element, ...]: ...
+
+    @property
+    def bonds(self) -> Sequence[_Ends]: ...
+
+    @property
+    def aux_states(self) -> Sequence[_Aux]: ...
+
+    @property
+    def origins(self) -> Mapping[str, str]: ...
+
+    @property
+    def ports(self) -> tuple[Port, ...]: ...
+
+    @property
+    def depth(self) -> int: ...
+
+    @property
+    def files(self) -> tuple[Path, ...]: ...
+
+    def port_element(self, name: str) -> str: ...
+
+    def __len__(self) -> int: ...
+
+
+G = TypeVar("G", bound=Part)
+
+
 @dataclass(frozen=True)
-class Component:
+class Component(Generic[G]):
     """One use of a component in a model.
 
     Attributes
@@ -106,7 +171,7 @@ class Component:
     """
 
     name: str
-    model: BondGraph
+    model: G
     parameters: Mapping[str, float | str | None]
     source: str | None = None
     where: str | None = None
@@ -131,7 +196,7 @@ class Copy:
     ports: dict[str, str]  # "motor.shaft" -> the flat element it joins ("motor.Jm")
 
 
-def copy_component(name: str, model: BondGraph, overrides: Mapping[str, float | str | None]) -> Copy:
+def copy_component(name: str, model: Part, overrides: Mapping[str, float | str | None]) -> Copy:
     """The elements, bonds and parameters of ``model`` renamed under ``name``.
 
     Overrides replace the component's parameter values as given (they are
@@ -185,12 +250,12 @@ def copy_component(name: str, model: BondGraph, overrides: Mapping[str, float | 
     return Copy(parameters, elements, bonds, aux, origins, ports)
 
 
-def unknown_overrides(model: BondGraph, overrides: Mapping[str, object]) -> list[str]:
+def unknown_overrides(model: Part, overrides: Mapping[str, object]) -> list[str]:
     """The override names that are no parameter of ``model``."""
     return [key for key in overrides if key not in model.parameters]
 
 
-def unknown_override_names(using: BondGraph, overrides: Mapping[str, object]) -> dict[str, tuple[str, ...]]:
+def unknown_override_names(using: Part, overrides: Mapping[str, object]) -> dict[str, tuple[str, ...]]:
     """For each override given as an expression, the names in it that the using model does not define.
 
     An override is written in the names of the model that uses the component
@@ -224,3 +289,225 @@ def unknown_override_names(using: BondGraph, overrides: Mapping[str, object]) ->
         if unknown:
             found[key] = unknown
     return found
+
+
+class Hierarchy(Generic[G]):
+    """The hierarchy of one bond graph: the components it uses, its own ports, and the bonds that join ports.
+
+    A model built from components is stored flat (``motor.La``), so every
+    stage after it works on one graph; this record keeps what the flat
+    graph does not say, for :func:`bondgraph.dump`, the drawings and
+    messages. Its graph asks it whether a bond may join the ends it names
+    (:meth:`join_problems`), whether a component may be used
+    (:meth:`use_problems`) or a port declared (:meth:`expose_problems`),
+    and records each use, port and joined bond.
+
+    Attributes
+    ----------
+    components : dict
+        Name of the use -> its :class:`Component`, in the order added.
+    ports : list of Port
+        The graph's own ports.
+    port_elements : dict
+        Every port of a component used (``"motor.shaft"``) -> the flat
+        element it joins (``"motor.Jm"``).
+    port_ends : dict
+        Bond number -> its ends as written, for the bonds that join ports.
+    joined : dict
+        Port label -> the number of the bond joined there.
+    inner_bonds : set of int
+        The numbers of the bonds copied from components.
+    """
+
+    def __init__(self) -> None:
+        self.components: dict[str, Component[G]] = {}
+        self.ports: list[Port] = []
+        self.port_elements: dict[str, str] = {}
+        self.port_ends: dict[int, tuple[str, str]] = {}
+        self.joined: dict[str, int] = {}
+        self.inner_bonds: set[int] = set()
+
+    def copy(self) -> Hierarchy[G]:
+        """A copy that changes on its own."""
+        made: Hierarchy[G] = Hierarchy()
+        made.components, made.ports = dict(self.components), list(self.ports)
+        made.port_elements, made.port_ends, made.joined = (
+            dict(self.port_elements), dict(self.port_ends), dict(self.joined)
+        )
+        made.inner_bonds = set(self.inner_bonds)
+        return made
+
+    def same_as(self, other: Hierarchy[G]) -> bool:
+        """The same ports, port bonds and uses (by name, source and overrides)."""
+        return (
+            self.ports == other.ports
+            and self.port_ends == other.port_ends
+            and [(c.name, c.source, dict(c.parameters)) for c in self.components.values()]
+            == [(c.name, c.source, dict(c.parameters)) for c in other.components.values()]
+        )
+
+    @property
+    def depth(self) -> int:
+        """How deep components nest: 0 for a flat graph."""
+        return max((1 + c.model.depth for c in self.components.values()), default=0)
+
+    def files(self) -> list[Path]:
+        """The files of the components used, nested ones too, each once, in order."""
+        return list(dict.fromkeys(path for use in self.components.values() for path in use.model.files))
+
+    def port(self, label: str) -> Port:
+        """The port ``"motor.shaft"`` of a component (or ``"shaft"``, one of the graph's own)."""
+        owner, rest = split_outermost(label)
+        found = None
+        if owner in self.components and rest:
+            found = next((p for p in self.components[owner].ports if p.name == rest), None)
+        elif not rest:
+            found = next((p for p in self.ports if p.name == label), None)
+        if found is None:
+            raise ModelError(f"expected a port named {shown(label)}; there is none", names=[label])
+        return found
+
+    def port_element(self, name: str) -> str:
+        """The element an own port ``name`` joins (through inner components' ports)."""
+        port = self.port(name)
+        return self.port_elements.get(port.at, port.at)
+
+    def element_at(self, end: str) -> str:
+        """The flat element a bond end names: the one a component's port joins, else ``end`` itself."""
+        return self.port_elements.get(end, end)
+
+    def open_ports(self) -> tuple[str, ...]:
+        """The ports of used components that no bond joins and no own port passes up."""
+        passed = {p.at for p in self.ports}
+        return tuple(label for label in self.port_elements if label not in self.joined and label not in passed)
+
+    def join_problems(self, tail: str, head: str, domain_of: Callable[[str], str | None]) -> list[str]:
+        """Why a bond ``tail -> head`` may not join the ports (or elements) it names.
+
+        ``domain_of`` gives the domain declared at an end that is no port (a
+        plain element's own, None for a two-port, which joins two domains).
+        """
+        problems: list[str] = []
+        if not self.components:
+            return problems
+        where = f"bond {tail!r} -> {head!r}"
+        for end in (tail, head):
+            owner = self.components.get(outermost(end))
+            if owner is None:
+                continue
+            if end == owner.name or split_outermost(end)[1] not in {p.name for p in owner.ports}:
+                ports = ", ".join(p.name for p in owner.ports) or "none"
+                problems.append(
+                    f"{where}: {end!r} is not a port of component {owner.name!r} ({owner.model.name}); "
+                    f"a bond reaches into a component only at a port: expected one of {ports}"
+                )
+                continue
+            used = self.joined.get(end)
+            if used is not None:
+                problems.append(f"{where}: port {end!r} is already joined by bond {used}; a port takes one bond")
+            power = self.port(end).power
+            if (power == "in" and end != head) or (power == "out" and end != tail):
+                way = "into" if power == "in" else "out of"
+                problems.append(
+                    f"{where}: port {end!r} takes power {power} (the half-arrow points {way} component "
+                    f"{owner.name!r}); write the bond the other way round"
+                )
+        domains = [(end, self.port(end).domain if end in self.port_elements else domain_of(end))
+                   for end in (tail, head)]
+        at_port = any(end in self.port_elements for end in (tail, head))
+        if at_port and all(domain is not None for _, domain in domains) and domains[0][1] != domains[1][1]:
+            (a, da), (b, db) = domains
+            problems.append(f"{where}: joins {a!r} ({da}) to {b!r} ({db}); expected two ends of one domain")
+        return problems
+
+    def note_bond(self, number: int, labels: tuple[str, str], ends: tuple[str, str]) -> None:
+        """Record bond ``number``, written between ``labels``, that joins the elements ``ends``."""
+        if labels != ends:
+            self.port_ends[number] = labels
+            self.joined.update((label, number) for label in labels if label in self.port_elements)
+
+    def use_problems(
+        self, name: str, component: G, given: Mapping[str, object], *, taken: bool, model: str, size: int
+    ) -> list[Problem]:
+        """Why ``component`` may not be used as ``name`` (with the overrides ``given``) in a graph.
+
+        ``taken``: the name is an element's, a component's or a parameter's
+        of the graph ``model``, which has ``size`` elements.
+        """
+        where = f"component {name!r} ({component.name})"
+        problems: list[Problem] = []
+        if taken:
+            problems.append(Problem("name", f"{where}: the name is already used in model {model!r}"))
+        if not component.ports:
+            problems.append(Problem(
+                "component", f"{where}: expected a bond graph with ports (see expose), found one with none"
+            ))
+        unknown = unknown_overrides(component, given)
+        if unknown:
+            known = ", ".join(component.parameters) or "none"
+            problems.append(Problem(
+                "parameters",
+                f"{where}: parameters {', '.join(map(repr, unknown))} are not parameters of the component; "
+                f"expected some of {known}",
+            ))
+        for key, value in given.items():
+            problem = value_problem(value, f"{where} parameter {key!r}") if key not in unknown else None
+            if problem:
+                problems.append(problem._replace(field="parameters", key=key))
+        if component.depth + 1 > MAX_COMPONENT_DEPTH:
+            problems.append(Problem(
+                "component", f"{where}: components nest deeper than {MAX_COMPONENT_DEPTH} levels"
+            ))
+        if size + len(component) > MAX_FLAT_ELEMENTS:
+            problems.append(Problem(
+                "component",
+                f"{where}: the model would have {size + len(component)} elements once flattened; "
+                f"expected at most {MAX_FLAT_ELEMENTS}",
+            ))
+        return problems
+
+    def use(self, use: Component[G], made: Copy, inner_bonds: Iterable[int]) -> None:
+        """Record ``use``, copied as ``made`` with its bonds numbered ``inner_bonds`` in the graph."""
+        self.inner_bonds.update(inner_bonds)
+        self.port_elements.update(made.ports)
+        self.components[use.name] = use
+
+    def expose_problems(self, port: Port, model: str, is_element: Callable[[str], bool]) -> list[str]:
+        """Why ``port`` may not be declared in the graph ``model`` (``is_element`` tells its element names)."""
+        problems = port.problems()
+        if problems:
+            return problems
+        name, at = port.name, port.at
+        if any(p.name == name for p in self.ports):
+            problems.append(f"port {name!r}: the name is already used by another port")
+        if is_element(name) or name in self.components:
+            problems.append(f"port {name!r}: the name is already used by an element or component")
+        if not is_element(at) and at not in self.port_elements:
+            inner = ", ".join(self.port_elements) or "none"
+            problems.append(
+                f"port {name!r}: at: expected an element of model {model!r} or a port of one of its "
+                f"components ({inner}), found {at!r}"
+            )
+        elif not is_element(at):
+            problems += [text for text in self.join_problems(at, at, lambda end: None) if "already joined" in text]
+            inner_domain = self.port(at).domain
+            if port.domain is not None and inner_domain is not None and port.domain != inner_domain:
+                problems.append(f"port {name!r} ({port.domain}) passes up port {at!r} of domain {inner_domain}")
+        elif "." in at:
+            problems.append(f"port {name!r}: at {at!r} is inside a component: expected one of its ports")
+        return problems
+
+    def unjoined_uses(self) -> list[tuple[str, str]]:
+        """The components none of whose ports is joined to the graph: ``(name, message)`` each."""
+        open_ports = set(self.open_ports())
+        found = []
+        for use in self.components.values():
+            labels = [qualified(use.name, p.name) for p in use.ports]
+            if all(label in open_ports for label in labels):
+                at = f" ({use.where})" if use.where else ""
+                found.append((
+                    use.name,
+                    f"component {use.name!r} ({use.model.name}){at}: none of its ports "
+                    f"{', '.join(p.name for p in use.ports)} is joined to the model; expected at least one bond",
+                ))
+        return found

@@ -17,7 +17,7 @@ import numpy as np
 
 from .bulk import Columns, checked_columns
 from .checks import check_instance, check_names, describe, is_hierarchical_name, name_problem, refusal, shown
-from .compose import MAX_COMPONENT_DEPTH, MAX_FLAT_ELEMENTS, Component, Port, copy_component, unknown_overrides
+from .compose import Component, Hierarchy, Port, copy_component
 from .element_checks import (
     CHANGEABLE,
     Problem,
@@ -31,7 +31,7 @@ from .element_checks import (
 )
 from .elements import KINDS, Element, FrozenMap, kind_of
 from .errors import ModelError
-from .variables import outermost, qualified, split_name, split_outermost
+from .variables import split_name
 
 __all__ = ["Bond", "AuxState", "BondGraph"]
 
@@ -213,12 +213,7 @@ class BondGraph:
         self._parameters: dict[str, float | str | None] = {}
         self._aux: list[AuxState] = []
         self._outputs: list[str] = []
-        self._components: dict[str, Component] = {}
-        self._ports: list[Port] = []
-        self._port_elements: dict[str, str] = {}  # "motor.shaft" -> "motor.Jm", for every port of a component
-        self._port_ends: dict[int, tuple[str, str]] = {}  # bond number -> its ends as written, ports included
-        self._joined: dict[str, int] = {}  # port label -> the bond joined there
-        self._inner_bonds: set[int] = set()  # bonds copied from components
+        self._hierarchy: Hierarchy[BondGraph] = Hierarchy()  # the components used, the ports (see compose)
         self._origins: dict[str, str] = {}  # element -> "file line N" where it is defined
         self.source: str | None = None  # how a model file names this graph as a component
         self._files: tuple[Path, ...] = ()  # the files this graph itself was read from (see files)
@@ -375,10 +370,7 @@ class BondGraph:
             and self._parameters == other._parameters
             and self._aux == other._aux
             and self._outputs == other._outputs
-            and self._ports == other._ports
-            and self._port_ends == other._port_ends
-            and [(c.name, c.source, dict(c.parameters)) for c in self._components.values()]
-            == [(c.name, c.source, dict(c.parameters)) for c in other._components.values()]
+            and self._hierarchy.same_as(other._hierarchy)
         )
 
     # -- building -----------------------------------------------------------
@@ -402,7 +394,7 @@ class BondGraph:
         inherited = is_hierarchical_name(name) and name in self._parameters  # a component's (motor.K)
         text = None if inherited else parameter_name_problem(name, "parameter")
         problems = [Problem("name", text, not isinstance(name, str))] if text else []
-        if isinstance(name, str) and name in self._components:
+        if isinstance(name, str) and name in self._hierarchy.components:
             problems.append(Problem("name", f"parameter {name!r}: the name is already used by a component"))
         problem = value_problem(value, f"parameter {shown(name)}")
         if problem:
@@ -477,7 +469,7 @@ class BondGraph:
         problems = element_problems(kind, fields)
         if isinstance(name, str) and name in self._graph:
             problems.append(Problem("name", f"element {name!r}: the name is already used by another element"))
-        elif isinstance(name, str) and name in self._components:
+        elif isinstance(name, str) and name in self._hierarchy.components:
             problems.append(Problem("name", f"element {name!r}: the name is already used by a component"))
         if problems:
             raise refused(problems)
@@ -506,10 +498,10 @@ class BondGraph:
         if wrong:
             raise refused(wrong)
         labels = (tail, head)
-        problems = self._port_problems(tail, head)
+        problems = self._hierarchy.join_problems(tail, head, self._domain_of)
         if problems:
             raise ModelError.collected(problems)
-        tail, head = (self._port_elements.get(end, end) for end in labels)
+        tail, head = map(self._hierarchy.element_at, labels)
         for end in (tail, head):
             if end not in self._graph:
                 problems.append(f"bond {labels[0]!r} -> {labels[1]!r}: unknown element {end!r}")
@@ -525,50 +517,12 @@ class BondGraph:
         bond = Bond(len(self._bonds) + 1, tail, head)
         self._bonds.append(bond)
         self._graph.add_edge(tail, head, bond=bond)
-        if labels != (tail, head):
-            self._port_ends[bond.number] = labels
-            self._joined.update((label, bond.number) for label in labels if label in self._port_elements)
+        self._hierarchy.note_bond(bond.number, labels, (tail, head))
         return bond
 
-    def _port_problems(self, tail: str, head: str) -> list[str]:
-        """Why a bond ``tail -> head`` may not join the ports (or elements) it names."""
-        problems: list[str] = []
-        if not self._components:
-            return problems
-        where = f"bond {tail!r} -> {head!r}"
-        for end in (tail, head):
-            owner = self._components.get(outermost(end))
-            if owner is None:
-                continue
-            if end == owner.name or split_outermost(end)[1] not in {p.name for p in owner.ports}:
-                ports = ", ".join(p.name for p in owner.ports) or "none"
-                problems.append(
-                    f"{where}: {end!r} is not a port of component {owner.name!r} ({owner.model.name}); "
-                    f"a bond reaches into a component only at a port: expected one of {ports}"
-                )
-                continue
-            used = self._joined.get(end)
-            if used is not None:
-                problems.append(f"{where}: port {end!r} is already joined by bond {used}; a port takes one bond")
-            power = self.port(end).power
-            if (power == "in" and end != head) or (power == "out" and end != tail):
-                way = "into" if power == "in" else "out of"
-                problems.append(
-                    f"{where}: port {end!r} takes power {power} (the half-arrow points {way} component "
-                    f"{owner.name!r}); write the bond the other way round"
-                )
-        domains = [(end, self._domain_at(end)) for end in (tail, head)]
-        at_port = any(end in self._port_elements for end in (tail, head))
-        if at_port and all(domain is not None for _, domain in domains) and domains[0][1] != domains[1][1]:
-            (a, da), (b, db) = domains
-            problems.append(f"{where}: joins {a!r} ({da}) to {b!r} ({db}); expected two ends of one domain")
-        return problems
-
-    def _domain_at(self, end: str) -> str | None:
-        """The domain declared at a bond end: a port's, or a plain element's own."""
-        if end in self._port_elements:
-            return self.port(end).domain
-        if end in self._graph and not self.element(end).spec.is_two_port:  # a TF or GY joins two domains
+    def _domain_of(self, end: str) -> str | None:
+        """The domain declared by element ``end`` (None for a TF or GY, which joins two domains, or no element)."""
+        if end in self._graph and not self.element(end).spec.is_two_port:
             return self.element(end).domain
         return None
 
@@ -644,58 +598,27 @@ class BondGraph:
             problems.append(Problem("source", f"component {shown(name)}: source: expected text, found {shown(source)}",
                                     True))
         if not problems:
-            problems += self._component_problems(name, component, given)
+            taken = name in self._graph or name in self._hierarchy.components or name in self._parameters
+            problems += self._hierarchy.use_problems(name, component, given, taken=taken, model=self.name,
+                                                     size=len(self))
         if problems:
             raise refused(problems)
         made = copy_component(name, component, given)
         for element in made.elements:
             self._graph.add_node(element.name, element=element)
         self._parameters.update(made.parameters)
+        first = len(self._bonds) + 1
         for tail, head in made.bonds:  # the component's own bonds, checked when it was built
             bond = Bond(len(self._bonds) + 1, tail, head)
             self._bonds.append(bond)
             self._graph.add_edge(tail, head, bond=bond)
-            self._inner_bonds.add(bond.number)
         self._aux += [AuxState(*aux) for aux in made.aux]
         self._origins.update(made.origins)
-        self._port_elements.update(made.ports)
-        self._components[name] = Component(
+        use = Component(
             name, component.snapshot(), FrozenMap(given), source if source is not None else component.source, where
         )
+        self._hierarchy.use(use, made, range(first, len(self._bonds) + 1))
         return self
-
-    def _component_problems(self, name: str, component: BondGraph, given: Mapping[str, object]) -> list[Problem]:
-        where = f"component {name!r} ({component.name})"
-        problems: list[Problem] = []
-        if name in self._graph or name in self._components or name in self._parameters:
-            problems.append(Problem("name", f"{where}: the name is already used in model {self.name!r}"))
-        if not component.ports:
-            problems.append(Problem(
-                "component", f"{where}: expected a bond graph with ports (see expose), found one with none"
-            ))
-        unknown = unknown_overrides(component, given)
-        if unknown:
-            known = ", ".join(component.parameters) or "none"
-            problems.append(Problem(
-                "parameters",
-                f"{where}: parameters {', '.join(map(repr, unknown))} are not parameters of the component; "
-                f"expected some of {known}",
-            ))
-        for key, value in given.items():
-            problem = value_problem(value, f"{where} parameter {key!r}") if key not in unknown else None
-            if problem:
-                problems.append(problem._replace(field="parameters", key=key))
-        if component.depth + 1 > MAX_COMPONENT_DEPTH:
-            problems.append(Problem(
-                "component", f"{where}: components nest deeper than {MAX_COMPONENT_DEPTH} levels"
-            ))
-        if len(self) + len(component) > MAX_FLAT_ELEMENTS:
-            problems.append(Problem(
-                "component",
-                f"{where}: the model would have {len(self) + len(component)} elements once flattened; "
-                f"expected at most {MAX_FLAT_ELEMENTS}",
-            ))
-        return problems
 
     def expose(
         self, name: str, at: str, *, domain: str | None = None, power: str | None = None
@@ -726,39 +649,21 @@ class BondGraph:
         """
         self._changing()
         port = Port(name, at, domain, power)
-        problems = port.problems()
-        if not problems:
-            if any(p.name == name for p in self._ports):
-                problems.append(f"port {name!r}: the name is already used by another port")
-            if name in self._graph or name in self._components:
-                problems.append(f"port {name!r}: the name is already used by an element or component")
-            if at not in self._graph and at not in self._port_elements:
-                inner = ", ".join(self._port_elements) or "none"
-                problems.append(
-                    f"port {name!r}: at: expected an element of model {self.name!r} or a port of one of its "
-                    f"components ({inner}), found {at!r}"
-                )
-            elif at not in self._graph:
-                problems += [text for text in self._port_problems(at, at) if "already joined" in text]
-                inner_domain = self.port(at).domain
-                if domain is not None and inner_domain is not None and domain != inner_domain:
-                    problems.append(f"port {name!r} ({domain}) passes up port {at!r} of domain {inner_domain}")
-            elif "." in at:
-                problems.append(f"port {name!r}: at {at!r} is inside a component: expected one of its ports")
+        problems = self._hierarchy.expose_problems(port, self.name, self._graph.__contains__)
         if problems:
             raise ModelError.collected(problems)
-        self._ports.append(port)
+        self._hierarchy.ports.append(port)
         return self
 
     @property
     def ports(self) -> tuple[Port, ...]:
         """The power ports of this graph (see :meth:`expose`)."""
-        return tuple(self._ports)
+        return tuple(self._hierarchy.ports)
 
     @property
-    def components(self) -> tuple[Component, ...]:
+    def components(self) -> tuple[Component[BondGraph], ...]:
         """The components this graph uses, in the order they were added."""
-        return tuple(self._components.values())
+        return tuple(self._hierarchy.components.values())
 
     @property
     def origins(self) -> Mapping[str, str]:
@@ -768,22 +673,22 @@ class BondGraph:
     @property
     def port_ends(self) -> Mapping[int, tuple[str, str]]:
         """The bonds that join ports: bond number -> its ends as written (``("E", "motor.v")``)."""
-        return MappingProxyType(self._port_ends)
+        return MappingProxyType(self._hierarchy.port_ends)
 
     @property
     def ports_inside(self) -> Mapping[str, str]:
         """Every port of the components used: label (``"motor.shaft"``) -> the element it joins."""
-        return MappingProxyType(self._port_elements)
+        return MappingProxyType(self._hierarchy.port_elements)
 
     @property
     def inner_bonds(self) -> frozenset[int]:
         """The numbers of the bonds copied from components."""
-        return frozenset(self._inner_bonds)
+        return frozenset(self._hierarchy.inner_bonds)
 
     @property
     def depth(self) -> int:
         """How deep components nest in this graph: 0 for a flat one."""
-        return max((1 + c.model.depth for c in self._components.values()), default=0)
+        return self._hierarchy.depth
 
     def note_origin(self, name: str, where: str) -> None:
         """Record where element ``name`` is defined (``"model.yaml line 7"``), for messages."""
@@ -811,10 +716,7 @@ class BondGraph:
         >>> bgt.BondGraph("built").files
         ()
         """
-        found = dict.fromkeys(self._files)
-        for use in self._components.values():
-            found.update(dict.fromkeys(use.model.files))
-        return tuple(found)
+        return tuple(dict.fromkeys([*self._files, *self._hierarchy.files()]))
 
     def note_file(self, path: str | os.PathLike[str]) -> None:
         """Record that this graph was read from file ``path`` (see :attr:`files`); the loader calls it."""
@@ -827,32 +729,21 @@ class BondGraph:
         """The port ``"motor.shaft"`` of a component (or ``"shaft"``, one of this graph's own)."""
         if not isinstance(label, str):
             raise refusal("port", "a port name (text)", label, error=ModelError, argument="label", wrong=True)
-        owner, rest = split_outermost(label)
-        found = None
-        if owner in self._components and rest:
-            component = self._components[owner].model
-            found = next((p for p in component.ports if p.name == rest), None)
-        elif not rest:
-            found = next((p for p in self._ports if p.name == label), None)
-        if found is None:
-            raise ModelError(f"expected a port named {shown(label)}; there is none", names=[label])
-        return found
+        return self._hierarchy.port(label)
 
     def port_element(self, name: str) -> str:
         """The element an own port ``name`` joins (through inner components' ports)."""
-        port = self.port(name)
-        return self._port_elements.get(port.at, port.at)
+        self.port(name)  # refuses a label that is not text
+        return self._hierarchy.port_element(name)
 
     def port_bond(self, label: str) -> Bond | None:
         """The bond joined at port ``label`` (``"gear.out"``), or None if it is open."""
-        number = self._joined.get(label) if isinstance(label, str) else None
+        number = self._hierarchy.joined.get(label) if isinstance(label, str) else None
         return None if number is None else self.bonds[number - 1]
 
     def open_ports(self) -> tuple[str, ...]:
         """The ports of used components that no bond joins and no own port passes up."""
-        passed = {p.at for p in self._ports}
-        joined = self._joined
-        return tuple(label for label in self._port_elements if label not in joined and label not in passed)
+        return self._hierarchy.open_ports()
 
     def add_aux_state(self, name: str, bond: tuple[str, str], var: str = "f") -> BondGraph:
         """Add a state ``name`` whose rate is the flow (or effort) on ``bond``.
@@ -1091,11 +982,11 @@ class BondGraph:
     def _clone(self) -> BondGraph:
         """A new graph with copies of everything but the storage state, which the caller gives it."""
         clone = BondGraph(self.name, description=self.description)
-        for key in ("_aux", "_outputs", "_ports"):
+        for key in ("_aux", "_outputs"):
             setattr(clone, key, list(getattr(self, key)))
-        for key in ("_parameters", "_components", "_port_elements", "_port_ends", "_joined", "_origins"):
+        for key in ("_parameters", "_origins"):
             setattr(clone, key, dict(getattr(self, key)))
-        clone._inner_bonds = set(self._inner_bonds)
+        clone._hierarchy = self._hierarchy.copy()
         clone.source = self.source
         clone._files = self._files
         return clone
@@ -1113,17 +1004,7 @@ class BondGraph:
         >>> BondGraph("m").add("C1", "C", value=1.0).problems_by_name()
         [('C1', "element 'C1' (C): a 1-port needs exactly 1 bond, found 0")]
         """
-        found: list[tuple[str, str]] = []
-        open_ports = set(self.open_ports())
-        for use in self._components.values():
-            labels = [qualified(use.name, p.name) for p in use.ports]
-            if all(label in open_ports for label in labels):
-                at = f" ({use.where})" if use.where else ""
-                found.append((
-                    use.name,
-                    f"component {use.name!r} ({use.model.name}){at}: none of its ports "
-                    f"{', '.join(p.name for p in use.ports)} is joined to the model; expected at least one bond",
-                ))
+        found = self._hierarchy.unjoined_uses()
         outs = Counter(map(attrgetter("tail"), self.bonds))
         ins = Counter(map(attrgetter("head"), self.bonds))
         ports = {kind: spec.ports for kind, spec in KINDS.items()}

@@ -291,7 +291,7 @@ def test_components_nest_only_so_deep() -> None:
 
 
 def test_the_flattened_size_is_bounded(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(bondgraph.model, "MAX_FLAT_ELEMENTS", 5)
+    monkeypatch.setattr(bondgraph.compose, "MAX_FLAT_ELEMENTS", 5)
     bg = BondGraph("m").add_component("a", _spring()).add_component("b", _spring())
     with pytest.raises(ModelError, match="would have 6 elements once flattened; expected at most 5"):
         bg.add_component("c", _spring())
@@ -441,7 +441,7 @@ def test_a_model_that_multiplies_out_is_refused_once_it_passes_the_size_limit(
     """Ten uses of ten uses of ... a spring: refused once past the size limit, each file read once."""
     from bondgraph.io import schema
 
-    monkeypatch.setattr(bondgraph.model, "MAX_FLAT_ELEMENTS", 5000)
+    monkeypatch.setattr(bondgraph.compose, "MAX_FLAT_ELEMENTS", 5000)
     (tmp_path / "l0.yaml").write_text(SPRING.replace(", power: in", ""))
     for level in range(1, 6):
         uses = "".join(f"  - {{name: c{j}, model: l{level - 1}.yaml}}\n" for j in range(10))

@@ -10,6 +10,7 @@ table compares element-kind strings.
 from __future__ import annotations
 
 import ast
+import functools
 import re
 from collections.abc import Iterable, Iterator
 from dataclasses import dataclass
@@ -180,13 +181,14 @@ def read_imports(module: str, source: str, is_package: bool, modules: Iterable[s
     return found
 
 
-def imports() -> list[Import]:
-    """Every import of every module of the package."""
+@functools.cache
+def imports() -> tuple[Import, ...]:
+    """Every import of every module of the package (read once)."""
     found = []
     for module, path in MODULES.items():
         found += read_imports(module, path.read_text(encoding="utf-8"), path.name == "__init__.py", MODULES,
                               HOOKS.get(module, set()))
-    return found
+    return tuple(found)
 
 
 def cycles(edges: Iterable[Import]) -> list[list[Import]]:
@@ -253,6 +255,7 @@ def test_the_cycle_check_sees_lazy_and_typing_imports_and_spares_only_the_hooks(
     assert knots(for_the_hook, ("bondgraph.c", c)) == []  # C is imported for the hook's signature only
 
 
+@pytest.mark.slow
 def test_the_reader_finds_function_level_imports_in_subpackages() -> None:
     found = {(e.module, e.target): e for e in imports()}
     assert found["bondgraph.model", "bondgraph.render"].hook  # _repr_svg_

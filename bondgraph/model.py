@@ -969,6 +969,7 @@ class BondGraph:
         if problems:
             raise refused(problems)
         clone = self.copy()
+        clone._changing()
         clone._graph.nodes[name]["element"] = made_element(old.spec, fields)
         return clone
 

@@ -15,7 +15,7 @@ from typing import Any
 import networkx as nx
 import numpy as np
 
-from .bulk import Columns, checked_columns
+from .bulk import Columns, checked_columns, paused_collector
 from .checks import check_instance, check_names, describe, is_hierarchical_name, name_problem, refusal, shown
 from .compose import Component, Hierarchy, Port, copy_component
 from .element_checks import (
@@ -298,7 +298,8 @@ class BondGraph:
         """
         state = self._state
         if isinstance(state, Columns):
-            state = self._state = _networkx_graph(state.elements, self.bonds)
+            with paused_collector():  # millions of small objects, none in a reference cycle
+                state = self._state = _networkx_graph(state.elements, self.bonds)
         return state
 
     @property

@@ -23,7 +23,7 @@ import numpy as np
 from .checks import all_plain_names, name_problem, refusal
 from .element_checks import element_problems, kind_fields, parameter_name_problem, value_problem
 from .elements import KINDS, Element, ElementKind, kind_of
-from .errors import ModelError
+from .errors import ModelError, ModelTypeError
 
 __all__ = ["Columns", "checked_columns", "paused_collector"]
 
@@ -74,8 +74,10 @@ class Columns:
     tails: np.ndarray
     heads: np.ndarray
 
-    def __init__(self) -> None:
-        raise TypeError("Columns are made from checked columns only: use BondGraph.from_arrays")
+    def __init__(self, *given: object, **named: object) -> None:
+        raise ModelTypeError(
+            "Columns: expected a store made from checked columns by BondGraph.from_arrays, found a direct call"
+        )
 
     @classmethod
     def _checked(cls, elements: Sequence[Element], tails: np.ndarray, heads: np.ndarray) -> Columns:

@@ -20,6 +20,7 @@ from strategies import build, fixed, graph_specs
 import bondgraph
 from bondgraph import BondGraph
 from bondgraph.bulk import Columns
+from bondgraph.errors import ModelTypeError
 
 PACKAGE = Path(bondgraph.__file__).resolve().parent
 
@@ -124,8 +125,9 @@ def test_copies_and_snapshots_of_a_model_from_columns_share_the_columns_until_th
 
 
 def test_a_store_of_columns_is_made_only_from_checked_columns_and_is_read_only() -> None:
-    with pytest.raises(TypeError):
-        Columns()
+    for call in (lambda: Columns(), lambda: Columns((), np.zeros(0), np.zeros(0))):
+        with pytest.raises(ModelTypeError, match=r"made from checked columns by BondGraph\.from_arrays"):
+            call()
     fast = from_columns(by_hand())
     store = fast._state
     assert isinstance(store, Columns)

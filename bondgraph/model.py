@@ -10,12 +10,14 @@ from dataclasses import dataclass, replace
 from operator import attrgetter
 from pathlib import Path
 from types import MappingProxyType
+from typing import Any
 
 import networkx as nx
 import numpy as np
 
+from .bulk import Columns, checked_columns, paused_collector
 from .checks import check_instance, check_names, describe, is_hierarchical_name, name_problem, refusal, shown
-from .compose import MAX_COMPONENT_DEPTH, MAX_FLAT_ELEMENTS, Component, Port, copy_component, unknown_overrides
+from .compose import Component, Hierarchy, Port, copy_component
 from .element_checks import (
     CHANGEABLE,
     Problem,
@@ -29,7 +31,7 @@ from .element_checks import (
 )
 from .elements import KINDS, Element, FrozenMap, kind_of
 from .errors import ModelError
-from .variables import outermost, qualified, split_name, split_outermost
+from .variables import split_name
 
 __all__ = ["Bond", "AuxState", "BondGraph"]
 
@@ -205,25 +207,19 @@ class BondGraph:
             raise refused(problems)
         self.name = name
         self.description = description
-        self._networkx: nx.DiGraph | None = nx.DiGraph()  # None: made from the columns when first read
-        self._bond_list: list[Bond] | None = []  # None: made from the columns when first read
+        # The one storage state: the networkx graph (its bonds in number order as the graph attribute
+        # "bonds"), or the columns of from_arrays, of which the graph is made when something needs it.
+        self._state: nx.DiGraph | Columns = _networkx_graph((), [])
         self._parameters: dict[str, float | str | None] = {}
         self._aux: list[AuxState] = []
         self._outputs: list[str] = []
-        self._components: dict[str, Component] = {}
-        self._ports: list[Port] = []
-        self._port_elements: dict[str, str] = {}  # "motor.shaft" -> "motor.Jm", for every port of a component
-        self._port_ends: dict[int, tuple[str, str]] = {}  # bond number -> its ends as written, ports included
-        self._joined: dict[str, int] = {}  # port label -> the bond joined there
-        self._inner_bonds: set[int] = set()  # bonds copied from components
+        self._hierarchy: Hierarchy[BondGraph] = Hierarchy()  # the components used, the ports (see compose)
         self._origins: dict[str, str] = {}  # element -> "file line N" where it is defined
         self.source: str | None = None  # how a model file names this graph as a component
         self._files: tuple[Path, ...] = ()  # the files this graph itself was read from (see files)
         self._frozen = False
         self._shared = False  # a snapshot shares the networkx graph until the next change
-        self._elements: tuple[Element, ...] | None = None  # the elements in order, until the next change
-        self._bond_tuple: tuple[Bond, ...] | None = None
-        self._end_positions: tuple[np.ndarray, np.ndarray] | None = None  # see end_positions()
+        self._read: dict[str, Any] = {}  # what was read of the state (elements, bonds, end positions), until a change
         self._valid = False  # validate() found no problem since the last change
         for key, value in (parameters or {}).items():
             self.set_parameter(key, value)
@@ -285,54 +281,32 @@ class BondGraph:
         >>> [str(b) for b in bg.bonds]
         ['bond 1 (V -> J)', 'bond 2 (J -> R1)', 'bond 3 (J -> L1)']
         """
-        from .bulk import from_arrays
-
-        return from_arrays(
-            names, kinds, tails, heads, values=values, inputs=inputs, name=name, description=description,
-            parameters=parameters,
-        )
-
-    def _fill(self, elements: Sequence[Element], positions: tuple[np.ndarray, np.ndarray]) -> None:
-        """Take checked elements and bonds in bulk; the networkx graph is made when it is first read.
-
-        The numeric path (causality, the junction structure, sparse A, B)
-        reads only the elements and the bonds' end positions. A networkx
-        graph costs about two kilobytes per storage and most of a large
-        model's build time, and the bond records another 0.3, so both are
-        made from the positions only when something asks for them (a lookup
-        by name, a change, a drawing).
-        """
-        self._changing()
-        self._elements = tuple(elements)
-        self._end_positions = positions
-        self._bond_list = None
-        self._networkx = None
-
-    @property
-    def _bonds(self) -> list[Bond]:
-        """The bonds in number order (made here from the positions of a graph built in bulk)."""
-        bonds = self._bond_list
-        if bonds is None:
-            assert self._elements is not None and self._end_positions is not None
-            bonds = self._bond_list = _bonds_at(self._elements, self._end_positions)
-        return bonds
-
-    @_bonds.setter
-    def _bonds(self, bonds: list[Bond]) -> None:
-        self._bond_list = bonds
+        bg = cls(name, description=description, parameters=parameters)
+        bg._state, bg._valid = checked_columns(names, kinds, tails, heads, values=values, inputs=inputs)
+        return bg
 
     @property
     def _graph(self) -> nx.DiGraph:
-        """The networkx graph (made here from the columns of a graph built in bulk)."""
-        graph = self._networkx
-        if graph is None:
-            assert self._elements is not None and self._end_positions is not None
-            graph = self._networkx = _networkx_graph(self._elements, self._bonds, self._end_positions)
-        return graph
+        """The networkx graph; a graph held as columns becomes its networkx graph here, once.
 
-    @_graph.setter
-    def _graph(self, graph: nx.DiGraph) -> None:
-        self._networkx = graph
+        The numeric path (causality, the junction structure, sparse A, B)
+        reads only the elements and the bonds' end positions, which the
+        columns are. A networkx graph costs about two kilobytes per storage
+        and most of a large model's build time, and the bond records another
+        0.3, so they are made only when something asks for them (a lookup by
+        name, a change, a drawing).
+        """
+        state = self._state
+        if isinstance(state, Columns):
+            with paused_collector():  # millions of small objects, none in a reference cycle
+                state = self._state = _networkx_graph(state.elements, self.bonds)
+        return state
+
+    @property
+    def _bonds(self) -> list[Bond]:
+        """The bonds in number order, as the networkx graph keeps them (to append to)."""
+        bonds: list[Bond] = self._graph.graph["bonds"]
+        return bonds
 
     def _refuse_if_frozen(self) -> None:
         """Raise on a snapshot: what a result was derived from never changes."""
@@ -345,12 +319,11 @@ class BondGraph:
     def _changing(self) -> None:
         """Called before every change: refuse it on a snapshot, else stop sharing."""
         self._refuse_if_frozen()
-        graph = self._graph  # a graph built in bulk is made now: the change goes through networkx
-        _ = self._bonds  # and so are its bonds, before the positions they are made from are dropped
-        self._elements = self._bond_tuple = self._end_positions = None
+        graph = self._graph  # a graph held as columns becomes its networkx graph: the change goes through it
+        self._read = {}
         self._valid = False
         if self._shared:
-            self._graph = graph.copy()
+            self._state = _copied(graph)
             self._shared = False
 
     def snapshot(self) -> BondGraph:
@@ -368,21 +341,19 @@ class BondGraph:
         """
         if self._frozen:
             return self
-        clone = self._clone(share_columns=True)
-        clone._networkx = self._networkx  # shared; or None, and each makes it from the same columns
-        clone._frozen = True
-        clone._elements, clone._bond_tuple, clone._valid = self._elements, self._bond_tuple, self._valid
-        clone._end_positions = self._end_positions
-        self._shared = True
+        clone = self._clone()
+        clone._state = self._state  # columns never change; a networkx graph is copied here at the next change
+        clone._read, clone._valid, clone._frozen = self._read, self._valid, True
+        self._shared = not isinstance(self._state, Columns)
         return clone
 
     def _same_bonds(self, other: BondGraph) -> bool:
-        """The bonds are the same (of two graphs with the same elements); compared as positions while in bulk."""
-        if self._bond_list is None and other._bond_list is None:
-            mine, theirs = self._end_positions, other._end_positions
-            assert mine is not None and theirs is not None
-            return mine is theirs or all(np.array_equal(a, b) for a, b in zip(mine, theirs))
-        return self._bonds == other._bonds
+        """The bonds are the same (of two graphs with the same elements); compared as positions when in columns."""
+        mine, theirs = self._state, other._state
+        if isinstance(mine, Columns) and isinstance(theirs, Columns):
+            return mine is theirs or (np.array_equal(mine.tails, theirs.tails)
+                                      and np.array_equal(mine.heads, theirs.heads))
+        return self.bonds == other.bonds
 
     @property
     def frozen(self) -> bool:
@@ -400,10 +371,7 @@ class BondGraph:
             and self._parameters == other._parameters
             and self._aux == other._aux
             and self._outputs == other._outputs
-            and self._ports == other._ports
-            and self._port_ends == other._port_ends
-            and [(c.name, c.source, dict(c.parameters)) for c in self._components.values()]
-            == [(c.name, c.source, dict(c.parameters)) for c in other._components.values()]
+            and self._hierarchy.same_as(other._hierarchy)
         )
 
     # -- building -----------------------------------------------------------
@@ -427,7 +395,7 @@ class BondGraph:
         inherited = is_hierarchical_name(name) and name in self._parameters  # a component's (motor.K)
         text = None if inherited else parameter_name_problem(name, "parameter")
         problems = [Problem("name", text, not isinstance(name, str))] if text else []
-        if isinstance(name, str) and name in self._components:
+        if isinstance(name, str) and name in self._hierarchy.components:
             problems.append(Problem("name", f"parameter {name!r}: the name is already used by a component"))
         problem = value_problem(value, f"parameter {shown(name)}")
         if problem:
@@ -502,7 +470,7 @@ class BondGraph:
         problems = element_problems(kind, fields)
         if isinstance(name, str) and name in self._graph:
             problems.append(Problem("name", f"element {name!r}: the name is already used by another element"))
-        elif isinstance(name, str) and name in self._components:
+        elif isinstance(name, str) and name in self._hierarchy.components:
             problems.append(Problem("name", f"element {name!r}: the name is already used by a component"))
         if problems:
             raise refused(problems)
@@ -531,10 +499,10 @@ class BondGraph:
         if wrong:
             raise refused(wrong)
         labels = (tail, head)
-        problems = self._port_problems(tail, head)
+        problems = self._hierarchy.join_problems(tail, head, self._domain_of)
         if problems:
             raise ModelError.collected(problems)
-        tail, head = (self._port_elements.get(end, end) for end in labels)
+        tail, head = map(self._hierarchy.element_at, labels)
         for end in (tail, head):
             if end not in self._graph:
                 problems.append(f"bond {labels[0]!r} -> {labels[1]!r}: unknown element {end!r}")
@@ -550,50 +518,12 @@ class BondGraph:
         bond = Bond(len(self._bonds) + 1, tail, head)
         self._bonds.append(bond)
         self._graph.add_edge(tail, head, bond=bond)
-        if labels != (tail, head):
-            self._port_ends[bond.number] = labels
-            self._joined.update((label, bond.number) for label in labels if label in self._port_elements)
+        self._hierarchy.note_bond(bond.number, labels, (tail, head))
         return bond
 
-    def _port_problems(self, tail: str, head: str) -> list[str]:
-        """Why a bond ``tail -> head`` may not join the ports (or elements) it names."""
-        problems: list[str] = []
-        if not self._components:
-            return problems
-        where = f"bond {tail!r} -> {head!r}"
-        for end in (tail, head):
-            owner = self._components.get(outermost(end))
-            if owner is None:
-                continue
-            if end == owner.name or split_outermost(end)[1] not in {p.name for p in owner.ports}:
-                ports = ", ".join(p.name for p in owner.ports) or "none"
-                problems.append(
-                    f"{where}: {end!r} is not a port of component {owner.name!r} ({owner.model.name}); "
-                    f"a bond reaches into a component only at a port: expected one of {ports}"
-                )
-                continue
-            used = self._joined.get(end)
-            if used is not None:
-                problems.append(f"{where}: port {end!r} is already joined by bond {used}; a port takes one bond")
-            power = self.port(end).power
-            if (power == "in" and end != head) or (power == "out" and end != tail):
-                way = "into" if power == "in" else "out of"
-                problems.append(
-                    f"{where}: port {end!r} takes power {power} (the half-arrow points {way} component "
-                    f"{owner.name!r}); write the bond the other way round"
-                )
-        domains = [(end, self._domain_at(end)) for end in (tail, head)]
-        at_port = any(end in self._port_elements for end in (tail, head))
-        if at_port and all(domain is not None for _, domain in domains) and domains[0][1] != domains[1][1]:
-            (a, da), (b, db) = domains
-            problems.append(f"{where}: joins {a!r} ({da}) to {b!r} ({db}); expected two ends of one domain")
-        return problems
-
-    def _domain_at(self, end: str) -> str | None:
-        """The domain declared at a bond end: a port's, or a plain element's own."""
-        if end in self._port_elements:
-            return self.port(end).domain
-        if end in self._graph and not self.element(end).spec.is_two_port:  # a TF or GY joins two domains
+    def _domain_of(self, end: str) -> str | None:
+        """The domain declared by element ``end`` (None for a TF or GY, which joins two domains, or no element)."""
+        if end in self._graph and not self.element(end).spec.is_two_port:
             return self.element(end).domain
         return None
 
@@ -669,58 +599,27 @@ class BondGraph:
             problems.append(Problem("source", f"component {shown(name)}: source: expected text, found {shown(source)}",
                                     True))
         if not problems:
-            problems += self._component_problems(name, component, given)
+            taken = name in self._graph or name in self._hierarchy.components or name in self._parameters
+            problems += self._hierarchy.use_problems(name, component, given, taken=taken, model=self.name,
+                                                     size=len(self))
         if problems:
             raise refused(problems)
         made = copy_component(name, component, given)
         for element in made.elements:
             self._graph.add_node(element.name, element=element)
         self._parameters.update(made.parameters)
+        first = len(self._bonds) + 1
         for tail, head in made.bonds:  # the component's own bonds, checked when it was built
             bond = Bond(len(self._bonds) + 1, tail, head)
             self._bonds.append(bond)
             self._graph.add_edge(tail, head, bond=bond)
-            self._inner_bonds.add(bond.number)
         self._aux += [AuxState(*aux) for aux in made.aux]
         self._origins.update(made.origins)
-        self._port_elements.update(made.ports)
-        self._components[name] = Component(
+        use = Component(
             name, component.snapshot(), FrozenMap(given), source if source is not None else component.source, where
         )
+        self._hierarchy.use(use, made, range(first, len(self._bonds) + 1))
         return self
-
-    def _component_problems(self, name: str, component: BondGraph, given: Mapping[str, object]) -> list[Problem]:
-        where = f"component {name!r} ({component.name})"
-        problems: list[Problem] = []
-        if name in self._graph or name in self._components or name in self._parameters:
-            problems.append(Problem("name", f"{where}: the name is already used in model {self.name!r}"))
-        if not component.ports:
-            problems.append(Problem(
-                "component", f"{where}: expected a bond graph with ports (see expose), found one with none"
-            ))
-        unknown = unknown_overrides(component, given)
-        if unknown:
-            known = ", ".join(component.parameters) or "none"
-            problems.append(Problem(
-                "parameters",
-                f"{where}: parameters {', '.join(map(repr, unknown))} are not parameters of the component; "
-                f"expected some of {known}",
-            ))
-        for key, value in given.items():
-            problem = value_problem(value, f"{where} parameter {key!r}") if key not in unknown else None
-            if problem:
-                problems.append(problem._replace(field="parameters", key=key))
-        if component.depth + 1 > MAX_COMPONENT_DEPTH:
-            problems.append(Problem(
-                "component", f"{where}: components nest deeper than {MAX_COMPONENT_DEPTH} levels"
-            ))
-        if len(self) + len(component) > MAX_FLAT_ELEMENTS:
-            problems.append(Problem(
-                "component",
-                f"{where}: the model would have {len(self) + len(component)} elements once flattened; "
-                f"expected at most {MAX_FLAT_ELEMENTS}",
-            ))
-        return problems
 
     def expose(
         self, name: str, at: str, *, domain: str | None = None, power: str | None = None
@@ -751,39 +650,21 @@ class BondGraph:
         """
         self._changing()
         port = Port(name, at, domain, power)
-        problems = port.problems()
-        if not problems:
-            if any(p.name == name for p in self._ports):
-                problems.append(f"port {name!r}: the name is already used by another port")
-            if name in self._graph or name in self._components:
-                problems.append(f"port {name!r}: the name is already used by an element or component")
-            if at not in self._graph and at not in self._port_elements:
-                inner = ", ".join(self._port_elements) or "none"
-                problems.append(
-                    f"port {name!r}: at: expected an element of model {self.name!r} or a port of one of its "
-                    f"components ({inner}), found {at!r}"
-                )
-            elif at not in self._graph:
-                problems += [text for text in self._port_problems(at, at) if "already joined" in text]
-                inner_domain = self.port(at).domain
-                if domain is not None and inner_domain is not None and domain != inner_domain:
-                    problems.append(f"port {name!r} ({domain}) passes up port {at!r} of domain {inner_domain}")
-            elif "." in at:
-                problems.append(f"port {name!r}: at {at!r} is inside a component: expected one of its ports")
+        problems = self._hierarchy.expose_problems(port, self.name, self._graph.__contains__)
         if problems:
             raise ModelError.collected(problems)
-        self._ports.append(port)
+        self._hierarchy.ports.append(port)
         return self
 
     @property
     def ports(self) -> tuple[Port, ...]:
         """The power ports of this graph (see :meth:`expose`)."""
-        return tuple(self._ports)
+        return tuple(self._hierarchy.ports)
 
     @property
-    def components(self) -> tuple[Component, ...]:
+    def components(self) -> tuple[Component[BondGraph], ...]:
         """The components this graph uses, in the order they were added."""
-        return tuple(self._components.values())
+        return tuple(self._hierarchy.components.values())
 
     @property
     def origins(self) -> Mapping[str, str]:
@@ -793,22 +674,22 @@ class BondGraph:
     @property
     def port_ends(self) -> Mapping[int, tuple[str, str]]:
         """The bonds that join ports: bond number -> its ends as written (``("E", "motor.v")``)."""
-        return MappingProxyType(self._port_ends)
+        return MappingProxyType(self._hierarchy.port_ends)
 
     @property
     def ports_inside(self) -> Mapping[str, str]:
         """Every port of the components used: label (``"motor.shaft"``) -> the element it joins."""
-        return MappingProxyType(self._port_elements)
+        return MappingProxyType(self._hierarchy.port_elements)
 
     @property
     def inner_bonds(self) -> frozenset[int]:
         """The numbers of the bonds copied from components."""
-        return frozenset(self._inner_bonds)
+        return frozenset(self._hierarchy.inner_bonds)
 
     @property
     def depth(self) -> int:
         """How deep components nest in this graph: 0 for a flat one."""
-        return max((1 + c.model.depth for c in self._components.values()), default=0)
+        return self._hierarchy.depth
 
     def note_origin(self, name: str, where: str) -> None:
         """Record where element ``name`` is defined (``"model.yaml line 7"``), for messages."""
@@ -836,10 +717,7 @@ class BondGraph:
         >>> bgt.BondGraph("built").files
         ()
         """
-        found = dict.fromkeys(self._files)
-        for use in self._components.values():
-            found.update(dict.fromkeys(use.model.files))
-        return tuple(found)
+        return tuple(dict.fromkeys([*self._files, *self._hierarchy.files()]))
 
     def note_file(self, path: str | os.PathLike[str]) -> None:
         """Record that this graph was read from file ``path`` (see :attr:`files`); the loader calls it."""
@@ -852,32 +730,21 @@ class BondGraph:
         """The port ``"motor.shaft"`` of a component (or ``"shaft"``, one of this graph's own)."""
         if not isinstance(label, str):
             raise refusal("port", "a port name (text)", label, error=ModelError, argument="label", wrong=True)
-        owner, rest = split_outermost(label)
-        found = None
-        if owner in self._components and rest:
-            component = self._components[owner].model
-            found = next((p for p in component.ports if p.name == rest), None)
-        elif not rest:
-            found = next((p for p in self._ports if p.name == label), None)
-        if found is None:
-            raise ModelError(f"expected a port named {shown(label)}; there is none", names=[label])
-        return found
+        return self._hierarchy.port(label)
 
     def port_element(self, name: str) -> str:
         """The element an own port ``name`` joins (through inner components' ports)."""
-        port = self.port(name)
-        return self._port_elements.get(port.at, port.at)
+        self.port(name)  # refuses a label that is not text
+        return self._hierarchy.port_element(name)
 
     def port_bond(self, label: str) -> Bond | None:
         """The bond joined at port ``label`` (``"gear.out"``), or None if it is open."""
-        number = self._joined.get(label) if isinstance(label, str) else None
-        return None if number is None else self._bonds[number - 1]
+        number = self._hierarchy.joined.get(label) if isinstance(label, str) else None
+        return None if number is None else self.bonds[number - 1]
 
     def open_ports(self) -> tuple[str, ...]:
         """The ports of used components that no bond joins and no own port passes up."""
-        passed = {p.at for p in self._ports}
-        joined = self._joined
-        return tuple(label for label in self._port_elements if label not in joined and label not in passed)
+        return self._hierarchy.open_ports()
 
     def add_aux_state(self, name: str, bond: tuple[str, str], var: str = "f") -> BondGraph:
         """Add a state ``name`` whose rate is the flow (or effort) on ``bond``.
@@ -934,16 +801,25 @@ class BondGraph:
     @property
     def elements(self) -> tuple[Element, ...]:
         """The elements, in insertion order."""
-        if self._elements is None:
-            self._elements = tuple(element for _, element in self._graph.nodes(data="element"))
-        return self._elements
+        found: tuple[Element, ...] | None = self._read.get("elements")
+        if found is None:
+            state = self._state
+            found = self._read["elements"] = (
+                state.elements if isinstance(state, Columns)
+                else tuple(element for _, element in state.nodes(data="element"))
+            )
+        return found
 
     @property
     def bonds(self) -> tuple[Bond, ...]:
         """The bonds, in number order."""
-        if self._bond_tuple is None:
-            self._bond_tuple = tuple(self._bonds)
-        return self._bond_tuple
+        found: tuple[Bond, ...] | None = self._read.get("bonds")
+        if found is None:
+            state = self._state
+            found = self._read["bonds"] = (
+                _bonds_at(state) if isinstance(state, Columns) else tuple(state.graph["bonds"])
+            )
+        return found
 
     def end_positions(self) -> tuple[np.ndarray, np.ndarray]:
         """Each bond's tail and head as positions in :attr:`elements`: two read-only integer arrays.
@@ -961,14 +837,20 @@ class BondGraph:
         >>> tails.tolist(), heads.tolist()
         ([0, 1], [1, 2])
         """
-        if self._end_positions is None:
-            index = {element.name: position for position, element in enumerate(self.elements)}
-            tails = np.fromiter((index[b.tail] for b in self._bonds), dtype=np.int64, count=len(self._bonds))
-            heads = np.fromiter((index[b.head] for b in self._bonds), dtype=np.int64, count=len(self._bonds))
-            self._end_positions = (tails, heads)
-        for column in self._end_positions:
-            column.flags.writeable = False
-        return self._end_positions
+        found: tuple[np.ndarray, np.ndarray] | None = self._read.get("positions")
+        if found is None:
+            state = self._state
+            if isinstance(state, Columns):
+                found = (state.tails, state.heads)
+            else:
+                index = {element.name: position for position, element in enumerate(self.elements)}
+                bonds = self.bonds
+                tails = np.fromiter((index[b.tail] for b in bonds), dtype=np.int64, count=len(bonds))
+                heads = np.fromiter((index[b.head] for b in bonds), dtype=np.int64, count=len(bonds))
+                tails.flags.writeable = heads.flags.writeable = False
+                found = (tails, heads)
+            self._read["positions"] = found
+        return found
 
     @property
     def parameters(self) -> Mapping[str, float | str | None]:
@@ -985,12 +867,14 @@ class BondGraph:
 
     @property
     def graph(self) -> nx.DiGraph:
-        """A frozen copy of the underlying networkx graph."""
-        return nx.freeze(self._graph.copy())
+        """A frozen copy of the underlying networkx graph: elements as node data, bonds as edge data."""
+        made = self._graph.copy()
+        del made.graph["bonds"]  # the order of the bonds, which the bonds' numbers give
+        return nx.freeze(made)
 
     def element(self, name: str) -> Element:
         """The element called ``name``."""
-        node = self._graph._node.get(name) if isinstance(name, str) else None
+        node = self._graph.nodes.get(name) if isinstance(name, str) else None
         if node is not None:
             return node["element"]
         if not isinstance(name, str):
@@ -1003,7 +887,7 @@ class BondGraph:
         See :meth:`~bondgraph.elements.Element.constant_name`.
         """
         owner, key = split_name(name) if isinstance(name, str) else ("", "")
-        node = self._graph._node.get(owner)
+        node = self._graph.nodes.get(owner)
         if node is None or key not in node["element"].params:
             return None
         return node["element"], key
@@ -1031,7 +915,7 @@ class BondGraph:
     def __hash__(self) -> int:
         if not self._frozen:
             raise TypeError("a BondGraph that can change is not hashable; hash its .snapshot()")
-        return hash((self.name, self.elements, tuple(self._bonds)))
+        return hash((self.name, self.elements, self.bonds))
 
     def __contains__(self, name: object) -> bool:
         return name in self._graph
@@ -1040,11 +924,12 @@ class BondGraph:
         return iter(self.elements)
 
     def __len__(self) -> int:
-        graph = self._networkx  # a graph being built asks its length after every add: O(1) either way
-        return graph.number_of_nodes() if graph is not None else len(self.elements)
+        state = self._state  # a graph being built asks its length after every add: O(1) either way
+        return len(state.elements) if isinstance(state, Columns) else state.number_of_nodes()
 
     def __repr__(self) -> str:
-        count = len(self._bond_list) if self._bond_list is not None else len(self.end_positions()[0])
+        state = self._state
+        count = len(state.tails) if isinstance(state, Columns) else len(state.graph["bonds"])
         return f"BondGraph({self.name!r}, {len(self)} elements, {count} bonds)"
 
     def _repr_svg_(self) -> str:
@@ -1085,33 +970,25 @@ class BondGraph:
         if problems:
             raise refused(problems)
         clone = self.copy()
+        clone._changing()
         clone._graph.nodes[name]["element"] = made_element(old.spec, fields)
         return clone
 
     def copy(self) -> BondGraph:
         """An independent copy that can be changed (also of a snapshot)."""
         clone = self._clone()
-        clone._graph = self._graph.copy()
+        state = self._state  # columns never change: the copy makes its own networkx graph when it changes
+        clone._state = state if isinstance(state, Columns) else _copied(state)
         return clone
 
-    def _clone(self, share_columns: bool = False) -> BondGraph:
-        """A new graph with copies of everything but the networkx graph.
-
-        ``share_columns`` (for a snapshot, which never changes): a graph still
-        held as columns gives the clone the same columns instead of its bond
-        records. A copy that can change gets the records, since its networkx
-        graph may then be changed in place.
-        """
+    def _clone(self) -> BondGraph:
+        """A new graph with copies of everything but the storage state, which the caller gives it."""
         clone = BondGraph(self.name, description=self.description)
-        if share_columns and self._bond_list is None:
-            clone._bond_list, clone._elements, clone._end_positions = None, self._elements, self._end_positions
-        else:
-            clone._bond_list = list(self._bonds)
-        for key in ("_aux", "_outputs", "_ports"):
+        for key in ("_aux", "_outputs"):
             setattr(clone, key, list(getattr(self, key)))
-        for key in ("_parameters", "_components", "_port_elements", "_port_ends", "_joined", "_origins"):
+        for key in ("_parameters", "_origins"):
             setattr(clone, key, dict(getattr(self, key)))
-        clone._inner_bonds = set(self._inner_bonds)
+        clone._hierarchy = self._hierarchy.copy()
         clone.source = self.source
         clone._files = self._files
         return clone
@@ -1129,19 +1006,9 @@ class BondGraph:
         >>> BondGraph("m").add("C1", "C", value=1.0).problems_by_name()
         [('C1', "element 'C1' (C): a 1-port needs exactly 1 bond, found 0")]
         """
-        found: list[tuple[str, str]] = []
-        open_ports = set(self.open_ports())
-        for use in self._components.values():
-            labels = [qualified(use.name, p.name) for p in use.ports]
-            if all(label in open_ports for label in labels):
-                at = f" ({use.where})" if use.where else ""
-                found.append((
-                    use.name,
-                    f"component {use.name!r} ({use.model.name}){at}: none of its ports "
-                    f"{', '.join(p.name for p in use.ports)} is joined to the model; expected at least one bond",
-                ))
-        outs = Counter(map(attrgetter("tail"), self._bonds))
-        ins = Counter(map(attrgetter("head"), self._bonds))
+        found = self._hierarchy.unjoined_uses()
+        outs = Counter(map(attrgetter("tail"), self.bonds))
+        ins = Counter(map(attrgetter("head"), self.bonds))
         ports = {kind: spec.ports for kind, spec in KINDS.items()}
         for element in self.elements:
             incoming = ins[element.name]
@@ -1181,38 +1048,34 @@ def _degree_problem(element: Element, incoming: int, outgoing: int) -> str:
     )
 
 
-def _networkx_graph(
-    elements: Sequence[Element], bonds: Sequence[Bond], positions: tuple[np.ndarray, np.ndarray]
-) -> nx.DiGraph:
-    """The graph :meth:`BondGraph.add` and :meth:`BondGraph.connect` would make, written in bulk.
+def _networkx_graph(elements: Iterable[Element], bonds: Sequence[Bond]) -> nx.DiGraph:
+    """The graph :meth:`BondGraph.add` and :meth:`BondGraph.connect` would make, made in bulk.
 
-    ``add_nodes_from`` and ``add_edges_from`` cost about ten microseconds
-    per element; networkx's documented dict-of-dicts layout is written
-    directly instead, reaching each element's adjacency by position rather
-    than by name (in a graph of millions of names, every lookup by name is a
-    cache miss).
+    Elements are node data (``"element"``), bonds edge data (``"bond"``),
+    and the graph attribute ``"bonds"`` lists the bonds in number order.
     """
-    names = [e.name for e in elements]
-    graph = nx.DiGraph()
-    graph._node = dict(zip(names, [{"element": e} for e in elements]))
-    succ: list[dict[str, dict[str, Bond]]] = [{} for _ in names]
-    pred: list[dict[str, dict[str, Bond]]] = [{} for _ in names]
-    for bond, at_tail, at_head in zip(bonds, positions[0].tolist(), positions[1].tolist()):
-        succ[at_tail][bond.head] = pred[at_head][bond.tail] = {"bond": bond}
-    graph._succ = graph._adj = dict(zip(names, succ))
-    graph._pred = dict(zip(names, pred))
+    graph = nx.DiGraph(bonds=list(bonds))
+    graph.add_nodes_from((element.name, {"element": element}) for element in elements)
+    graph.add_edges_from((bond.tail, bond.head, {"bond": bond}) for bond in bonds)
     return graph
 
 
-def _bonds_at(elements: Sequence[Element], positions: tuple[np.ndarray, np.ndarray]) -> list[Bond]:
-    """Bond records numbered from 1, their ends named from the positions in ``elements``."""
-    names = [e.name for e in elements]
+def _copied(graph: nx.DiGraph) -> nx.DiGraph:
+    """A copy of a model's networkx graph that can change on its own (its list of bonds too)."""
+    made = graph.copy()
+    made.graph["bonds"] = list(graph.graph["bonds"])
+    return made
+
+
+def _bonds_at(columns: Columns) -> tuple[Bond, ...]:
+    """Bond records numbered from 1, their ends named from the positions in the columns' elements."""
+    names = [e.name for e in columns.elements]
     new, set_field = object.__new__, object.__setattr__
     bonds = []
-    for number, tail, head in zip(range(1, len(positions[0]) + 1), positions[0].tolist(), positions[1].tolist()):
+    for number, tail, head in zip(range(1, len(columns.tails) + 1), columns.tails.tolist(), columns.heads.tolist()):
         bond = new(Bond)
         set_field(bond, "number", number)
         set_field(bond, "tail", names[tail])
         set_field(bond, "head", names[head])
         bonds.append(bond)
-    return bonds
+    return tuple(bonds)

@@ -54,7 +54,7 @@ def flat(n: int) -> bgt.BondGraph:
     return bg
 
 
-def timed(build: object) -> tuple[float, float, float, bgt.LinearSystem]:
+def timed(build: object) -> tuple[float, float, float, bgt.linear.LinearSystem]:
     start = time.perf_counter()
     bg = build() if callable(build) else None
     loaded = time.perf_counter() - start

@@ -134,7 +134,7 @@ def warm_up(symbolic: bool) -> None:
         eqs.linearize()
         simulate_step(eqs, 0.1)
         eqs.latex()
-        bondgraph.loads(bondgraph.dump(bg))
+        bondgraph.loads(bondgraph.dumps(bg))
 
 
 def worker_symbolic(n: int, skip: Sequence[str]) -> None:
@@ -172,7 +172,7 @@ def worker_target200(n: int, skip: Sequence[str]) -> None:
     from benchmarks.models import chain
 
     warm_up(True)
-    text = bondgraph.dump(chain(n))
+    text = bondgraph.dumps(chain(n))
     clock = Clock()
     bg = timed("load", lambda: bondgraph.loads(text))
     causality = timed("causality", lambda: bondgraph.assign_causality(bg))

@@ -10,11 +10,17 @@ The pipeline runs one way; every stage returns a new immutable result::
         .numeric()                   -> NumericModel    (lambdified f(t, x, u))
 
 then ``simulate``, ``step_metrics``, ``transfer_function``, ``stability``,
-``closed_loop`` and the other names of :data:`__all__`. The subpackages
-:mod:`bondgraph.io`, :mod:`bondgraph.simulation`, :mod:`bondgraph.analysis`
-and :mod:`bondgraph.render` hold the rest of each job. The camera
-tilt-mechanism paper is an application of these names, imported on its own:
-``from bondgraph.tilt import reproduce``.
+``closed_loop`` and the other names of :data:`__all__`: the model, reading
+and writing it, the stages, simulation, the analyses, the studies, the
+controllers, and the errors a caller catches. Each name is one concept.
+The result types and the rest of each job stay in their modules
+(:mod:`bondgraph.errors` holds every error and warning,
+:mod:`bondgraph.derive` the causality and equations, :mod:`bondgraph.linear`,
+:mod:`bondgraph.io`, :mod:`bondgraph.library`, :mod:`bondgraph.simulation`,
+:mod:`bondgraph.analysis`, :mod:`bondgraph.studies`, :mod:`bondgraph.render`,
+:mod:`bondgraph.export`), reached as attributes (``bondgraph.errors.BudgetError``).
+The camera tilt-mechanism paper is an application of these names, imported
+on its own: ``from bondgraph.tilt import reproduce``.
 
 Each name is imported from its module the first time it is used, so
 ``import bondgraph`` stays quick and loads neither scipy, python-control nor
@@ -47,180 +53,102 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from .analysis import (
         closed_loop,
-        comparison_table,
         frequency_response,
-        gain,
+        gain_controller,
         gain_for_damping,
-        pd,
+        pd_controller,
         pole_zero,
-        relative_error,
         stability,
-        step_grid,
         step_metrics,
         symbolic_transfer_function,
         transfer_function,
     )
-    from .compose import Component, Port
-    from .derive import (
-        AlgebraicLoop,
-        Causality,
-        DependentStorage,
-        StateEquations,
-        assign_causality,
-        derive_equations,
-        sparse_linearize,
-    )
-    from .derive.hamiltonian import PortHamiltonian
-    from .elements import KINDS, Element
-    from .errors import (
-        AlgebraicLoopError,
-        BondGraphError,
-        BudgetError,
-        CausalConflictError,
-        DomainError,
-        ModelError,
-        ModelFileError,
-        OpenPortWarning,
-        ParameterError,
-        SingularityWarning,
-    )
-    from .export import export
-    from .expr import parse_expression
-    from .io import dump, load, load_model, loads, model_names, model_path
-    from .linear import LinearSystem
-    from .model import AuxState, Bond, BondGraph
-    from .numeric import NumericModel
+    from .derive import StateEquations, assign_causality, derive_equations, sparse_linearize
+    from .errors import BondGraphError, ModelError, ModelFileError, ParameterError
+    from .export import export_code
+    from .io import dump, dumps, load, loads
+    from .library import load_model
+    from .model import BondGraph
     from .render import draw
-    from .simulation import SimulationResult, find_equilibrium, simulate, step_response
-    from .studies import FitResult, Sensitivity, SobolIndices, fit, monte_carlo, sensitivity, sobol, sweep
+    from .simulation import find_equilibrium, simulate, step_response
+    from .studies import fit, monte_carlo, sensitivity, sobol, sweep
 
 __version__ = "0.1.0"
 
 #: Each public name and the module it is imported from on first use.
 _LAZY: dict[str, str] = {
-    "AlgebraicLoop": ".derive",
-    "AlgebraicLoopError": ".errors",
-    "AuxState": ".model",
-    "Bond": ".model",
-    "Component": ".compose",
-    "Port": ".compose",
-    "PortHamiltonian": ".derive.hamiltonian",
-    "FitResult": ".studies",
-    "Sensitivity": ".studies",
-    "SobolIndices": ".studies",
-    "fit": ".studies",
-    "monte_carlo": ".studies",
-    "sensitivity": ".studies",
-    "sobol": ".studies",
-    "sweep": ".studies",
     "BondGraph": ".model",
     "BondGraphError": ".errors",
-    "BudgetError": ".errors",
-    "CausalConflictError": ".errors",
-    "Causality": ".derive",
-    "DependentStorage": ".derive",
-    "DomainError": ".errors",
-    "Element": ".elements",
-    "KINDS": ".elements",
-    "LinearSystem": ".linear",
     "ModelError": ".errors",
     "ModelFileError": ".errors",
-    "NumericModel": ".numeric",
     "ParameterError": ".errors",
-    "SimulationResult": ".simulation",
-    "SingularityWarning": ".errors",
-    "OpenPortWarning": ".errors",
     "StateEquations": ".derive",
     "assign_causality": ".derive",
     "closed_loop": ".analysis",
-    "comparison_table": ".analysis",
     "derive_equations": ".derive",
     "draw": ".render",
     "dump": ".io",
-    "export": ".export",
+    "dumps": ".io",
+    "export_code": ".export",
     "find_equilibrium": ".simulation",
+    "fit": ".studies",
     "frequency_response": ".analysis",
-    "gain": ".analysis",
+    "gain_controller": ".analysis",
     "gain_for_damping": ".analysis",
     "load": ".io",
-    "load_model": ".io",
+    "load_model": ".library",
     "loads": ".io",
-    "model_names": ".io",
-    "model_path": ".io",
-    "parse_expression": ".expr",
-    "pd": ".analysis",
+    "monte_carlo": ".studies",
+    "pd_controller": ".analysis",
     "pole_zero": ".analysis",
-    "relative_error": ".analysis",
+    "sensitivity": ".studies",
     "simulate": ".simulation",
+    "sobol": ".studies",
     "sparse_linearize": ".derive",
     "stability": ".analysis",
-    "step_grid": ".analysis",
     "step_metrics": ".analysis",
     "step_response": ".simulation",
+    "sweep": ".studies",
     "symbolic_transfer_function": ".analysis",
     "transfer_function": ".analysis",
 }
 
-#: The subpackages, imported on first use as attributes (``bondgraph.render.draw``).
-_SUBPACKAGES = ("analysis", "checks", "io", "library", "render", "simulation", "studies")
+#: The modules, imported on first use as attributes (``bondgraph.errors.BudgetError``).
+_SUBPACKAGES = (
+    "analysis", "checks", "compose", "derive", "elements", "errors", "export", "expr", "functions", "io",
+    "library", "linear", "model", "numeric", "render", "simulation", "studies", "variables",
+)
 
 __all__ = [
-    "AlgebraicLoop",
-    "AlgebraicLoopError",
-    "AuxState",
-    "Bond",
     "BondGraph",
     "BondGraphError",
-    "BudgetError",
-    "CausalConflictError",
-    "Causality",
-    "Component",
-    "DependentStorage",
-    "DomainError",
-    "Element",
-    "FitResult",
-    "KINDS",
-    "LinearSystem",
     "ModelError",
     "ModelFileError",
-    "NumericModel",
-    "OpenPortWarning",
     "ParameterError",
-    "Port",
-    "PortHamiltonian",
-    "Sensitivity",
-    "SimulationResult",
-    "SingularityWarning",
-    "SobolIndices",
     "StateEquations",
     "assign_causality",
     "closed_loop",
-    "comparison_table",
     "derive_equations",
     "draw",
     "dump",
-    "export",
+    "dumps",
+    "export_code",
     "find_equilibrium",
     "fit",
     "frequency_response",
-    "gain",
+    "gain_controller",
     "gain_for_damping",
     "load",
     "load_model",
     "loads",
-    "model_names",
-    "model_path",
     "monte_carlo",
-    "parse_expression",
-    "pd",
+    "pd_controller",
     "pole_zero",
-    "relative_error",
     "sensitivity",
     "simulate",
     "sobol",
     "sparse_linearize",
     "stability",
-    "step_grid",
     "step_metrics",
     "step_response",
     "sweep",

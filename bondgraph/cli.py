@@ -61,8 +61,8 @@ def _model_argument(text: str) -> Path:
     path = Path(text)
     if path.exists() or text.endswith((".yaml", ".yml")) or "/" in text:
         return path
-    if text in bgt.model_names():
-        return bgt.model_path(text)
+    if text in bgt.library.model_names():
+        return bgt.library.model_path(text)
     return path
 
 
@@ -71,7 +71,7 @@ def _load(text: str) -> tuple[bgt.BondGraph, Path]:
     if not path.exists():
         raise bgt.ModelFileError(
             f"{text}: no such file, and no bundled model of that name "
-            f"(bundled: {', '.join(bgt.model_names())})"
+            f"(bundled: {', '.join(bgt.library.model_names())})"
         )
     return bgt.load(path), path
 
@@ -163,7 +163,7 @@ def _number(text: str, where: str) -> float:
 
 
 def _signal(text: str, where: str) -> str:
-    bgt.parse_expression(text, where=where, allowed=())
+    bgt.expr.parse_expression(text, where=where, allowed=())
     return text
 
 
@@ -267,7 +267,7 @@ def _in_cli_terms(error: BaseException, command: str | None) -> str:
     >>> error = bgt.ParameterError.about("u", "model 'm': no value for input(s) u_V", advice="give u={...}")
     >>> _in_cli_terms(error, "simulate")
     "--input: model 'm': no value for input(s) u_V; give each with --input NAME=EXPR (a number or a formula of t)"
-    >>> error = bgt.BudgetError("m: 20000 steps; raise max_steps=", "max_steps", 20000, 20000, "m: 20000 steps")
+    >>> error = bgt.errors.BudgetError("m: 20000 steps; raise max_steps=", "max_steps", 20000, 20000, "m: 20000 steps")
     >>> _in_cli_terms(error, "simulate")
     'm: 20000 steps; raise it with --max-steps N (default 50000, 20000 for Radau, BDF and midpoint)'
     >>> _in_cli_terms(error, "analyze")
@@ -282,7 +282,7 @@ def _in_cli_terms(error: BaseException, command: str | None) -> str:
     advice = _ADVICE.get(error.argument, "").format(
         MAX_STEPS=budget.MAX_STEPS, MAX_IMPLICIT_STEPS=budget.MAX_IMPLICIT_STEPS, MAX_MEMORY=budget.MAX_MEMORY
     )
-    if isinstance(error, bgt.BudgetError):
+    if isinstance(error, bgt.errors.BudgetError):
         return f"{error.detail}; {advice}"
     text = f"{flag}: {error.detail}"
     return f"{text}; {advice}" if error.advice and advice else text
@@ -377,7 +377,7 @@ def cmd_check(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     try:
         bg, path = _load(args.model)
         causality = bgt.assign_causality(bg)
-    except bgt.CausalConflictError as error:
+    except bgt.errors.CausalConflictError as error:
         out(f"{path}: causal conflict: {error}")
         if expected and expected.get("error") == "causal_conflict":
             out("matches the expected causal conflict")
@@ -479,7 +479,7 @@ def cmd_simulate(args: argparse.Namespace, out: Callable[[str], None]) -> int:
             eqs, args.t, x0=x0 or None, u=inputs or None, method=args.method, progress=False if args.quiet else None,
             max_steps=args.max_steps, max_memory=args.max_memory,
         )
-    except bgt.BudgetError:
+    except bgt.errors.BudgetError:
         raise
     except bgt.BondGraphError as error:
         raise _naming_large_values(error, args.t, inputs, x0) from None
@@ -515,12 +515,12 @@ def _naming_large_values(
 
     Examples
     --------
-    >>> error = bgt.DomainError("model 'm': d(x)/dt is not finite at t = 0.1")
+    >>> error = bgt.errors.DomainError("model 'm': d(x)/dt is not finite at t = 0.1")
     >>> text = str(_naming_large_values(error, 1.0, {"u_V": "1e300*sin(t)", "w": "2"}, {}))
     >>> text.split("; ")[1]
     '--input u_V=1e300*sin(t) reaches 8.41e+299 on [0, 1]: the solution overflows (a float holds at most 1.8e+308)'
     """
-    if not isinstance(error, bgt.DomainError):
+    if not isinstance(error, bgt.errors.DomainError):
         return error
     sizes = {f"--input {name}={text}": _largest(text, end) for name, text in inputs.items()}
     sizes.update({f"--x0 {name}={value:g}": abs(value) for name, value in x0.items()})
@@ -537,7 +537,7 @@ def _naming_large_values(
 def _largest(text: str, end: float) -> float:
     """The largest magnitude of the signal ``text`` at 11 times over [0, end] (0 if it cannot be told)."""
     try:
-        expression = bgt.parse_expression(text, allowed=())
+        expression = bgt.expr.parse_expression(text, allowed=())
         time = [symbol for symbol in expression.free_symbols if str(symbol) == "t"]
         values = [abs(complex(expression.subs({s: float(t) for s in time}).evalf()))
                   for t in np.linspace(0.0, end, 11)]
@@ -592,7 +592,7 @@ def _write_csv(path: Path, table: dict[str, np.ndarray], inputs: Sequence[Path])
     bgt.io.files.write_atomically(path, write, inputs=inputs)
 
 
-def _hidden_modes(lin: bgt.LinearSystem, source: str, target: str) -> list[complex]:
+def _hidden_modes(lin: bgt.linear.LinearSystem, source: str, target: str) -> list[complex]:
     """The eigenvalues the channel cannot excite or see (none when the test does not apply)."""
     if source not in lin.inputs or target not in lin.outputs or len(lin.states) > 500:
         return []
@@ -636,12 +636,17 @@ def cmd_analyze(args: argparse.Namespace, out: Callable[[str], None]) -> int:
         bgt.render.plot_bode(frequencies, bode, input=source, output=target)
     if step is not None:
         # Over the window the metrics were read from, so that the settling time is in the picture.
-        window = _finite_or_none(getattr(metrics, "window", None))
-        grid = np.linspace(0.0, window, 2001) if window else None
-        response = bgt.analysis.step_response(lin, grid, input=args.input, output=args.output)
-        bgt.render.plot_step(response.t, response.y, step, title=f"step response: {channel}", ylabel=target,
+        window = _finite_or_none(getattr(metrics, "window", None)) or _step_window(report.eigenvalues)
+        response = bgt.step_response(lin, source, timepts=np.linspace(0.0, window, 2001))
+        bgt.render.plot_step(response.t, response[target], step, title=f"step response: {channel}", ylabel=target,
                              metrics=metrics)
     return 0
+
+
+def _step_window(eigenvalues: Any) -> float:
+    """The span of a step picture when the step metrics give none: ten time constants of the slowest mode, or 1 s."""
+    rates = [abs(z) for z in eigenvalues if abs(z) > 0.0]
+    return 10.0 / min(rates) if rates else 1.0
 
 
 def _metric(metrics: Any, name: str) -> float | None:
@@ -713,7 +718,7 @@ def step_lines(metrics: Any, settling: float) -> list[tuple[str, str]]:
 
 def cmd_export(args: argparse.Namespace, out: Callable[[str], None]) -> int:
     eqs, _ = _equations(args)
-    written = bgt.export(eqs, args.file, to=args.to, kind=args.kind, step=args.step)
+    written = bgt.export_code(eqs, args.file, to=args.to, kind=args.kind, step=args.step)
     out("wrote " + ", ".join(str(path) for path in written))
     return 0
 
@@ -928,8 +933,8 @@ def cmd_reproduce(args: argparse.Namespace, out: Callable[[str], None]) -> int:
 
 
 def cmd_models(args: argparse.Namespace, out: Callable[[str], None]) -> int:
-    for name in bgt.model_names():
-        out(f"{name:28} {bgt.model_path(name)}")
+    for name in bgt.library.model_names():
+        out(f"{name:28} {bgt.library.model_path(name)}")
     return 0
 
 

@@ -47,7 +47,7 @@ __all__ = [
     "KINDS",
     "Law",
     "LawContext",
-    "Port",
+    "BondEnd",
     "PortBatch",
     "SparseRows",
     "ValueRule",
@@ -134,7 +134,7 @@ class Variable(NamedTuple):
         return bond_name(self.var, self.bond)
 
 
-class Port(NamedTuple):
+class BondEnd(NamedTuple):
     """Where a bond meets an element, with its orientation and causality.
 
     Attributes
@@ -244,14 +244,14 @@ class Law(Protocol):
     whose law has no ``write_rows`` is derived by the ordered substitution.
     """
 
-    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule: ...
+    def rule(self, element: Element, target: Variable, ports: Sequence[BondEnd], ctx: LawContext) -> Rule: ...
 
 
 @dataclass(frozen=True)
 class SourceLaw:
     """Se, Sf, MSe, MSf: the bond variable the source sets is its value or input."""
 
-    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
+    def rule(self, element: Element, target: Variable, ports: Sequence[BondEnd], ctx: LawContext) -> Rule:
         return [], lambda _: ctx.source(element)
 
     def write_rows(self, rows: SparseRows, ports: PortBatch) -> None:
@@ -265,14 +265,14 @@ class SourceLaw:
 class DetectorLaw:
     """De, Df: the detector draws no flow (De) or takes no effort (Df)."""
 
-    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
+    def rule(self, element: Element, target: Variable, ports: Sequence[BondEnd], ctx: LawContext) -> Rule:
         return [], lambda _: ctx.zero()
 
     def write_rows(self, rows: SparseRows, ports: PortBatch) -> None:
         """No row: the variable a detector sets is zero."""
 
 
-def _flow_sign(port: Port, var: str) -> int:
+def _flow_sign(port: BondEnd, var: str) -> int:
     """Flows are signed by the bond's orientation; efforts are not."""
     return port.sign if var == FLOW else 1
 
@@ -289,7 +289,7 @@ class StorageLaw:
     energy: str
     coenergy: str
 
-    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
+    def rule(self, element: Element, target: Variable, ports: Sequence[BondEnd], ctx: LawContext) -> Rule:
         (port,) = ports
         out_sign = _flow_sign(port, target.var)
         if target.var == self.coenergy:
@@ -303,11 +303,11 @@ class StorageLaw:
 
         return [given], build
 
-    def energy_from(self, element: Element, port: Port, coenergy_on_bond: Any, ctx: LawContext) -> Any:
+    def energy_from(self, element: Element, port: BondEnd, coenergy_on_bond: Any, ctx: LawContext) -> Any:
         """The energy variable fixed by the co-energy variable on the bond."""
         return self.energy_of(element, _flow_sign(port, self.coenergy) * coenergy_on_bond, ctx)
 
-    def rate_sign(self, port: Port) -> int:
+    def rate_sign(self, port: BondEnd) -> int:
         """The sign that turns the rate variable on the bond into ``d(energy)/dt``."""
         return _flow_sign(port, opposite(self.coenergy))
 
@@ -336,7 +336,7 @@ class StorageLaw:
 class ResistorLaw:
     """R: ``e = R f_in``, or ``e = law(f_in)``, or ``f_in = conductance_law(e)``."""
 
-    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
+    def rule(self, element: Element, target: Variable, ports: Sequence[BondEnd], ctx: LawContext) -> Rule:
         (port,) = ports
         given = Variable(opposite(target.var), port.bond)
         if target.var == EFFORT:
@@ -379,7 +379,7 @@ def _far_bonds(ports: PortBatch) -> np.ndarray:
     return far
 
 
-def _ends(ports: Sequence[Port], target: Variable) -> tuple[bool, Port]:
+def _ends(ports: Sequence[BondEnd], target: Variable) -> tuple[bool, BondEnd]:
     """Whether ``target`` is on bond a (the one pointing in), and the port at the far end."""
     a = next(p for p in ports if p.sign > 0)
     b = next(p for p in ports if p.sign < 0)
@@ -391,7 +391,7 @@ def _ends(ports: Sequence[Port], target: Variable) -> tuple[bool, Port]:
 class TransformerLaw:
     """TF, MTF with bond a in and bond b out: ``e_a = m e_b``, ``f_b = m f_a``."""
 
-    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
+    def rule(self, element: Element, target: Variable, ports: Sequence[BondEnd], ctx: LawContext) -> Rule:
         is_a, far = _ends(ports, target)
         m = ctx.parameter(element)
         scale_up = is_a == (target.var == EFFORT)  # e_a from e_b, or f_b from f_a
@@ -412,7 +412,7 @@ class TransformerLaw:
 class GyratorLaw:
     """GY, MGY: ``e_a = r f_b``, ``e_b = r f_a``."""
 
-    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
+    def rule(self, element: Element, target: Variable, ports: Sequence[BondEnd], ctx: LawContext) -> Rule:
         _, far = _ends(ports, target)
         m = ctx.parameter(element)
         if target.var == EFFORT:
@@ -436,7 +436,7 @@ class JunctionLaw:
 
     common: str
 
-    def rule(self, element: Element, target: Variable, ports: Sequence[Port], ctx: LawContext) -> Rule:
+    def rule(self, element: Element, target: Variable, ports: Sequence[BondEnd], ctx: LawContext) -> Rule:
         if target.var == self.common:  # set by the one bond on which the junction receives it
             single = next(p for p in ports if p.sets != self.common)
             return [Variable(self.common, single.bond)], lambda v: v[0]

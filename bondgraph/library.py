@@ -1,13 +1,22 @@
-"""The component library: ready-made parts with power ports (DC motor, gear pair, pipe ...).
+"""The model files that ship with bondgraph: bundled models and the component library.
 
-Each part is a model file of ``bondgraph/models/components`` with a
-``ports:`` list; a model file uses one as ``{name: motor, model: dc_motor}``
-under ``components:``, Python code with :meth:`BondGraph.add_component`.
-``bondgraph components`` lists them on the command line.
+*Bundled models* (RLC circuit, DC motor, quarter car ...) are whole models:
+:func:`model_names`, :func:`model_path`, :func:`load_model`. *Parts* of the
+component library (DC motor, gear pair, pipe ...) are models with power
+ports, in the ``components`` folder: a model file uses one as
+``{name: motor, model: dc_motor}`` under ``components:``, Python code with
+:meth:`BondGraph.add_component`; :func:`names`, :func:`path`,
+:func:`component`, :func:`info`. ``bondgraph components`` lists them on the
+command line.
+
+They live in ``bondgraph/models`` of an installed package, or in ``models/``
+next to the package in a source checkout.
 
 Examples
 --------
 >>> from bondgraph import BondGraph, library
+>>> "rlc_series" in library.model_names()
+True
 >>> "dc_motor" in library.names()
 True
 >>> motor = library.component("dc_motor")
@@ -24,13 +33,84 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from .compose import Port
-from .io.library import component_names, component_path
-from .io.schema import load
-from .model import BondGraph
+from .checks import refusal, shown
+from .errors import ModelFileError
 
-__all__ = ["Part", "names", "path", "component", "info"]
+if TYPE_CHECKING:
+    from .compose import Port
+    from .model import BondGraph
+
+__all__ = ["model_names", "model_path", "load_model", "Part", "names", "path", "component", "info"]
+
+
+def _folders() -> list[Path]:
+    package = Path(__file__).resolve().parent
+    return [folder for folder in (package / "models", package.parent / "models") if folder.is_dir()]
+
+
+def _find(name: object, names: list[str], folder: str, what: str) -> Path:
+    """The file of ``name`` under each model folder's ``folder``, or a ModelFileError listing ``names``.
+
+    A ``name`` that is not text is a :class:`~bondgraph.errors.ParameterTypeError` (a TypeError).
+    """
+    if not isinstance(name, str):
+        raise refusal("name", f"the name of a {what} (text)", name, wrong=True)
+    if name in names:
+        for root in _folders():
+            candidate = root / folder / f"{name}.yaml"
+            if candidate.is_file():
+                return candidate
+    raise ModelFileError(f"no {what} {shown(name)}; expected one of {', '.join(names) or '(none found)'}")
+
+
+# -- bundled models -----------------------------------------------------------
+
+
+def model_names() -> list[str]:
+    """Names of the bundled models, sorted.
+
+    Examples
+    --------
+    >>> "rlc_series" in model_names()
+    True
+    """
+    return sorted({p.stem for folder in _folders() for p in folder.glob("*.yaml")})
+
+
+def model_path(name: str) -> Path:
+    """The file of bundled model ``name`` (``"rlc_series"``).
+
+    Raises
+    ------
+    ModelFileError
+        If there is no bundled model of that name (the message lists them).
+    ParameterTypeError
+        If ``name`` is not text (also a TypeError).
+
+    Examples
+    --------
+    >>> model_path("rlc_series").name
+    'rlc_series.yaml'
+    """
+    return _find(name, model_names(), ".", "bundled model")
+
+
+def load_model(name: str) -> BondGraph:
+    """Load bundled model ``name``.
+
+    Examples
+    --------
+    >>> load_model("rlc_series")
+    BondGraph('rlc_series', 5 elements, 4 bonds)
+    """
+    from .io.schema import load
+
+    return load(model_path(name))
+
+
+# -- parts of the component library -------------------------------------------
 
 
 @dataclass(frozen=True)
@@ -52,13 +132,32 @@ class Part:
 
 
 def names() -> list[str]:
-    """The names of the library's parts, sorted."""
-    return component_names()
+    """The names of the library's parts, sorted.
+
+    Examples
+    --------
+    >>> "dc_motor" in names()
+    True
+    """
+    return sorted({p.stem for folder in _folders() for p in (folder / "components").glob("*.yaml")})
 
 
 def path(name: str) -> Path:
-    """The model file of part ``name``."""
-    return component_path(name)
+    """The model file of part ``name`` (``"dc_motor"``).
+
+    Raises
+    ------
+    ModelFileError
+        If the library has no part of that name (the message lists them).
+    ParameterTypeError
+        If ``name`` is not text (also a TypeError).
+
+    Examples
+    --------
+    >>> path("dc_motor").parent.name
+    'components'
+    """
+    return _find(name, names(), "components", "library component")
 
 
 def component(name: str) -> BondGraph:
@@ -69,7 +168,9 @@ def component(name: str) -> BondGraph:
     ModelFileError
         If the library has no part of that name (the message lists them).
     """
-    bg = load(component_path(name))
+    from .io.schema import load
+
+    bg = load(path(name))
     bg.source = name
     return bg
 

@@ -47,7 +47,7 @@ class LinearSystem:
     Examples
     --------
     >>> import numpy as np
-    >>> from bondgraph import LinearSystem
+    >>> from bondgraph.linear import LinearSystem
     >>> sys = LinearSystem(np.array([[-1.0]]), np.array([[1.0]]), np.eye(1), np.zeros((1, 1)),
     ...                    ("x",), ("u",), ("x",))
     >>> sys.eigenvalues()

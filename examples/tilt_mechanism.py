@@ -17,7 +17,7 @@ def main() -> dict[str, object]:
         print("  equilibrium:", bgt.stability(lin).classification)
         found[name] = lin.eigenvalues()
     plant = bgt.derive_equations(bgt.load_model("tilt_mechanism"))
-    loop = bgt.closed_loop(plant, bgt.pd(13.076, 12.0), integrate_output=True)
+    loop = bgt.closed_loop(plant, bgt.pd_controller(13.076, 12.0), integrate_output=True)
     metrics = bgt.step_metrics(loop)
     print(f"PD position loop: settling {metrics.settling_time:.4f} s, overshoot {metrics.overshoot:.3f} %")
     found["pd_settling"] = metrics.settling_time

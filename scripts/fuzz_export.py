@@ -259,10 +259,10 @@ def check_batch(batch: Sequence[Case], folder: Path, tally: dict[str, int] | Non
         place = folder / f"case{i}"
         place.mkdir()
         try:
-            (_, source) = bgt.export(eqs, place / f"m{i}.c")
-            (module,) = bgt.export(eqs, place / f"m{i}.py")
-            (modelica,) = bgt.export(eqs, place / f"m{i}.mo")
-            (fmu,) = bgt.export(eqs, place / f"m{i}.fmu", kind="me" if i % 2 else "cs")
+            (_, source) = bgt.export_code(eqs, place / f"m{i}.c")
+            (module,) = bgt.export_code(eqs, place / f"m{i}.py")
+            (modelica,) = bgt.export_code(eqs, place / f"m{i}.mo")
+            (fmu,) = bgt.export_code(eqs, place / f"m{i}.fmu", kind="me" if i % 2 else "cs")
         except Exception as error:
             findings.append(f"case {i} {case!r}: the export failed: {type(error).__name__}: {error}")
             continue

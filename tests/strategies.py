@@ -38,7 +38,8 @@ import numpy as np
 from hypothesis import Phase, settings
 from hypothesis import strategies as st
 
-from bondgraph import BondGraph, LinearSystem
+from bondgraph import BondGraph
+from bondgraph.linear import LinearSystem
 
 
 def fixed(max_examples: int, shrink: bool = True) -> settings:

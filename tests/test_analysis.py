@@ -14,8 +14,10 @@ import sympy
 from scipy.optimize import brentq
 
 import bondgraph as bgt
-from bondgraph import LinearSystem, analysis
+from bondgraph import analysis
 from bondgraph.errors import BondGraphError, ModelError, ParameterError
+from bondgraph.linear import LinearSystem
+from bondgraph.tilt import comparison_table, relative_error
 
 MODELS = Path(__file__).resolve().parent.parent / "models"
 POINTS = (0.5 + 1.0j, -0.3 + 2.0j, 3.0 - 0.7j)  # complex test points, away from poles
@@ -47,7 +49,7 @@ FINE = np.linspace(0.0, 10.0, 20001)  # dt = 5e-4 s
 @pytest.mark.parametrize("zeta", [0.3, 0.5, 0.7])
 def test_step_metrics_of_standard_second_order_match_formulas(zeta: float) -> None:
     wn = 2.0
-    m = analysis.step_metrics(second_order(zeta, wn), T=FINE)
+    m = analysis.step_metrics(second_order(zeta, wn), timepts=FINE)
     root = math.sqrt(1.0 - zeta**2)
     overshoot = 100.0 * math.exp(-zeta * math.pi / root)
     peak_time = math.pi / (wn * root)
@@ -65,7 +67,7 @@ def test_step_metrics_of_standard_second_order_match_formulas(zeta: float) -> No
 @pytest.mark.parametrize("zeta", [0.3, 0.5, 0.7])
 def test_step_metrics_agree_with_control_step_info(zeta: float) -> None:
     system = second_order(zeta, 3.0)
-    m = analysis.step_metrics(system, T=FINE[:8001])
+    m = analysis.step_metrics(system, timepts=FINE[:8001])
     info = control.step_info(system, T=FINE[:8001])
     assert m.settling_time == info["SettlingTime"]
     assert m.rise_time == info["RiseTime"]
@@ -78,8 +80,8 @@ def test_step_metrics_agree_with_control_step_info(zeta: float) -> None:
 @pytest.mark.slow
 def test_five_percent_band_settles_sooner_than_two_percent() -> None:
     system = second_order(0.5, 2.0)
-    two = analysis.step_metrics(system, T=FINE)
-    five = analysis.step_metrics(system, T=FINE, settling=0.05)
+    two = analysis.step_metrics(system, timepts=FINE)
+    five = analysis.step_metrics(system, timepts=FINE, settling=0.05)
     assert five.settling_band == 0.05
     assert five.settling_time < two.settling_time
     info = control.step_info(system, T=FINE, SettlingTimeThreshold=0.05)
@@ -90,8 +92,8 @@ def test_five_percent_band_settles_sooner_than_two_percent() -> None:
 def test_rise_limits_are_passed_on() -> None:
     # first order 1/(s + 1): y = 1 - exp(-t), 10-90 % rise ln 9, 5-95 % rise ln 19 (to 2 dt)
     system = control.tf([1.0], [1.0, 1.0])
-    assert analysis.step_metrics(system, T=FINE).rise_time == pytest.approx(math.log(9.0), abs=1.1e-3)
-    wide = analysis.step_metrics(system, T=FINE, rise=(0.05, 0.95))
+    assert analysis.step_metrics(system, timepts=FINE).rise_time == pytest.approx(math.log(9.0), abs=1.1e-3)
+    wide = analysis.step_metrics(system, timepts=FINE, rise=(0.05, 0.95))
     assert wide.rise_time == pytest.approx(math.log(19.0), abs=1.1e-3)
 
 
@@ -101,7 +103,7 @@ def test_step_metrics_of_the_rlc_model() -> None:
     zeta, wn = 2.0 / math.sqrt(20.0), math.sqrt(20.0)
     root = math.sqrt(1.0 - zeta**2)
     for system in (eqs, eqs.linearize()):
-        m = analysis.step_metrics(system, output="C1.e", T=FINE[:8001])
+        m = analysis.step_metrics(system, output="C1.e", timepts=FINE[:8001])
         assert m.overshoot == pytest.approx(100.0 * math.exp(-zeta * math.pi / root), rel=1e-3)
         assert m.peak_time == pytest.approx(math.pi / 4.0, rel=1e-3)
         assert m.steady_state == pytest.approx(1.0)
@@ -117,8 +119,8 @@ def test_step_metrics_refuse_systems_without_steady_state() -> None:
         analysis.step_metrics(control.tf([1.0], [1.0, 1.0]), settling=2.0)
     with pytest.raises(BondGraphError, match="rise limits"):
         analysis.step_metrics(control.tf([1.0], [1.0, 1.0]), rise=(0.9, 0.1))
-    with pytest.raises(BondGraphError, match="longer T"):
-        analysis.step_metrics(control.tf([1.0], [1.0, 1.0]), T=np.linspace(0.0, 0.5, 11))
+    with pytest.raises(BondGraphError, match="longer timepts"):
+        analysis.step_metrics(control.tf([1.0], [1.0, 1.0]), timepts=np.linspace(0.0, 0.5, 11))
 
 
 # -- stability ----------------------------------------------------------------------------------------
@@ -383,7 +385,7 @@ def test_closed_loop_position_loop_around_a_speed_plant() -> None:
     plant = control.tf([1.0], [1.0, 1.0])
     K = 3.0
     T = analysis.closed_loop(plant, K, integrate_output=True)
-    also = analysis.closed_loop(plant, analysis.gain(K), integrate_output=True)
+    also = analysis.closed_loop(plant, analysis.gain_controller(K), integrate_output=True)
     for z in POINTS:
         expected = K / (z**2 + z + K)
         assert complex(T(z)) == pytest.approx(expected, rel=1e-12)
@@ -394,17 +396,17 @@ def test_closed_loop_with_reference_and_sensor_gain_and_pd() -> None:
     # T = Kt Gc P/s / (1 + Kt Gc P/s), Gc = K (s + z), P = 1/(s + 1)
     plant = control.tf([1.0], [1.0, 1.0])
     Kt, K, zero = 2.0, 1.5, 4.0
-    T = analysis.closed_loop(plant, analysis.pd(K, zero), sensor=Kt, reference=Kt, integrate_output=True)
+    T = analysis.closed_loop(plant, analysis.pd_controller(K, zero), sensor=Kt, reference=Kt, integrate_output=True)
     for z in POINTS:
         loop = Kt * K * (z + zero) / (z * (z + 1))
         assert complex(T(z)) == pytest.approx(loop / (1 + loop), rel=1e-12)
-    assert complex(analysis.pd(K, zero)(2.0)) == pytest.approx(K * (2.0 + zero))
+    assert complex(analysis.pd_controller(K, zero)(2.0)) == pytest.approx(K * (2.0 + zero))
 
 
 def test_closed_loop_of_the_tilt_model_uses_equation_4() -> None:
     L, R, Kt, Je, fv, N = 9.35e-3, 17.0, 0.0436, 9.8204e-4, 0.00505, 36.0009
     K = 13.076
-    T = analysis.closed_loop(equations("tilt_conventional"), analysis.pd(K, 12.0), integrate_output=True)
+    T = analysis.closed_loop(equations("tilt_conventional"), analysis.pd_controller(K, 12.0), integrate_output=True)
     for z in POINTS:
         plant = Kt / N / ((L * z + R) * (Je * z + fv) + Kt * Kt)
         loop = K * (z + 12.0) * plant / z
@@ -450,57 +452,21 @@ def test_gain_for_damping_errors() -> None:
 
 
 def test_step_and_impulse_responses_of_first_order() -> None:
-    G = control.tf([1.0], [1.0, 1.0])
+    G = LinearSystem(np.array([[-1.0]]), np.array([[1.0]]), np.eye(1), np.zeros((1, 1)), ("x",), ("u",), ("y",))
     T = np.linspace(0.0, 5.0, 51)
-    t, y = analysis.step_response(G, T)
-    assert t == pytest.approx(T)
-    assert y == pytest.approx(1.0 - np.exp(-T), abs=1e-9)
-    response = analysis.impulse_response(G, T)
-    assert response.y == pytest.approx(np.exp(-T), abs=1e-9)
+    response = bgt.step_response(G, "u", timepts=T)
+    assert response.t == pytest.approx(T)
+    assert response["y"] == pytest.approx(1.0 - np.exp(-T), abs=1e-9)
+    impulse = analysis.impulse_response(control.tf([1.0], [1.0, 1.0]), timepts=T)
+    assert impulse.y == pytest.approx(np.exp(-T), abs=1e-9)
 
 
 def test_step_response_of_the_rlc_capacitor_voltage() -> None:
     # 20/(s^2 + 4 s + 20): y = 1 - exp(-2t) (cos 4t + sin(4t)/2)
     T = np.linspace(0.0, 3.0, 301)
-    _, y = analysis.step_response(equations("rlc_series"), T, output="C1.e")
+    y = bgt.step_response(equations("rlc_series"), "u_V", timepts=T)["C1.e"]
     expected = 1.0 - np.exp(-2.0 * T) * (np.cos(4.0 * T) + 0.5 * np.sin(4.0 * T))
     assert y == pytest.approx(expected, abs=1e-9)
-
-
-def test_frequency_response_of_first_and_third_order() -> None:
-    fr = analysis.frequency_response(control.tf([1.0], [1.0, 1.0]), [0.1, 1.0, 10.0])
-    w = np.array([0.1, 1.0, 10.0])
-    assert fr.omega == pytest.approx(w)
-    assert fr.magnitude == pytest.approx(1.0 / np.sqrt(1.0 + w**2), rel=1e-12)
-    assert fr.magnitude_db == pytest.approx(-10.0 * np.log10(1.0 + w**2), rel=1e-12)
-    assert fr.phase_deg == pytest.approx(-np.degrees(np.arctan(w)), rel=1e-12)
-    # 1/(s + 1)^3: the phase goes on past -180 degrees, to -3 atan(w)
-    cube = analysis.frequency_response(control.tf([1.0], [1.0, 3.0, 3.0, 1.0]), [0.5, 2.0, 20.0])
-    assert cube.phase_deg == pytest.approx(-3.0 * np.degrees(np.arctan([0.5, 2.0, 20.0])), rel=1e-12)
-
-
-def test_frequency_response_of_the_rlc_current() -> None:
-    fr = analysis.frequency_response(equations("rlc_series"), [4.0, 1.0], output="L1.f")
-    assert fr.omega.tolist() == [1.0, 4.0]  # two numbers are frequencies, not a range; sorted
-    for w, magnitude in zip([1.0, 4.0], fr.magnitude, strict=True):
-        assert magnitude == pytest.approx(abs(2j * w / ((1j * w) ** 2 + 4j * w + 20)), rel=1e-12)
-
-
-def test_pole_zero() -> None:
-    pz = analysis.pole_zero(control.tf([1.0, 3.0], [1.0, 3.0, 2.0]))
-    assert pz.poles == pytest.approx([-2.0, -1.0])
-    assert pz.zeros == pytest.approx([-3.0])
-    rlc = analysis.pole_zero(equations("rlc_series"), output="L1.f")
-    assert rlc.poles == pytest.approx([-2.0 - 4.0j, -2.0 + 4.0j])
-    assert rlc.zeros == pytest.approx([0.0], abs=1e-9)
-
-
-def test_results_are_frozen() -> None:
-    result = analysis.stability(np.diag([-1.0, -2.0]))
-    with pytest.raises(AttributeError):
-        result.stable = False  # type: ignore[misc]
-    with pytest.raises(ValueError):
-        result.eigenvalues[0] = 0.0
 
 
 # -- the step-response time grid --------------------------------------------------------------------
@@ -540,7 +506,7 @@ def test_step_grid_resolves_the_exact_settling_and_peak_times(
     exact = last_crossing(error, 0.02, 20.0)
     # long enough to hold the settling, no longer than twice it: most points go where the response is
     assert 1.5 * exact <= grid[-1] <= 2.0 * max(exact, peak or 0.0)
-    m = analysis.step_metrics(G, T=grid)
+    m = analysis.step_metrics(G, timepts=grid)
     assert exact <= m.settling_time <= exact + dt
     if peak is None:
         assert m.overshoot == pytest.approx(0.0, abs=1e-9)
@@ -565,13 +531,13 @@ def test_step_grid_refuses_an_unstable_loop() -> None:
 
 
 def test_relative_error() -> None:
-    assert analysis.relative_error(4.0, 5.0) == 0.25
-    assert analysis.relative_error(-2.0, -1.0) == 0.5
-    assert analysis.relative_error(complex(3.0, 4.0), complex(3.0, 4.0) + 0.5) == pytest.approx(0.1)
-    assert analysis.relative_error(1.0, complex(1.0, 1.0)) == pytest.approx(1.0)
+    assert relative_error(4.0, 5.0) == 0.25
+    assert relative_error(-2.0, -1.0) == 0.5
+    assert relative_error(complex(3.0, 4.0), complex(3.0, 4.0) + 0.5) == pytest.approx(0.1)
+    assert relative_error(1.0, complex(1.0, 1.0)) == pytest.approx(1.0)
     for expected, computed in ((0.0, 1.0), ("node", "node"), (None, 1.0), (1.0, "unstable"), (True, 1.0),
                                (1.0, math.inf), (1.0, math.nan)):
-        assert analysis.relative_error(expected, computed) is None
+        assert relative_error(expected, computed) is None
 
 
 def test_comparison_table_layout() -> None:
@@ -580,7 +546,7 @@ def test_comparison_table_layout() -> None:
         ("class", "stable focus", "stable focus", ""),
         ("gain", 1.5, None, "not computed"),
     ]
-    lines = analysis.comparison_table(rows).splitlines()
+    lines = comparison_table(rows).splitlines()
     assert lines[0].split() == ["quantity", "expected", "computed", "rel.", "error", "note"]
     assert set(lines[1].replace(" ", "")) == {"-"}
     # the computed value gets one significant figure more than the expected one (at least 7)
@@ -590,6 +556,6 @@ def test_comparison_table_layout() -> None:
     assert lines[4].split() == ["gain", "1.5", "-", "-", "not", "computed"]
     starts = {line.index(word) for line, word in zip(lines[2:], ("-2", "stable", "1.5"), strict=True)}
     assert len(starts) == 1  # the expected column is aligned
-    plain = analysis.comparison_table(rows, names=("paper", "engine"), notes=False).splitlines()
+    plain = comparison_table(rows, names=("paper", "engine"), notes=False).splitlines()
     assert plain[0].split() == ["quantity", "paper", "engine", "rel.", "error"]
     assert all("computed" not in line and not line.endswith(" ") for line in plain)

@@ -35,7 +35,7 @@ ALLOWED: dict[str, set[str]] = {
     "numeric": {"checks", "derive", "elements", "errors", "expr", "functions", "linear", "model"},
     "io": {"checks", "compose", "derive", "element_checks", "elements", "errors", "expr", "functions", "model",
            "variables"},
-    "library": {"compose", "io", "model"},
+    "library": {"checks", "errors"},
     "simulation": {"checks", "derive", "elements", "errors", "expr", "functions", "linear", "model", "numeric",
                    "variables"},
     "analysis": {"checks", "derive", "elements", "errors", "expr", "linear", "model", "numeric", "simulation",
@@ -57,6 +57,8 @@ LAZY: dict[str, set[str]] = {
     "derive": {"numeric", "render"},
     "model": {"bulk", "render"},
     "bulk": {"model"},
+    "library": {"io"},
+    "io": {"library"},
     "cli": {"tilt"},
     "__init__": set(ALLOWED) - {"cli", "tilt", "__init__"},
 }

@@ -72,12 +72,12 @@ def eqs() -> bgt.StateEquations:
 
 
 @cache
-def lin() -> bgt.LinearSystem:
+def lin() -> bgt.linear.LinearSystem:
     return eqs().linearize()
 
 
 @cache
-def model() -> bgt.NumericModel:
+def model() -> bgt.numeric.NumericModel:
     return eqs().numeric()
 
 
@@ -86,22 +86,22 @@ def plant() -> control.TransferFunction:
     return bgt.transfer_function(eqs(), "u_V", "C1.e")
 
 
-def result(**changes: object) -> bgt.SimulationResult:
+def result(**changes: object) -> bgt.simulation.SimulationResult:
     fields: dict[str, object] = {
         "t": np.array([0.0, 1.0]), "states": ("x",), "inputs": (), "outputs": ("x",),
         "x": np.array([[1.0, 2.0]]), "u": np.zeros((0, 2)), "y": np.array([[1.0, 2.0]]),
         "method": "RK45", "method_reason": "given",
     }
-    return bgt.SimulationResult(**{**fields, **changes})  # type: ignore[arg-type]
+    return bgt.simulation.SimulationResult(**{**fields, **changes})  # type: ignore[arg-type]
 
 
-def linear_system(**changes: object) -> bgt.LinearSystem:
+def linear_system(**changes: object) -> bgt.linear.LinearSystem:
     base = lin()
     fields: dict[str, object] = {
         "A": base.A, "B": base.B, "C": base.C, "D": base.D,
         "states": base.states, "inputs": base.inputs, "outputs": base.outputs,
     }
-    return bgt.LinearSystem(**{**fields, **changes})  # type: ignore[arg-type]
+    return bgt.linear.LinearSystem(**{**fields, **changes})  # type: ignore[arg-type]
 
 
 def rlc() -> bgt.BondGraph:
@@ -159,8 +159,8 @@ CALLS: dict[str, Callable[[Any], object]] = {
     "step_metrics system": lambda v: bgt.step_metrics(v),
     "step_metrics input": lambda v: bgt.step_metrics(eqs(), input=v, output="C1.e"),
     "step_metrics settling": lambda v: bgt.step_metrics(plant(), settling=v),
-    "step_metrics T": lambda v: bgt.step_metrics(plant(), T=v),
-    "step_metrics T_num": lambda v: bgt.step_metrics(plant(), T=5.0, T_num=v),
+    "step_metrics timepts": lambda v: bgt.step_metrics(plant(), timepts=v),
+    "step_metrics timepts_num": lambda v: bgt.step_metrics(plant(), timepts=5.0, timepts_num=v),
     "step_metrics rise": lambda v: bgt.step_metrics(plant(), rise=v),
     "frequency_response system": lambda v: bgt.frequency_response(v),
     "frequency_response omega": lambda v: bgt.frequency_response(plant(), v),
@@ -174,21 +174,21 @@ CALLS: dict[str, Callable[[Any], object]] = {
     "closed_loop reference": lambda v: bgt.closed_loop(plant(), reference=v),
     "closed_loop integrate_output": lambda v: bgt.closed_loop(plant(), integrate_output=v),
     "closed_loop output": lambda v: bgt.closed_loop(eqs(), output=v),
-    "gain K": lambda v: bgt.gain(v),
-    "pd K": lambda v: bgt.pd(v, 1.0),
-    "pd z": lambda v: bgt.pd(1.0, v),
+    "gain K": lambda v: bgt.gain_controller(v),
+    "pd K": lambda v: bgt.pd_controller(v, 1.0),
+    "pd z": lambda v: bgt.pd_controller(1.0, v),
     "gain_for_damping open_loop": lambda v: bgt.gain_for_damping(v, 0.5),
     "gain_for_damping zeta": lambda v: bgt.gain_for_damping(plant(), v),
     "gain_for_damping k_max": lambda v: bgt.gain_for_damping(plant(), 0.2, k_max=v),
-    "step_grid loop": lambda v: bgt.step_grid(v),
-    "step_grid settling": lambda v: bgt.step_grid(plant(), settling=v),
-    "relative_error expected": lambda v: bgt.relative_error(v, 1.0),
-    "relative_error computed": lambda v: bgt.relative_error(1.0, v),
-    "comparison_table rows": lambda v: bgt.comparison_table(v),
-    "comparison_table a row": lambda v: bgt.comparison_table([v]),
-    "comparison_table a value": lambda v: bgt.comparison_table([("q", v, 1.0, "")]),
-    "comparison_table names": lambda v: bgt.comparison_table([("q", 1.0, 1.0, "")], names=v),
-    "comparison_table notes": lambda v: bgt.comparison_table([("q", 1.0, 1.0, "")], notes=v),
+    "step_grid loop": lambda v: bgt.analysis.step_grid(v),
+    "step_grid settling": lambda v: bgt.analysis.step_grid(plant(), settling=v),
+    "relative_error expected": lambda v: bgt.tilt.relative_error(v, 1.0),
+    "relative_error computed": lambda v: bgt.tilt.relative_error(1.0, v),
+    "comparison_table rows": lambda v: bgt.tilt.comparison_table(v),
+    "comparison_table a row": lambda v: bgt.tilt.comparison_table([v]),
+    "comparison_table a value": lambda v: bgt.tilt.comparison_table([("q", v, 1.0, "")]),
+    "comparison_table names": lambda v: bgt.tilt.comparison_table([("q", 1.0, 1.0, "")], names=v),
+    "comparison_table notes": lambda v: bgt.tilt.comparison_table([("q", 1.0, 1.0, "")], notes=v),
     "LinearSystem A": lambda v: linear_system(A=v),
     "LinearSystem D": lambda v: linear_system(D=v),
     "LinearSystem states": lambda v: linear_system(states=v),
@@ -236,7 +236,7 @@ CALLS: dict[str, Callable[[Any], object]] = {
 
 #: Arguments for which a valid value drawn at random may take long (a grid of millions of points): these
 #: draw from values that are wrong, or valid and quick, only.
-SLOW_WHEN_VALID = {"step_metrics T_num", "step_metrics T", "gain_for_damping k_max"}
+SLOW_WHEN_VALID = {"step_metrics timepts_num", "step_metrics timepts", "gain_for_damping k_max"}
 
 quick_wrong = st.one_of(
     st.sampled_from(WRONG),
@@ -362,7 +362,7 @@ def expression(value: object, allowed: tuple[str, ...] | None = None) -> bool:
     if not isinstance(value, str):
         return False
     try:
-        bgt.parse_expression(value, allowed=allowed)
+        bgt.expr.parse_expression(value, allowed=allowed)
     except bgt.BondGraphError:
         return False
     return True
@@ -507,8 +507,10 @@ VALID: dict[str, Callable[[object], bool]] = {
     "transfer_function minimal": flag,
     "step_metrics input": channel(INPUTS, default=True),
     "step_metrics settling": between(0.0, 1.0),  # "The settling band ... 0.02 (the 2 % band)"
-    "step_metrics T": optional(grid_from_zero),
-    "step_metrics T_num": optional(lambda v: isinstance(v, (int, np.integer)) and not flag(v) and 2 <= v <= 10**7),
+    "step_metrics timepts": optional(grid_from_zero),
+    "step_metrics timepts_num": optional(
+        lambda v: isinstance(v, (int, np.integer)) and not flag(v) and 2 <= v <= 10**7
+    ),
     "step_metrics rise": lambda v: (isinstance(v, (tuple, list)) and len(v) == 2 and all(finite(x) for x in v)
                                     and 0 <= v[0] < v[1] <= 1),  # "The rise-time limits, as fractions"
     "frequency_response omega": optional(lambda v: (finite(v) and v >= 0) or (  # "a number or a sequence of
@@ -779,22 +781,25 @@ def test_numeric_arguments_of_the_analysis_are_checked() -> None:
     refused(ParameterError, r"^settling: expected a settling band between 0 and 1",
             lambda: bgt.step_metrics(plant(), settling=2))
     refused(ParameterError, r"^rise: expected rise limits", lambda: bgt.step_metrics(plant(), rise=(0.9, 0.1)))
-    refused(ParameterError, r"^T: expected .* equally spaced", lambda: bgt.step_metrics(plant(), T=[0.0, 1.0, 5.0]))
-    refused(ParameterError, r"^T: expected a positive, finite end time", lambda: bgt.step_metrics(plant(), T=-1.0))
-    refused(ParameterError, r"^T_num: expected an integer from 2", lambda: bgt.step_metrics(plant(), T=5.0, T_num=1))
+    refused(ParameterError, r"^timepts: expected .* equally spaced",
+            lambda: bgt.step_metrics(plant(), timepts=[0.0, 1.0, 5.0]))
+    refused(ParameterError, r"^timepts: expected a positive, finite end time",
+            lambda: bgt.step_metrics(plant(), timepts=-1.0))
+    refused(ParameterError, r"^timepts_num: expected an integer from 2",
+            lambda: bgt.step_metrics(plant(), timepts=5.0, timepts_num=1))
     refused(ParameterError, r"^omega: expected frequencies", lambda: bgt.frequency_response(plant(), [-1.0]))
     refused(ParameterError, r"^zeta: expected a damping ratio with 0 <= zeta < 1, found 1.5",
             lambda: bgt.gain_for_damping(plant(), 1.5))
     refused(ParameterError, r"^k_max: expected a positive, finite gain, found -1",
             lambda: bgt.gain_for_damping(plant(), 0.5, k_max=-1))
-    refused(ParameterError, r"^K: expected a finite gain, found nan", lambda: bgt.gain(math.nan))
-    refused(ParameterError, r"^z: expected a finite zero, found str '1'", lambda: bgt.pd(1.0, "1"))
+    refused(ParameterError, r"^K: expected a finite gain, found nan", lambda: bgt.gain_controller(math.nan))
+    refused(ParameterError, r"^z: expected a finite zero, found str '1'", lambda: bgt.pd_controller(1.0, "1"))
     refused(ParameterError, r"^minimal: expected True or False, found str 'yes'",
             lambda: bgt.transfer_function(plant(), minimal="yes"))
     refused(ParameterError, r"^rows\[0\]: expected \(quantity, expected, computed, note\)",
-            lambda: bgt.comparison_table([("q", 1.0)]))
+            lambda: bgt.tilt.comparison_table([("q", 1.0)]))
     refused(ParameterError, r"^expected: expected a number, a complex number, a word",
-            lambda: bgt.relative_error([1.0], 1.0))
+            lambda: bgt.tilt.relative_error([1.0], 1.0))
 
 
 def test_results_check_their_shapes() -> None:
@@ -827,12 +832,13 @@ def test_numpy_numbers_are_accepted_where_numbers_are(number: Any) -> None:
     assert bgt.step_response(eqs(), "u_V", number, amplitude=number).y.shape[0] == 2
     assert bgt.find_equilibrium(eqs(), {"u_V": number}) == pytest.approx({"L1.p": 0.0, "C1.q": 0.1 * float(number)})
     assert bgt.find_equilibrium(eqs(), number) == pytest.approx({"L1.p": 0.0, "C1.q": 0.1 * float(number)})
-    assert complex(bgt.gain(number)(1j)) == 2.0 and complex(bgt.pd(number, number)(0.0)) == 4.0
-    assert bgt.step_metrics(plant(), T=number * 5, T_num=np.int64(2001), settling=np.float32(0.05)).window == 10.0
+    assert complex(bgt.gain_controller(number)(1j)) == 2.0 and complex(bgt.pd_controller(number, number)(0.0)) == 4.0
+    metrics = bgt.step_metrics(plant(), timepts=number * 5, timepts_num=np.int64(2001), settling=np.float32(0.05))
+    assert metrics.window == 10.0
     assert bgt.frequency_response(plant(), [number]).omega.tolist() == [2.0]
     assert bgt.closed_loop(plant(), number, sensor=number, reference=number).ninputs == 1
-    assert bgt.relative_error(number, 3.0) == 0.5 and bgt.relative_error(np.complex128(2.0), 2.0) == 0.0
-    assert "2" in bgt.comparison_table([("q", number, np.float64(2.5), "")])
+    assert bgt.tilt.relative_error(number, 3.0) == 0.5 and bgt.tilt.relative_error(np.complex128(2.0), 2.0) == 0.0
+    assert "2" in bgt.tilt.comparison_table([("q", number, np.float64(2.5), "")])
     bg = bgt.BondGraph("m", parameters={"k": number}).add("R1", "R", value=number)
     assert bg.element("R1").value == 2 and type(bg.element("R1").value) in (int, float)
     assert type(bg.parameters["k"]) in (int, float)
@@ -843,7 +849,7 @@ def test_numpy_booleans_are_accepted_where_booleans_are() -> None:
     assert bgt.simulate(eqs(), 0.2, u=WAVE, progress=np.bool_(False)).success
     assert bgt.transfer_function(plant(), minimal=np.bool_(True)).ninputs == 1
     assert bgt.closed_loop(plant(), integrate_output=np.bool_(True)).ninputs == 1
-    assert bgt.comparison_table([("q", 1.0, 1.0, "a note")], notes=np.bool_(False)).count("a note") == 0
+    assert bgt.tilt.comparison_table([("q", 1.0, 1.0, "a note")], notes=np.bool_(False)).count("a note") == 0
     assert bgt.BondGraph("m").add("R1", "R", law="e", monotone=np.bool_(True)).element("R1").monotone is True
     assert result(success=np.bool_(True)).success is True
 

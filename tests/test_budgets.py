@@ -112,9 +112,9 @@ def test_power_towers_are_refused_where_they_are_written() -> None:
     assert "line 4" in str(caught.value) and "'R'" in str(caught.value)
     for text in ("exp(exp(exp(x)))", "exp(k**k**k)", "x**y**z**w"):
         with pytest.raises(bgt.ModelFileError, match="tower"):
-            bgt.parse_expression(text)
+            bgt.expr.parse_expression(text)
     assert MAX_TOWER == 3
-    assert bgt.parse_expression("exp(exp(x))") == sympy.exp(sympy.exp(sympy.Symbol("x")))
+    assert bgt.expr.parse_expression("exp(exp(x))") == sympy.exp(sympy.exp(sympy.Symbol("x")))
 
 
 def test_a_tower_of_allowed_height_that_overflows_is_refused_by_name() -> None:
@@ -129,9 +129,9 @@ def test_a_tower_of_allowed_height_that_overflows_is_refused_by_name() -> None:
 def test_min_and_max_take_a_bounded_number_of_arguments() -> None:
     nine = ", ".join(f"{i + 1}*f" for i in range(MAX_EXTREMUM_ARGUMENTS + 1))
     with pytest.raises(bgt.ModelFileError, match=f"at most {MAX_EXTREMUM_ARGUMENTS}"):
-        bgt.parse_expression(f"min({nine})")
+        bgt.expr.parse_expression(f"min({nine})")
     with pytest.raises(bgt.ModelFileError, match="count together"):
-        bgt.parse_expression("max(f, 2*f, 3*f, 4*f, max(5*f, 6*f, 7*f, 8*f, 9*f))")
+        bgt.expr.parse_expression("max(f, 2*f, 3*f, 4*f, max(5*f, 6*f, 7*f, 8*f, 9*f))")
 
 
 def test_the_slope_of_min_at_a_tie_is_a_one_sided_slope_with_a_note() -> None:

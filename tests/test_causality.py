@@ -3,7 +3,8 @@
 import pytest
 from helpers import graph
 
-from bondgraph import CausalConflictError, assign_causality, load
+from bondgraph import assign_causality, load
+from bondgraph.errors import CausalConflictError
 
 
 def test_rlc_all_integral(models_dir):

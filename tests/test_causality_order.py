@@ -22,8 +22,9 @@ import random
 import numpy as np
 import pytest
 
-from bondgraph import AlgebraicLoopError, BondGraph, assign_causality, derive_equations, sparse_linearize
+from bondgraph import BondGraph, assign_causality, derive_equations, sparse_linearize
 from bondgraph.derive.causality import scap
+from bondgraph.errors import AlgebraicLoopError
 from bondgraph.render.layout import drawing_geometry
 
 C1, C2, C4, R = 1.0, 2.0, 4.0, 0.5
@@ -105,7 +106,7 @@ def test_a_denominator_that_can_vanish_is_reported_and_warned_once() -> None:
 
     import sympy
 
-    from bondgraph import SingularityWarning
+    from bondgraph.errors import SingularityWarning
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")

@@ -141,9 +141,9 @@ def test_every_field_defaults_to_empty_and_the_old_attributes_stay() -> None:
     error = BondGraphError("m")
     assert (error.argument, error.detail, error.advice, error.element, error.names, error.path, error.line) == (
         "", "m", "", "", (), "", None)
-    conflict = bgt.CausalConflictError("c", junction="J", elements=("E1", "E2"), path="E1 -> J <- E2")
+    conflict = bgt.errors.CausalConflictError("c", junction="J", elements=("E1", "E2"), path="E1 -> J <- E2")
     assert (conflict.junction, conflict.elements, conflict.path) == ("J", ("E1", "E2"), "E1 -> J <- E2")
-    budget = bgt.BudgetError("m; raise it", "max_steps", 10, 10, "m")
+    budget = bgt.errors.BudgetError("m; raise it", "max_steps", 10, 10, "m")
     assert (budget.budget, budget.argument, budget.detail) == ("max_steps", "max_steps", "m")
 
 

@@ -16,8 +16,9 @@ import numpy as np
 import pytest
 
 import bondgraph
-from bondgraph import derive_equations, load_model, model_names
+from bondgraph import derive_equations, load_model
 from bondgraph.cli import EXAMPLES, build_parser, main
+from bondgraph.library import model_names
 
 
 def run(argv, capsys):
@@ -551,7 +552,7 @@ derive = bondgraph.derive_equations
 def noisy(*args, **kwargs):
     warnings.warn("overflow encountered in multiply", RuntimeWarning, stacklevel=1)
     if FAIL:
-        raise bondgraph.DomainError("the equations overflow")
+        raise bondgraph.errors.DomainError("the equations overflow")
     return derive(*args, **kwargs)
 
 bondgraph.derive_equations = noisy
@@ -711,7 +712,7 @@ def test_export_refuses_an_unknown_suffix_in_the_commands_terms(tmp_path, capsys
 
 def test_export_never_overwrites_the_model_file(tmp_path, capsys):
     model = tmp_path / "m.py"
-    model.write_text(Path(bondgraph.model_path("rlc_series")).read_text())
+    model.write_text(Path(bondgraph.library.model_path("rlc_series")).read_text())
     code, _, err = run(["export", str(model), "-o", str(model)], capsys)
     assert code == 2 and "would overwrite the input file" in err
 

@@ -51,7 +51,7 @@ def linear(text: str, path: str | None = None):
     bg = bgt.loads(text, path=path)
     assert bg.open_ports() == ()
     with warnings.catch_warnings():
-        warnings.simplefilter("error", bgt.OpenPortWarning)
+        warnings.simplefilter("error", bgt.errors.OpenPortWarning)
         return bgt.derive_equations(bg).linearize(), bgt.sparse_linearize(bg, dense=True)
 
 

@@ -18,17 +18,16 @@ import pytest
 import bondgraph
 from bondgraph import (
     BondGraph,
-    CausalConflictError,
     ModelError,
     ModelFileError,
-    OpenPortWarning,
     assign_causality,
     derive_equations,
-    dump,
+    dumps,
     load,
     loads,
     sparse_linearize,
 )
+from bondgraph.errors import CausalConflictError, OpenPortWarning
 
 SPRING = """\
 name: spring
@@ -126,17 +125,17 @@ def test_a_three_level_hierarchy_gives_the_equations_of_its_physics(folder: Path
 
 def test_a_three_level_hierarchy_dumps_to_its_structure_and_reloads_to_the_same_equations(folder: Path) -> None:
     bg = load(folder / "top.yaml")
-    text = dump(bg)
+    text = dumps(bg)
     assert "components:\n  - {name: chain, model: \"chain.yaml\", parameters: {kc_k: 12.0, c1.m: 4.0}}" in text
     assert "chain.c1" not in text.split("components:")[1].split("outputs:")[0].replace("c1.m", "")
     assert "  - [F, chain.in]" in text
     (folder / "again.yaml").write_text(text)
     again = load(folder / "again.yaml")
-    assert again == bg and dump(again) == text
+    assert again == bg and dumps(again) == text
     first, second = derive_equations(bg).linearize(), derive_equations(again).linearize()
     for name in "ABCD":
         np.testing.assert_array_equal(getattr(first, name), getattr(second, name))
-    chain = dump(load(folder / "chain.yaml"))
+    chain = dumps(load(folder / "chain.yaml"))
     assert "  - {name: c2, model: \"parts/../cell.yaml\", parameters: {m: 3.0, k: 20.0}}" in chain
     assert "ports:\n  - {name: in, at: c1.a, domain: translational, power: in}" in chain
 
@@ -183,13 +182,13 @@ def test_a_component_built_in_python_gives_the_mass_spring_equations() -> None:
 
 
 def test_python_models_dump_with_their_components(tmp_path: Path) -> None:
-    (tmp_path / "spring.yaml").write_text(dump(_spring()))
+    (tmp_path / "spring.yaml").write_text(dumps(_spring()))
     bg = _oscillator(_spring(), k=50.0)
-    text = dump(bg)
+    text = dumps(bg)
     assert "  - {name: k1, model: \"spring.yaml\", parameters: {k: 50.0}}" in text
     (tmp_path / "osc.yaml").write_text(text)
     again = load(tmp_path / "osc.yaml")
-    assert dump(again) == text
+    assert dumps(again) == text
     # a file lists components first: the same elements and bonds, in that order
     assert set(again.elements) == set(bg.elements) and len(again.bonds) == len(bg.bonds)
     first, second = derive_equations(bg).linearize(), derive_equations(again).linearize()
@@ -209,15 +208,15 @@ def test_a_component_without_a_file_is_not_dumped_silently() -> None:
     bg.connect("J", "m")
     bg.add_component("k1", _spring()).connect("J", "k1.end")
     with pytest.raises(ModelError, match="built in Python and has no file"):
-        dump(bg)
+        dumps(bg)
 
 
 def test_an_element_of_a_component_changed_by_hand_is_not_dumped_as_the_component() -> None:
     bg = _oscillator(_spring())
     changed = bg.with_element("k1.C", value=0.5)
     with pytest.raises(ModelError, match=r"'k1\.C' is not as component 'k1'.*set_parameter"):
-        dump(changed)
-    assert "parameters: {k: 7.0}" in dump(bg.copy().set_parameter("k1.k", 7.0))
+        dumps(changed)
+    assert "parameters: {k: 7.0}" in dumps(bg.copy().set_parameter("k1.k", 7.0))
 
 
 def test_snapshots_copies_and_pickles_keep_the_hierarchy() -> None:

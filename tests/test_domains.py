@@ -11,7 +11,8 @@ import math
 import numpy as np
 import pytest
 
-from bondgraph import BondGraph, DomainError, derive_equations, simulate
+from bondgraph import BondGraph, derive_equations, simulate
+from bondgraph.errors import DomainError
 
 
 def tank(**resistor: object) -> BondGraph:

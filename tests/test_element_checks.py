@@ -50,7 +50,7 @@ def test_a_transformer_changed_to_have_a_law_is_refused_as_the_file_refuses_it()
         tf_model().with_element("T", law="q*2")
     words = "element 'T': a TF takes no 'law'; 'law' is for C, I, R"
     assert str(caught.value) == words
-    text = bgt.dump(tf_model()).replace("type: \"TF\", value: 2.0", "type: \"TF\", value: 2.0, law: \"q*2\"")
+    text = bgt.dumps(tf_model()).replace("type: \"TF\", value: 2.0", "type: \"TF\", value: 2.0, law: \"q*2\"")
     assert file_problems(text) == [words]
 
 
@@ -252,7 +252,7 @@ def test_the_builder_and_the_file_accept_and_refuse_the_same_elements_in_the_sam
     loaded = bgt.loads(text, path=WHERE)
     name = fields["name"]
     assert loaded.element(name) == bg.element(name), text
-    again = bgt.loads(bgt.dump(bg), path=WHERE)  # every element add accepts survives the writer and the reader
+    again = bgt.loads(bgt.dumps(bg), path=WHERE)  # every element add accepts survives the writer and the reader
     assert again.element(name) == bg.element(name)
 
 

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import bondgraph
-from bondgraph import KINDS, BondGraph, derive_equations
-from bondgraph.elements import CausalRule, ElementKind, ResistorLaw, StorageLaw, register_kind, unregister_kind
+from bondgraph import BondGraph, derive_equations
+from bondgraph.elements import KINDS, CausalRule, ElementKind, ResistorLaw, StorageLaw, register_kind, unregister_kind
 
 
 def test_every_kind_has_ports_fields_a_rule_and_a_law() -> None:
@@ -63,7 +63,7 @@ def test_a_registered_kind_works_from_python_and_from_a_file(diode_kind: Element
     eqs = derive_equations(bg)
     rate = eqs.numeric().rhs(0.0, np.array([0.6]))[0]
     assert rate == pytest.approx(-1e-3 * (math.exp(0.6 / (2.0 * 0.5)) - 1.0), rel=1e-12)
-    text = bondgraph.dump(bg)
+    text = bondgraph.dumps(bg)
     assert DIODE in text
     again = derive_equations(bondgraph.loads(text))
     assert again.numeric().rhs(0.0, np.array([0.6]))[0] == pytest.approx(rate, rel=1e-12)

@@ -53,7 +53,7 @@ class Compiled:
 
     def __init__(self, eqs: bgt.StateEquations, folder: Path) -> None:
         self.eqs = eqs
-        header, source = bgt.export(eqs, folder / "model.c")
+        header, source = bgt.export_code(eqs, folder / "model.c")
         self.header, self.source = header.read_text(), source.read_text()
         library = folder / "model.so"
         subprocess.run([GCC, "-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-O2", "-shared", "-fPIC",

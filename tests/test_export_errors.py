@@ -51,7 +51,7 @@ def drive() -> bgt.StateEquations:
 def test_a_parameter_without_a_value_is_refused_and_nothing_is_written(suffix: str, tmp_path: Path) -> None:
     target = tmp_path / f"model{suffix}"
     with pytest.raises(bgt.ParameterError, match=r"no value for parameter.*k") as caught:
-        bgt.export(unvalued(), target)
+        bgt.export_code(unvalued(), target)
     assert caught.value.names == ("k",)
     assert list(tmp_path.iterdir()) == []
 
@@ -59,7 +59,7 @@ def test_a_parameter_without_a_value_is_refused_and_nothing_is_written(suffix: s
 @pytest.mark.parametrize("suffix", [".h", ".py", ".mo", ".fmu"])
 def test_an_input_derivative_is_refused(suffix: str, tmp_path: Path) -> None:
     with pytest.raises(bgt.ModelError, match="time derivative of E"):
-        bgt.export(improper(), tmp_path / f"model{suffix}")
+        bgt.export_code(improper(), tmp_path / f"model{suffix}")
     assert list(tmp_path.iterdir()) == []
 
 
@@ -70,7 +70,7 @@ def test_without_a_c_compiler_an_fmu_is_refused_and_the_old_file_is_kept(
     target.write_bytes(b"old")
     monkeypatch.setenv("CC", str(tmp_path / "no-such-compiler"))
     with pytest.raises(bgt.ModelError, match="no C compiler"):
-        bgt.export(equations("tilt_mechanism"), target)
+        bgt.export_code(equations("tilt_mechanism"), target)
     assert target.read_bytes() == b"old" and sorted(p.name for p in tmp_path.iterdir()) == ["tilt.fmu"]
 
 
@@ -79,26 +79,26 @@ def test_a_compiler_that_fails_leaves_the_old_file(tmp_path: Path, monkeypatch: 
     target.write_bytes(b"old")
     monkeypatch.setenv("CC", shutil.which("false") or "false")
     with pytest.raises(bgt.ModelError, match="the C compiler failed"):
-        bgt.export(equations("pendulum"), target, kind="cs")
+        bgt.export_code(equations("pendulum"), target, kind="cs")
     assert target.read_bytes() == b"old"
 
 
 def test_targets_kinds_and_steps_that_are_not_offered_are_refused(tmp_path: Path) -> None:
     eqs = equations("pendulum")
     with pytest.raises(bgt.ParameterError, match=r"suffix '\.txt'"):
-        bgt.export(eqs, tmp_path / "model.txt")
+        bgt.export_code(eqs, tmp_path / "model.txt")
     with pytest.raises(bgt.ParameterError, match="one of 'c', 'python'"):
-        bgt.export(eqs, tmp_path / "model.c", to="fortran")
+        bgt.export_code(eqs, tmp_path / "model.c", to="fortran")
     with pytest.raises(bgt.ParameterError, match=r"'me'.*'cs'"):
-        bgt.export(eqs, tmp_path / "model.fmu", kind="both")
+        bgt.export_code(eqs, tmp_path / "model.fmu", kind="both")
     with pytest.raises(bgt.ParameterError, match="no internal step"):
-        bgt.export(eqs, tmp_path / "model.fmu", kind="me", step=1e-3)
+        bgt.export_code(eqs, tmp_path / "model.fmu", kind="me", step=1e-3)
     with pytest.raises(bgt.ParameterError, match="positive step"):
-        bgt.export(eqs, tmp_path / "model.fmu", kind="cs", step=-1.0)
+        bgt.export_code(eqs, tmp_path / "model.fmu", kind="cs", step=-1.0)
     with pytest.raises(bgt.ModelError, match="StateEquations"):
-        bgt.export(eqs.linearize(), tmp_path / "model.c")  # type: ignore[arg-type]
+        bgt.export_code(eqs.linearize(), tmp_path / "model.c")  # type: ignore[arg-type]
     assert list(tmp_path.iterdir()) == []
-    (path,) = bgt.export(eqs, tmp_path / "anything.txt", to="python")
+    (path,) = bgt.export_code(eqs, tmp_path / "anything.txt", to="python")
     assert path.name == "anything.txt"
 
 
@@ -115,20 +115,20 @@ def test_identifiers_are_consistent_and_distinct() -> None:
 @pytest.mark.skipif(GCC is None, reason="no C compiler on this machine")
 def test_dotted_names_and_keywords_compile_in_c_and_stay_named_in_the_fmu(tmp_path: Path) -> None:
     eqs = drive()
-    header, source = bgt.export(eqs, tmp_path / "drive.h")
+    header, source = bgt.export_code(eqs, tmp_path / "drive.h")
     text = header.read_text()
     assert "#define DRIVE_X_motor_La_p 0  /* motor.La.p [V s] */" in text
     assert "#define DRIVE_X_int_q 2  /* int.q [rad] */" in text
     assert "#define DRIVE_P_double_ " in text
     subprocess.run([GCC, "-std=c99", "-pedantic", "-Wall", "-Werror", "-c", "-o", str(tmp_path / "drive.o"),
                     str(source)], check=True, capture_output=True)
-    (fmu,) = bgt.export(eqs, tmp_path / "drive.fmu")
+    (fmu,) = bgt.export_code(eqs, tmp_path / "drive.fmu")
     with zipfile.ZipFile(fmu) as archive:
         root = ET.fromstring(archive.read("modelDescription.xml"))
     variables = {v.get("name"): v for v in root.iter("ScalarVariable")}
     assert {"motor.La.p", "der(motor.La.p)", "int.q", "motor.Jr.f", "int.e", "double", "motor.K"} <= set(variables)
     assert variables["motor.La.p"].get("description") == "state motor.La.p (C: motor_La_p) [V s]"
-    (module,) = bgt.export(eqs, tmp_path / "drive.py")
+    (module,) = bgt.export_code(eqs, tmp_path / "drive.py")
     compile(module.read_text(), str(module), "exec")
-    (modelica,) = bgt.export(eqs, tmp_path / "drive.mo")
+    (modelica,) = bgt.export_code(eqs, tmp_path / "drive.mo")
     assert "  Real int_q(start = 0.0, fixed = true) \"int.q [rad]\";" in modelica.read_text()

@@ -45,7 +45,7 @@ def fmu(tmp_path_factory: pytest.TempPathFactory) -> Callable[[str, str], Path]:
     def get(name: str, kind: str) -> Path:
         if (name, kind) not in built:
             step = 2e-4 if kind == "cs" and name != "tilt_mechanism" else None
-            (built[name, kind],) = bgt.export(equations(name), folder / f"{name}-{kind}.fmu", kind=kind, step=step)
+            (built[name, kind],) = bgt.export_code(equations(name), folder / f"{name}-{kind}.fmu", kind=kind, step=step)
         return built[name, kind]
 
     return get
@@ -65,7 +65,7 @@ def test_the_fmu_is_valid(fmu: Callable[[str, str], Path], name: str, kind: str)
 
 
 @functools.cache
-def reference(name: str) -> bgt.SimulationResult:
+def reference(name: str) -> bgt.simulation.SimulationResult:
     """The engine's own simulation of a case, accurate enough to judge the FMUs by: the exact response of the
     linear tilt mechanism (DOP853 loses 1e-6 on its stiff modes), DOP853 at rtol 1e-12 for the others."""
     span, x0, inputs = CASES[name]

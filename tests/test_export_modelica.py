@@ -18,7 +18,7 @@ IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 @pytest.mark.parametrize("name", MODELS)
 def test_the_model_has_one_equation_per_state_loop_and_output(name: str, tmp_path: Path) -> None:
     eqs = equations(name)
-    (path,) = bgt.export(eqs, tmp_path / f"{name}.mo")
+    (path,) = bgt.export_code(eqs, tmp_path / f"{name}.mo")
     text = path.read_text()
     lines = text.splitlines()
     assert lines[0].startswith(f"model {name} ") and lines[-1] == f"end {name};"
@@ -40,7 +40,7 @@ def test_the_model_has_one_equation_per_state_loop_and_output(name: str, tmp_pat
 
 def test_names_that_are_not_modelica_identifiers_are_spelt_as_identifiers(tmp_path: Path) -> None:
     eqs = equations("pendulum")  # the output theta is also a state
-    (path,) = bgt.export(eqs, tmp_path / "pendulum.mo")
+    (path,) = bgt.export_code(eqs, tmp_path / "pendulum.mo")
     text = path.read_text()
     assert "  output Real theta_2 \"theta\";" in text and "  theta_2 = theta;" in text
     assert "der(Jp_p) = -g*l*m*sin(theta);" in text
@@ -50,7 +50,7 @@ def test_omc_checks_the_model(tmp_path: Path) -> None:
     omc = shutil.which("omc")
     if omc is None:
         pytest.skip("OpenModelica's omc is not installed here: only the structure of the model is checked")
-    (path,) = bgt.export(equations("cubic_loop"), tmp_path / "cubic_loop.mo")
+    (path,) = bgt.export_code(equations("cubic_loop"), tmp_path / "cubic_loop.mo")
     script = tmp_path / "check.mos"
     script.write_text(f'loadFile("{path}"); getErrorString();\n'
                       'simulate(cubic_loop, stopTime=1.0); getErrorString();\n')

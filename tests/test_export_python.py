@@ -53,7 +53,7 @@ def test_the_module_needs_numpy_only_and_matches_the_numeric_model(
     name: str, numpy_only: Path, tmp_path: Path
 ) -> None:
     eqs = equations(name)
-    (path,) = bgt.export(eqs, tmp_path / "model.py")
+    (path,) = bgt.export_code(eqs, tmp_path / "model.py")
     text = path.read_text()
     assert "import sympy" not in text and "bondgraph" not in text.split('"""', 2)[2]
     rng = np.random.default_rng(3)
@@ -76,7 +76,7 @@ def test_the_module_needs_numpy_only_and_matches_the_numeric_model(
 
 def test_the_module_imports_as_python_and_names_its_quantities(tmp_path: Path) -> None:
     eqs = equations("cubic_loop")
-    (path,) = bgt.export(eqs, tmp_path / "cubic.py")
+    (path,) = bgt.export_code(eqs, tmp_path / "cubic.py")
     module = module_from_file(path, "cubic")
     assert eqs.states == module.STATES and eqs.outputs == module.OUTPUTS
     assert module.UNITS == {"L1.p": "V s", "C1.q": "C", "E": "V", "Rn.f": "A", "C1.e": "V", "L1.f": "A"}

@@ -140,7 +140,7 @@ def test_a_name_set_after_the_model_was_made_is_checked_by_the_export(tmp_path: 
     eqs = equations()
     eqs.model.name = "two\nlines"  # the snapshot's attribute, bypassing BondGraph()
     with pytest.raises(bgt.ModelError, match=r"cannot export to Python: model name .*U\+000A"):
-        bgt.export(eqs, tmp_path / "m.py")
+        bgt.export_code(eqs, tmp_path / "m.py")
     assert list(tmp_path.iterdir()) == []
 
 
@@ -148,7 +148,7 @@ def test_a_name_set_after_the_model_was_made_is_checked_by_the_export(tmp_path: 
 def test_model_text_that_closes_a_docstring_never_runs_on_import(tmp_path: Path) -> None:
     name = f'x"""; {PY_PAYLOAD}; """'
     description = f'"""\n{PY_PAYLOAD}\n\'\'\'\n{PY_PAYLOAD}\n'
-    (module,) = bgt.export(equations(name, description), tmp_path / "m.py")
+    (module,) = bgt.export_code(equations(name, description), tmp_path / "m.py")
     assert name not in (ast.get_docstring(ast.parse(module.read_text(encoding="utf-8"))) or "")
     done = FUZZ.sandboxed("import json, sys; sys.path.insert(0, '.'); import m; "
                           "print(json.dumps([m.MODEL, m.DESCRIPTION]))", tmp_path)
@@ -167,7 +167,7 @@ SPLICES = {"backslash-CR": "*\\\r/", "trigraph-CR": "*??/\r/", "backslash-LF": "
 def test_a_line_splice_cannot_end_the_comment_of_the_c_export(splice: str, tmp_path: Path) -> None:
     newline = "\r" if "\r" in splice else "\n"
     description = splice + newline + C_PAYLOAD.replace("\n", newline) + "/*"
-    _, source = bgt.export(equations("splice", description), tmp_path / "m.c")
+    _, source = bgt.export_code(equations("splice", description), tmp_path / "m.c")
     library = compile_library(source, ["-std=c99", "-pedantic"])  # as an unwary user builds it
     done = FUZZ.sandboxed(f"import ctypes; ctypes.CDLL({str(library)!r})", tmp_path)
     assert done.returncode == 0 and not ran(tmp_path, done), done.stdout + done.stderr
@@ -178,7 +178,7 @@ def test_a_line_splice_cannot_end_the_comment_of_the_c_export(splice: str, tmp_p
 @needs_fmpy
 def test_a_line_splice_cannot_put_a_constructor_into_the_fmu(tmp_path: Path) -> None:
     description = "*\\\r/\r" + C_PAYLOAD.replace("\n", "\r") + "/*"
-    bgt.export(equations("splice", description), tmp_path / "m.fmu")
+    bgt.export_code(equations("splice", description), tmp_path / "m.fmu")
     done = FUZZ.sandboxed("import fmpy; print(len(fmpy.simulate_fmu('m.fmu', stop_time=0.01)))", tmp_path)
     assert done.returncode == 0, done.stderr
     assert not ran(tmp_path, done), done.stdout
@@ -186,7 +186,7 @@ def test_a_line_splice_cannot_put_a_constructor_into_the_fmu(tmp_path: Path) -> 
 
 @needs_gcc
 def test_a_model_named_after_a_guard_of_math_h_compiles(tmp_path: Path) -> None:
-    _, source = bgt.export(equations("_MATH"), tmp_path / "m.c")
+    _, source = bgt.export_code(equations("_MATH"), tmp_path / "m.c")
     subprocess.run([GCC, *STRICT, "-fsyntax-only", str(source)], check=True, capture_output=True)
     assert "_MATH_H" not in source.with_suffix(".h").read_text()
 
@@ -207,11 +207,11 @@ def hostile(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, o
     bg = rc(HOSTILE_NAME, HOSTILE_DESCRIPTION, **HOSTILE_PARAMETERS)
     bg = bg.with_element("R1", value="M_PI*int*numpy")
     eqs = bgt.derive_equations(bg, outputs=["C1.e"])
-    _, source = bgt.export(eqs, folder / "cmodel.c")
+    _, source = bgt.export_code(eqs, folder / "cmodel.c")
     library = compile_library(source, STRICT)
-    bgt.export(eqs, folder / "m.py")
-    bgt.export(eqs, folder / "m.fmu", kind="cs")
-    bgt.export(eqs, folder / "m.mo")
+    bgt.export_code(eqs, folder / "m.py")
+    bgt.export_code(eqs, folder / "m.fmu", kind="cs")
+    bgt.export_code(eqs, folder / "m.mo")
     prefix = model_identifier(HOSTILE_NAME)
     code = f"""
 import ctypes, json, sys
@@ -273,7 +273,7 @@ def test_a_long_name_gives_a_short_stable_identifier_and_a_working_fmu(tmp_path:
     ident = model_identifier(name)
     assert len(ident) <= MAX_MODEL_IDENTIFIER and ident == model_identifier(name)
     assert model_identifier(name[:-1] + "y") != ident and model_identifier("a" * 100) != model_identifier("a" * 101)
-    (fmu,) = bgt.export(equations(name), tmp_path / "long.fmu")
+    (fmu,) = bgt.export_code(equations(name), tmp_path / "long.fmu")
     description = fmpy.read_model_description(str(fmu), validate=True)
     assert description.modelName == name and description.modelExchange.modelIdentifier == ident
 
@@ -295,8 +295,9 @@ def test_an_output_listed_twice_in_a_model_file_is_refused_with_its_line() -> No
 
 @pytest.mark.parametrize("file", ['a"b.c', "a\\b.c", "a'b.h", "a??-b.c", "a\x01b.c", "a\x85b.c"])
 def test_a_header_name_that_include_cannot_hold_is_refused(file: str, tmp_path: Path) -> None:
-    with pytest.raises(bgt.ParameterError, match=r"export: path: .*expected a name the C source can include") as caught:
-        bgt.export(equations(), tmp_path / file)
+    expected = r"export_code: path: .*expected a name the C source can include"
+    with pytest.raises(bgt.ParameterError, match=expected) as caught:
+        bgt.export_code(equations(), tmp_path / file)
     assert caught.value.names == ("path",)
     assert list(tmp_path.iterdir()) == []
 
@@ -333,7 +334,7 @@ def constants() -> bgt.StateEquations:
 @needs_gcc
 def test_constants_compile_as_strict_c99_and_give_the_right_numbers(constants: bgt.StateEquations,
                                                                      tmp_path: Path) -> None:
-    header, source = bgt.export(constants, tmp_path / "consts.c")
+    header, source = bgt.export_code(constants, tmp_path / "consts.c")
     code = re.sub(r'"(?:[^"\\]|\\.)*"|/\*.*?\*/', "", source.read_text(), flags=re.DOTALL)  # no strings, comments
     assert not re.search(r"\bM_(PI|E|SQRT2|SQRT1_2|LN2|LN10)\b", code)
     library = ctypes.CDLL(str(compile_library(source, [*STRICT, "-O2"])))
@@ -351,7 +352,7 @@ def test_constants_compile_as_strict_c99_and_give_the_right_numbers(constants: b
 
 
 def test_constants_give_the_right_numbers_in_python(constants: bgt.StateEquations, tmp_path: Path) -> None:
-    (path,) = bgt.export(constants, tmp_path / "consts.py")
+    (path,) = bgt.export_code(constants, tmp_path / "consts.py")
     module = module_from_file(path, "consts_module")
     assert module.rhs(0.0, [0.3])[0] == pytest.approx(exact_rate(0.3), rel=1e-13)
 
@@ -362,7 +363,7 @@ def test_constants_build_an_fmu_that_follows_the_exact_response(constants: bgt.S
                                                                  tmp_path: Path) -> None:
     import fmpy
 
-    (fmu,) = bgt.export(constants, tmp_path / "consts.fmu")
+    (fmu,) = bgt.export_code(constants, tmp_path / "consts.fmu")
     result = fmpy.simulate_fmu(str(fmu), stop_time=300.0, output_interval=50.0, relative_tolerance=1e-10)
     assert np.allclose(result["C1.e"], [exact_voltage(t) for t in result["time"]], rtol=1e-6, atol=1e-9)
 
@@ -371,7 +372,7 @@ def test_constants_build_an_fmu_that_follows_the_exact_response(constants: bgt.S
 def test_constants_are_not_captured_by_modelica_parameters(constants: bgt.StateEquations, tmp_path: Path) -> None:
     import rumoca
 
-    (path,) = bgt.export(constants, tmp_path / "consts.mo")
+    (path,) = bgt.export_code(constants, tmp_path / "consts.mo")
     compiled = rumoca.Session().loads(path.read_text(), model="consts")
     result = compiled.simulate((0.0, 300.0), dt=50.0)
     assert result["C1_e"][-1] == pytest.approx(exact_voltage(300.0), rel=1e-6)
@@ -382,7 +383,7 @@ def test_a_co_simulation_step_below_the_smallest_is_refused(tmp_path: Path) -> N
     for step in (1e-300, MIN_STEP / 10):
         with pytest.raises(bgt.ParameterError, match=r"export: step: expected an internal step of at least 1e-12 "
                            r"\(at most 1e\+12 RK4 steps per unit of time\), found") as caught:
-            bgt.export(equations(), tmp_path / "m.fmu", kind="cs", step=step)
+            bgt.export_code(equations(), tmp_path / "m.fmu", kind="cs", step=step)
         assert caught.value.names == ("step",)
     assert list(tmp_path.iterdir()) == []
 
@@ -399,7 +400,7 @@ def test_the_command_line_refuses_the_step_naming_its_flag(tmp_path: Path, capsy
 def co_simulation(tmp_path_factory: pytest.TempPathFactory) -> Path:
     if GCC is None or importlib.util.find_spec("fmpy") is None:
         pytest.skip("fmpy and a C compiler run the FMU")
-    (fmu,) = bgt.export(equations(), tmp_path_factory.mktemp("cs") / "rc.fmu", kind="cs", step=1e-3)
+    (fmu,) = bgt.export_code(equations(), tmp_path_factory.mktemp("cs") / "rc.fmu", kind="cs", step=1e-3)
     return fmu
 
 

@@ -124,7 +124,7 @@ def test_a_bundled_model_named_by_name_is_never_written_over(
     copy = tmp_path / "rlc_series.yaml"  # stands in for the installed file
     shutil.copy(MODELS / "rlc_series.yaml", copy)
     before = copy.read_bytes()
-    monkeypatch.setattr(bondgraph, "model_path", lambda name: copy)
+    monkeypatch.setattr(bondgraph.library, "model_path", lambda name: copy)
     monkeypatch.chdir(tmp_path)
     assert main(["simulate", "rlc_series", "--t", "1", "--input", "u_V=1", "--csv", str(copy)]) == 2
     assert "would overwrite the input file" in capsys.readouterr().err

@@ -165,7 +165,7 @@ def test_a_written_law_outside_its_domain_at_zero_is_refused_not_nan() -> None:
 
 
 def test_dump_and_load_keep_the_element(eqs: bgt.StateEquations) -> None:
-    text = bgt.dump(eqs.model)
+    text = bgt.dumps(eqs.model)
     assert f'type: "{KIND}"' in text
     again = bgt.loads(text)
     assert again.element("A") == eqs.model.element("A")
@@ -192,7 +192,7 @@ GCC = shutil.which("gcc") or shutil.which("cc")
 
 @pytest.mark.skipif(GCC is None, reason="no C compiler on this machine")
 def test_the_c_export_compiles_and_computes_the_rate(eqs: bgt.StateEquations, tmp_path: Path) -> None:
-    _header, source = bgt.export(eqs, tmp_path / "cell.c")
+    _header, source = bgt.export_code(eqs, tmp_path / "cell.c")
     library = tmp_path / "cell.so"
     subprocess.run([GCC, "-std=c99", "-Wall", "-Werror", "-O2", "-shared", "-fPIC", "-o", str(library),
                     str(source), "-lm"], check=True, capture_output=True)
@@ -209,7 +209,7 @@ def test_the_c_export_compiles_and_computes_the_rate(eqs: bgt.StateEquations, tm
 
 
 def test_the_python_export_imports_and_computes_the_rate(eqs: bgt.StateEquations, tmp_path: Path) -> None:
-    (path,) = bgt.export(eqs, tmp_path / "cell.py")
+    (path,) = bgt.export_code(eqs, tmp_path / "cell.py")
     module = module_from_file(path, "cell_export")
     assert module.STATES == ("A.q",)
     for q in POINTS:
@@ -218,7 +218,7 @@ def test_the_python_export_imports_and_computes_the_rate(eqs: bgt.StateEquations
 
 def test_the_modelica_export_writes_the_rate(eqs: bgt.StateEquations, tmp_path: Path) -> None:
     """The text's own expression, read back with Python's arithmetic, is the rate by hand."""
-    (path,) = bgt.export(eqs, tmp_path / "cell.mo")
+    (path,) = bgt.export_code(eqs, tmp_path / "cell.mo")
     text = path.read_text()
     declared = dict(re.findall(r"parameter Real (\w+) = ([^ ]+) ", text))
     (expression,) = re.findall(r"der\(A_q\) = (.*);", text)
@@ -231,7 +231,7 @@ def test_the_modelica_export_writes_the_rate(eqs: bgt.StateEquations, tmp_path: 
 @pytest.mark.skipif(GCC is None, reason="no C compiler on this machine")
 def test_the_fmu_settles_at_the_equilibrium(eqs: bgt.StateEquations, tmp_path: Path) -> None:
     fmpy = pytest.importorskip("fmpy", reason="fmpy (the test extra) simulates the FMUs")
-    (path,) = bgt.export(eqs, tmp_path / "cell.fmu", kind="me")
+    (path,) = bgt.export_code(eqs, tmp_path / "cell.fmu", kind="me")
     with zipfile.ZipFile(path) as archive:
         assert "modelDescription.xml" in archive.namelist()
     signal = np.array([(0.0, E), (10.0, E)], dtype=[("time", float), ("u", float)])

@@ -123,7 +123,7 @@ outputs: ["A.K*A.f"]
     assert {s.name for s in eqs.parameters} == {"A.K", "B.K", "L"}  # the shared K is hidden in both
     # the output A.K * A.f is A's effort, K_A p/L = 1 * 0.3/0.5 at p = 0.3
     assert eqs.numeric().output(0.0, np.array([0.3]), np.array([0.0]))[0] == pytest.approx(0.6)
-    assert bgt.loads(bgt.dump(bg), path="again.yaml") == bg
+    assert bgt.loads(bgt.dumps(bg), path="again.yaml") == bg
 
 
 @pytest.mark.parametrize("key", ["e", "f", "p", "q"])

@@ -96,8 +96,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from bondgraph import BondGraph, SingularityWarning, StateEquations, derive_equations, simulate
-from bondgraph.errors import DomainError, ModelError
+from bondgraph import BondGraph, StateEquations, derive_equations, simulate
+from bondgraph.errors import DomainError, ModelError, SingularityWarning
 
 # The expected failures divide by zero inside the lambdified right-hand side; every test asserts
 # finiteness (or the engine's own DomainError) itself, so numpy's warnings only add noise.

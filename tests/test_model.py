@@ -5,7 +5,8 @@ import math
 import pytest
 from helpers import graph
 
-from bondgraph import KINDS, BondGraph, ModelError
+from bondgraph import BondGraph, ModelError
+from bondgraph.elements import KINDS
 
 
 def test_all_kinds_are_in_the_table():

@@ -15,17 +15,8 @@ import numpy as np
 import pytest
 import sympy
 
-from bondgraph import (
-    BondGraph,
-    CausalConflictError,
-    ModelFileError,
-    StateEquations,
-    assign_causality,
-    derive_equations,
-    dump,
-    load,
-    loads,
-)
+from bondgraph import BondGraph, ModelFileError, StateEquations, assign_causality, derive_equations, dumps, load, loads
+from bondgraph.errors import CausalConflictError
 from bondgraph.io import load_expected
 
 MODELS = sorted((Path(__file__).resolve().parent.parent / "models").glob("*.yaml"))
@@ -83,14 +74,14 @@ def assert_names_line(error: ModelFileError, line: int, *words: str) -> None:
 @pytest.mark.parametrize("path", MODELS, ids=[p.stem for p in MODELS])
 def test_every_model_survives_dump_and_loads(path: Path) -> None:
     bg = load(path)
-    text = dump(bg)
+    text = dumps(bg)
     again = loads(text)
     assert again.name == bg.name and again.description == bg.description
     assert again.elements == bg.elements
     assert again.bonds == bg.bonds
     assert dict(again.parameters) == dict(bg.parameters)
     assert again.aux_states == bg.aux_states and again.outputs == bg.outputs
-    assert dump(again) == text
+    assert dumps(again) == text
 
 
 def test_every_bundled_model_has_a_decided_outcome() -> None:
@@ -107,10 +98,10 @@ def test_round_trip_keeps_the_equations(path: Path) -> None:
         with pytest.raises(outcome):
             derive_equations(bg)
         with pytest.raises(outcome):
-            derive_equations(loads(dump(bg)))
+            derive_equations(loads(dumps(bg)))
         return
     eqs = derive_equations(bg)
-    again = derive_equations(loads(dump(bg)))
+    again = derive_equations(loads(dumps(bg)))
     assert eqs.states, "every bundled model has states"
     assert again.states == eqs.states
     assert sympy.srepr(again.rhs) == sympy.srepr(eqs.rhs)
@@ -172,7 +163,7 @@ def test_names_that_yaml_would_read_as_booleans_or_null_survive_a_round_trip() -
     bg.add("Off", "R", value="yes", params={"true": 1.0})
     bg.connect("null", "on")
     bg.connect("null", "Off")
-    again = loads(dump(bg))
+    again = loads(dumps(bg))
     assert again.elements == bg.elements and again.bonds == bg.bonds
     assert dict(again.parameters) == {"yes": 2.0}
 

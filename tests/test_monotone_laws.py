@@ -203,10 +203,10 @@ def test_a_monotone_declaration_that_samples_contradict_is_refused() -> None:
 
 
 def test_a_monotone_declaration_needs_a_law_and_survives_the_file() -> None:
-    from bondgraph import dump, loads
+    from bondgraph import dumps, loads
 
     with pytest.raises(ModelError, match="monotone: true declares a law"):
         BondGraph().add("R1", "R", value=2.0, monotone=True)
-    text = dump(declared_tank(WIGGLY, monotone=True))
+    text = dumps(declared_tank(WIGGLY, monotone=True))
     assert "monotone: true" in text
     assert loads(text).element("R1").monotone is True

@@ -4,8 +4,9 @@ import numpy as np
 import pytest
 import sympy
 
-from bondgraph import BondGraph, CausalConflictError, assign_causality, derive_equations, simulate
+from bondgraph import BondGraph, assign_causality, derive_equations, simulate
 from bondgraph.derive.symbolic import SympyAlgebra
+from bondgraph.errors import CausalConflictError
 
 
 def S(name):

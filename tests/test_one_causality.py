@@ -30,8 +30,9 @@ from strategies import build, fixed, network_specs
 from test_causality_order import C1, C2, C4, ELEMENTS, R, circuit
 
 import bondgraph as bgt
-from bondgraph import BondGraph, BondGraphError, CausalConflictError, assign_causality, derive_equations
+from bondgraph import BondGraph, BondGraphError, assign_causality, derive_equations
 from bondgraph.derive.causality import scap
+from bondgraph.errors import CausalConflictError
 from bondgraph.render.dot import to_dot
 from bondgraph.render.layout import drawing_geometry
 
@@ -96,7 +97,7 @@ def test_the_command_line_check_shows_it(tmp_path, capsys) -> None:
     from bondgraph.cli import main
 
     path = tmp_path / "loop.yaml"
-    path.write_text(bgt.dump(loop_beside_a_shunt()))
+    path.write_text(bgt.dumps(loop_beside_a_shunt()))
     assert main(["check", str(path)]) == 0
     out = capsys.readouterr().out
     assert "order 2: integral storages C1, C4" in out

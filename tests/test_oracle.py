@@ -69,7 +69,8 @@ from strategies import (
     revalued,
 )
 
-from bondgraph import BondGraph, BondGraphError, LinearSystem, derive_equations, sparse_linearize
+from bondgraph import BondGraph, BondGraphError, derive_equations, sparse_linearize
+from bondgraph.linear import LinearSystem
 
 KINDS = ("Se", "Sf", "R", "C", "I", "De", "Df")
 FREQUENCIES = (0.37j, 1.3 + 2.0j, 5.0j)

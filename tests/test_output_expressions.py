@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from test_step_window import two_masses
 
-from bondgraph import ModelError, derive_equations, dump, loads, simulate, sparse_linearize
+from bondgraph import ModelError, derive_equations, dumps, loads, simulate, sparse_linearize
 
 OUTPUTS = ["x2", "K1.q - K2.q", "B.e*B.f", "2*M1.f + F"]
 
@@ -43,7 +43,7 @@ def test_the_sparse_path_takes_linear_expressions() -> None:
 
 
 def test_expression_outputs_in_a_model_file_and_in_a_simulation() -> None:
-    text = dump(two_masses()).replace("outputs: []", "") + "outputs: [x2, \"K1.q - K2.q\"]\n"
+    text = dumps(two_masses()).replace("outputs: []", "") + "outputs: [x2, \"K1.q - K2.q\"]\n"
     bg = loads(text)
     assert bg.outputs == ("x2", "K1.q - K2.q")
     eqs = derive_equations(bg)

@@ -132,7 +132,7 @@ def test_a_graph_built_in_python_has_the_files_of_its_components_only(folder: Pa
     bg.connect("F", "c.a")
     assert bg.files == ((folder / "cell.yaml").resolve(), (folder / "spring.yaml").resolve())
     library = bondgraph.library.component("dc_motor")
-    assert library.files == (bondgraph.io.library.component_path("dc_motor").resolve(),)
+    assert library.files == (bondgraph.library.path("dc_motor").resolve(),)
 
 
 def test_text_read_with_loads_keeps_only_the_component_files_it_read(folder: Path) -> None:
@@ -202,14 +202,14 @@ def test_export_writes_over_no_file_the_model_was_read_from(folder: Path) -> Non
     before = contents(folder)
     for name in ("top.yaml", "cell.yaml", "spring.yaml"):
         with pytest.raises(ParameterError, match=f"{name}: the output would overwrite the input file"):
-            bondgraph.export(eqs, folder / name, to="python")
+            bondgraph.export_code(eqs, folder / name, to="python")
     assert contents(folder) == before
 
 
 def test_a_c_export_never_writes_its_header_over_the_model(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     """A model file named m.h: ``-o m.c`` writes m.h too."""
     model = tmp_path / "m.h"
-    model.write_bytes(bondgraph.model_path("rlc_series").read_bytes())
+    model.write_bytes(bondgraph.library.model_path("rlc_series").read_bytes())
     before = contents(tmp_path)
     assert main(["export", str(model), "-o", str(tmp_path / "m.c")]) == 2
     line = one_line(capsys.readouterr().err)
@@ -222,7 +222,7 @@ def test_a_c_export_never_writes_through_a_sibling_linked_to_the_model(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     model = tmp_path / "m.yaml"
-    model.write_bytes(bondgraph.model_path("rlc_series").read_bytes())
+    model.write_bytes(bondgraph.library.model_path("rlc_series").read_bytes())
     (tmp_path / "out.h").symlink_to("m.yaml")
     before = contents(tmp_path)
     assert main(["export", str(model), "-o", str(tmp_path / "out.c")]) == 2
@@ -244,9 +244,10 @@ def test_the_paper_figures_never_write_over_a_bundled_model(tmp_path: Path, monk
     import bondgraph.tilt
 
     copy = tmp_path / "tilt_conventional.yaml"  # stands in for the installed file
-    copy.write_bytes(bondgraph.model_path("tilt_conventional").read_bytes())
-    original = bondgraph.model_path
-    monkeypatch.setattr(bondgraph, "model_path", lambda name: copy if name == "tilt_conventional" else original(name))
+    copy.write_bytes(bondgraph.library.model_path("tilt_conventional").read_bytes())
+    original = bondgraph.library.model_path
+    monkeypatch.setattr(bondgraph.library, "model_path",
+                        lambda name: copy if name == "tilt_conventional" else original(name))
     figures = tmp_path / "figures"
     figures.mkdir()
     (figures / "fig06_gain_conventional.png").symlink_to(copy)
@@ -273,7 +274,7 @@ def test_a_c_export_whose_header_is_a_link_to_its_source_is_refused(tmp_path: Pa
     (tmp_path / "x.h").symlink_to("x.c")  # a link to a file not written yet
     eqs = derive_equations(bondgraph.load_model("rlc_series"))
     with pytest.raises(ParameterError, match=r"x.c and .*x.h are one file"):
-        bondgraph.export(eqs, tmp_path / "x.c")
+        bondgraph.export_code(eqs, tmp_path / "x.c")
     assert contents(tmp_path) == {"x.h": "-> x.c"}
 
 
@@ -306,7 +307,7 @@ def test_a_device_node_is_refused_and_kept(tmp_path: Path) -> None:
         pytest.skip("cannot make a device node here")
     eqs = derive_equations(bondgraph.load_model("rlc_series"))
     with pytest.raises(ParameterError, match=r"null\.py: expected a regular file or a new file name, found a char"):
-        bondgraph.export(eqs, node)
+        bondgraph.export_code(eqs, node)
     assert stat.S_ISCHR(node.lstat().st_mode)
     assert [p.name for p in tmp_path.iterdir()] == ["null.py"]
 
@@ -339,7 +340,7 @@ def test_a_folder_in_the_way_of_a_c_export_leaves_the_header_as_it_was(tmp_path:
     before = contents(tmp_path)
     eqs = derive_equations(bondgraph.load_model("rlc_series"))
     with pytest.raises(ParameterError, match=r"m\.c: expected a regular file or a new file name, found a directory"):
-        bondgraph.export(eqs, tmp_path / "m.h")
+        bondgraph.export_code(eqs, tmp_path / "m.h")
     assert contents(tmp_path) == before
 
 
@@ -368,7 +369,7 @@ def test_a_c_export_whose_source_cannot_be_renamed_leaves_the_header_as_it_was(
     eqs = derive_equations(bondgraph.load_model("rlc_series"))
     failing_for(".c", monkeypatch)
     with pytest.raises(BondGraphError, match=r"m\.c: cannot write the file \(Input/output error\)"):
-        bondgraph.export(eqs, tmp_path / "m.c")
+        bondgraph.export_code(eqs, tmp_path / "m.c")
     assert contents(tmp_path) == before  # the header put back (or removed), and no temporary left
 
 
@@ -437,7 +438,7 @@ def test_a_path_that_is_no_file_name_is_a_bondgraph_error(
     monkeypatch.chdir(tmp_path)
     eqs = derive_equations(bondgraph.load_model("rlc_series"))
     with pytest.raises(ParameterError, match=reason):
-        bondgraph.export(eqs, name)
+        bondgraph.export_code(eqs, name)
     assert main(["export", "rlc_series", "-o", name]) == 2
     line = one_line(capsys.readouterr().err)
     assert line.startswith("bondgraph export: ") and "expected a file name" in line and len(line) < 400
@@ -447,7 +448,7 @@ def test_a_path_that_is_no_file_name_is_a_bondgraph_error(
 def test_a_long_name_the_file_system_holds_is_written(tmp_path: Path) -> None:
     """250 characters fit in a name (at most 255 bytes); its temporary file's name must fit too."""
     target = tmp_path / ("y" * 247 + ".py")
-    bondgraph.export(derive_equations(bondgraph.load_model("rlc_series")), target)
+    bondgraph.export_code(derive_equations(bondgraph.load_model("rlc_series")), target)
     assert [p.name for p in tmp_path.iterdir()] == [target.name] and target.read_text().startswith('"""')
 
 
@@ -458,7 +459,7 @@ def test_a_folder_name_is_refused_as_an_export_path(
     monkeypatch.chdir(tmp_path)
     eqs = derive_equations(bondgraph.load_model("rlc_series"))
     with pytest.raises(ParameterError, match="expected a file name, found the folder name"):
-        bondgraph.export(eqs, path, to="python")
+        bondgraph.export_code(eqs, path, to="python")
     assert list(tmp_path.iterdir()) == []
 
 

@@ -23,18 +23,18 @@ import pytest
 
 from bondgraph import (
     BondGraph,
-    Causality,
-    LinearSystem,
     ModelError,
-    NumericModel,
     ParameterError,
-    SimulationResult,
     StateEquations,
     derive_equations,
     load_model,
     simulate,
     sparse_linearize,
 )
+from bondgraph.derive import Causality
+from bondgraph.linear import LinearSystem
+from bondgraph.numeric import NumericModel
+from bondgraph.simulation import SimulationResult
 from bondgraph.simulation.solvers import linear_numeric
 
 X = np.array([0.3, -0.2])  # a point of the rlc_series model: L1.p, C1.q

@@ -491,7 +491,7 @@ def fake_result() -> object:
     """A simulation result with one state or output of every kind of quantity."""
     import numpy as np
 
-    from bondgraph import SimulationResult
+    from bondgraph.simulation import SimulationResult
 
     t = np.linspace(0.0, 2.0, 41)
     states = ("L1.p", "C1.q", "theta")

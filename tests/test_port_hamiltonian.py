@@ -35,7 +35,7 @@ def _derive(bg: BondGraph, outputs: list[str] | None = None) -> bondgraph.StateE
 WITHOUT_FORM = {
     "pendulum": "no co-energy times a coefficient of the junction structure",  # gravity: a potential, not a C
 }
-WITH_FORM = [name for name in bondgraph.model_names() if name not in WITHOUT_FORM]
+WITH_FORM = [name for name in bondgraph.library.model_names() if name not in WITHOUT_FORM]
 
 
 def with_form(*slow: str) -> list[object]:
@@ -60,8 +60,8 @@ def _is_zero(expression: sympy.Expr) -> bool:
 
 # -- structure, for every bundled model that has the form ----------------------------------
 def test_every_bundled_model_but_the_listed_ones_has_the_form() -> None:
-    assert set(WITHOUT_FORM) <= set(bondgraph.model_names())
-    assert WITH_FORM and set(WITH_FORM) | set(WITHOUT_FORM) == set(bondgraph.model_names())
+    assert set(WITHOUT_FORM) <= set(bondgraph.library.model_names())
+    assert WITH_FORM and set(WITH_FORM) | set(WITHOUT_FORM) == set(bondgraph.library.model_names())
 
 
 @pytest.mark.parametrize("name", sorted(WITHOUT_FORM))

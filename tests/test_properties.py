@@ -61,18 +61,9 @@ from strategies import (
     passive_specs,
 )
 
-from bondgraph import (
-    AlgebraicLoopError,
-    BondGraph,
-    CausalConflictError,
-    LinearSystem,
-    StateEquations,
-    assign_causality,
-    derive_equations,
-    dump,
-    loads,
-    sparse_linearize,
-)
+from bondgraph import BondGraph, StateEquations, assign_causality, derive_equations, dumps, loads, sparse_linearize
+from bondgraph.errors import AlgebraicLoopError, CausalConflictError
+from bondgraph.linear import LinearSystem
 
 RTOL = 1e-9
 S_POINTS = (0.3 + 1.0j, 0.05 + 2.0j, 1.7, 0.4 + 3.0j)  # Re s > 0: sI - A is regular for a passive A
@@ -421,7 +412,7 @@ def transfer_matrix(eqs: StateEquations, s: complex) -> dict[tuple[str, str], co
 
 def check_reordering(spec: GraphSpec, seed: int) -> None:
     bg = build(spec)
-    other_bg = loads(reorder_file(dump(bg), seed))
+    other_bg = loads(reorder_file(dumps(bg), seed))
     assert [b.number for b in other_bg.bonds] == [b.number for b in bg.bonds]
     first, second = derive(spec, bond_outputs(bg), bg), derive(spec, bond_outputs(bg), other_bg)
     if first is None or second is None:  # a conflict depends only on the sources, not on the order
@@ -467,10 +458,10 @@ def test_reordering_elements_of_a_network_keeps_transfer_functions(spec: GraphSp
 @given(graph_specs())
 def test_dump_and_loads_keep_elements_and_bonds(spec: GraphSpec) -> None:
     bg = build(spec)
-    again = loads(dump(bg))
+    again = loads(dumps(bg))
     assert again.elements == bg.elements
     assert again.bonds == bg.bonds
-    assert dump(again) == dump(bg)
+    assert dumps(again) == dumps(bg)
 
 
 @pytest.mark.slow
@@ -482,7 +473,7 @@ def test_dump_and_loads_keep_the_equations(spec: GraphSpec) -> None:
     if derived is None:
         return
     eqs, _ = derived
-    again = derive_equations(loads(dump(bg)))
+    again = derive_equations(loads(dumps(bg)))
     assert again.states == eqs.states and again.inputs == eqs.inputs
     assert sympy.srepr(again.rhs) == sympy.srepr(eqs.rhs)
 
@@ -492,7 +483,7 @@ def test_dump_writes_numbers_that_read_back_as_the_same_numbers(value: float) ->
     bg = BondGraph("v").add("C1", "C", value=value).add("J", "0").add("R1", "R", value=2)
     bg.connect("J", "C1")
     bg.connect("J", "R1")
-    again = loads(dump(bg))
+    again = loads(dumps(bg))
     assert isinstance(again.element("C1").value, float)
     assert again.element("C1").value == value
     assert again.element("R1").value == 2 and isinstance(again.element("R1").value, int)

@@ -104,7 +104,7 @@ def test_local_parameters_equal_to_the_shared_one_give_its_equations() -> None:
 @pytest.mark.parametrize(
     ("call", "error", "message"),
     [
-        (lambda: bgt.dump(None), bgt.ModelError, r"dump: expected a BondGraph"),
+        (lambda: bgt.dumps(None), bgt.ModelError, r"dumps: expected a BondGraph"),
         (lambda: bgt.load(None), bgt.ModelFileError, r"expected a file path"),
         (lambda: bgt.load_model("x" * 5000), bgt.ModelFileError, r"no bundled model .*expected one of"),
         (lambda: bgt.draw(None), bgt.ModelError, r"draw: expected a BondGraph"),

@@ -9,8 +9,9 @@ from itertools import combinations
 import pytest
 
 import bondgraph
-from bondgraph import BondGraph, model_names
+from bondgraph import BondGraph
 from bondgraph.cli import EXAMPLES, build_parser, main
+from bondgraph.library import model_names
 from bondgraph.render import draw, drawing_geometry, release, svg, to_dot
 from bondgraph.render.hierarchy import clusters, top_level
 
@@ -286,8 +287,8 @@ def run(argv, capsys):
 @pytest.fixture
 def model_file(tmp_path):
     """A model file with two components, each in a file of its own."""
-    (tmp_path / "spring.yaml").write_text(bondgraph.dump(spring()), encoding="utf-8")
-    (tmp_path / "mass.yaml").write_text(bondgraph.dump(mass()), encoding="utf-8")
+    (tmp_path / "spring.yaml").write_text(bondgraph.dumps(spring()), encoding="utf-8")
+    (tmp_path / "mass.yaml").write_text(bondgraph.dumps(mass()), encoding="utf-8")
     text = """\
 name: pair
 convention_version: 1

@@ -20,8 +20,9 @@ from test_benchmark_models import expected_chain_a
 
 import bondgraph
 from benchmarks.models import chain
-from bondgraph import DomainError, ParameterError, derive_equations, load_model
-from bondgraph.numeric import _SUMMED, unchecked
+from bondgraph import ParameterError, derive_equations, load_model
+from bondgraph.errors import DomainError
+from bondgraph.numeric import _SUMMED, NumericModel, unchecked
 
 # rlc_series, by hand: x = [p, q] (L1.p, C1.q), u = [u_V], L1 = 0.5, R1 = 2, C1 = 0.1.
 #   dp/dt = u - R1 p/L1 - q/C1 = u - 4 p - 10 q,   dq/dt = p/L1 = 2 p
@@ -35,24 +36,24 @@ def rates(p: float, q: float, u: float) -> list[float]:
 
 
 @pytest.fixture(scope="module")
-def rlc() -> bondgraph.NumericModel:
+def rlc() -> bondgraph.numeric.NumericModel:
     return derive_equations(load_model("rlc_series")).numeric()
 
 
 @pytest.fixture(scope="module")
-def unit_rlc() -> bondgraph.NumericModel:
+def unit_rlc() -> bondgraph.numeric.NumericModel:
     """rlc_series with L1 = C1 = 1 and R1 = 0: dp/dt = u - q, dq/dt = p (no factor to overflow on)."""
     return derive_equations(load_model("rlc_series")).numeric({"L1": 1.0, "R1": 0.0, "C1": 1.0})
 
 
 @pytest.fixture(scope="module")
-def long_chain() -> tuple[int, bondgraph.NumericModel]:
+def long_chain() -> tuple[int, bondgraph.numeric.NumericModel]:
     """A chain with more states than the quick finiteness test sums (still lambdified, not on a tape)."""
     n = _SUMMED + 1
     return n, derive_equations(chain(n)).numeric()
 
 
-def test_the_quick_path_gives_the_equations_written_by_hand(rlc: bondgraph.NumericModel) -> None:
+def test_the_quick_path_gives_the_equations_written_by_hand(rlc: bondgraph.numeric.NumericModel) -> None:
     x, u = np.array(X), np.array(U)
     assert rlc.rhs(0.0, x, u).tolist() == pytest.approx(RATES, rel=1e-15)
     assert rlc.output(0.0, x, u).tolist() == pytest.approx([2.0, 5.0], rel=1e-15)
@@ -63,13 +64,13 @@ def test_the_quick_path_gives_the_equations_written_by_hand(rlc: bondgraph.Numer
 @pytest.mark.parametrize("x", [list(X), tuple(X), np.array(X).reshape(2, 1), np.array(X).reshape(1, 2),
                                np.array([2, 1]) / 2, np.array(X, dtype=np.float32), np.array(X, dtype=">f8"),
                                np.array([1, 0])])
-def test_any_accepted_form_of_x_gives_the_same_numbers_as_the_quick_path(rlc: bondgraph.NumericModel, x) -> None:
+def test_any_accepted_form_of_x_gives_the_same_numbers_as_the_quick_path(rlc: NumericModel, x) -> None:
     values = np.asarray(x, dtype=float).reshape(-1)
     quick = rlc.rhs(0.0, values.copy(), np.array(U))
     assert rlc.rhs(0.0, x, list(U)).tolist() == quick.tolist() == pytest.approx(rates(*values, 3.0), rel=1e-15)
 
 
-def test_the_result_is_a_new_array_and_the_arguments_are_left_alone(rlc: bondgraph.NumericModel) -> None:
+def test_the_result_is_a_new_array_and_the_arguments_are_left_alone(rlc: bondgraph.numeric.NumericModel) -> None:
     x, u = np.array(X), np.array(U)
     first, second = rlc.rhs(0.0, x, u), rlc.rhs(0.0, x, u)
     assert first is not second and not np.shares_memory(first, x) and not np.shares_memory(first, second)
@@ -92,7 +93,7 @@ def test_the_result_is_a_new_array_and_the_arguments_are_left_alone(rlc: bondgra
     (np.array([1.0, 2.0j]), r"rhs: x: expected 2 values .*found an array of complex128"),
     (np.array([1.0, None]), r"rhs: x: expected 2 values .*found None among them"),
 ])
-def test_a_wrong_x_is_refused_however_close_it_looks(rlc: bondgraph.NumericModel, x, message: str) -> None:
+def test_a_wrong_x_is_refused_however_close_it_looks(rlc: bondgraph.numeric.NumericModel, x, message: str) -> None:
     with pytest.raises(ParameterError, match=message):
         rlc.rhs(0.0, x, np.array(U))
 
@@ -104,18 +105,18 @@ def test_a_wrong_x_is_refused_however_close_it_looks(rlc: bondgraph.NumericModel
     (np.array([-math.inf]), r"rhs: u: expected finite numbers, found u_V = -inf"),
     (np.array([1j]), r"rhs: u: expected 1 value .*complex128"),
 ])
-def test_a_wrong_u_is_refused_however_close_it_looks(rlc: bondgraph.NumericModel, u, message: str) -> None:
+def test_a_wrong_u_is_refused_however_close_it_looks(rlc: bondgraph.numeric.NumericModel, u, message: str) -> None:
     with pytest.raises(ParameterError, match=message):
         rlc.rhs(0.0, np.array(X), u)
 
 
 @pytest.mark.parametrize("t", [math.nan, math.inf, np.float64(math.nan), None, "0"])
-def test_a_wrong_time_is_refused(rlc: bondgraph.NumericModel, t) -> None:
+def test_a_wrong_time_is_refused(rlc: bondgraph.numeric.NumericModel, t) -> None:
     with pytest.raises(ParameterError, match=r"rhs: t: expected a finite time"):
         rlc.rhs(t, np.array(X), np.array(U))
 
 
-def test_finite_values_whose_sum_overflows_are_accepted(unit_rlc: bondgraph.NumericModel) -> None:
+def test_finite_values_whose_sum_overflows_are_accepted(unit_rlc: bondgraph.numeric.NumericModel) -> None:
     """The quick test sums the values; a sum beyond the floats must not refuse finite ones."""
     big = 1e308  # big + big overflows
     assert unit_rlc.rhs(0.0, np.array([big, big]), np.array([0.0])).tolist() == [-big, big]  # [u - q, p]
@@ -124,7 +125,7 @@ def test_finite_values_whose_sum_overflows_are_accepted(unit_rlc: bondgraph.Nume
     assert unit_rlc.rhs(0.0, np.array([1.5e308, -1.5e308]), np.array([0.0])).tolist() == [1.5e308, 1.5e308]
 
 
-def test_a_rate_beyond_the_floats_is_still_refused(unit_rlc: bondgraph.NumericModel) -> None:
+def test_a_rate_beyond_the_floats_is_still_refused(unit_rlc: bondgraph.numeric.NumericModel) -> None:
     for rhs in (unit_rlc.rhs, unchecked(unit_rlc.rhs)):
         with np.errstate(over="ignore"), pytest.raises(DomainError, match=r"d\(L1.p\)/dt is not finite"):
             rhs(0.0, np.array([0.0, -1.7e308]), np.array([1e308]))  # u - q = 2.7e308
@@ -141,7 +142,7 @@ def test_a_model_without_inputs_ignores_them() -> None:
 
 
 def test_a_long_state_gives_the_ladder_by_hand_and_refuses_its_last_nan(
-    long_chain: tuple[int, bondgraph.NumericModel],
+    long_chain: tuple[int, bondgraph.numeric.NumericModel],
 ) -> None:
     n, model = long_chain
     x = np.linspace(-1.0, 1.0, n)

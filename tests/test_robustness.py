@@ -12,15 +12,8 @@ import numpy as np
 import pytest
 from helpers import graph
 
-from bondgraph import (
-    AlgebraicLoopError,
-    BondGraph,
-    ModelFileError,
-    ParameterError,
-    derive_equations,
-    loads,
-    sparse_linearize,
-)
+from bondgraph import BondGraph, ModelFileError, ParameterError, derive_equations, loads, sparse_linearize
+from bondgraph.errors import AlgebraicLoopError
 from bondgraph.numeric import linearize
 
 # -- a badly scaled hydraulic model -------------------------------------------------------

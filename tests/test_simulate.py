@@ -9,8 +9,9 @@ import control
 import numpy as np
 import pytest
 
-from bondgraph import BondGraph, LinearSystem, derive_equations, load
+from bondgraph import BondGraph, derive_equations, load
 from bondgraph.errors import BondGraphError, ParameterError
+from bondgraph.linear import LinearSystem
 from bondgraph.simulation import SimulationResult, find_equilibrium, simulate, step_response
 
 MODELS = Path(__file__).resolve().parent.parent / "models"

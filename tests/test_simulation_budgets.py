@@ -19,7 +19,8 @@ import pytest
 from limits import run_cases, within
 
 import bondgraph as bgt
-from bondgraph import BudgetError, ParameterError
+from bondgraph import ParameterError
+from bondgraph.errors import BudgetError
 from bondgraph.simulation import budget
 
 GB = 10**9
@@ -60,7 +61,7 @@ def refusal(simulation, force):
         return force
     try:
         simulation({"F": counting})
-    except bgt.BudgetError as error:
+    except bgt.errors.BudgetError as error:
         return {"budget": error.budget, "needed": error.needed, "message": error.message, "reads": reads}
     return {"reads": reads}
 
@@ -181,7 +182,7 @@ def test_the_steps_kept_without_report_times_count_against_the_memory_budget(spr
 @pytest.mark.slow
 def test_an_implicit_solver_s_matrices_are_counted_before_it_starts() -> None:
     n = 300
-    system = bgt.LinearSystem(-np.eye(n), np.ones((n, 1)), np.eye(1, n), np.zeros((1, 1)),
+    system = bgt.linear.LinearSystem(-np.eye(n), np.ones((n, 1)), np.eye(1, n), np.zeros((1, 1)),
                               tuple(f"x{i}" for i in range(n)), ("u",), ("y",))
     with pytest.raises(BudgetError, match="the 300 x 300 matrices of Radau") as caught:
         bgt.simulate(system, 1.0, u=1.0, method="Radau", t_eval=[0.5, 1.0], max_memory=2e6)
@@ -229,7 +230,7 @@ def test_a_stable_model_over_a_span_too_long_for_its_steps_says_so(rlc: bgt.Stat
 
 
 def test_an_unstable_model_says_when_it_overflows() -> None:
-    growth = bgt.LinearSystem(np.array([[1.0]]), np.ones((1, 1)), np.ones((1, 1)), np.zeros((1, 1)),
+    growth = bgt.linear.LinearSystem(np.array([[1.0]]), np.ones((1, 1)), np.ones((1, 1)), np.zeros((1, 1)),
                               ("x",), ("u",), ("y",))
     with pytest.raises(bgt.BondGraphError, match=r"unstable \(eigenvalue 1\).*after about t = 710 s"):
         bgt.simulate(growth, 1000.0, x0=[1.0], u=0.0)  # exp(t) passes 1.8e308 at t = ln(1.8e308) = 709.8

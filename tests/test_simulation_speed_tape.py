@@ -167,7 +167,7 @@ def test_the_control_path_matches_the_exact_response_of_linearize() -> None:
 # -- the choices for a large sparse Jacobian ------------------------------------------------------
 
 @pytest.fixture(scope="module")
-def large() -> tuple[bondgraph.NumericModel, object]:
+def large() -> tuple[bondgraph.numeric.NumericModel, object]:
     eqs = bondgraph.derive_equations(hardening_chain(240))
     model = eqs.numeric()
     return model, sparse_jacobian_of(model)(0.0, np.full(240, 0.2), np.array([1.0]))  # type: ignore[misc]

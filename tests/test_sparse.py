@@ -26,8 +26,6 @@ import yaml
 from helpers import graph
 
 from bondgraph import (
-    AlgebraicLoopError,
-    LinearSystem,
     ModelError,
     ParameterError,
     assign_causality,
@@ -37,6 +35,8 @@ from bondgraph import (
     simulate,
     sparse_linearize,
 )
+from bondgraph.errors import AlgebraicLoopError
+from bondgraph.linear import LinearSystem
 
 MODELS = sorted((Path(__file__).resolve().parent.parent / "models").glob("*.yaml"))
 # models the sparse path must refuse, with the words its ModelError must say
@@ -604,7 +604,7 @@ def test_a_model_error_is_raised_and_not_derived_symbolically(kind: str, doubtfu
 
     if doubtful:  # a refusal is then never trusted: the symbolic path must refuse it too
         monkeypatch.setattr(sparse, "_DOUBT", float("inf"))
-    with pytest.raises(getattr(bondgraph, kind)):
+    with pytest.raises(getattr(bondgraph.errors, kind)):
         sparse_linearize(refused_models()[kind])
 
 

@@ -66,7 +66,8 @@ from strategies import (
 )
 from test_properties import CAPACITOR_LOOP, GY_LOOP, TIED_STORAGES
 
-from bondgraph import BondGraphError, LinearSystem, derive_equations, sparse_linearize
+from bondgraph import BondGraphError, derive_equations, sparse_linearize
+from bondgraph.linear import LinearSystem
 
 KINDS = ("Se", "Sf", "R", "C", "I", "De", "Df")
 

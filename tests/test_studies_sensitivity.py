@@ -63,7 +63,7 @@ def test_tilt_step_matches_central_differences(tilt):
 def test_tilt_state_sensitivities_at_other_values(tilt):
     # At R3 = 20 instead of 17: the states' sensitivities, against differences of the states.
     t = np.linspace(0.0, 1.0, 21)
-    found = sensitivity(tilt, ["R12"], t, u={"E": 12.0}, values={"R3": 20.0})
+    found = sensitivity(tilt, ["R12"], t, u={"E": 12.0}, parameters={"R3": 20.0})
     h = 1e-4 * 0.002
     up = bgt.simulate(tilt, t, u={"E": 12.0}, parameters={"R3": 20.0, "R12": 0.002 + h})
     down = bgt.simulate(tilt, t, u={"E": 12.0}, parameters={"R3": 20.0, "R12": 0.002 - h})
@@ -147,7 +147,7 @@ def test_refusals(rc, tilt):
     with pytest.raises(ParameterError, match="method"):
         sensitivity(rc, ["R1"], 1.0, u={"u": 1.0}, method="Euler")
     with pytest.raises(ParameterError, match="R3"):
-        sensitivity(tilt, ["R12"], 1.0, u={"E": 1.0}, values={"R3": -1.0})
+        sensitivity(tilt, ["R12"], 1.0, u={"E": 1.0}, parameters={"R3": -1.0})
     bg = bgt.BondGraph("unvalued", parameters={"k": None}).add("V", "Se", input="u").add("J", "1")
     bg.add("R1", "R", value=2.0).add("L1", "I", value="k")
     for tail, head in [("V", "J"), ("J", "R1"), ("J", "L1")]:
@@ -155,7 +155,7 @@ def test_refusals(rc, tilt):
     unvalued = bgt.derive_equations(bg)
     with pytest.raises(ParameterError, match=r"no value for parameter.*k"):
         sensitivity(unvalued, ["R1"], 1.0, u={"u": 1.0})
-    assert sensitivity(unvalued, ["k"], 1.0, u={"u": 1.0}, values={"k": 0.5}).values == {"k": 0.5}
+    assert sensitivity(unvalued, ["k"], 1.0, u={"u": 1.0}, parameters={"k": 0.5}).values == {"k": 0.5}
 
 
 def test_refuses_input_derivatives():

@@ -17,7 +17,7 @@ import pytest
 from limits import run_cases, within
 
 import bondgraph as bgt
-from bondgraph import BudgetError
+from bondgraph.errors import BudgetError
 
 GB = 10**9
 SLOW_FIXTURES = ("capped",)  # marks its users slow (tests/conftest.py): a fresh interpreter runs the cases

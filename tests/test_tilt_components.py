@@ -9,7 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from bondgraph import derive_equations, dump, load_model, loads, model_path, sparse_linearize
+from bondgraph import derive_equations, dumps, load_model, loads, sparse_linearize
+from bondgraph.library import model_path
 
 #: The flat model's elements and the library parts' elements that are the same physical thing.
 SAME = {
@@ -44,7 +45,7 @@ def test_every_part_keeps_the_value_of_the_flat_model() -> None:
 
 
 def test_the_parts_model_dumps_with_its_components_and_reloads_to_the_same_equations() -> None:
-    text = dump(load_model("tilt_mechanism_components"))
+    text = dumps(load_model("tilt_mechanism_components"))
     assert "components:\n  - {name: motor, model: \"dc_motor\"}" in text
     assert "motor.La" not in text
     again = derive_equations(loads(text, path=str(model_path("tilt_mechanism_components")))).linearize()

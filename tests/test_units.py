@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from bondgraph import BondGraph, ModelError, dump, load_model, loads
+from bondgraph import BondGraph, ModelError, dumps, load_model, loads
 from bondgraph.render import units_of
 
 
@@ -31,6 +31,6 @@ def test_names_without_a_domain_get_no_unit() -> None:
 def test_a_domain_survives_the_file_and_an_unknown_one_is_refused() -> None:
     bg = BondGraph().add("V", "Se", input="u", domain="hydraulic").add("R1", "R", value=1.0)
     bg.connect("V", "R1")
-    assert loads(dump(bg)).element("V").domain == "hydraulic"
+    assert loads(dumps(bg)).element("V").domain == "hydraulic"
     with pytest.raises(ModelError, match="unknown domain 'hydro'; expected one of electrical"):
         BondGraph().add("R1", "R", value=1.0, domain="hydro")

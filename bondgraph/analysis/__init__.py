@@ -2,20 +2,24 @@
 
 Every function takes the system first and returns a new value. A *system* is
 a :class:`~bondgraph.StateEquations` (linearized at the zero operating
-point), a :class:`~bondgraph.LinearSystem`, or a python-control
+point), a :class:`~bondgraph.linear.LinearSystem`, or a python-control
 ``StateSpace`` or ``TransferFunction``; inputs and outputs are chosen by
 name, and default to the only one (:mod:`~bondgraph.analysis.channels`).
 The numeric work is done by python-control and the symbolic work by sympy;
 these modules choose the channel, check the arguments and name the results.
 They draw nothing: plots are built from the data returned here.
 
-- :mod:`~bondgraph.analysis.lti`: transfer functions, step metrics, time and
-  frequency responses, poles and zeros (python-control);
+- :mod:`~bondgraph.analysis.lti`: transfer functions, step metrics, impulse
+  and frequency responses, poles and zeros (python-control);
 - :mod:`~bondgraph.analysis.symbolic`: exact transfer functions in ``s`` (sympy);
-- :mod:`~bondgraph.analysis.stability`: the equilibrium classified from the eigenvalues;
+- :mod:`~bondgraph.analysis.eigenvalues`: the equilibrium classified from the
+  eigenvalues (:func:`stability`);
 - :mod:`~bondgraph.analysis.loops`: gain and PD controllers, closed loops, root-locus gains;
-- :mod:`~bondgraph.analysis.timegrid`: a time grid that resolves a loop's step metrics;
-- :mod:`~bondgraph.analysis.comparison`: computed values against expected ones.
+- :mod:`~bondgraph.analysis.timegrid`: a time grid that resolves a loop's step metrics.
+
+Time responses are those of :func:`bondgraph.simulate` and
+:func:`bondgraph.step_response`; time arguments are named as python-control
+0.10 names them (``timepts``, ``timepts_num``).
 
 scipy and python-control are imported inside the functions that use them.
 
@@ -38,12 +42,12 @@ Examples
 1/(C*L*s**2 + C*R*s + 1)
 >>> analysis.stability(eqs).classification
 'stable focus'
->>> round(analysis.step_metrics(eqs, T=5.0, T_num=5001).overshoot, 1)
+>>> round(analysis.step_metrics(eqs, timepts=5.0, timepts_num=5001).overshoot, 1)
 20.8
 """
 
-from .comparison import comparison_table, relative_error
-from .loops import closed_loop, gain, gain_for_damping, pd
+from .eigenvalues import Stability, stability
+from .loops import closed_loop, gain_controller, gain_for_damping, pd_controller
 from .lti import (
     DEFAULT_STEP_POINTS,
     FrequencyResponse,
@@ -54,10 +58,8 @@ from .lti import (
     impulse_response,
     pole_zero,
     step_metrics,
-    step_response,
     transfer_function,
 )
-from .stability import Stability, stability
 from .symbolic import s, symbolic_transfer_function
 from .timegrid import step_grid
 
@@ -69,19 +71,16 @@ __all__ = [
     "StepMetrics",
     "TimeResponse",
     "closed_loop",
-    "comparison_table",
     "frequency_response",
-    "gain",
+    "gain_controller",
     "gain_for_damping",
     "impulse_response",
-    "pd",
+    "pd_controller",
     "pole_zero",
-    "relative_error",
     "s",
     "stability",
     "step_grid",
     "step_metrics",
-    "step_response",
     "symbolic_transfer_function",
     "transfer_function",
 ]

@@ -5,7 +5,7 @@ A *system* is any of
 
 - a :class:`~bondgraph.StateEquations` (linearized first with
   ``eqs.linearize()``, i.e. at the zero operating point),
-- a :class:`~bondgraph.LinearSystem`,
+- a :class:`~bondgraph.linear.LinearSystem`,
 - a python-control ``StateSpace`` or ``TransferFunction``.
 
 Inputs and outputs are chosen by name (``input="u_V"``, ``output="L1.f"``)

@@ -4,7 +4,7 @@
 Examples
 --------
 >>> import control
->>> T = closed_loop(control.tf([1.0], [1.0, 1.0]), gain(3.0), integrate_output=True)
+>>> T = closed_loop(control.tf([1.0], [1.0, 1.0]), gain_controller(3.0), integrate_output=True)
 >>> round(float(T.dcgain()), 12)
 1.0
 """
@@ -26,15 +26,15 @@ if TYPE_CHECKING:
 
     from .channels import Channel, System
 
-__all__ = ["closed_loop", "gain", "gain_for_damping", "pd"]
+__all__ = ["closed_loop", "gain_controller", "gain_for_damping", "pd_controller"]
 
 
-def gain(K: float) -> control.TransferFunction:
+def gain_controller(K: float) -> control.TransferFunction:
     """The proportional controller ``K`` as a transfer function.
 
     Examples
     --------
-    >>> complex(gain(2.5)(1j))
+    >>> complex(gain_controller(2.5)(1j))
     (2.5+0j)
     """
     import control
@@ -42,12 +42,12 @@ def gain(K: float) -> control.TransferFunction:
     return control.tf([check_real(K, "K", "a finite gain")], [1.0])
 
 
-def pd(K: float, z: float) -> control.TransferFunction:
+def pd_controller(K: float, z: float) -> control.TransferFunction:
     """The PD controller ``K (s + z)`` as a transfer function.
 
     Examples
     --------
-    >>> complex(pd(2.0, 3.0)(0.0)), complex(pd(2.0, 3.0)(1j))  # 2 (s + 3) at s = 0 and s = j
+    >>> complex(pd_controller(2.0, 3.0)(0.0)), complex(pd_controller(2.0, 3.0)(1j))  # 2 (s + 3) at s = 0 and s = j
     ((6+0j), (6+2j))
     """
     import control
@@ -79,7 +79,7 @@ def closed_loop(
     ----------
     plant : StateEquations, LinearSystem or python-control system
     controller, sensor, reference : float or python-control system
-        Numbers are constant gains; see :func:`gain` and :func:`pd`.
+        Numbers are constant gains; see :func:`gain_controller` and :func:`pd_controller`.
     integrate_output : bool
         Append an integrator ``1/s`` to the plant.
     input, output : str or int, optional
@@ -92,7 +92,7 @@ def closed_loop(
     Examples
     --------
     >>> import control
-    >>> T = closed_loop(control.tf([1.0], [1.0, 1.0]), gain(3.0), integrate_output=True)
+    >>> T = closed_loop(control.tf([1.0], [1.0, 1.0]), gain_controller(3.0), integrate_output=True)
     >>> complex(T(1j)).real, complex(T(1j)).imag  # 3 / (s^2 + s + 3) at s = j
     (1.2..., -0.6...)
     """

@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -37,7 +37,6 @@ __all__ = [
     "impulse_response",
     "pole_zero",
     "step_metrics",
-    "step_response",
     "transfer_function",
 ]
 
@@ -164,7 +163,7 @@ def transfer_function(
     Examples
     --------
     >>> import numpy as np
-    >>> from bondgraph import LinearSystem
+    >>> from bondgraph.linear import LinearSystem
     >>> lin = LinearSystem(np.array([[-4.0, -10.0], [2.0, 0.0]]), np.array([[1.0], [0.0]]),
     ...                    np.array([[2.0, 0.0]]), np.zeros((1, 1)), ("L.p", "C.q"), ("u",), ("L.f",))
     >>> G = transfer_function(lin, "u", "L.f")
@@ -213,7 +212,7 @@ def _minimal(sub: LTI) -> LTI:
 DEFAULT_STEP_POINTS = 20001
 """Points of the time grid of :func:`step_metrics` when only the end time (or nothing) is given."""
 
-_MOST_POINTS = 10_000_000  # a grid of T_num points is held in memory several times over
+_MOST_POINTS = 10_000_000  # a grid of timepts_num points is held in memory several times over
 
 
 def step_metrics(
@@ -222,13 +221,13 @@ def step_metrics(
     input: Channel = None,
     output: Channel = None,
     settling: float = 0.02,
-    T: ArrayLike | float | None = None,
-    T_num: int | None = None,
+    timepts: ArrayLike | float | None = None,
+    timepts_num: int | None = None,
     rise: tuple[float, float] = (0.1, 0.9),
 ) -> StepMetrics:
     """Settling time, peak time, overshoot, rise time of the unit-step response.
 
-    Computed by ``control.step_info(sys, T=T, SettlingTimeThreshold=settling,
+    Computed by ``control.step_info(sys, timepts, SettlingTimeThreshold=settling,
     RiseTimeLimits=rise)`` on the minimal realization of the channel
     (``control.minreal``): modes the channel cannot excite or see, such as an
     auxiliary position that only integrates a velocity, are removed first.
@@ -241,13 +240,13 @@ def step_metrics(
     settling : float
         The settling band, relative to the steady-state value: 0.02 (the 2 %
         band, the default) or e.g. 0.05 for the 5 % band.
-    T : array_like or float, optional
+    timepts : array_like or float, optional
         The time grid (equally spaced, from 0) or the final time. The metrics
         are read off this grid, so a fine grid gives accurate times; default:
         :func:`step_grid` of the channel, long enough for its slowest pole to
         settle.
-    T_num : int, optional
-        The number of time points (2 to 10 million) when ``T`` is not an
+    timepts_num : int, optional
+        The number of time points (2 to 10 million) when ``timepts`` is not an
         array (default :data:`DEFAULT_STEP_POINTS`).
     rise : (float, float)
         The rise-time limits, as fractions of the steady-state value.
@@ -262,12 +261,12 @@ def step_metrics(
         If the channel has a pole with a non-negative real part (no steady
         state).
     ParameterError
-        If the band, the limits, ``T`` or ``T_num`` are out of range.
+        If the band, the limits, ``timepts`` or ``timepts_num`` are out of range.
 
     Examples
     --------
     >>> import control
-    >>> m = step_metrics(control.tf([4.0], [1.0, 2.0, 4.0]), T=20.0, T_num=20001)
+    >>> m = step_metrics(control.tf([4.0], [1.0, 2.0, 4.0]), timepts=20.0, timepts_num=20001)
     >>> round(m.overshoot, 2), round(m.peak_time, 3)  # zeta = 0.5, omega_n = 2
     (16.3, 1.814)
     """
@@ -275,9 +274,10 @@ def step_metrics(
 
     settling = check_settling(settling)
     low, high = _rise_limits(rise)
-    T = step_times(T)
+    T = step_times(timepts, "timepts")
+    T_num = timepts_num
     if T_num is not None:
-        T_num = check_integer(T_num, "T_num", f"an integer from 2 to {_MOST_POINTS:,}",
+        T_num = check_integer(T_num, "timepts_num", f"an integer from 2 to {_MOST_POINTS:,}",
                               lambda n: 2 <= n <= _MOST_POINTS)
     sub = _minimal(channel(system, input, output))
     unstable = _unstable_poles(sub)
@@ -296,12 +296,12 @@ def step_metrics(
     try:
         with np.errstate(divide="ignore", invalid="ignore"):  # a steady state of 0: reported below
             info = control.step_info(
-                sub, T=T, T_num=T_num, SettlingTimeThreshold=settling, RiseTimeLimits=(low, high)
+                sub, timepts=T, timepts_num=T_num, SettlingTimeThreshold=settling, RiseTimeLimits=(low, high)
             )
     except IndexError:
         raise BondGraphError(
             f"step metrics: the response does not reach {100 * high:g} % of its steady state "
-            "within the time grid; give a longer T"
+            "within the time grid; give a longer timepts"
         ) from None
     window = float(np.max(T)) if np.ndim(T) else float(T)
     return _metrics(info, settling, window)
@@ -323,8 +323,8 @@ def _rise_limits(rise: object) -> tuple[float, float]:
     return low, high
 
 
-def step_times(T: object, argument: str = "T") -> float | np.ndarray | None:
-    """``T`` of a step response: None, a positive end time, or equally spaced increasing times from 0."""
+def step_times(T: object, argument: str = "timepts") -> float | np.ndarray | None:
+    """``timepts`` of a step response: None, a positive end time, or equally spaced increasing times from 0."""
     if T is None:
         return None
     if is_real(T) or (isinstance(T, np.ndarray) and T.ndim == 0):
@@ -382,48 +382,28 @@ def _metrics(info: Mapping[str, float], settling: float, window: float) -> StepM
     )
 
 
-def _response(
-    call: Callable[..., object], system: object, T: ArrayLike | float | None, input: Channel, output: Channel
-) -> TimeResponse:
-    T = step_times(T)
-    sub = channel(system, input, output)
-    result: Any = call(sub, T=T)
-    time, values = result
-    return TimeResponse(np.ravel(np.asarray(time, dtype=float)), np.ravel(np.asarray(values, dtype=float)))
-
-
-def step_response(
-    system: System, T: ArrayLike | float | None = None, *, input: Channel = None, output: Channel = None
-) -> TimeResponse:
-    """The unit-step response ``(t, y)`` of one channel (``control.step_response``).
-
-    Examples
-    --------
-    >>> import control
-    >>> t, y = step_response(control.tf([1.0], [1.0, 1.0]), T=[0.0, 1.0])
-    >>> round(float(y[-1]), 4)  # 1 - exp(-1)
-    0.6321
-    """
-    import control
-
-    return _response(control.step_response, system, T, input, output)
-
-
 def impulse_response(
-    system: System, T: ArrayLike | float | None = None, *, input: Channel = None, output: Channel = None
+    system: System, timepts: ArrayLike | float | None = None, *, input: Channel = None, output: Channel = None
 ) -> TimeResponse:
     """The unit-impulse response ``(t, y)`` of one channel (``control.impulse_response``).
 
+    ``timepts`` is the end time or equally spaced times from 0, as for
+    :func:`step_metrics`; None: python-control's own choice.
+
     Examples
     --------
     >>> import control
-    >>> t, y = impulse_response(control.tf([1.0], [1.0, 1.0]), T=[0.0, 1.0])
+    >>> t, y = impulse_response(control.tf([1.0], [1.0, 1.0]), timepts=[0.0, 1.0])
     >>> round(float(y[-1]), 4)  # exp(-1)
     0.3679
     """
     import control
 
-    return _response(control.impulse_response, system, T, input, output)
+    grid = step_times(timepts, "timepts")
+    sub = channel(system, input, output)
+    time, values = control.impulse_response(sub, timepts=grid)
+    return TimeResponse(np.ravel(np.asarray(time, dtype=float)), np.ravel(np.asarray(values, dtype=float)))
+
 
 
 # -- frequency response, poles and zeros ------------------------------------------------------------

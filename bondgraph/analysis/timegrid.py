@@ -68,7 +68,7 @@ def _first_look(loop: Any, settling: float, slowest: float) -> float:
     found = _modes(loop)
     if found is None:  # repeated poles: python-control's response over 25 slowest time constants
         first = np.linspace(0.0, 25.0 / slowest, _POINTS)
-        look = step_metrics(loop, T=first, settling=settling)
+        look = step_metrics(loop, timepts=first, settling=settling)
         end = look.settling_time if look.settling_time is not None else look.window
         return max(end, look.peak_time) if look.peak_time is not None else end
     lam, c, final = found
@@ -100,7 +100,7 @@ def step_grid(loop: Any, *, settling: float = 0.02) -> np.ndarray:
     settling time and, if the response overshoots and peaks later, the peak
     time. The grid is 0 to 1.5 times the later of the two, rounded up to
     two significant figures, at 4001 points. Metrics read off this grid
-    (``step_metrics(loop, T=step_grid(loop))``) are accurate to 1/4000 of
+    (``step_metrics(loop, timepts=step_grid(loop))``) are accurate to 1/4000 of
     its length, about 4e-4 of the settling time.
 
     Parameters
@@ -127,7 +127,7 @@ def step_grid(loop: Any, *, settling: float = 0.02) -> np.ndarray:
     >>> grid = step_grid(loop)
     >>> float(grid[-1]), len(grid)
     (6.1, 4001)
-    >>> round(step_metrics(loop, T=grid).peak_time, 2)  # pi / sqrt(3)
+    >>> round(step_metrics(loop, timepts=grid).peak_time, 2)  # pi / sqrt(3)
     1.81
     """
     settling = check_settling(settling)

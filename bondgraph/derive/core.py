@@ -23,7 +23,7 @@ from typing import Any, Protocol
 import networkx as nx
 
 from ..checks import refusal
-from ..elements import Element, Port, Rule, StorageLaw, Variable, opposite
+from ..elements import BondEnd, Element, Rule, StorageLaw, Variable, opposite
 from ..errors import AlgebraicLoopError, CausalConflictError, ModelError
 from ..model import BondGraph
 from ..variables import BOND_QUANTITIES, bond_variable, port_variable
@@ -459,7 +459,7 @@ class _Substitution:
         )
 
     # -- rules ------------------------------------------------------------------
-    def ports(self, name: str) -> list[Port]:
+    def ports(self, name: str) -> list[BondEnd]:
         return self._ports[name]
 
     def rule(self, variable: Variable) -> Rule:
@@ -784,14 +784,14 @@ class _Substitution:
         return self.values[variable]
 
 
-def _ports(model: BondGraph, causality: Causality) -> dict[str, list[Port]]:
+def _ports(model: BondGraph, causality: Causality) -> dict[str, list[BondEnd]]:
     """Every element's ports in bond order, in one pass over the bonds."""
-    found: dict[str, list[Port]] = {e.name: [] for e in model.elements}
+    found: dict[str, list[BondEnd]] = {e.name: [] for e in model.elements}
     setter = causality.effort_setter
     for bond in model.bonds:
         by = setter[bond.number]
-        found[bond.tail].append(Port(bond.number, -1, "e" if by == bond.tail else "f"))
-        found[bond.head].append(Port(bond.number, 1, "e" if by == bond.head else "f"))
+        found[bond.tail].append(BondEnd(bond.number, -1, "e" if by == bond.tail else "f"))
+        found[bond.head].append(BondEnd(bond.number, 1, "e" if by == bond.head else "f"))
     return found
 
 

@@ -1,4 +1,4 @@
-"""``export``: one entry point for every target, checked before anything is written."""
+"""``export_code``: one entry point for every target, checked before anything is written."""
 
 from __future__ import annotations
 
@@ -7,20 +7,20 @@ from pathlib import Path
 
 from ..checks import check_text, describe
 from ..derive.equations import StateEquations
-from ..errors import ParameterError
+from ..errors import ParameterError, ParameterTypeError
 from ..io.files import refuse_overwriting, write_files
 from ..numeric import check_equations
 from .plan import prepare
 from .text import c_include_problem
 
-__all__ = ["TARGETS", "export"]
+__all__ = ["TARGETS", "export_code"]
 
 #: The targets and the file suffixes that choose them.
 TARGETS = {"c": (".c", ".h"), "python": (".py",), "fmu": (".fmu",), "modelica": (".mo",)}
 _WHAT = {"c": "export to C", "python": "export to Python", "fmu": "export an FMU", "modelica": "export to Modelica"}
 
 
-def export(
+def export_code(
     eqs: StateEquations,
     path: str | os.PathLike[str],
     *,
@@ -89,27 +89,28 @@ def export(
     >>> import bondgraph as bgt, tempfile, pathlib
     >>> eqs = bgt.derive_equations(bgt.load_model("rlc_series"))
     >>> folder = pathlib.Path(tempfile.mkdtemp())
-    >>> [p.name for p in bgt.export(eqs, folder / "rlc.py")]
+    >>> [p.name for p in bgt.export_code(eqs, folder / "rlc.py")]
     ['rlc.py']
-    >>> [p.name for p in bgt.export(eqs, folder / "rlc.c")]
+    >>> [p.name for p in bgt.export_code(eqs, folder / "rlc.c")]
     ['rlc.h', 'rlc.c']
     """
     check_equations(eqs, linear=False)
     text = os.fspath(path) if isinstance(path, (str, os.PathLike)) else None
     if not isinstance(text, str):
-        raise ParameterError(f"export: path: expected a file name, found {describe(path)}", ["path"])
+        raise ParameterTypeError(f"export_code: path: expected a file name, found {describe(path)}", ["path"])
     target = Path(text)
     chosen = _target(target, to)
-    kind = check_text(kind, "export: kind", "'me' or 'cs'")
+    kind = check_text(kind, "export_code: kind", "'me' or 'cs'")
     if kind not in ("me", "cs"):
-        raise ParameterError(f"export: kind: expected 'me' (Model Exchange) or 'cs' (Co-Simulation), found {kind!r}",
-                             ["kind"])
+        raise ParameterError(
+            f"export_code: kind: expected 'me' (Model Exchange) or 'cs' (Co-Simulation), found {kind!r}", ["kind"]
+        )
     inputs = eqs.model.files
     paths = _paths(text, chosen)
     if chosen == "c":
         found = c_include_problem(paths[0].name)
         if found:
-            raise ParameterError(f"export: path: {str(target)[:200]!r}: expected a name the C source can include "
+            raise ParameterError(f"export_code: path: {str(target)[:200]!r}: expected a name the C source can include "
                                  f"as #include \"...\", found {found} in {paths[0].name!r}", ["path"])
     try:
         refuse_overwriting(paths, inputs)  # before the code is generated (an FMU compiled)
@@ -144,16 +145,16 @@ def _paths(text: str, chosen: str) -> tuple[Path, ...]:
     """The files an export to ``chosen`` writes: for C the ``.h`` and the ``.c`` beside it."""
     path = Path(text)
     if text.endswith(tuple(filter(None, (os.sep, os.altsep)))) or path.name in ("", ".", ".."):
-        raise ParameterError(f"export: path: expected a file name, found the folder name {text!r}", ["path"])
+        raise ParameterError(f"export_code: path: expected a file name, found the folder name {text!r}", ["path"])
     return (path.with_suffix(".h"), path.with_suffix(".c")) if chosen == "c" else (path,)
 
 
 def _target(path: Path, to: str | None) -> str:
     if to is not None:
-        to = check_text(to, "export: to", "one of 'c', 'python', 'fmu', 'modelica'")
+        to = check_text(to, "export_code: to", "one of 'c', 'python', 'fmu', 'modelica'")
         if to not in TARGETS:
             raise ParameterError.about("to", f"expected one of {', '.join(map(repr, TARGETS))}, found {to!r}",
-                                       where="export", names=["to"])
+                                       where="export_code", names=["to"])
         return to
     suffix = path.suffix.lower()
     for name, suffixes in TARGETS.items():
@@ -161,5 +162,5 @@ def _target(path: Path, to: str | None) -> str:
             return name
     raise ParameterError.about(
         "to", f"{path}: cannot tell the target from the suffix {suffix or '(none)'!r}; use .c, .h, .py, .fmu or .mo",
-        where="export", advice="or give to='c', 'python', 'fmu' or 'modelica'", names=["to"],
+        where="export_code", advice="or give to='c', 'python', 'fmu' or 'modelica'", names=["to"],
     )

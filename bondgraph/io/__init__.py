@@ -1,16 +1,14 @@
-"""Model files: the hardened YAML reader, the schema, writing, expected values, bundled models.
+"""Model files: the hardened YAML reader, the schema, writing, expected values.
 
 * :mod:`~bondgraph.io.yamlsafe` reads YAML as plain data, within limits, with
   line numbers;
 * :mod:`~bondgraph.io.schema` turns that data into a
   :class:`~bondgraph.model.BondGraph` (:func:`load`, :func:`loads`);
-* :mod:`~bondgraph.io.dump` writes a bond graph back as model-file text
-  (:func:`dump`);
+* :mod:`~bondgraph.io.serialize` turns a bond graph back into model-file
+  text (:func:`dumps`) or writes it to a file (:func:`dump`);
 * :mod:`~bondgraph.io.expected` reads a file's ``expected`` block and
   compares it with the derived model (:func:`load_expected`,
   :func:`compare_expected`);
-* :mod:`~bondgraph.io.library` finds the bundled models (:func:`model_names`,
-  :func:`model_path`, :func:`load_model`);
 * :mod:`~bondgraph.io.files` writes output files, one or a set, completely
   or not at all, never over an input file and only as regular files;
 * :mod:`~bondgraph.io.reading` reads a file a user names: a regular file only
@@ -18,18 +16,18 @@
 
 Examples
 --------
->>> from bondgraph.io import dump, load_model, loads
+>>> from bondgraph.io import dumps, loads
+>>> from bondgraph.library import load_model
 >>> bg = load_model("rlc_series")
->>> dump(loads(dump(bg))) == dump(bg)
+>>> dumps(loads(dumps(bg))) == dumps(bg)
 True
 """
 
 from ..checks import MAX_NAME_CHARS
 from . import files
-from .dump import dump
 from .expected import compare_expected, load_expected
-from .library import load_model, model_names, model_path
 from .schema import CONVENTION_VERSION, load, loads
+from .serialize import dump, dumps
 from .yamlsafe import MAX_DEPTH, MAX_FILE_BYTES, MAX_NODES, MAX_TEXT_CHARS
 
 __all__ = [
@@ -41,11 +39,9 @@ __all__ = [
     "MAX_TEXT_CHARS",
     "compare_expected",
     "dump",
+    "dumps",
     "files",
     "load",
     "load_expected",
-    "load_model",
     "loads",
-    "model_names",
-    "model_path",
 ]

@@ -60,7 +60,7 @@ from pathlib import Path
 from typing import TypeVar
 
 from ..checks import shown, shown_text
-from ..errors import BondGraphError, ParameterError
+from ..errors import BondGraphError, ParameterError, ParameterTypeError
 
 __all__ = ["Content", "refuse_overwriting", "write_atomically", "write_files"]
 
@@ -234,7 +234,7 @@ def _targets(outputs: Iterable[object], inputs: Iterable[str | os.PathLike[str]]
 def _target(output: object) -> _Target:
     """``output`` checked as a path to write, with the file it would replace."""
     if not isinstance(output, (str, os.PathLike)) or not isinstance(os.fspath(output), str):
-        raise ParameterError(f"expected a file name (text or a pathlib.Path), found {shown(output, 60)}")
+        raise ParameterTypeError(f"expected a file name (text or a pathlib.Path), found {shown(output, 60)}")
     text: str = os.fspath(output)
     label = shown_text(text, _SHOWN)
     if not text.strip():

@@ -107,7 +107,9 @@ def resolve(text: str, using: str, loading: Loading) -> Reference | str:
 
 
 def _resolve(text: str, using: str, loading: Loading) -> Reference | str:
-    from .library import component_names, component_path, model_names, model_path
+    from ..library import model_names, model_path
+    from ..library import names as component_names
+    from ..library import path as component_path
 
     control = _CONTROL.search(text)
     if control is not None:

@@ -504,7 +504,7 @@ def plot_time_series(
     title: str | None = None,
     units: Mapping[str, str] | None = None,
 ) -> Path:
-    """Plot states and outputs of a :class:`~bondgraph.SimulationResult` against time.
+    """Plot states and outputs of a :class:`~bondgraph.simulation.SimulationResult` against time.
 
     One panel per physical quantity, on a shared time axis: momenta
     ``X.p``, displacements ``X.q``, efforts ``X.e`` / ``eN`` and flows

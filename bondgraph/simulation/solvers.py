@@ -930,7 +930,7 @@ def _state_at(
 def step_response(
     eqs: StateEquations | LinearSystem,
     input: str,
-    t: float | Sequence[float] | np.ndarray,
+    timepts: float | Sequence[float] | np.ndarray,
     *,
     amplitude: float = 1.0,
     **options: Any,
@@ -942,8 +942,9 @@ def step_response(
     eqs : StateEquations or LinearSystem
     input : str
         The input that steps.
-    t : float or array_like
-        End time or times, as for :func:`simulate`.
+    timepts : float or array_like
+        End time or times, as ``t`` of :func:`simulate` (named as
+        python-control 0.10 names it).
     amplitude : float
         Height of the step.
     **options
@@ -964,7 +965,7 @@ def step_response(
     >>> _ = bg.add("R1", "R", value=1.0).add("C1", "C", value=0.5)
     >>> for a, b in [("V", "J"), ("J", "R1"), ("J", "C1")]:
     ...     _ = bg.connect(a, b)
-    >>> r = step_response(derive_equations(bg, outputs=["C1.e"]), "u", 2.0, amplitude=3.0)
+    >>> r = step_response(derive_equations(bg, outputs=["C1.e"]), "u", timepts=2.0, amplitude=3.0)
     >>> round(float(r["C1.e"][-1]), 5)   # 3 (1 - exp(-4))
     2.94505
     """
@@ -981,5 +982,5 @@ def step_response(
         raise ParameterError("step_response starts from rest; use simulate() for another initial state", ["x0"])
     height = check_real(amplitude, "amplitude", "a finite number")
     u = {name: (height if name == input else 0.0) for name in plain}
-    return simulate(eqs, t, None, u, **options)
+    return simulate(eqs, timepts, None, u, **options)
 

@@ -449,7 +449,7 @@ def _initial(
 def fit(
     eqs: StateEquations,
     data: Any,
-    parameters: Mapping[str, tuple[float, float]],
+    bounds: Mapping[str, tuple[float, float]],
     outputs: Sequence[str] | None = None,
     *,
     u: Any = None,
@@ -457,13 +457,13 @@ def fit(
     x0: Mapping[str, float] | Sequence[float] | np.ndarray | None = None,
     initial: Mapping[str, float] | None = None,
     sigma: float | Mapping[str, float] | None = None,
-    values: Mapping[str, float] | None = None,
+    parameters: Mapping[str, float] | None = None,
     level: float = 0.95,
     rtol: float = 1e-9,
     max_steps: float | None = None,
     max_memory: float = MAX_MEMORY,
 ) -> FitResult:
-    """Estimate ``parameters`` from measured outputs by least squares.
+    """Estimate the parameters named in ``bounds`` from measured outputs by least squares.
 
     Parameters
     ----------
@@ -474,7 +474,7 @@ def fit(
         of output names to values with ``t``; or an array ``(n_t, n_y)``
         (or ``(n_t,)``) in the order of ``outputs`` with ``t``. NaN marks a
         missing value.
-    parameters : mapping of str to (float, float)
+    bounds : mapping of str to (float, float)
         The parameters to estimate (names of ``eqs.parameters``, such as an
         element's own constant ``A.K``), each with its bounds ``lower < upper``.
     outputs : sequence of str, optional
@@ -493,7 +493,7 @@ def fit(
         (needed when outputs of different units are fitted together). The
         standard errors are scaled by the spread of the weighted residuals
         either way, ``s^2 = RSS / (m - k)``.
-    values : mapping of str to float, optional
+    parameters : mapping of str to float, optional
         Values of the other parameters that replace the model's own.
     level : float
         Of the confidence intervals (default 0.95).
@@ -529,13 +529,13 @@ def fit(
 
     where = "fit"
     eqs = check_sensitivity_model(eqs, where)
-    boxes = check_bounds(eqs, parameters, where)
+    boxes = check_bounds(eqs, bounds, where)
     budget = Budget.checked(max_steps, max_memory)
     times, fitted, measured = _read_data(eqs, data, outputs, t, where)
     weights = _weights(sigma, fitted, where)
     level = check_real(level, f"{where}: level", "a number between 0 and 1", lambda v: 0 < v < 1)
     rtol = check_real(rtol, f"{where}: rtol", "a number between 0 and 1", lambda v: 0 < v < 1)
-    compiled = compile_sensitivities(eqs, list(boxes), list(fitted), values, where=where)
+    compiled = compile_sensitivities(eqs, list(boxes), list(fitted), parameters, where=where)
     start = _initial(compiled, boxes, initial, where)
     for j, name in enumerate(boxes):  # each bound, the others at the start: a negative resistance is named
         for bound in boxes[name]:

@@ -35,6 +35,7 @@ from ..checks import (
     check_times,
     describe,
     is_real,
+    refusal,
 )
 from ..derive.equations import StateEquations, jacobian
 from ..errors import BondGraphError, ModelError, ParameterError
@@ -87,9 +88,11 @@ def check_sensitivity_model(eqs: object, where: str) -> StateEquations:
     return eqs
 
 
-def parameter_symbols(eqs: StateEquations, names: object, where: str) -> tuple[sympy.Symbol, ...]:
-    """The symbols of the parameters ``names``, each a parameter of ``eqs``; else a ParameterError."""
-    wanted = check_names(names, f"{where}: parameters")
+def parameter_symbols(
+    eqs: StateEquations, names: object, where: str, argument: str = "names"
+) -> tuple[sympy.Symbol, ...]:
+    """The symbols of the parameters ``names`` (the caller's argument ``argument``), each a parameter of ``eqs``."""
+    wanted = check_names(names, f"{where}: {argument}")
     by_name = {s.name: s for s in eqs.parameters}
     unknown = [n for n in wanted if n not in by_name]
     if unknown:
@@ -102,8 +105,8 @@ def parameter_symbols(eqs: StateEquations, names: object, where: str) -> tuple[s
     if twice:
         raise ParameterError(f"{where}: parameter(s) {', '.join(twice)} given more than once", twice)
     if not wanted:
-        raise ParameterError(f"{where}: parameters: expected at least one parameter name, found none",
-                             ["parameters"])
+        raise ParameterError(f"{where}: {argument}: expected at least one parameter name, found none",
+                             [argument])
     return tuple(by_name[n] for n in wanted)
 
 
@@ -349,12 +352,12 @@ def compile_sensitivities(
     eqs = check_sensitivity_model(eqs, where)
     ps = parameter_symbols(eqs, parameters, where)
     rows = output_rows(eqs, outputs, where)
-    given = check_numbers(values, f"{where}: values", [s.name for s in eqs.parameters], "parameters of the model")
+    given = check_numbers(values, f"{where}: parameters", [s.name for s in eqs.parameters], "parameters of the model")
     missing = [s.name for s, v in eqs.parameters.items() if v is None and s.name not in given]
     if missing:
         raise ParameterError(
             f"{where}: model {eqs.model.name!r}: no value for parameter(s) {', '.join(missing)}; "
-            "give them in values={name: number}",
+            "give them in parameters={name: number}",
             missing,
         )
     all_values = parameter_values(eqs, given)  # refuses negative resistances and the like, by name
@@ -497,25 +500,25 @@ class Sensitivity:
 
 def sensitivity(
     eqs: StateEquations,
-    parameters: Sequence[str],
+    names: Sequence[str],
     t: float | Sequence[float] | np.ndarray,
     *,
     u: Any = None,
     x0: Mapping[str, float] | Sequence[float] | np.ndarray | None = None,
     outputs: Sequence[str] | None = None,
-    values: Mapping[str, float] | None = None,
+    parameters: Mapping[str, float] | None = None,
     s0: Sequence[Sequence[float]] | np.ndarray | None = None,
     rtol: float = DEFAULT_RTOL,
     method: str | None = None,
     max_steps: float | None = None,
     max_memory: float = MAX_MEMORY,
 ) -> Sensitivity:
-    """The sensitivities ``dx/dp`` and ``dy/dp`` of the response to ``parameters``.
+    """The sensitivities ``dx/dp`` and ``dy/dp`` of the response to the parameters ``names``.
 
     Parameters
     ----------
     eqs : StateEquations
-    parameters : sequence of str
+    names : sequence of str
         Parameter names of ``eqs.parameters`` (``"R3"``, ``"K"``, an element's own ``"A.K"``, ...).
     t : float or array_like
         The end time (501 equally spaced report times from 0) or the report
@@ -525,12 +528,12 @@ def sensitivity(
         The initial state (default 0).
     s0 : array_like, optional
         ``S(0) = dx0/dp``, shape ``(n_x, n_p)`` in the order of
-        ``eqs.states`` and ``parameters``, for an initial state that depends
+        ``eqs.states`` and ``names``, for an initial state that depends
         on the parameters (a charge ``C v0`` set by a capacitance). Default
         0: the initial state does not depend on them.
     outputs : sequence of str, optional
         Outputs of ``eqs`` (default all).
-    values : mapping of str to float, optional
+    parameters : mapping of str to float, optional
         Parameter values that replace the model's own: the point at which
         the sensitivities are taken.
     rtol : float
@@ -563,7 +566,7 @@ def sensitivity(
 
     where = "sensitivity"
     budget = Budget.checked(max_steps, max_memory)
-    compiled = compile_sensitivities(eqs, parameters, outputs, values, where=where)
+    compiled = compile_sensitivities(eqs, names, outputs, parameters, where=where)
     span, times = time_span(t, where, budget.max_memory)
     rtol = check_real(rtol, f"{where}: rtol", "a number between 0 and 1", lambda v: 0 < v < 1)
     if method is not None and method not in _METHODS:
@@ -625,21 +628,19 @@ class SobolIndices:
 def check_bounds(eqs: StateEquations, bounds: object, where: str) -> dict[str, tuple[float, float]]:
     """``{name: (lower, upper)}`` with known parameter names and finite ``lower < upper``."""
     if not isinstance(bounds, Mapping) or not bounds:
-        raise ParameterError(
-            f"{where}: parameters: expected a mapping of parameter names to (lower, upper), found "
-            f"{describe(bounds)}", ["parameters"],
-        )
-    parameter_symbols(eqs, list(bounds), where)
+        raise refusal(f"{where}: bounds", "a mapping of parameter names to (lower, upper)", bounds,
+                      argument="bounds", wrong=not isinstance(bounds, Mapping))
+    parameter_symbols(eqs, list(bounds), where, "bounds")
     out: dict[str, tuple[float, float]] = {}
     for name, pair in bounds.items():
         if isinstance(pair, (str, bytes)) or not isinstance(pair, (Sequence, np.ndarray)) or len(pair) != 2:
-            raise ParameterError(f"{where}: parameters[{name!r}]: expected (lower, upper), found {describe(pair)}",
+            raise ParameterError(f"{where}: bounds[{name!r}]: expected (lower, upper), found {describe(pair)}",
                                  [name])
-        low = check_real(pair[0], f"{where}: parameters[{name!r}] lower bound", names=[name])
-        high = check_real(pair[1], f"{where}: parameters[{name!r}] upper bound", names=[name])
+        low = check_real(pair[0], f"{where}: bounds[{name!r}] lower bound", names=[name])
+        high = check_real(pair[1], f"{where}: bounds[{name!r}] upper bound", names=[name])
         if not low < high:
             raise ParameterError(
-                f"{where}: parameters[{name!r}]: expected a lower bound below the upper, found ({low:g}, {high:g})",
+                f"{where}: bounds[{name!r}]: expected a lower bound below the upper, found ({low:g}, {high:g})",
                 [name],
             )
         out[name] = (low, high)
@@ -648,7 +649,7 @@ def check_bounds(eqs: StateEquations, bounds: object, where: str) -> dict[str, t
 
 def sobol(
     eqs: StateEquations,
-    parameters: Mapping[str, tuple[float, float]],
+    bounds: Mapping[str, tuple[float, float]],
     *,
     output: str,
     t: float,
@@ -659,10 +660,10 @@ def sobol(
     max_steps: float | None = None,
     max_memory: float = MAX_MEMORY,
 ) -> SobolIndices:
-    """First-order and total Sobol indices of ``output`` at time ``t`` over the boxes ``parameters``.
+    """First-order and total Sobol indices of ``output`` at time ``t`` over the boxes ``bounds``.
 
-    Each parameter is drawn uniformly between its bounds (Saltelli's
-    sampling of SALib: ``n * (len(parameters) + 2)`` runs); the other
+    Each parameter named in ``bounds`` is drawn uniformly between its bounds
+    (Saltelli's sampling of SALib: ``n * (len(bounds) + 2)`` runs); the other
     parameters keep the model's values. Each run is a plain solve of the
     state equations, lambdified once with the sampled parameters as
     arguments; a linear, time-invariant model with constant inputs gets its
@@ -694,7 +695,7 @@ def sobol(
 
     where = "sobol"
     check_sensitivity_model(eqs, where)
-    boxes = check_bounds(eqs, parameters, where)
+    boxes = check_bounds(eqs, bounds, where)
     budget = Budget.checked(max_steps, max_memory)
     if not isinstance(output, str):
         raise ModelError(f"{where}: output: expected the name of one output, found {describe(output)}")

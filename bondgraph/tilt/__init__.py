@@ -10,7 +10,9 @@ figures, redrawn.
 - :mod:`~bondgraph.tilt.plants`: the bundled plants and the closed position loops;
 - :mod:`~bondgraph.tilt.reproduction`: :func:`reproduce`, the table of rows;
 - :mod:`~bondgraph.tilt.results`: :class:`Reproduction`, :class:`Row`, :class:`~bondgraph.tilt.results.Loop`;
-- :mod:`~bondgraph.tilt.figures`: :func:`paper_figures` (matplotlib, imported when a figure is drawn).
+- :mod:`~bondgraph.tilt.figures`: :func:`paper_figures` (matplotlib, imported when a figure is drawn);
+- :mod:`~bondgraph.tilt.comparison`: :func:`relative_error` and :func:`comparison_table`, the
+  paper's values next to the engine's.
 
 This is an application of the engine: it uses only ``import bondgraph``
 names, and nothing in the engine imports it. ``bondgraph reproduce`` runs it.
@@ -22,8 +24,9 @@ Examples
 True
 """
 
+from .comparison import comparison_table, relative_error
 from .figures import paper_figures
 from .reproduction import reproduce
 from .results import Reproduction, Row
 
-__all__ = ["Reproduction", "Row", "paper_figures", "reproduce"]
+__all__ = ["Reproduction", "Row", "comparison_table", "paper_figures", "relative_error", "reproduce"]

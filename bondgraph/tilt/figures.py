@@ -251,7 +251,7 @@ def paper_figures(directory: str | os.PathLike[str], reproduction: Reproduction 
     folder = Path(directory)
     folder.mkdir(parents=True, exist_ok=True)
     paths = [folder / figure.file for figure in FIGURES]
-    inputs = [bondgraph.model_path(model) for model, _ in PLANT_OF.values()]
+    inputs = [bondgraph.library.model_path(model) for model, _ in PLANT_OF.values()]
     bondgraph.io.files.refuse_overwriting(paths, inputs)
     result = reproduction if reproduction is not None else reproduce()
     return [_draw(figure, result, path, inputs) for figure, path in zip(FIGURES, paths)]

@@ -57,7 +57,7 @@ class Plants:
 
     def __init__(self) -> None:
         self._equations: dict[str, bondgraph.StateEquations] = {}
-        self._linear: dict[str, bondgraph.LinearSystem] = {}
+        self._linear: dict[str, bondgraph.linear.LinearSystem] = {}
 
     def equations(self, name: str, coordinates: str = "energy") -> bondgraph.StateEquations:
         """The state equations of bundled model ``name``."""
@@ -67,7 +67,7 @@ class Plants:
             self._equations[key] = bondgraph.derive_equations(model, coordinates=coordinates)
         return self._equations[key]
 
-    def linear(self, name: str, parameters: Mapping[str, float] | None = None) -> bondgraph.LinearSystem:
+    def linear(self, name: str, parameters: Mapping[str, float] | None = None) -> bondgraph.linear.LinearSystem:
         """Model ``name`` (energy coordinates) linearized, with ``parameters`` overriding its values."""
         key = f"{name}/{sorted((parameters or {}).items())}"
         if key not in self._linear:
@@ -83,7 +83,7 @@ class Plants:
 
 
 def _controller(kind: str, K: float) -> Any:
-    return bondgraph.gain(K) if kind == "gain" else bondgraph.pd(K, PD_ZERO)
+    return bondgraph.gain_controller(K) if kind == "gain" else bondgraph.pd_controller(K, PD_ZERO)
 
 
 def controller_text(kind: str, K: float) -> str:
@@ -95,7 +95,7 @@ def position_loop(
     key: str,
     label: str,
     model: str,
-    plant: bondgraph.LinearSystem,
+    plant: bondgraph.linear.LinearSystem,
     kind: str,
     K: float,
     k_theta: float,
@@ -103,7 +103,7 @@ def position_loop(
 ) -> Loop:
     """The position loop around ``plant`` with controller ``kind`` (``"gain"`` or ``"pd"``), and its metrics.
 
-    The step metrics are read off :func:`bondgraph.step_grid`; an unstable
+    The step metrics are read off :func:`bondgraph.analysis.step_grid`; an unstable
     loop has none.
     """
     transfer = bondgraph.closed_loop(
@@ -118,8 +118,8 @@ def position_loop(
     poles = np.asarray(bondgraph.pole_zero(transfer).poles, dtype=complex)
     if poles.size and float(np.max(poles.real)) >= 0.0:
         return Loop(key, label, model, k_theta, transfer, poles, None, np.zeros(0))
-    grid = bondgraph.step_grid(transfer, settling=settling)
-    metrics = bondgraph.step_metrics(transfer, T=grid, settling=settling)
+    grid = bondgraph.analysis.step_grid(transfer, settling=settling)
+    metrics = bondgraph.step_metrics(transfer, timepts=grid, settling=settling)
     return Loop(key, label, model, k_theta, transfer, poles, metrics, grid)
 
 

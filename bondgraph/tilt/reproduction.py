@@ -21,7 +21,7 @@ under which the conventional gain loop reproduces fig. 6 and K = 13.076 is a
 
 Step metrics are those of ``control.step_info`` (through
 :func:`bondgraph.step_metrics`), read off the grid of
-:func:`bondgraph.step_grid`.
+:func:`bondgraph.analysis.step_grid`.
 
 Examples
 --------
@@ -35,13 +35,13 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
-from typing import TYPE_CHECKING
 
 import numpy as np
 import sympy
 
 import bondgraph
 
+from .comparison import Value, relative_error
 from .constants import (
     B_PRINTED,
     EIGENVALUES_BOND_GRAPH,
@@ -61,9 +61,6 @@ from .constants import (
 from .plants import CONTROLLERS, PLANT_OF, Plants, controller_text, position_loop, position_loops
 from .results import TOLERANCE, Loop, Reproduction, Row, complex_text, metric
 
-if TYPE_CHECKING:
-    from bondgraph.analysis.comparison import Value
-
 __all__ = ["APPROXIMATE", "K_THETA", "ZETA_LINE", "reproduce"]
 
 #: The reference/sensor scaling the reproduction uses unless told otherwise (not printed in the paper).
@@ -81,7 +78,7 @@ def _finite(value: float) -> bool:
 
 
 def _row(quantity: str, paper: Value, engine: Value, note: str = "") -> Row:
-    return Row(quantity, paper, engine, bondgraph.relative_error(paper, engine), note)
+    return Row(quantity, paper, engine, relative_error(paper, engine), note)
 
 
 def _signed(paper: float, engine: Value) -> str:
@@ -94,7 +91,7 @@ def _signed(paper: float, engine: Value) -> str:
 
 def _verdict(paper: float, engine: Value) -> str:
     """``"reproduced"``, ``"approximately reproduced (-3.4 %)"`` or ``"not reproduced (-93 %)"``."""
-    error = bondgraph.relative_error(paper, engine)
+    error = relative_error(paper, engine)
     if error is None:
         return "not reproduced"
     if error <= TOLERANCE:
@@ -253,7 +250,7 @@ class _Context:
         loop = self.loops[key]
         if loop.metrics is None:
             return None
-        return metric(bondgraph.step_metrics(loop.transfer, T=loop.grid, settling=band), "settling_time")
+        return metric(bondgraph.step_metrics(loop.transfer, timepts=loop.grid, settling=band), "settling_time")
 
     @property
     def other(self) -> str:

@@ -2,7 +2,8 @@
 
 Examples
 --------
->>> row = Row("x", 2.0, 2.001, bondgraph.relative_error(2.0, 2.001))
+>>> from bondgraph.tilt import relative_error
+>>> row = Row("x", 2.0, 2.001, relative_error(2.0, 2.001))
 >>> round(row.rel_error, 6), row.reproduced
 (0.0005, True)
 """
@@ -23,9 +24,10 @@ import sympy
 
 import bondgraph
 
+from .comparison import Value, comparison_table
+
 if TYPE_CHECKING:
     from bondgraph.analysis import StepMetrics
-    from bondgraph.analysis.comparison import Value
 
 __all__ = ["TOLERANCE", "Loop", "Reproduction", "Row", "complex_text", "metric"]
 
@@ -164,9 +166,9 @@ def _wrapped_quantity(quantity: str, width: int) -> list[str]:
 
 
 def _fitted_table(cells: list[tuple[str, Value, Value, str]], width: int, notes: bool) -> str:
-    """:func:`bondgraph.comparison_table` fitted into ``width`` columns (see :meth:`Reproduction.table`)."""
-    # The value columns as bondgraph.comparison_table writes them, with an empty quantity column.
-    plain = bondgraph.comparison_table(
+    """:func:`comparison_table` fitted into ``width`` columns (see :meth:`Reproduction.table`)."""
+    # The value columns as comparison_table writes them, with an empty quantity column.
+    plain = comparison_table(
         [("", paper, engine, "") for _, paper, engine, _ in cells], names=("paper", "engine"), notes=False
     ).splitlines()
     skip = plain[1].index(" ") + 2  # the width of the (empty) quantity column and its gap
@@ -220,7 +222,7 @@ class Loop:
     metrics : StepMetrics or None
         None when the loop is unstable.
     grid : numpy.ndarray
-        The time grid the metrics were read on (:func:`bondgraph.step_grid`; empty when unstable).
+        The time grid the metrics were read on (:func:`bondgraph.analysis.step_grid`; empty when unstable).
     """
 
     key: str
@@ -281,7 +283,8 @@ class Reproduction:
 
     Examples
     --------
-    >>> rows = (Row("gear ratio N", 36.0009, 36.00009, bondgraph.relative_error(36.0009, 36.00009), "a typo"),
+    >>> from bondgraph.tilt import relative_error
+    >>> rows = (Row("gear ratio N", 36.0009, 36.00009, relative_error(36.0009, 36.00009), "a typo"),
     ...         Row("class", "stable node", "stable node", None))
     >>> rep = Reproduction(rows, k_theta=10.0, settling=0.02, loops={})
     >>> print(rep.table(notes=False))
@@ -333,8 +336,9 @@ class Reproduction:
 
         Examples
         --------
+        >>> from bondgraph.tilt import relative_error
         >>> rows = (Row("gear ratio N = N1 N2, as printed in the paper", 36.0009, 36.00009,
-        ...             bondgraph.relative_error(36.0009, 36.00009), "a typo: the printed value drops a 0"),)
+        ...             relative_error(36.0009, 36.00009), "a typo: the printed value drops a 0"),)
         >>> print(Reproduction(rows, k_theta=10.0, settling=0.02, loops={}).table(width=60))
         quantity                       paper    engine    rel. error
         -----------------------------  -------  --------  ----------
@@ -344,7 +348,7 @@ class Reproduction:
         """
         cells = [(r.quantity, r.paper, r.engine, r.note) for r in self.rows]
         if width is None:
-            return bondgraph.comparison_table(cells, names=("paper", "engine"), notes=notes)
+            return comparison_table(cells, names=("paper", "engine"), notes=notes)
         return _fitted_table(cells, width, notes)
 
     def report(self, *, notes: bool = True, width: int | None = None) -> str:

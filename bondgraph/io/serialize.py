@@ -1,8 +1,12 @@
-"""Bond graphs as model-file text: :func:`dump`, which :func:`bondgraph.loads` reads back."""
+"""Bond graphs as model-file text: :func:`dumps` returns it, :func:`dump` writes it to a file.
+
+:func:`bondgraph.loads` and :func:`bondgraph.load` read it back.
+"""
 
 from __future__ import annotations
 
 import math
+import os
 
 import yaml
 
@@ -11,24 +15,25 @@ from ..derive.arguments import check_model
 from ..errors import ModelError
 from ..model import BondGraph
 from ..variables import outermost, qualified, split_outermost
+from .files import write_atomically
 from .schema import CONVENTION_VERSION
 from .yamlsafe import reads_as_text
 
-__all__ = ["dump"]
+__all__ = ["dump", "dumps"]
 
 
-def dump(bg: BondGraph) -> str:
-    """Write ``bg`` as YAML model-file text; :func:`loads` reads it back.
+def dumps(bg: BondGraph) -> str:
+    """``bg`` as YAML model-file text; :func:`~bondgraph.loads` reads it back.
 
     Numbers are written so that any YAML reader reads them as numbers
     (``1.0e-06``, never ``1e-06``).
 
     Examples
     --------
-    >>> from bondgraph import BondGraph, dump, loads
+    >>> from bondgraph import BondGraph, dumps, loads
     >>> bg = BondGraph("lc").add("L", "I", value=1e-6).add("J", "0").add("C", "C", value=2.0)
     >>> _ = bg.connect("J", "L"); _ = bg.connect("J", "C")
-    >>> print(dump(bg), end="")
+    >>> print(dumps(bg), end="")
     name: "lc"
     convention_version: 1
     elements:
@@ -38,10 +43,10 @@ def dump(bg: BondGraph) -> str:
     bonds:
       - [J, L]
       - [J, C]
-    >>> dump(loads(dump(bg))) == dump(bg)
+    >>> dumps(loads(dumps(bg))) == dumps(bg)
     True
     """
-    check_model("dump", bg)
+    check_model("dumps", bg)
     inner = {c.name for c in bg.components}
 
     def own(name: str) -> bool:
@@ -94,6 +99,36 @@ def dump(bg: BondGraph) -> str:
     return "\n".join(lines) + "\n"
 
 
+def dump(bg: BondGraph, path: str | os.PathLike[str]) -> None:
+    """Write ``bg`` as a model file at ``path`` (the text of :func:`dumps`); :func:`~bondgraph.load` reads it back.
+
+    The file is written completely or not at all, and never over a file the
+    model was read from (:attr:`BondGraph.files`), by the one writer
+    :mod:`bondgraph.io.files`. A component the model uses is written as its
+    reference (``model: parts/motor.yaml``), relative to the file that
+    named it: write the model beside that file for the reference to hold.
+
+    Raises
+    ------
+    ModelError
+        If the model cannot be written as a file (see :func:`dumps`).
+    ParameterError
+        If ``path`` is not a regular file or a new file name, or is a file
+        the model was read from; nothing is written.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from bondgraph import dump, load, load_model
+    >>> file = pathlib.Path(tempfile.mkdtemp()) / "rlc.yaml"
+    >>> dump(load_model("rlc_series"), file)
+    >>> load(file)
+    BondGraph('rlc_series', 5 elements, 4 bonds)
+    """
+    text = dumps(bg)
+    write_atomically(path, text.encode("utf-8"), inputs=bg.files)
+
+
 def _component_lines(bg: BondGraph) -> list[str]:
     """Each component as its use: the reference and the parameters that differ from its defaults."""
     lines = []
@@ -101,7 +136,7 @@ def _component_lines(bg: BondGraph) -> list[str]:
     for use in bg.components:
         if use.source is None:
             raise ModelError(
-                f"dump: component {use.name!r} ({use.model.name}) was built in Python and has no file; "
+                f"dumps: component {use.name!r} ({use.model.name}) was built in Python and has no file; "
                 "expected add_component(..., source='parts/motor.yaml') naming a file that holds it"
             )
         defaults = copy_component(use.name, use.model, {}).parameters
@@ -111,7 +146,7 @@ def _component_lines(bg: BondGraph) -> list[str]:
         changed = [e.name for e in made.elements if elements.get(e.name) != e]
         if changed:
             raise ModelError(
-                f"dump: element {changed[0]!r} is not as component {use.name!r} ({use.source}) defines it "
+                f"dumps: element {changed[0]!r} is not as component {use.name!r} ({use.source}) defines it "
                 "(changed with with_element?); a model file holds the component as its file says: change "
                 f"its parameters instead (set_parameter({qualified(use.name, split_outermost(changed[0])[1])!r}, ...))"
             )

@@ -23,7 +23,7 @@ from typing import TypeAlias, TypeGuard
 
 import numpy as np
 
-from ..checks import check_flag, refusal
+import bondgraph
 
 __all__ = ["Value", "comparison_table", "relative_error"]
 
@@ -39,7 +39,8 @@ def _value(value: object, argument: str) -> Value:
     """``value`` if it is a number (Python's or numpy's), a word, a truth value or None; else a ParameterError."""
     if value is None or isinstance(value, (str, bool, np.bool_)) or _number(value):
         return value  # type: ignore[return-value]
-    raise refusal(argument, "a number, a complex number, a word, True or False, or None", value, wrong=True)
+    expected = "a number, a complex number, a word, True or False, or None"
+    raise bondgraph.checks.refusal(argument, expected, value, wrong=True)
 
 
 def relative_error(expected: Value, computed: Value) -> float | None:
@@ -113,11 +114,11 @@ def format_value(value: Value, digits: int = 10) -> str:
 def _rows(rows: object) -> list[tuple[object, Value, Value, object]]:
     """The rows of a table, each ``(quantity, expected, computed, note)`` with values checked."""
     if rows is None or isinstance(rows, (str, bytes, Mapping)) or not isinstance(rows, Iterable):
-        raise refusal("rows", "rows (quantity, expected, computed, note)", rows, wrong=True)
+        raise bondgraph.checks.refusal("rows", "rows (quantity, expected, computed, note)", rows, wrong=True)
     listed = []
     for k, row in enumerate(rows):
         if isinstance(row, (str, bytes, Mapping)) or not isinstance(row, Sequence) or len(row) != 4:
-            raise refusal(f"rows[{k}]", "(quantity, expected, computed, note)", row, names=["rows"],
+            raise bondgraph.checks.refusal(f"rows[{k}]", "(quantity, expected, computed, note)", row, names=["rows"],
                           wrong=not isinstance(row, Sequence) or isinstance(row, (str, bytes, Mapping)))
         quantity, expected, computed, note = row
         listed.append((quantity, _value(expected, f"rows[{k}] expected"), _value(computed, f"rows[{k}] computed"),
@@ -160,9 +161,9 @@ def comparison_table(
     """
     if (isinstance(names, (str, bytes)) or not isinstance(names, Sequence) or len(names) != 2
             or not all(isinstance(n, str) for n in names)):
-        raise refusal("names", "two column headers (strings)", names,
+        raise bondgraph.checks.refusal("names", "two column headers (strings)", names,
                       wrong=not isinstance(names, Sequence) or not all(isinstance(n, str) for n in names))
-    show_notes = check_flag(notes, "notes")
+    show_notes = bondgraph.checks.check_flag(notes, "notes")
     header = ("quantity", *names, "rel. error")
     listed = _rows(rows)
     cells = []

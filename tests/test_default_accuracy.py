@@ -101,7 +101,7 @@ def test_random_passive_networks_follow_the_matrix_exponential(spec, seed: int) 
     try:
         eqs = derive_equations(bg)
     except ValueError:
-        return  # a graph with no model is the business of tests/test_properties.py
+        return  # a graph with no model is the business of tests/test_random_graphs.py
     if not eqs.states or eqs.input_derivatives:
         return
     rng = np.random.default_rng(seed)

@@ -821,7 +821,7 @@ class BondGraph:
         Absolute paths with symbolic links resolved, each once: the file
         :func:`bondgraph.load` read, then the files of the components it
         uses, nested ones too (a library component's file as well).
-        :func:`bondgraph.export` and the ``bondgraph`` command never write
+        :func:`bondgraph.export_code` and the ``bondgraph`` command never write
         over any of them. A graph built in Python has none of its own; it
         has those of the components it uses that were read from files
         (:meth:`add_component` takes them from the component graph, not from

@@ -1,5 +1,8 @@
 """The public surface is curated: few names, each one concept, and the README and examples use only them.
 
+The README and the examples reach the rest through its module
+(``from bondgraph.library import component``).
+
 ``tests/test_public_api.py`` writes the expected names out; these tests
 state the rules the names follow: at most 35, none of them also a module,
 one definition of each concept, the argument names of the functions that
@@ -191,11 +194,11 @@ def _names_used(source: str) -> set[str]:
 
 
 def _outside_the_surface(names: set[str]) -> list[str]:
-    """Names that are neither public names nor modules of the package (reached as ``bondgraph.errors``)."""
-    return sorted(names - set(bondgraph.__all__) - PACKAGES["bondgraph"] - {"__version__"})
+    """Names that are not public names; a module is imported by its own name (``from bondgraph.library ...``)."""
+    return sorted(names - set(bondgraph.__all__))
 
 
-def test_the_readme_uses_only_public_names_and_modules():
+def test_the_readme_uses_only_public_names():
     blocks = _python_blocks((ROOT / "README.md").read_text(encoding="utf-8"))
     assert len(blocks) >= 5
     used = set().union(*(_names_used(block) for block in blocks))
@@ -204,11 +207,11 @@ def test_the_readme_uses_only_public_names_and_modules():
 
 
 @pytest.mark.parametrize("path", sorted((ROOT / "examples").glob("*.py")), ids=lambda p: p.name)
-def test_the_examples_use_only_public_names_and_modules(path):
+def test_the_examples_use_only_public_names(path):
     assert _outside_the_surface(_names_used(path.read_text(encoding="utf-8"))) == []
 
 
 def test_the_check_of_names_sees_old_names():
     assert _outside_the_surface(_names_used("import bondgraph as bgt\nbgt.pd(1, 2)\nbgt.LinearSystem")) == [
         "LinearSystem", "pd"]
-    assert _outside_the_surface(_names_used("from bondgraph import model_names, library")) == ["model_names"]
+    assert _outside_the_surface(_names_used("from bondgraph import model_names, dump")) == ["model_names"]

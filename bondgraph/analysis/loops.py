@@ -37,9 +37,10 @@ def gain_controller(K: float) -> control.TransferFunction:
     >>> complex(gain_controller(2.5)(1j))
     (2.5+0j)
     """
+    gain = check_real(K, "K", "a finite gain")
     import control
 
-    return control.tf([check_real(K, "K", "a finite gain")], [1.0])
+    return control.tf([gain], [1.0])
 
 
 def pd_controller(K: float, z: float) -> control.TransferFunction:
@@ -50,10 +51,10 @@ def pd_controller(K: float, z: float) -> control.TransferFunction:
     >>> complex(pd_controller(2.0, 3.0)(0.0)), complex(pd_controller(2.0, 3.0)(1j))  # 2 (s + 3) at s = 0 and s = j
     ((6+0j), (6+2j))
     """
+    gain, zero = check_real(K, "K", "a finite gain"), check_real(z, "z", "a finite zero")
     import control
 
-    gain_, zero = check_real(K, "K", "a finite gain"), check_real(z, "z", "a finite zero")
-    return control.tf([gain_, gain_ * zero], [1.0])
+    return control.tf([gain, gain * zero], [1.0])
 
 
 def closed_loop(

@@ -30,6 +30,7 @@ from hypothesis import strategies as st
 import bondgraph as bgt
 from bondgraph import BondGraphError, ModelError, ParameterError
 from bondgraph.expr import FUNCTIONS
+from bondgraph.tilt import comparison_table, relative_error
 from tests.strategies import fixed
 
 NAMES = ("L1.p", "C1.q", "u_V", "R1", "C1", "t", "x", "")
@@ -137,7 +138,7 @@ CALLS: dict[str, Callable[[Any], object]] = {
     "simulate a LinearSystem, parameters": lambda v: bgt.simulate(lin(), 1.0, u=STEP, parameters=v),
     "step_response eqs": lambda v: bgt.step_response(v, "u_V", 1.0),
     "step_response input": lambda v: bgt.step_response(eqs(), v, 1.0),
-    "step_response t": lambda v: bgt.step_response(eqs(), "u_V", v),
+    "step_response timepts": lambda v: bgt.step_response(eqs(), "u_V", v),
     "step_response amplitude": lambda v: bgt.step_response(eqs(), "u_V", 1.0, amplitude=v),
     "find_equilibrium eqs": lambda v: bgt.find_equilibrium(v),
     "find_equilibrium u": lambda v: bgt.find_equilibrium(eqs(), v),
@@ -182,13 +183,13 @@ CALLS: dict[str, Callable[[Any], object]] = {
     "gain_for_damping k_max": lambda v: bgt.gain_for_damping(plant(), 0.2, k_max=v),
     "step_grid loop": lambda v: bgt.analysis.step_grid(v),
     "step_grid settling": lambda v: bgt.analysis.step_grid(plant(), settling=v),
-    "relative_error expected": lambda v: bgt.tilt.relative_error(v, 1.0),
-    "relative_error computed": lambda v: bgt.tilt.relative_error(1.0, v),
-    "comparison_table rows": lambda v: bgt.tilt.comparison_table(v),
-    "comparison_table a row": lambda v: bgt.tilt.comparison_table([v]),
-    "comparison_table a value": lambda v: bgt.tilt.comparison_table([("q", v, 1.0, "")]),
-    "comparison_table names": lambda v: bgt.tilt.comparison_table([("q", 1.0, 1.0, "")], names=v),
-    "comparison_table notes": lambda v: bgt.tilt.comparison_table([("q", 1.0, 1.0, "")], notes=v),
+    "relative_error expected": lambda v: relative_error(v, 1.0),
+    "relative_error computed": lambda v: relative_error(1.0, v),
+    "comparison_table rows": lambda v: comparison_table(v),
+    "comparison_table a row": lambda v: comparison_table([v]),
+    "comparison_table a value": lambda v: comparison_table([("q", v, 1.0, "")]),
+    "comparison_table names": lambda v: comparison_table([("q", 1.0, 1.0, "")], names=v),
+    "comparison_table notes": lambda v: comparison_table([("q", 1.0, 1.0, "")], notes=v),
     "LinearSystem A": lambda v: linear_system(A=v),
     "LinearSystem D": lambda v: linear_system(D=v),
     "LinearSystem states": lambda v: linear_system(states=v),
@@ -488,7 +489,7 @@ VALID: dict[str, Callable[[object], bool]] = {
     "simulate a LinearSystem, parameters": lambda v: v is None or (isinstance(v, Mapping) and not v),  # "a
     # LinearSystem has numeric matrices": no parameters to give
     "step_response input": one_of("u_V"),  # "input : str  The input that steps"
-    "step_response t": span,  # "End time or times, as for simulate"
+    "step_response timepts": span,  # "End time or times, as ``t`` of simulate"
     "step_response amplitude": finite,  # "Height of the step"
     "find_equilibrium u": optional(lambda v: finite(v) or mapping(INPUTS, finite)(v)),  # "a number alone ..."
     "find_equilibrium guess": optional(lambda v: mapping(STATES, finite)(v) or vector(2)(v)),
@@ -797,9 +798,9 @@ def test_numeric_arguments_of_the_analysis_are_checked() -> None:
     refused(ParameterError, r"^minimal: expected True or False, found str 'yes'",
             lambda: bgt.transfer_function(plant(), minimal="yes"))
     refused(ParameterError, r"^rows\[0\]: expected \(quantity, expected, computed, note\)",
-            lambda: bgt.tilt.comparison_table([("q", 1.0)]))
+            lambda: comparison_table([("q", 1.0)]))
     refused(ParameterError, r"^expected: expected a number, a complex number, a word",
-            lambda: bgt.tilt.relative_error([1.0], 1.0))
+            lambda: relative_error([1.0], 1.0))
 
 
 def test_results_check_their_shapes() -> None:
@@ -837,8 +838,8 @@ def test_numpy_numbers_are_accepted_where_numbers_are(number: Any) -> None:
     assert metrics.window == 10.0
     assert bgt.frequency_response(plant(), [number]).omega.tolist() == [2.0]
     assert bgt.closed_loop(plant(), number, sensor=number, reference=number).ninputs == 1
-    assert bgt.tilt.relative_error(number, 3.0) == 0.5 and bgt.tilt.relative_error(np.complex128(2.0), 2.0) == 0.0
-    assert "2" in bgt.tilt.comparison_table([("q", number, np.float64(2.5), "")])
+    assert relative_error(number, 3.0) == 0.5 and relative_error(np.complex128(2.0), 2.0) == 0.0
+    assert "2" in comparison_table([("q", number, np.float64(2.5), "")])
     bg = bgt.BondGraph("m", parameters={"k": number}).add("R1", "R", value=number)
     assert bg.element("R1").value == 2 and type(bg.element("R1").value) in (int, float)
     assert type(bg.parameters["k"]) in (int, float)
@@ -849,7 +850,7 @@ def test_numpy_booleans_are_accepted_where_booleans_are() -> None:
     assert bgt.simulate(eqs(), 0.2, u=WAVE, progress=np.bool_(False)).success
     assert bgt.transfer_function(plant(), minimal=np.bool_(True)).ninputs == 1
     assert bgt.closed_loop(plant(), integrate_output=np.bool_(True)).ninputs == 1
-    assert bgt.tilt.comparison_table([("q", 1.0, 1.0, "a note")], notes=np.bool_(False)).count("a note") == 0
+    assert comparison_table([("q", 1.0, 1.0, "a note")], notes=np.bool_(False)).count("a note") == 0
     assert bgt.BondGraph("m").add("R1", "R", law="e", monotone=np.bool_(True)).element("R1").monotone is True
     assert result(success=np.bool_(True)).success is True
 

@@ -119,24 +119,26 @@ _END_OR_TIMES = "a positive, finite end time or at least 2 finite, increasing ti
 
 
 def _time_span(
-    t: Any, t_eval: Any, rows: int = 0, budget: Budget | None = None, name: str = "",
+    t: Any, t_eval: Any, rows: int = 0, budget: Budget | None = None, name: str = "", argument: str = "t",
 ) -> tuple[float, float, np.ndarray | None]:
     """``(start, end, report times or None)`` of the span ``t`` with the report times ``t_eval``.
 
     With ``rows`` (t, states, inputs and outputs) and a ``budget``, report
     times too many for the result to hold are refused before they are read.
+    ``argument`` is how the caller names ``t`` (``timepts`` for :func:`step_response`).
     """
     if t is None or isinstance(t, (str, bytes, Mapping)):
-        raise refusal("t", _END_OR_TIMES, t, wrong=True)
+        raise refusal(argument, _END_OR_TIMES, t, wrong=True)
     if is_real(t) or (isinstance(t, np.ndarray) and t.ndim == 0):
-        end = check_end_time(t, "t")
+        end = check_end_time(t, argument)
         start = 0.0
         times = None
     else:
         if t_eval is not None:
-            raise ParameterError("t_eval: the times are already given as the array t; give them once", ["t_eval"])
-        _affordable(t, "t", rows, budget, name)
-        times = check_times(t, "t", expected=_END_OR_TIMES)
+            raise ParameterError(f"t_eval: the times are already given as the array {argument}; give them once",
+                                 ["t_eval"])
+        _affordable(t, argument, rows, budget, name)
+        times = check_times(t, argument, expected=_END_OR_TIMES)
         start, end = float(times[0]), float(times[-1])
     if t_eval is not None:
         within = f"finite, increasing times within [{start:g}, {end:g}]"
@@ -981,6 +983,7 @@ def step_response(
     if "x0" in options:
         raise ParameterError("step_response starts from rest; use simulate() for another initial state", ["x0"])
     height = check_real(amplitude, "amplitude", "a finite number")
+    _time_span(timepts, options.get("t_eval"), argument="timepts")  # named as the caller names it
     u = {name: (height if name == input else 0.0) for name in plain}
     return simulate(eqs, timepts, None, u, **options)
 

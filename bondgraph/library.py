@@ -1,13 +1,22 @@
-"""The component library: ready-made parts with power ports (DC motor, gear pair, pipe ...).
+"""The model files that ship with bondgraph: bundled models and the component library.
 
-Each part is a model file of ``bondgraph/models/components`` with a
-``ports:`` list; a model file uses one as ``{name: motor, model: dc_motor}``
-under ``components:``, Python code with :meth:`BondGraph.add_component`.
-``bondgraph components`` lists them on the command line.
+*Bundled models* (RLC circuit, DC motor, quarter car ...) are whole models:
+:func:`model_names`, :func:`model_path`, :func:`load_model`. *Parts* of the
+component library (DC motor, gear pair, pipe ...) are models with power
+ports, in the ``components`` folder: a model file uses one as
+``{name: motor, model: dc_motor}`` under ``components:``, Python code with
+:meth:`BondGraph.add_component`; :func:`names`, :func:`path`,
+:func:`component`, :func:`info`. ``bondgraph components`` lists them on the
+command line.
+
+They live in ``bondgraph/models`` of an installed package, or in ``models/``
+next to the package in a source checkout.
 
 Examples
 --------
 >>> from bondgraph import BondGraph, library
+>>> "rlc_series" in library.model_names()
+True
 >>> "dc_motor" in library.names()
 True
 >>> motor = library.component("dc_motor")
@@ -23,14 +32,30 @@ True
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 from .compose import Port
-from .io.bundled import component_names, component_path
+from .io.bundled import component_names, component_path, model_names, model_path
 from .io.schema import load
 from .model import BondGraph
 
-__all__ = ["Part", "names", "path", "component", "info"]
+__all__ = ["model_names", "model_path", "load_model", "Part", "names", "path", "component", "info"]
+
+
+# -- bundled models -----------------------------------------------------------
+
+
+def load_model(name: str) -> BondGraph:
+    """Load bundled model ``name``.
+
+    Examples
+    --------
+    >>> load_model("rlc_series")
+    BondGraph('rlc_series', 5 elements, 4 bonds)
+    """
+    return load(model_path(name))
+
+
+# -- parts of the component library -------------------------------------------
 
 
 @dataclass(frozen=True)
@@ -51,14 +76,11 @@ class Part:
         return f"{self.name}: {self.description.strip()}\n  ports: {ports}\n  parameters: {parameters}"
 
 
-def names() -> list[str]:
-    """The names of the library's parts, sorted."""
-    return component_names()
+#: The names of the library's parts, sorted (``"dc_motor" in names()``).
+names = component_names
 
-
-def path(name: str) -> Path:
-    """The model file of part ``name``."""
-    return component_path(name)
+#: The model file of part ``name`` (``path("dc_motor")``); a ModelFileError lists the parts when there is none.
+path = component_path
 
 
 def component(name: str) -> BondGraph:
@@ -69,7 +91,7 @@ def component(name: str) -> BondGraph:
     ModelFileError
         If the library has no part of that name (the message lists them).
     """
-    bg = load(component_path(name))
+    bg = load(path(name))
     bg.source = name
     return bg
 

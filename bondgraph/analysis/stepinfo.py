@@ -126,12 +126,12 @@ def read_step_metrics(
     try:
         with np.errstate(divide="ignore", invalid="ignore"):  # a steady state of 0: reported below
             info = control.step_info(
-                sub, T=T, T_num=T_num, SettlingTimeThreshold=settling, RiseTimeLimits=(low, high)
+                sub, timepts=T, timepts_num=T_num, SettlingTimeThreshold=settling, RiseTimeLimits=(low, high)
             )
     except IndexError:
         raise BondGraphError(
             f"step metrics: the response does not reach {100 * high:g} % of its steady state "
-            "within the time grid; give a longer T"
+            "within the time grid; give a longer timepts"
         ) from None
     window = float(np.max(T)) if np.ndim(T) else float(T)
     return _metrics(info, settling, window)

@@ -100,7 +100,7 @@ def step_grid(loop: Any, *, settling: float = 0.02) -> np.ndarray:
     settling time and, if the response overshoots and peaks later, the peak
     time. The grid is 0 to 1.5 times the later of the two, rounded up to
     two significant figures, at 4001 points. Metrics read off this grid
-    (``step_metrics(loop, T=step_grid(loop))``) are accurate to 1/4000 of
+    (``step_metrics(loop, timepts=step_grid(loop))``) are accurate to 1/4000 of
     its length, about 4e-4 of the settling time.
 
     Parameters
@@ -127,7 +127,7 @@ def step_grid(loop: Any, *, settling: float = 0.02) -> np.ndarray:
     >>> grid = step_grid(loop)
     >>> float(grid[-1]), len(grid)
     (6.1, 4001)
-    >>> round(step_metrics(loop, T=grid).peak_time, 2)  # pi / sqrt(3)
+    >>> round(step_metrics(loop, timepts=grid).peak_time, 2)  # pi / sqrt(3)
     1.81
     """
     settling = check_settling(settling)

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..checks import shown
+from ..checks import refusal, shown
 from ..errors import ModelFileError
 
 __all__ = ["model_names", "model_path", "component_names", "component_path"]
@@ -20,6 +20,21 @@ __all__ = ["model_names", "model_path", "component_names", "component_path"]
 def _folders() -> list[Path]:
     package = Path(__file__).resolve().parent.parent
     return [folder for folder in (package / "models", package.parent / "models") if folder.is_dir()]
+
+
+def _find(name: object, names: list[str], folder: str, what: str) -> Path:
+    """The file of ``name`` under each model folder's ``folder``, or a ModelFileError listing ``names``.
+
+    A ``name`` that is not text is a :class:`~bondgraph.errors.ParameterTypeError` (a TypeError).
+    """
+    if not isinstance(name, str):
+        raise refusal("name", f"the name of a {what} (text)", name, wrong=True)
+    if name in names:
+        for root in _folders():
+            candidate = root / folder / f"{name}.yaml"
+            if candidate.is_file():
+                return candidate
+    raise ModelFileError(f"no {what} {shown(name)}; expected one of {', '.join(names) or '(none found)'}")
 
 
 def model_names() -> list[str]:
@@ -36,22 +51,19 @@ def model_names() -> list[str]:
 def model_path(name: str) -> Path:
     """The file of bundled model ``name`` (``"rlc_series"``).
 
+    Raises
+    ------
+    ModelFileError
+        If there is no bundled model of that name (the message lists them).
+    ParameterTypeError
+        If ``name`` is not text (also a TypeError).
+
     Examples
     --------
     >>> model_path("rlc_series").name
     'rlc_series.yaml'
     """
-    if not isinstance(name, str) or name not in model_names():
-        raise ModelFileError(
-            f"no bundled model {shown(name)}; expected one of {', '.join(model_names()) or '(none found)'}"
-        )
-    for folder in _folders():
-        candidate = folder / f"{name}.yaml"
-        if candidate.is_file():
-            return candidate
-    raise ModelFileError(
-        f"no bundled model {name!r}; expected one of {', '.join(model_names()) or '(none found)'}"
-    )
+    return _find(name, model_names(), ".", "bundled model")
 
 
 def component_names() -> list[str]:
@@ -66,17 +78,18 @@ def component_names() -> list[str]:
 
 
 def component_path(name: str) -> Path:
-    """The file of library component ``name`` (``"dc_motor"``).
+    """The model file of library component ``name`` (``"dc_motor"``).
+
+    Raises
+    ------
+    ModelFileError
+        If the library has no component of that name (the message lists them).
+    ParameterTypeError
+        If ``name`` is not text (also a TypeError).
 
     Examples
     --------
     >>> component_path("dc_motor").parent.name
     'components'
     """
-    for folder in _folders():
-        candidate = folder / "components" / f"{name}.yaml"
-        if isinstance(name, str) and name in component_names() and candidate.is_file():
-            return candidate
-    raise ModelFileError(
-        f"no library component {shown(name)}; expected one of {', '.join(component_names()) or '(none)'}"
-    )
+    return _find(name, component_names(), "components", "library component")

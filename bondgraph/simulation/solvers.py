@@ -119,24 +119,26 @@ _END_OR_TIMES = "a positive, finite end time or at least 2 finite, increasing ti
 
 
 def _time_span(
-    t: Any, t_eval: Any, rows: int = 0, budget: Budget | None = None, name: str = "",
+    t: Any, t_eval: Any, rows: int = 0, budget: Budget | None = None, name: str = "", argument: str = "t",
 ) -> tuple[float, float, np.ndarray | None]:
     """``(start, end, report times or None)`` of the span ``t`` with the report times ``t_eval``.
 
     With ``rows`` (t, states, inputs and outputs) and a ``budget``, report
     times too many for the result to hold are refused before they are read.
+    ``argument`` is how the caller names ``t`` (``timepts`` for :func:`step_response`).
     """
     if t is None or isinstance(t, (str, bytes, Mapping)):
-        raise refusal("t", _END_OR_TIMES, t, wrong=True)
+        raise refusal(argument, _END_OR_TIMES, t, wrong=True)
     if is_real(t) or (isinstance(t, np.ndarray) and t.ndim == 0):
-        end = check_end_time(t, "t")
+        end = check_end_time(t, argument)
         start = 0.0
         times = None
     else:
         if t_eval is not None:
-            raise ParameterError("t_eval: the times are already given as the array t; give them once", ["t_eval"])
-        _affordable(t, "t", rows, budget, name)
-        times = check_times(t, "t", expected=_END_OR_TIMES)
+            raise ParameterError(f"t_eval: the times are already given as the array {argument}; give them once",
+                                 ["t_eval"])
+        _affordable(t, argument, rows, budget, name)
+        times = check_times(t, argument, expected=_END_OR_TIMES)
         start, end = float(times[0]), float(times[-1])
     if t_eval is not None:
         within = f"finite, increasing times within [{start:g}, {end:g}]"
@@ -930,7 +932,7 @@ def _state_at(
 def step_response(
     eqs: StateEquations | LinearSystem,
     input: str,
-    t: float | Sequence[float] | np.ndarray,
+    timepts: float | Sequence[float] | np.ndarray,
     *,
     amplitude: float = 1.0,
     **options: Any,
@@ -942,8 +944,9 @@ def step_response(
     eqs : StateEquations or LinearSystem
     input : str
         The input that steps.
-    t : float or array_like
-        End time or times, as for :func:`simulate`.
+    timepts : float or array_like
+        End time or times, as ``t`` of :func:`simulate` (named as
+        python-control 0.10 names it).
     amplitude : float
         Height of the step.
     **options
@@ -964,7 +967,7 @@ def step_response(
     >>> _ = bg.add("R1", "R", value=1.0).add("C1", "C", value=0.5)
     >>> for a, b in [("V", "J"), ("J", "R1"), ("J", "C1")]:
     ...     _ = bg.connect(a, b)
-    >>> r = step_response(derive_equations(bg, outputs=["C1.e"]), "u", 2.0, amplitude=3.0)
+    >>> r = step_response(derive_equations(bg, outputs=["C1.e"]), "u", timepts=2.0, amplitude=3.0)
     >>> round(float(r["C1.e"][-1]), 5)   # 3 (1 - exp(-4))
     2.94505
     """
@@ -980,6 +983,7 @@ def step_response(
     if "x0" in options:
         raise ParameterError("step_response starts from rest; use simulate() for another initial state", ["x0"])
     height = check_real(amplitude, "amplitude", "a finite number")
+    _time_span(timepts, options.get("t_eval"), argument="timepts")  # named as the caller names it
     u = {name: (height if name == input else 0.0) for name in plain}
-    return simulate(eqs, t, None, u, **options)
+    return simulate(eqs, timepts, None, u, **options)
 

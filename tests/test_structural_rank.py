@@ -64,7 +64,7 @@ from strategies import (
     revalued,
     states_determined,
 )
-from test_properties import CAPACITOR_LOOP, GY_LOOP, TIED_STORAGES
+from test_random_graphs import CAPACITOR_LOOP, GY_LOOP, TIED_STORAGES
 
 from bondgraph import BondGraphError, derive_equations, sparse_linearize
 from bondgraph.linear import LinearSystem

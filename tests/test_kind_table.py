@@ -177,8 +177,8 @@ def test_two_elements_of_the_kind_with_different_constants_coexist(kind: Element
         return (E - RT * math.log(K * qa) - RT * math.log(K_B * qb)) / R1
 
     points = ((0.2, 0.9), (Q_STAR, 1.4))
-    again = bgt.derive_equations(bgt.loads(bgt.dump(bg))).numeric()
-    (path,) = bgt.export(eqs, tmp_path / "pair.py")
+    again = bgt.derive_equations(bgt.loads(bgt.dumps(bg))).numeric()
+    (path,) = bgt.export_code(eqs, tmp_path / "pair.py")
     exported = module_from_file(path, "pair_export")
     for qa, qb in points:
         expected = [both(qa, qb), both(qa, qb)]

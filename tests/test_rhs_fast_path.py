@@ -21,7 +21,8 @@ from test_benchmark_models import expected_chain_a
 import bondgraph
 from benchmarks.models import chain
 from bondgraph import DomainError, ParameterError, derive_equations, load_model
-from bondgraph.numeric import _SUMMED, unchecked
+from bondgraph.numeric import unchecked
+from bondgraph.numeric.compiled import SUMMED
 
 # rlc_series, by hand: x = [p, q] (L1.p, C1.q), u = [u_V], L1 = 0.5, R1 = 2, C1 = 0.1.
 #   dp/dt = u - R1 p/L1 - q/C1 = u - 4 p - 10 q,   dq/dt = p/L1 = 2 p
@@ -48,7 +49,7 @@ def unit_rlc() -> bondgraph.NumericModel:
 @pytest.fixture(scope="module")
 def long_chain() -> tuple[int, bondgraph.NumericModel]:
     """A chain with more states than the quick finiteness test sums (still lambdified, not on a tape)."""
-    n = _SUMMED + 1
+    n = SUMMED + 1
     return n, derive_equations(chain(n)).numeric()
 
 

@@ -13,13 +13,13 @@ import bondgraph
 from benchmarks.models import chain
 from bondgraph.expr import TIME
 from bondgraph.numeric import (
-    _lambdify,
-    _tape_of,
     affine_by_tape,
     parameter_values,
     sparse_jacobian_of,
     tape_linearization,
 )
+from bondgraph.numeric.compiled import lambdified
+from bondgraph.numeric.tape import tape_of
 from bondgraph.simulation.choice import (
     _decay_bound,
     _regular_solver,
@@ -59,7 +59,7 @@ SLOW_FIXTURES = ("large",)  # marks its users slow (tests/conftest.py): it compi
 @pytest.fixture(autouse=True)
 def every_model_on_the_tape(monkeypatch: pytest.MonkeyPatch) -> None:
     """Compile the small models here on the tape too (by default they are lambdified)."""
-    monkeypatch.setattr(bondgraph.numeric, "TAPE_STATES", 0)
+    monkeypatch.setattr(bondgraph.numeric.tape, "TAPE_STATES", 0)
 
 
 def points(eqs: bondgraph.StateEquations, count: int = 4) -> list[tuple[float, np.ndarray, np.ndarray]]:
@@ -74,7 +74,7 @@ def plain(eqs: bondgraph.StateEquations, rows: object) -> object:
     values = parameter_values(eqs)
     us = [*eqs.input_symbols, *eqs.derivative_symbols]
     exprs = [e.xreplace(values) for e in rows]  # type: ignore[attr-defined]
-    return _lambdify(exprs, TIME, list(eqs.state_symbols), us, (len(exprs),))
+    return lambdified(exprs, list(eqs.state_symbols), us, (len(exprs),))
 
 
 def symbolic_jacobian(eqs: bondgraph.StateEquations, time: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -87,7 +87,7 @@ def symbolic_jacobian(eqs: bondgraph.StateEquations, time: float, x: np.ndarray,
 
 @pytest.mark.parametrize("which", MODELS)
 def test_the_tape_holds_every_model_here(which: str) -> None:
-    assert _tape_of(equations(which)) is not None
+    assert tape_of(equations(which)) is not None
 
 
 @pytest.mark.parametrize("which", MODELS)
@@ -273,7 +273,7 @@ def test_an_rc_step_on_the_tape_is_the_closed_form() -> None:
 
 @pytest.mark.slow
 def test_small_models_are_lambdified_and_large_ones_compiled_on_the_tape(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(bondgraph.numeric, "TAPE_STATES", 40)
+    monkeypatch.setattr(bondgraph.numeric.tape, "TAPE_STATES", 40)
     small = bondgraph.derive_equations(hardening_chain(39)).numeric()
     large = bondgraph.derive_equations(hardening_chain(40)).numeric()
     assert sparse_jacobian_of(small) is None  # lambdified: quicker per call for a few states

@@ -50,16 +50,11 @@ from ..errors import BondGraphError, BudgetError, DomainError, ParameterError, P
 from ..expr import TIME
 from ..functions import FORWARD_STEP, difference_quotient, difference_step
 from ..linear import LinearSystem
-from ..numeric import (
-    NumericModel,
-    check_equations,
-    checked,
-    numeric_model,
-    parameter_values,
-    sparse_jacobian_of,
-    tape_linearization,
-    unchecked,
-)
+from ..numeric.compiled import checked, unchecked
+from ..numeric.core import NumericModel, sparse_jacobian_of
+from ..numeric.model import numeric_model
+from ..numeric.tape import tape_linearization
+from ..numeric.values import check_equations, parameter_values
 from .budget import (
     FLOAT,
     MAX_MEMORY,

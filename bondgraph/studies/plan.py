@@ -27,7 +27,8 @@ import sympy
 from ..checks import check_array, check_end_time, check_real, check_times, describe, is_real
 from ..derive.equations import StateEquations
 from ..errors import BondGraphError, ParameterError
-from ..numeric import check_equations
+from ..numeric.compiled import lambdified
+from ..numeric.values import check_equations
 from ..simulation.budget import ERROR_CHARACTERS, FLOAT, MAX_MEMORY, Budget, format_bytes, refuse_memory
 from ..simulation.choice import MIDPOINT_METHOD, constant_inputs, is_linear_time_invariant
 from ..simulation.signals import InputSpec, input_function
@@ -417,6 +418,9 @@ def plan_samples(
     return Plan(names, values, ("run",), (count,), coords, {"redrawn_rounds": rounds})
 
 
+_NO_STATES = np.zeros(0)
+
+
 def element_problems(
     eqs: StateEquations, names: Sequence[str], values: np.ndarray, fixed: Mapping[str, float]
 ) -> tuple[np.ndarray, dict[str, str]]:
@@ -430,11 +434,11 @@ def element_problems(
         if not free or not free <= set(symbols) or not free & set(names):
             continue  # a number (checked when the model was built), a law of the states, or not swept
         used = sorted(free)
-        function = sympy.lambdify([symbols[k] for k in used], expr, modules="numpy")
-        arguments = [values[:, list(names).index(k)] if k in names else np.full(values.shape[0], fixed[k])
-                     for k in used]
+        function = lambdified([expr], [], [], (1,), [symbols[k] for k in used])
+        arguments = np.array([values[:, list(names).index(k)] if k in names else np.full(values.shape[0], fixed[k])
+                              for k in used])  # one row per parameter, one column per run: each run at once
         with np.errstate(all="ignore"):
-            numbers = np.broadcast_to(np.asarray(function(*arguments), dtype=float), (values.shape[0],))
+            numbers = np.broadcast_to(function(0.0, _NO_STATES, None, arguments)[0], (values.shape[0],))
         element = eqs.model.element(element_name)
         problem_of = element.spec.admissible.problem
         here = np.array([not math.isfinite(v) or problem_of(element, float(v)) is not None for v in numbers])

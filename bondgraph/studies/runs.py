@@ -29,7 +29,8 @@ import numpy as np
 import sympy
 
 from ..linear import LinearSystem
-from ..numeric import ParametricModel, parametric_model
+from ..numeric.compiled import lambdified
+from ..numeric.parametric import ParametricModel, parametric_model
 from ..simulation.budget import MAX_MEMORY, Budget
 from ..simulation.signals import input_function
 from ..simulation.solvers import _finite_jacobian, _simulate_ivp, linear_overflow, simulate
@@ -106,10 +107,11 @@ def _compile_linear(eqs: Any, symbols: Sequence[sympy.Symbol]) -> Callable[..., 
     parts = [sympy.Matrix(m) for m in (jac.A, jac.B, jac.C, jac.D)] + [f0, y0]
     shapes = [p.shape for p in parts]
     flat = [entry for part in parts for entry in part]
-    function = sympy.lambdify(list(symbols), flat, modules="numpy", cse=True)
+    function = lambdified(flat, [], [], (len(flat),), symbols)
+    no_states = np.zeros(0)
 
     def matrices(vector: np.ndarray) -> list[np.ndarray]:
-        values = np.asarray(function(*vector) if flat else [], dtype=float).reshape(-1)
+        values = function(0.0, no_states, None, np.asarray(vector, dtype=float))
         out, k = [], 0
         for rows, columns in shapes:
             out.append(values[k:k + rows * columns].reshape(rows, columns))

@@ -38,8 +38,8 @@ from ..checks import (
 )
 from ..derive.equations import StateEquations, jacobian
 from ..errors import BondGraphError, ModelError, ParameterError
-from ..expr import TIME
-from ..numeric import check_equations, parameter_values
+from ..numeric.compiled import lambdified
+from ..numeric.values import check_equations, parameter_values
 from ..simulation.budget import (
     FLOAT,
     MAX_MEMORY,
@@ -123,29 +123,11 @@ def output_rows(eqs: StateEquations, outputs: object, where: str) -> tuple[str, 
 
 
 # -- the compiled augmented system -------------------------------------------------------------------
-def _lambdified(
+def _rows(
     rows: Sequence[sympy.Expr], xs: Sequence[sympy.Symbol], us: Sequence[sympy.Symbol], ps: Sequence[sympy.Symbol]
-) -> Callable[..., Any]:
-    """``function(t, x, u, p)`` of the flat ``rows``, lambdified once with common subexpressions."""
-    x = sympy.MatrixSymbol("x", max(len(xs), 1), 1)
-    u = sympy.MatrixSymbol("u", max(len(us), 1), 1)
-    p = sympy.MatrixSymbol("p", max(len(ps), 1), 1)
-    mapping: dict[sympy.Basic, sympy.Basic] = {s: x[i, 0] for i, s in enumerate(xs)}
-    mapping.update({s: u[i, 0] for i, s in enumerate(us)})
-    mapping.update({s: p[i, 0] for i, s in enumerate(ps)})
-    body = [sympy.sympify(e).xreplace(mapping) for e in rows]
-    function: Any = sympy.lambdify((TIME, x, u, p), body, modules="numpy", cse=True)
-
-    empty = np.zeros((1, 1))
-
-    def call(time: float, state: np.ndarray, inputs: np.ndarray, values: np.ndarray) -> np.ndarray:
-        result = function(
-            time, state.reshape(-1, 1) if state.size else empty, inputs.reshape(-1, 1) if inputs.size else empty,
-            values.reshape(-1, 1) if values.size else empty,
-        )
-        return np.array(result, dtype=float).reshape(-1)
-
-    return call
+) -> Callable[..., np.ndarray]:
+    """``function(t, x, u, p)`` of the flat ``rows``."""
+    return lambdified(rows, xs, us, (len(rows),), ps)
 
 
 def _dense(matrix: sympy.MatrixBase) -> list[sympy.Expr]:
@@ -370,12 +352,12 @@ def compile_sensitivities(
     gp = sympy.Matrix(jacobian(ys, ps))
     fpx = jacobian(_dense(fp), xs)  # d(df/dp)/dx, row-major (n*k) x n
     functions = {
-        "f": _lambdified(rhs, xs, us, ps),
-        "fx": _lambdified(_dense(fx), xs, us, ps),
-        "dyn": _lambdified([*rhs, *_dense(fx), *_dense(fp)], xs, us, ps),  # f, df/dx, df/dp in one call
-        "fpx": _lambdified(_dense(sympy.Matrix(fpx)), xs, us, ps),
-        "g": _lambdified(ys, xs, us, ps),
-        "out": _lambdified([*ys, *_dense(gx), *_dense(gp)], xs, us, ps),
+        "f": _rows(rhs, xs, us, ps),
+        "fx": _rows(_dense(fx), xs, us, ps),
+        "dyn": _rows([*rhs, *_dense(fx), *_dense(fp)], xs, us, ps),  # f, df/dx, df/dp in one call
+        "fpx": _rows(_dense(sympy.Matrix(fpx)), xs, us, ps),
+        "g": _rows(ys, xs, us, ps),
+        "out": _rows([*ys, *_dense(gx), *_dense(gp)], xs, us, ps),
     }
     return Compiled(eqs, tuple(s.name for s in ps), rows, fixed, nominal, functions)
 

@@ -323,7 +323,7 @@ def test_monte_carlo_counts_impossible_samples_or_draws_them_again(tilt: bgt.Sta
 def test_the_batched_matrix_exponential_is_scipys_and_independent_of_its_stack() -> None:
     from scipy.linalg import expm
 
-    from bondgraph.studies.runs import expm_stack
+    from bondgraph.numeric.exact import expm_stack
 
     rng = np.random.default_rng(0)
     stack = rng.normal(size=(12, 4, 4)) * rng.uniform(0.01, 300.0, size=(12, 1, 1))

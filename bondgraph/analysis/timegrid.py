@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import BondGraphError
+from ..numeric.exact import modes
 from .channels import channel
 from .lti import check_settling, pole_zero, step_metrics
 
@@ -55,12 +56,10 @@ def _modes(loop: Any) -> tuple[np.ndarray, np.ndarray, float] | None:
     A, B, C, D = (np.atleast_2d(np.asarray(M, dtype=float)) for M in (system.A, system.B, system.C, system.D))
     if A.size == 0:
         return np.zeros(0, complex), np.zeros(0, complex), float(D[0, 0])
-    lam, V = np.linalg.eig(A)
-    if np.linalg.cond(V) > 1e10 or np.any(lam == 0):
+    found = modes(A, B[:, 0], np.zeros(A.shape[0]), conditioning=1e10)
+    if found is None:
         return None
-    weights = (C[0] @ V) * np.linalg.solve(V, B[:, 0].astype(complex))
-    c = weights / lam
-    return lam, c, float(D[0, 0] - np.sum(c).real)
+    return found.values, (C[0] @ found.vectors) * found.weights, float(D[0, 0] + C[0] @ found.steady)
 
 
 def _first_look(loop: Any, settling: float, slowest: float) -> float:

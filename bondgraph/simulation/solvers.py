@@ -1,9 +1,9 @@
-"""Simulation: the solve_ivp and python-control paths, the choice of method, the tolerances.
+"""Simulation: the solve_ivp and exact linear paths, the choice of method, the tolerances.
 
 :func:`simulate` integrates ``dx/dt = f(t, x, u)`` of a
 :class:`~bondgraph.StateEquations` with :func:`scipy.integrate.solve_ivp`, or
-computes the exact response of a linear model with
-:func:`control.forced_response`, or takes fixed steps of the implicit
+computes the exact response of a linear model by the matrix exponential
+(:mod:`bondgraph.numeric.exact`, inputs linear between report times), or takes fixed steps of the implicit
 midpoint rule (``method="midpoint"``, :mod:`bondgraph.simulation.midpoint`),
 which keeps the energy of a conservative model. :func:`step_response` is the
 usual step test. The inputs are read by :mod:`bondgraph.simulation.signals`.
@@ -52,6 +52,7 @@ from ..functions import FORWARD_STEP, difference_quotient, difference_step
 from ..linear import LinearSystem
 from ..numeric.compiled import checked, unchecked
 from ..numeric.core import NumericModel, sparse_jacobian_of
+from ..numeric.exact import LONG_STEP, linear_response
 from ..numeric.model import numeric_model
 from ..numeric.tape import tape_linearization
 from ..numeric.values import check_equations, parameter_values
@@ -259,7 +260,7 @@ def simulate(
     ----------
     eqs : StateEquations or LinearSystem
         The model. A :class:`~bondgraph.numeric.LinearSystem` is simulated
-        exactly with :func:`control.forced_response` (unless ``method`` names
+        exactly by the matrix exponential (unless ``method`` names
         a :func:`scipy.integrate.solve_ivp` method); for a linearization its
         ``x``, ``u``, ``y`` are deviations from the operating point.
     t : float or array_like
@@ -432,7 +433,7 @@ def simulate(
             return _simulate_linear(
                 system, t, x0, held, t_eval,
                 "linear, time-invariant, with inputs constant over the span: the exact response "
-                "(control.forced_response)", eqs.model.name, budget,
+                "(the matrix exponential)", eqs.model.name, budget,
             )
     model = numeric_model(eqs, parameters)
     lossless = not any(e.spec.is_resistor for e in eqs.model.elements)
@@ -529,7 +530,7 @@ def _simulate_midpoint(
 
 
 def _equally_spaced(t: Any, t_eval: Any) -> bool:
-    """Whether the report times suit control.forced_response (equally spaced, or chosen by it)."""
+    """Whether the report times suit the exact response (equally spaced, or chosen by it)."""
     given = t if np.ndim(t) != 0 else t_eval
     if given is None:
         return True
@@ -779,7 +780,7 @@ def _is_linear(expr: sympy.Expr, variables: Sequence[sympy.Symbol]) -> bool:
 
 
 def _control_bytes(times: float, rows: int) -> float:
-    """Bytes of the exact response at ``times`` times: the result, and python-control's own arrays."""
+    """Bytes of the exact response at ``times`` times: the result, and the arrays of the stepping."""
     return result_bytes(times, rows) + FLOAT * rows * float(times)
 
 
@@ -787,8 +788,6 @@ def _simulate_linear(
     system: LinearSystem, t: object, x0: object, u: InputSpec, t_eval: object, reason: str, name: str,
     budget: Budget | None = None,
 ) -> SimulationResult:
-    import control
-
     budget = budget or Budget()
     rows = 1 + len(system.states) + len(system.inputs) + len(system.outputs)
     start, end, times = _time_span(t, t_eval, rows, budget, name)
@@ -800,54 +799,48 @@ def _simulate_linear(
     steps = np.diff(grid)
     if steps.size and not np.allclose(steps, steps.mean(), rtol=1e-9, atol=0.0):
         raise ParameterError(
-            "method 'control': control.forced_response needs equally spaced times; "
+            "method 'control': the exact response needs equally spaced times; "
             "give t as an end time or as numpy.linspace(...)"
         )
     constant = system.inputs[-1:] == ("1",)
     names = system.inputs[:-1] if constant else system.inputs
     state = initial_state(system.states, x0, name)
     inputs = input_function(names, u, name)
-    signal = np.array([inputs(time) for time in grid]).T.reshape(len(names), grid.size)
-    full = np.vstack([signal, np.ones((1, grid.size))]) if constant else signal
-    b, d = np.asarray(system.B, float), np.asarray(system.D, float)
-    if full.shape[0] == 0:  # python-control wants at least one input
-        b, d = np.zeros((len(system.states), 1)), np.zeros((len(system.outputs), 1))
-        full = np.zeros((1, grid.size))
-    plant = control.ss(np.asarray(system.A, float), b, np.asarray(system.C, float), d)
+    a, b = np.asarray(system.A, float), np.asarray(system.B, float)
+    c, d = np.asarray(system.C, float), np.asarray(system.D, float)
+
+    def signals(times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The inputs at ``times``, and with the constant 1 of an affine model's offset."""
+        signal = np.array([inputs(time) for time in times]).T.reshape(len(names), times.size)
+        return signal, (np.vstack([signal, np.ones((1, times.size))]) if constant else signal)
+
     if grid[0] > start:  # the state is given at the start of the span, not at the first report time
-        state = _state_at(plant, start, float(grid[0]), steps, inputs, constant, full.shape[0], state,
-                          budget, name, rows)
-    if grid.size == 1:  # one report time: the state there, and the outputs it gives
-        x = state.reshape(-1, 1)
-        y = np.asarray(plant.C, dtype=float) @ x + np.asarray(plant.D, dtype=float) @ full
-    else:
-        with np.errstate(over="ignore", invalid="ignore"):  # a response that overflows is diagnosed below
-            response = control.forced_response(plant, grid, full, state, return_x=True, squeeze=False)
-        x = np.asarray(response.states, dtype=float).reshape(len(system.states), grid.size)
-        y = np.asarray(response.outputs, dtype=float).reshape(len(system.outputs), grid.size)
+        state = _state_at(a, b, start, float(grid[0]), steps, signals, state, budget, name, rows)
+    signal, full = signals(grid)
+    x = linear_response(a[None], b[None], state, grid, full)[0]
+    with np.errstate(over="ignore", invalid="ignore"):  # a response that overflows is diagnosed below
+        y = c @ x + d @ full
     if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
         step = float(steps.mean()) if steps.size else end - start
         raise DomainError(
             f"model {name!r}: the exact response over [{start:g}, {end:g}] is not finite: "
-            + linear_overflow(np.asarray(system.A, dtype=float), end - start, step)
+            + linear_overflow(a, end - start, step)
         )
     return SimulationResult(
         t=grid, states=system.states, inputs=tuple(names), outputs=system.outputs, x=x, u=signal, y=y,
         method="control", method_reason=reason, success=True,
-        message="exact response by control.forced_response", name=name,
+        message="exact response by the matrix exponential", name=name,
     )
 
 
-
 _LARGEST_EXPONENT = math.log(float(np.finfo(float).max))  # exp(709.78) is the largest float
-_LONG_STEP = 1e20  # |lambda| h past which the terms of exp(A h) overflow (scipy's expm: near 1e37)
 
 
 def linear_overflow(a: np.ndarray, span: float, step: float) -> str:
     """Why the exact response of ``dx/dt = A x + B u`` over ``span`` in steps of ``step`` is not finite.
 
     An unstable mode that grows past the largest float over the span; else
-    steps so long that the matrix exponential of one overflows (a stable
+    steps so long that the matrix exponential of one is not taken (a stable
     model over a span of ``1e308``); else inputs or initial values too
     large for floats.
 
@@ -869,7 +862,7 @@ def linear_overflow(a: np.ndarray, span: float, step: float) -> str:
             "give a shorter span"
         )
     fastest = float(np.max(np.abs(eigenvalues), initial=0.0))
-    if fastest * step > _LONG_STEP:
+    if a.size and float(np.abs(a).sum(axis=0).max()) * step > LONG_STEP:  # the rule of hold_matrices
         if growth < 0:
             slowest = float(np.min(-eigenvalues.real))
             settles = (
@@ -886,16 +879,15 @@ def linear_overflow(a: np.ndarray, span: float, step: float) -> str:
 
 
 def _state_at(
-    plant: Any, start: float, until: float, steps: np.ndarray, inputs: Callable[[float], np.ndarray],
-    constant: bool, width: int, state: np.ndarray, budget: Budget, name: str, rows: int,
+    a: np.ndarray, b: np.ndarray, start: float, until: float, steps: np.ndarray,
+    signals: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]], state: np.ndarray, budget: Budget, name: str,
+    rows: int,
 ) -> np.ndarray:
     """The exact state at ``until`` from ``state`` at ``start``, on a grid as fine as the report times.
 
     That grid's steps count against ``max_steps``, and its arrays against
     ``max_memory``, before it is made.
     """
-    import control
-
     spacing = float(steps.mean()) if steps.size else until - start
     ratio = (until - start) / spacing  # may overflow to inf: too many steps either way
     count = max(1.0, float(math.ceil(ratio)) if math.isfinite(ratio) else math.inf)
@@ -912,12 +904,7 @@ def _state_at(
                   f"model {name!r}: the exact response at the {count + 1:.6g} times up to the first report time",
                   f"give report times from t = {start:g}")
     grid = np.linspace(start, until, int(count) + 1)
-    signal = np.array([inputs(time) for time in grid]).T.reshape(-1, grid.size)
-    full = np.vstack([signal, np.ones((1, grid.size))]) if constant else signal
-    if full.shape[0] != width:
-        full = np.zeros((width, grid.size))
-    response = control.forced_response(plant, grid, full, state, return_x=True, squeeze=False)
-    return np.asarray(response.states, dtype=float).reshape(-1, grid.size)[:, -1]
+    return linear_response(a[None], b[None], state, grid, signals(grid)[1])[0, :, -1]
 
 
 # -- step response ------------------------------------------------------------

@@ -8,8 +8,8 @@ later chunk binds its parameter values only.
 A linear, time-invariant model with constant inputs is not integrated: its
 matrices are evaluated per run from functions of the parameters, the
 eigenvalues of a chunk come from one :func:`numpy.linalg.eigvals` of the
-stack, and the response is exact, ``z(t + h) = expm(M h) z(t)`` with
-``z = [x; 1]`` and ``M = [[A, B u + f0], [0, 0]]``. Any other model is solved
+stack, and the response to the held ``B u + f0`` is exact, all runs stepped
+at once (:func:`bondgraph.numeric.exact.linear_response`). Any other model is solved
 by the same solver as :func:`bondgraph.simulate` would choose, with the same
 tolerances. Each run is computed alone, so a run's numbers do not depend on
 the chunk it was in nor on the executor.
@@ -30,6 +30,7 @@ import sympy
 
 from ..linear import LinearSystem
 from ..numeric.compiled import lambdified
+from ..numeric.exact import linear_response
 from ..numeric.parametric import ParametricModel, parametric_model
 from ..simulation.budget import MAX_MEMORY, Budget
 from ..simulation.signals import input_function
@@ -211,39 +212,24 @@ class Evaluator:
 
     # -- linear, time-invariant, constant inputs: exact, batched ---------------------------------------
     def _exact(self, values: np.ndarray, out: Chunk) -> None:
-        expm = expm_stack
         assert self.matrices is not None
         task, eqs = self.task, self.eqs
         runs, n = values.shape[0], len(eqs.states)
         times = np.asarray(task.times, dtype=float)
         steps = np.diff(times)
-        uniform = steps.size == 0 or bool(np.allclose(steps, steps.mean(), rtol=1e-9, atol=0.0))
         parts = [self.matrices(self.vector(row)) for row in values]
         a = np.array([p[0] for p in parts]).reshape(runs, n, n)
-        z0 = np.append(np.asarray(task.x0, dtype=float), 1.0)
-        m = np.zeros((runs, n + 1, n + 1))  # [[A, B u + f0], [0, 0]] per run
-        m[:, :n, :n] = a
+        held = np.zeros((runs, n, 1))  # B u + f0 per run: dx/dt = A x + held
         for i, (_, b_i, _, _, f0, _) in enumerate(parts):
-            m[i, :n, n] = (b_i @ self.u if b_i.size else np.zeros(n)) + f0.reshape(-1)
-        states = np.empty((runs, n, times.size))
-        with np.errstate(all="ignore"):  # an unstable run overflows: it is reported below
-            if uniform:  # one matrix exponential per run, then z(t + h) = expm(M h) z(t)
-                step = expm(m * (steps.mean() if steps.size else 0.0))
-                z = np.repeat(z0[None, :], runs, axis=0)
-                states[:, :, 0] = z[:, :n]
-                for k in range(1, times.size):
-                    z = (step * z[:, None, :]).sum(axis=2)
-                    states[:, :, k] = z[:, :n]
-            else:
-                for k, when in enumerate(times):
-                    states[:, :, k] = (expm(m * (when - times[0])) * z0[None, None, :]).sum(axis=2)[:, :n]
+            held[i, :, 0] = (b_i @ self.u if b_i.size else np.zeros(n)) + f0.reshape(-1)
+        states = linear_response(a, held, np.asarray(task.x0, dtype=float), times, np.ones((1, times.size)))
         eigenvalues = np.linalg.eigvals(a) if n else np.zeros((runs, 0), dtype=complex)
         for i, (_, b_i, c_i, d_i, _, y0) in enumerate(parts):
             try:
                 x = states[i]
                 if not np.all(np.isfinite(x)):
                     span = float(times[-1] - times[0]) if times.size > 1 else 0.0
-                    longest = (float(steps.mean()) if steps.size else 0.0) if uniform else span  # exp(M h) of h
+                    longest = float(steps.max(initial=0.0))  # the longest step: one exp(M h) each
                     raise ArithmeticError("the linear response is not finite: " + linear_overflow(a[i], span, longest))
                 for j, (kind, index) in enumerate(self.rows):
                     if kind == "x":
@@ -279,37 +265,6 @@ class Evaluator:
             for k, metric in enumerate(task.metrics):
                 value = getattr(metrics, metric)
                 out.metrics[i, j, k] = math.nan if value is None else float(value)
-
-
-_TAYLOR_DEGREE = 14
-
-
-def expm_stack(matrices: np.ndarray) -> np.ndarray:
-    """``expm`` of each matrix of a stack ``(runs, k, k)``: scaling and squaring of a Taylor polynomial.
-
-    Each matrix is scaled by its own power of two to a 1-norm of at most 1/2
-    (the remainder of the degree-14 polynomial is then below 1e-19 of the
-    result), and squared back. numpy's stacked matrix products only: no
-    BLAS threads, which on a busy machine cost more than the work on small
-    matrices; and each matrix's result is the same whatever stack it is in.
-    """
-    stack = np.asarray(matrices, dtype=float)
-    runs, k = stack.shape[0], stack.shape[-1]
-    if runs == 0 or k == 0:
-        return np.broadcast_to(np.eye(k), stack.shape).copy()
-    norms = np.abs(stack).sum(axis=1).max(axis=1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        powers = np.where(norms > 0.5, np.ceil(np.log2(norms / 0.5)), 0.0)
-    powers = np.nan_to_num(powers, nan=0.0, posinf=0.0).astype(int)
-    scaled = stack / np.ldexp(1.0, powers)[:, None, None]
-    eye = np.eye(k)
-    result = eye + scaled / _TAYLOR_DEGREE
-    for j in range(_TAYLOR_DEGREE - 1, 0, -1):  # Horner: I + X (I + X/2 (I + X/3 (...)))
-        result = eye + (scaled @ result) / j
-    for squaring in range(int(powers.max(initial=0))):
-        left = powers > squaring
-        result[left] = result[left] @ result[left]
-    return result
 
 
 def _message(error: BaseException) -> str:

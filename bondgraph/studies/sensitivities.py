@@ -39,6 +39,7 @@ from ..checks import (
 from ..derive.equations import StateEquations, jacobian
 from ..errors import BondGraphError, ModelError, ParameterError
 from ..numeric.compiled import lambdified
+from ..numeric.exact import linear_response, modes
 from ..numeric.values import check_equations, parameter_values
 from ..simulation.budget import (
     FLOAT,
@@ -750,36 +751,14 @@ def sobol_bytes(n: int, parameters: int) -> float:
 
 def _linear_value(compiled: Compiled, p: np.ndarray, end: float, x0: np.ndarray, u: np.ndarray) -> float:
     """The output at ``end`` of a linear, time-invariant model with inputs held at ``u``: exact."""
-    from scipy.linalg import expm
-
     n = compiled.shape[0]
     functions = compiled._functions
     zero = np.zeros(n)
     a = functions["fx"](0.0, zero, u, p).reshape(n, n)
     b = functions["f"](0.0, zero, u, p)  # A 0 + B u
-    x = _exact_state(a, b, x0, end)
-    if x is None:  # A singular, or its eigenvectors nearly dependent: the augmented matrix exponential
-        block = np.zeros((n + 1, n + 1))
-        block[:n, :n], block[:n, n] = a * end, b * end
-        x = (expm(block) @ np.append(x0, 1.0))[:n]
+    found = modes(a, b, x0)  # cheaper than a matrix exponential for the many small solves of a study
+    x = None if found is None else found.state(end)
+    if x is None or not np.all(np.isfinite(x)):  # A singular, or its eigenvectors nearly dependent
+        x = linear_response(a[None], b.reshape(1, n, 1), x0, np.array([0.0, end]), np.ones((1, 2)))[0, :, -1]
     value = float(functions["g"](end, x, u, p)[0])
     return value if math.isfinite(value) else math.nan
-
-
-def _exact_state(a: np.ndarray, b: np.ndarray, x0: np.ndarray, end: float) -> np.ndarray | None:
-    """``x(end)`` of ``dx/dt = A x + b`` by the eigenvectors of A, around the steady state ``-A^-1 b``.
-
-    None when A is singular or not well diagonalizable. (Cheaper than scipy's expm for the many small
-    solves of a study, whose matrix products contend for threads on a loaded machine.)
-    """
-    if a.size == 0:
-        return np.zeros(0)
-    if np.linalg.cond(a) > 1e12:
-        return None
-    w, v = np.linalg.eig(a)
-    if np.linalg.cond(v) > 1e8:
-        return None
-    steady = -np.linalg.solve(a, b)
-    with np.errstate(over="ignore", invalid="ignore"):
-        x = ((v * np.exp(w * end)) @ np.linalg.solve(v, (x0 - steady).astype(complex))).real + steady
-    return x if np.all(np.isfinite(x)) else None

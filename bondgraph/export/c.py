@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import sympy
 
+from ..numeric import loops
 from .names import C_KEYWORDS
 from .plan import Plan, Quantity
 from .printing import C99Printer, Printed, array_symbols, print_rows
@@ -139,7 +140,7 @@ def _source(plan: Plan, prefix: str, upper: str, header: str) -> str:
             block("eval_fz", *_with_size(plan.fz)),
             block("eval_gx", *_with_size(plan.gx)),
         ]
-    parts.append(fill(_RUNTIME, {"P": prefix, "U": upper, "LOOPS": "1" if k else "0"}))
+    parts.append(fill(_RUNTIME, {"P": prefix, "U": upper, "LOOPS": "1" if k else "0", **loops.NEWTON.literals()}))
     return "\n".join(parts)
 
 
@@ -148,8 +149,9 @@ def _with_size(matrix: sympy.Matrix) -> tuple[list[sympy.Expr], int, list[int]]:
     return rows, matrix.rows * matrix.cols, places
 
 
-# The fixed part: the loop solve (damped Newton as the engine's numeric model does it, then a
-# bracketing search for a single unknown), the linear solves, and the public functions.
+# The fixed part: the loop solve (damped Newton as the engine's numeric model does it, with the
+# constants of its table, then a bracketing search for a single unknown), the linear solves, and
+# the public functions.
 _RUNTIME = r"""
 #define NX @U@_NX
 #define NZ @U@_NZ
@@ -213,7 +215,7 @@ static int newton(double t, const double *x, const double *u, const double *p, d
 {
     double r[NZ], trial[NZ], r_trial[NZ], step[NZ], slope[NZ * NZ];
     double norm = residual_norm(t, x, u, p, z, r);
-    for (int iteration = 0; iteration < 50; ++iteration) {
+    for (int iteration = 0; iteration < @NEWTON_MAX_ITERATIONS@; ++iteration) {
         if (!isfinite(norm)) return 1;
         eval_gz(t, x, u, p, z, slope);
         if (!all_finite(slope, NZ * NZ)) return 1;
@@ -221,13 +223,14 @@ static int newton(double t, const double *x, const double *u, const double *p, d
         if (linear_solve(NZ, 1, slope, step)) return 1;
         double scale = 1.0, norm_trial = INFINITY;
         int accepted = 0;
-        for (int cut = 0; cut < 30; ++cut) {
+        for (int cut = 0; cut < @NEWTON_CUTS@; ++cut) {
             for (int i = 0; i < NZ; ++i) trial[i] = z[i] + scale * step[i];
             norm_trial = residual_norm(t, x, u, p, trial, r_trial);
-            if (isfinite(norm_trial) && norm_trial < fmax(norm, 1e-300) * (1.0 - 1e-4 * scale)) { accepted = 1; break; }
-            scale /= 2.0;
+            if (isfinite(norm_trial)
+                && norm_trial < fmax(norm, @NEWTON_FLOOR@) * (1.0 - @NEWTON_DECREASE@ * scale)) { accepted = 1; break; }
+            scale *= @NEWTON_BACKTRACK@;
         }
-        if (!accepted) return norm <= 1e-12 ? 0 : 1;
+        if (!accepted) return norm <= @NEWTON_RESIDUAL@ ? 0 : 1;
         double moved = 0.0, size = 0.0;
         for (int i = 0; i < NZ; ++i) {
             moved += (scale * step[i]) * (scale * step[i]);
@@ -236,7 +239,7 @@ static int newton(double t, const double *x, const double *u, const double *p, d
             size += z[i] * z[i];
         }
         norm = norm_trial;
-        if (sqrt(moved) <= 1e-12 * (1.0 + sqrt(size)) || norm == 0.0) return 0;
+        if (sqrt(moved) <= @NEWTON_STEP@ * (1.0 + sqrt(size)) || norm == 0.0) return 0;
     }
     return 1;
 }
@@ -252,13 +255,15 @@ static double g1(double t, const double *x, const double *u, const double *p, do
 /* One unknown: widen an interval around start until the residual changes sign, then bisect. */
 static int bracketed(double t, const double *x, const double *u, const double *p, double start, double *z)
 {
-    for (double width = 1.0; width <= 1e150; width *= 2.0) {
+    double width = @NEWTON_BRACKET_WIDTH@;
+    for (int widening = 0; widening < @NEWTON_BRACKET_WIDENINGS@ && width <= @NEWTON_BRACKET_WIDEST@;
+         ++widening, width *= @NEWTON_BRACKET_GROWTH@) {
         double low = start - width, high = start + width;
         double g_low = g1(t, x, u, p, low), g_high = g1(t, x, u, p, high);
         if (!(isfinite(g_low) && isfinite(g_high) && g_low * g_high <= 0.0)) continue;
         if (g_low == 0.0) { z[0] = low; return 0; }
         if (g_high == 0.0) { z[0] = high; return 0; }
-        for (int i = 0; i < 2000; ++i) {
+        for (int i = 0; i < @NEWTON_BISECTIONS@; ++i) {
             double middle = 0.5 * (low + high);
             if (middle <= low || middle >= high) break;
             double g_middle = g1(t, x, u, p, middle);

@@ -17,6 +17,7 @@ from collections.abc import Iterable
 import sympy
 from sympy.printing.numpy import NumPyPrinter
 
+from ..numeric import loops
 from .plan import Plan
 from .printing import Printed, array_symbols, print_rows
 from .text import fill, python_string
@@ -95,7 +96,9 @@ def python_module(plan: Plan) -> str:
         "",
         "",
     ]
-    return "\n".join(header) + "\n\n".join(blocks) + "\n\n" + fill(_RUNTIME, {"LOOPS": "True" if k else "False"})
+    return "\n".join(header) + "\n\n".join(blocks) + "\n\n" + fill(
+        _RUNTIME, {"LOOPS": "True" if k else "False", **loops.NEWTON.literals()}
+    )
 
 
 _RUNTIME = r'''_HAS_LOOPS = @LOOPS@
@@ -137,7 +140,7 @@ def _newton(t, x, u, p, z):
     with numpy.errstate(all="ignore"):
         r = _g(t, x, u, p, z)
         norm = _norm(r)
-        for _ in range(50):
+        for _ in range(@NEWTON_MAX_ITERATIONS@):
             if not math.isfinite(norm):
                 return None
             slope = _gz(t, x, u, p, z)
@@ -145,17 +148,18 @@ def _newton(t, x, u, p, z):
                 return None
             step = numpy.linalg.lstsq(slope, -r, rcond=None)[0]
             scale = 1.0
-            for _ in range(30):
+            for _ in range(@NEWTON_CUTS@):
                 trial = z + scale * step
                 r_trial = _g(t, x, u, p, trial)
                 norm_trial = _norm(r_trial)
-                if math.isfinite(norm_trial) and norm_trial < max(norm, 1e-300) * (1.0 - 1e-4 * scale):
+                enough = max(norm, @NEWTON_FLOOR@) * (1.0 - @NEWTON_DECREASE@ * scale)
+                if math.isfinite(norm_trial) and norm_trial < enough:
                     break
-                scale /= 2.0
+                scale *= @NEWTON_BACKTRACK@
             else:
-                return z if norm <= 1e-12 else None
+                return z if norm <= @NEWTON_RESIDUAL@ else None
             z, r, norm = trial, r_trial, norm_trial
-            if numpy.linalg.norm(scale * step) <= 1e-12 * (1.0 + numpy.linalg.norm(z)) or norm == 0.0:
+            if numpy.linalg.norm(scale * step) <= @NEWTON_STEP@ * (1.0 + numpy.linalg.norm(z)) or norm == 0.0:
                 return z
     return None
 
@@ -165,14 +169,16 @@ def _bracketed(t, x, u, p):
         with numpy.errstate(all="ignore"):
             return float(_g(t, x, u, p, numpy.array([value]))[0])
 
-    width = 1.0
-    while width <= 1e150:
+    width = @NEWTON_BRACKET_WIDTH@
+    for _ in range(@NEWTON_BRACKET_WIDENINGS@):
+        if width > @NEWTON_BRACKET_WIDEST@:
+            break
         low, high = -width, width
         g_low, g_high = g(low), g(high)
         if math.isfinite(g_low) and math.isfinite(g_high) and g_low * g_high <= 0.0:
             if g_low == 0.0 or g_high == 0.0:
                 return numpy.array([low if g_low == 0.0 else high])
-            for _ in range(2000):
+            for _ in range(@NEWTON_BISECTIONS@):
                 middle = 0.5 * (low + high)
                 if middle <= low or middle >= high:
                     break
@@ -186,7 +192,7 @@ def _bracketed(t, x, u, p):
                 else:
                     high = middle
             return numpy.array([0.5 * (low + high)])
-        width *= 2.0
+        width *= @NEWTON_BRACKET_GROWTH@
     return None
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 
@@ -62,6 +62,14 @@ class NewtonConstants:
     """The widest half-width of the bracket."""
     bisections: int = 2000
     """Bisections of a bracket in the exported code (the numeric model uses Brent's method)."""
+
+    def literals(self) -> dict[str, str]:
+        """The constants as number literals that C and Python both read, keyed ``NEWTON_<NAME>`` for templates.
+
+        >>> NEWTON.literals()["NEWTON_FLOOR"]
+        '1e-300'
+        """
+        return {f"NEWTON_{f.name.upper()}": repr(getattr(self, f.name)) for f in fields(self)}
 
 
 #: The one table of constants: the numeric model's loop solver and the exported C and Python code read it.

@@ -17,8 +17,10 @@ second order: the error of a step is ``O(h**3)``, over a span ``O(h**2)``.
   between two report times are one power ``[[P, S u], [0, 1]]**k``.
 * Any other model solves each step by Newton's method with the model's
   Jacobian, ``(I - h/2 df/dx) dx = -residual``, until the correction stops
-  shrinking at round-off (at most :data:`NEWTON_ITERATIONS` iterations),
-  starting from an explicit Euler step.
+  shrinking at round-off (at most the ``max_iterations`` of the Newton
+  table :data:`bondgraph.numeric.loops.NEWTON`), starting from an
+  explicit Euler step. (The loop solver's damped Newton solves other
+  equations: this one needs no damping, and stops at round-off.)
 
 The step is fixed: every interval between report times is cut into equal
 steps no longer than the step asked for. See
@@ -37,11 +39,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..errors import BondGraphError, DomainError, ParameterError
+from ..numeric import loops
 
-__all__ = ["MidpointSolution", "NEWTON_ITERATIONS", "REPORTS", "integrate_linear", "integrate_newton", "step_grid"]
+__all__ = ["MidpointSolution", "REPORTS", "integrate_linear", "integrate_newton", "step_grid"]
 
-NEWTON_ITERATIONS = 50
-"""Newton iterations of one step before the step is declared failed."""
 REPORTS = 10_000
 """Without report times: the most intervals reported (every step up to this many steps)."""
 _COUNTABLE = 2.0**62  # steps between two report times that an int64 holds
@@ -217,7 +218,7 @@ def _newton(
     """``x_new`` with ``x_new - x - h f(middle, (x + x_new)/2, u) = 0``, and the iterations taken."""
     new = guess
     last = np.inf
-    for iteration in range(1, NEWTON_ITERATIONS + 1):
+    for iteration in range(1, loops.NEWTON.max_iterations + 1):
         mean = 0.5 * (x + new)
         if not np.all(np.isfinite(mean)):
             break
@@ -228,7 +229,7 @@ def _newton(
         new = new + correction
         size = float(np.max(np.abs(correction), initial=0.0))
         scale = float(np.max(np.abs(new), initial=0.0)) + float(np.max(np.abs(x), initial=0.0))
-        floor = 8 * _EPS * max(scale, 1e-300)
+        floor = 8 * _EPS * max(scale, loops.NEWTON.floor)
         if size <= floor or (size >= last and size <= 1e3 * floor):  # at round-off, or no longer shrinking there
             return new, iteration
         last = size
@@ -236,5 +237,5 @@ def _newton(
     detail = f" ({', '.join(bad)} not finite)" if bad else ""
     raise BondGraphError(
         f"the midpoint step at t = {middle - 0.5 * h:.6g} (step {h:.3g}) did not converge in "
-        f"{NEWTON_ITERATIONS} Newton iterations{detail}; give a smaller max_step"
+        f"{loops.NEWTON.max_iterations} Newton iterations{detail}; give a smaller max_step"
     )

@@ -13,7 +13,7 @@ from ..checks import refusal
 from ..derive.equations import StateEquations
 from ..errors import ParameterError
 from . import tape
-from .compiled import lambdified, unchecked
+from .compiled import lambdified
 from .guards import DomainCheck
 from .loops import LoopSolver
 
@@ -38,6 +38,9 @@ class NumericModel:
         Pickling and copying send these, not the compiled functions, and
         the copy is rebuilt from them; None for a model built from
         callables of one's own, which are pickled as they are.
+    sparse_jacobian : callable or None
+        ``sparse_jacobian(t, x, u) -> d(dx/dt)/dx`` as a scipy.sparse matrix,
+        unchecked, for a model compiled on the tape; else None.
     rebind : callable or None
         ``rebind(parameters)`` makes the model at other parameter values
         without compiling again (see :meth:`with_parameters`); None for a
@@ -58,12 +61,13 @@ class NumericModel:
     jacobian: Callable[[float, np.ndarray, np.ndarray], np.ndarray]
     origin: tuple[Callable[..., NumericModel], tuple[Any, ...]] | None = field(default=None, repr=False, kw_only=True)
     rebind: Callable[[Mapping[str, float]], NumericModel] | None = field(default=None, repr=False, kw_only=True)
+    sparse_jacobian: Callable[..., Any] | None = field(default=None, repr=False, kw_only=True)
 
     def __reduce__(self) -> tuple[Any, ...]:
         if self.origin is not None:
             function, arguments = self.origin
             return function, arguments
-        return _numeric_model_of, tuple(getattr(self, name) for name in _FIELDS)
+        return _numeric_model_of, (*(getattr(self, name) for name in _FIELDS), self.sparse_jacobian)
 
     def __copy__(self) -> NumericModel:
         return self
@@ -104,7 +108,8 @@ _FIELDS = ("states", "inputs", "outputs", "rhs", "output", "jacobian")
 
 
 def _numeric_model_of(*values: Any) -> NumericModel:
-    return NumericModel(*values)
+    *fields_, sparse = values
+    return NumericModel(*fields_, sparse_jacobian=sparse)
 
 
 def compiled_model(eqs: StateEquations, values: Mapping[sympy.Symbol, float]) -> NumericModel:
@@ -121,7 +126,8 @@ def compiled_model(eqs: StateEquations, values: Mapping[sympy.Symbol, float]) ->
             states=eqs.states, inputs=names, outputs=eqs.outputs,
             rhs=check.wrap(fast.rhs, [f"d({s})/dt" for s in eqs.states]),
             output=check.wrap(fast.output, list(eqs.outputs)),
-            jacobian=_dense_and_sparse(fast),
+            jacobian=fast.jacobian,
+            sparse_jacobian=fast.sparse_jacobian,
         )
     jac = eqs.jacobians
     rhs = [e.xreplace(values) for e in eqs.rhs]
@@ -170,23 +176,13 @@ def compiled_model(eqs: StateEquations, values: Mapping[sympy.Symbol, float]) ->
     )
 
 
-def _dense_and_sparse(functions: tape.TapeFunctions) -> Callable[..., np.ndarray]:
-    """The dense Jacobian of ``functions``, carrying the sparse one as its ``sparse`` attribute."""
-
-    def jacobian(time: float, state: np.ndarray, inputs: np.ndarray | None = None) -> np.ndarray:
-        return functions.jacobian(time, state, inputs)
-
-    jacobian.sparse = functions.sparse_jacobian  # type: ignore[attr-defined]
-    return jacobian
-
-
 def sparse_jacobian_of(model: NumericModel) -> Callable[..., Any] | None:
     """``model``'s Jacobian as ``f(t, x, u) -> scipy.sparse`` matrix, unchecked, if it has one.
 
     Models compiled on a tape have one; the others (lambdified, of one's own
     callables, with algebraic loops) give None.
     """
-    return getattr(unchecked(model.jacobian), "sparse", None)
+    return model.sparse_jacobian
 
 
 def _sparse_jacobian(

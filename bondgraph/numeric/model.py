@@ -45,5 +45,6 @@ def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = 
         output=checked(model.output, label, "output"),
         jacobian=checked(model.jacobian, label, "jacobian"),
         origin=(numeric_model, (eqs, given or None)),
+        sparse_jacobian=model.sparse_jacobian,
         rebind=functools.partial(rebound, eqs, given or None),
     )

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-import threading
-import weakref
 from collections.abc import Mapping
 from typing import Any
 
@@ -15,6 +13,7 @@ from ..derive.equations import StateEquations
 from ..errors import ParameterError
 from .compiled import checked
 from .core import NumericModel, compiled_model
+from .once import PerEquations
 from .values import check_equations, parameter_values
 
 __all__ = ["ParametricModel", "parametric_model", "rebound"]
@@ -122,8 +121,7 @@ class ParametricModel:
         return f"ParametricModel({self.eqs.model.name!r}, parameters={list(self.parameters)})"
 
 
-_PARAMETRIC: dict[int, tuple[Any, ParametricModel]] = {}
-_PARAMETRIC_LOCK = threading.Lock()
+_PARAMETRIC: PerEquations[ParametricModel] = PerEquations()
 
 
 def parametric_model(eqs: StateEquations) -> ParametricModel:
@@ -138,19 +136,7 @@ def parametric_model(eqs: StateEquations) -> ParametricModel:
     [-8.0, 2.0]
     """
     check_equations(eqs, linear=False)
-    key = id(eqs)
-    with _PARAMETRIC_LOCK:
-        entry = _PARAMETRIC.get(key)
-        if entry is not None and entry[0]() is eqs:
-            return entry[1]
-    model = ParametricModel(eqs)
-    with _PARAMETRIC_LOCK:
-        entry = _PARAMETRIC.get(key)
-        if entry is not None and entry[0]() is eqs:
-            return entry[1]
-        _PARAMETRIC[key] = (weakref.ref(eqs), model)
-        weakref.finalize(eqs, _PARAMETRIC.pop, key, None)
-    return model
+    return _PARAMETRIC.get(eqs, lambda: ParametricModel(eqs))
 
 
 def _parametric_numeric(eqs: StateEquations, given: Mapping[str, float] | None) -> NumericModel:

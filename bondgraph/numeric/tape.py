@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import threading
-import weakref
 from collections.abc import Callable, Mapping, Sequence, Set
 from dataclasses import dataclass
 from typing import Any
@@ -14,6 +12,7 @@ import sympy
 from ..derive.equations import StateEquations
 from ..expr import TIME
 from ..functions import FUNCTIONS, STEP
+from .once import PerEquations
 from .values import finite_float
 
 __all__ = ["TAPE_STATES", "TapeFunctions", "affine_by_tape", "tape_linearization", "tape_of"]
@@ -359,29 +358,21 @@ class TapeFunctions:
         return np.asarray(self.sparse_jacobian(time, state, inputs).toarray())
 
 
-_TAPES: dict[int, tuple[Any, _Tape | None]] = {}
-_TAPES_LOCK = threading.Lock()
+_TAPES: PerEquations[_Tape | None] = PerEquations()
 
 
 def tape_of(eqs: StateEquations) -> _Tape | None:
     """The tape of ``eqs``, built once per equations and process; None if it cannot hold them."""
-    key = id(eqs)
-    with _TAPES_LOCK:
-        entry = _TAPES.get(key)
-        if entry is not None and entry[0]() is eqs:
-            return entry[1]
-    tape: _Tape | None
+    return _TAPES.get(eqs, lambda: _built(eqs))
+
+
+def _built(eqs: StateEquations) -> _Tape | None:
     if eqs.algebraic:
-        tape = None
-    else:
-        try:
-            tape = _Tape(eqs)
-        except _UnsupportedError:
-            tape = None
-    with _TAPES_LOCK:
-        _TAPES[key] = (weakref.ref(eqs), tape)
-        weakref.finalize(eqs, _TAPES.pop, key, None)
-    return tape
+        return None
+    try:
+        return _Tape(eqs)
+    except _UnsupportedError:
+        return None
 
 
 def affine_by_tape(eqs: StateEquations) -> bool | None:

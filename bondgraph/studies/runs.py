@@ -20,7 +20,6 @@ from __future__ import annotations
 import math
 import pickle
 import threading
-import weakref
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -31,6 +30,7 @@ import sympy
 from ..linear import LinearSystem
 from ..numeric.compiled import lambdified
 from ..numeric.exact import linear_response
+from ..numeric.once import PerEquations
 from ..numeric.parametric import ParametricModel, parametric_model
 from ..simulation.budget import MAX_MEMORY, Budget
 from ..simulation.signals import input_function
@@ -82,21 +82,12 @@ def evaluate_payload(token: str, payload: bytes, start: int, values: np.ndarray)
     return found.chunk(start, np.asarray(values, dtype=float))
 
 
-_LINEAR: dict[int, tuple[Any, Callable[..., Any]]] = {}
-_LINEAR_LOCK = threading.Lock()
+_LINEAR: PerEquations[Callable[..., Any]] = PerEquations()
 
 
 def _linear_functions(eqs: Any, symbols: Sequence[sympy.Symbol]) -> Callable[..., Any]:
     """:func:`_compile_linear` of ``eqs``, once per equations and process."""
-    with _LINEAR_LOCK:
-        entry = _LINEAR.get(id(eqs))
-        if entry is not None and entry[0]() is eqs:
-            return entry[1]
-    function = _compile_linear(eqs, symbols)
-    with _LINEAR_LOCK:
-        _LINEAR[id(eqs)] = (weakref.ref(eqs), function)
-        weakref.finalize(eqs, _LINEAR.pop, id(eqs), None)
-    return function
+    return _LINEAR.get(eqs, lambda: _compile_linear(eqs, symbols))
 
 
 def _compile_linear(eqs: Any, symbols: Sequence[sympy.Symbol]) -> Callable[..., Any]:

@@ -143,9 +143,15 @@ def linear_response(a: np.ndarray, b: np.ndarray, x0: np.ndarray, times: np.ndar
             every = hold_matrices(np.repeat(a, k - 1, axis=0), np.repeat(b, k - 1, axis=0), np.tile(steps, runs))
             shaped = [part.reshape(runs, k - 1, *part.shape[1:]) for part in every]
             stepped = [(shaped[0][:, i], shaped[1][:, i], shaped[2][:, i]) for i in range(k - 1)]
+        if uniform:  # the inputs' part of every step at once: B0 u(t_i) + B1 u(t_i+1)
+            ad, b0, b1 = stepped[0]
+            drive = np.einsum("rnm,rmk->rnk", b0, inputs[:, :, :-1]) + np.einsum("rnm,rmk->rnk", b1, inputs[:, :, 1:])
+        else:
+            drive = np.stack([_times(b0, inputs[:, :, i]) + _times(b1, inputs[:, :, i + 1])
+                              for i, (_, b0, b1) in enumerate(stepped)], axis=2)
         x = out[:, :, 0]
-        for i, (ad, b0, b1) in enumerate(stepped):
-            x = _times(ad, x) + _times(b0, inputs[:, :, i]) + _times(b1, inputs[:, :, i + 1])
+        for i, (ad, _, _) in enumerate(stepped):
+            x = _times(ad, x) + drive[:, :, i]
             out[:, :, i + 1] = x
     return out
 

@@ -126,7 +126,7 @@ def test_finite_values_whose_sum_overflows_are_accepted(unit_rlc: bondgraph.Nume
 
 
 def test_a_rate_beyond_the_floats_is_still_refused(unit_rlc: bondgraph.NumericModel) -> None:
-    for rhs in (unit_rlc.rhs, unchecked(unit_rlc.rhs)):
+    for rhs in (unit_rlc.rhs, unchecked(unit_rlc).rhs):
         with np.errstate(over="ignore"), pytest.raises(DomainError, match=r"d\(L1.p\)/dt is not finite"):
             rhs(0.0, np.array([0.0, -1.7e308]), np.array([1e308]))  # u - q = 2.7e308
 

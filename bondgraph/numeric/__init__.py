@@ -9,8 +9,8 @@ their parameters as arguments), :mod:`.linearize` (the linear system at a
 point) and :mod:`.exact` (the exact response of a linear system).
 """
 
-from .compiled import checked, unchecked
-from .core import NumericModel, sparse_jacobian_of
+from .compiled import checked
+from .core import NumericModel, sparse_jacobian_of, unchecked
 from .linearize import linearize
 from .model import numeric_model
 from .parametric import ParametricModel, parametric_model

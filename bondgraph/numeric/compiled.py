@@ -19,7 +19,7 @@ import sympy
 from ..checks import check_array, check_real
 from ..expr import TIME
 
-__all__ = ["FLOAT", "SUMMED", "all_finite", "checked", "lambdified", "unchecked"]
+__all__ = ["FLOAT", "SUMMED", "all_finite", "checked", "lambdified"]
 
 FLOAT = np.dtype(float)
 SUMMED = 32  # up to this many values, a Python sum tells finiteness quicker than np.isfinite
@@ -75,13 +75,7 @@ def checked(
                 u = None
         return function(time, state, u)
 
-    call.unchecked = function  # type: ignore[attr-defined]
     return call
-
-
-def unchecked(function: Callable[..., np.ndarray]) -> Callable[..., np.ndarray]:
-    """The function :func:`checked` wraps, for a caller that has checked the arguments itself (a solver)."""
-    return getattr(function, "unchecked", function)
 
 
 def lambdified(

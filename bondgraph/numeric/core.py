@@ -13,11 +13,11 @@ from ..checks import refusal
 from ..derive.equations import StateEquations
 from ..errors import ParameterError
 from . import tape
-from .compiled import lambdified
+from .compiled import checked, lambdified
 from .guards import DomainCheck
 from .loops import LoopSolver
 
-__all__ = ["NumericModel", "compiled_model", "sparse_jacobian_of"]
+__all__ = ["NumericModel", "checked_model", "compiled_model", "sparse_jacobian_of", "unchecked"]
 
 @dataclass(frozen=True, eq=False)
 class NumericModel:
@@ -41,6 +41,10 @@ class NumericModel:
     sparse_jacobian : callable or None
         ``sparse_jacobian(t, x, u) -> d(dx/dt)/dx`` as a scipy.sparse matrix,
         unchecked, for a model compiled on the tape; else None.
+    unchecked : NumericModel or None
+        The same model with functions that skip the checks of their
+        arguments, for a caller that has checked them itself (a solver);
+        None when the functions check nothing (see :func:`unchecked`).
     rebind : callable or None
         ``rebind(parameters)`` makes the model at other parameter values
         without compiling again (see :meth:`with_parameters`); None for a
@@ -62,12 +66,13 @@ class NumericModel:
     origin: tuple[Callable[..., NumericModel], tuple[Any, ...]] | None = field(default=None, repr=False, kw_only=True)
     rebind: Callable[[Mapping[str, float]], NumericModel] | None = field(default=None, repr=False, kw_only=True)
     sparse_jacobian: Callable[..., Any] | None = field(default=None, repr=False, kw_only=True)
+    unchecked: NumericModel | None = field(default=None, repr=False, kw_only=True)
 
     def __reduce__(self) -> tuple[Any, ...]:
         if self.origin is not None:
             function, arguments = self.origin
             return function, arguments
-        return _numeric_model_of, (*(getattr(self, name) for name in _FIELDS), self.sparse_jacobian)
+        return _numeric_model_of, (*(getattr(self, name) for name in _FIELDS), self.sparse_jacobian, self.unchecked)
 
     def __copy__(self) -> NumericModel:
         return self
@@ -108,8 +113,8 @@ _FIELDS = ("states", "inputs", "outputs", "rhs", "output", "jacobian")
 
 
 def _numeric_model_of(*values: Any) -> NumericModel:
-    *fields_, sparse = values
-    return NumericModel(*fields_, sparse_jacobian=sparse)
+    *fields_, sparse, plain = values
+    return NumericModel(*fields_, sparse_jacobian=sparse, unchecked=plain)
 
 
 def compiled_model(eqs: StateEquations, values: Mapping[sympy.Symbol, float]) -> NumericModel:
@@ -174,6 +179,30 @@ def compiled_model(eqs: StateEquations, values: Mapping[sympy.Symbol, float]) ->
         output=check.wrap(with_loops(h), list(eqs.outputs)),
         jacobian=jacobian,
     )
+
+
+def checked_model(model: NumericModel, name: str, **fields: Any) -> NumericModel:
+    """``model`` (named ``name``) with functions that check their arguments (:func:`checked`) first.
+
+    ``model`` itself is kept as the result's :attr:`NumericModel.unchecked`;
+    ``fields`` (``origin``, ``rebind``) are the result's.
+    """
+    label = (name, model.states, model.inputs)
+    return NumericModel(
+        states=model.states, inputs=model.inputs, outputs=model.outputs,
+        rhs=checked(model.rhs, label, "rhs"),
+        output=checked(model.output, label, "output"),
+        jacobian=checked(model.jacobian, label, "jacobian"),
+        sparse_jacobian=model.sparse_jacobian, unchecked=model, **fields,
+    )
+
+
+def unchecked(model: NumericModel) -> NumericModel:
+    """The model whose functions skip the checks of their arguments, for a caller that has checked them (a solver).
+
+    ``model`` itself when its functions check nothing.
+    """
+    return model.unchecked or model
 
 
 def sparse_jacobian_of(model: NumericModel) -> Callable[..., Any] | None:

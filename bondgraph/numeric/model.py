@@ -7,8 +7,7 @@ from collections.abc import Mapping
 
 from ..derive.equations import StateEquations
 from ..derive.located import located
-from .compiled import checked
-from .core import NumericModel, compiled_model
+from .core import NumericModel, checked_model, compiled_model
 from .parametric import rebound
 from .values import parameter_values
 
@@ -37,14 +36,7 @@ def numeric_model(eqs: StateEquations, parameters: Mapping[str, float] | None = 
     """
     values = parameter_values(eqs, parameters)
     given = {name: float(v) for name, v in (parameters or {}).items()}  # checked: finite numbers
-    model = compiled_model(eqs, values)
-    label = (eqs.model.name, model.states, model.inputs)
-    return NumericModel(
-        states=model.states, inputs=model.inputs, outputs=model.outputs,
-        rhs=checked(model.rhs, label, "rhs"),
-        output=checked(model.output, label, "output"),
-        jacobian=checked(model.jacobian, label, "jacobian"),
-        origin=(numeric_model, (eqs, given or None)),
-        sparse_jacobian=model.sparse_jacobian,
-        rebind=functools.partial(rebound, eqs, given or None),
+    return checked_model(
+        compiled_model(eqs, values), eqs.model.name,
+        origin=(numeric_model, (eqs, given or None)), rebind=functools.partial(rebound, eqs, given or None),
     )

@@ -11,8 +11,7 @@ import numpy as np
 
 from ..derive.equations import StateEquations
 from ..errors import ParameterError
-from .compiled import checked
-from .core import NumericModel, compiled_model
+from .core import NumericModel, checked_model, compiled_model
 from .once import PerEquations
 from .values import check_equations, parameter_values
 
@@ -61,7 +60,6 @@ class ParametricModel:
         compiled = compiled_model(widened, {})
         self._rhs, self._output, self._jacobian = compiled.rhs, compiled.output, compiled.jacobian
         self.inputs: tuple[str, ...] = eqs.inputs + tuple(s.name for s in eqs.derivative_symbols)
-        self._label = (eqs.model.name, eqs.states, self.inputs)
 
     def __reduce__(self) -> tuple[Any, ...]:
         return parametric_model, (self.eqs,)
@@ -108,14 +106,10 @@ class ParametricModel:
 
         kept = dict(zip(self.parameters, values.tolist())) if given is None else dict(given)
         eqs = self.eqs
-        return NumericModel(
-            states=eqs.states, inputs=self.inputs, outputs=eqs.outputs,
-            rhs=checked(rhs, self._label, "rhs"),
-            output=checked(output, self._label, "output"),
-            jacobian=checked(jacobian, self._label, "jacobian"),
-            origin=(_parametric_numeric, (eqs, kept or None)),
-            rebind=functools.partial(rebound, eqs, kept or None),
-        )
+        plain = NumericModel(states=eqs.states, inputs=self.inputs, outputs=eqs.outputs, rhs=rhs, output=output,
+                             jacobian=jacobian)
+        return checked_model(plain, eqs.model.name, origin=(_parametric_numeric, (eqs, kept or None)),
+                             rebind=functools.partial(rebound, eqs, kept or None))
 
     def __repr__(self) -> str:
         return f"ParametricModel({self.eqs.model.name!r}, parameters={list(self.parameters)})"

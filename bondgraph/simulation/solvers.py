@@ -50,8 +50,7 @@ from ..errors import BondGraphError, BudgetError, DomainError, ParameterError, P
 from ..expr import TIME
 from ..functions import FORWARD_STEP, difference_quotient, difference_step
 from ..linear import LinearSystem
-from ..numeric.compiled import checked, unchecked
-from ..numeric.core import NumericModel, sparse_jacobian_of
+from ..numeric.core import NumericModel, checked_model, sparse_jacobian_of, unchecked
 from ..numeric.exact import LONG_STEP, linear_response
 from ..numeric.model import numeric_model
 from ..numeric.tape import tape_linearization
@@ -212,9 +211,9 @@ def _finite_jacobian(model: NumericModel, time: float, x: np.ndarray, u: np.ndar
 
     ``time``, ``x`` and ``u`` are finite, of the model's sizes: the model's own checks are skipped.
     """
-    rhs = unchecked(model.rhs)
+    rhs = unchecked(model).rhs
     with np.errstate(all="ignore"):  # a kink's 0/0 is replaced below
-        jacobian = unchecked(model.jacobian)(time, x, u)
+        jacobian = unchecked(model).jacobian(time, x, u)
     if np.all(np.isfinite(jacobian.data if hasattr(jacobian, "tocsr") else jacobian)):  # sparse or dense
         return jacobian
     base = rhs(time, x, u)
@@ -502,7 +501,7 @@ def _simulate_midpoint(
             raise BondGraphError(f"model {name!r}: {error}") from None
         how = "linear: one matrix (I - hA/2)^-1 (I + hA/2) per step"
     else:
-        rhs = unchecked(model.rhs)
+        rhs = unchecked(model).rhs
 
         def jacobian(time: float, x: np.ndarray, u_now: np.ndarray) -> np.ndarray:
             return _finite_jacobian(model, time, x, u_now)
@@ -582,7 +581,7 @@ def _simulate_ivp(
     bar = progress_callback(start, end, progress, description=f"simulating {name} ({method})")
     tick = None if bar is None else bar.tick
 
-    rhs = unchecked(model.rhs)
+    rhs = unchecked(model).rhs
 
     def inputs_at(time: float) -> np.ndarray:
         u_now = inputs(time)
@@ -706,14 +705,9 @@ def linear_numeric(system: LinearSystem) -> NumericModel:
     def output(t: float, x: np.ndarray, u: np.ndarray | None) -> np.ndarray:
         return np.asarray(c @ x + d @ (np.zeros(m) if u is None else u), dtype=float)
 
-    label = (system.name, system.states, system.inputs)
-    return NumericModel(
-        states=system.states, inputs=system.inputs, outputs=system.outputs,
-        rhs=checked(rhs, label, "rhs"),
-        output=checked(output, label, "output"),
-        jacobian=checked(lambda t, x, u: a, label, "jacobian"),
-        origin=(linear_numeric, (system,)),
-    )
+    plain = NumericModel(states=system.states, inputs=system.inputs, outputs=system.outputs, rhs=rhs, output=output,
+                         jacobian=lambda t, x, u: a)
+    return checked_model(plain, system.name, origin=(linear_numeric, (system,)))
 
 
 def _exact_linear(eqs: StateEquations, parameters: Mapping[str, float] | None) -> LinearSystem:

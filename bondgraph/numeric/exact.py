@@ -57,13 +57,17 @@ def expm_stack(matrices: np.ndarray) -> np.ndarray:
     return result
 
 
-def hold_matrices(a: np.ndarray, b: np.ndarray, steps: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def hold_matrices(
+    a: np.ndarray, b: np.ndarray, steps: np.ndarray, *, held: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``Ad, B0, B1`` of steps ``h`` of ``dx/dt = A x + B u`` with ``u`` linear over each step.
 
     ``x(t + h) = Ad x(t) + B0 u(t) + B1 u(t + h)``, exactly: the blocks of
     ``expm([[A h, B h, 0], [0, 0, I], [0, 0, 0]])``. For inputs held over
-    the step, ``B0 + B1`` is the zero-order hold ``int_0^h exp(A s) ds B``.
-    A step longer than :data:`LONG_STEP` allows gives NaN.
+    the step, ``B0 + B1`` is the zero-order hold ``int_0^h exp(A s) ds B``:
+    with ``held``, ``B0`` is that, from the smaller ``expm([[A h, B h], [0,
+    0]])``, and ``B1`` is 0. A step longer than :data:`LONG_STEP` allows
+    gives NaN.
 
     Parameters
     ----------
@@ -83,14 +87,18 @@ def hold_matrices(a: np.ndarray, b: np.ndarray, steps: np.ndarray) -> tuple[np.n
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     runs, n, m = a.shape[0], a.shape[1], b.shape[2]
     h = np.asarray(steps, dtype=float).reshape(runs, 1, 1)
-    block = np.zeros((runs, n + 2 * m, n + 2 * m))
+    width = n + m if held else n + 2 * m
+    block = np.zeros((runs, width, width))
     block[:, :n, :n] = a * h
     block[:, :n, n:n + m] = b * h
-    block[:, n:n + m, n + m:] = np.eye(m)
+    if not held:
+        block[:, n:n + m, n + m:] = np.eye(m)
     exponential = expm_stack(block)
     too_long = np.abs(a * h).sum(axis=1).max(axis=1, initial=0.0) > LONG_STEP
     exponential[too_long] = np.nan
     ad = exponential[:, :n, :n]
+    if held:
+        return ad, exponential[:, :n, n:], np.zeros((runs, n, m))
     b1 = exponential[:, :n, n + m:]
     return ad, exponential[:, :n, n:n + m] - b1, b1
 
@@ -135,15 +143,19 @@ def linear_response(a: np.ndarray, b: np.ndarray, x0: np.ndarray, times: np.ndar
         return out
     steps = np.diff(times)
     uniform = bool(np.allclose(steps, steps.mean(), rtol=1e-9, atol=0.0))
+    held = bool(np.all(inputs == inputs[:, :, :1]))  # the same inputs at every time: a zero-order hold
     with np.errstate(all="ignore"):  # an unstable system overflows: the caller sees the infinities
         if uniform:
-            ad, b0, b1 = hold_matrices(a, b, np.full(runs, steps.mean()))
+            ad, b0, b1 = hold_matrices(a, b, np.full(runs, steps.mean()), held=held)
             stepped = [(ad, b0, b1)] * (k - 1)
         else:
-            every = hold_matrices(np.repeat(a, k - 1, axis=0), np.repeat(b, k - 1, axis=0), np.tile(steps, runs))
+            every = hold_matrices(np.repeat(a, k - 1, axis=0), np.repeat(b, k - 1, axis=0), np.tile(steps, runs),
+                                  held=held)
             shaped = [part.reshape(runs, k - 1, *part.shape[1:]) for part in every]
             stepped = [(shaped[0][:, i], shaped[1][:, i], shaped[2][:, i]) for i in range(k - 1)]
-        if uniform:  # the inputs' part of every step at once: B0 u(t_i) + B1 u(t_i+1)
+        if uniform and held:  # the same inputs' part in every step: B0 u
+            drive = np.repeat(_times(stepped[0][1], inputs[:, :, 0])[:, :, None], k - 1, axis=2)
+        elif uniform:  # the inputs' part of every step at once: B0 u(t_i) + B1 u(t_i+1)
             ad, b0, b1 = stepped[0]
             drive = np.einsum("rnm,rmk->rnk", b0, inputs[:, :, :-1]) + np.einsum("rnm,rmk->rnk", b1, inputs[:, :, 1:])
         else:

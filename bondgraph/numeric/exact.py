@@ -153,9 +153,15 @@ def linear_response(a: np.ndarray, b: np.ndarray, x0: np.ndarray, times: np.ndar
                                   held=held)
             shaped = [part.reshape(runs, k - 1, *part.shape[1:]) for part in every]
             stepped = [(shaped[0][:, i], shaped[1][:, i], shaped[2][:, i]) for i in range(k - 1)]
-        if uniform and held:  # the same inputs' part in every step: B0 u
-            drive = np.repeat(_times(stepped[0][1], inputs[:, :, 0])[:, :, None], k - 1, axis=2)
-        elif uniform:  # the inputs' part of every step at once: B0 u(t_i) + B1 u(t_i+1)
+        if uniform and held:  # one matrix steps z = [x; u]: [[Ad, B0], [0, I]], the exponential itself
+            step = np.zeros((runs, n + m, n + m))
+            step[:, :n, :n], step[:, :n, n:], step[:, n:, n:] = stepped[0][0], stepped[0][1], np.eye(m)
+            z = np.concatenate([out[:, :, 0], inputs[:, :, 0]], axis=1)
+            for i in range(k - 1):
+                z = _times(step, z)
+                out[:, :, i + 1] = z[:, :n]
+            return out
+        if uniform:  # the inputs' part of every step at once: B0 u(t_i) + B1 u(t_i+1)
             ad, b0, b1 = stepped[0]
             drive = np.einsum("rnm,rmk->rnk", b0, inputs[:, :, :-1]) + np.einsum("rnm,rmk->rnk", b1, inputs[:, :, 1:])
         else:

@@ -2,11 +2,13 @@
 
 One module per job: :mod:`.values` (the parameter values, checked),
 :mod:`.compiled` (the one lambdify path), :mod:`.tape` (the tape and its
-forward slopes), :mod:`.loops` (the damped Newton of algebraic loops),
-:mod:`.core` (the :class:`NumericModel`), :mod:`.model`
+forward slopes), :mod:`.guards` (a law outside its domain, a singular
+point), :mod:`.loops` (the damped Newton of algebraic loops and the table of
+its constants), :mod:`.core` (the :class:`NumericModel`), :mod:`.model`
 (:func:`numeric_model`), :mod:`.parametric` (models compiled once with
-their parameters as arguments), :mod:`.linearize` (the linear system at a
-point) and :mod:`.exact` (the exact response of a linear system).
+their parameters as arguments), :mod:`.once` (what is compiled once per
+equations), :mod:`.linearize` (the linear system at a point) and
+:mod:`.exact` (the exact response of a linear system).
 """
 
 from .compiled import checked

@@ -2,9 +2,9 @@
 
 The method
     A linear, time-invariant model whose inputs are constant over the span
-    (a step at the start, a constant load) has an exact response:
-    :func:`control.forced_response` is used. Otherwise the model is
-    linearized at the initial state; with ``r`` the fastest decay rate
+    (a step at the start, a constant load) has an exact response, by the
+    matrix exponential (:mod:`bondgraph.numeric.exact`). Otherwise the model
+    is linearized at the initial state; with ``r`` the fastest decay rate
     (``max -Re lambda``) and ``T`` the span, the model is stiff when
     ``r T > 1e3``: an explicit method would be held at its stability limit,
     about ``2 r T`` evaluations of the right-hand side, where an implicit one

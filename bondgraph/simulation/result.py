@@ -38,7 +38,7 @@ class SimulationResult:
         Outputs, shape ``(n_outputs, n_t)``.
     method : str
         The solver used (a :func:`scipy.integrate.solve_ivp` method, or
-        ``"control"`` for :func:`control.forced_response`).
+        ``"control"`` for the exact response of a linear model by the matrix exponential).
     method_reason : str
         Why that solver was used.
     success : bool

@@ -83,6 +83,7 @@ def test_simulate_gives_the_exact_response(eqs: bgt.StateEquations) -> None:
     np.testing.assert_allclose(result.x, reference(X0, U, TIMES), rtol=1e-11, atol=1e-12)
 
 
+@pytest.mark.slow
 def test_a_sweep_gives_the_exact_response(eqs: bgt.StateEquations) -> None:
     ds = sweep(eqs, {"R1": [VALUES["r1"]]}, TIMES, {"u": U}, x0=dict(zip(eqs.states, X0)), outputs=["I2.f"],
                executor="serial")

@@ -17,7 +17,7 @@ from .linearize import linearize
 from .model import numeric_model
 from .parametric import ParametricModel, parametric_model
 from .tape import TAPE_STATES, affine_by_tape, tape_linearization
-from .values import check_equations, finite_float, parameter_values
+from .values import check_equations, parameter_values
 
 __all__ = [
     "TAPE_STATES",
@@ -26,7 +26,6 @@ __all__ = [
     "affine_by_tape",
     "check_equations",
     "checked",
-    "finite_float",
     "linearize",
     "numeric_model",
     "parameter_values",

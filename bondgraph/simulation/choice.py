@@ -54,7 +54,9 @@ import sympy
 
 from ..checks import check_real, is_real
 from ..expr import TIME
-from ..numeric import NumericModel, affine_by_tape, finite_float
+from ..numeric.core import NumericModel
+from ..numeric.tape import affine_by_tape
+from ..numeric.values import finite_float
 from .signals import InputSpec, split_inputs
 
 if TYPE_CHECKING:

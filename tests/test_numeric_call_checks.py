@@ -22,7 +22,8 @@ import bondgraph
 from benchmarks.models import chain
 from bondgraph import ParameterError, derive_equations, load_model
 from bondgraph.errors import DomainError
-from bondgraph.numeric import _SUMMED, NumericModel, unchecked
+from bondgraph.numeric import NumericModel, unchecked
+from bondgraph.numeric.compiled import SUMMED
 
 # rlc_series, by hand: x = [p, q] (L1.p, C1.q), u = [u_V], L1 = 0.5, R1 = 2, C1 = 0.1.
 #   dp/dt = u - R1 p/L1 - q/C1 = u - 4 p - 10 q,   dq/dt = p/L1 = 2 p
@@ -49,7 +50,7 @@ def unit_rlc() -> bondgraph.numeric.NumericModel:
 @pytest.fixture(scope="module")
 def long_chain() -> tuple[int, bondgraph.numeric.NumericModel]:
     """A chain with more states than the quick finiteness test sums (still lambdified, not on a tape)."""
-    n = _SUMMED + 1
+    n = SUMMED + 1
     return n, derive_equations(chain(n)).numeric()
 
 
@@ -126,7 +127,7 @@ def test_finite_values_whose_sum_overflows_are_accepted(unit_rlc: bondgraph.nume
 
 
 def test_a_rate_beyond_the_floats_is_still_refused(unit_rlc: bondgraph.numeric.NumericModel) -> None:
-    for rhs in (unit_rlc.rhs, unchecked(unit_rlc.rhs)):
+    for rhs in (unit_rlc.rhs, unchecked(unit_rlc).rhs):
         with np.errstate(over="ignore"), pytest.raises(DomainError, match=r"d\(L1.p\)/dt is not finite"):
             rhs(0.0, np.array([0.0, -1.7e308]), np.array([1e308]))  # u - q = 2.7e308
 

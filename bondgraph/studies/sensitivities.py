@@ -39,8 +39,9 @@ from ..checks import (
 )
 from ..derive.equations import StateEquations, jacobian
 from ..errors import BondGraphError, ModelError, ParameterError
-from ..expr import TIME
-from ..numeric import check_equations, parameter_values
+from ..numeric.compiled import lambdified
+from ..numeric.exact import linear_response, modes
+from ..numeric.values import check_equations, parameter_values
 from ..simulation.budget import (
     FLOAT,
     MAX_MEMORY,
@@ -126,29 +127,11 @@ def output_rows(eqs: StateEquations, outputs: object, where: str) -> tuple[str, 
 
 
 # -- the compiled augmented system -------------------------------------------------------------------
-def _lambdified(
+def _rows(
     rows: Sequence[sympy.Expr], xs: Sequence[sympy.Symbol], us: Sequence[sympy.Symbol], ps: Sequence[sympy.Symbol]
-) -> Callable[..., Any]:
-    """``function(t, x, u, p)`` of the flat ``rows``, lambdified once with common subexpressions."""
-    x = sympy.MatrixSymbol("x", max(len(xs), 1), 1)
-    u = sympy.MatrixSymbol("u", max(len(us), 1), 1)
-    p = sympy.MatrixSymbol("p", max(len(ps), 1), 1)
-    mapping: dict[sympy.Basic, sympy.Basic] = {s: x[i, 0] for i, s in enumerate(xs)}
-    mapping.update({s: u[i, 0] for i, s in enumerate(us)})
-    mapping.update({s: p[i, 0] for i, s in enumerate(ps)})
-    body = [sympy.sympify(e).xreplace(mapping) for e in rows]
-    function: Any = sympy.lambdify((TIME, x, u, p), body, modules="numpy", cse=True)
-
-    empty = np.zeros((1, 1))
-
-    def call(time: float, state: np.ndarray, inputs: np.ndarray, values: np.ndarray) -> np.ndarray:
-        result = function(
-            time, state.reshape(-1, 1) if state.size else empty, inputs.reshape(-1, 1) if inputs.size else empty,
-            values.reshape(-1, 1) if values.size else empty,
-        )
-        return np.array(result, dtype=float).reshape(-1)
-
-    return call
+) -> Callable[..., np.ndarray]:
+    """``function(t, x, u, p)`` of the flat ``rows``."""
+    return lambdified(rows, xs, us, (len(rows),), ps)
 
 
 def _dense(matrix: sympy.MatrixBase) -> list[sympy.Expr]:
@@ -373,12 +356,12 @@ def compile_sensitivities(
     gp = sympy.Matrix(jacobian(ys, ps))
     fpx = jacobian(_dense(fp), xs)  # d(df/dp)/dx, row-major (n*k) x n
     functions = {
-        "f": _lambdified(rhs, xs, us, ps),
-        "fx": _lambdified(_dense(fx), xs, us, ps),
-        "dyn": _lambdified([*rhs, *_dense(fx), *_dense(fp)], xs, us, ps),  # f, df/dx, df/dp in one call
-        "fpx": _lambdified(_dense(sympy.Matrix(fpx)), xs, us, ps),
-        "g": _lambdified(ys, xs, us, ps),
-        "out": _lambdified([*ys, *_dense(gx), *_dense(gp)], xs, us, ps),
+        "f": _rows(rhs, xs, us, ps),
+        "fx": _rows(_dense(fx), xs, us, ps),
+        "dyn": _rows([*rhs, *_dense(fx), *_dense(fp)], xs, us, ps),  # f, df/dx, df/dp in one call
+        "fpx": _rows(_dense(sympy.Matrix(fpx)), xs, us, ps),
+        "g": _rows(ys, xs, us, ps),
+        "out": _rows([*ys, *_dense(gx), *_dense(gp)], xs, us, ps),
     }
     return Compiled(eqs, tuple(s.name for s in ps), rows, fixed, nominal, functions)
 
@@ -769,36 +752,14 @@ def sobol_bytes(n: int, parameters: int) -> float:
 
 def _linear_value(compiled: Compiled, p: np.ndarray, end: float, x0: np.ndarray, u: np.ndarray) -> float:
     """The output at ``end`` of a linear, time-invariant model with inputs held at ``u``: exact."""
-    from scipy.linalg import expm
-
     n = compiled.shape[0]
     functions = compiled._functions
     zero = np.zeros(n)
     a = functions["fx"](0.0, zero, u, p).reshape(n, n)
     b = functions["f"](0.0, zero, u, p)  # A 0 + B u
-    x = _exact_state(a, b, x0, end)
-    if x is None:  # A singular, or its eigenvectors nearly dependent: the augmented matrix exponential
-        block = np.zeros((n + 1, n + 1))
-        block[:n, :n], block[:n, n] = a * end, b * end
-        x = (expm(block) @ np.append(x0, 1.0))[:n]
+    found = modes(a, b, x0)  # cheaper than a matrix exponential for the many small solves of a study
+    x = None if found is None else found.state(end)
+    if x is None or not np.all(np.isfinite(x)):  # A singular, or its eigenvectors nearly dependent
+        x = linear_response(a[None], b.reshape(1, n, 1), x0, np.array([0.0, end]), np.ones((1, 2)))[0, :, -1]
     value = float(functions["g"](end, x, u, p)[0])
     return value if math.isfinite(value) else math.nan
-
-
-def _exact_state(a: np.ndarray, b: np.ndarray, x0: np.ndarray, end: float) -> np.ndarray | None:
-    """``x(end)`` of ``dx/dt = A x + b`` by the eigenvectors of A, around the steady state ``-A^-1 b``.
-
-    None when A is singular or not well diagonalizable. (Cheaper than scipy's expm for the many small
-    solves of a study, whose matrix products contend for threads on a loaded machine.)
-    """
-    if a.size == 0:
-        return np.zeros(0)
-    if np.linalg.cond(a) > 1e12:
-        return None
-    w, v = np.linalg.eig(a)
-    if np.linalg.cond(v) > 1e8:
-        return None
-    steady = -np.linalg.solve(a, b)
-    with np.errstate(over="ignore", invalid="ignore"):
-        x = ((v * np.exp(w * end)) @ np.linalg.solve(v, (x0 - steady).astype(complex))).real + steady
-    return x if np.all(np.isfinite(x)) else None

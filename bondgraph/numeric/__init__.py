@@ -7,13 +7,13 @@ point), :mod:`.loops` (the damped Newton of algebraic loops and the table of
 its constants), :mod:`.core` (the :class:`NumericModel`), :mod:`.model`
 (:func:`numeric_model`), :mod:`.parametric` (models compiled once with
 their parameters as arguments), :mod:`.once` (what is compiled once per
-equations), :mod:`.linearize` (the linear system at a point) and
+equations), :mod:`.linearization` (the linear system at a point) and
 :mod:`.exact` (the exact response of a linear system).
 """
 
 from .compiled import checked
 from .core import NumericModel, sparse_jacobian_of, unchecked
-from .linearize import linearize
+from .linearization import linearize
 from .model import numeric_model
 from .parametric import ParametricModel, parametric_model
 from .tape import TAPE_STATES, affine_by_tape, tape_linearization

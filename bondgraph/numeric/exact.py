@@ -32,6 +32,8 @@ def expm_stack(matrices: np.ndarray) -> np.ndarray:
     result), and squared back. numpy's stacked matrix products only: no
     BLAS threads, which on a busy machine cost more than the work on small
     matrices; and each matrix's result is the same whatever stack it is in.
+    A matrix of :data:`_BLAS` rows or more is ``scipy.linalg.expm``'s (its
+    Pade approximant needs about half the products), one matrix at a time.
 
     Examples
     --------
@@ -42,6 +44,10 @@ def expm_stack(matrices: np.ndarray) -> np.ndarray:
     runs, k = stack.shape[0], stack.shape[-1]
     if runs == 0 or k == 0:
         return np.broadcast_to(np.eye(k), stack.shape).copy()
+    if k >= _BLAS:  # large matrices: scipy's Pade approximant, fewer products, each matrix on its own
+        from scipy.linalg import expm
+
+        return np.stack([expm(matrix) for matrix in stack])
     norms = np.abs(stack).sum(axis=1).max(axis=1)
     with np.errstate(divide="ignore", invalid="ignore"):
         powers = np.where(norms > 0.5, np.ceil(np.log2(norms / 0.5)), 0.0)

@@ -62,6 +62,7 @@ def test_two_capacitors_with_their_own_cx_in_series() -> None:
     np.testing.assert_allclose(sorted(eqs.linearize().eigenvalues().real), [-2.5, 0.0], atol=1e-12)
 
 
+@pytest.mark.slow
 def test_sweeping_one_elements_k_changes_that_element_only() -> None:
     """From rest, f(t) = E/(K_A + K_B) (1 - exp(-(K_A + K_B) t/L)), with K_B = 2 throughout."""
     eqs = derive_equations(two_resistors(), outputs=["L.f"])

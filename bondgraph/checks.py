@@ -69,6 +69,7 @@ __all__ = [
     "check_array",
     "check_distinct",
     "check_end_time",
+    "check_entries",
     "check_flag",
     "check_instance",
     "check_integer",
@@ -485,6 +486,25 @@ def check_mapping(
             name = field if field is not None else (argument if argument.isidentifier() else "")
             raise ParameterError(f"{argument}: {detail}", unknown, argument=name, detail=detail)
     return dict(value)
+
+
+def check_entries(label: str, what: str, missing: Sequence[str], wrong: Sequence[str], names: Sequence[str]) -> None:
+    """One :class:`~bondgraph.errors.ParameterError` for the entries of a mapping of values, if any is wrong.
+
+    ``missing`` are the names given no value (a ``what``: "parameter",
+    "input"); ``wrong`` says, a part each, what is wrong with the others.
+
+    Examples
+    --------
+    >>> check_entries("model 'rc'", "input", ["u"], ["w are not inputs; expected u"], ["u", "w"])
+    Traceback (most recent call last):
+    ...
+    bondgraph.errors.ParameterError: model 'rc': no value for input(s) u; w are not inputs; expected u
+    """
+    parts = [f"no value for {what}(s) {', '.join(missing)}"] if missing else []
+    parts.extend(wrong)
+    if parts:
+        raise ParameterError(f"{label}: " + "; ".join(parts), list(names))
 
 
 def check_numbers(

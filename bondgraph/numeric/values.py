@@ -8,7 +8,7 @@ from typing import Any
 
 import sympy
 
-from ..checks import check_instance, check_real, describe, refusal
+from ..checks import check_entries, check_instance, check_real, describe, refusal
 from ..derive.equations import StateEquations
 from ..errors import ParameterError
 from ..linear import LinearSystem
@@ -52,13 +52,8 @@ def parameter_values(
         bad.extend(f"{name!s} (not a parameter of this model)" for name in overrides)
     if not missing and not bad:
         _check_element_values(eqs, values)
-    if missing or bad:
-        parts = []
-        if missing:
-            parts.append(f"no value for parameter(s) {', '.join(missing)}")
-        if bad:
-            parts.append(f"expected finite numbers, found {', '.join(bad)}")
-        raise ParameterError(f"model {eqs.model.name!r}: " + "; ".join(parts), missing or bad)
+    wrong = [f"expected finite numbers, found {', '.join(bad)}"] if bad else []
+    check_entries(f"model {eqs.model.name!r}", "parameter", missing, wrong, missing or bad)
     return values
 
 

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 import sympy
 
-from ..checks import check_array, check_real, describe, is_real, refusal, shown
+from ..checks import check_array, check_entries, check_real, describe, is_real, refusal, shown
 from ..errors import BondGraphError, ParameterError, ParameterTypeError
 from ..expr import TIME, parse_expression
 from ..variables import underived
@@ -123,13 +123,8 @@ def input_function(
         u = {plain[0]: u}
     unknown = [k for k in u if k not in names]
     missing = [k for k in plain if k not in u]
-    if unknown or missing:
-        parts = []
-        if missing:
-            parts.append(f"no value for input(s) {', '.join(missing)}")
-        if unknown:
-            parts.append(f"{', '.join(map(str, unknown))} are not inputs; expected {', '.join(names)}")
-        raise ParameterError(f"model {model!r}: " + "; ".join(parts), missing + [str(k) for k in unknown])
+    wrong = [f"{', '.join(map(str, unknown))} are not inputs; expected {', '.join(names)}"] if unknown else []
+    check_entries(f"model {model!r}", "input", missing, wrong, missing + [str(k) for k in unknown])
     signals: dict[str, Callable[[float], float]] = {}
     formulas: dict[str, sympy.Expr | None] = {}
     for name in plain:

@@ -31,7 +31,7 @@ from __future__ import annotations
 import functools
 import math
 import re
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any, NamedTuple, TypeVar
@@ -53,12 +53,15 @@ __all__ = [
     "Domain",
     "Function",
     "Growth",
+    "NonsmoothPoint",
+    "PIECEWISE",
     "Quotient",
     "called_names",
     "difference_quotient",
     "difference_step",
     "function_of",
     "nodes",
+    "nonsmooth_points",
 ]
 
 #: Kinks: where the slope of a function jumps. ``CORNER``: the slope jumps where the argument is 0
@@ -169,7 +172,9 @@ class Function:
         for functions of several arguments, which sympy differentiates.
     kink : str or None
         :data:`CORNER`, :data:`STEP`, :data:`TIE`, or None where the slope
-        never jumps.
+        never jumps. A :data:`STEP` is where the value itself jumps
+        (:attr:`jumps`); at a :data:`CORNER` or a :data:`TIE` the value is
+        continuous and only the slope jumps.
     domain : Domain or None
         Where it is real; None for the whole real line.
     monotone : str or None
@@ -199,6 +204,15 @@ class Function:
     monotone: str | None = None
     bounds: tuple[sympy.Expr | int, sympy.Expr | int] | None = None
     growth: Growth | None = None
+
+    @property
+    def jumps(self) -> bool:
+        """True when the value itself jumps at the kink (``sign``, ``heaviside``), not only the slope.
+
+        >>> FUNCTIONS["sign"].jumps, FUNCTIONS["abs"].jumps, FUNCTIONS["max"].jumps
+        (True, False, False)
+        """
+        return self.kink == STEP
 
     @property
     def variadic(self) -> bool:
@@ -300,6 +314,9 @@ def nodes(wanted: Callable[[Function], bool]) -> tuple[type, ...]:
     return tuple(node for node, function in _BY_NODE.items() if wanted(function))
 
 
+#: The nodes :func:`nonsmooth_points` looks at: the functions with a kink, and piecewise expressions.
+_NONSMOOTH_NODES = (*nodes(lambda f: f.kink is not None), sympy.Piecewise)
+
 _CALLED = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)\(")
 
 
@@ -310,6 +327,144 @@ def called_names(spelling: Callable[[Function], str]) -> frozenset[str]:
     ['acos', 'asin', 'atan', 'atan2']
     """
     return frozenset(name for f in FUNCTIONS.values() for name in _CALLED.findall(spelling(f)))
+
+
+# -- where an expression is not smooth -----------------------------------------------------------------
+
+#: The name :func:`nonsmooth_points` gives the conditions of a piecewise expression (which sympy may
+#: build, though no model file calls it).
+PIECEWISE = "piecewise"
+
+#: Two arguments of ``min`` or ``max`` are at a tie when they differ by at most this, relative.
+_TIE_TOLERANCE = 1e-12
+
+
+@dataclass(frozen=True)
+class NonsmoothPoint:
+    """Where an expression is not smooth: one call of a function with a kink, or one condition.
+
+    Attributes
+    ----------
+    node : sympy.Expr
+        The call (``sign(v)``), or the piecewise expression.
+    function : str
+        The function's name in model files, or :data:`PIECEWISE`.
+    switching : sympy.Expr
+        The switching function: the expression is not smooth where it is 0.
+        The argument of a function of one argument; ``a - b`` for two
+        arguments ``a``, ``b`` of ``min`` or ``max``; ``lhs - rhs`` of a
+        condition of a piecewise expression.
+    jumps : bool
+        True where the value itself jumps there (``sign``, ``heaviside``, a
+        condition of a piecewise expression), False where only the slope does
+        (``abs``, ``min``, ``max``).
+
+    Examples
+    --------
+    >>> v = sympy.Symbol("v", real=True)
+    >>> point, = nonsmooth_points([sympy.sign(v - 1)], {v})
+    >>> point.function, point.switching, point.jumps, point.at({v: 1.0}), point.at({v: 2.0})
+    ('sign', v - 1, True, True, False)
+    """
+
+    node: sympy.Expr
+    function: str
+    switching: sympy.Expr
+    jumps: bool
+
+    def at(self, values: Mapping[sympy.Basic, float]) -> bool:
+        """True when ``values`` put the switching function at 0 (two tied arguments: to a relative 1e-12)."""
+        value = sympy.sympify(self.switching.xreplace(values))
+        if not (value.is_number and value.is_real):
+            return False
+        if FUNCTIONS.get(self.function) is None or FUNCTIONS[self.function].kink != TIE:
+            return bool(value == 0)
+        scale = max([1.0, *(abs(float(a)) for a in (sympy.sympify(a.xreplace(values)) for a in self.node.args)
+                            if a.is_number and a.is_real)])
+        return abs(float(value)) <= _TIE_TOLERANCE * scale
+
+    def branch(self, side: str) -> sympy.Expr | None:
+        """The smooth expression :attr:`node` equals on one side of the switching point, or None.
+
+        ``side`` is ``"right"`` (the switching function just above 0) or
+        ``"left"`` (just below). None for a piecewise condition and for a tie
+        of more than two arguments, whose sides are not one expression.
+
+        >>> a, b = sympy.symbols("a b", real=True)
+        >>> point, = nonsmooth_points([sympy.Min(a, b)], {a, b})
+        >>> point.switching, point.branch("right"), point.branch("left")
+        (a - b, b, a)
+        """
+        above = side == "right"
+        function = FUNCTIONS.get(self.function)
+        if function is None:
+            return None
+        if function.kink == TIE:
+            if len(self.node.args) != 2:
+                return None
+            first, second = self.node.args  # the switching function is first - second
+            larger, smaller = (first, second) if above else (second, first)
+            takes_larger = float(function.numeric(np.float64(1.0), np.float64(0.0))) == 1.0
+            return larger if takes_larger else smaller
+        unit = 1.0 if above else -1.0
+        if function.kink == CORNER and function.slope is not None:  # straight on either side of 0
+            slope = float(function.slope(np.float64(unit), function.numeric(np.float64(unit))))
+            return function.symbolic(sympy.Integer(0)) + sympy.Integer(round(slope)) * self.switching
+        return function.symbolic(sympy.Integer(round(unit)))  # a step: its value on that side
+
+    @property
+    def call(self) -> str:
+        """The call as a model file writes it: ``"abs(v)"``, ``"heaviside(v)"``."""
+        function = FUNCTIONS.get(self.function)
+        if function is None:
+            return sympy.sstr(self.node)
+        return f"{function.name}({', '.join(sympy.sstr(a) for a in function.arguments(self.node))})"
+
+    def describe(self) -> str:
+        """The point in words: ``"sign(v - 1), which jumps where v - 1 = 0"``."""
+        what = "jumps" if self.jumps else "has a kink"
+        return f"{self.call}, which {what} where {sympy.sstr(self.switching)} = 0"
+
+
+def nonsmooth_points(
+    expressions: Iterable[sympy.Expr], variables: Collection[sympy.Basic]
+) -> tuple[NonsmoothPoint, ...]:
+    """The points where ``expressions`` are not smooth in ``variables``, each once, in a fixed order.
+
+    Every call of a function with a kink (:attr:`Function.kink`) whose
+    switching function depends on ``variables`` (states, inputs, loop
+    unknowns), and every condition of a piecewise expression that does;
+    a call of constants only (``abs(K)`` of a parameter ``K``) is smooth.
+
+    Examples
+    --------
+    >>> v, K = sympy.symbols("v K", real=True)
+    >>> [(p.function, p.switching, p.jumps) for p in
+    ...  nonsmooth_points([K * sympy.sign(v) + sympy.Abs(K) * v, sympy.Max(v, 1)], {v})]
+    [('sign', v, True), ('max', 1 - v, False)]
+    """
+    wanted = set(variables)
+    found: dict[tuple[sympy.Expr, sympy.Expr], NonsmoothPoint] = {}
+    for expression in expressions:
+        nodes_ = sorted(expression.atoms(*_NONSMOOTH_NODES), key=sympy.default_sort_key)
+        for node in nodes_:
+            for point in _points_of(node):
+                if point.switching.free_symbols & wanted:
+                    found.setdefault((point.node, point.switching), point)
+    return tuple(found.values())
+
+
+def _points_of(node: sympy.Basic) -> list[NonsmoothPoint]:
+    if isinstance(node, sympy.Piecewise):
+        relations = [r for _, condition in node.args for r in sympy.sympify(condition).atoms(sympy.Rel)]
+        return [NonsmoothPoint(node, PIECEWISE, r.lhs - r.rhs, True) for r in relations]
+    function = function_of(node)
+    assert function is not None and function.kink is not None, "a node of _NONSMOOTH_NODES"
+    arguments = function.arguments(node)
+    if function.kink == TIE:
+        return [NonsmoothPoint(node, function.name, a - b, False)
+                for i, a in enumerate(arguments) for b in arguments[i + 1:]]
+    return [NonsmoothPoint(node, function.name, arguments[0], function.jumps)]
 
 
 # -- slopes where a derivative has no value ----------------------------------------------------------

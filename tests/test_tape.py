@@ -133,13 +133,13 @@ def test_the_tapes_linearity_agrees_with_the_symbolic_jacobian(which: str) -> No
     assert is_linear_time_invariant(eqs) is symbolic
 
 
-def test_a_kink_leaves_the_linearity_to_the_symbolic_jacobian() -> None:
+def test_a_jump_is_never_affine_on_the_tape() -> None:
     bg = bondgraph.BondGraph("kink").add("V", "Se", input="u").add("J", "1")
     bg.add("R1", "R", law="2*f + 0.1*sign(f)").add("C1", "C", value=0.5)
     for a, b in [("V", "J"), ("J", "R1"), ("J", "C1")]:
         bg.connect(a, b)
     eqs = bondgraph.derive_equations(bg)
-    assert affine_by_tape(eqs) is None
+    assert affine_by_tape(eqs) is False  # the slope of sign is 0 on either side, yet it jumps
 
 
 @pytest.mark.parametrize("which", [w for w in MODELS if w not in ("hardening_chain6", "nonlinear_spring", "pendulum")])

@@ -174,6 +174,12 @@ def _input_column(block: sympy.MatrixBase, u: int, derivative: int | None) -> sy
 
 
 def _check_linear(eqs: StateEquations, matrices: Sequence[sympy.Matrix]) -> None:
+    if eqs.switching:
+        raise ModelError(
+            f"model {eqs.model.name!r}: a symbolic transfer function needs equations linear in the states and "
+            f"inputs, but {eqs.switching[0].describe()}; linearize at an operating point away from it and use "
+            "transfer_function(eqs.linearize(at=...)) instead", element=eqs.switching[0].element or "",
+        )
     variables = {*eqs.state_symbols, *eqs.input_symbols, *eqs.derivative_symbols, TIME}
     found = set()
     for matrix in matrices:

@@ -22,14 +22,19 @@ __all__ = ["DomainGuard", "LawOrigin", "domain_guards", "restricted_nodes"]
 
 @dataclass(frozen=True)
 class LawOrigin:
-    """The element and law a subexpression of the equations came from."""
+    """The element and law a subexpression of the equations came from.
+
+    ``field`` names what ``law`` is of the element: its ``"law"``, or the
+    expression of its ``"value"`` or ``"modulus"``.
+    """
 
     element: str
     law: str
     inverted: bool = False
+    field: str = "law"
 
     def __str__(self) -> str:
-        which = "the inverse of the law" if self.inverted else "the law"
+        which = f"the inverse of the {self.field}" if self.inverted else f"the {self.field}"
         return f"{which} {self.law!r} of element {self.element!r}"
 
 

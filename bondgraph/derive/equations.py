@@ -26,6 +26,7 @@ from .core import AlgebraicLoop, DependentStorage, check_coordinates, substitute
 from .derivatives import derivative
 from .domains import DomainGuard, domain_guards
 from .located import located, locations
+from .switching import Switching, switchings
 from .symbolic import SympyAlgebra
 from .symbols import coenergy_name
 
@@ -178,6 +179,11 @@ class StateEquations:
         The functions of the equations defined on part of the real line only
         (``sqrt``, ``log``, ...), with the law each came from: a numeric model
         that leaves one of them raises :class:`~bondgraph.errors.DomainError`.
+    switching : tuple of Switching
+        The points where a law is not smooth in the states, inputs or loop
+        unknowns (``sign``, ``heaviside``, ``abs``, ``min``, ``max`` of one of
+        them), with the law each came from: such a model is never taken as
+        linear and time-invariant.
     jacobians : Jacobians
         The symbolic Jacobians, computed once on first use.
     """
@@ -203,6 +209,7 @@ class StateEquations:
     inverted: tuple[str, ...] = ()
     singular_where: tuple[sympy.Expr, ...] = ()
     domains: tuple[DomainGuard, ...] = ()
+    switching: tuple[Switching, ...] = ()
     element_values: Mapping[str, sympy.Expr] = field(default_factory=dict, repr=False)
 
     @property
@@ -252,6 +259,8 @@ class StateEquations:
             lines.append(line.rstrip())
         for name in self.inverted:
             lines.append(f"law of {name} inverted numerically (strictly monotone, no closed-form inverse)")
+        for switch in self.switching:
+            lines.append(f"nonsmooth: {switch.describe()}")
         for name in self.kept_integral:
             lines.append(
                 f"{name} kept integral: in element order it was dependent, and the equations "
@@ -482,15 +491,18 @@ def _derive(
     names = list(found.states)
     symbols = [algebra.table.states[n] for n in names]
     implicit = algebra.implicit
+    origins = algebra.origins
     if coordinates == "coenergy":
-        names, symbols, rhs, ys, implicit = _to_coenergy(model, algebra, names, symbols, rhs, ys, implicit)
+        names, symbols, rhs, ys, implicit, mapping = _to_coenergy(model, algebra, names, symbols, rhs, ys, implicit)
+        origins = {node.xreplace(mapping): origin for node, origin in origins.items()}
     residuals = [g for _, gs in implicit for g in gs]
     singular_where = vanishing_denominators(
         rhs, [*symbols, *(z for zs, _ in implicit for z in zs)], algebra.table.values
     )
     zs = [z for zs, _ in implicit for z in zs]
     variables = {TIME, *symbols, *algebra.table.inputs.values(), *algebra.input_rates.values(), *zs}
-    domains = domain_guards(rhs + ys + residuals, variables, algebra.origins)
+    domains = domain_guards(rhs + ys + residuals, variables, origins)
+    switching = switchings(rhs + ys + residuals, variables - {TIME}, origins)
     used = set().union(*(e.free_symbols for e in rhs + ys + residuals))
     input_rates = {name: symbol for name, symbol in algebra.input_rates.items() if symbol in used}
     return StateEquations(
@@ -515,6 +527,7 @@ def _derive(
         inverted=tuple(algebra.inverted),
         singular_where=singular_where,
         domains=domains,
+        switching=switching,
         element_values=FrozenMap(algebra.element_values()),
     )
 
@@ -594,8 +607,8 @@ def _to_coenergy(
     rhs: list[sympy.Expr],
     ys: list[sympy.Expr],
     implicit: list[tuple[tuple[sympy.Symbol, ...], tuple[sympy.Expr, ...]]],
-) -> tuple[list[str], list[sympy.Symbol], list[sympy.Expr], list[sympy.Expr], list]:
-    """Storage states as co-energy variables ``X.e = X.q/C``, ``X.f = X.p/I``."""
+) -> tuple[list[str], list[sympy.Symbol], list[sympy.Expr], list[sympy.Expr], list, dict[sympy.Symbol, sympy.Expr]]:
+    """Storage states as co-energy variables ``X.e = X.q/C``, ``X.f = X.p/I``, and the replacement of the states."""
     aux = {a.name for a in model.aux_states}
     new_names, new_symbols, scale = [], [], {}
     for name, symbol in zip(states, symbols):
@@ -621,7 +634,7 @@ def _to_coenergy(
     for symbol, expression in zip(symbols, rhs):
         converted = expression.xreplace(mapping)
         out.append(budget.expand(converted / scale[symbol][0]) if symbol in scale else converted)
-    return new_names, new_symbols, out, [y.xreplace(mapping) for y in ys], implicit
+    return new_names, new_symbols, out, [y.xreplace(mapping) for y in ys], implicit, mapping
 
 
 def _used_parameters(algebra: SympyAlgebra, used: set[sympy.Basic]) -> dict[sympy.Symbol, float | None]:

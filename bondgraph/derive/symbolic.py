@@ -24,6 +24,7 @@ from sympy.solvers.solveset import NonlinearError
 from ..elements import Element
 from ..errors import ModelError
 from ..expr import TIME
+from ..functions import nonsmooth_points
 from ..model import BondGraph
 from ..variables import EFFORT, FLOW, derivative_name
 from . import budget
@@ -65,8 +66,9 @@ class SympyAlgebra:
         self.inverted: list[str] = []  # elements whose law is inverted numerically
         self._group: dict[sympy.Symbol, int] = {}
         self._group_rates: dict[int, dict[sympy.Symbol, sympy.Expr]] = {}
-        self.origins: dict[sympy.Expr, LawOrigin] = {}  # restricted-domain subexpressions by law
+        self.origins: dict[sympy.Expr, LawOrigin] = {}  # restricted-domain and nonsmooth subexpressions by law
         self._restricted: dict[tuple[sympy.Expr, sympy.Symbol], tuple[sympy.Expr, ...]] = {}
+        self._nonsmooth: dict[tuple[sympy.Expr, sympy.Symbol], tuple[sympy.Expr, ...]] = {}
 
     def with_states(self, states: Sequence[str]) -> SympyAlgebra:
         """A fresh algebra for ``states`` that keeps the laws already parsed and inverted."""
@@ -128,11 +130,24 @@ class SympyAlgebra:
     def parameter(self, element: Element) -> sympy.Expr:
         if element.name not in self._parameters:
             self._parameters[element.name] = self.table.value_of(element)
+            self._note_value(element, self._parameters[element.name])
         value = self._parameters[element.name]
         if value is None:
             raise ModelError(f"element {element.name!r} ({element.kind}): expected a value, found none",
                              element=element.name)
         return value
+
+    def _note_value(self, element: Element, value: sympy.Expr | None) -> None:
+        """Remember the element whose value or modulus each nonsmooth function of ``value`` comes from."""
+        if value is None or value.is_Symbol:
+            return
+        points = nonsmooth_points([value], value.free_symbols)
+        if points:
+            primary = element.spec.parameter_field
+            field = primary if getattr(element, primary) is not None else "modulus"
+            origin = LawOrigin(element.name, str(element.parameter), field=field)
+            for point in points:
+                self.origins.setdefault(point.node, origin)
 
     def element_values(self) -> dict[str, sympy.Expr]:
         """The parameter of each element used whose kind restricts its values (its ``admissible`` rule)."""
@@ -158,18 +173,25 @@ class SympyAlgebra:
             if value is not None:
                 for node, _, _ in restricted_nodes(value, {argument}):
                     self.origins.setdefault(node, origin)
+                for point in nonsmooth_points([value], value.free_symbols):
+                    self.origins.setdefault(point.node, origin)
                 return value
         law, symbol = self.law(element, law_field)
         self._note_origins(law, symbol, argument, origin)
         return law.xreplace({symbol: argument})
 
     def _note_origins(self, law: sympy.Expr, symbol: sympy.Symbol, argument: sympy.Expr, origin: LawOrigin) -> None:
-        """Remember which law each restricted-domain function of the equations comes from."""
+        """Remember which law each restricted-domain and nonsmooth function of the equations comes from."""
         key = (law, symbol)
         if key not in self._restricted:
             self._restricted[key] = tuple(node for node, _, _ in restricted_nodes(law, {symbol}))
+            self._nonsmooth[key] = tuple({p.node: None for p in nonsmooth_points([law], law.free_symbols)})
         for node in self._restricted[key]:
             self.origins.setdefault(node.xreplace({symbol: argument}), origin)
+        for node in self._nonsmooth[key]:
+            placed = node.xreplace({symbol: argument})  # sign(-v) is -sign(v): note the calls it holds
+            for point in nonsmooth_points([placed], placed.free_symbols):
+                self.origins.setdefault(point.node, origin)
 
     def apply_inverse(self, element: Element, law_field: str, value: sympy.Expr) -> sympy.Expr:
         inverse = self.inverse(element, law_field)
@@ -189,6 +211,7 @@ class SympyAlgebra:
         law, symbol = self.law(element, law_field)
         unknown = sympy.Symbol(f"z_{element.name}{'' if law_field == 'law' else '_e'}", real=True)
         self.inverted.append(element.name)
+        self._note_origins(law, symbol, unknown, LawOrigin(element.name, str(getattr(element, law_field))))
         self._add_implicit((unknown,), (law.xreplace({symbol: unknown}) - value,))
         return unknown
 

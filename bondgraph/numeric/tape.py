@@ -11,7 +11,7 @@ import sympy
 
 from ..derive.equations import StateEquations
 from ..expr import TIME
-from ..functions import FUNCTIONS, STEP
+from ..functions import FUNCTIONS
 from .once import PerEquations
 from .values import finite_float
 
@@ -28,7 +28,7 @@ __all__ = ["TAPE_STATES", "TapeFunctions", "affine_by_tape", "tape_linearization
 # by lambdify as before.
 
 _ADD, _MUL, _POWER, _VARIABLE_POWER = "add", "mul", "pow", "variable pow"
-_CONSTANT, _AFFINE, _NONLINEAR, _UNDECIDED = 0, 1, 2, 3  # how a node depends on the variables
+_CONSTANT, _AFFINE, _NONLINEAR = 0, 1, 2  # how a node depends on the variables
 
 
 @dataclass(frozen=True)
@@ -37,14 +37,13 @@ class _Unary:
 
     value: Callable[[np.ndarray], np.ndarray]
     slope: Callable[[np.ndarray, np.ndarray], np.ndarray]
-    kink: bool = False  # slope 0 by the kink-safe convention: affine models may still hold it
 
 
 _X = sympy.Symbol("x", real=True)
 #: The functions of the function table whose nodes hold one argument, with their numpy values and
 #: slopes (a step ``Heaviside(x, 1)`` holds its value at 0 too: it is left to lambdify).
 _UNARIES: dict[type, _Unary] = {
-    f.node: _Unary(f.numeric, f.slope, kink=f.kink == STEP)
+    f.node: _Unary(f.numeric, f.slope)
     for f in FUNCTIONS.values()
     if f.node is not None and f.slope is not None and len(f.symbolic(_X).args) == 1
 }
@@ -135,14 +134,8 @@ class _Graph:
         if kind is _ADD:
             return max(first, second)
         if kind is _MUL:
-            if _UNDECIDED in (first, second):
-                return _UNDECIDED
             return max(first, second) if min(first, second) == _CONSTANT else _NONLINEAR
-        if kind is _POWER and first == _UNDECIDED:
-            return _UNDECIDED
-        if isinstance(kind, _Unary) and kind.kink:
-            return _UNDECIDED
-        return _NONLINEAR
+        return _NONLINEAR  # a function of a variable: sign too, whose slope is 0 but which jumps
 
 
 class _Program:
@@ -313,14 +306,13 @@ class _Tape:
         v[first:first + len(self.ps)] = [parameters.get(p, np.nan) for p in self.ps]
         return v
 
-    def affine(self) -> bool | None:
+    def affine(self) -> bool:
         """Whether every rate and output is affine in the states and inputs with constant coefficients
-        and no time; None when a kink (``sign``) leaves it to the symbolic Jacobian."""
+        and no time."""
         roots = self.rhs + self.outputs
         if any(0 in self.graph.depends[r] for r in roots):  # the time is leaf 0
             return False
-        linearity = max((self.graph.linearity[r] for r in roots), default=_CONSTANT)
-        return None if linearity == _UNDECIDED else linearity <= _AFFINE
+        return max((self.graph.linearity[r] for r in roots), default=_CONSTANT) <= _AFFINE
 
 
 class TapeFunctions:
@@ -377,8 +369,8 @@ def _built(eqs: StateEquations) -> _Tape | None:
 
 def affine_by_tape(eqs: StateEquations) -> bool | None:
     """Whether the rates and outputs are affine in the states and inputs with constant coefficients
-    (no time), read from the tape; None when the tape cannot tell (an algebraic loop, a function it
-    does not hold, or a kink)."""
+    (no time), read from the tape; None when there is no tape (an algebraic loop, a function it
+    does not hold)."""
     tape = tape_of(eqs)
     return None if tape is None else tape.affine()
 

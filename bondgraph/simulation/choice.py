@@ -77,6 +77,7 @@ __all__ = [
     "default_atol",
     "is_linear_time_invariant",
     "midpoint_step",
+    "nonsmooth_reason",
     "start_eigenvalues",
 ]
 
@@ -304,7 +305,14 @@ def _regular_solver(jacobian: Any) -> Callable[[np.ndarray], np.ndarray] | None:
 
 
 def is_linear_time_invariant(eqs: StateEquations) -> bool:
-    """True when the rates and outputs are affine in the states and inputs, with constant coefficients."""
+    """True when the rates and outputs are affine in the states and inputs, with constant coefficients.
+
+    Never for a model with a nonsmooth law (:attr:`StateEquations.switching`):
+    the slope of ``sign`` is 0 on either side of its jump, yet the model is
+    not linear.
+    """
+    if eqs.switching:
+        return False
     verdict = affine_by_tape(eqs)  # no symbolic Jacobian for a model the tape holds
     if verdict is not None:
         return verdict
@@ -317,6 +325,24 @@ def is_linear_time_invariant(eqs: StateEquations) -> bool:
             if entry.free_symbols & variables:
                 return False
     return True
+
+
+def nonsmooth_reason(eqs: StateEquations) -> str | None:
+    """Why ``eqs`` is not linear although its Jacobian may look constant: its nonsmooth laws; None if none.
+
+    Examples
+    --------
+    >>> from bondgraph import BondGraph, derive_equations
+    >>> bg = BondGraph("dry").add("J", "1").add("M", "I", value=1.0).add("Rf", "R", law="0.1*sign(f)")
+    >>> for a, b in [("J", "M"), ("J", "Rf")]:
+    ...     _ = bg.connect(a, b)
+    >>> print(nonsmooth_reason(derive_equations(bg)))
+    nonsmooth, never linear: the law '0.1*sign(f)' of element 'Rf' has sign(M.p/M), which jumps where M.p/M = 0
+    """
+    if not eqs.switching:
+        return None
+    first, more = eqs.switching[0].describe(), len(eqs.switching) - 1
+    return f"nonsmooth, never linear: {first}" + (f" (and {more} more)" if more else "")
 
 
 def constant_inputs(names: Sequence[str], u: InputSpec, start: float) -> dict[str, float] | None:

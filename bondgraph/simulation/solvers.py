@@ -27,6 +27,7 @@ stiff: fastest decay rate 2 1/s over 600 s: max(-Re lambda)*T = 1.2e+03 exceeds 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
@@ -78,6 +79,7 @@ from .choice import (
     default_atol,
     is_linear_time_invariant,
     midpoint_step,
+    nonsmooth_reason,
     start_eigenvalues,
 )
 from .progress import progress_callback
@@ -421,8 +423,8 @@ def simulate(
         )
     if method == MIDPOINT_METHOD:
         linear = _exact_linear(eqs, parameters) if is_linear_time_invariant(eqs) else None
-        return _simulate_midpoint(numeric_model(eqs, parameters), eqs.model.name, t, x0, u, t_eval, max_step, linear,
-                                  budget)
+        return _noted(eqs, _simulate_midpoint(numeric_model(eqs, parameters), eqs.model.name, t, x0, u, t_eval,
+                                              max_step, linear, budget))
     if method == "control":
         system, name = _exact_linear(eqs, parameters), eqs.model.name
         return _simulate_linear(system, t, x0, u, t_eval, "given by the caller", name, budget)
@@ -438,10 +440,17 @@ def simulate(
             )
     model = numeric_model(eqs, parameters)
     lossless = not any(e.spec.is_resistor for e in eqs.model.elements)
-    return _simulate_ivp(
+    result = _simulate_ivp(
         model, eqs.model.name, t, x0, u, method, rtol, atol, t_eval, max_step, lossless=lossless, progress=progress,
         budget=budget,
     )
+    return _noted(eqs, result) if method is None else result
+
+
+def _noted(eqs: StateEquations, result: SimulationResult) -> SimulationResult:
+    """``result`` with its method's reason led by the nonsmooth laws of ``eqs``, if it has any."""
+    note = nonsmooth_reason(eqs)
+    return result if note is None else dataclasses.replace(result, method_reason=f"{note}; {result.method_reason}")
 
 
 def _simulate_midpoint(

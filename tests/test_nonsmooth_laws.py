@@ -17,7 +17,8 @@ import math
 import numpy as np
 import pytest
 
-from bondgraph import BondGraph, derive_equations, monte_carlo, simulate, sweep
+from bondgraph import BondGraph, derive_equations, monte_carlo, simulate, sweep, symbolic_transfer_function
+from bondgraph.errors import ModelError, ParameterError
 from bondgraph.simulation.choice import is_linear_time_invariant
 
 FRICTION = 0.1
@@ -125,11 +126,56 @@ def test_a_kink_of_constants_only_is_smooth(law: str) -> None:
     assert eqs.switching == () and is_linear_time_invariant(eqs)
 
 
+def test_a_symbolic_transfer_function_of_a_nonsmooth_law_is_refused() -> None:
+    eqs = derive_equations(damped("c*sign(f)", c=0.5), outputs=["v.f"])
+    with pytest.raises(ModelError, match=r"element 'R1'.*sign\(M\.p/M\)") as caught:
+        symbolic_transfer_function(eqs)
+    assert caught.value.element == "R1"
+    assert symbolic_transfer_function(derive_equations(damped("c*f", c=0.5), outputs=["v.f"])) != 0
+
+
 def test_a_smooth_model_is_still_linear() -> None:
     bg = damped("c*f", c=0.5)
     assert is_linear_time_invariant(derive_equations(bg))
     result = simulate(derive_equations(bg), 1.0, u={"u": 1.0})
     assert result.method == "control"
+
+
+# -- linearizing at a switching point -----------------------------------------------------------------------
+
+
+def dashpot(law: str) -> BondGraph:
+    """A mass M = 2 kg with a resistor of law ``law``: dp/dt = -law(p/2)."""
+    bg = BondGraph("dashpot").add("v", "1").add("M", "I", value=2.0).add("R1", "R", law=law)
+    bg.connect("v", "M")
+    bg.connect("v", "R1")
+    return bg
+
+
+def test_linearizing_at_the_kink_of_abs_takes_the_side_it_is_told_and_says_so() -> None:
+    """0.3|v| + 0.5 v with v = p/2: slope -(0.5 + 0.3)/2 = -0.4 on the right, -(0.5 - 0.3)/2 = -0.1 on the left."""
+    eqs = derive_equations(dashpot("0.3*abs(f) + 0.5*f"))
+    right, left = eqs.linearize(at={"M.p": 0.0}, side="right"), eqs.linearize(at={"M.p": 0.0}, side="left")
+    assert right.A[0, 0] == pytest.approx(-0.4) and left.A[0, 0] == pytest.approx(-0.1)
+    assert any("right side" in note and "abs(M.p/M)" in note and "'R1'" in note for note in right.notes)
+    assert any("left side" in note for note in left.notes)
+    assert eqs.linearize(at={"M.p": 0.0}).A[0, 0] == pytest.approx(-0.25)  # the mean, as its note says
+    assert eqs.linearize(at={"M.p": 2.0}, side="left").notes == ()  # away from the kink: no side to take
+
+
+def test_linearizing_at_the_jump_of_sign_is_refused_unless_told_the_side(oscillator) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(ParameterError, match=r"element 'Rf'.*sign\(M\.p/M\).*jumps.*side=") as caught:
+        oscillator.linearize(at={"M.p": 0.0, "K.q": 1.0})
+    assert caught.value.element == "Rf"
+    for side in ("right", "left"):  # F sign(v) is constant on either side: only the spring is left
+        system = oscillator.linearize(at={"M.p": 0.0, "K.q": 1.0}, side=side)
+        np.testing.assert_allclose(system.A, [[0.0, -1.0], [1.0, 0.0]])
+        assert any(f"{side} side" in note and "sign(M.p/M)" in note for note in system.notes)
+    away = oscillator.linearize(at={"M.p": 0.5, "K.q": 1.0})  # off the jump: slope 0, nothing to say
+    np.testing.assert_allclose(away.A, [[0.0, -1.0], [1.0, 0.0]])
+    assert away.notes == ()
+    with pytest.raises(ParameterError, match="side"):
+        oscillator.linearize(at={"M.p": 0.5}, side="up")
 
 
 def test_the_element_of_a_nonsmooth_modulus_and_of_a_law_in_coenergy_variables_is_named() -> None:

@@ -12,16 +12,13 @@ the slopes jump is the function table's (:mod:`bondgraph.functions`).
 
 from __future__ import annotations
 
-import itertools
-
 import sympy
 
 from ..functions import CORNER, TIE, difference_quotient, difference_step, function_of, nodes
 
-__all__ = ["at_kink", "derivative", "kink_note", "kinks"]
+__all__ = ["derivative", "kink_note"]
 
-#: The functions whose slope jumps somewhere, and those among them whose arguments meet there (min, max).
-_KINKS = nodes(lambda f: f.kink is not None)
+#: The functions whose arguments meet at their kink (min, max).
 _TIES = nodes(lambda f: f.kink == TIE)
 
 
@@ -73,38 +70,8 @@ def _difference(unevaluated: sympy.Derivative) -> sympy.Expr:
     return total
 
 
-def kinks(expressions: list[sympy.Expr]) -> list[sympy.Expr]:
-    """The nodes of ``expressions`` whose slope jumps somewhere (``abs``, ``sign``, ``min`` ...).
-
-    Examples
-    --------
-    >>> import sympy
-    >>> v = sympy.Symbol("v", real=True)
-    >>> kinks([v * sympy.Abs(v) + sympy.sign(v - 1)])
-    [Abs(v), sign(v - 1)]
-    """
-    found: dict[sympy.Expr, None] = {}
-    for expression in expressions:
-        for node in sorted(expression.atoms(*_KINKS), key=sympy.default_sort_key):
-            found.setdefault(node, None)
-    return list(found)
-
-
-def at_kink(node: sympy.Expr, values: dict[sympy.Basic, float]) -> bool:
-    """True when the kink ``node`` (of :func:`kinks`) is exactly at its kink at ``values``."""
-    function = function_of(node)
-    if function is not None and function.kink == TIE:
-        points = [arg.xreplace(values) for arg in node.args]
-        if not all(p.is_number and p.is_real for p in points):
-            return False
-        numbers = sorted(float(p) for p in points)
-        return any(b - a <= 1e-12 * max(1.0, abs(a)) for a, b in itertools.pairwise(numbers))
-    argument = node.args[0]
-    return bool(argument.free_symbols) and argument.xreplace(values) == 0
-
-
 def kink_note(node: sympy.Expr) -> str:
-    """How the derivative of ``node`` is taken at its kink, in words."""
+    """How the derivative of ``node`` (of a :class:`~bondgraph.functions.NonsmoothPoint`) is taken at its kink."""
     function = function_of(node)
     assert function is not None and function.kink is not None, "a node of kinks()"
     if function.kink == TIE:

@@ -310,17 +310,19 @@ class StateEquations:
 
     @located
     def linearize(
-        self, at: Mapping[str, float] | None = None, parameters: Mapping[str, float] | None = None
+        self, at: Mapping[str, float] | None = None, parameters: Mapping[str, float] | None = None,
+        *, side: str | None = None,
     ) -> LinearSystem:
         """Numeric ``A, B, C, D``: exact for a linear model, else the Jacobian at ``at``.
 
-        See :func:`bondgraph.numeric.linearize`.
+        See :func:`bondgraph.numeric.linearize` (and its ``side``, at the
+        switching point of a nonsmooth law).
         """
         from ..numeric import linearize
 
-        if at is None and parameters is None:
+        if at is None and parameters is None and side is None:
             return self._linear_system
-        return linearize(self, at, parameters)
+        return linearize(self, at, parameters, side=side)
 
     @cached_property
     def _linear_system(self) -> LinearSystem:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 
@@ -9,9 +10,10 @@ import numpy as np
 import sympy
 
 from ..checks import check_numbers, refusal
-from ..derive.derivatives import at_kink, kink_note, kinks
+from ..derive.derivatives import kink_note
 from ..derive.equations import StateEquations
 from ..derive.located import located
+from ..derive.switching import Switching
 from ..errors import AlgebraicLoopError, ParameterError
 from ..expr import TIME
 from ..functions import difference_quotient, difference_step
@@ -20,7 +22,7 @@ from .compiled import lambdified
 from .loops import LoopSolver
 from .values import parameter_values
 
-__all__ = ["linearize"]
+__all__ = ["SIDES", "linearize"]
 
 def _operating_point(
     eqs: StateEquations, at: Mapping[str, float] | None, extra_inputs: Sequence[sympy.Symbol]
@@ -105,11 +107,17 @@ def _to_float(value: sympy.Basic, where: str) -> float:
     return number
 
 
+#: The sides of a switching point :func:`linearize` may be told to take.
+SIDES = {"right": "its switching function just above 0", "left": "its switching function just below 0"}
+
+
 @located
 def linearize(
     eqs: StateEquations,
     at: Mapping[str, float] | None = None,
     parameters: Mapping[str, float] | None = None,
+    *,
+    side: str | None = None,
 ) -> LinearSystem:
     """The linear system of ``eqs``: exact if linear, else the Jacobian at ``at``.
 
@@ -120,24 +128,41 @@ def linearize(
         State and input values (and ``t``); missing ones are 0.
     parameters : mapping of str to float, optional
         Values that replace the model's own.
+    side : {"right", "left"}, optional
+        Where the operating point is at a switching point of a nonsmooth law
+        (:attr:`StateEquations.switching`: ``sign(v)`` at ``v = 0``), the
+        side whose slopes to take: ``"right"`` takes every such function as
+        it is where its switching function is just above 0 (``abs(v)`` as
+        ``v``, ``sign(v)`` as 1), ``"left"`` just below (``-v``, -1). Without
+        it, a kink (``abs``, ``min``, ``max``) takes the slope the notes of
+        the result name, and a jump (``sign``, ``heaviside``) is refused.
 
     Raises
     ------
     ParameterError
         If a parameter has no value, a value is not a finite number (numpy's
         count), ``at`` or ``parameters`` is not a mapping, or names something
-        the model does not have.
+        the model does not have; if the operating point is at the jump of a
+        law and no ``side`` is given, or ``side`` is not one of the two.
     """
+    if side is not None and side not in SIDES:
+        raise refusal("linearize: side", f"one of {', '.join(map(repr, SIDES))} or None", side, argument="side",
+                      wrong=not isinstance(side, str))
     values: dict[sympy.Basic, float] = dict(parameter_values(eqs, parameters))
     extra = list(eqs.derivative_symbols)
     values.update(_operating_point(eqs, at, extra))
     states = list(eqs.state_symbols)
     inputs = list(eqs.input_symbols) + extra
-    jac = eqs.jacobians
     if eqs.algebraic:
         values.update(zip(eqs.algebraic, _loop_values(eqs, values, states, inputs)))
-    notes = [kink_note(node) for node in kinks([*eqs.rhs, *eqs.output_rhs, *eqs.residuals])
-             if at_kink(node, values)]
+    switched = [switch for switch in eqs.switching if switch.point.at(values)]
+    notes: list[str] = []
+    if side is None:
+        _refuse_jumps(eqs, [switch for switch in switched if switch.jumps and _jumps_here(eqs, switch, values)], values)
+        notes = [kink_note(switch.point.node) for switch in switched]
+    elif switched:
+        eqs, notes = _on_side(eqs, switched, side)
+    jac = eqs.jacobians
     rhs, ys, gs = list(eqs.rhs), list(eqs.output_rhs), list(eqs.residuals)
     a, b, c, d = (
         _evaluate_derivatives(m, values, name, rows, columns, notes)
@@ -172,6 +197,65 @@ def linearize(
         notes=tuple(notes),
         name=eqs.model.name,
     )
+
+
+def _jumps_here(eqs: StateEquations, switch: Switching, values: Mapping[sympy.Basic, float]) -> bool:
+    """True when a row of ``eqs`` takes different values on the two sides of ``switch`` at ``values``.
+
+    ``sign(v)*sqrt(abs(v))`` holds a jump, yet is continuous at ``v = 0``: its
+    slope there is found as where a slope has no value.
+    """
+    node = switch.point.node
+    right, left = switch.point.branch("right"), switch.point.branch("left")
+    if right is None or left is None:
+        return True
+    for row in (*eqs.rhs, *eqs.output_rhs, *eqs.residuals):
+        if row.has(node):
+            above = complex(sympy.sympify(row.xreplace({node: right}).xreplace(values)).evalf())
+            below = complex(sympy.sympify(row.xreplace({node: left}).xreplace(values)).evalf())
+            if above != below:  # NaN included
+                return True
+    return False
+
+
+def _refuse_jumps(eqs: StateEquations, jumps: Sequence[Switching], values: Mapping[sympy.Basic, float]) -> None:
+    """Refuse an operating point at the jump of a law: the slope there is not a number."""
+    if not jumps:
+        return
+    first = jumps[0]
+    variables = {*eqs.state_symbols, *eqs.input_symbols, *eqs.derivative_symbols, *eqs.algebraic}
+    point = ", ".join(f"{s} = {values[s]:.6g}" for s in sorted(first.switching.free_symbols & variables, key=str))
+    raise ParameterError(
+        f"linearize: model {eqs.model.name!r}: at the operating point ({point}) {first.describe()}: the law has "
+        "no slope there; give side='right' or side='left' to take the slopes on one side, or another point",
+        ["at", "side", *([first.element] if first.element else [])], element=first.element or "",
+        argument="at",
+    )
+
+
+def _on_side(eqs: StateEquations, switched: Sequence[Switching], side: str) -> tuple[StateEquations, list[str]]:
+    """``eqs`` with each law at its switching point replaced by its expression on ``side``, and notes that say so."""
+    branches, notes = {}, []
+    for switch in switched:
+        branch = switch.point.branch(side)
+        if branch is None:
+            if switch.jumps:
+                raise ParameterError(
+                    f"linearize: model {eqs.model.name!r}: {switch.describe()} at the operating point, and its "
+                    f"sides are not one expression each; linearize at another point", ["at", "side"],
+                    element=switch.element or "", argument="side",
+                )
+            notes.append(kink_note(switch.point.node))
+            continue
+        branches[switch.point.node] = branch
+        notes.append(
+            f"{switch.describe()}: taken on its {side} side ({SIDES[side]}), as {sympy.sstr(branch)}"
+        )
+    if not branches:
+        return eqs, notes
+    rows = {name: sympy.ImmutableMatrix(getattr(eqs, name).xreplace(branches)) if getattr(eqs, name).shape[0]
+            else getattr(eqs, name) for name in ("rhs", "output_rhs", "residuals")}
+    return dataclasses.replace(eqs, **rows), notes
 
 
 def _loop_values(

@@ -260,8 +260,12 @@ class StepsExceededError(Exception):
         self.budget = budget
 
 
-def _counted(method: str, budget: Budget) -> type:
-    """The solve_ivp method class ``method`` that stops after ``budget.steps`` steps."""
+def _counted(method: str, budget: Budget, watch: Callable[[Any], bool] | None = None) -> type:
+    """The solve_ivp method class ``method`` that stops after ``budget.steps`` steps.
+
+    With ``watch``, the solver is shown to it before each step; when it
+    answers True the solver stops there, as failed, with what it has solved.
+    """
     import scipy.integrate
 
     base: Any = getattr(scipy.integrate, method)
@@ -273,6 +277,9 @@ def _counted(method: str, budget: Budget) -> type:
             nonlocal taken
             if taken >= allowed:  # the next step would be one too many
                 raise StepsExceededError(float(self.t), taken, np.array(self.y, dtype=float), budget)
+            if watch is not None and watch(self):
+                self.status = "failed"
+                return "stopped by its watch"
             taken += 1
             return base.step(self)
 
@@ -282,17 +289,19 @@ def _counted(method: str, budget: Budget) -> type:
 
 def integrate(
     fun: Callable[[float, np.ndarray], np.ndarray], span: tuple[float, float], y0: np.ndarray, method: str,
-    budget: Budget, **options: Any,
+    budget: Budget, watch: Callable[[Any], bool] | None = None, **options: Any,
 ) -> Any:
     """:func:`scipy.integrate.solve_ivp` with ``method`` under ``budget``.
 
     Raises :class:`StepsExceededError` when the solver would take a step past
     :attr:`Budget.steps`; the caller turns it into a
     :class:`~bondgraph.errors.BudgetError` with :func:`steps_error`.
+    ``watch(solver)``, if given, is asked before each step whether to stop
+    there (status -1, the solution so far kept).
     """
     from scipy.integrate import solve_ivp
 
-    return solve_ivp(fun, span, y0, method=_counted(method, budget), **options)
+    return solve_ivp(fun, span, y0, method=_counted(method, budget, watch), **options)
 
 
 def steps_error(

@@ -14,6 +14,18 @@ The method
     (``rtol = 1e-10`` unless the caller gives one).
     Any other model gets ``"RK45"``.
 
+Switching along the way
+    The start is not the whole span: a model can grow stiff as it moves (a
+    tank whose level law steepens as it empties). ``"RK45"`` chosen here is
+    watched (:class:`StiffnessWatch`): after each step, ``h |lambda|`` is
+    estimated from the last two stages, as Hairer's DOPRI5 does,
+    ``h |f(y_7) - f(y_6)| / |y_7 - y_6|``; when it stays near the method's
+    stability limit (above :data:`STABILITY_LIMIT`) for :data:`STIFF_STEPS` steps
+    out of a run, and more than :data:`SWITCH_STEPS` steps of that length
+    would remain, the steps are held by stability, not by accuracy, and the
+    simulation goes on from that time and state with ``"Radau"`` and the
+    model's Jacobian.
+
 The step of ``method="midpoint"``
     The implicit midpoint rule takes fixed steps (see
     :mod:`bondgraph.simulation.midpoint`): ``max_step`` when it is finite,
@@ -70,8 +82,12 @@ __all__ = [
     "MIDPOINT_METHOD",
     "MIDPOINT_STEPS_PER_PERIOD",
     "SPARSE_STATES",
+    "STABILITY_LIMIT",
     "STIFFNESS_SPAN",
     "STIFF_METHOD",
+    "STIFF_STEPS",
+    "SWITCH_STEPS",
+    "StiffnessWatch",
     "choose_method",
     "constant_inputs",
     "default_atol",
@@ -95,6 +111,17 @@ CONSERVATIVE_RTOL = 1e-10
 
 SPARSE_STATES = 200
 """From this many states on, a sparse Jacobian is kept sparse for the choices and the solver."""
+
+STABILITY_LIMIT = 2.5
+"""``h |lambda|`` above which RK45 is held by its stability (its boundary is at 3.3 on the real axis).
+
+An accurate step at the default tolerances has ``h |lambda|`` of a few hundredths; a step held by
+stability settles near 3.
+"""
+STIFF_STEPS = 15
+"""Steps at the stability limit, each fewer than 6 steps after the one before, that make a model stiff."""
+SWITCH_STEPS = 500
+"""The least steps of the current length still needed to the end of the span for a switch to pay."""
 
 _CONDITION_LIMIT = 1e8
 _SCALE_FLOOR = 1e-6
@@ -150,6 +177,71 @@ def choose_method(
             "keeps the energy"
         )
     return EXPLICIT_METHOD, f"not stiff: {facts}, at most {STIFFNESS_SPAN:g}"
+
+
+class StiffnessWatch:
+    """Watches RK45 for steps held by stability; answers True when it should give way to an implicit method.
+
+    Called with the solver before each of its steps (see
+    :func:`~bondgraph.simulation.budget.integrate`); when it answers True,
+    :attr:`time`, :attr:`state`, :attr:`step` and :attr:`estimate` say
+    where and why. See the module docstring.
+
+    Examples
+    --------
+    ``dx/dt = -1000 (x - cos t)``, smooth after its first milliseconds, holds
+    RK45 at ``h |lambda| = 3``, ``h = 3e-3`` s:
+
+    >>> import numpy as np
+    >>> from scipy.integrate import RK45
+    >>> solver = RK45(lambda t, x: -1000 * (x - np.cos(t)), 0.0, np.array([0.0]), 10.0, rtol=1e-6)
+    >>> watch = StiffnessWatch(10.0)
+    >>> while not watch(solver):
+    ...     _ = solver.step()
+    >>> f"{watch.estimate:.2g}", f"{watch.step:.2g}", watch.time < 0.1
+    ('3', '0.003', True)
+    """
+
+    def __init__(self, end: float) -> None:
+        self.end = end
+        self.time = math.nan
+        self.state = np.zeros(0)
+        self.step = math.nan
+        self.estimate = math.nan
+        self._stiff = 0  # steps at the limit in the current run
+        self._since = 0  # steps since the last one at the limit
+
+    def __call__(self, solver: Any) -> bool:
+        h = getattr(solver, "h_previous", None)
+        if h is None or getattr(solver, "K", None) is None:
+            return False
+        stages = solver.K
+        last = solver.A[-1]  # the coefficients of the last stage, whose point is at t + h
+        sixth = solver.y_old + h * (last @ stages[: last.size])
+        denominator = float(np.sum((solver.y - sixth) ** 2))
+        numerator = float(np.sum((stages[-1] - stages[-2]) ** 2))
+        if not (denominator > 0 and math.isfinite(numerator)):
+            return False
+        estimate = abs(h) * math.sqrt(numerator / denominator)
+        if estimate > STABILITY_LIMIT:
+            self._stiff, self._since = self._stiff + 1, 0
+        else:
+            self._since += 1
+            if self._since >= 6:
+                self._stiff = 0
+        if self._stiff < STIFF_STEPS or (self.end - solver.t) < SWITCH_STEPS * abs(h):
+            return False
+        self.time, self.state = float(solver.t), np.array(solver.y, dtype=float)
+        self.step, self.estimate = abs(float(h)), estimate
+        return True
+
+    def reason(self, before: str) -> str:
+        """The method reason of a simulation that switched here, after the reason ``before`` of the start."""
+        return (
+            f"switched from {EXPLICIT_METHOD} to {STIFF_METHOD} at t = {self.time:.6g}: the step fell to "
+            f"{self.step:.3g} s, held at the stability limit (h |lambda| = {self.estimate:.3g} for "
+            f"{STIFF_STEPS} steps; stiff); at the start, {before}"
+        )
 
 
 def midpoint_step(eigenvalues: np.ndarray | None, span: float) -> tuple[float, str]:

@@ -71,8 +71,11 @@ from .choice import (
     CONSERVATIVE_METHOD,
     CONSERVATIVE_RTOL,
     DEFAULT_RTOL,
+    EXPLICIT_METHOD,
     MIDPOINT_METHOD,
     SPARSE_STATES,
+    STIFF_METHOD,
+    StiffnessWatch,
     choose_method,
     constant_inputs,
     default_atol,
@@ -611,12 +614,28 @@ def _simulate_ivp(
         return value
 
     options: dict[str, Any] = {"rtol": rtol, "atol": tolerance, "max_step": max_step, "t_eval": times}
+    def jac(time: float, x: np.ndarray) -> Any:
+        return slope(time, finite(time, x), inputs_at(time))
+
     if method in _IMPLICIT:
-        options["jac"] = lambda time, x: slope(time, finite(time, x), inputs_at(time))
+        options["jac"] = jac
+    watch = StiffnessWatch(end) if chosen and method == EXPLICIT_METHOD else None
     completed = False
+    parts: list[tuple[str, Any]] = []
     try:
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            solution = integrate(rate, (start, end), state, method, steps_budget, **options)
+            solution = integrate(rate, (start, end), state, method, steps_budget, watch=watch, **options)
+            parts.append((method, solution))
+            if watch is not None and solution.status < 0 and math.isfinite(watch.time):
+                reason, method = watch.reason(reason), STIFF_METHOD
+                later = None if times is None else times[times > watch.time]
+                if later is None or later.size:
+                    options.update(jac=jac, t_eval=later)
+                    stiff_budget = _solver_budget(name, budget, method, state.size, rows, later, sparse)
+                    solution = integrate(rate, (watch.time, end), watch.state, method, stiff_budget, **options)
+                    parts.append((method, solution))
+                else:  # no report time after the switch: the span ends at the last one
+                    solution.status, solution.message = 0, "The solver successfully reached the end of the span."
         completed = solution.status == 0
     except _NonFiniteError as error:
         raise DomainError(
@@ -644,9 +663,39 @@ def _simulate_ivp(
             f"{solution.message} (largest state then: |{model.states[worst]}| = {last[worst]:.3g}; "
             "the solution may blow up there)"
         )
-    stats = {"nfev": int(solution.nfev), "njev": int(solution.njev), "nlu": int(solution.nlu),
-             "steps": max(0, len(solution.t) - 1) if times is None else -1}
-    return _result(model, name, solution.t, solution.y, inputs, method, reason, True, str(solution.message), stats)
+    stats = _stats(parts, times is None)
+    t_all, x_all = _joined(parts, times is None)
+    return _result(model, name, t_all, x_all, inputs, method, reason, True, str(solution.message), stats)
+
+
+def _stats(parts: Sequence[tuple[str, Any]], steps_kept: bool) -> dict[str, int]:
+    """The solver statistics of one solution or of the parts of a switched one.
+
+    ``nfev``, ``njev``, ``nlu`` and ``steps`` (-1 when the report times hide
+    them) are the totals; after a switch each part's are kept too, as
+    ``RK45.nfev``, ``Radau.nfev``, ...
+    """
+    counts: dict[str, int] = {"nfev": 0, "njev": 0, "nlu": 0, "steps": 0}
+    for method, solution in parts:
+        own = {"nfev": int(solution.nfev), "njev": int(solution.njev), "nlu": int(solution.nlu),
+               "steps": max(0, len(solution.t) - 1) if steps_kept else -1}
+        for key, value in own.items():
+            counts[key] += value
+            if len(parts) > 1:
+                counts[f"{method}.{key}"] = value
+    if not steps_kept:
+        counts["steps"] = -1
+    return counts
+
+
+def _joined(parts: Sequence[tuple[str, Any]], steps_kept: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The times and states of the parts of a solution, one after the other (a switch's time once)."""
+    times, states = [], []
+    for k, (_, solution) in enumerate(parts):
+        skip = 1 if k and steps_kept and solution.t.size else 0  # the first time of a later part is the switch
+        times.append(np.asarray(solution.t)[skip:])
+        states.append(np.asarray(solution.y).reshape(-1, solution.t.size)[:, skip:])
+    return np.concatenate(times), np.concatenate(states, axis=1)
 
 
 #: Bytes per element of the matrices an implicit solver keeps with a dense Jacobian (the Jacobian, the

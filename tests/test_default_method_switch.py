@@ -48,18 +48,18 @@ def test_the_settled_volume_is_a_millionth_of_the_start() -> None:
     assert math.isclose(SETTLED, 1e-6, rel_tol=1e-12)
 
 
-def test_a_tank_that_grows_stiff_switches_to_radau_and_finishes_in_few_evaluations() -> None:
+def test_a_tank_that_grows_stiff_switches_to_lsoda_and_finishes_in_few_evaluations() -> None:
     """RK45 alone takes over 600 000 evaluations to t = 15 (it stops at its budget of steps here)."""
     eqs = derive_equations(tank())
     result = simulate(eqs, 20.0, x0={"T.q": 1.0}, u={"u": FEED}, max_steps=5000)
-    assert result.method == "Radau"
-    assert result.method_reason.startswith("switched from RK45 to Radau at t = ")
+    assert result.method == "LSODA"
+    assert result.method_reason.startswith("switched from RK45 to LSODA at t = ")
     assert "stiff" in result.method_reason and "the step fell to" in result.method_reason
     assert "at the start, not stiff" in result.method_reason
     stats = result.stats
     assert stats["nfev"] <= 20_000
-    assert stats["nfev"] == stats["RK45.nfev"] + stats["Radau.nfev"] > stats["RK45.nfev"] > 0
-    assert stats["steps"] == stats["RK45.steps"] + stats["Radau.steps"] == result.t.size - 1
+    assert stats["nfev"] == stats["RK45.nfev"] + stats["LSODA.nfev"] > stats["RK45.nfev"] > 0
+    assert stats["steps"] == stats["RK45.steps"] + stats["LSODA.steps"] == result.t.size - 1
     assert np.all(np.diff(result.t) > 0)  # the switch's time once
     assert result.t[0] == 0.0 and result.t[-1] == 20.0
     expected = reference(result.t)
@@ -70,7 +70,7 @@ def test_a_tank_that_grows_stiff_switches_to_radau_and_finishes_in_few_evaluatio
 def test_a_switch_keeps_the_report_times_on_both_sides() -> None:
     times = np.linspace(0.0, 20.0, 41)
     result = simulate(derive_equations(tank()), 20.0, x0={"T.q": 1.0}, u={"u": FEED}, t_eval=times, max_steps=5000)
-    assert result.method == "Radau"
+    assert result.method == "LSODA"
     switched = float(result.method_reason.split("at t = ")[1].split(":")[0])
     assert 0.0 < switched < 20.0
     np.testing.assert_array_equal(result.t, times)
@@ -118,3 +118,16 @@ def test_a_fast_oscillator_held_by_accuracy_is_not_switched() -> None:
         bg.connect("J", head)
     result = simulate(derive_equations(bg), 10.0, x0={"K.q": 1.0})
     assert result.method == "RK45" and "switched" not in result.method_reason
+
+
+def test_the_benchmark_judges_each_nonlinear_model_by_its_ratio_to_the_fastest_scipy_method() -> None:
+    from benchmarks import run
+    from benchmarks.bench_stiffness import CASES
+    from benchmarks.common import RunResult
+
+    seconds = {"1.default": 0.03, "1.fastest": 0.01, "2.default": 0.05, "2.fastest": 0.01}
+    measured = run.Measurement([RunResult(seconds, {}, 100.0, "ok", dict(seconds))], 600.0)
+    rows = run.stiffness_rows(run.Rows({"stiffness": measured}, "cpu"))
+    assert len(rows) == len(CASES) >= 12
+    assert [run.verdict(row) for row in rows[:3]] == ["met", "MISSED by 1.67x", "MISSED (failed)"]
+    assert all(row.number == 15 and row.limit == 3.0 for row in rows)

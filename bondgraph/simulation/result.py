@@ -50,7 +50,9 @@ class SimulationResult:
         The solver's statistics: ``nfev`` (right-hand side evaluations),
         ``njev`` (Jacobians), ``nlu`` (LU decompositions) and ``steps``
         (accepted steps, -1 when the report times hide them); empty for the
-        exact linear response.
+        exact linear response. After the default RK45 switched to LSODA
+        (see :attr:`method_reason`) they are the totals, and each part's
+        are kept as ``RK45.nfev``, ``LSODA.nfev``, ...
 
     The result is read-only: its arrays cannot be written, also after
     pickling or copying it. The arguments are checked: ``x``, ``u`` and ``y``

@@ -74,7 +74,7 @@ from .choice import (
     EXPLICIT_METHOD,
     MIDPOINT_METHOD,
     SPARSE_STATES,
-    STIFF_METHOD,
+    SWITCH_METHOD,
     StiffnessWatch,
     choose_method,
     constant_inputs,
@@ -288,8 +288,10 @@ def simulate(
         model with linear storages to round-off; see
         :mod:`bondgraph.simulation.midpoint`). Default: the exact response for a linear,
         time-invariant model whose inputs are constant over the span, else
-        chosen from the stiffness at the start (see
-        :mod:`bondgraph.simulation.choice`).
+        chosen from the stiffness at the start; RK45 chosen so goes on with
+        LSODA from where its steps are held by stability, when the model
+        grows stiff along the way, each part under its own ``max_steps``
+        (see :mod:`bondgraph.simulation.choice`).
     rtol, atol : float
         Tolerances of the solver. Default ``rtol``: ``1e-8``, and ``1e-10``
         for a conservative model when the method is chosen here. Default ``atol``: ``rtol/100`` times each
@@ -627,7 +629,7 @@ def _simulate_ivp(
             solution = integrate(rate, (start, end), state, method, steps_budget, watch=watch, **options)
             parts.append((method, solution))
             if watch is not None and solution.status < 0 and math.isfinite(watch.time):
-                reason, method = watch.reason(reason), STIFF_METHOD
+                reason, method = watch.reason(reason), SWITCH_METHOD
                 later = None if times is None else times[times > watch.time]
                 if later is None or later.size:
                     options.update(jac=jac, t_eval=later)

@@ -210,6 +210,13 @@ def worker_tilt(calls: int) -> None:
     emit("rhs_hand", per["wall"][1], per["cpu"][1])
 
 
+def worker_stiffness(repeats: int) -> None:
+    """Target 15: each nonlinear model's default simulation against the fastest scipy method at its accuracy."""
+    from benchmarks import bench_stiffness
+
+    bench_stiffness.worker(repeats)
+
+
 HEAVY_MODULES = ("sympy", "numpy", "scipy", "networkx", "control", "matplotlib")
 
 
@@ -239,6 +246,7 @@ WORKERS: dict[str, Callable[[int], None]] = {
     "cubic": worker_cubic,
     "linear_simulation": worker_linear_simulation,
     "tilt": worker_tilt,
+    "stiffness": worker_stiffness,
 }
 
 
@@ -278,6 +286,8 @@ def plan(full: bool) -> list[Job]:
             "linear_simulation", {"n": SYMBOLIC_N}),
         Job("tilt", "tilt mechanism", (12,), HERE, "tilt", {"n": RHS_CALLS}),
         Job("import", "import bondgraph", (13,), HERE, "import"),
+        Job("stiffness", "nonlinear models: default method / fastest scipy method", (15,), HERE, "stiffness",
+            {"n": 3 if full else 1}),
     ]
     return jobs
 
@@ -612,6 +622,14 @@ def simulation_rows(rows: Rows) -> list[Row]:
     ]
 
 
+def stiffness_rows(rows: Rows) -> list[Row]:
+    """Target 15: on each nonlinear model, the default's time over the fastest scipy method's at its accuracy."""
+    from benchmarks.bench_stiffness import CASES, LIMIT
+
+    return [rows.ratio(15, f"15. {case.name}: default / fastest scipy at its error", LIMIT, "stiffness",
+                       f"{k}.default", f"{k}.fastest") for k, case in enumerate(CASES, start=1)]
+
+
 # -- target 14: the peers, read from compare_peers.py's JSON -----------------------------------
 CELL = re.compile(r"^\s*([0-9.eE+-]+)\s*\(\s*([0-9.eE+-]+)\s*\)\s*$")
 """A compare_peers.py time cell: ``wall (cpu)``."""
@@ -707,7 +725,7 @@ def all_rows(results: Mapping[str, Measurement], clock: str, full: bool,
     out = numeric_rows(rows, full) + symbolic_rows(rows) + simulation_rows(rows)
     if full or peers is not None:
         out += peer_rows(peers, clock, peers_timeout)
-    return out
+    return out + stiffness_rows(rows)
 
 
 def machine_facts() -> dict[str, Any]:

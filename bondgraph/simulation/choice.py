@@ -19,7 +19,8 @@ Switching along the way
     tank whose level law steepens as it empties). ``"RK45"`` chosen here is
     watched (:class:`StiffnessWatch`): after each step, ``h |lambda|`` is
     estimated from the last two stages, as Hairer's DOPRI5 does,
-    ``h |f(y_7) - f(y_6)| / |y_7 - y_6|``; when it stays near the method's
+    ``h |f(y_7) - f(y_6)| / |y_7 - y_6|`` (at one step in :data:`SAMPLED`
+    until one is at the limit, then at each); when it stays near the method's
     stability limit (above :data:`STABILITY_LIMIT`) for :data:`STIFF_STEPS` steps
     out of a run, and more than :data:`SWITCH_STEPS` steps of that length
     would remain, the steps are held by stability, not by accuracy, and the
@@ -89,6 +90,7 @@ __all__ = [
     "SPARSE_STATES",
     "STABILITY_LIMIT",
     "STIFFNESS_SPAN",
+    "SAMPLED",
     "STIFF_METHOD",
     "STIFF_STEPS",
     "SWITCH_METHOD",
@@ -130,6 +132,8 @@ STIFF_STEPS = 15
 """Steps at the stability limit, each fewer than 6 steps after the one before, that make a model stiff."""
 SWITCH_STEPS = 500
 """The least steps of the current length still needed to the end of the span for a switch to pay."""
+SAMPLED = 8
+"""Outside a run of steps at the stability limit, one step in this many is looked at (each costs some 20 us)."""
 
 _CONDITION_LIMIT = 1e8
 _SCALE_FLOOR = 1e-6
@@ -218,16 +222,20 @@ class StiffnessWatch:
         self.estimate = math.nan
         self._stiff = 0  # steps at the limit in the current run
         self._since = 0  # steps since the last one at the limit
+        self._calls = 0
 
     def __call__(self, solver: Any) -> bool:
+        self._calls += 1
+        if self._stiff == 0 and self._calls % SAMPLED:  # outside a run at the limit, a step in SAMPLED
+            return False
         h = getattr(solver, "h_previous", None)
         if h is None or getattr(solver, "K", None) is None:
             return False
         stages = solver.K
         last = solver.A[-1]  # the coefficients of the last stage, whose point is at t + h
-        sixth = solver.y_old + h * (last @ stages[: last.size])
-        denominator = float(np.sum((solver.y - sixth) ** 2))
-        numerator = float(np.sum((stages[-1] - stages[-2]) ** 2))
+        apart = solver.y - (solver.y_old + h * (last @ stages[: last.size]))
+        rates = stages[-1] - stages[-2]
+        denominator, numerator = float(apart @ apart), float(rates @ rates)
         if not (denominator > 0 and math.isfinite(numerator)):
             return False
         estimate = abs(h) * math.sqrt(numerator / denominator)

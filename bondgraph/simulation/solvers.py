@@ -592,14 +592,14 @@ def _simulate_ivp(
 
     def inputs_at(time: float) -> np.ndarray:
         u_now = inputs(time)
-        if not np.all(np.isfinite(u_now)):
+        if not np.isfinite(u_now).all():  # the method, not np.all: this runs at every evaluation
             bad_inputs = [n for n, v in zip(model.inputs, u_now, strict=True) if not math.isfinite(v)]
             raise ParameterError(f"model {name!r}: input {', '.join(bad_inputs)} is not finite at t = {time:.6g}",
                                  bad_inputs)
         return u_now
 
     def finite(time: float, x: np.ndarray) -> np.ndarray:
-        if not np.all(np.isfinite(x)):
+        if not np.isfinite(x).all():
             raise _NonFiniteError(time, [s for s, v in zip(model.states, x, strict=True) if not math.isfinite(v)])
         return x
 
@@ -609,7 +609,7 @@ def _simulate_ivp(
             tick(time)
         u_now = inputs_at(time)
         value = rhs(time, finite(time, x), u_now)  # the arguments are checked here
-        if not np.all(np.isfinite(value)):
+        if not np.isfinite(value).all():
             pairs = zip(model.states, x, value, strict=True)
             bad = [s for s, v, d in pairs if not (math.isfinite(v) and math.isfinite(d))]
             raise _NonFiniteError(time, bad or list(model.states))

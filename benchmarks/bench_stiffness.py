@@ -208,7 +208,7 @@ def _problem(eqs: Any, case: Case) -> tuple[Callable[..., np.ndarray], Callable[
 
 def _solve(fun: Callable[..., np.ndarray], jac: Callable[..., Any], x0: np.ndarray, span: float, method: str,
            rtol: float, atol: Any, times: np.ndarray, most: float = MAX_EVALUATIONS) -> np.ndarray | None:
-    """The states at ``times`` by ``method``, or None if it fails or needs more than ``most`` evaluations."""
+    """The states at ``times`` by ``method``, or None if it fails; _TooMuchError past ``most`` evaluations."""
     from scipy.integrate import solve_ivp
 
     calls = 0
@@ -225,7 +225,9 @@ def _solve(fun: Callable[..., np.ndarray], jac: Callable[..., Any], x0: np.ndarr
         with np.errstate(all="ignore"):
             solution = solve_ivp(counted, (0.0, span), x0, method=method, rtol=rtol, atol=atol, t_eval=times,
                                  **options)
-    except (_TooMuchError, ValueError, ArithmeticError):
+    except _TooMuchError:
+        raise
+    except (ValueError, ArithmeticError):
         return None
     if not solution.success or solution.y.shape[1] != times.size or not np.all(np.isfinite(solution.y)):
         return None
@@ -254,7 +256,10 @@ def measure(case: Case, repeats: int = 3) -> dict[str, Any]:
     times = np.linspace(0.0, case.span, POINTS)
     u = _inputs(eqs, case)
     fun, jac, x0 = _problem(eqs, case)
-    reference = _solve(fun, jac, x0, case.span, "DOP853", 1e-12, 1e-16, times, most=1_000_000)
+    try:
+        reference: np.ndarray | None = _solve(fun, jac, x0, case.span, "DOP853", 1e-12, 1e-16, times, most=1_000_000)
+    except _TooMuchError:
+        reference = None
     source = "DOP853"
     if reference is None:
         reference, source = _solve(fun, jac, x0, case.span, "Radau", 1e-12, 1e-16, times, most=math.inf), "Radau"
@@ -275,7 +280,10 @@ def measure(case: Case, repeats: int = 3) -> dict[str, Any]:
     for method in METHODS:
         for rtol in TOLERANCES:
             atol = 1e-3 * rtol * np.maximum(size, 1e-12)
-            x = _solve(fun, jac, x0, case.span, method, rtol, atol, times)
+            try:
+                x = _solve(fun, jac, x0, case.span, method, rtol, atol, times)
+            except _TooMuchError:  # a tighter tolerance needs more
+                break
             if x is None:
                 continue
             found = _error(x, reference)

@@ -72,8 +72,11 @@ from .choice import (
     CONSERVATIVE_METHOD,
     CONSERVATIVE_RTOL,
     DEFAULT_RTOL,
+    EXPLICIT_METHOD,
     MIDPOINT_METHOD,
     SPARSE_STATES,
+    SWITCH_METHOD,
+    StiffnessWatch,
     choose_method,
     constant_inputs,
     default_atol,
@@ -287,8 +290,10 @@ def simulate(
         model with linear storages to round-off; see
         :mod:`bondgraph.simulation.midpoint`). Default: the exact response for a linear,
         time-invariant model whose inputs are constant over the span, else
-        chosen from the stiffness at the start (see
-        :mod:`bondgraph.simulation.choice`).
+        chosen from the stiffness at the start; RK45 chosen so goes on with
+        LSODA from where its steps are held by stability, when the model
+        grows stiff along the way, each part under its own ``max_steps``
+        (see :mod:`bondgraph.simulation.choice`).
     rtol, atol : float
         Tolerances of the solver. Default ``rtol``: ``1e-8``, and ``1e-10``
         for a conservative model when the method is chosen here. Default ``atol``: ``rtol/100`` times each
@@ -596,14 +601,14 @@ def _simulate_ivp(
 
     def inputs_at(time: float) -> np.ndarray:
         u_now = inputs(time)
-        if not np.all(np.isfinite(u_now)):
+        if not np.isfinite(u_now).all():  # the method, not np.all: this runs at every evaluation
             bad_inputs = [n for n, v in zip(model.inputs, u_now, strict=True) if not math.isfinite(v)]
             raise ParameterError(f"model {name!r}: input {', '.join(bad_inputs)} is not finite at t = {time:.6g}",
                                  bad_inputs)
         return u_now
 
     def finite(time: float, x: np.ndarray) -> np.ndarray:
-        if not np.all(np.isfinite(x)):
+        if not np.isfinite(x).all():
             raise _NonFiniteError(time, [s for s, v in zip(model.states, x, strict=True) if not math.isfinite(v)])
         return x
 
@@ -613,19 +618,35 @@ def _simulate_ivp(
             tick(time)
         u_now = inputs_at(time)
         value = rhs(time, finite(time, x), u_now)  # the arguments are checked here
-        if not np.all(np.isfinite(value)):
+        if not np.isfinite(value).all():
             pairs = zip(model.states, x, value, strict=True)
             bad = [s for s, v, d in pairs if not (math.isfinite(v) and math.isfinite(d))]
             raise _NonFiniteError(time, bad or list(model.states))
         return value
 
     options: dict[str, Any] = {"rtol": rtol, "atol": tolerance, "max_step": max_step, "t_eval": times}
+    def jac(time: float, x: np.ndarray) -> Any:
+        return slope(time, finite(time, x), inputs_at(time))
+
     if method in _IMPLICIT:
-        options["jac"] = lambda time, x: slope(time, finite(time, x), inputs_at(time))
+        options["jac"] = jac
+    watch = StiffnessWatch(end) if chosen and method == EXPLICIT_METHOD else None
     completed = False
+    parts: list[tuple[str, Any]] = []
     try:
         with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
-            solution = integrate(rate, (start, end), state, method, steps_budget, **options)
+            solution = integrate(rate, (start, end), state, method, steps_budget, watch=watch, **options)
+            parts.append((method, solution))
+            if watch is not None and solution.status < 0 and math.isfinite(watch.time):
+                reason, method = watch.reason(reason), SWITCH_METHOD
+                later = None if times is None else times[times > watch.time]
+                if later is None or later.size:
+                    options.update(jac=jac, t_eval=later)
+                    stiff_budget = _solver_budget(name, budget, method, state.size, rows, later, sparse)
+                    solution = integrate(rate, (watch.time, end), watch.state, method, stiff_budget, **options)
+                    parts.append((method, solution))
+                else:  # no report time after the switch: the span ends at the last one
+                    solution.status, solution.message = 0, "The solver successfully reached the end of the span."
         completed = solution.status == 0
     except _NonFiniteError as error:
         raise DomainError(
@@ -653,9 +674,39 @@ def _simulate_ivp(
             f"{solution.message} (largest state then: |{model.states[worst]}| = {last[worst]:.3g}; "
             "the solution may blow up there)"
         )
-    stats = {"nfev": int(solution.nfev), "njev": int(solution.njev), "nlu": int(solution.nlu),
-             "steps": max(0, len(solution.t) - 1) if times is None else -1}
-    return _result(model, name, solution.t, solution.y, inputs, method, reason, True, str(solution.message), stats)
+    stats = _stats(parts, times is None)
+    t_all, x_all = _joined(parts, times is None)
+    return _result(model, name, t_all, x_all, inputs, method, reason, True, str(solution.message), stats)
+
+
+def _stats(parts: Sequence[tuple[str, Any]], steps_kept: bool) -> dict[str, int]:
+    """The solver statistics of one solution or of the parts of a switched one.
+
+    ``nfev``, ``njev``, ``nlu`` and ``steps`` (-1 when the report times hide
+    them) are the totals; after a switch each part's are kept too, as
+    ``RK45.nfev``, ``Radau.nfev``, ...
+    """
+    counts: dict[str, int] = {"nfev": 0, "njev": 0, "nlu": 0, "steps": 0}
+    for method, solution in parts:
+        own = {"nfev": int(solution.nfev), "njev": int(solution.njev), "nlu": int(solution.nlu),
+               "steps": max(0, len(solution.t) - 1) if steps_kept else -1}
+        for key, value in own.items():
+            counts[key] += value
+            if len(parts) > 1:
+                counts[f"{method}.{key}"] = value
+    if not steps_kept:
+        counts["steps"] = -1
+    return counts
+
+
+def _joined(parts: Sequence[tuple[str, Any]], steps_kept: bool) -> tuple[np.ndarray, np.ndarray]:
+    """The times and states of the parts of a solution, one after the other (a switch's time once)."""
+    times, states = [], []
+    for k, (_, solution) in enumerate(parts):
+        skip = 1 if k and steps_kept and solution.t.size else 0  # the first time of a later part is the switch
+        times.append(np.asarray(solution.t)[skip:])
+        states.append(np.asarray(solution.y).reshape(-1, solution.t.size)[:, skip:])
+    return np.concatenate(times), np.concatenate(states, axis=1)
 
 
 #: Bytes per element of the matrices an implicit solver keeps with a dense Jacobian (the Jacobian, the

@@ -56,6 +56,7 @@ from ..numeric.exact import LONG_STEP, linear_response
 from ..numeric.model import numeric_model
 from ..numeric.tape import tape_linearization
 from ..numeric.values import check_equations, parameter_values
+from ..variables import qualified
 from .budget import (
     FLOAT,
     MAX_MEMORY,
@@ -693,7 +694,7 @@ def _stats(parts: Sequence[tuple[str, Any]], steps_kept: bool) -> dict[str, int]
         for key, value in own.items():
             counts[key] += value
             if len(parts) > 1:
-                counts[f"{method}.{key}"] = value
+                counts[qualified(method, key)] = value  # RK45.nfev: the count of a part
     if not steps_kept:
         counts["steps"] = -1
     return counts

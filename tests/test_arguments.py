@@ -606,7 +606,13 @@ def refused_or_done(name: str, value: object) -> None:
         assert message.strip() and len(message) < 2000, f"{name} with {value!r}: {message[:200]!r}"
 
 
-@pytest.mark.parametrize("name", list(CALLS))
+#: Calls that search a root locus for each wrong value: over half a second in all, so the full tier's.
+SLOW_CALLS = {"gain_for_damping open_loop", "gain_for_damping zeta", "gain_for_damping k_max"}
+
+
+@pytest.mark.parametrize(
+    "name", [pytest.param(name, marks=pytest.mark.slow) if name in SLOW_CALLS else name for name in CALLS]
+)
 def test_every_wrong_value_is_refused_with_a_documented_error(name: str) -> None:
     for value in WRONG:
         judged(name, value)

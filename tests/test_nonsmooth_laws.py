@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 
 from bondgraph import BondGraph, derive_equations, monte_carlo, simulate, sweep, symbolic_transfer_function
-from bondgraph.errors import ModelError, ParameterError
+from bondgraph.errors import BudgetError, ModelError, ParameterError
 from bondgraph.simulation.choice import is_linear_time_invariant
 
 FRICTION = 0.1
@@ -188,3 +188,18 @@ def test_the_element_of_a_nonsmooth_modulus_and_of_a_law_in_coenergy_variables_i
     (switch,) = derive_equations(bg.add_aux_state("theta", ("J", "M"))).switching
     assert (switch.element, switch.function, str(switch.switching)) == ("T", "sign", "theta")
     assert "the modulus '1 + 0.5*sign(theta)' of element 'T'" in switch.describe()
+
+
+@pytest.mark.slow
+def test_a_mass_stuck_under_dry_friction_stops_the_solver_with_the_law_named() -> None:
+    """The mass sticks at t = 5 pi (x = 0.1 + ... inside the band |x| <= F/k): RK45 then chatters on sign(v).
+
+    Its budget of steps stops it, and the error names the law that jumps and its switching function.
+    """
+    eqs = derive_equations(coulomb_oscillator())
+    with pytest.raises(BudgetError) as caught:
+        simulate(eqs, 30.0, x0={"K.q": 1.0, "M.p": 0.0}, max_steps=3000)
+    message = str(caught.value)
+    assert "the law 'F*sign(f)' of element 'Rf' has sign(M.p/M), which jumps where M.p/M = 0" in message
+    assert "chatter" in message and caught.value.budget == "max_steps" and caught.value.needed == 3000
+    assert caught.value.detail in message

@@ -27,9 +27,10 @@ stiff: fastest decay rate 2 1/s over 600 s: max(-Re lambda)*T = 1.2e+03 exceeds 
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -429,8 +430,9 @@ def simulate(
         )
     if method == MIDPOINT_METHOD:
         linear = _exact_linear(eqs, parameters) if is_linear_time_invariant(eqs) else None
-        return _noted(eqs, _simulate_midpoint(numeric_model(eqs, parameters), eqs.model.name, t, x0, u, t_eval,
-                                              max_step, linear, budget))
+        with _chattering(eqs):
+            return _noted(eqs, _simulate_midpoint(numeric_model(eqs, parameters), eqs.model.name, t, x0, u, t_eval,
+                                                  max_step, linear, budget))
     if method == "control":
         system, name = _exact_linear(eqs, parameters), eqs.model.name
         return _simulate_linear(system, t, x0, u, t_eval, "given by the caller", name, budget)
@@ -446,11 +448,38 @@ def simulate(
             )
     model = numeric_model(eqs, parameters)
     lossless = not any(e.spec.is_resistor for e in eqs.model.elements)
-    result = _simulate_ivp(
-        model, eqs.model.name, t, x0, u, method, rtol, atol, t_eval, max_step, lossless=lossless, progress=progress,
-        budget=budget,
-    )
+    with _chattering(eqs):
+        result = _simulate_ivp(
+            model, eqs.model.name, t, x0, u, method, rtol, atol, t_eval, max_step, lossless=lossless,
+            progress=progress, budget=budget,
+        )
     return _noted(eqs, result) if method is None else result
+
+
+@contextlib.contextmanager
+def _chattering(eqs: StateEquations) -> Iterator[None]:
+    """A spent budget of steps, said again with the laws of ``eqs`` that jump, where it has any.
+
+    A state held at the switching surface of such a law (a mass stuck under
+    dry friction, a relay in a sliding mode) makes every adaptive method
+    chatter across it with ever shorter steps: the budget of steps is what
+    stops it, and the message names the switching functions to look at.
+    """
+    try:
+        yield
+    except BudgetError as error:
+        jumps = [switch for switch in eqs.switching if switch.jumps]
+        if error.budget != "max_steps" or not jumps:
+            raise
+        shown = "; ".join(switch.describe() for switch in jumps[:3]) + (
+            f" (and {len(jumps) - 3} more)" if len(jumps) > 3 else "")
+        detail = (
+            f"{error.detail or error}; the model has laws that jump ({shown}): a state held where a switching "
+            "function is 0 (sticking under dry friction, a sliding mode of a relay) makes the solver chatter "
+            "across it, and switching functions are not yet located as events"
+        )
+        raise BudgetError(f"{detail}; {steps_advice('give a shorter span')}", error.budget, error.limit,
+                          error.needed, detail) from None
 
 
 def _noted(eqs: StateEquations, result: SimulationResult) -> SimulationResult:
